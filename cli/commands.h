@@ -1,0 +1,22 @@
+#pragma once
+
+#include <functional>
+#include <iosfwd>
+
+namespace CLI {
+class App;
+}
+
+namespace idvo::cli {
+
+// Each subcommand registers itself on its parent and returns the function that runs it
+// once the command line has been parsed (bound options are captured by the closure).
+using CommandRunner = std::function<int(std::ostream& out)>;
+using CommandRunnerSlot = std::function<void(CommandRunner)>;
+
+// `idvo evaluate pose`
+void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
+// `idvo version`
+void AddVersionCommand(CLI::App* app, const CommandRunnerSlot& select);
+
+}  // namespace idvo::cli

@@ -1,0 +1,28 @@
+# Every dependency comes from Debian's packages (scripts/install-deps.sh) and is found here.
+include_guard(GLOBAL)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+if(IDVO_BUILD_CLI)
+  find_package(CLI11 2.1 REQUIRED)
+endif()
+if(IDVO_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(IDVO_BUILD_BENCH)
+  find_package(benchmark QUIET)
+endif()
+# The data stages (ingest/flow/synth/dataset) need these and the CLI links every stage; the
+# evaluate library alone (IDVO_BUILD_CLI=OFF) needs only Eigen and nlohmann_json.
+if(IDVO_BUILD_CLI)
+  find_package(TBB REQUIRED)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video)
+  find_package(HDF5 REQUIRED COMPONENTS C)
+endif()
+if(IDVO_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
+
+message(STATUS "idvo: Eigen ${Eigen3_VERSION}, TBB ${TBB_VERSION}, OpenCV ${OpenCV_VERSION}, "
+               "HDF5 ${HDF5_VERSION}, LibTorch ${Torch_VERSION} (IDVO_WITH_TORCH=${IDVO_WITH_TORCH})")

@@ -1,0 +1,48 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace idvo {
+
+// Reads a whole file. Throws InputError `path: cannot open (reason)` when it is missing,
+// a directory or unreadable.
+std::string ReadTextFile(const std::string& path);
+
+// Throws InputError when `path` exists and `force` is false: user data is never overwritten
+// without --force. Call it for every output before any work starts, so a run that would
+// fail at the end fails at the start.
+void CheckOutputPath(const std::string& path, bool force);
+
+// Writes `content` to `path` through a temporary file in the same directory, then renames
+// it into place, so readers never see a half-written file. Creates missing parent folders.
+void WriteFileAtomic(const std::string& path, std::string_view content);
+
+// A directory of outputs that appears all at once: files are written into a hidden
+// temporary sibling and `Commit()` renames it to `path` (replacing an old `path` only when
+// `force` was given). If Commit() is never reached, the destructor removes the temporary
+// folder, so an interrupted or failed run leaves nothing that looks complete.
+class StagedDirectory {
+ public:
+  StagedDirectory(std::string path, bool force);
+  ~StagedDirectory();
+  StagedDirectory(const StagedDirectory&) = delete;
+  StagedDirectory& operator=(const StagedDirectory&) = delete;
+
+  // Writes one file (a plain name, no folders) into the staged directory.
+  void Write(const std::string& name, std::string_view content);
+  void Commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::string staging_;
+  bool force_ = false;
+  bool committed_ = false;
+};
+
+// A unique temporary path next to `path` (same file system, so rename is atomic).
+std::string TemporarySibling(const std::string& path);
+
+}  // namespace idvo

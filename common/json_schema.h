@@ -1,0 +1,31 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace idvo {
+
+// A small JSON Schema validator for the schemas of `schemas/` (draft 2020-12 keywords:
+// type, properties, required, additionalProperties, items, minItems, maxItems, enum, const,
+// minimum, maximum, exclusiveMinimum, exclusiveMaximum, minLength, pattern, oneOf, anyOf,
+// allOf, $ref to `#/$defs/...`; annotations such as title and description are ignored).
+// A keyword outside that set is a programmer error in the schema and throws
+// std::invalid_argument, so a schema can never be silently half-checked.
+class JsonSchema {
+ public:
+  explicit JsonSchema(nlohmann::json schema);
+
+  // Returns one message per violation, `/json/pointer: what`; empty when valid.
+  std::vector<std::string> Validate(const nlohmann::json& document) const;
+
+ private:
+  void Check(const nlohmann::json& schema, const nlohmann::json& value, const std::string& where,
+             std::vector<std::string>* errors, int depth) const;
+  const nlohmann::json& Resolve(const std::string& ref) const;
+
+  nlohmann::json root_;
+};
+
+}  // namespace idvo

@@ -1,0 +1,105 @@
+#include "common/text_parse.h"
+
+#include "common/error.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+namespace idvo {
+
+bool LineReader::Next(TextLine* line) {
+  if (pos_ >= content_.size()) return false;
+  size_t end = content_.find('\n', pos_);
+  if (end == std::string_view::npos) end = content_.size();
+  std::string_view text = content_.substr(pos_, end - pos_);
+  if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+  pos_ = end + 1;
+  line->number = ++number_;
+  line->text = text;
+  return true;
+}
+
+bool IsBlankOrComment(std::string_view line) {
+  for (char c : line) {
+    if (c == '#') return true;
+    if (c != ' ' && c != '\t' && c != '\r') return false;
+  }
+  return true;
+}
+
+void SplitFields(std::string_view line, std::vector<std::string_view>* fields) {
+  fields->clear();
+  size_t i = 0;
+  const size_t n = line.size();
+  auto is_separator = [](char c) { return c == ' ' || c == '\t' || c == ',' || c == '\r'; };
+  while (i < n) {
+    while (i < n && is_separator(line[i])) ++i;
+    if (i >= n) break;
+    size_t start = i;
+    while (i < n && !is_separator(line[i])) ++i;
+    fields->push_back(line.substr(start, i - start));
+  }
+}
+
+bool TryParseDouble(std::string_view token, double* value) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (token.empty()) return false;
+  const char* first = token.data();
+  const char* last = first + token.size();
+  auto [ptr, ec] = std::from_chars(first, last, *value);
+  return ec == std::errc() && ptr == last && std::isfinite(*value);
+}
+
+bool TryParseInt64(std::string_view token, int64_t* value) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (token.empty()) return false;
+  const char* first = token.data();
+  const char* last = first + token.size();
+  auto [ptr, ec] = std::from_chars(first, last, *value);
+  return ec == std::errc() && ptr == last;
+}
+
+double ParseDouble(std::string_view token, const std::string& path, int line,
+                   const std::string& what) {
+  double value = 0.0;
+  if (!TryParseDouble(token, &value)) {
+    throw InputError(path, line,
+                     what + ": expected a finite number, found \"" + std::string(token) + "\"");
+  }
+  return value;
+}
+
+int64_t ParseInt64(std::string_view token, const std::string& path, int line,
+                   const std::string& what) {
+  int64_t value = 0;
+  if (!TryParseInt64(token, &value)) {
+    throw InputError(path, line,
+                     what + ": expected an integer, found \"" + std::string(token) + "\"");
+  }
+  return value;
+}
+
+std::vector<std::string> SplitList(std::string_view text, char separator) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find(separator, start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view item = text.substr(start, end - start);
+    while (!item.empty() && (item.front() == ' ' || item.front() == '\t')) item.remove_prefix(1);
+    while (!item.empty() && (item.back() == ' ' || item.back() == '\t')) item.remove_suffix(1);
+    if (!item.empty()) items.emplace_back(item);
+    start = end + 1;
+  }
+  return items;
+}
+
+std::string FormatNumber(double value, int significant_digits) {
+  if (std::isnan(value)) return "n/a";
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*g", significant_digits, value);
+  return buffer;
+}
+
+}  // namespace idvo

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace idvo {
+
+// One line of a text file, with its 1-based number (for error messages).
+struct TextLine {
+  int number = 0;
+  std::string_view text;
+};
+
+// Iterates over the lines of a text buffer; accepts `\n` and `\r\n` endings.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view content) : content_(content) {}
+  // Returns false at the end of the buffer.
+  bool Next(TextLine* line);
+
+ private:
+  std::string_view content_;
+  size_t pos_ = 0;
+  int number_ = 0;
+};
+
+// True for lines that carry no data: empty, only whitespace, or a `#` comment.
+bool IsBlankOrComment(std::string_view line);
+
+// Splits a line into fields separated by any run of spaces, tabs or commas (the separators
+// TUM files use; KITTI files use single spaces).
+void SplitFields(std::string_view line, std::vector<std::string_view>* fields);
+
+// Strict number parsing: the whole token must be a finite decimal number (a leading `+` is
+// allowed, `nan` and `inf` are not). Returns false instead of throwing.
+bool TryParseDouble(std::string_view token, double* value);
+bool TryParseInt64(std::string_view token, int64_t* value);
+
+// As above, but throws InputError `path:line: <what>: expected a finite number, found "tok"`.
+double ParseDouble(std::string_view token, const std::string& path, int line,
+                   const std::string& what);
+int64_t ParseInt64(std::string_view token, const std::string& path, int line,
+                   const std::string& what);
+
+// Splits `a,b,c` (flag values such as `--sequences 09,10`); empty items are dropped.
+std::vector<std::string> SplitList(std::string_view text, char separator = ',');
+
+// `printf("%.*g")` into a std::string; used for human-readable tables.
+std::string FormatNumber(double value, int significant_digits = 5);
+
+}  // namespace idvo

@@ -1,0 +1,59 @@
+#pragma once
+
+#include "evaluate/alignment.h"
+#include "evaluate/error_stats.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace idvo::evaluate {
+
+// Absolute pose error on paired poses (evo `evo_ape` semantics, protocols §2).
+struct ApeResult {
+  Alignment alignment = Alignment::kNone;
+  Similarity transform;               // applied to the estimate
+  std::vector<double> translation_m;  // |p_est_aligned - p_ref| per pair
+  std::vector<double> rotation_deg;   // angle of R_ref^T R_est_aligned per pair
+  ErrorStats translation_stats;
+  ErrorStats rotation_stats;
+};
+
+// `ref` and `est` are paired (equal sizes, >= 3 poses unless alignment is none).
+ApeResult ComputeApe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
+                     Alignment alignment);
+
+enum class DeltaUnit { kFrames, kMeters };
+std::string DeltaUnitName(DeltaUnit unit);              // "frames" | "m"
+DeltaUnit ParseDeltaUnitName(const std::string& name);  // accepts "frames", "m", "meters"
+
+struct RpeOptions {
+  double delta = 1.0;  // frames (integer) or metres
+  DeltaUnit unit = DeltaUnit::kFrames;
+  bool all_pairs = false;             // frames only: every (i, i + delta), as evo --all_pairs
+  bool pairs_from_reference = false;  // metres: walk the reference path instead of the estimate's
+};
+
+// Relative pose error (evo `evo_rpe` semantics): E = inv(inv(Q_i) Q_j) * inv(P_i) P_j for the
+// pairs (i, j) chosen by `options`; translation |t(E)| in m, rotation angle of R(E) in deg.
+// Pairs in frames: (0, d), (d, 2d), ...; in metres: walk the path, emit an index whenever
+// the accumulated path reaches delta, then reset; consecutive emitted indices are the pairs.
+struct RpeResult {
+  RpeOptions options;
+  std::vector<std::pair<size_t, size_t>> pairs;
+  std::vector<double> translation_m;
+  std::vector<double> rotation_deg;
+  ErrorStats translation_stats;
+  ErrorStats rotation_stats;
+};
+
+// `est` should already be aligned as the APE was (scale matters). Throws InputError when
+// the delta produces no pair.
+RpeResult ComputeRpe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
+                     const RpeOptions& options);
+
+// The index pairs ComputeRpe uses, exposed for tests and plots.
+std::vector<std::pair<size_t, size_t>> RpePairs(const std::vector<Pose>& poses,
+                                                const RpeOptions& options);
+
+}  // namespace idvo::evaluate

@@ -1,0 +1,355 @@
+#include "evaluate/pose_evaluation.h"
+
+#include "common/error.h"
+#include "common/log.h"
+#include "common/text_parse.h"
+#include "evaluate/trajectory_io.h"
+
+#include <cmath>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+namespace idvo::evaluate {
+
+void PoseEvalOptions::Check() const {
+  const bool single = !gt_path.empty() || !pred_path.empty();
+  const bool multi = !gt_dir.empty() || !pred_dir.empty() || !sequences.empty();
+  if (single && multi) {
+    throw InputError("give either --gt/--pred or --gt-dir/--pred-dir/--sequences, not both");
+  }
+  if (single && (gt_path.empty() || pred_path.empty())) {
+    throw InputError("--gt and --pred must be given together");
+  }
+  if (multi && (gt_dir.empty() || pred_dir.empty() || sequences.empty())) {
+    throw InputError("--gt-dir, --pred-dir and --sequences must be given together");
+  }
+  if (!single && !multi) throw InputError("nothing to evaluate: give --gt and --pred");
+  if (!times_path.empty() && multi)
+    throw InputError("--times is for one sequence; use --times-dir");
+  if (window < 2) throw InputError("--window must be at least 2, found " + std::to_string(window));
+  if (!(default_frame_period_s > 0)) throw InputError("--dt must be positive");
+  if (!(max_time_diff_s >= 0)) throw InputError("--max-time-diff must not be negative");
+  if (!(rpe.delta > 0)) throw InputError("--delta must be positive");
+  if (rpe.unit == DeltaUnit::kFrames && rpe.delta != std::floor(rpe.delta)) {
+    throw InputError("--delta must be a whole number of frames with --delta-unit frames");
+  }
+  if (rpe.all_pairs && rpe.unit != DeltaUnit::kFrames) {
+    throw InputError("--all-pairs is supported with --delta-unit frames only");
+  }
+  if (kitti.lengths_m.empty()) throw InputError("--lengths must list at least one length");
+  for (double length : kitti.lengths_m) {
+    if (!(length > 0))
+      throw InputError("--lengths must be positive, found " + FormatNumber(length));
+  }
+  if (kitti.step_frames < 1) throw InputError("--step must be at least 1");
+  if (smoothness.yaw_axis < 0 || smoothness.yaw_axis > 2)
+    throw InputError("--yaw-axis must be x, y or z");
+  if (!(smoothness.accel_limit_mps2 > 0) || !(smoothness.jerk_limit_mps3 > 0)) {
+    throw InputError("--a-typ and --j-typ must be positive");
+  }
+}
+
+std::string SnippetAteProtocol(const SnippetAteResult& result) {
+  const std::string w = std::to_string(result.window);
+  std::string text = "sfmlearner-ate" + w + ": windows of " + w +
+                     " frames in the window's first frame, offset to the first position, one "
+                     "least-squares scale over all " +
+                     w + " positions, sqrt(sum |e|^2)/" + w +
+                     "; mean and std (ddof 0) over windows; ";
+  if (result.source == "snippets-vs-snippets") {
+    text =
+        "sfmlearner-ate (eval_pose.py): snippet files paired by name, lines associated by "
+        "stamp (tum-greedy, < max diff), offset to the first position, one scale, "
+        "sqrt(sum |e|^2)/matches; mean and std (ddof 0); ";
+  }
+  return text + "source " + result.source;
+}
+
+std::string ApeProtocol(const ApeResult& result) {
+  return "evo-ape: Umeyama alignment " + AlignmentName(result.alignment) +
+         " on positions; translation |p_est - p_ref| (m), rotation angle of R_ref^T R_est via "
+         "the SO(3) log (deg); std ddof 0";
+}
+
+std::string RpeProtocol(const RpeResult& result) {
+  const RpeOptions& o = result.options;
+  std::string text = "evo-rpe: E = inv(inv(G_i) G_j) inv(P_i) P_j, delta " + FormatNumber(o.delta) +
+                     " " + DeltaUnitName(o.unit) + ", ";
+  if (o.unit == DeltaUnit::kFrames) {
+    text += o.all_pairs ? "all pairs (i, i+d)" : "consecutive pairs (0,d), (d,2d), ...";
+  } else {
+    text += std::string("pairs from the path of the ") +
+            (o.pairs_from_reference ? "reference" : "estimate") + " (evo default: estimate)";
+  }
+  return text + "; estimate aligned as for APE";
+}
+
+std::string KittiProtocol(const KittiOptions& options) {
+  std::string lengths;
+  for (double l : options.lengths_m) lengths += (lengths.empty() ? "" : ",") + FormatNumber(l);
+  return "kitti-devkit: lengths " + lengths + " m, start every " +
+         std::to_string(options.step_frames) + " frames, end = first frame with path > start + " +
+         "length, E = inv(inv(P_s) P_e) inv(G_s) G_e, no alignment, segments pooled; " +
+         (options.float32 ? "float32 as the official C++ code"
+                          : "float64 (the official code "
+                            "uses float32: ~5th-6th digit)");
+}
+
+std::string SmoothnessProtocol(const SmoothnessOptions& options) {
+  static const char* kAxes = "xyz";
+  return std::string("idvo-smoothness-1: speed |dp|/dt and yaw rate (camera ") +
+         kAxes[options.yaw_axis] +
+         " axis) per frame from real time steps, prediction scaled by the APE alignment scale; "
+         "roughness = RMS of the second difference of speed; shares of |a| > " +
+         FormatNumber(options.accel_limit_mps2) + " m/s^2 and |j| > " +
+         FormatNumber(options.jerk_limit_mps3) + " m/s^3";
+}
+
+namespace {
+
+struct SequenceInput {
+  std::string name;
+  std::string gt_path;
+  std::string pred_path;
+  std::string times_path;  // explicit or discovered; empty when none
+};
+
+// KITTI odometry layout: <root>/poses/NN.txt next to <root>/sequences/NN/times.txt.
+std::string DiscoverTimes(const std::string& gt_path, const std::string& name) {
+  const fs::path gt(gt_path);
+  if (gt.parent_path().filename() != "poses") return "";
+  const fs::path candidate = gt.parent_path().parent_path() / "sequences" / name / "times.txt";
+  std::error_code ec;
+  return fs::is_regular_file(candidate, ec) ? candidate.string() : "";
+}
+
+std::vector<SequenceInput> ResolveInputs(const PoseEvalOptions& options) {
+  std::vector<SequenceInput> inputs;
+  std::error_code ec;
+  if (!options.gt_path.empty()) {
+    SequenceInput in;
+    in.name = options.name.empty() ? fs::path(options.gt_path).stem().string() : options.name;
+    in.gt_path = options.gt_path;
+    in.pred_path = options.pred_path;
+    in.times_path =
+        options.times_path.empty() ? DiscoverTimes(in.gt_path, in.name) : options.times_path;
+    inputs.push_back(in);
+    return inputs;
+  }
+  for (const std::string& seq : options.sequences) {
+    SequenceInput in;
+    in.name = seq;
+    in.gt_path = (fs::path(options.gt_dir) / (seq + ".txt")).string();
+    const fs::path pred_file = fs::path(options.pred_dir) / (seq + ".txt");
+    const fs::path pred_folder = fs::path(options.pred_dir) / seq;
+    in.pred_path = fs::exists(pred_file, ec) || !fs::is_directory(pred_folder, ec)
+                       ? pred_file.string()
+                       : pred_folder.string();
+    if (!options.times_dir.empty()) {
+      const fs::path nested = fs::path(options.times_dir) / seq / "times.txt";
+      const fs::path flat = fs::path(options.times_dir) / (seq + ".txt");
+      if (fs::is_regular_file(nested, ec)) {
+        in.times_path = nested.string();
+      } else if (fs::is_regular_file(flat, ec)) {
+        in.times_path = flat.string();
+      } else {
+        throw InputError(options.times_dir, 0,
+                         "has no times for sequence " + seq + " (expected " + nested.string() +
+                             " or " + flat.string() + ")");
+      }
+    } else {
+      in.times_path = DiscoverTimes(in.gt_path, seq);
+    }
+    inputs.push_back(in);
+  }
+  return inputs;
+}
+
+// Runs one metric; a metric that cannot be computed for this input (too few poses, a delta
+// that yields no pair) is recorded as not applicable, with a warning, instead of failing the
+// whole evaluation.
+template <typename Fn>
+void TryMetric(SequenceReport* report, const std::string& metric, Fn&& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    report->not_applicable[metric] = e.what();
+    LogWarning(report->name + ": " + metric + " not computed: " + e.what());
+  }
+}
+
+SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOptions& options,
+                                std::vector<KittiSegment>* pooled_segments,
+                                size_t* pooled_skipped) {
+  SequenceReport report;
+  report.name = input.name;
+  const TrajectoryFormat gt_format = options.gt_format == TrajectoryFormat::kAuto
+                                         ? DetectFormat(input.gt_path)
+                                         : options.gt_format;
+  const TrajectoryFormat pred_format = options.pred_format == TrajectoryFormat::kAuto
+                                           ? DetectFormat(input.pred_path)
+                                           : options.pred_format;
+  report.gt = {input.gt_path, gt_format, 0};
+  report.pred = {input.pred_path, pred_format, 0};
+  const std::string snippet_only = "the prediction is a snippet folder, not a full trajectory";
+
+  if (gt_format == TrajectoryFormat::kSnippets) {
+    if (pred_format != TrajectoryFormat::kSnippets) {
+      throw InputError(input.gt_path, 0,
+                       "is a snippet folder; a snippet-folder ground truth needs a snippet-folder "
+                       "prediction (or give the full ground-truth trajectory)");
+    }
+    const SnippetSet gt = ReadSnippetFolder(input.gt_path);
+    const SnippetSet pred = ReadSnippetFolder(input.pred_path);
+    report.gt.poses = gt.snippets.size();
+    report.pred.poses = pred.snippets.size();
+    report.matching = "snippet file name";
+    report.times = {"tum-stamps", "", 0.0};
+    report.snippet_ate = SnippetAteSnippetsVsSnippets(gt, pred, options.max_time_diff_s);
+    for (const char* m : {"ape", "rpe", "kitti", "smoothness"})
+      report.not_applicable[m] = snippet_only;
+    return report;
+  }
+
+  Trajectory gt = ReadTrajectory(input.gt_path, gt_format);
+  report.gt.poses = gt.size();
+  if (gt_format == TrajectoryFormat::kTum) {
+    report.times = {"tum-stamps", "", 0.0};
+  } else if (!input.times_path.empty()) {
+    std::vector<double> times = ReadTimes(input.times_path);
+    if (times.size() != gt.size()) {
+      throw InputError(input.times_path, 0,
+                       "has " + std::to_string(times.size()) + " times but the ground truth " +
+                           input.gt_path + " has " + std::to_string(gt.size()) +
+                           " poses (expected one time per pose)");
+    }
+    gt.timestamps_s = std::move(times);
+    report.times = {"times.txt", input.times_path, 0.0};
+  } else {
+    report.times = {"fixed-period", "", options.default_frame_period_s};
+  }
+
+  if (pred_format == TrajectoryFormat::kSnippets) {
+    const SnippetSet pred = ReadSnippetFolder(input.pred_path);
+    report.pred.poses = pred.snippets.size();
+    report.matching = "snippet first frame (file name) + line";
+    report.snippet_ate = SnippetAteFromSnippets(gt, pred, options.window);
+    for (const char* m : {"ape", "rpe", "kitti", "smoothness"})
+      report.not_applicable[m] = snippet_only;
+    return report;
+  }
+
+  const Trajectory pred = ReadTrajectory(input.pred_path, pred_format);
+  report.pred.poses = pred.size();
+  PosePairs pairs;
+  if (pred_format == TrajectoryFormat::kTum) {
+    pairs =
+        MatchByTime(gt, pred, options.association, options.max_time_diff_s, options.time_offset_s);
+  } else {
+    if (gt_format == TrajectoryFormat::kTum) {
+      throw InputError(input.pred_path, 0,
+                       "is a KITTI trajectory without timestamps but the ground truth " +
+                           input.gt_path + " is TUM; write the prediction in TUM format");
+    }
+    if (pred_format == TrajectoryFormat::kKitti && gt.size() != pred.size()) {
+      throw InputError(input.pred_path, 0,
+                       "has " + std::to_string(pred.size()) + " poses but the ground truth " +
+                           input.gt_path + " has " + std::to_string(gt.size()) +
+                           "; a 12-column KITTI prediction needs one pose per ground-truth frame "
+                           "(write the 13-column form, index first, for partial predictions)");
+    }
+    pairs = MatchByFrame(gt, pred);
+  }
+  report.matching = pairs.method;
+  report.pair_frame_ids = pairs.frame_ids;
+  if (pairs.timestamps_s.empty()) {
+    report.pair_times_s.resize(pairs.size());
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      report.pair_times_s[k] =
+          static_cast<double>(pairs.gt_index[k]) * options.default_frame_period_s;
+    }
+  } else {
+    report.pair_times_s = pairs.timestamps_s;
+  }
+
+  report.snippet_ate = SnippetAteFromPairs(pairs, gt.frame_ids, options.window);
+
+  std::vector<Pose> aligned;
+  TryMetric(&report, "ape", [&] {
+    report.ape = ComputeApe(pairs.gt, pairs.pred, options.alignment);
+    aligned = ApplySimilarity(report.ape->transform, pairs.pred);
+  });
+  if (report.ape) {
+    TryMetric(&report, "rpe", [&] { report.rpe = ComputeRpe(pairs.gt, aligned, options.rpe); });
+  } else {
+    report.not_applicable["rpe"] = "needs the APE alignment";
+  }
+
+  TryMetric(&report, "kitti", [&] {
+    size_t skipped = 0;
+    std::vector<KittiSegment> segments =
+        KittiSegments(gt.world_from_cam, pairs, options.kitti, &skipped);
+    pooled_segments->insert(pooled_segments->end(), segments.begin(), segments.end());
+    *pooled_skipped += skipped;
+    report.kitti = SummarizeKitti(std::move(segments), skipped, options.kitti);
+  });
+
+  // Pairs must be strictly increasing in time for derivatives (an evo-nearest association
+  // can use a ground-truth stamp twice).
+  bool increasing = true;
+  for (size_t k = 1; k < report.pair_times_s.size(); ++k) {
+    increasing = increasing && report.pair_times_s[k] > report.pair_times_s[k - 1];
+  }
+  if (!increasing) {
+    report.not_applicable["smoothness"] =
+        "paired times are not strictly increasing (a ground-truth stamp was paired twice)";
+  } else {
+    const double scale = report.ape ? report.ape->transform.scale : 1.0;
+    TryMetric(&report, "smoothness", [&] {
+      report.smoothness =
+          ComputeSmoothness(pairs.gt, pairs.pred, report.pair_times_s, scale, options.smoothness);
+    });
+  }
+  return report;
+}
+
+}  // namespace
+
+PoseReport EvaluatePose(const PoseEvalOptions& options) {
+  options.Check();
+  PoseReport report;
+  report.options = options;
+  std::vector<KittiSegment> pooled_segments;
+  size_t pooled_skipped = 0;
+  SnippetAteResult pooled_ate;
+  bool any_ate = false;
+  for (const SequenceInput& input : ResolveInputs(options)) {
+    report.sequences.push_back(EvaluateSequence(input, options, &pooled_segments, &pooled_skipped));
+    const SequenceReport& seq = report.sequences.back();
+    if (seq.snippet_ate) {
+      if (!any_ate) {
+        pooled_ate.window = seq.snippet_ate->window;
+        pooled_ate.source = seq.snippet_ate->source;
+      } else if (pooled_ate.source != seq.snippet_ate->source) {
+        pooled_ate.source = "mixed";
+      }
+      any_ate = true;
+      pooled_ate.windows.insert(pooled_ate.windows.end(), seq.snippet_ate->windows.begin(),
+                                seq.snippet_ate->windows.end());
+      pooled_ate.skipped += seq.snippet_ate->skipped;
+    }
+  }
+  if (any_ate) {
+    Summarize(&pooled_ate);
+    report.pooled_snippet_ate = std::move(pooled_ate);
+  }
+  bool any_kitti = false;
+  for (const auto& seq : report.sequences) any_kitti = any_kitti || seq.kitti.has_value();
+  if (any_kitti) {
+    report.pooled_kitti = SummarizeKitti(std::move(pooled_segments), pooled_skipped, options.kitti);
+  }
+  return report;
+}
+
+}  // namespace idvo::evaluate

@@ -1,0 +1,102 @@
+#pragma once
+
+#include "evaluate/ape_rpe.h"
+#include "evaluate/association.h"
+#include "evaluate/kitti_odometry.h"
+#include "evaluate/smoothness.h"
+#include "evaluate/snippet_ate.h"
+#include "evaluate/trajectory.h"
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace idvo::evaluate {
+
+// Everything `idvo evaluate pose` needs; the CLI only binds flags to these fields.
+struct PoseEvalOptions {
+  // Inputs: either one pair of files ...
+  std::string gt_path;    // ground-truth trajectory (KITTI 12/13 or TUM), or a snippet folder
+  std::string pred_path;  // predicted trajectory, or an SfMLearner snippet folder
+  std::string name;       // sequence name in the report; default: the ground truth's file stem
+  // ... or many sequences: <gt_dir>/<seq>.txt against <pred_dir>/<seq>.txt (or the snippet
+  // folder <pred_dir>/<seq>/).
+  std::string gt_dir;
+  std::string pred_dir;
+  std::vector<std::string> sequences;
+  TrajectoryFormat gt_format = TrajectoryFormat::kAuto;  // detected from content by default
+  TrajectoryFormat pred_format = TrajectoryFormat::kAuto;
+
+  // Time steps of KITTI ground truth (TUM files carry their own stamps). Without these,
+  // `<root>/sequences/<seq>/times.txt` is used when the ground truth is `<root>/poses/<seq>.txt`
+  // (the KITTI odometry layout), else a fixed frame period.
+  std::string times_path;               // times.txt of the single ground truth
+  std::string times_dir;                // <dir>/<seq>/times.txt or <dir>/<seq>.txt
+  double default_frame_period_s = 0.1;  // s; KITTI's 10 Hz
+
+  // Pairing of timestamped (TUM) trajectories.
+  AssociationMethod association = AssociationMethod::kEvoNearest;
+  double max_time_diff_s = 0.01;  // s
+  double time_offset_s = 0.0;     // s, added to the prediction's stamps
+
+  int window = 5;                          // frames per snippet-ATE window (SfMLearner: 5)
+  Alignment alignment = Alignment::kSim3;  // for APE, RPE and the smoothness scale
+  RpeOptions rpe;
+  KittiOptions kitti;
+  SmoothnessOptions smoothness;
+
+  // Throws InputError naming the offending option.
+  void Check() const;
+};
+
+struct InputInfo {
+  std::string path;
+  TrajectoryFormat format = TrajectoryFormat::kAuto;
+  size_t poses = 0;  // poses, or snippets for a snippet folder
+};
+
+struct TimeInfo {
+  std::string source;     // "times.txt", "tum-stamps" or "fixed-period"
+  std::string path;       // the times.txt used, if any
+  double period_s = 0.1;  // only for fixed-period
+};
+
+// The results for one sequence. A metric that cannot be computed for this input (for
+// example APE on a snippet folder) is absent, with the reason in `not_applicable`.
+struct SequenceReport {
+  std::string name;
+  InputInfo gt;
+  InputInfo pred;
+  TimeInfo times;
+  std::string matching;                 // how poses were paired
+  std::vector<int64_t> pair_frame_ids;  // frame id of each pair
+  std::vector<double> pair_times_s;     // time of each pair (s)
+  std::optional<SnippetAteResult> snippet_ate;
+  std::optional<ApeResult> ape;
+  std::optional<RpeResult> rpe;
+  std::optional<KittiResult> kitti;
+  std::optional<SmoothnessResult> smoothness;
+  std::map<std::string, std::string> not_applicable;  // metric -> reason
+};
+
+struct PoseReport {
+  PoseEvalOptions options;
+  std::vector<SequenceReport> sequences;
+  // Pooled over all sequences: the windows of every sequence, and the devkit's segments.
+  std::optional<SnippetAteResult> pooled_snippet_ate;
+  std::optional<KittiResult> pooled_kitti;
+};
+
+// Reads the inputs, pairs them and computes every metric family. Throws InputError for any
+// problem with the inputs (before anything is written).
+PoseReport EvaluatePose(const PoseEvalOptions& options);
+
+// Short names of the protocol variants, as printed next to every number.
+std::string SnippetAteProtocol(const SnippetAteResult& result);
+std::string ApeProtocol(const ApeResult& result);
+std::string RpeProtocol(const RpeResult& result);
+std::string KittiProtocol(const KittiOptions& options);
+std::string SmoothnessProtocol(const SmoothnessOptions& options);
+
+}  // namespace idvo::evaluate

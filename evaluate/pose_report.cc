@@ -1,0 +1,397 @@
+#include "evaluate/pose_report.h"
+
+#include "common/text_parse.h"
+#include "common/version.h"
+#include "evaluate/trajectory_io.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+namespace idvo::evaluate {
+namespace {
+
+using nlohmann::json;
+
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json StatsJson(const ErrorStats& s) {
+  return {{"count", s.count},           {"rmse", Number(s.rmse)}, {"mean", Number(s.mean)},
+          {"median", Number(s.median)}, {"std", Number(s.std)},   {"min", Number(s.min)},
+          {"max", Number(s.max)},       {"sse", Number(s.sse)}};
+}
+
+json SnippetJson(const SnippetAteResult& r) {
+  return {{"protocol", SnippetAteProtocol(r)},
+          {"window", r.window},
+          {"source", r.source},
+          {"mean", Number(r.mean)},
+          {"std", Number(r.std)},
+          {"windows", r.windows.size()},
+          {"skipped", r.skipped}};
+}
+
+json KittiJson(const KittiResult& r, const KittiOptions& options) {
+  json by_length = json::array();
+  for (const KittiBin& b : r.by_length) {
+    by_length.push_back({{"length_m", b.key},
+                         {"segments", b.segments},
+                         {"t_rel_pct", Number(b.t_rel_pct)},
+                         {"r_rel_deg_per_100m", Number(b.r_rel_deg_per_100m)}});
+  }
+  json by_speed = json::array();
+  for (const KittiBin& b : r.by_speed) {
+    by_speed.push_back({{"speed_mps", b.key},
+                        {"speed_kmh", b.key * 3.6},
+                        {"segments", b.segments},
+                        {"t_rel_pct", Number(b.t_rel_pct)},
+                        {"r_rel_deg_per_100m", Number(b.r_rel_deg_per_100m)}});
+  }
+  return {{"protocol", KittiProtocol(options)},
+          {"t_rel_pct", Number(r.t_rel_pct)},
+          {"r_rel_deg_per_100m", Number(r.r_rel_deg_per_100m)},
+          {"segments", r.segments.size()},
+          {"skipped", r.skipped},
+          {"by_length", by_length},
+          {"by_speed", by_speed}};
+}
+
+json InputJson(const InputInfo& in) {
+  return {{"path", in.path}, {"format", FormatName(in.format)}, {"poses", in.poses}};
+}
+
+json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
+  json out = {{"name", s.name},
+              {"ground_truth", InputJson(s.gt)},
+              {"prediction", InputJson(s.pred)},
+              {"matching", {{"method", s.matching}, {"pairs", s.pair_frame_ids.size()}}},
+              {"time_steps", {{"source", s.times.source}}}};
+  if (!s.times.path.empty()) out["time_steps"]["path"] = s.times.path;
+  if (s.times.source == "fixed-period") out["time_steps"]["period_s"] = s.times.period_s;
+  if (s.snippet_ate) out["snippet_ate"] = SnippetJson(*s.snippet_ate);
+  if (s.ape) {
+    const Similarity& t = s.ape->transform;
+    json rotation = json::array();
+    for (int r = 0; r < 3; ++r)
+      rotation.push_back({t.rotation(r, 0), t.rotation(r, 1), t.rotation(r, 2)});
+    out["ape"] = {{"protocol", ApeProtocol(*s.ape)},
+                  {"alignment", AlignmentName(s.ape->alignment)},
+                  {"scale", t.scale},
+                  {"rotation", rotation},
+                  {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}},
+                  {"translation_m", StatsJson(s.ape->translation_stats)},
+                  {"rotation_deg", StatsJson(s.ape->rotation_stats)}};
+  }
+  if (s.rpe) {
+    out["rpe"] = {{"protocol", RpeProtocol(*s.rpe)},
+                  {"delta", s.rpe->options.delta},
+                  {"delta_unit", DeltaUnitName(s.rpe->options.unit)},
+                  {"pairs", s.rpe->pairs.size()},
+                  {"translation_m", StatsJson(s.rpe->translation_stats)},
+                  {"rotation_deg", StatsJson(s.rpe->rotation_stats)}};
+  }
+  if (s.kitti) out["kitti"] = KittiJson(*s.kitti, options.kitti);
+  if (s.smoothness) {
+    const SmoothnessResult& m = *s.smoothness;
+    out["smoothness"] = {{"protocol", SmoothnessProtocol(m.options)},
+                         {"position_scale", m.position_scale},
+                         {"speed_rmse_mps", Number(m.speed_rmse_mps)},
+                         {"yaw_rate_rmse_dps", Number(m.yaw_rate_rmse_dps)},
+                         {"roughness_gt_mps", Number(m.roughness_gt_mps)},
+                         {"roughness_pred_mps", Number(m.roughness_pred_mps)},
+                         {"roughness_ratio", Number(m.roughness_ratio)},
+                         {"accel_share_gt", Number(m.accel_share_gt)},
+                         {"accel_share_pred", Number(m.accel_share_pred)},
+                         {"jerk_share_gt", Number(m.jerk_share_gt)},
+                         {"jerk_share_pred", Number(m.jerk_share_pred)}};
+  }
+  out["not_applicable"] = s.not_applicable;
+  return out;
+}
+
+json SettingsJson(const PoseEvalOptions& o) {
+  static const char* kAxes[] = {"x", "y", "z"};
+  return {{"alignment", AlignmentName(o.alignment)},
+          {"window", o.window},
+          {"association", AssociationName(o.association)},
+          {"max_time_diff_s", o.max_time_diff_s},
+          {"time_offset_s", o.time_offset_s},
+          {"default_frame_period_s", o.default_frame_period_s},
+          {"gt_format", FormatName(o.gt_format)},
+          {"pred_format", FormatName(o.pred_format)},
+          {"rpe",
+           {{"delta", o.rpe.delta},
+            {"delta_unit", DeltaUnitName(o.rpe.unit)},
+            {"all_pairs", o.rpe.all_pairs},
+            {"pairs_from", o.rpe.pairs_from_reference ? "reference" : "estimate"}}},
+          {"kitti",
+           {{"lengths_m", o.kitti.lengths_m},
+            {"step_frames", o.kitti.step_frames},
+            {"frame_period_s", o.kitti.frame_period_s},
+            {"precision", o.kitti.float32 ? "float32" : "float64"}}},
+          {"smoothness",
+           {{"accel_limit_mps2", o.smoothness.accel_limit_mps2},
+            {"jerk_limit_mps3", o.smoothness.jerk_limit_mps3},
+            {"yaw_axis", kAxes[o.smoothness.yaw_axis]}}}};
+}
+
+// ---- Markdown ----
+
+std::string Cell(double v) { return FormatNumber(v, 5); }
+
+std::string Row(const std::vector<std::string>& cells) {
+  std::string out = "|";
+  for (const auto& c : cells) out += " " + c + " |";
+  return out + "\n";
+}
+
+std::string Header(const std::vector<std::string>& cells, size_t left_aligned = 1) {
+  std::string out = Row(cells) + "|";
+  for (size_t i = 0; i < cells.size(); ++i) out += i < left_aligned ? "---|" : "---:|";
+  return out + "\n";
+}
+
+std::string NotApplicableLines(const PoseReport& report, const std::string& metric) {
+  std::string out;
+  for (const auto& s : report.sequences) {
+    const auto it = s.not_applicable.find(metric);
+    if (it != s.not_applicable.end())
+      out += "- " + s.name + ": not computed (" + it->second + ")\n";
+  }
+  return out;
+}
+
+// ---- CSV ----
+
+std::string CsvNumber(double v) {
+  if (!std::isfinite(v)) return "";
+  char buffer[40];
+  std::snprintf(buffer, sizeof(buffer), "%.10g", v);
+  return buffer;
+}
+
+std::string SafeName(const std::string& name) {
+  std::string out;
+  for (char c : name)
+    out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return out.empty() ? "sequence" : out;
+}
+
+}  // namespace
+
+std::string PoseReportJson(const PoseReport& report) {
+  json doc = {{"schema", "idvo.pose_metrics"},
+              {"schema_version", kPoseMetricsSchemaVersion},
+              {"tool", {{"name", "idvo"}, {"version", kVersion}}},
+              {"settings", SettingsJson(report.options)}};
+  json sequences = json::array();
+  for (const auto& s : report.sequences) sequences.push_back(SequenceJson(s, report.options));
+  doc["sequences"] = sequences;
+  json pooled = json::object();
+  if (report.pooled_snippet_ate) pooled["snippet_ate"] = SnippetJson(*report.pooled_snippet_ate);
+  if (report.pooled_kitti) pooled["kitti"] = KittiJson(*report.pooled_kitti, report.options.kitti);
+  doc["pooled"] = pooled;
+  return doc.dump(2) + "\n";
+}
+
+std::string PoseReportMarkdown(const PoseReport& report) {
+  const PoseEvalOptions& o = report.options;
+  const bool many = report.sequences.size() > 1;
+  std::string md = "# Pose evaluation (idvo " + std::string(kVersion) + ")\n\n";
+  for (const auto& s : report.sequences) {
+    md += "- **" + s.name + "**: ground truth `" + s.gt.path + "` (" + FormatName(s.gt.format) +
+          ", " + std::to_string(s.gt.poses) + "), prediction `" + s.pred.path + "` (" +
+          FormatName(s.pred.format) + ", " + std::to_string(s.pred.poses) + "), paired by " +
+          s.matching +
+          (s.pair_frame_ids.empty() ? ""
+                                    : " (" + std::to_string(s.pair_frame_ids.size()) + " pairs)") +
+          ", time steps: " + s.times.source +
+          (s.times.source == "fixed-period" ? " " + FormatNumber(s.times.period_s) + " s" : "") +
+          "\n";
+  }
+
+  // Snippet ATE
+  if (report.pooled_snippet_ate) {
+    md += "\n## " + std::to_string(report.pooled_snippet_ate->window) + "-frame snippet ATE\n\n";
+    md += "Protocol: " + SnippetAteProtocol(*report.pooled_snippet_ate) + ".\n\n";
+    md += Header({"sequence", "mean", "std", "windows", "skipped"});
+    for (const auto& s : report.sequences) {
+      if (!s.snippet_ate) continue;
+      md += Row({s.name, Cell(s.snippet_ate->mean), Cell(s.snippet_ate->std),
+                 std::to_string(s.snippet_ate->windows.size()),
+                 std::to_string(s.snippet_ate->skipped)});
+    }
+    if (many) {
+      const auto& p = *report.pooled_snippet_ate;
+      md += Row({"all", Cell(p.mean), Cell(p.std), std::to_string(p.windows.size()),
+                 std::to_string(p.skipped)});
+    }
+  }
+
+  // APE
+  bool any_ape = false;
+  for (const auto& s : report.sequences) any_ape = any_ape || s.ape.has_value();
+  if (any_ape) {
+    md += "\n## APE (alignment " + AlignmentName(o.alignment) + ")\n\n";
+    md += "Protocol: evo-ape: Umeyama " + AlignmentName(o.alignment) +
+          " alignment on positions; translation |p_est - p_ref| in m, rotation angle of "
+          "R_ref^T R_est in deg; std ddof 0.\n\n";
+    md += Header({"sequence", "pairs", "scale", "rmse (m)", "mean", "median", "std", "min", "max",
+                  "rot rmse (deg)", "rot mean", "rot max"});
+    for (const auto& s : report.sequences) {
+      if (!s.ape) continue;
+      const ErrorStats& t = s.ape->translation_stats;
+      const ErrorStats& r = s.ape->rotation_stats;
+      md += Row({s.name, std::to_string(t.count), Cell(s.ape->transform.scale), Cell(t.rmse),
+                 Cell(t.mean), Cell(t.median), Cell(t.std), Cell(t.min), Cell(t.max), Cell(r.rmse),
+                 Cell(r.mean), Cell(r.max)});
+    }
+  }
+  md += NotApplicableLines(report, "ape");
+
+  // RPE
+  bool any_rpe = false;
+  for (const auto& s : report.sequences) any_rpe = any_rpe || s.rpe.has_value();
+  if (any_rpe) {
+    md +=
+        "\n## RPE (delta " + FormatNumber(o.rpe.delta) + " " + DeltaUnitName(o.rpe.unit) + ")\n\n";
+    for (const auto& s : report.sequences) {
+      if (s.rpe) {
+        md += "Protocol: " + RpeProtocol(*s.rpe) + ".\n\n";
+        break;
+      }
+    }
+    md += Header({"sequence", "pairs", "t rmse (m)", "t mean", "t median", "t max",
+                  "rot rmse (deg)", "rot mean", "rot max"});
+    for (const auto& s : report.sequences) {
+      if (!s.rpe) continue;
+      const ErrorStats& t = s.rpe->translation_stats;
+      const ErrorStats& r = s.rpe->rotation_stats;
+      md += Row({s.name, std::to_string(t.count), Cell(t.rmse), Cell(t.mean), Cell(t.median),
+                 Cell(t.max), Cell(r.rmse), Cell(r.mean), Cell(r.max)});
+    }
+  }
+  md += NotApplicableLines(report, "rpe");
+
+  // KITTI
+  if (report.pooled_kitti) {
+    md += "\n## KITTI odometry t_rel / r_rel\n\n";
+    md += "Protocol: " + KittiProtocol(o.kitti) + ".\n\n";
+    md += Header({"sequence", "segments", "t_rel (%)", "r_rel (deg/100 m)", "skipped"});
+    for (const auto& s : report.sequences) {
+      if (!s.kitti) continue;
+      md += Row({s.name, std::to_string(s.kitti->segments.size()), Cell(s.kitti->t_rel_pct),
+                 Cell(s.kitti->r_rel_deg_per_100m), std::to_string(s.kitti->skipped)});
+    }
+    const KittiResult& p = *report.pooled_kitti;
+    if (many) {
+      md += Row({"all (pooled)", std::to_string(p.segments.size()), Cell(p.t_rel_pct),
+                 Cell(p.r_rel_deg_per_100m), std::to_string(p.skipped)});
+    }
+    md += "\nBy segment length" + std::string(many ? " (all sequences pooled)" : "") + ":\n\n";
+    md += Header({"length (m)", "segments", "t_rel (%)", "r_rel (deg/100 m)"});
+    for (const KittiBin& b : p.by_length) {
+      md += Row({FormatNumber(b.key), std::to_string(b.segments), Cell(b.t_rel_pct),
+                 Cell(b.r_rel_deg_per_100m)});
+    }
+    md +=
+        "\nBy speed (bins centred every 2 m/s, |v - c| < 2 m/s, overlapping; the devkit plots bins "
+        "with at least 3 segments):\n\n";
+    md += Header({"speed (m/s)", "speed (km/h)", "segments", "t_rel (%)", "r_rel (deg/100 m)"});
+    for (const KittiBin& b : p.by_speed) {
+      md += Row({FormatNumber(b.key), FormatNumber(b.key * 3.6), std::to_string(b.segments),
+                 Cell(b.t_rel_pct), Cell(b.r_rel_deg_per_100m)});
+    }
+  }
+  md += NotApplicableLines(report, "kitti");
+
+  // Smoothness
+  bool any_smooth = false;
+  for (const auto& s : report.sequences) any_smooth = any_smooth || s.smoothness.has_value();
+  if (any_smooth) {
+    md += "\n## Velocity-curve smoothness\n\n";
+    md += "Protocol: " + SmoothnessProtocol(o.smoothness) + ".\n\n";
+    const std::string a = FormatNumber(o.smoothness.accel_limit_mps2);
+    const std::string j = FormatNumber(o.smoothness.jerk_limit_mps3);
+    md += Header({"sequence", "speed rmse (m/s)", "yaw-rate rmse (deg/s)", "roughness gt (m/s)",
+                  "roughness pred (m/s)", "ratio", "|a|>" + a + " gt", "|a|>" + a + " pred",
+                  "|j|>" + j + " gt", "|j|>" + j + " pred"});
+    for (const auto& s : report.sequences) {
+      if (!s.smoothness) continue;
+      const SmoothnessResult& m = *s.smoothness;
+      auto pct = [](double share) {
+        return std::isnan(share) ? std::string("n/a") : FormatNumber(share * 100.0, 4) + "%";
+      };
+      md +=
+          Row({s.name, Cell(m.speed_rmse_mps), Cell(m.yaw_rate_rmse_dps), Cell(m.roughness_gt_mps),
+               Cell(m.roughness_pred_mps), Cell(m.roughness_ratio), pct(m.accel_share_gt),
+               pct(m.accel_share_pred), pct(m.jerk_share_gt), pct(m.jerk_share_pred)});
+    }
+  }
+  md += NotApplicableLines(report, "smoothness");
+  return md;
+}
+
+std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
+  std::map<std::string, std::string> files;
+  for (const auto& s : report.sequences) {
+    const std::string base = SafeName(s.name);
+    if (s.snippet_ate) {
+      std::string csv = "first_frame,ate,scale\n";
+      for (const auto& w : s.snippet_ate->windows) {
+        csv += std::to_string(w.first_frame) + "," + CsvNumber(w.ate) + "," + CsvNumber(w.scale) +
+               "\n";
+      }
+      files[base + "_snippets.csv"] = csv;
+    }
+    if (s.ape || s.smoothness) {
+      std::string csv =
+          "frame,time_s,ape_translation_m,ape_rotation_deg,speed_gt_mps,speed_pred_mps,"
+          "yaw_rate_gt_dps,yaw_rate_pred_dps,accel_gt_mps2,accel_pred_mps2,jerk_gt_mps3,jerk_pred_"
+          "mps3\n";
+      const double nan = std::nan("");
+      for (size_t k = 0; k < s.pair_frame_ids.size(); ++k) {
+        auto at = [k, nan](const std::vector<double>& v) { return k < v.size() ? v[k] : nan; };
+        const std::vector<double> none;
+        const SmoothnessResult* m = s.smoothness ? &*s.smoothness : nullptr;
+        csv += std::to_string(s.pair_frame_ids[k]) + "," + CsvNumber(s.pair_times_s[k]) + "," +
+               CsvNumber(s.ape ? at(s.ape->translation_m) : nan) + "," +
+               CsvNumber(s.ape ? at(s.ape->rotation_deg) : nan) + "," +
+               CsvNumber(m ? at(m->gt.speed_mps) : nan) + "," +
+               CsvNumber(m ? at(m->pred.speed_mps) : nan) + "," +
+               CsvNumber(m ? at(m->gt.yaw_rate_dps) : nan) + "," +
+               CsvNumber(m ? at(m->pred.yaw_rate_dps) : nan) + "," +
+               CsvNumber(m ? at(m->gt.accel_mps2) : nan) + "," +
+               CsvNumber(m ? at(m->pred.accel_mps2) : nan) + "," +
+               CsvNumber(m ? at(m->gt.jerk_mps3) : nan) + "," +
+               CsvNumber(m ? at(m->pred.jerk_mps3) : nan) + "\n";
+      }
+      files[base + "_frames.csv"] = csv;
+    }
+    if (s.rpe) {
+      std::string csv =
+          "first_pair,second_pair,first_frame,second_frame,translation_m,rotation_deg\n";
+      for (size_t k = 0; k < s.rpe->pairs.size(); ++k) {
+        const auto [i, j] = s.rpe->pairs[k];
+        csv += std::to_string(i) + "," + std::to_string(j) + "," +
+               std::to_string(s.pair_frame_ids[i]) + "," + std::to_string(s.pair_frame_ids[j]) +
+               "," + CsvNumber(s.rpe->translation_m[k]) + "," + CsvNumber(s.rpe->rotation_deg[k]) +
+               "\n";
+      }
+      files[base + "_rpe.csv"] = csv;
+    }
+    if (s.kitti) {
+      std::string csv = "first_frame,last_frame,length_m,speed_mps,t_err_pct,r_err_deg_per_100m\n";
+      for (const auto& g : s.kitti->segments) {
+        csv += std::to_string(g.first_frame) + "," + std::to_string(g.last_frame) + "," +
+               CsvNumber(g.length_m) + "," + CsvNumber(g.speed_mps) + "," +
+               CsvNumber(g.t_err * 100.0) + "," + CsvNumber(g.r_err * kRadToDeg * 100.0) + "\n";
+      }
+      files[base + "_segments.csv"] = csv;
+    }
+  }
+  return files;
+}
+
+}  // namespace idvo::evaluate

@@ -1,0 +1,328 @@
+#include "evaluate/trajectory_io.h"
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/text_parse.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+namespace idvo::evaluate {
+
+std::string FormatName(TrajectoryFormat format) {
+  switch (format) {
+    case TrajectoryFormat::kAuto:
+      return "auto";
+    case TrajectoryFormat::kKitti:
+      return "kitti";
+    case TrajectoryFormat::kKittiIndexed:
+      return "kitti13";
+    case TrajectoryFormat::kTum:
+      return "tum";
+    case TrajectoryFormat::kSnippets:
+      return "snippets";
+  }
+  return "unknown";
+}
+
+TrajectoryFormat ParseFormatName(const std::string& name) {
+  if (name == "auto") return TrajectoryFormat::kAuto;
+  if (name == "kitti" || name == "kitti12") return TrajectoryFormat::kKitti;
+  if (name == "kitti13") return TrajectoryFormat::kKittiIndexed;
+  if (name == "tum") return TrajectoryFormat::kTum;
+  if (name == "snippets" || name == "sfmlearner") return TrajectoryFormat::kSnippets;
+  throw InputError("unknown trajectory format \"" + name +
+                   "\" (expected auto, kitti, kitti13, tum or snippets)");
+}
+
+namespace {
+
+constexpr const char* kColumnsExpected =
+    "expected 12 numbers (KITTI), 13 (KITTI with a leading frame index) or 8 (TUM: timestamp "
+    "tx ty tz qx qy qz qw)";
+
+size_t ColumnsOf(TrajectoryFormat format) {
+  switch (format) {
+    case TrajectoryFormat::kKitti:
+      return 12;
+    case TrajectoryFormat::kKittiIndexed:
+      return 13;
+    case TrajectoryFormat::kTum:
+      return 8;
+    default:
+      return 0;
+  }
+}
+
+std::string Describe(TrajectoryFormat format) {
+  switch (format) {
+    case TrajectoryFormat::kKitti:
+      return "12 numbers (KITTI)";
+    case TrajectoryFormat::kKittiIndexed:
+      return "13 numbers (KITTI with frame index)";
+    case TrajectoryFormat::kTum:
+      return "8 numbers (TUM: timestamp tx ty tz qx qy qz qw)";
+    default:
+      return "?";
+  }
+}
+
+TrajectoryFormat FormatFromColumns(size_t columns, const std::string& path, int line) {
+  if (columns == 12) return TrajectoryFormat::kKitti;
+  if (columns == 13) return TrajectoryFormat::kKittiIndexed;
+  if (columns == 8) return TrajectoryFormat::kTum;
+  throw InputError(path, line,
+                   std::string(kColumnsExpected) + ", found " + std::to_string(columns));
+}
+
+void CheckRotation(const Eigen::Matrix3d& rotation, const std::string& path, int line) {
+  const double error = OrthonormalityError(rotation);
+  if (!(error <= kMaxOrthonormalityError)) {
+    char message[160];
+    std::snprintf(message, sizeof(message),
+                  "rotation is not orthonormal (max |R^T R - I| = %.3g, expected below %.0e)",
+                  error, kMaxOrthonormalityError);
+    throw InputError(path, line, message);
+  }
+  if (rotation.determinant() <= 0) {
+    throw InputError(path, line, "rotation has determinant <= 0 (a reflection, not a rotation)");
+  }
+}
+
+// Parses a TUM line `t tx ty tz qx qy qz qw` (fields already split).
+Pose ParseTumPose(const std::vector<std::string_view>& fields, const std::string& path, int line,
+                  double* timestamp) {
+  double v[8];
+  static const char* kNames[8] = {"timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
+  for (int i = 0; i < 8; ++i) v[i] = ParseDouble(fields[i], path, line, kNames[i]);
+  const double norm = std::sqrt(v[4] * v[4] + v[5] * v[5] + v[6] * v[6] + v[7] * v[7]);
+  if (!(std::abs(norm - 1.0) <= 1e-2)) {
+    char message[160];
+    std::snprintf(message, sizeof(message),
+                  "quaternion (qx qy qz qw) has norm %.4g, expected a unit quaternion", norm);
+    throw InputError(path, line, message);
+  }
+  *timestamp = v[0];
+  return MakePose(RotationFromQuaternion(v[4], v[5], v[6], v[7]),
+                  Eigen::Vector3d(v[1], v[2], v[3]));
+}
+
+Pose ParseKittiPose(const std::vector<std::string_view>& fields, size_t offset,
+                    const std::string& path, int line) {
+  Pose pose = Pose::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      const size_t k = offset + static_cast<size_t>(r * 4 + c);
+      pose(r, c) = ParseDouble(fields[k], path, line, "column " + std::to_string(k + 1));
+    }
+  }
+  CheckRotation(pose.topLeftCorner<3, 3>(), path, line);
+  return pose;
+}
+
+int64_t ParseFrameIndex(std::string_view token, const std::string& path, int line) {
+  int64_t index = 0;
+  if (!TryParseInt64(token, &index)) {
+    double value = 0;
+    if (!TryParseDouble(token, &value) || value != std::floor(value) || std::abs(value) > 1e15) {
+      throw InputError(
+          path, line,
+          "column 1: expected a frame index (integer), found \"" + std::string(token) + "\"");
+    }
+    index = static_cast<int64_t>(value);
+  }
+  if (index < 0) {
+    throw InputError(path, line, "frame index " + std::to_string(index) + " is negative");
+  }
+  return index;
+}
+
+Trajectory ParseTrajectory(const std::string& content, const std::string& path,
+                           TrajectoryFormat format) {
+  Trajectory trajectory;
+  trajectory.path = path;
+  LineReader reader(content);
+  TextLine line;
+  std::vector<std::string_view> fields;
+  int first_line = 0;
+  while (reader.Next(&line)) {
+    if (IsBlankOrComment(line.text)) continue;
+    SplitFields(line.text, &fields);
+    if (format == TrajectoryFormat::kAuto) {
+      format = FormatFromColumns(fields.size(), path, line.number);
+    }
+    if (first_line == 0) first_line = line.number;
+    if (fields.size() != ColumnsOf(format)) {
+      throw InputError(path, line.number,
+                       "expected " + Describe(format) + " as on line " +
+                           std::to_string(first_line) + ", found " + std::to_string(fields.size()) +
+                           " fields");
+    }
+    switch (format) {
+      case TrajectoryFormat::kKitti:
+        trajectory.frame_ids.push_back(static_cast<int64_t>(trajectory.size()));
+        trajectory.world_from_cam.push_back(ParseKittiPose(fields, 0, path, line.number));
+        break;
+      case TrajectoryFormat::kKittiIndexed: {
+        const int64_t index = ParseFrameIndex(fields[0], path, line.number);
+        if (!trajectory.frame_ids.empty() && index <= trajectory.frame_ids.back()) {
+          throw InputError(path, line.number,
+                           "frame index " + std::to_string(index) +
+                               " does not increase (previous " +
+                               std::to_string(trajectory.frame_ids.back()) + ")");
+        }
+        trajectory.frame_ids.push_back(index);
+        trajectory.world_from_cam.push_back(ParseKittiPose(fields, 1, path, line.number));
+        break;
+      }
+      case TrajectoryFormat::kTum: {
+        double stamp = 0;
+        Pose pose = ParseTumPose(fields, path, line.number, &stamp);
+        if (!trajectory.timestamps_s.empty() && stamp <= trajectory.timestamps_s.back()) {
+          char message[128];
+          std::snprintf(message, sizeof(message),
+                        "timestamp %.9g does not increase (previous %.9g)", stamp,
+                        trajectory.timestamps_s.back());
+          throw InputError(path, line.number, message);
+        }
+        trajectory.frame_ids.push_back(static_cast<int64_t>(trajectory.size()));
+        trajectory.timestamps_s.push_back(stamp);
+        trajectory.world_from_cam.push_back(pose);
+        break;
+      }
+      default:
+        throw InputError(path, 0, "is a snippet folder format, not a trajectory file");
+    }
+  }
+  if (trajectory.world_from_cam.empty()) {
+    throw InputError(path, 0, std::string("contains no poses (") + kColumnsExpected + ")");
+  }
+  trajectory.format = format;
+  return trajectory;
+}
+
+}  // namespace
+
+TrajectoryFormat DetectFormat(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return TrajectoryFormat::kSnippets;
+  const std::string content = ReadTextFile(path);
+  LineReader reader(content);
+  TextLine line;
+  std::vector<std::string_view> fields;
+  while (reader.Next(&line)) {
+    if (IsBlankOrComment(line.text)) continue;
+    SplitFields(line.text, &fields);
+    return FormatFromColumns(fields.size(), path, line.number);
+  }
+  throw InputError(path, 0, std::string("contains no poses (") + kColumnsExpected + ")");
+}
+
+Trajectory ReadTrajectory(const std::string& path, TrajectoryFormat format) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw InputError(path, 0,
+                     "is a folder; a full trajectory file was expected here (snippet folders "
+                     "are read as predictions for the snippet ATE)");
+  }
+  if (format == TrajectoryFormat::kSnippets) {
+    throw InputError(path, 0, "--format snippets needs a folder of %06d.txt snippet files");
+  }
+  return ParseTrajectory(ReadTextFile(path), path, format);
+}
+
+SnippetSet ReadSnippetFolder(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    throw InputError(folder, 0, "is not a folder (expected SfMLearner snippet files %06d.txt)");
+  }
+  SnippetSet set;
+  set.path = folder;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".txt") continue;
+    const std::string stem = entry.path().stem().string();
+    if (stem.empty() || !std::all_of(stem.begin(), stem.end(), ::isdigit)) continue;
+    const std::string path = entry.path().string();
+    Trajectory poses = ParseTrajectory(ReadTextFile(path), path, TrajectoryFormat::kTum);
+    Snippet snippet;
+    snippet.first_frame = std::stoll(stem);
+    snippet.timestamps_s = std::move(poses.timestamps_s);
+    snippet.first_from_cam = std::move(poses.world_from_cam);
+    snippet.path = path;
+    set.snippets.push_back(std::move(snippet));
+  }
+  if (set.snippets.empty()) {
+    throw InputError(folder, 0, "contains no snippet files (expected %06d.txt in TUM format)");
+  }
+  std::sort(set.snippets.begin(), set.snippets.end(),
+            [](const Snippet& a, const Snippet& b) { return a.first_frame < b.first_frame; });
+  return set;
+}
+
+std::vector<double> ReadTimes(const std::string& path) {
+  const std::string content = ReadTextFile(path);
+  LineReader reader(content);
+  TextLine line;
+  std::vector<std::string_view> fields;
+  std::vector<double> times;
+  while (reader.Next(&line)) {
+    if (IsBlankOrComment(line.text)) continue;
+    SplitFields(line.text, &fields);
+    if (fields.size() != 1) {
+      throw InputError(path, line.number,
+                       "expected one time in seconds per line, found " +
+                           std::to_string(fields.size()) + " fields");
+    }
+    const double t = ParseDouble(fields[0], path, line.number, "time");
+    if (!times.empty() && t <= times.back()) {
+      throw InputError(path, line.number, "time does not increase");
+    }
+    times.push_back(t);
+  }
+  if (times.empty()) throw InputError(path, 0, "contains no times (expected one per line)");
+  return times;
+}
+
+std::string FormatKitti(const Trajectory& trajectory, bool with_index) {
+  std::string out;
+  out.reserve(trajectory.size() * 12 * 26);
+  char buffer[40];
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    if (with_index) {
+      out += std::to_string(trajectory.frame_ids.empty() ? static_cast<int64_t>(i)
+                                                         : trajectory.frame_ids[i]);
+      out += ' ';
+    }
+    const Pose& pose = trajectory.world_from_cam[i];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        std::snprintf(buffer, sizeof(buffer), "%.17g", pose(r, c));
+        out += buffer;
+        out += (r == 2 && c == 3) ? '\n' : ' ';
+      }
+    }
+  }
+  return out;
+}
+
+std::string FormatTum(const Trajectory& trajectory) {
+  std::string out;
+  char buffer[256];
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    const Pose& pose = trajectory.world_from_cam[i];
+    Eigen::Quaterniond q(Eigen::Matrix3d(pose.topLeftCorner<3, 3>()));
+    q.normalize();
+    const double stamp =
+        trajectory.timestamps_s.empty() ? static_cast<double>(i) * 0.1 : trajectory.timestamps_s[i];
+    std::snprintf(buffer, sizeof(buffer), "%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                  stamp, pose(0, 3), pose(1, 3), pose(2, 3), q.x(), q.y(), q.z(), q.w());
+    out += buffer;
+  }
+  return out;
+}
+
+}  // namespace idvo::evaluate

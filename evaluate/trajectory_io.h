@@ -1,0 +1,36 @@
+#pragma once
+
+#include "evaluate/trajectory.h"
+
+#include <string>
+#include <vector>
+
+namespace idvo::evaluate {
+
+// Detects the format of `path`: a folder is a snippet folder; a file is classified by the
+// column count of its first data line (12 KITTI, 13 KITTI with index, 8 TUM). Throws
+// InputError naming the file and line when no format fits.
+TrajectoryFormat DetectFormat(const std::string& path);
+
+// Reads a full trajectory (not a snippet folder). Every data line must have the format's
+// column count and finite numbers, every rotation must be orthonormal to 1e-3 with
+// determinant > 0, KITTI-13 indices and TUM stamps must increase strictly. Any violation
+// throws InputError `path:line: what was expected`.
+Trajectory ReadTrajectory(const std::string& path,
+                          TrajectoryFormat format = TrajectoryFormat::kAuto);
+
+// Reads an SfMLearner snippet folder: every `<digits>.txt` file is one snippet in TUM format.
+SnippetSet ReadSnippetFolder(const std::string& folder);
+
+// Reads a KITTI `times.txt` (one time in seconds per line), strictly increasing.
+std::vector<double> ReadTimes(const std::string& path);
+
+// Serialises a trajectory as KITTI 12 columns (or 13 with `with_index`), `%.9e` numbers,
+// or as TUM lines (needs timestamps). Used by tests and by later stages' writers.
+std::string FormatKitti(const Trajectory& trajectory, bool with_index = false);
+std::string FormatTum(const Trajectory& trajectory);
+
+// The largest deviation from orthonormality a rotation read from a file may have.
+inline constexpr double kMaxOrthonormalityError = 1e-3;
+
+}  // namespace idvo::evaluate

@@ -1,0 +1,10 @@
+#pragma once
+
+// The JSON Schemas of schemas/*.schema.json, embedded in the binary so that installed tools
+// validate without the source tree.
+namespace idvo::schemas {
+
+// schemas/pose_metrics.schema.json: the document `idvo evaluate pose --json` writes.
+extern const char* const kPoseMetrics;
+
+}  // namespace idvo::schemas

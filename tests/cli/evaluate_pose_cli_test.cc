@@ -1,0 +1,196 @@
+#include "cli/cli.h"
+#include "common/json_schema.h"
+#include "schemas/schemas.h"
+#include "tests/test_support.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace idvo::cli {
+namespace {
+
+using testing::TempDir;
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+CliRun Idvo(const std::vector<std::string>& args) {
+  std::ostringstream out, err;
+  CliRun r;
+  r.code = RunCli(args, out, err);
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+// One line on stderr, starting with "idvo: error: <location>" and mentioning `part`.
+void ExpectOneLineError(const CliRun& r, const std::string& location, const std::string& part) {
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("idvo: error: " + location, 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(part), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+class EvaluatePoseCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    gt_ = dir_.Write("gt.txt", testing::KittiText(testing::CarTrajectory(200, 1)));
+    auto pred = testing::CarTrajectory(200, 1);
+    for (size_t i = 0; i < pred.size(); ++i)
+      pred[i](0, 3) += 0.01 * std::sin(0.3 * static_cast<double>(i));
+    pred_ = dir_.Write("pred.txt", testing::KittiText(pred));
+  }
+  // Asserts that no output of a failed run exists, not even a temporary file.
+  void ExpectNoOutputs() {
+    EXPECT_FALSE(fs::exists(dir_.File("out.json")));
+    EXPECT_FALSE(fs::exists(dir_.File("csv")));
+    for (const auto& entry : fs::directory_iterator(dir_.path())) {
+      EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+    }
+  }
+  CliRun Evaluate(const std::string& pred) {
+    return Idvo({"evaluate", "pose", "--gt", gt_, "--pred", pred, "--json", dir_.File("out.json"),
+                 "--csv-dir", dir_.File("csv")});
+  }
+  TempDir dir_;
+  std::string gt_;
+  std::string pred_;
+};
+
+TEST_F(EvaluatePoseCli, PrintsTablesAndWritesValidJsonAndCsv) {
+  const CliRun r = Evaluate(pred_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("## 5-frame snippet ATE"), std::string::npos);
+  EXPECT_NE(r.out.find("## KITTI odometry t_rel / r_rel"), std::string::npos);
+  const auto doc = nlohmann::json::parse(testing::ReadAll(dir_.File("out.json")));
+  const JsonSchema schema(nlohmann::json::parse(schemas::kPoseMetrics));
+  const auto errors = schema.Validate(doc);
+  EXPECT_TRUE(errors.empty()) << errors.front();
+  EXPECT_TRUE(fs::exists(dir_.File("csv/gt_frames.csv")));
+  EXPECT_TRUE(fs::exists(dir_.File("csv/gt_segments.csv")));
+}
+
+TEST_F(EvaluatePoseCli, NeverOverwritesWithoutForce) {
+  ASSERT_EQ(Evaluate(pred_).code, 0);
+  const std::string before = testing::ReadAll(dir_.File("out.json"));
+  const CliRun again = Evaluate(pred_);
+  ExpectOneLineError(again, dir_.File("out.json"), "already exists; pass --force");
+  EXPECT_EQ(testing::ReadAll(dir_.File("out.json")), before);
+  const CliRun forced =
+      Idvo({"evaluate", "pose", "--gt", gt_, "--pred", pred_, "--json", dir_.File("out.json"),
+            "--csv-dir", dir_.File("csv"), "--force", "--align", "se3"});
+  EXPECT_EQ(forced.code, 0) << forced.err;
+  EXPECT_NE(testing::ReadAll(dir_.File("out.json")), before);
+}
+
+TEST_F(EvaluatePoseCli, MissingFile) {
+  ExpectOneLineError(Evaluate(dir_.File("nope.txt")), dir_.File("nope.txt") + ": ", "cannot open");
+  ExpectNoOutputs();
+}
+
+TEST_F(EvaluatePoseCli, EmptyFile) {
+  ExpectOneLineError(Evaluate(dir_.Write("empty.txt", "")), dir_.File("empty.txt") + ": ",
+                     "contains no poses");
+  ExpectNoOutputs();
+}
+
+TEST_F(EvaluatePoseCli, WrongColumnCount) {
+  std::string text = testing::ReadAll(pred_);
+  const size_t second = text.find('\n') + 1;
+  text.insert(text.find('\n', second), " 7");
+  ExpectOneLineError(Evaluate(dir_.Write("bad.txt", text)),
+                     dir_.File("bad.txt") + ":2: ", "found 13 fields");
+  ExpectNoOutputs();
+}
+
+TEST_F(EvaluatePoseCli, NonNumericAndNonFiniteValues) {
+  std::string text = testing::ReadAll(pred_);
+  std::string nan_text = text;
+  nan_text.replace(0, nan_text.find(' '), "NaN");
+  ExpectOneLineError(Evaluate(dir_.Write("nan.txt", nan_text)),
+                     dir_.File("nan.txt") + ":1: ", "finite number");
+  std::string word = text;
+  word.replace(0, word.find(' '), "one");
+  ExpectOneLineError(Evaluate(dir_.Write("word.txt", word)),
+                     dir_.File("word.txt") + ":1: ", "\"one\"");
+  ExpectNoOutputs();
+}
+
+TEST_F(EvaluatePoseCli, RotationFarFromOrthonormal) {
+  std::string text = testing::ReadAll(pred_);
+  text.replace(0, text.find(' '), "1.5");
+  ExpectOneLineError(Evaluate(dir_.Write("rot.txt", text)),
+                     dir_.File("rot.txt") + ":1: ", "not orthonormal");
+  ExpectNoOutputs();
+}
+
+TEST_F(EvaluatePoseCli, DifferentLengthsWhereTheProtocolNeedsEqual) {
+  std::string text = testing::ReadAll(pred_);
+  text.erase(text.rfind('\n', text.size() - 2) + 1);
+  ExpectOneLineError(Evaluate(dir_.Write("short.txt", text)), dir_.File("short.txt") + ": ",
+                     "has 199 poses but the ground truth");
+  ExpectNoOutputs();
+}
+
+TEST_F(EvaluatePoseCli, TimestampsThatAssociateNothing) {
+  const std::string gt = dir_.Write(
+      "gt.tum", "1.0 0 0 0 0 0 0 1\n1.1 0 0 1 0 0 0 1\n1.2 0 0 2 0 0 0 1\n1.3 0 0 3 0 0 0 1\n");
+  const std::string pred = dir_.Write("pred.tum", "5.0 0 0 0 0 0 0 1\n5.1 0 0 1 0 0 0 1\n");
+  const CliRun r =
+      Idvo({"evaluate", "pose", "--gt", gt, "--pred", pred, "--json", dir_.File("out.json")});
+  ExpectOneLineError(r, pred + ": ", "no timestamp associates");
+  ExpectNoOutputs();
+}
+
+TEST_F(EvaluatePoseCli, BadFlagsAreUsageErrors) {
+  const CliRun r = Idvo({"evaluate", "pose", "--gt", gt_, "--pred", pred_, "--align", "affine"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(r.err.empty());
+  const CliRun contradiction =
+      Idvo({"evaluate", "pose", "--gt", gt_, "--pred", pred_, "--gt-dir", "x"});
+  EXPECT_EQ(contradiction.code, 1);
+  EXPECT_NE(contradiction.err.find("not both"), std::string::npos);
+  EXPECT_EQ(Idvo({}).code, 2);
+}
+
+TEST_F(EvaluatePoseCli, ManySequencesWithTheDirectoryForm) {
+  dir_.Write("gt_dir/09.txt", testing::ReadAll(gt_));
+  dir_.Write("gt_dir/10.txt", testing::ReadAll(gt_));
+  dir_.Write("pred_dir/09.txt", testing::ReadAll(pred_));
+  dir_.Write("pred_dir/10.txt", testing::ReadAll(gt_));
+  const CliRun r =
+      Idvo({"evaluate", "pose", "--gt-dir", dir_.File("gt_dir"), "--pred-dir",
+            dir_.File("pred_dir"), "--sequences", "09,10", "--delta", "5", "--delta-unit", "m"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| 09 |"), std::string::npos);
+  EXPECT_NE(r.out.find("| 10 |"), std::string::npos);
+  EXPECT_NE(r.out.find("| all |"), std::string::npos);
+  EXPECT_NE(r.out.find("| all (pooled) |"), std::string::npos);
+}
+
+TEST_F(EvaluatePoseCli, ConfigFileSetsFlags) {
+  const std::string config =
+      dir_.Write("eval.toml", "[evaluate.pose]\nalign = \"none\"\nwindow = 3\n");
+  const CliRun r = Idvo({"--config", config, "evaluate", "pose", "--gt", gt_, "--pred", pred_});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("## 3-frame snippet ATE"), std::string::npos);
+  EXPECT_NE(r.out.find("## APE (alignment none)"), std::string::npos);
+}
+
+TEST(VersionCli, PrintsTheVersion) {
+  const CliRun r = Idvo({"version"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out.rfind("idvo 0.", 0), 0u) << r.out;
+}
+
+}  // namespace
+}  // namespace idvo::cli

@@ -1,0 +1,94 @@
+#include "common/file_io.h"
+
+#include "common/error.h"
+#include "tests/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+namespace idvo {
+namespace {
+
+TEST(ReadTextFile, ReadsContent) {
+  testing::TempDir dir;
+  const std::string path = dir.Write("a.txt", "hello\nworld\n");
+  EXPECT_EQ(ReadTextFile(path), "hello\nworld\n");
+}
+
+TEST(ReadTextFile, MissingFileNamesThePath) {
+  testing::TempDir dir;
+  try {
+    ReadTextFile(dir.File("missing.txt"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.txt: cannot open"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(ReadTextFile, RejectsDirectory) {
+  testing::TempDir dir;
+  EXPECT_THROW(ReadTextFile(dir.path()), InputError);
+}
+
+TEST(CheckOutputPath, RefusesExistingWithoutForce) {
+  testing::TempDir dir;
+  const std::string path = dir.Write("out.json", "{}");
+  EXPECT_THROW(CheckOutputPath(path, false), InputError);
+  EXPECT_NO_THROW(CheckOutputPath(path, true));
+  EXPECT_NO_THROW(CheckOutputPath(dir.File("new.json"), false));
+}
+
+TEST(WriteFileAtomic, WritesAndLeavesNoTemporary) {
+  testing::TempDir dir;
+  const std::string path = dir.File("sub/out.txt");
+  WriteFileAtomic(path, "data");
+  EXPECT_EQ(ReadTextFile(path), "data");
+  WriteFileAtomic(path, "new");
+  EXPECT_EQ(ReadTextFile(path), "new");
+  size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(dir.File("sub"))) {
+    (void)entry;
+    ++files;
+  }
+  EXPECT_EQ(files, 1u);
+}
+
+TEST(StagedDirectory, AppearsOnlyOnCommit) {
+  testing::TempDir dir;
+  const std::string path = dir.File("csv");
+  {
+    StagedDirectory staged(path, false);
+    staged.Write("a.csv", "1\n");
+    EXPECT_FALSE(fs::exists(path));
+    staged.Commit();
+  }
+  EXPECT_EQ(ReadTextFile(path + "/a.csv"), "1\n");
+}
+
+TEST(StagedDirectory, AbandonedStagingLeavesNothing) {
+  testing::TempDir dir;
+  {
+    StagedDirectory staged(dir.File("csv"), false);
+    staged.Write("a.csv", "1\n");
+  }
+  EXPECT_TRUE(fs::is_empty(dir.path()));
+}
+
+TEST(StagedDirectory, ReplacesOnlyWithForce) {
+  testing::TempDir dir;
+  const std::string path = dir.File("csv");
+  dir.Write("csv/old.csv", "old");
+  EXPECT_THROW(StagedDirectory(path, false), InputError);
+  StagedDirectory staged(path, true);
+  staged.Write("new.csv", "new");
+  staged.Commit();
+  EXPECT_FALSE(fs::exists(path + "/old.csv"));
+  EXPECT_EQ(ReadTextFile(path + "/new.csv"), "new");
+}
+
+}  // namespace
+}  // namespace idvo

@@ -1,0 +1,77 @@
+#include "common/json_schema.h"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+namespace idvo {
+namespace {
+
+using nlohmann::json;
+
+const json kSchema = json::parse(R"({
+  "type": "object",
+  "required": ["name", "values"],
+  "additionalProperties": false,
+  "properties": {
+    "name": {"type": "string", "minLength": 1, "pattern": "^[a-z]+$"},
+    "kind": {"enum": ["a", "b"]},
+    "values": {"type": "array", "minItems": 1, "items": {"$ref": "#/$defs/value"}},
+    "version": {"const": 1}
+  },
+  "$defs": {"value": {"type": ["number", "null"], "minimum": 0}}
+})");
+
+TEST(JsonSchema, AcceptsValidDocument) {
+  JsonSchema schema(kSchema);
+  EXPECT_TRUE(
+      schema.Validate(json::parse(R"({"name": "abc", "values": [1, 2.5, null], "version": 1})"))
+          .empty());
+}
+
+TEST(JsonSchema, ReportsEachViolationWithPointer) {
+  JsonSchema schema(kSchema);
+  const auto errors = schema.Validate(json::parse(
+      R"({"name": "ABC", "kind": "c", "values": [-1, "x"], "extra": 1, "version": 2})"));
+  ASSERT_EQ(errors.size(), 6u);
+  auto has = [&](const std::string& prefix) {
+    for (const auto& e : errors) {
+      if (e.rfind(prefix, 0) == 0) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has("/name:"));
+  EXPECT_TRUE(has("/kind:"));
+  EXPECT_TRUE(has("/values/0:"));
+  EXPECT_TRUE(has("/values/1:"));
+  EXPECT_TRUE(has("/extra:"));
+  EXPECT_TRUE(has("/version:"));
+}
+
+TEST(JsonSchema, ReportsMissingRequired) {
+  JsonSchema schema(kSchema);
+  const auto errors = schema.Validate(json::parse(R"({"name": "abc"})"));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("values"), std::string::npos);
+}
+
+TEST(JsonSchema, IntegerTypeAcceptsWholeFloatsOnly) {
+  JsonSchema schema(json::parse(R"({"type": "integer"})"));
+  EXPECT_TRUE(schema.Validate(json(3)).empty());
+  EXPECT_TRUE(schema.Validate(json(3.0)).empty());
+  EXPECT_FALSE(schema.Validate(json(3.5)).empty());
+}
+
+TEST(JsonSchema, OneOfNeedsExactlyOne) {
+  JsonSchema schema(json::parse(R"({"oneOf": [{"type": "number"}, {"minimum": 0}]})"));
+  EXPECT_TRUE(schema.Validate(json(-1)).empty());
+  EXPECT_FALSE(schema.Validate(json(1)).empty());  // both match
+}
+
+TEST(JsonSchema, UnknownKeywordIsRejected) {
+  JsonSchema schema(json::parse(R"({"patternProperties": {}})"));
+  EXPECT_THROW(schema.Validate(json::object()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace idvo

@@ -1,0 +1,73 @@
+#include "common/text_parse.h"
+
+#include "common/error.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace idvo {
+namespace {
+
+TEST(LineReader, NumbersLinesAndStripsCarriageReturns) {
+  LineReader reader("a\r\nb\n\nc");
+  TextLine line;
+  std::vector<std::pair<int, std::string>> seen;
+  while (reader.Next(&line)) seen.emplace_back(line.number, std::string(line.text));
+  ASSERT_EQ(seen.size(), 4u);
+  EXPECT_EQ(seen[0], std::make_pair(1, std::string("a")));
+  EXPECT_EQ(seen[1], std::make_pair(2, std::string("b")));
+  EXPECT_EQ(seen[2], std::make_pair(3, std::string("")));
+  EXPECT_EQ(seen[3], std::make_pair(4, std::string("c")));
+}
+
+TEST(SplitFields, AcceptsSpacesTabsAndCommas) {
+  std::vector<std::string_view> fields;
+  SplitFields("  1.5\t2 ,3,,4  ", &fields);
+  ASSERT_EQ(fields.size(), 4u);
+  EXPECT_EQ(fields[0], "1.5");
+  EXPECT_EQ(fields[3], "4");
+}
+
+TEST(IsBlankOrComment, RecognisesCommentsAndBlanks) {
+  EXPECT_TRUE(IsBlankOrComment(""));
+  EXPECT_TRUE(IsBlankOrComment("  \t"));
+  EXPECT_TRUE(IsBlankOrComment("# timestamp tx ty"));
+  EXPECT_FALSE(IsBlankOrComment("1 2 3"));
+}
+
+TEST(TryParseDouble, AcceptsOnlyWholeFiniteNumbers) {
+  double v = 0;
+  EXPECT_TRUE(TryParseDouble("1.000000e+00", &v));
+  EXPECT_EQ(v, 1.0);
+  EXPECT_TRUE(TryParseDouble("+2.5", &v));
+  EXPECT_EQ(v, 2.5);
+  EXPECT_TRUE(TryParseDouble("-4.440892e-16", &v));
+  EXPECT_FALSE(TryParseDouble("nan", &v));
+  EXPECT_FALSE(TryParseDouble("inf", &v));
+  EXPECT_FALSE(TryParseDouble("-inf", &v));
+  EXPECT_FALSE(TryParseDouble("1.0x", &v));
+  EXPECT_FALSE(TryParseDouble("", &v));
+  EXPECT_FALSE(TryParseDouble("1e999", &v));
+}
+
+TEST(ParseDouble, ThrowsWithFileLineAndToken) {
+  try {
+    ParseDouble("abc", "f.txt", 7, "column 3");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "f.txt:7: column 3: expected a finite number, found \"abc\"");
+  }
+}
+
+TEST(SplitList, DropsEmptyItemsAndTrims) {
+  EXPECT_EQ(SplitList("09, 10,,"), (std::vector<std::string>{"09", "10"}));
+}
+
+TEST(FormatNumber, UsesSignificantDigits) {
+  EXPECT_EQ(FormatNumber(0.0123456789, 3), "0.0123");
+  EXPECT_EQ(FormatNumber(std::nan(""), 3), "n/a");
+}
+
+}  // namespace
+}  // namespace idvo
