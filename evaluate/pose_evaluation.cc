@@ -116,10 +116,10 @@ struct SequenceInput {
 };
 
 // KITTI odometry layout: <root>/poses/NN.txt next to <root>/sequences/NN/times.txt.
-std::string DiscoverTimes(const std::string& gt_path, const std::string& name) {
+std::string DiscoverTimes(const std::string& gt_path) {
   const fs::path gt(gt_path);
   if (gt.parent_path().filename() != "poses") return "";
-  const fs::path candidate = gt.parent_path().parent_path() / "sequences" / name / "times.txt";
+  const fs::path candidate = gt.parent_path().parent_path() / "sequences" / gt.stem() / "times.txt";
   std::error_code ec;
   return fs::is_regular_file(candidate, ec) ? candidate.string() : "";
 }
@@ -132,8 +132,7 @@ std::vector<SequenceInput> ResolveInputs(const PoseEvalOptions& options) {
     in.name = options.name.empty() ? fs::path(options.gt_path).stem().string() : options.name;
     in.gt_path = options.gt_path;
     in.pred_path = options.pred_path;
-    in.times_path =
-        options.times_path.empty() ? DiscoverTimes(in.gt_path, in.name) : options.times_path;
+    in.times_path = options.times_path.empty() ? DiscoverTimes(in.gt_path) : options.times_path;
     inputs.push_back(in);
     return inputs;
   }
@@ -159,7 +158,7 @@ std::vector<SequenceInput> ResolveInputs(const PoseEvalOptions& options) {
                              " or " + flat.string() + ")");
       }
     } else {
-      in.times_path = DiscoverTimes(in.gt_path, seq);
+      in.times_path = DiscoverTimes(in.gt_path);
     }
     inputs.push_back(in);
   }

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -164,11 +165,26 @@ std::string NotApplicableLines(const PoseReport& report, const std::string& metr
 
 // ---- CSV ----
 
-std::string CsvNumber(double v) {
-  if (!std::isfinite(v)) return "";
-  char buffer[40];
-  std::snprintf(buffer, sizeof(buffer), "%.10g", v);
-  return buffer;
+// Appends the shortest decimal that reads back as exactly `v` (std::to_chars); undefined
+// values are empty fields. `separator` follows the field.
+void AppendCsv(std::string* out, double v, char separator) {
+  if (std::isfinite(v)) {
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
+    out->append(buffer, result.ptr);
+  }
+  out->push_back(separator);
+}
+
+void AppendCsv(std::string* out, int64_t v, char separator) {
+  char buffer[24];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
+  out->append(buffer, result.ptr);
+  out->push_back(separator);
+}
+
+void AppendCsv(std::string* out, size_t v, char separator) {
+  AppendCsv(out, static_cast<int64_t>(v), separator);
 }
 
 std::string SafeName(const std::string& name) {
@@ -335,60 +351,73 @@ std::string PoseReportMarkdown(const PoseReport& report) {
 
 std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
   std::map<std::string, std::string> files;
+  const double nan = std::nan("");
   for (const auto& s : report.sequences) {
     const std::string base = SafeName(s.name);
     if (s.snippet_ate) {
       std::string csv = "first_frame,ate,scale\n";
+      csv.reserve(s.snippet_ate->windows.size() * 48);
       for (const auto& w : s.snippet_ate->windows) {
-        csv += std::to_string(w.first_frame) + "," + CsvNumber(w.ate) + "," + CsvNumber(w.scale) +
-               "\n";
+        AppendCsv(&csv, w.first_frame, ',');
+        AppendCsv(&csv, w.ate, ',');
+        AppendCsv(&csv, w.scale, '\n');
       }
-      files[base + "_snippets.csv"] = csv;
+      files[base + "_snippets.csv"] = std::move(csv);
     }
     if (s.ape || s.smoothness) {
       std::string csv =
           "frame,time_s,ape_translation_m,ape_rotation_deg,speed_gt_mps,speed_pred_mps,"
-          "yaw_rate_gt_dps,yaw_rate_pred_dps,accel_gt_mps2,accel_pred_mps2,jerk_gt_mps3,jerk_pred_"
-          "mps3\n";
-      const double nan = std::nan("");
+          "yaw_rate_gt_dps,yaw_rate_pred_dps,accel_gt_mps2,accel_pred_mps2,jerk_gt_mps3,"
+          "jerk_pred_mps3\n";
+      csv.reserve(s.pair_frame_ids.size() * 200);
+      const SmoothnessResult* m = s.smoothness ? &*s.smoothness : nullptr;
+      const std::vector<double> none;
+      const auto& ape_t = s.ape ? s.ape->translation_m : none;
+      const auto& ape_r = s.ape ? s.ape->rotation_deg : none;
+      const std::vector<const std::vector<double>*> curves = {
+          m ? &m->gt.speed_mps : &none,    m ? &m->pred.speed_mps : &none,
+          m ? &m->gt.yaw_rate_dps : &none, m ? &m->pred.yaw_rate_dps : &none,
+          m ? &m->gt.accel_mps2 : &none,   m ? &m->pred.accel_mps2 : &none,
+          m ? &m->gt.jerk_mps3 : &none,    m ? &m->pred.jerk_mps3 : &none};
       for (size_t k = 0; k < s.pair_frame_ids.size(); ++k) {
-        auto at = [k, nan](const std::vector<double>& v) { return k < v.size() ? v[k] : nan; };
-        const std::vector<double> none;
-        const SmoothnessResult* m = s.smoothness ? &*s.smoothness : nullptr;
-        csv += std::to_string(s.pair_frame_ids[k]) + "," + CsvNumber(s.pair_times_s[k]) + "," +
-               CsvNumber(s.ape ? at(s.ape->translation_m) : nan) + "," +
-               CsvNumber(s.ape ? at(s.ape->rotation_deg) : nan) + "," +
-               CsvNumber(m ? at(m->gt.speed_mps) : nan) + "," +
-               CsvNumber(m ? at(m->pred.speed_mps) : nan) + "," +
-               CsvNumber(m ? at(m->gt.yaw_rate_dps) : nan) + "," +
-               CsvNumber(m ? at(m->pred.yaw_rate_dps) : nan) + "," +
-               CsvNumber(m ? at(m->gt.accel_mps2) : nan) + "," +
-               CsvNumber(m ? at(m->pred.accel_mps2) : nan) + "," +
-               CsvNumber(m ? at(m->gt.jerk_mps3) : nan) + "," +
-               CsvNumber(m ? at(m->pred.jerk_mps3) : nan) + "\n";
+        AppendCsv(&csv, s.pair_frame_ids[k], ',');
+        AppendCsv(&csv, s.pair_times_s[k], ',');
+        AppendCsv(&csv, k < ape_t.size() ? ape_t[k] : nan, ',');
+        AppendCsv(&csv, k < ape_r.size() ? ape_r[k] : nan, ',');
+        for (size_t c = 0; c < curves.size(); ++c) {
+          const std::vector<double>& curve = *curves[c];
+          AppendCsv(&csv, k < curve.size() ? curve[k] : nan, c + 1 == curves.size() ? '\n' : ',');
+        }
       }
-      files[base + "_frames.csv"] = csv;
+      files[base + "_frames.csv"] = std::move(csv);
     }
     if (s.rpe) {
       std::string csv =
           "first_pair,second_pair,first_frame,second_frame,translation_m,rotation_deg\n";
+      csv.reserve(s.rpe->pairs.size() * 80);
       for (size_t k = 0; k < s.rpe->pairs.size(); ++k) {
         const auto [i, j] = s.rpe->pairs[k];
-        csv += std::to_string(i) + "," + std::to_string(j) + "," +
-               std::to_string(s.pair_frame_ids[i]) + "," + std::to_string(s.pair_frame_ids[j]) +
-               "," + CsvNumber(s.rpe->translation_m[k]) + "," + CsvNumber(s.rpe->rotation_deg[k]) +
-               "\n";
+        AppendCsv(&csv, i, ',');
+        AppendCsv(&csv, j, ',');
+        AppendCsv(&csv, s.pair_frame_ids[i], ',');
+        AppendCsv(&csv, s.pair_frame_ids[j], ',');
+        AppendCsv(&csv, s.rpe->translation_m[k], ',');
+        AppendCsv(&csv, s.rpe->rotation_deg[k], '\n');
       }
-      files[base + "_rpe.csv"] = csv;
+      files[base + "_rpe.csv"] = std::move(csv);
     }
     if (s.kitti) {
       std::string csv = "first_frame,last_frame,length_m,speed_mps,t_err_pct,r_err_deg_per_100m\n";
+      csv.reserve(s.kitti->segments.size() * 80);
       for (const auto& g : s.kitti->segments) {
-        csv += std::to_string(g.first_frame) + "," + std::to_string(g.last_frame) + "," +
-               CsvNumber(g.length_m) + "," + CsvNumber(g.speed_mps) + "," +
-               CsvNumber(g.t_err * 100.0) + "," + CsvNumber(g.r_err * kRadToDeg * 100.0) + "\n";
+        AppendCsv(&csv, g.first_frame, ',');
+        AppendCsv(&csv, g.last_frame, ',');
+        AppendCsv(&csv, g.length_m, ',');
+        AppendCsv(&csv, g.speed_mps, ',');
+        AppendCsv(&csv, g.t_err * 100.0, ',');
+        AppendCsv(&csv, g.r_err * kRadToDeg * 100.0, '\n');
       }
-      files[base + "_segments.csv"] = csv;
+      files[base + "_segments.csv"] = std::move(csv);
     }
   }
   return files;

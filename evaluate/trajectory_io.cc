@@ -117,7 +117,10 @@ Pose ParseKittiPose(const std::vector<std::string_view>& fields, size_t offset,
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 4; ++c) {
       const size_t k = offset + static_cast<size_t>(r * 4 + c);
-      pose(r, c) = ParseDouble(fields[k], path, line, "column " + std::to_string(k + 1));
+      // The message is built only on failure: this loop runs 12 times per line.
+      if (!TryParseDouble(fields[k], &pose(r, c))) {
+        ParseDouble(fields[k], path, line, "column " + std::to_string(k + 1));
+      }
     }
   }
   CheckRotation(pose.topLeftCorner<3, 3>(), path, line);

@@ -10,3 +10,10 @@ add_subdirectory(evaluate)
 if(IDVO_BUILD_CLI)
   add_subdirectory(cli)
 endif()
+
+# evaluate/ without LibTorch, installed and used from a separate project (about a minute).
+add_test(NAME package.evaluate_without_torch_installs_and_links
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package-test
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
+set_tests_properties(package.evaluate_without_torch_installs_and_links PROPERTIES LABELS package TIMEOUT 600)

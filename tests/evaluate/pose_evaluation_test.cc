@@ -69,7 +69,10 @@ TEST(EvaluatePose, TimesAreFoundInTheKittiLayout) {
   std::string times;
   for (int i = 0; i < 30; ++i) times += std::to_string(0.2 * i) + "\n";
   dir.Write("dataset/sequences/07/times.txt", times);
-  const PoseReport r = EvaluatePose(Single(path, path));
+  PoseEvalOptions o = Single(path, path);
+  o.name = "07-my-method";  // the display name does not change where times are found
+  const PoseReport r = EvaluatePose(o);
+  EXPECT_EQ(r.sequences[0].name, "07-my-method");
   EXPECT_EQ(r.sequences[0].times.source, "times.txt");
   EXPECT_NEAR(r.sequences[0].pair_times_s[10], 2.0, 1e-12);
 }
