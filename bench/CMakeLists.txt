@@ -6,3 +6,8 @@ if(TARGET benchmark::benchmark)
 endif()
 add_executable(idvo_tile_trajectory tile_trajectory.cc)
 target_link_libraries(idvo_tile_trajectory PRIVATE idvo_build_settings idvo::evaluate)
+if(TARGET benchmark::benchmark)
+  add_executable(idvo_bench_synth synth_bench.cc)
+  target_link_libraries(idvo_bench_synth PRIVATE idvo_build_settings idvo::synth benchmark::benchmark TBB::tbb
+                        opencv_imgcodecs)
+endif()

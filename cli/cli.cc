@@ -31,6 +31,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   const CommandRunnerSlot select = [&runner](CommandRunner r) { runner = std::move(r); };
 
   // The table of subcommands. Later stages add theirs here.
+  AddSynthCommand(&app, select);
   CLI::App* evaluate = app.add_subcommand("evaluate", "Score any method's poses or depth");
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);

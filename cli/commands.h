@@ -16,6 +16,8 @@ using CommandRunnerSlot = std::function<void(CommandRunner)>;
 
 // `idvo evaluate pose`
 void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
+// `idvo synth`
+void AddSynthCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo version`
 void AddVersionCommand(CLI::App* app, const CommandRunnerSlot& select);
 

@@ -105,7 +105,15 @@ StagedDirectory::~StagedDirectory() {
 }
 
 void StagedDirectory::Write(const std::string& name, std::string_view content) {
-  WritePlain((fs::path(staging_) / name).string(), content);
+  const fs::path target = fs::path(staging_) / name;
+  if (target.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(target.parent_path(), ec);
+    if (ec)
+      throw InputError(target.parent_path().string(), 0,
+                       "cannot create folder (" + ec.message() + ")");
+  }
+  WritePlain(target.string(), content);
 }
 
 void StagedDirectory::Commit() {

@@ -30,7 +30,7 @@ class StagedDirectory {
   StagedDirectory(const StagedDirectory&) = delete;
   StagedDirectory& operator=(const StagedDirectory&) = delete;
 
-  // Writes one file (a plain name, no folders) into the staged directory.
+  // Writes one file into the staged directory; `name` may contain folders ("a/b.txt").
   void Write(const std::string& name, std::string_view content);
   void Commit();
   const std::string& path() const { return path_; }

@@ -1,0 +1,82 @@
+// Google Benchmark of `idvo synth`'s per-frame work at KITTI's 1242x375: one camera image
+// (colour + depth), the Velodyne scan (64 beams x 4500 columns), PNG encoding, and the whole
+// frame as RunSynth does it (two cameras, scan and depth, rendered in parallel).
+#include "synth/motion.h"
+#include "synth/render.h"
+#include "synth/rig.h"
+#include "synth/world.h"
+
+#include <benchmark/benchmark.h>
+#include <opencv2/imgcodecs.hpp>
+#include <tbb/parallel_invoke.h>
+
+namespace {
+
+using namespace idvo::synth;
+
+struct Scene {
+  DriveMotion motion = DriveMotion::Generate(30.0, 7, MotionOptions{});
+  World world = World::Build(motion, SceneOptions{}, 8);
+  idvo::ingest::RawCalibration calib = KittiLikeCalibration(1242, 375);
+  double t = 5.0;
+  idvo::Pose imu = motion.At(t).WorldFromImu();
+  std::vector<Box> cars = world.CarsAt(t);
+  Camera CameraFor(int cam) const {
+    Camera c;
+    c.k = calib.Intrinsics(cam);
+    c.width = 1242;
+    c.height = 375;
+    c.world_from_cam = WorldFromCamera(calib, imu, cam);
+    return c;
+  }
+};
+const Scene& TheScene() {
+  static const Scene scene;
+  return scene;
+}
+
+void BM_RenderOneCamera(benchmark::State& state) {
+  const Scene& s = TheScene();
+  const Camera camera = s.CameraFor(2);
+  for (auto _ : state) benchmark::DoNotOptimize(RenderView(s.world, s.cars, camera));
+}
+BENCHMARK(BM_RenderOneCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_VelodyneScan(benchmark::State& state) {
+  const Scene& s = TheScene();
+  VelodyneModel model;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        ScanVelodyne(s.world, s.cars, WorldFromVelodyne(s.calib, s.imu), model));
+}
+BENCHMARK(BM_VelodyneScan)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EncodePng(benchmark::State& state) {
+  const Scene& s = TheScene();
+  const View view = RenderView(s.world, s.cars, s.CameraFor(2));
+  for (auto _ : state) {
+    std::vector<uchar> buffer;
+    cv::imencode(".png", view.bgr, buffer, {cv::IMWRITE_PNG_COMPRESSION, 1});
+    benchmark::DoNotOptimize(buffer);
+  }
+}
+BENCHMARK(BM_EncodePng)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_StereoFrameWithScanAndDepth(benchmark::State& state) {
+  const Scene& s = TheScene();
+  VelodyneModel model;
+  for (auto _ : state) {
+    View a, b;
+    std::vector<idvo::ingest::VelodynePoint> scan;
+    tbb::parallel_invoke(
+        [&] { a = RenderView(s.world, s.cars, s.CameraFor(2)); },
+        [&] { b = RenderView(s.world, s.cars, s.CameraFor(3)); },
+        [&] { scan = ScanVelodyne(s.world, s.cars, WorldFromVelodyne(s.calib, s.imu), model); });
+    benchmark::DoNotOptimize(scan);
+  }
+}
+BENCHMARK(BM_StereoFrameWithScanAndDepth)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,5 @@
+# Readers (and, for synth/, writers) of the KITTI raw and odometry layouts.
+idvo_add_library(ingest
+  SRCS kitti_text.cc kitti_calibration.cc kitti_raw.cc
+  PUBLIC_LINK_LIBS idvo::common
+  PCH <Eigen/Core> <Eigen/Geometry> <string> <vector>)

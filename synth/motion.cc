@@ -1,0 +1,362 @@
+#include "synth/motion.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+namespace idvo::synth {
+namespace {
+
+constexpr double kDegToRadS = 3.14159265358979323846 / 180.0;
+
+// Appends samples with curvature k(s) for `length` metres; `curvature_at(u)` gets the
+// distance u into the piece.
+template <typename Fn>
+void Extend(std::vector<PathPoint>* points, std::vector<double>* cruise, double length,
+            double cruise_mps, Fn&& curvature_at) {
+  const int steps = std::max(1, static_cast<int>(std::lround(length / kPathSpacingM)));
+  for (int i = 1; i <= steps; ++i) {
+    const PathPoint& prev = points->back();
+    const double u_mid = (i - 0.5) * kPathSpacingM;
+    const double k_mid = curvature_at(u_mid);
+    PathPoint next;
+    next.s_m = prev.s_m + kPathSpacingM;
+    // Midpoint rule on the heading: exact for constant curvature to O(ds^3).
+    const double heading_mid = prev.heading_rad + 0.5 * kPathSpacingM * k_mid;
+    next.heading_rad = prev.heading_rad + kPathSpacingM * k_mid;
+    next.xy =
+        prev.xy + kPathSpacingM * Eigen::Vector2d(std::cos(heading_mid), std::sin(heading_mid));
+    next.curvature = curvature_at(i * kPathSpacingM);
+    points->push_back(next);
+    cruise->push_back(cruise_mps);
+  }
+}
+
+// A bend turning by `angle` (signed) at radius `radius`, with clothoid ramps of `ramp` m.
+void AddBend(std::vector<PathPoint>* points, std::vector<double>* cruise, double angle,
+             double radius, double ramp, double cruise_mps) {
+  const double k = (angle > 0 ? 1.0 : -1.0) / radius;
+  // Two ramps turn by k * ramp together; the arc does the rest.
+  ramp = std::min(ramp, std::abs(angle) * radius);
+  const double arc = std::abs(angle) * radius - ramp;
+  const double total = 2.0 * ramp + arc;
+  Extend(points, cruise, total, cruise_mps, [=](double u) {
+    if (u < ramp) return k * u / ramp;
+    if (u > ramp + arc) return k * std::max(0.0, total - u) / ramp;
+    return k;
+  });
+}
+
+}  // namespace
+
+Path Path::Generate(double length_m, const PathOptions& options, Rng* rng) {
+  Path path;
+  path.points_.push_back(PathPoint{});
+  path.points_.front().heading_rad = rng->Uniform(-3.14159, 3.14159);
+  double cruise = rng->Uniform(8.0, 15.0);
+  path.cruise_.push_back(cruise);
+  // A first straight long enough for the stretch behind the start (MotionOptions::start_s_m).
+  Extend(&path.points_, &path.cruise_, rng->Uniform(90.0, 180.0), cruise,
+         [](double) { return 0.0; });
+  while (path.length_m() < length_m) {
+    const double sign = rng->Chance(0.5) ? 1.0 : -1.0;
+    if (rng->Chance(options.junction_share)) {
+      path.junction_starts_.push_back(path.length_m());
+      AddBend(&path.points_, &path.cruise_, sign * 90.0 * kDegToRadS,
+              rng->Uniform(options.junction_radius_min_m, options.junction_radius_max_m), 6.0,
+              cruise);
+    } else {
+      AddBend(&path.points_, &path.cruise_, sign * rng->Uniform(15.0, 70.0) * kDegToRadS,
+              rng->Uniform(options.curve_radius_min_m, options.curve_radius_max_m), 20.0, cruise);
+    }
+    cruise = rng->Uniform(8.0, 15.0);
+    Extend(&path.points_, &path.cruise_,
+           rng->Uniform(options.straight_min_m, options.straight_max_m), cruise,
+           [](double) { return 0.0; });
+  }
+  return path;
+}
+
+Path Path::Straight(double length_m) {
+  Path path;
+  path.points_.push_back(PathPoint{});
+  path.cruise_.push_back(12.0);
+  Extend(&path.points_, &path.cruise_, length_m, 12.0, [](double) { return 0.0; });
+  return path;
+}
+
+PathPoint Path::At(double s_m) const {
+  assert(!points_.empty());
+  const double u = std::clamp(s_m, 0.0, length_m()) / kPathSpacingM;
+  const size_t i = std::min(static_cast<size_t>(u), points_.size() - 2);
+  const double f = u - static_cast<double>(i);
+  const PathPoint& a = points_[i];
+  const PathPoint& b = points_[i + 1];
+  PathPoint p;
+  p.s_m = a.s_m + f * (b.s_m - a.s_m);
+  p.xy = a.xy + f * (b.xy - a.xy);
+  p.heading_rad = a.heading_rad + f * (b.heading_rad - a.heading_rad);
+  p.curvature = a.curvature + f * (b.curvature - a.curvature);
+  return p;
+}
+
+double Path::CruiseSpeed(double s_m) const {
+  const size_t i =
+      std::min(static_cast<size_t>(std::max(0.0, s_m) / kPathSpacingM), cruise_.size() - 1);
+  return cruise_[i];
+}
+
+Eigen::Matrix3d VehicleState::Rotation() const {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Pose VehicleState::WorldFromImu() const { return MakePose(Rotation(), position); }
+
+DriveMotion DriveMotion::Generate(double duration_s, uint64_t seed, const MotionOptions& options) {
+  Rng rng(seed);
+  Rng path_rng = rng.Fork();
+  // Long enough for the drive at full speed plus what the cameras see beyond its end.
+  Path path = Path::Generate(options.start_s_m + options.max_speed_mps * duration_s + 400.0,
+                             options.path, &path_rng);
+  return Simulate(std::move(path), duration_s, rng.Next(), options);
+}
+
+DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
+                                  const MotionOptions& options) {
+  DriveMotion drive;
+  drive.path_ = std::move(path);
+  drive.options_ = options;
+  drive.duration_s_ = duration_s;
+  Rng rng(seed);
+  const Path& p = drive.path_;
+  const size_t n = p.points().size();
+
+  // Where to stop: before some junction turns, and elsewhere so that stops come about every
+  // `stop_interval_s` of driving (at ~9 m/s on average).
+  std::vector<std::pair<double, double>> stops;  // (s, duration)
+  if (options.stop_interval_s > 0) {
+    const double spacing_m = options.stop_interval_s * 9.0;
+    double next = options.start_s_m + rng.Uniform(0.3, 1.0) * spacing_m;
+    std::vector<double> candidates;
+    for (double s : p.junction_starts()) {
+      if (rng.Chance(0.5)) candidates.push_back(s - 6.0);
+    }
+    for (double s = next; s < p.length_m() - 300.0; s += spacing_m * rng.Uniform(0.6, 1.4)) {
+      candidates.push_back(s);
+    }
+    std::sort(candidates.begin(), candidates.end());
+    double last = -1e9;
+    for (double s : candidates) {
+      if (s < options.start_s_m + 25.0 || s - last < 60.0) continue;
+      stops.emplace_back(s, rng.Uniform(options.stop_min_s, options.stop_max_s));
+      last = s;
+    }
+  }
+
+  // Speed limits along the path: cruise and curves (v^2 k <= a_lat, with a margin for the
+  // controller's lag); a backward pass makes the profile reachable with comfortable braking.
+  const double a_brake = 0.4 * options.accel_limit_mps2;
+  std::vector<double> limit(n);
+  for (size_t i = 0; i < n; ++i) {
+    const double k = std::abs(p.points()[i].curvature);
+    const double curve = k > 1e-6 ? std::sqrt(0.8 * options.lateral_accel_limit_mps2 / k) : 1e9;
+    // 3 % below the maximum: the jerk-limited response may still overshoot a little.
+    limit[i] = std::min({0.97 * options.max_speed_mps, p.CruiseSpeed(p.points()[i].s_m), curve});
+  }
+  for (size_t i = n - 1; i-- > 0;) {
+    limit[i] =
+        std::min(limit[i], std::sqrt(limit[i + 1] * limit[i + 1] + 2.0 * a_brake * kPathSpacingM));
+  }
+  // The lowest limit between here and `ahead` metres on: never speed up while a slower
+  // stretch (the rest of a curve) is still ahead.
+  auto limit_over = [&](double s, double ahead) {
+    const size_t i0 = std::min(n - 1, static_cast<size_t>(std::max(0.0, s) / kPathSpacingM));
+    const size_t i1 =
+        std::min(n - 1, static_cast<size_t>(std::max(0.0, s + ahead) / kPathSpacingM));
+    double lowest = limit[i0];
+    for (size_t i = i0 + 1; i <= i1; ++i) lowest = std::min(lowest, limit[i]);
+    return lowest;
+  };
+
+  const double dt = drive.dt_s_;
+  const double omega = 2.2;  // rad/s: bandwidth of the acceleration response
+  const size_t start_index =
+      std::min(n - 1, static_cast<size_t>(options.start_s_m / kPathSpacingM));
+  // The drive starts at cruising speed (a recording starts with the car already moving).
+  double s = options.start_s_m, v = std::min(limit[start_index], rng.Uniform(7.0, 13.0));
+  double a = 0.0, j = 0.0;
+  size_t next_stop = 0;
+  double stopped_until = -1.0;
+  // A stop is one smooth manoeuvre: a quintic s(tau) from the current (s, v, a) to rest at
+  // the stop line (v = a = 0), with the duration chosen for the gentlest jerk.
+  bool braking = false;
+  double brake_t0 = 0.0, brake_duration = 0.0, brake_s0 = 0.0;
+  double coeff[6] = {0, 0, 0, 0, 0, 0};
+  auto plan_stop = [&](double t, double distance) {
+    double best_jerk = 1e9;
+    for (double factor = 1.4; factor <= 6.0; factor += 0.05) {
+      const double T = factor * distance / std::max(v, 0.1);
+      // s = c0 + c1 u + ... + c5 u^5 with c0 = 0, c1 = v, c2 = a / 2; end: s = D, s' = s'' = 0.
+      const double c1 = v, c2 = 0.5 * a;
+      const double r0 = distance - c1 * T - c2 * T * T, r1 = -c1 - 2 * c2 * T, r2 = -2 * c2;
+      const double T3 = T * T * T, T4 = T3 * T, T5 = T4 * T;
+      const double c3 = (10 * r0 - 4 * r1 * T + 0.5 * r2 * T * T) / T3;
+      const double c4 = (-15 * r0 + 7 * r1 * T - r2 * T * T) / T4;
+      const double c5 = (6 * r0 - 3 * r1 * T + 0.5 * r2 * T * T) / T5;
+      double max_jerk = 0.0, max_accel = 0.0, min_speed = 1e9;
+      for (int k = 0; k <= 100; ++k) {
+        const double u = T * k / 100.0;
+        min_speed = std::min(min_speed, c1 + 2 * c2 * u + 3 * c3 * u * u + 4 * c4 * u * u * u +
+                                            5 * c5 * u * u * u * u);
+        max_accel = std::max(max_accel,
+                             std::abs(2 * c2 + 6 * c3 * u + 12 * c4 * u * u + 20 * c5 * u * u * u));
+        max_jerk = std::max(max_jerk, std::abs(6 * c3 + 24 * c4 * u + 60 * c5 * u * u));
+      }
+      if (min_speed < -1e-9 || max_accel > 0.9 * options.accel_limit_mps2) continue;
+      if (max_jerk < best_jerk) {
+        best_jerk = max_jerk;
+        brake_duration = T;
+        const double c[6] = {0.0, c1, c2, c3, c4, c5};
+        std::copy(c, c + 6, coeff);
+      }
+    }
+    if (best_jerk < 1e9) {
+      braking = true;
+      brake_t0 = t;
+      brake_s0 = s;
+    }
+  };
+
+  const size_t steps = static_cast<size_t>(std::ceil((duration_s + 1.0) / dt)) + 1;
+  for (size_t step = 0; step < steps; ++step) {
+    const double t = static_cast<double>(step) * dt;
+    drive.s_.push_back(s);
+    drive.v_.push_back(v);
+    drive.a_.push_back(a);
+    drive.j_.push_back(j);
+    if (t < stopped_until) continue;  // standing still: s, v, a, j stay as they are (0)
+    if (stopped_until >= 0.0) {
+      stopped_until = -1.0;
+      ++next_stop;
+    }
+    const double t_next = t + dt;
+    if (braking) {
+      const double u = std::min(t_next - brake_t0, brake_duration);
+      const double* c = coeff;
+      s = brake_s0 + c[1] * u + c[2] * u * u + c[3] * u * u * u + c[4] * u * u * u * u +
+          c[5] * u * u * u * u * u;
+      v = c[1] + 2 * c[2] * u + 3 * c[3] * u * u + 4 * c[4] * u * u * u + 5 * c[5] * u * u * u * u;
+      a = 2 * c[2] + 6 * c[3] * u + 12 * c[4] * u * u + 20 * c[5] * u * u * u;
+      j = 6 * c[3] + 24 * c[4] * u + 60 * c[5] * u * u;
+      if (t_next - brake_t0 >= brake_duration) {
+        braking = false;
+        v = a = j = 0.0;
+        const double duration = stops[next_stop].second;
+        drive.stops_.push_back({t_next, t_next + duration});
+        stopped_until = t_next + duration;
+      }
+      continue;
+    }
+    if (next_stop < stops.size()) {
+      // Start braking where a gentle (~0.8 m/s^2 on average) stop needs the remaining distance.
+      const double distance = stops[next_stop].first - s;
+      if (distance <= v * v / 1.6 + 1.2 * v + 4.0 && distance > 0.5) plan_stop(t, distance);
+      if (braking) {
+        --step;  // redo this step on the planned profile (the sample was already pushed)
+        drive.s_.pop_back();
+        drive.v_.pop_back();
+        drive.a_.pop_back();
+        drive.j_.pop_back();
+        continue;
+      }
+      if (distance <= 0.5) ++next_stop;  // passed it (planning failed): skip this stop
+    }
+    // Look ahead by the response time so braking for curves starts early enough.
+    double target = limit_over(s, v * 2.0);
+    // Ease off before a stop so that its braking manoeuvre does not begin mid-acceleration.
+    if (next_stop < stops.size())
+      target = std::min(target, std::sqrt(2.0 * std::max(0.0, stops[next_stop].first - s)));
+    // Aim with the speed the vehicle will have once its acceleration has been ramped to zero
+    // at the jerk limit (v + a|a| / 2j), so that it does not overshoot the target.
+    const double settled = v + a * std::abs(a) / (2.0 * options.jerk_limit_mps3);
+    const double desired =
+        std::clamp(0.9 * (target - settled), -options.accel_limit_mps2, options.accel_limit_mps2);
+    const double snap = omega * omega * (desired - a) - 2.0 * omega * j;
+    j = std::clamp(j + snap * dt, -options.jerk_limit_mps3, options.jerk_limit_mps3);
+    a = std::clamp(a + j * dt, -options.accel_limit_mps2, options.accel_limit_mps2);
+    v += a * dt;
+    s += v * dt;
+    if (v < 0.0) {
+      v = 0.0;
+      a = std::max(a, 0.0);
+      j = std::max(j, 0.0);
+    }
+  }
+  return drive;
+}
+
+bool DriveMotion::IsStopped(double t_s) const {
+  for (const StopInterval& stop : stops_) {
+    if (t_s >= stop.begin_s && t_s < stop.end_s) return true;
+  }
+  return false;
+}
+
+VehicleState DriveMotion::At(double t_s) const {
+  VehicleState state = Kinematics(t_s);
+  // Body angular rate by a central difference of the attitude (O(h^2), h = 1 ms).
+  const double h = 1e-3;
+  const Eigen::Matrix3d before = Kinematics(t_s - h).Rotation();
+  const Eigen::Matrix3d after = Kinematics(t_s + h).Rotation();
+  state.angular_rate_body = RotationLog(before.transpose() * after) / (2.0 * h);
+  return state;
+}
+
+VehicleState DriveMotion::Kinematics(double t_s) const {
+  VehicleState state;
+  state.t_s = t_s;
+  const double u = std::clamp(t_s / dt_s_, 0.0, static_cast<double>(s_.size() - 2));
+  const size_t i = static_cast<size_t>(u);
+  const double f = u - static_cast<double>(i);
+  // Cubic Hermite in s (with v as its slope); linear in v, a, j.
+  const double h = dt_s_;
+  const double f2 = f * f, f3 = f2 * f;
+  // Written relative to s_i so that a standing vehicle (equal s, zero v) stays exactly put.
+  state.s_m = s_[i] + (-2 * f3 + 3 * f2) * (s_[i + 1] - s_[i]) +
+              h * ((f3 - 2 * f2 + f) * v_[i] + (f3 - f2) * v_[i + 1]);
+  state.speed_mps = v_[i] + f * (v_[i + 1] - v_[i]);
+  state.accel_mps2 = a_[i] + f * (a_[i + 1] - a_[i]);
+  state.jerk_mps3 = j_[i] + f * (j_[i + 1] - j_[i]);
+  state.stopped = IsStopped(t_s);
+  if (state.stopped) state.speed_mps = state.accel_mps2 = state.jerk_mps3 = 0.0;
+
+  const PathPoint point = path_.At(state.s_m);
+  state.curvature = point.curvature;
+  state.position = Eigen::Vector3d(point.xy.x(), point.xy.y(), options_.imu_height_m);
+  state.yaw = point.heading_rad;
+  const double lateral = state.speed_mps * state.speed_mps * point.curvature;
+  state.pitch = -options_.pitch_per_accel * state.accel_mps2;
+  state.roll = options_.roll_per_lateral_accel * lateral;
+  const Eigen::Vector2d tangent(std::cos(point.heading_rad), std::sin(point.heading_rad));
+  const Eigen::Vector2d normal(-tangent.y(), tangent.x());
+  state.velocity_world << state.speed_mps * tangent, 0.0;
+  state.accel_world << state.accel_mps2 * tangent + lateral * normal, 0.0;
+  return state;
+}
+
+std::vector<double> FrameTimes(size_t count, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<double> times(count);
+  for (size_t k = 0; k < count; ++k) {
+    const double jitter = k == 0 ? 0.0 : std::clamp(0.0004 * rng.Normal(), -0.0015, 0.0015);
+    times[k] = 0.1036 * static_cast<double>(k) + jitter;
+  }
+  return times;
+}
+
+}  // namespace idvo::synth

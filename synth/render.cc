@@ -1,0 +1,103 @@
+#include "synth/render.h"
+
+#include "synth/shading.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace idvo::synth {
+
+View RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera) {
+  View view;
+  view.bgr.create(camera.height, camera.width, CV_8UC3);
+  view.depth.create(camera.height, camera.width, CV_32F);
+  view.moving.create(camera.height, camera.width, CV_8U);
+  const Eigen::Matrix3d k_inv = camera.k.inverse();
+  const Eigen::Matrix3d rotation = camera.world_from_cam.topLeftCorner<3, 3>();
+  const Eigen::Vector3d origin = camera.world_from_cam.topRightCorner<3, 1>();
+  const double pixel_angle = 1.0 / camera.k(0, 0);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, camera.height), [&](const tbb::blocked_range<int>& rows) {
+        for (int v = rows.begin(); v < rows.end(); ++v) {
+          auto* bgr = view.bgr.ptr<uint8_t>(v);
+          auto* depth = view.depth.ptr<float>(v);
+          auto* moving = view.moving.ptr<uint8_t>(v);
+          for (int u = 0; u < camera.width; ++u) {
+            // x_cam = K^-1 (u, v, 1) has z = 1, so the ray parameter is the depth.
+            const Eigen::Vector3d d_cam = k_inv * Eigen::Vector3d(u, v, 1.0);
+            Ray ray{origin, rotation * d_cam};
+            Hit hit;
+            Eigen::Vector3d rgb;
+            const double length = d_cam.norm();
+            if (world.Intersect(ray, 1e-4, 1e9, cars, &hit)) {
+              const double cosine = std::abs(hit.normal.dot(ray.direction)) / (length);
+              const double footprint = hit.t * length * pixel_angle / std::max(cosine, 0.25);
+              rgb = Shade(world, hit, footprint);
+              depth[u] = static_cast<float>(hit.t);
+              moving[u] = 0;
+              if (hit.material == Material::kCar) {
+                for (const Box& car : cars) moving[u] = car.seed == hit.seed ? 255 : moving[u];
+              }
+            } else {
+              rgb = SkyColor(world, ray.direction, pixel_angle);
+              depth[u] = 0.0f;
+              moving[u] = 0;
+            }
+            bgr[3 * u + 0] = static_cast<uint8_t>(255.0 * rgb.z() + 0.5);
+            bgr[3 * u + 1] = static_cast<uint8_t>(255.0 * rgb.y() + 0.5);
+            bgr[3 * u + 2] = static_cast<uint8_t>(255.0 * rgb.x() + 0.5);
+          }
+        }
+      });
+  return view;
+}
+
+std::vector<double> VelodyneElevationsDeg() {
+  std::vector<double> elevations;
+  for (int i = 0; i < 32; ++i) elevations.push_back(2.0 - i * (10.33 / 31.0));
+  for (int i = 0; i < 32; ++i) elevations.push_back(-8.83 - i * (15.5 / 31.0));
+  return elevations;
+}
+
+std::vector<ingest::VelodynePoint> ScanVelodyne(const World& world, const std::vector<Box>& cars,
+                                                const Pose& world_from_velo,
+                                                const VelodyneModel& model) {
+  std::vector<double> elevations;
+  const std::vector<double> all = VelodyneElevationsDeg();
+  for (size_t i = 0; i < all.size(); i += static_cast<size_t>(std::max(1, model.beam_step))) {
+    elevations.push_back(all[i] * kDegToRad);
+  }
+  const int columns = static_cast<int>(std::lround(360.0 / model.azimuth_step_deg));
+  const Eigen::Matrix3d rotation = world_from_velo.topLeftCorner<3, 3>();
+  const Eigen::Vector3d origin = world_from_velo.topRightCorner<3, 1>();
+  std::vector<std::vector<ingest::VelodynePoint>> per_column(static_cast<size_t>(columns));
+  tbb::parallel_for(tbb::blocked_range<int>(0, columns), [&](const tbb::blocked_range<int>& range) {
+    for (int c = range.begin(); c < range.end(); ++c) {
+      // Azimuth from +x (forward) counter-clockwise, scanning from behind like the sensor.
+      const double azimuth = kPi - c * model.azimuth_step_deg * kDegToRad;
+      auto& out = per_column[static_cast<size_t>(c)];
+      out.reserve(elevations.size());
+      for (double elevation : elevations) {
+        const Eigen::Vector3d d_velo(std::cos(elevation) * std::cos(azimuth),
+                                     std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+        Ray ray{origin, rotation * d_velo};
+        Hit hit;
+        if (!world.Intersect(ray, model.min_range_m, model.max_range_m, cars, &hit)) continue;
+        const Eigen::Vector3d p = hit.t * d_velo;
+        out.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()),
+                       static_cast<float>(p.z()), Reflectance(hit)});
+      }
+    }
+  });
+  std::vector<ingest::VelodynePoint> points;
+  size_t total = 0;
+  for (const auto& column : per_column) total += column.size();
+  points.reserve(total);
+  for (const auto& column : per_column) points.insert(points.end(), column.begin(), column.end());
+  return points;
+}
+
+}  // namespace idvo::synth

@@ -1,0 +1,49 @@
+#pragma once
+
+#include "common/geometry.h"
+#include "ingest/kitti_raw.h"
+#include "synth/world.h"
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace idvo::synth {
+
+// A pinhole camera: pixel (u, v) with integer values at pixel centres (OpenCV's convention),
+// u ~ K * x_cam; world_from_cam as in common/geometry.h.
+struct Camera {
+  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
+  int width = 0;
+  int height = 0;
+  Pose world_from_cam = Pose::Identity();
+};
+
+struct View {
+  cv::Mat bgr;     // CV_8UC3 (OpenCV channel order)
+  cv::Mat depth;   // CV_32F, metres along the optical axis (z), 0 where nothing (sky)
+  cv::Mat moving;  // CV_8U, 255 where a moving car is seen
+};
+
+// Ray casts one image (rows in parallel with TBB; the result does not depend on the number
+// of threads). `cars` are the moving cars at the image's time.
+View RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera);
+
+// The simulated HDL-64E: 64 beams from +2.0 deg down to -24.33 deg (upper block 1/3 deg,
+// lower block 1/2 deg apart), one revolution in `azimuth_step_deg` steps (0.08 deg as the
+// real sensor at 10 Hz: 4500 columns); keeping every `beam_step`-th beam subsamples.
+struct VelodyneModel {
+  double azimuth_step_deg = 0.08;
+  int beam_step = 1;
+  double max_range_m = 120.0;
+  double min_range_m = 0.9;
+};
+std::vector<double> VelodyneElevationsDeg();
+
+// One scan in the Velodyne frame (x forward, y left, z up), rendered at one instant (no
+// rolling motion distortion), points ordered by azimuth then beam.
+std::vector<ingest::VelodynePoint> ScanVelodyne(const World& world, const std::vector<Box>& cars,
+                                                const Pose& world_from_velo,
+                                                const VelodyneModel& model);
+
+}  // namespace idvo::synth

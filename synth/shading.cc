@@ -1,0 +1,199 @@
+#include "synth/shading.h"
+
+#include "synth/random.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace idvo::synth {
+namespace {
+
+using Rgb = Eigen::Vector3d;
+
+Rgb Mix(const Rgb& a, const Rgb& b, double t) { return a + (b - a) * std::clamp(t, 0.0, 1.0); }
+
+// A colour picked from a small palette by a hash.
+Rgb Palette(uint32_t seed, const Rgb* colours, int count) {
+  return colours[Hash32(seed) % static_cast<uint32_t>(count)];
+}
+
+double Noise(double x, double y, double coarsest, int octaves, double footprint, uint32_t seed) {
+  return BandLimitedNoise(x, y, coarsest, octaves, footprint, seed);
+}
+
+Rgb Road(const Hit& hit, double f) {
+  const double s = hit.u, l = hit.v;
+  double g = 0.30 + 0.10 * Noise(s, l, 4.0, 4, f, 11) + 0.07 * Noise(s, l, 0.3, 3, f, 12);
+  // Parking bay separators on the strip, edge lines, the dashed centre line.
+  double paint = 0.0;
+  paint = std::max(paint, Coverage(l, -1.825, -1.675, f));
+  paint = std::max(paint, Coverage(l, 1.69, 1.81, f) * PeriodicCoverage(s, 3.0, 9.0, f));
+  paint = std::max(paint, Coverage(l, 5.10, 5.25, f));
+  paint = std::max(paint, Coverage(l, -4.1, -2.4, f) * PeriodicCoverage(s, 0.12, 5.6, f));
+  const Rgb asphalt(g * 0.97, g, g * 1.05);
+  return Mix(asphalt, Rgb(0.86, 0.86, 0.82), 0.9 * paint);
+}
+
+Rgb Pavement(const Hit& hit, double f) {
+  const double s = hit.u, l = hit.v;
+  constexpr double kTile = 0.4;
+  // Per-tile brightness, faded out once a tile is smaller than ~2 pixels.
+  const double tile_weight = std::clamp(1.0 - (f - 0.05) / 0.15, 0.0, 1.0);
+  const double tile = CellValue(static_cast<int32_t>(std::floor(s / kTile)),
+                                static_cast<int32_t>(std::floor(l / kTile)), 21) -
+                      0.5;
+  double g = 0.55 + 0.12 * tile_weight * tile + 0.08 * Noise(s, l, 1.6, 5, f, 22);
+  const double joint = std::max(PeriodicCoverage(s + 0.01, 0.02, kTile, f),
+                                PeriodicCoverage(l + 0.01, 0.02, kTile, f));
+  g = g * (1.0 - 0.45 * joint);
+  return Rgb(g * 1.02, g, g * 0.95);
+}
+
+Rgb Lot(const Hit& hit, double f) {
+  const double x = hit.u, y = hit.v;
+  const double mix = std::clamp(0.5 + 1.6 * Noise(x, y, 9.0, 3, f, 31), 0.0, 1.0);
+  const Rgb grass(0.22, 0.36, 0.13), dirt(0.44, 0.37, 0.27);
+  const double detail = 1.0 + 0.45 * Noise(x, y, 1.5, 6, f, 32);
+  return Mix(grass, dirt, mix) * detail;
+}
+
+Rgb Kerb(const Hit& hit, double f) {
+  const double g = 0.62 + 0.1 * Noise(hit.u, hit.v * 4.0, 1.0, 6, f, 41);
+  return Rgb(g, g, g * 0.97);
+}
+
+Rgb Facade(const Hit& hit, double f) {
+  static const Rgb kWalls[] = {{0.78, 0.70, 0.56}, {0.62, 0.30, 0.22}, {0.70, 0.70, 0.68},
+                               {0.86, 0.84, 0.78}, {0.80, 0.62, 0.36}, {0.52, 0.55, 0.58},
+                               {0.68, 0.42, 0.30}, {0.74, 0.78, 0.70}};
+  const uint32_t seed = hit.seed;
+  const Rgb wall = Palette(seed, kWalls, 8);
+  const double u = hit.u, v = hit.v;
+  if (hit.extra < 0.0) {  // roof
+    return Rgb(0.3, 0.3, 0.32) * (1.0 + 0.3 * Noise(u, v, 2.0, 6, f, seed));
+  }
+  Rgb colour = wall * (1.0 + 0.25 * Noise(u, v, 2.0, 5, f, seed + 1));
+  // Bays of windows; floors 3 m high; a door or a shop window in every ground-floor bay.
+  const double pitch = 2.3 + 1.5 * CellValue(static_cast<int32_t>(seed), 1, 51);
+  const double width = std::min(1.3, 0.55 * pitch);
+  const double bay = std::floor(u / pitch);
+  const double x = u - bay * pitch;
+  if (u < 0.4 || u > hit.extra - 0.4) return colour;
+  const double fade = std::clamp(1.0 - (f - 0.25) / 0.5, 0.0, 1.0);  // windows average out far away
+  const double floor_index = std::floor(v / 3.0);
+  const double y = v - floor_index * 3.0;
+  const Rgb frame(0.9, 0.9, 0.88);
+  auto glass_at = [&] {
+    return Rgb(Rgb(0.13, 0.16, 0.22) * (1.0 + 0.6 * Noise(u * 0.7, v, 1.5, 2, f, seed + 2)));
+  };
+  double a0 = 0.5 * (pitch - width), a1 = a0 + width, b0 = 0.9, b1 = 2.4;
+  if (floor_index == 0) {
+    const bool door = (Hash32(seed ^ static_cast<uint32_t>(bay) * 2654435761U) % 4) == 0;
+    if (door) {
+      a0 = 0.5 * (pitch - 1.1);
+      a1 = a0 + 1.1;
+      b0 = 0.0;
+      b1 = 2.2;
+    } else {
+      a0 = 0.3;
+      a1 = pitch - 0.3;
+      b0 = 0.5;
+      b1 = 2.6;
+    }
+    const double outer =
+        Coverage(x, a0 - 0.08, a1 + 0.08, f) * Coverage(y, b0 - 0.08, b1 + 0.08, f);
+    const double inner = Coverage(x, a0, a1, f) * Coverage(y, b0, b1, f);
+    colour = Mix(colour, frame, fade * (outer - inner));
+    if (inner <= 0.0) return colour;
+    const Rgb fill =
+        door ? Rgb(0.35, 0.22, 0.14) * (1.0 + 0.3 * Noise(u, v * 3, 0.5, 3, f, seed + 3))
+             : glass_at();
+    return Mix(colour, fill, fade * inner);
+  }
+  const double outer = Coverage(x, a0 - 0.07, a1 + 0.07, f) * Coverage(y, b0 - 0.07, b1 + 0.07, f);
+  const double inner = Coverage(x, a0, a1, f) * Coverage(y, b0, b1, f);
+  // A sill under every window.
+  const double sill = Coverage(x, a0 - 0.15, a1 + 0.15, f) * Coverage(y, b0 - 0.2, b0 - 0.07, f);
+  colour = Mix(colour, frame * 0.8, fade * sill);
+  colour = Mix(colour, frame, fade * (outer - inner));
+  if (inner <= 0.0) return colour;
+  return Mix(colour, glass_at(), fade * inner);
+}
+
+Rgb Car(const Hit& hit, double f) {
+  static const Rgb kPaints[] = {{0.65, 0.08, 0.07}, {0.10, 0.20, 0.55}, {0.70, 0.72, 0.74},
+                                {0.06, 0.06, 0.07}, {0.90, 0.90, 0.88}, {0.12, 0.35, 0.18},
+                                {0.80, 0.55, 0.10}, {0.35, 0.36, 0.40}};
+  const Rgb paint =
+      Palette(hit.seed, kPaints, 8) * (1.0 + 0.12 * Noise(hit.u, hit.v, 1.0, 5, f, hit.seed));
+  if (hit.extra < 0.0) return paint;  // roof
+  const double v = hit.v;
+  const double tyres = Coverage(v, 0.0, 0.38, f);
+  const double windows = Coverage(v, 0.95, 1.35, f) * Coverage(hit.u, 0.25, hit.extra - 0.25, f);
+  Rgb colour = Mix(paint, Rgb(0.05, 0.05, 0.05), tyres);
+  const Rgb glass = Rgb(0.09, 0.11, 0.14) * (1.0 + 0.5 * Noise(hit.u, v, 0.8, 4, f, hit.seed + 5));
+  return Mix(colour, glass, windows);
+}
+
+}  // namespace
+
+Rgb Albedo(const Hit& hit, double f) {
+  switch (hit.material) {
+    case Material::kRoad:
+      return Road(hit, f);
+    case Material::kPavement:
+      return Pavement(hit, f);
+    case Material::kLot:
+      return Lot(hit, f);
+    case Material::kKerb:
+      return Kerb(hit, f);
+    case Material::kFacade:
+      return Facade(hit, f);
+    case Material::kCar:
+      return Car(hit, f);
+    case Material::kPole: {
+      const double g = 0.42 + 0.12 * Noise(hit.u * 4.0, hit.v, 1.0, 5, f, hit.seed);
+      return Rgb(g, g, g * 1.04);
+    }
+    case Material::kTrunk: {
+      const double g = 1.0 + 0.4 * Noise(hit.u * 3.0, hit.v * 0.5, 0.6, 5, f, hit.seed);
+      return Rgb(0.30, 0.22, 0.15) * g;
+    }
+    case Material::kCrown: {
+      const double leaf = Noise(hit.u, hit.v, 1.2, 5, f, hit.seed);
+      return Mix(Rgb(0.10, 0.22, 0.07), Rgb(0.32, 0.50, 0.16), 0.5 + 1.3 * leaf);
+    }
+    case Material::kSky:
+      break;
+  }
+  return Rgb(0.5, 0.5, 0.5);
+}
+
+Rgb Shade(const World& world, const Hit& hit, double f) {
+  const double diffuse = std::max(0.0, hit.normal.dot(world.sun()));
+  const Rgb c = Albedo(hit, f) * (0.5 + 0.62 * diffuse);
+  return c.cwiseMax(0.0).cwiseMin(1.0);
+}
+
+Rgb SkyColor(const World& world, const Eigen::Vector3d& direction, double footprint_rad) {
+  const Eigen::Vector3d d = direction.normalized();
+  const double elevation = std::asin(std::clamp(d.z(), -1.0, 1.0));
+  Rgb colour = Mix(Rgb(0.78, 0.84, 0.90), Rgb(0.36, 0.56, 0.86), elevation / 0.9);
+  // Clouds on a plane 1 km up, seen through the direction; footprint grows with distance.
+  if (d.z() > 0.02) {
+    const double k = 1000.0 / d.z();
+    const double x = d.x() * k, y = d.y() * k;
+    const double footprint = footprint_rad * k / std::max(d.z(), 0.1);
+    const double cloud =
+        std::clamp(2.2 * (Noise(x, y, 900.0, 7, footprint, world.seed()) + 0.08), 0.0, 1.0);
+    colour = Mix(colour, Rgb(0.95, 0.95, 0.96), cloud);
+  }
+  return colour;
+}
+
+float Reflectance(const Hit& hit) {
+  const Rgb a = Albedo(hit, 0.3);  // coarse: only the large-scale pattern matters
+  return static_cast<float>(std::clamp(0.299 * a.x() + 0.587 * a.y() + 0.114 * a.z(), 0.0, 1.0));
+}
+
+}  // namespace idvo::synth

@@ -1,0 +1,61 @@
+#pragma once
+
+#include "synth/render.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace idvo::synth {
+
+enum class Layout { kRaw, kOdometry };
+
+// Everything `idvo synth` needs; the CLI binds flags to these fields.
+struct SynthOptions {
+  std::string output_dir;        // created whole at the end (never half-written)
+  Layout layout = Layout::kRaw;  // KITTI raw (<date>/<date>_drive_NNNN_sync) or odometry
+  uint64_t seed = 1;             // same seed, same bytes
+  int drives = 2;                // raw drives, or odometry sequences
+  int test_drives = 1;           // raw: how many take Eigen test-scene names
+  int frames = 100;              // per drive
+  int width = 1242;              // image size in pixels; intrinsics scale with it
+  int height = 375;
+  bool camera_02 = true;  // colour left
+  bool camera_03 = true;  // colour right
+  bool velodyne = true;
+  bool depth = true;  // dense ground-truth depth PNGs per camera
+  VelodyneModel velodyne_model;
+  int moving_cars = 4;
+  double stop_interval_s = 40.0;   // mean driving time between stops; 0: no stops
+  int test_frames_per_drive = 25;  // frames of each test drive in test_files_eigen.txt
+  bool force = false;              // replace an existing output folder
+
+  // Throws InputError naming the offending option.
+  void Check() const;
+};
+
+struct DriveSummary {
+  std::string name;  // 2011_09_26_drive_0002_sync, or sequence 00
+  std::string date;  // raw only
+  bool test_drive = false;
+  int frames = 0;
+  int static_frames = 0;
+  int stops = 0;
+  double length_m = 0.0;
+  double max_speed_mps = 0.0;
+};
+
+struct SynthSummary {
+  std::vector<DriveSummary> drives;
+  double seconds = 0.0;
+};
+
+// Generates the drives and writes them (see README: layouts and ground truth). Throws
+// InputError for bad options or an output that exists without `force`.
+SynthSummary RunSynth(const SynthOptions& options);
+
+// The drive names used for a given option set (raw: "<date>_drive_<NNNN>_sync"; test drives
+// take names of KITTI's Eigen test scenes), in generation order.
+std::vector<std::pair<std::string, std::string>> DriveNames(const SynthOptions& options);
+
+}  // namespace idvo::synth
