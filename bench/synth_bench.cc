@@ -1,5 +1,5 @@
 // Google Benchmark of `idvo synth`'s per-frame work at KITTI's 1242x375: one camera image
-// (colour + depth), the Velodyne scan (64 beams x 4500 columns), PNG encoding, and the whole
+// (colour + depth), the Velodyne scan (64 beams x 2118 columns), PNG encoding, and the whole
 // frame as RunSynth does it (two cameras, scan and depth, rendered in parallel).
 #include "synth/motion.h"
 #include "synth/render.h"

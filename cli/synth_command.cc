@@ -41,7 +41,7 @@ void AddSynthCommand(CLI::App* app, const CommandRunnerSlot& select) {
   cmd->add_option("--sensors", flags->sensors, "Comma list of cam2, cam3, velodyne, depth")
       ->capture_default_str();
   cmd->add_option("--velodyne-azimuth-step", o.velodyne_model.azimuth_step_deg,
-                  "Velodyne azimuth step in degrees (0.08 = the real HDL-64E at 10 Hz)")
+                  "Velodyne azimuth step in degrees (0.17 = the HDL-64E S2 at 10 Hz, as KITTI)")
       ->capture_default_str();
   cmd->add_option("--velodyne-beam-step", o.velodyne_model.beam_step,
                   "Keep every N-th of the 64 beams")

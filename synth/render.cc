@@ -86,9 +86,16 @@ std::vector<ingest::VelodynePoint> ScanVelodyne(const World& world, const std::v
         Ray ray{origin, rotation * d_velo};
         Hit hit;
         if (!world.Intersect(ray, model.min_range_m, model.max_range_m, cars, &hit)) continue;
+        // The return is lost when too little light comes back: a dark or grazing surface far
+        // away (the received power falls with the square of the range). This is why a real
+        // HDL-64E scan of a street holds ~120k points, not one per beam and azimuth.
+        const float reflectance = Reflectance(hit);
+        const double cosine = std::abs(hit.normal.dot(ray.direction));  // unit direction
+        const double power = (0.2 + reflectance) * cosine * (20.0 * 20.0) / (hit.t * hit.t);
+        if (power < model.min_return_power) continue;
         const Eigen::Vector3d p = hit.t * d_velo;
         out.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()),
-                       static_cast<float>(p.z()), Reflectance(hit)});
+                       static_cast<float>(p.z()), reflectance});
       }
     }
   });

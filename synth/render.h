@@ -30,13 +30,16 @@ struct View {
 View RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera);
 
 // The simulated HDL-64E: 64 beams from +2.0 deg down to -24.33 deg (upper block 1/3 deg,
-// lower block 1/2 deg apart), one revolution in `azimuth_step_deg` steps (0.08 deg as the
-// real sensor at 10 Hz: 4500 columns); keeping every `beam_step`-th beam subsamples.
+// lower block 1/2 deg apart), one revolution in `azimuth_step_deg` steps: 0.17 deg as the
+// HDL-64E S2 spinning at 10 Hz (1.3 M points/s: ~2100 firings per beam and revolution, which
+// is why KITTI's scans hold ~120k points); keeping every `beam_step`-th beam subsamples.
 struct VelodyneModel {
-  double azimuth_step_deg = 0.08;
+  double azimuth_step_deg = 0.17;
   int beam_step = 1;
   double max_range_m = 120.0;
   double min_range_m = 0.9;
+  // Returns weaker than this are dropped: (0.2 + reflectance) * cos(incidence) * (20 m / r)^2.
+  double min_return_power = 0.05;
 };
 std::vector<double> VelodyneElevationsDeg();
 

@@ -23,7 +23,7 @@ double Noise(double x, double y, double coarsest, int octaves, double footprint,
 
 Rgb Road(const Hit& hit, double f) {
   const double s = hit.u, l = hit.v;
-  double g = 0.30 + 0.10 * Noise(s, l, 4.0, 4, f, 11) + 0.07 * Noise(s, l, 0.3, 3, f, 12);
+  double g = 0.30 + 0.16 * Noise(s, l, 4.0, 4, f, 11) + 0.12 * Noise(s, l, 0.3, 3, f, 12);
   // Parking bay separators on the strip, edge lines, the dashed centre line.
   double paint = 0.0;
   paint = std::max(paint, Coverage(l, -1.825, -1.675, f));
@@ -72,7 +72,26 @@ Rgb Facade(const Hit& hit, double f) {
   if (hit.extra < 0.0) {  // roof
     return Rgb(0.3, 0.3, 0.32) * (1.0 + 0.3 * Noise(u, v, 2.0, 6, f, seed));
   }
-  Rgb colour = wall * (1.0 + 0.25 * Noise(u, v, 2.0, 5, f, seed + 1));
+  Rgb colour = wall * (1.0 + 0.4 * Noise(u, v, 2.0, 5, f, seed + 1));
+  // Masonry courses (brick), rendered bands at every floor, or large stone blocks.
+  const uint32_t style = Hash32(seed * 31U + 7U) % 3U;
+  if (style == 0) {
+    const double course = std::floor(v / 0.075);
+    const double shift = std::fmod(course, 2.0) * 0.125;
+    const double mortar = std::max(PeriodicCoverage(v + 0.006, 0.012, 0.075, f),
+                                   PeriodicCoverage(u + shift + 0.006, 0.012, 0.25, f));
+    const double brick = CellValue(static_cast<int32_t>(std::floor((u + shift) / 0.25)),
+                                   static_cast<int32_t>(course), seed) -
+                         0.5;
+    const double brick_weight = std::clamp(1.0 - (f - 0.02) / 0.05, 0.0, 1.0);
+    colour = Mix(colour * (1.0 + 0.3 * brick_weight * brick), Rgb(0.82, 0.80, 0.76), 0.7 * mortar);
+  } else if (style == 1) {
+    colour = Mix(colour, colour * 0.72, PeriodicCoverage(v + 0.15, 0.3, 3.0, f));
+  } else {
+    const double joints = std::max(PeriodicCoverage(v + 0.01, 0.02, 0.6, f),
+                                   PeriodicCoverage(u + 0.01, 0.02, 1.1, f));
+    colour = Mix(colour, colour * 0.6, 0.8 * joints);
+  }
   // Bays of windows; floors 3 m high; a door or a shop window in every ground-floor bay.
   const double pitch = 2.3 + 1.5 * CellValue(static_cast<int32_t>(seed), 1, 51);
   const double width = std::min(1.3, 0.55 * pitch);
@@ -83,8 +102,12 @@ Rgb Facade(const Hit& hit, double f) {
   const double floor_index = std::floor(v / 3.0);
   const double y = v - floor_index * 3.0;
   const Rgb frame(0.9, 0.9, 0.88);
+  // Glass reflects the street (bright and dark smears), split by a mullion and a transom.
   auto glass_at = [&] {
-    return Rgb(Rgb(0.13, 0.16, 0.22) * (1.0 + 0.6 * Noise(u * 0.7, v, 1.5, 2, f, seed + 2)));
+    const Rgb glass = Rgb(0.16, 0.2, 0.27) * (1.0 + 1.1 * Noise(u * 0.7, v, 1.5, 3, f, seed + 2));
+    const double bars = std::max(Coverage(x, 0.5 * pitch - 0.03, 0.5 * pitch + 0.03, f),
+                                 Coverage(y, 1.55, 1.61, f));
+    return Mix(glass, Rgb(0.85, 0.85, 0.83), bars);
   };
   double a0 = 0.5 * (pitch - width), a1 = a0 + width, b0 = 0.9, b1 = 2.4;
   if (floor_index == 0) {
@@ -124,14 +147,23 @@ Rgb Car(const Hit& hit, double f) {
   static const Rgb kPaints[] = {{0.65, 0.08, 0.07}, {0.10, 0.20, 0.55}, {0.70, 0.72, 0.74},
                                 {0.06, 0.06, 0.07}, {0.90, 0.90, 0.88}, {0.12, 0.35, 0.18},
                                 {0.80, 0.55, 0.10}, {0.35, 0.36, 0.40}};
-  const Rgb paint =
-      Palette(hit.seed, kPaints, 8) * (1.0 + 0.12 * Noise(hit.u, hit.v, 1.0, 5, f, hit.seed));
+  // Additive grime and reflections, so that dark paints carry texture too.
+  const Rgb paint = Palette(hit.seed, kPaints, 8) +
+                    Rgb::Constant(0.12 * Noise(hit.u, hit.v, 1.0, 5, f, hit.seed));
   if (hit.extra < 0.0) return paint;  // roof
   const double v = hit.v;
   const double tyres = Coverage(v, 0.0, 0.38, f);
   const double windows = Coverage(v, 0.95, 1.35, f) * Coverage(hit.u, 0.25, hit.extra - 0.25, f);
-  Rgb colour = Mix(paint, Rgb(0.05, 0.05, 0.05), tyres);
-  const Rgb glass = Rgb(0.09, 0.11, 0.14) * (1.0 + 0.5 * Noise(hit.u, v, 0.8, 4, f, hit.seed + 5));
+  // Door seams, a trim line and a bright reflection band along the body.
+  const double seams = PeriodicCoverage(hit.u + 0.02, 0.04, 1.15, f) * Coverage(v, 0.4, 0.95, f);
+  const double trim = Coverage(v, 0.62, 0.68, f);
+  const double highlight = Coverage(v, 0.78, 0.9, f);
+  Rgb colour = Mix(paint, paint * 0.4, seams);
+  colour = Mix(colour, Rgb(0.75, 0.75, 0.75), 0.6 * trim);
+  colour = Mix(colour, colour + Rgb::Constant(0.25), highlight);
+  colour = Mix(colour, Rgb(0.05, 0.05, 0.05), tyres);
+  const Rgb glass =
+      Rgb(0.14, 0.16, 0.2) + Rgb::Constant(0.14 * Noise(hit.u, v, 0.8, 4, f, hit.seed + 5));
   return Mix(colour, glass, windows);
 }
 
@@ -160,8 +192,8 @@ Rgb Albedo(const Hit& hit, double f) {
       return Rgb(0.30, 0.22, 0.15) * g;
     }
     case Material::kCrown: {
-      const double leaf = Noise(hit.u, hit.v, 1.2, 5, f, hit.seed);
-      return Mix(Rgb(0.10, 0.22, 0.07), Rgb(0.32, 0.50, 0.16), 0.5 + 1.3 * leaf);
+      const double leaf = Noise(hit.u, hit.v, 1.2, 6, f, hit.seed);
+      return Mix(Rgb(0.12, 0.26, 0.08), Rgb(0.45, 0.62, 0.22), 0.5 + 1.6 * leaf);
     }
     case Material::kSky:
       break;
