@@ -178,14 +178,7 @@ OdometryCalibration ReadOdometryCalibration(const std::string& path) {
 
 std::string FormatOdometryCalibration(const OdometryCalibration& calibration) {
   auto line = [](const std::string& key, const std::vector<double>& values) {
-    std::string out = key + ":";
-    char buffer[40];
-    for (double value : values) {
-      std::snprintf(buffer, sizeof(buffer), " %.12e", value);
-      out += buffer;
-    }
-    out += '\n';
-    return out;
+    return FormatKeyValueLine(key, values, "%.12e");
   };
   std::string out;
   for (int i = 0; i < 4; ++i) {

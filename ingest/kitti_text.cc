@@ -96,11 +96,13 @@ KeyValueFile ReadKeyValueFile(const std::string& path) {
   return ParseKeyValueFile(ReadTextFile(path), path);
 }
 
-std::string FormatKeyValueLine(const std::string& key, const std::vector<double>& values) {
+std::string FormatKeyValueLine(const std::string& key, const std::vector<double>& values,
+                               const char* number_format) {
   std::string out = key + ":";
-  char buffer[32];
+  char buffer[48];
   for (double value : values) {
-    std::snprintf(buffer, sizeof(buffer), " %e", value);
+    out += ' ';
+    std::snprintf(buffer, sizeof(buffer), number_format, value);
     out += buffer;
   }
   out += '\n';

@@ -32,7 +32,9 @@ struct KeyValueFile {
 KeyValueFile ParseKeyValueFile(std::string_view content, const std::string& path);
 KeyValueFile ReadKeyValueFile(const std::string& path);
 
-// Writes `key: v1 v2 ...` with numbers in KITTI's `%e` form (1.234567e+00), one line, `\n`.
-std::string FormatKeyValueLine(const std::string& key, const std::vector<double>& values);
+// Writes `key: v1 v2 ...` with numbers in KITTI's `%e` form (1.234567e+00) by default (the
+// odometry calib.txt uses "%.12e"), one line, `\n`.
+std::string FormatKeyValueLine(const std::string& key, const std::vector<double>& values,
+                               const char* number_format = "%e");
 
 }  // namespace idvo::ingest

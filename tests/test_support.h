@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/error.h"
 #include "common/geometry.h"
 
 #include <Eigen/Core>
@@ -21,6 +22,21 @@ std::string SharedDataDir();
   if (dir.empty()) {                                                                           \
     GTEST_SKIP() << "../shared/data not found (set IDVO_SHARED_DATA): real-data test skipped"; \
   }
+
+// Expects `fn` to throw InputError whose one-line message starts with `location` (e.g.
+// "file.txt:3:") and contains `part`.
+template <typename Fn>
+void ExpectInputError(Fn&& fn, const std::string& location, const std::string& part) {
+  try {
+    fn();
+    ADD_FAILURE() << "expected InputError at " << location;
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.rfind(location, 0), 0u) << message;
+    EXPECT_NE(message.find(part), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
 
 // A fresh temporary folder, removed with its content at scope exit.
 class TempDir {

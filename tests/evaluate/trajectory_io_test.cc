@@ -8,24 +8,11 @@
 namespace idvo::evaluate {
 namespace {
 
+using testing::ExpectInputError;
 using testing::TempDir;
 
 const char* kIdentity12 = "1 0 0 0 0 1 0 0 0 0 1 0\n";
 const char* kStep12 = "1 0 0 1.5 0 1 0 -2 0 0 1 3\n";
-
-// Expects `fn` to throw InputError whose message starts with `path:line:` and contains `part`.
-template <typename Fn>
-void ExpectInputError(Fn&& fn, const std::string& location, const std::string& part) {
-  try {
-    fn();
-    FAIL() << "expected InputError at " << location;
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.rfind(location, 0), 0u) << message;
-    EXPECT_NE(message.find(part), std::string::npos) << message;
-    EXPECT_EQ(message.find('\n'), std::string::npos);
-  }
-}
 
 TEST(ReadTrajectory, ReadsKitti12) {
   TempDir dir;

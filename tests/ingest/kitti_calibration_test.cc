@@ -16,20 +16,8 @@ namespace idvo::ingest {
 namespace {
 
 using testing::EigenNear;
+using testing::ExpectInputError;
 using testing::TempDir;
-
-template <typename Fn>
-void ExpectInputError(Fn&& fn, const std::string& location, const std::string& part) {
-  try {
-    fn();
-    FAIL() << "expected InputError at " << location;
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.rfind(location, 0), 0u) << message;
-    EXPECT_NE(message.find(part), std::string::npos) << message;
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  }
-}
 
 const char* const kCalibFiles[] = {"calib_cam_to_cam.txt", "calib_velo_to_cam.txt",
                                    "calib_imu_to_velo.txt"};

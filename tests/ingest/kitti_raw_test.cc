@@ -17,20 +17,8 @@ namespace idvo::ingest {
 namespace {
 
 using testing::EigenNear;
+using testing::ExpectInputError;
 using testing::TempDir;
-
-template <typename Fn>
-void ExpectInputError(Fn&& fn, const std::string& location, const std::string& part) {
-  try {
-    fn();
-    FAIL() << "expected InputError at " << location;
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.rfind(location, 0), 0u) << message;
-    EXPECT_NE(message.find(part), std::string::npos) << message;
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  }
-}
 
 std::string Drive(const std::string& data) {
   return data + "/kitti/raw_samples/2011_09_26/2011_09_26_drive_0001_sync";

@@ -11,21 +11,8 @@
 namespace idvo::ingest {
 namespace {
 
+using testing::ExpectInputError;
 using testing::TempDir;
-
-// Expects `fn` to throw InputError whose message starts with `location` and contains `part`.
-template <typename Fn>
-void ExpectInputError(Fn&& fn, const std::string& location, const std::string& part) {
-  try {
-    fn();
-    FAIL() << "expected InputError at " << location;
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.rfind(location, 0), 0u) << message;
-    EXPECT_NE(message.find(part), std::string::npos) << message;
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  }
-}
 
 TEST(ParseKeyValueFile, ReadsKeysValuesAndLineNumbers) {
   const KeyValueFile file = ParseKeyValueFile(
