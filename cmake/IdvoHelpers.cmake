@@ -43,14 +43,27 @@ function(idvo_add_library NAME)
   endif()
 endfunction()
 
-# idvo_add_test(NAME SRCS ... LINK_LIBS ...): one GoogleTest binary per module, each TEST
-# registered with CTest so `ctest -j2` spreads them over both cores.
+# idvo_add_test(NAME SRCS ... LINK_LIBS ... [GROUPED_SUITES suite...]): one GoogleTest binary
+# per module, each TEST registered with CTest so `ctest -j2` spreads them over both cores.
+# A suite listed in GROUPED_SUITES runs as one CTest test (one process), for suites whose
+# SetUpTestSuite builds an expensive shared fixture.
 function(idvo_add_test NAME)
-  cmake_parse_arguments(ARG "" "" "SRCS;LINK_LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SRCS;LINK_LIBS;GROUPED_SUITES" ${ARGN})
   set(target idvo_${NAME}_tests)
   add_executable(${target} ${ARG_SRCS})
   target_link_libraries(${target} PRIVATE idvo_build_settings idvo_test_support ${ARG_LINK_LIBS}
                                           GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS ${NAME})
+  set(grouped "")
+  foreach(suite ${ARG_GROUPED_SUITES})
+    add_test(NAME ${NAME}.${suite} COMMAND ${target} --gtest_filter=${suite}.*)
+    set_tests_properties(${NAME}.${suite} PROPERTIES LABELS ${NAME})
+    list(APPEND grouped "${suite}.*")
+  endforeach()
+  if(grouped)
+    list(JOIN grouped ":" patterns)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${patterns}"
+                         PROPERTIES LABELS ${NAME})
+  else()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${NAME})
+  endif()
 endfunction()

@@ -429,12 +429,16 @@ std::vector<FrameRef> ReadFrameList(const std::string& path) {
   ForEachDataLine(path, [&](std::string_view text, int number) {
     SplitFields(text, &fields);
     FrameRef ref;
-    const bool ok = fields.size() == 3 && IsDate(fields[0]) && IsDriveName(fields[1]) &&
-                    fields[1].substr(0, 10) == fields[0] && ParseFrameNumber(fields[2], &ref.frame);
-    if (!ok) {
+    const bool raw = fields.size() == 3 && IsDate(fields[0]) && IsDriveName(fields[1]) &&
+                     fields[1].substr(0, 10) == fields[0] && ParseFrameNumber(fields[2], &ref.frame);
+    // The odometry form idvo synth writes: "sequences 09 000386".
+    const bool odometry = fields.size() == 3 && fields[0] == "sequences" && AllDigits(fields[1]) &&
+                          fields[1].size() == 2 && ParseFrameNumber(fields[2], &ref.frame);
+    if (!raw && !odometry) {
       throw InputError(path, number,
                        "expected \"date drive frame\" like "
-                       "\"2011_09_26 2011_09_26_drive_0009_sync 0000000386\", found " +
+                       "\"2011_09_26 2011_09_26_drive_0009_sync 0000000386\" (or \"sequences 09 "
+                       "000386\"), found " +
                            Quoted(text));
     }
     ref.date = std::string(fields[0]);

@@ -78,7 +78,8 @@ struct ImageRef {
 };
 std::vector<ImageRef> ReadImageList(const std::string& path);
 std::string FormatImageRef(const ImageRef& ref);
-// static_frames.txt: "2011_09_26 2011_09_26_drive_0009_sync 0000000386" (date, drive, frame).
+// static_frames.txt: "2011_09_26 2011_09_26_drive_0009_sync 0000000386" (date, drive, frame);
+// for odometry sequences idvo writes "sequences 09 000386" (date = "sequences", drive = "09").
 struct FrameRef {
   std::string date;
   std::string drive;
