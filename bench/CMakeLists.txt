@@ -11,3 +11,8 @@ if(TARGET benchmark::benchmark)
   target_link_libraries(idvo_bench_synth PRIVATE idvo_build_settings idvo::synth benchmark::benchmark TBB::tbb
                         opencv_imgcodecs)
 endif()
+if(TARGET benchmark::benchmark)
+  add_executable(idvo_bench_store store_bench.cc)
+  target_link_libraries(idvo_bench_store PRIVATE idvo_build_settings idvo::synth benchmark::benchmark
+                        opencv_imgcodecs opencv_imgproc HDF5::HDF5)
+endif()

@@ -32,6 +32,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
 
   // The table of subcommands. Later stages add theirs here.
   AddSynthCommand(&app, select);
+  AddPrepareCommand(&app, select);
+  AddInspectCommand(&app, select);
   CLI::App* evaluate = app.add_subcommand("evaluate", "Score any method's poses or depth");
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);

@@ -16,6 +16,9 @@ using CommandRunnerSlot = std::function<void(CommandRunner)>;
 
 // `idvo evaluate pose`
 void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
+// `idvo prepare` and `idvo inspect`
+void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select);
+void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo synth`
 void AddSynthCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo version`

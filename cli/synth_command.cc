@@ -47,6 +47,9 @@ void AddSynthCommand(CLI::App* app, const CommandRunnerSlot& select) {
                   "Keep every N-th of the 64 beams")
       ->capture_default_str();
   cmd->add_option("--moving-cars", o.moving_cars, "Moving cars per drive")->capture_default_str();
+  cmd->add_option("--noise", o.noise_sigma,
+                  "Camera noise, grey levels (standard deviation; 0: none)")
+      ->capture_default_str();
   cmd->add_option("--stop-interval", o.stop_interval_s,
                   "Mean driving time between stops in s (0: never stop)")
       ->capture_default_str();

@@ -1,14 +1,14 @@
 #include "ingest/kitti_dataset.h"
 
-#include <algorithm>
-#include <cstdio>
-#include <filesystem>
-
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/text_parse.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_raw.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
 
 namespace fs = std::filesystem;
 
@@ -16,25 +16,31 @@ namespace idvo::ingest {
 
 const std::vector<std::string>& EigenTestScenes() {
   static const std::vector<std::string> scenes = {
-      "2011_09_26_drive_0117", "2011_09_28_drive_0002", "2011_09_26_drive_0052", "2011_09_30_drive_0016",
-      "2011_09_26_drive_0059", "2011_09_26_drive_0027", "2011_09_26_drive_0020", "2011_09_26_drive_0009",
-      "2011_09_26_drive_0013", "2011_09_26_drive_0101", "2011_09_26_drive_0046", "2011_09_26_drive_0029",
-      "2011_09_26_drive_0064", "2011_09_26_drive_0048", "2011_10_03_drive_0027", "2011_09_26_drive_0002",
-      "2011_09_26_drive_0036", "2011_09_29_drive_0071", "2011_10_03_drive_0047", "2011_09_30_drive_0027",
-      "2011_09_26_drive_0086", "2011_09_26_drive_0084", "2011_09_26_drive_0096", "2011_09_30_drive_0018",
-      "2011_09_26_drive_0106", "2011_09_26_drive_0056", "2011_09_26_drive_0023", "2011_09_26_drive_0093"};
+      "2011_09_26_drive_0117", "2011_09_28_drive_0002", "2011_09_26_drive_0052",
+      "2011_09_30_drive_0016", "2011_09_26_drive_0059", "2011_09_26_drive_0027",
+      "2011_09_26_drive_0020", "2011_09_26_drive_0009", "2011_09_26_drive_0013",
+      "2011_09_26_drive_0101", "2011_09_26_drive_0046", "2011_09_26_drive_0029",
+      "2011_09_26_drive_0064", "2011_09_26_drive_0048", "2011_10_03_drive_0027",
+      "2011_09_26_drive_0002", "2011_09_26_drive_0036", "2011_09_29_drive_0071",
+      "2011_10_03_drive_0047", "2011_09_30_drive_0027", "2011_09_26_drive_0086",
+      "2011_09_26_drive_0084", "2011_09_26_drive_0096", "2011_09_30_drive_0018",
+      "2011_09_26_drive_0106", "2011_09_26_drive_0056", "2011_09_26_drive_0023",
+      "2011_09_26_drive_0093"};
   return scenes;
 }
 
 namespace {
 
 std::string StripSync(const std::string& name) {
-  return name.size() > 5 && name.compare(name.size() - 5, 5, "_sync") == 0 ? name.substr(0, name.size() - 5) : name;
+  return name.size() > 5 && name.compare(name.size() - 5, 5, "_sync") == 0
+             ? name.substr(0, name.size() - 5)
+             : name;
 }
 
 bool IsDateDir(const std::string& name) {
   return name.size() == 10 && name[4] == '_' && name[7] == '_' &&
-         std::all_of(name.begin(), name.end(), [](char c) { return (c >= '0' && c <= '9') || c == '_'; });
+         std::all_of(name.begin(), name.end(),
+                     [](char c) { return (c >= '0' && c <= '9') || c == '_'; });
 }
 
 std::vector<std::string> SortedSubdirs(const fs::path& dir) {
@@ -51,7 +57,8 @@ std::vector<std::string> SortedFiles(const fs::path& dir, const std::string& ext
   std::vector<std::string> names;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (entry.is_regular_file() && entry.path().extension() == extension) names.push_back(entry.path().filename().string());
+    if (entry.is_regular_file() && entry.path().extension() == extension)
+      names.push_back(entry.path().filename().string());
   }
   std::sort(names.begin(), names.end());
   return names;
@@ -69,10 +76,13 @@ std::vector<double> ReadOdometryTimes(const std::string& path) {
     if (IsBlankOrComment(line.text)) continue;
     SplitFields(line.text, &fields);
     if (fields.size() != 1) {
-      throw InputError(path, line.number, "expected one time in seconds, found " + std::to_string(fields.size()) + " fields");
+      throw InputError(
+          path, line.number,
+          "expected one time in seconds, found " + std::to_string(fields.size()) + " fields");
     }
     times.push_back(ParseDouble(fields[0], path, line.number, "time"));
-    if (times.size() > 1 && times.back() <= times[times.size() - 2]) throw InputError(path, line.number, "time does not increase");
+    if (times.size() > 1 && times.back() <= times[times.size() - 2])
+      throw InputError(path, line.number, "time does not increase");
   }
   if (times.empty()) throw InputError(path, 0, "contains no times");
   return times;
@@ -88,20 +98,26 @@ std::vector<Pose> ReadOdometryPoses(const std::string& path) {
     if (IsBlankOrComment(line.text)) continue;
     SplitFields(line.text, &fields);
     if (fields.size() != 12) {
-      throw InputError(path, line.number, "expected 12 numbers (a KITTI pose), found " + std::to_string(fields.size()));
+      throw InputError(
+          path, line.number,
+          "expected 12 numbers (a KITTI pose), found " + std::to_string(fields.size()));
     }
     Pose pose = Pose::Identity();
-    for (int k = 0; k < 12; ++k) pose(k / 4, k % 4) = ParseDouble(fields[static_cast<size_t>(k)], path, line.number, "pose");
-    if (OrthonormalityError(pose.topLeftCorner<3, 3>()) > 1e-3) throw InputError(path, line.number, "rotation is not orthonormal");
+    for (int k = 0; k < 12; ++k)
+      pose(k / 4, k % 4) = ParseDouble(fields[static_cast<size_t>(k)], path, line.number, "pose");
+    if (OrthonormalityError(pose.topLeftCorner<3, 3>()) > 1e-3)
+      throw InputError(path, line.number, "rotation is not orthonormal");
     poses.push_back(pose);
   }
   if (poses.empty()) throw InputError(path, 0, "contains no poses");
   return poses;
 }
 
-std::vector<ShotSource> ListRawShots(const std::string& root, const RawListOptions& options, size_t* skipped) {
+std::vector<ShotSource> ListRawShots(const std::string& root, const RawListOptions& options,
+                                     size_t* skipped) {
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) throw InputError(root, 0, "is not a folder (expected a KITTI raw root)");
+  if (!fs::is_directory(root, ec))
+    throw InputError(root, 0, "is not a folder (expected a KITTI raw root)");
   std::vector<ShotSource> shots;
   size_t dropped = 0;
   for (const std::string& date : SortedSubdirs(root)) {
@@ -136,18 +152,22 @@ std::vector<ShotSource> ListRawShots(const std::string& root, const RawListOptio
         const std::vector<TimestampNs> stamps = ReadKittiTimestamps(stamps_path);
         if (stamps.size() != images.size()) {
           throw InputError(stamps_path, 0,
-                           "has " + std::to_string(stamps.size()) + " timestamps but " + image_dir.string() +
-                               " has " + std::to_string(images.size()) + " images (expected one per image)");
+                           "has " + std::to_string(stamps.size()) + " timestamps but " +
+                               image_dir.string() + " has " + std::to_string(images.size()) +
+                               " images (expected one per image)");
         }
         const std::vector<double> seconds = SecondsFromStart(stamps);
         if (options.with_poses && imu_poses.empty()) {
           // OXTS packet per frame; the devkit's conversion gives imu0_from_imu_k.
           std::vector<OxtsPacket> packets;
           for (size_t k = 0; k < images.size(); ++k) {
-            const fs::path oxts = drive_dir / "oxts" / "data" / (fs::path(images[k]).stem().string() + ".txt");
+            const fs::path oxts =
+                drive_dir / "oxts" / "data" / (fs::path(images[k]).stem().string() + ".txt");
             if (!fs::is_regular_file(oxts, ec)) {
               if (!options.skip_bad_frames) {
-                throw InputError(oxts.string(), 0, "is missing (every image needs its OXTS packet; --skip-bad-frames drops such frames)");
+                throw InputError(oxts.string(), 0,
+                                 "is missing (every image needs its OXTS packet; --skip-bad-frames "
+                                 "drops such frames)");
               }
               has_oxts.push_back(false);
               continue;
@@ -157,7 +177,8 @@ std::vector<ShotSource> ListRawShots(const std::string& root, const RawListOptio
           }
           const std::vector<Pose> relative = OxtsToPoses(packets);
           size_t j = 0;
-          for (size_t k = 0; k < images.size(); ++k) imu_poses.push_back(has_oxts[k] ? relative[j++] : Pose::Identity());
+          for (size_t k = 0; k < images.size(); ++k)
+            imu_poses.push_back(has_oxts[k] ? relative[j++] : Pose::Identity());
         }
         ShotSource shot;
         shot.kind = "kitti_raw";
@@ -191,13 +212,15 @@ std::vector<ShotSource> ListRawShots(const std::string& root, const RawListOptio
   return shots;
 }
 
-std::vector<ShotSource> ListOdometryShots(const std::string& root, const std::vector<std::string>& sequences,
+std::vector<ShotSource> ListOdometryShots(const std::string& root,
+                                          const std::vector<std::string>& sequences,
                                           const std::vector<int>& cameras) {
   std::vector<ShotSource> shots;
   std::error_code ec;
   for (const std::string& seq : sequences) {
     const fs::path dir = fs::path(root) / "sequences" / seq;
-    if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), 0, "is not a folder (expected a KITTI odometry sequence)");
+    if (!fs::is_directory(dir, ec))
+      throw InputError(dir.string(), 0, "is not a folder (expected a KITTI odometry sequence)");
     const OdometryCalibration calib = ReadOdometryCalibration((dir / "calib.txt").string());
     const std::vector<double> times = ReadOdometryTimes((dir / "times.txt").string());
     const fs::path poses_path = fs::path(root) / "poses" / (seq + ".txt");
@@ -215,8 +238,9 @@ std::vector<ShotSource> ListOdometryShots(const std::string& root, const std::ve
       const std::vector<std::string> images = SortedFiles(image_dir, ".png");
       if (images.size() != times.size()) {
         throw InputError(image_dir.string(), 0,
-                         "has " + std::to_string(images.size()) + " images but " + (dir / "times.txt").string() +
-                             " has " + std::to_string(times.size()) + " times (expected one per image)");
+                         "has " + std::to_string(images.size()) + " images but " +
+                             (dir / "times.txt").string() + " has " + std::to_string(times.size()) +
+                             " times (expected one per image)");
       }
       ShotSource shot;
       shot.kind = "kitti_odometry";
@@ -225,7 +249,8 @@ std::vector<ShotSource> ListOdometryShots(const std::string& root, const std::ve
       shot.intrinsics = calib.Intrinsics(camera);
       // Camera k's rectified frame is camera 0's shifted by K^-1 P_k[:, 3].
       Pose cam_from_cam0 = Pose::Identity();
-      cam_from_cam0.topRightCorner<3, 1>() = shot.intrinsics.inverse() * calib.p[static_cast<size_t>(camera)].col(3);
+      cam_from_cam0.topRightCorner<3, 1>() =
+          shot.intrinsics.inverse() * calib.p[static_cast<size_t>(camera)].col(3);
       for (size_t k = 0; k < images.size(); ++k) {
         FrameSource frame;
         frame.image_path = (image_dir / images[k]).string();

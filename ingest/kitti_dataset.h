@@ -1,20 +1,21 @@
 #pragma once
 
+#include "common/geometry.h"
+
 #include <Eigen/Core>
+
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include "common/geometry.h"
 
 namespace idvo::ingest {
 
 // One frame of a shot, before decoding.
 struct FrameSource {
   std::string image_path;
-  int64_t frame_id = 0;      // the frame's number in its drive or sequence
-  double timestamp_s = 0.0;  // seconds from the drive's first frame
+  int64_t frame_id = 0;                    // the frame's number in its drive or sequence
+  double timestamp_s = 0.0;                // seconds from the drive's first frame
   Pose world_from_cam = Pose::Identity();  // ground truth when has_pose: camera at frame 0
   bool has_pose = false;
 };
@@ -22,12 +23,12 @@ struct FrameSource {
 // A shot: the ordered frames of one camera of one drive (KITTI raw) or sequence (odometry),
 // what the training store packs. The two colour cameras of a drive are two monocular shots.
 struct ShotSource {
-  std::string kind;      // "kitti_raw" or "kitti_odometry"
-  std::string date;      // raw: 2011_09_26
-  std::string drive;     // raw: 2011_09_26_drive_0002_sync; odometry: the sequence "09"
-  int camera = 2;        // 2 or 3
+  std::string kind;   // "kitti_raw" or "kitti_odometry"
+  std::string date;   // raw: 2011_09_26
+  std::string drive;  // raw: 2011_09_26_drive_0002_sync; odometry: the sequence "09"
+  int camera = 2;     // 2 or 3
   Eigen::Matrix3d intrinsics = Eigen::Matrix3d::Identity();  // P_rect_0x[:3,:3] (or P2/P3)
-  int width = 0;         // image size of the calibration (S_rect_0x), 0 when unknown
+  int width = 0;  // image size of the calibration (S_rect_0x), 0 when unknown
   int height = 0;
   std::vector<FrameSource> frames;
 };
@@ -38,7 +39,7 @@ struct RawListOptions {
   std::vector<std::string> exclude_scenes;
   // When not empty, only these drives (names with or without "_sync").
   std::vector<std::string> only_drives;
-  bool with_poses = true;       // camera poses from OXTS (the devkit's conversion)
+  bool with_poses = true;        // camera poses from OXTS (the devkit's conversion)
   bool skip_bad_frames = false;  // drop frames with a missing OXTS file instead of stopping
 };
 

@@ -430,7 +430,8 @@ std::vector<FrameRef> ReadFrameList(const std::string& path) {
     SplitFields(text, &fields);
     FrameRef ref;
     const bool raw = fields.size() == 3 && IsDate(fields[0]) && IsDriveName(fields[1]) &&
-                     fields[1].substr(0, 10) == fields[0] && ParseFrameNumber(fields[2], &ref.frame);
+                     fields[1].substr(0, 10) == fields[0] &&
+                     ParseFrameNumber(fields[2], &ref.frame);
     // The odometry form idvo synth writes: "sequences 09 000386".
     const bool odometry = fields.size() == 3 && fields[0] == "sequences" && AllDigits(fields[1]) &&
                           fields[1].size() == 2 && ParseFrameNumber(fields[2], &ref.frame);

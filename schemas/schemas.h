@@ -6,5 +6,7 @@ namespace idvo::schemas {
 
 // schemas/pose_metrics.schema.json: the document `idvo evaluate pose --json` writes.
 extern const char* const kPoseMetrics;
+// schemas/snippet_store.schema.json: the HDF5 training store (checked on its description).
+extern const char* const kSnippetStore;
 
 }  // namespace idvo::schemas

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libopencv-dev libhdf5-dev libtorch-dev
+  python3-h5py
 )
 
 missing=()

@@ -62,6 +62,23 @@ cv::Mat DepthToPng(const cv::Mat& depth) {
   return out;
 }
 
+// Camera sensor noise: zero-mean, Gaussian-like (sum of uniforms), independent per pixel,
+// channel and frame, deterministic for the seed. Static frames then differ as real ones do.
+void AddSensorNoise(cv::Mat* bgr, double sigma, uint64_t seed) {
+  for (int v = 0; v < bgr->rows; ++v) {
+    uint8_t* row = bgr->ptr<uint8_t>(v);
+    Rng rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<uint64_t>(v));
+    for (int i = 0; i < bgr->cols * 3; ++i) {
+      // Irwin-Hall with 4 uniforms: variance 4/12, scaled to sigma.
+      const uint64_t r = rng.Next();
+      const double u =
+          ((r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48)) / 65536.0 - 2.0;
+      const double value = row[i] + u * sigma * 1.7320508075688772;
+      row[i] = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+    }
+  }
+}
+
 std::string FormatPoseLine(const Pose& pose, const char* format) {
   std::string line;
   char buffer[48];
@@ -201,6 +218,8 @@ void SynthOptions::Check() const {
   if (moving_cars < 0 || moving_cars > 50)
     throw InputError("--moving-cars must be between 0 and 50");
   if (!(stop_interval_s >= 0.0)) throw InputError("--stop-interval must not be negative");
+  if (!(noise_sigma >= 0.0 && noise_sigma <= 50.0))
+    throw InputError("--noise must be between 0 and 50");
   if (test_frames_per_drive < 1) throw InputError("--test-frames must be at least 1");
 }
 
@@ -322,6 +341,10 @@ SynthSummary RunSynth(const SynthOptions& options) {
         camera.height = options.height;
         camera.world_from_cam = WorldFromCamera(calibration, world_from_imu, cam_index[c]);
         views[c] = RenderView(world, cars, camera);
+        if (options.noise_sigma > 0) {
+          AddSensorNoise(&views[c].bgr, options.noise_sigma,
+                         job.seed ^ (static_cast<uint64_t>(k) * 4 + static_cast<uint64_t>(c)));
+        }
         png[c] = EncodePng(views[c].bgr);
         if (options.depth) depth_png[c] = EncodePng(DepthToPng(views[c].depth));
       };
@@ -442,6 +465,7 @@ SynthSummary RunSynth(const SynthOptions& options) {
         {"velodyne_azimuth_step_deg", options.velodyne_model.azimuth_step_deg},
         {"velodyne_beam_step", options.velodyne_model.beam_step},
         {"moving_cars", options.moving_cars},
+        {"noise_sigma", options.noise_sigma},
         {"stop_interval_s", options.stop_interval_s},
         {"test_frames_per_drive", options.test_frames_per_drive}}},
       {"drives", drives_json}};

@@ -194,3 +194,43 @@ TEST(VersionCli, PrintsTheVersion) {
 
 }  // namespace
 }  // namespace idvo::cli
+
+namespace idvo::cli {
+namespace {
+
+// The data half end to end through the command line: synth -> prepare -> inspect.
+TEST(PipelineCli, SynthPrepareInspect) {
+  TempDir dir;
+  const CliRun synth = Idvo({"-q", "synth", "--out", dir.File("raw"), "--drives", "2",
+                             "--test-drives", "1", "--frames", "60", "--width", "310", "--height",
+                             "94", "--sensors", "cam2,cam3", "--stop-interval", "3"});
+  ASSERT_EQ(synth.code, 0) << synth.err;
+  EXPECT_NE(synth.out.find("2011_09_26_drive_0002_sync | yes"), std::string::npos) << synth.out;
+  const CliRun prepare =
+      Idvo({"-q", "prepare", "--raw", dir.File("raw"), "--out", dir.File("store.h5"), "--width",
+            "156", "--height", "48", "--static-truth", dir.File("raw/static_frames.txt")});
+  ASSERT_EQ(prepare.code, 0) << prepare.err;
+  EXPECT_NE(prepare.out.find("| 2 | 120 |"), std::string::npos)
+      << prepare.out;  // 1 training drive x 2 cameras
+  EXPECT_NE(prepare.out.find("precision"), std::string::npos);
+  const CliRun inspect = Idvo({"inspect", dir.File("store.h5")});
+  ASSERT_EQ(inspect.code, 0) << inspect.err;
+  EXPECT_NE(inspect.out.find("Valid: follows schemas/snippet_store.schema.json"), std::string::npos)
+      << inspect.out;
+  EXPECT_NE(inspect.out.find("156x48 RGB, window 3"), std::string::npos) << inspect.out;
+  const CliRun score = Idvo({"inspect", dir.File("store.h5.frames.csv"), "--static-truth",
+                             dir.File("raw/static_frames.txt")});
+  ASSERT_EQ(score.code, 0) << score.err;
+  EXPECT_NE(score.out.find("precision"), std::string::npos);
+  // Bad input: a store that is not one, a prepare into an existing store.
+  const CliRun not_store = Idvo({"inspect", dir.File("raw/static_frames.txt")});
+  EXPECT_EQ(not_store.code, 1);
+  EXPECT_NE(not_store.err.find("is not an HDF5 file"), std::string::npos) << not_store.err;
+  const CliRun again =
+      Idvo({"-q", "prepare", "--raw", dir.File("raw"), "--out", dir.File("store.h5")});
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.err.find("already exists; pass --force"), std::string::npos) << again.err;
+}
+
+}  // namespace
+}  // namespace idvo::cli

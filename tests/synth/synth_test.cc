@@ -265,7 +265,8 @@ TEST_F(SynthRaw, StaticFramesAreTheStops) {
                                .norm();
       if (is_static) {
         EXPECT_EQ(moved, 0.0) << k;
-        // The images of a stop differ only where other cars drive.
+        // The images of a stop differ only by sensor noise (1 grey level) and where other
+        // cars drive.
         char a[48], b[48];
         std::snprintf(a, sizeof(a), "/image_02/data/%010zu.png", k - 1);
         std::snprintf(b, sizeof(b), "/image_02/data/%010zu.png", k);
@@ -273,7 +274,8 @@ TEST_F(SynthRaw, StaticFramesAreTheStops) {
         cv::Mat diff;
         cv::absdiff(ia, ib, diff);
         cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
-        EXPECT_LT(cv::countNonZero(diff), ia.total() / 5) << k;
+        EXPECT_LT(cv::countNonZero(diff > 8), ia.total() / 5) << k;
+        EXPECT_GT(cv::countNonZero(diff), 0) << "sensor noise differs between frames";
       } else {
         EXPECT_GT(moved, 0.0) << k;
       }

@@ -1,0 +1,276 @@
+#include "dataset/h5.h"
+
+#include "common/error.h"
+
+#include <mutex>
+
+namespace idvo::dataset::h5 {
+namespace {
+
+[[noreturn]] void Fail(const std::string& file, const std::string& what) {
+  throw InputError(file, 0, "HDF5: " + what);
+}
+
+hid_t Check(hid_t id, const std::string& file, const std::string& what) {
+  if (id < 0) Fail(file, what);
+  return id;
+}
+
+void Check(herr_t status, const std::string& file, const std::string& what, int) {
+  if (status < 0) Fail(file, what);
+}
+
+}  // namespace
+
+void Handle::Reset() {
+  if (id_ >= 0 && close_ != nullptr) close_(id_);
+  id_ = -1;
+}
+
+void QuietErrors() {
+  static std::once_flag once;
+  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+}
+
+Handle CreateFile(const std::string& path) {
+  QuietErrors();
+  return Handle(Check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), path,
+                      "cannot create the file"),
+                H5Fclose);
+}
+
+Handle OpenFile(const std::string& path) {
+  QuietErrors();
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw InputError(path, 0, "is not an HDF5 file (or cannot be read)");
+  return Handle(
+      Check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), path, "cannot open the file"),
+      H5Fclose);
+}
+
+Handle CreateGroup(hid_t parent, const std::string& name, const std::string& file) {
+  return Handle(Check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), file,
+                      "cannot create group " + name),
+                H5Gclose);
+}
+
+Handle OpenGroup(hid_t parent, const std::string& name, const std::string& file) {
+  return Handle(Check(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), file, "missing group " + name),
+                H5Gclose);
+}
+
+bool Exists(hid_t parent, const std::string& name) {
+  return H5Lexists(parent, name.c_str(), H5P_DEFAULT) > 0;
+}
+
+bool HasAttribute(hid_t object, const std::string& name) {
+  return H5Aexists(object, name.c_str()) > 0;
+}
+
+void WriteString(hid_t object, const std::string& name, const std::string& value,
+                 const std::string& file) {
+  // Variable-length UTF-8: h5py returns these as str (fixed-length ones come back as bytes).
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(
+      Check(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+            file, "cannot create attribute " + name),
+      H5Aclose);
+  const char* text = value.c_str();
+  Check(H5Awrite(attribute.get(), type.get(), &text), file, "cannot write attribute " + name, 0);
+}
+
+void WriteInt(hid_t object, const std::string& name, int64_t value, const std::string& file) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(
+      Check(H5Acreate2(object, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+            file, "cannot create attribute " + name),
+      H5Aclose);
+  Check(H5Awrite(attribute.get(), H5T_NATIVE_INT64, &value), file, "cannot write attribute " + name,
+        0);
+}
+
+void WriteDouble(hid_t object, const std::string& name, double value, const std::string& file) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(
+      Check(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+            file, "cannot create attribute " + name),
+      H5Aclose);
+  Check(H5Awrite(attribute.get(), H5T_NATIVE_DOUBLE, &value), file,
+        "cannot write attribute " + name, 0);
+}
+
+std::string ReadString(hid_t object, const std::string& name, const std::string& file) {
+  if (!HasAttribute(object, name)) Fail(file, "missing attribute " + name);
+  Handle attribute(
+      Check(H5Aopen(object, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
+      H5Aclose);
+  Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING) Fail(file, "attribute " + name + " is not a string");
+  if (H5Tis_variable_str(type.get()) > 0) {
+    char* value = nullptr;
+    Handle memory(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(memory.get(), H5T_VARIABLE);
+    H5Tset_cset(memory.get(), H5Tget_cset(type.get()));
+    Check(H5Aread(attribute.get(), memory.get(), &value), file, "cannot read attribute " + name, 0);
+    std::string out = value == nullptr ? "" : value;
+    H5free_memory(value);
+    return out;
+  }
+  const size_t size = H5Tget_size(type.get());
+  std::string value(size, '\0');
+  Check(H5Aread(attribute.get(), type.get(), value.data()), file, "cannot read attribute " + name,
+        0);
+  const size_t end = value.find('\0');
+  if (end != std::string::npos) value.resize(end);
+  return value;
+}
+
+int64_t ReadInt(hid_t object, const std::string& name, const std::string& file) {
+  if (!HasAttribute(object, name)) Fail(file, "missing attribute " + name);
+  Handle attribute(
+      Check(H5Aopen(object, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
+      H5Aclose);
+  int64_t value = 0;
+  Check(H5Aread(attribute.get(), H5T_NATIVE_INT64, &value), file, "cannot read attribute " + name,
+        0);
+  return value;
+}
+
+double ReadDouble(hid_t object, const std::string& name, const std::string& file) {
+  if (!HasAttribute(object, name)) Fail(file, "missing attribute " + name);
+  Handle attribute(
+      Check(H5Aopen(object, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
+      H5Aclose);
+  double value = 0;
+  Check(H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &value), file, "cannot read attribute " + name,
+        0);
+  return value;
+}
+
+namespace {
+
+template <typename T>
+void WriteArray(hid_t parent, const std::string& name, const std::vector<hsize_t>& shape,
+                const std::vector<T>& values, hid_t file_type, hid_t memory_type,
+                const std::string& file) {
+  Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
+  Handle dataset(Check(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT,
+                                  H5P_DEFAULT, H5P_DEFAULT),
+                       file, "cannot create dataset " + name),
+                 H5Dclose);
+  if (!values.empty()) {
+    Check(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file,
+          "cannot write dataset " + name, 0);
+  }
+}
+
+template <typename T>
+std::vector<T> ReadArray(hid_t parent, const std::string& name, hid_t memory_type,
+                         const std::string& file, std::vector<hsize_t>* shape) {
+  if (!Exists(parent, name)) Fail(file, "missing dataset " + name);
+  Handle dataset(
+      Check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), file, "cannot open dataset " + name),
+      H5Dclose);
+  Handle space(H5Dget_space(dataset.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<size_t>(std::max(rank, 0)));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  hsize_t count = 1;
+  for (hsize_t d : dims) count *= d;
+  std::vector<T> values(count);
+  if (count > 0) {
+    Check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file,
+          "cannot read dataset " + name, 0);
+  }
+  if (shape != nullptr) *shape = dims;
+  return values;
+}
+
+}  // namespace
+
+void WriteDoubles(hid_t parent, const std::string& name, const std::vector<hsize_t>& shape,
+                  const std::vector<double>& values, const std::string& file) {
+  WriteArray(parent, name, shape, values, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, file);
+}
+
+void WriteInts(hid_t parent, const std::string& name, const std::vector<hsize_t>& shape,
+               const std::vector<int64_t>& values, const std::string& file) {
+  WriteArray(parent, name, shape, values, H5T_STD_I64LE, H5T_NATIVE_INT64, file);
+}
+
+std::vector<double> ReadDoubles(hid_t parent, const std::string& name, const std::string& file,
+                                std::vector<hsize_t>* shape) {
+  return ReadArray<double>(parent, name, H5T_NATIVE_DOUBLE, file, shape);
+}
+
+std::vector<int64_t> ReadInts(hid_t parent, const std::string& name, const std::string& file,
+                              std::vector<hsize_t>* shape) {
+  return ReadArray<int64_t>(parent, name, H5T_NATIVE_INT64, file, shape);
+}
+
+FrameStack::FrameStack(hid_t parent, const std::string& name, int height, int width, int channels,
+                       int deflate_level, const std::string& file)
+    : height_(height), width_(width), channels_(channels), file_(file) {
+  const hsize_t dims[4] = {0, static_cast<hsize_t>(height), static_cast<hsize_t>(width),
+                           static_cast<hsize_t>(channels)};
+  const hsize_t max_dims[4] = {H5S_UNLIMITED, dims[1], dims[2], dims[3]};
+  const hsize_t chunk[4] = {1, dims[1], dims[2], dims[3]};
+  Handle space(H5Screate_simple(4, dims, max_dims), H5Sclose);
+  Handle properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_chunk(properties.get(), 4, chunk);
+  if (deflate_level > 0) H5Pset_deflate(properties.get(), static_cast<unsigned>(deflate_level));
+  dataset_ = Handle(Check(H5Dcreate2(parent, name.c_str(), H5T_STD_U8LE, space.get(), H5P_DEFAULT,
+                                     properties.get(), H5P_DEFAULT),
+                          file, "cannot create dataset " + name),
+                    H5Dclose);
+}
+
+void FrameStack::Append(const uint8_t* pixels) {
+  const hsize_t new_dims[4] = {count_ + 1, static_cast<hsize_t>(height_),
+                               static_cast<hsize_t>(width_), static_cast<hsize_t>(channels_)};
+  Check(H5Dset_extent(dataset_.get(), new_dims), file_, "cannot extend the frame stack", 0);
+  Handle space(H5Dget_space(dataset_.get()), H5Sclose);
+  const hsize_t start[4] = {count_, 0, 0, 0};
+  const hsize_t count[4] = {1, new_dims[1], new_dims[2], new_dims[3]};
+  H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+  Handle memory(H5Screate_simple(4, count, nullptr), H5Sclose);
+  Check(H5Dwrite(dataset_.get(), H5T_NATIVE_UINT8, memory.get(), space.get(), H5P_DEFAULT, pixels),
+        file_, "cannot write a frame", 0);
+  ++count_;
+}
+
+std::vector<hsize_t> Shape(hid_t parent, const std::string& name, const std::string& file) {
+  if (!Exists(parent, name)) Fail(file, "missing dataset " + name);
+  Handle dataset(
+      Check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), file, "cannot open dataset " + name),
+      H5Dclose);
+  Handle space(H5Dget_space(dataset.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<size_t>(std::max(rank, 0)));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+void ReadFrame(hid_t parent, const std::string& name, hsize_t index, uint8_t* pixels,
+               const std::string& file) {
+  Handle dataset(
+      Check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), file, "cannot open dataset " + name),
+      H5Dclose);
+  Handle space(H5Dget_space(dataset.get()), H5Sclose);
+  hsize_t dims[4] = {0, 0, 0, 0};
+  if (H5Sget_simple_extent_ndims(space.get()) != 4)
+    Fail(file, name + " is not an image stack [N, H, W, C]");
+  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  if (index >= dims[0]) Fail(file, name + ": frame " + std::to_string(index) + " out of range");
+  const hsize_t start[4] = {index, 0, 0, 0};
+  const hsize_t count[4] = {1, dims[1], dims[2], dims[3]};
+  H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+  Handle memory(H5Screate_simple(4, count, nullptr), H5Sclose);
+  Check(H5Dread(dataset.get(), H5T_NATIVE_UINT8, memory.get(), space.get(), H5P_DEFAULT, pixels),
+        file, "cannot read a frame of " + name, 0);
+}
+
+}  // namespace idvo::dataset::h5

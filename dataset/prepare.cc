@@ -1,0 +1,364 @@
+#include "dataset/prepare.h"
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/log.h"
+#include "common/progress.h"
+#include "common/text_parse.h"
+#include "common/version.h"
+#include "dataset/store.h"
+#include "ingest/kitti_dataset.h"
+#include "ingest/kitti_raw.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <tuple>
+
+namespace fs = std::filesystem;
+
+namespace idvo::dataset {
+
+void PrepareOptions::Check() const {
+  if (raw_root.empty() == odometry_root.empty())
+    throw InputError("give exactly one of --raw and --odometry");
+  if (output.empty()) throw InputError("--out is required");
+  if (width < 16 || height < 16 || width > 4096 || height > 4096)
+    throw InputError("--width/--height must be 16..4096");
+  if (crop_top < 0 || crop_bottom < 0)
+    throw InputError("--crop-top/--crop-bottom must not be negative");
+  if (window < 2 || window > 16)
+    throw InputError("--window must be between 2 and 16 (SfMLearner: 3 or 5)");
+  if (deflate_level < 0 || deflate_level > 9) throw InputError("--deflate must be between 0 and 9");
+  if (!(static_options.threshold_px >= 0))
+    throw InputError("--static-threshold must not be negative");
+  if (cameras.empty()) throw InputError("--cameras selects no camera");
+  for (int c : cameras) {
+    if (c != 2 && c != 3)
+      throw InputError("--cameras: the colour cameras are 2 and 3, found " + std::to_string(c));
+  }
+  if (batch_frames < 1) throw InputError("--batch must be at least 1");
+}
+
+namespace {
+
+struct DecodedFrame {
+  bool ok = false;
+  std::string error;
+  cv::Mat rgb;   // working size
+  cv::Mat gray;  // working size
+  double flow = std::numeric_limits<double>::quiet_NaN();
+};
+
+std::string CsvField(const std::string& text) {
+  return text.find_first_of(",\"") == std::string::npos ? text : "\"" + text + "\"";
+}
+
+nlohmann::json OptionsJson(const PrepareOptions& o) {
+  return {{"raw_root", o.raw_root},
+          {"odometry_root", o.odometry_root},
+          {"sequences", o.sequences},
+          {"drives", o.drives},
+          {"exclude_scenes_file", o.exclude_scenes_file},
+          {"include_test_scenes", o.include_test_scenes},
+          {"cameras", o.cameras},
+          {"width", o.width},
+          {"height", o.height},
+          {"crop_top", o.crop_top},
+          {"crop_bottom", o.crop_bottom},
+          {"window", o.window},
+          {"deflate_level", o.deflate_level},
+          {"remove_static", o.remove_static},
+          {"flow_method", flow::FlowMethodName(o.static_options.method)},
+          {"static_threshold_px", o.static_options.threshold_px},
+          {"skip_bad_frames", o.skip_bad_frames}};
+}
+
+// Removes a temporary file unless released (a failed run leaves nothing behind).
+class TemporaryFile {
+ public:
+  explicit TemporaryFile(std::string path) : path_(std::move(path)) {}
+  ~TemporaryFile() {
+    if (!path_.empty()) {
+      std::error_code ec;
+      fs::remove(path_, ec);
+    }
+  }
+  const std::string& path() const { return path_; }
+  void Release() { path_.clear(); }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+PrepareSummary RunPrepare(const PrepareOptions& o) {
+  o.Check();
+  const auto start = std::chrono::steady_clock::now();
+  const std::string report_path = o.report_csv.empty() ? o.output + ".frames.csv" : o.report_csv;
+  CheckOutputPath(o.output, o.force);
+  CheckOutputPath(report_path, o.force);
+
+  PrepareSummary summary;
+  std::vector<ingest::ShotSource> sources;
+  size_t listed_bad = 0;
+  if (!o.raw_root.empty()) {
+    ingest::RawListOptions list;
+    list.cameras = o.cameras;
+    list.only_drives = o.drives;
+    list.skip_bad_frames = o.skip_bad_frames;
+    if (!o.include_test_scenes) {
+      list.exclude_scenes = o.exclude_scenes_file.empty()
+                                ? ingest::EigenTestScenes()
+                                : ingest::ReadSceneList(o.exclude_scenes_file);
+    }
+    sources = ingest::ListRawShots(o.raw_root, list, &listed_bad);
+  } else {
+    sources = ingest::ListOdometryShots(o.odometry_root, o.sequences, o.cameras);
+  }
+  if (sources.empty()) {
+    throw InputError(o.raw_root.empty() ? o.odometry_root : o.raw_root, 0,
+                     "holds no drive to prepare (after leaving out the Eigen test scenes)");
+  }
+  summary.sources = sources.size();
+  summary.bad_frames = listed_bad;
+
+  TemporaryFile temporary(TemporarySibling(o.output));
+  std::string report = "kind,date,drive,camera,frame,timestamp_s,flow_px,decision,shot\n";
+  nlohmann::json drives = nlohmann::json::array();
+  {
+    StoreWriter writer(temporary.path(), o.height, o.width, o.window, o.deflate_level);
+    size_t total = 0;
+    for (const auto& s : sources) total += s.frames.size();
+    Progress progress("prepare", total);
+    for (const ingest::ShotSource& source : sources) {
+      // Intrinsics at the working size: crop rows, then scale (SfMLearner: fx, cx *= w / W).
+      int width0 = 0, height0 = 0;
+      ShotMeta meta;
+      meta.kind = source.kind;
+      meta.date = source.date;
+      meta.drive = source.drive;
+      meta.camera = source.camera;
+      bool shot_open = false;
+      std::vector<std::string>
+          shot_rows;  // report rows of the open shot (short shots relabel them)
+      size_t kept_in_source = 0;
+      auto close_shot = [&] {
+        if (!shot_open) return;
+        shot_open = false;
+        const bool written = writer.EndShot();
+        for (std::string& row : shot_rows) {
+          if (!written) {
+            const size_t at = row.rfind(",kept,");
+            if (at != std::string::npos) row.replace(at, 6, ",short_shot,");
+            summary.short_shot_frames += 1;
+          }
+          report += row;
+        }
+        shot_rows.clear();
+      };
+      cv::Mat previous_gray;  // the previous input frame (kept or not), at the working size
+      const size_t n = source.frames.size();
+      for (size_t begin = 0; begin < n; begin += static_cast<size_t>(o.batch_frames)) {
+        const size_t end = std::min(n, begin + static_cast<size_t>(o.batch_frames));
+        std::vector<DecodedFrame> decoded(end - begin);
+        tbb::parallel_for(begin, end, [&](size_t k) {
+          DecodedFrame& d = decoded[k - begin];
+          const cv::Mat image = cv::imread(source.frames[k].image_path, cv::IMREAD_COLOR);
+          if (image.empty()) {
+            d.error = "cannot read the image (missing, truncated or not a PNG)";
+            return;
+          }
+          if (image.rows <= o.crop_top + o.crop_bottom + 1) {
+            d.error = "is too small for the crop";
+            return;
+          }
+          cv::Mat cropped = image.rowRange(o.crop_top, image.rows - o.crop_bottom);
+          cv::Mat resized;
+          cv::resize(cropped, resized, cv::Size(o.width, o.height), 0, 0, cv::INTER_AREA);
+          cv::cvtColor(resized, d.rgb, cv::COLOR_BGR2RGB);
+          cv::cvtColor(resized, d.gray, cv::COLOR_BGR2GRAY);
+          d.ok = true;
+          d.error = std::to_string(image.cols) + "x" +
+                    std::to_string(image.rows);  // its size, for the check
+        });
+        // Flow against the previous input frame, in parallel (the first of the batch uses the
+        // last frame of the previous batch).
+        tbb::parallel_for(begin, end, [&](size_t k) {
+          DecodedFrame& d = decoded[k - begin];
+          const cv::Mat& previous = k == begin ? previous_gray : decoded[k - begin - 1].gray;
+          if (d.ok && !previous.empty() && (k == begin || decoded[k - begin - 1].ok)) {
+            d.flow = flow::MedianFlowMagnitude(previous, d.gray, o.static_options.method);
+          }
+        });
+        for (size_t k = begin; k < end; ++k) {
+          const ingest::FrameSource& frame = source.frames[k];
+          DecodedFrame& d = decoded[k - begin];
+          std::string decision;
+          if (!d.ok) {
+            if (!o.skip_bad_frames) throw InputError(frame.image_path, 0, d.error);
+            decision = "bad";
+            ++summary.bad_frames;
+            close_shot();  // never a silent gap inside a shot
+          } else {
+            int w = 0, h = 0;
+            std::sscanf(d.error.c_str(), "%dx%d", &w, &h);
+            if (width0 == 0) {
+              width0 = w;
+              height0 = h;
+              if (source.width > 0 && (source.width != w || source.height != h)) {
+                throw InputError(frame.image_path, 0,
+                                 "is " + d.error + " but the calibration says " +
+                                     std::to_string(source.width) + "x" +
+                                     std::to_string(source.height) + " (S_rect)");
+              }
+              Eigen::Matrix3d k_scaled = source.intrinsics;
+              k_scaled(1, 2) -= o.crop_top;
+              const double sx = static_cast<double>(o.width) / w;
+              const double sy = static_cast<double>(o.height) / (h - o.crop_top - o.crop_bottom);
+              k_scaled.row(0) *= sx;
+              k_scaled.row(1) *= sy;
+              meta.intrinsics = k_scaled;
+            } else if (w != width0 || h != height0) {
+              throw InputError(frame.image_path, 0,
+                               "is " + d.error + " but the shot's first image is " +
+                                   std::to_string(width0) + "x" + std::to_string(height0));
+            }
+            const double threshold = o.static_options.threshold_px * o.width / 416.0;
+            const bool is_static = o.remove_static && std::isfinite(d.flow) && d.flow < threshold;
+            if (is_static) {
+              decision = "static";
+              ++summary.static_removed;
+              close_shot();
+            } else {
+              if (!shot_open) {
+                writer.BeginShot(meta);
+                shot_open = true;
+              }
+              writer.AddFrame(d.rgb, frame.timestamp_s, frame.frame_id, d.flow,
+                              frame.has_pose ? &frame.world_from_cam : nullptr);
+              decision = "kept";
+              ++kept_in_source;
+            }
+          }
+          char flow_text[32] = "";
+          if (std::isfinite(d.flow)) std::snprintf(flow_text, sizeof(flow_text), "%.4f", d.flow);
+          char stamp[32];
+          std::snprintf(stamp, sizeof(stamp), "%.9f", frame.timestamp_s);
+          std::string row =
+              source.kind + "," + CsvField(source.date) + "," + CsvField(source.drive) + "," +
+              std::to_string(source.camera) + "," + std::to_string(frame.frame_id) + "," + stamp +
+              "," + flow_text + "," + decision + "," +
+              (decision == "kept" ? std::to_string(writer.shots_written()) : std::string()) + "\n";
+          if (decision == "kept") {
+            shot_rows.push_back(std::move(row));
+          } else {
+            report += row;
+          }
+          ++summary.frames_in;
+          progress.Advance();
+        }
+        // The last input frame of the batch is the "previous" of the next batch's first.
+        previous_gray = decoded.back().ok ? decoded.back().gray : cv::Mat();
+      }
+      close_shot();
+      drives.push_back({{"kind", source.kind},
+                        {"date", source.date},
+                        {"drive", source.drive},
+                        {"camera", source.camera},
+                        {"frames_in", n},
+                        {"frames_kept", kept_in_source}});
+    }
+    progress.Finish();
+    writer.Finish(OptionsJson(o), drives);
+    summary.shots = writer.shots_written();
+    summary.frames_kept = writer.frames_written();
+    summary.snippets = writer.snippets();
+  }
+  WriteFileAtomic(report_path, report);
+  std::error_code ec;
+  fs::rename(temporary.path(), o.output, ec);
+  if (ec)
+    throw InputError(o.output, 0,
+                     "cannot move the finished store into place (" + ec.message() + ")");
+  temporary.Release();
+  if (!o.static_truth.empty()) {
+    const PrepareSummary scored = ScoreStaticDecisions(report_path, o.static_truth);
+    summary.scored = true;
+    summary.precision = scored.precision;
+    summary.recall = scored.recall;
+    summary.true_positives = scored.true_positives;
+    summary.false_positives = scored.false_positives;
+    summary.false_negatives = scored.false_negatives;
+  }
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+PrepareSummary ScoreStaticDecisions(const std::string& report_csv, const std::string& truth_list) {
+  // Truth: (date, drive, frame); odometry lists use date "sequences".
+  std::set<std::tuple<std::string, std::string, int64_t>> truth;
+  for (const ingest::FrameRef& ref : ingest::ReadFrameList(truth_list))
+    truth.emplace(ref.date, ref.drive, ref.frame);
+  const std::string content = ReadTextFile(report_csv);
+  LineReader reader(content);
+  TextLine line;
+  PrepareSummary s;
+  std::set<std::pair<std::string, std::string>> drives;
+  struct Row {
+    std::string date, drive;
+    int64_t frame;
+    bool removed;
+  };
+  std::vector<Row> rows;
+  while (reader.Next(&line)) {
+    if (line.number == 1 || line.text.empty()) continue;
+    // Plain comma split that keeps empty fields (names never hold commas or quotes).
+    std::vector<std::string> fields;
+    size_t from = 0;
+    const std::string_view text = line.text;
+    while (true) {
+      const size_t comma = text.find(',', from);
+      fields.emplace_back(text.substr(
+          from, comma == std::string_view::npos ? std::string_view::npos : comma - from));
+      if (comma == std::string_view::npos) break;
+      from = comma + 1;
+    }
+    if (fields.size() != 9) {
+      throw InputError(
+          report_csv, line.number,
+          "expected 9 fields: kind,date,drive,camera,frame,timestamp_s,flow_px,decision,shot");
+    }
+    Row row;
+    row.date = fields[0] == "kitti_odometry" ? "sequences" : fields[1];
+    row.drive = fields[2];
+    row.frame = ParseInt64(fields[4], report_csv, line.number, "frame");
+    row.removed = fields[7] == "static";
+    drives.emplace(row.date, row.drive);
+    rows.push_back(row);
+  }
+  for (const Row& row : rows) {
+    const bool is_static = truth.count({row.date, row.drive, row.frame}) > 0;
+    if (row.removed && is_static) ++s.true_positives;
+    if (row.removed && !is_static) ++s.false_positives;
+    if (!row.removed && is_static) ++s.false_negatives;
+  }
+  s.scored = true;
+  const double tp = static_cast<double>(s.true_positives);
+  s.precision =
+      s.true_positives + s.false_positives == 0 ? std::nan("") : tp / (tp + s.false_positives);
+  s.recall =
+      s.true_positives + s.false_negatives == 0 ? std::nan("") : tp / (tp + s.false_negatives);
+  return s;
+}
+
+}  // namespace idvo::dataset

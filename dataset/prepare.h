@@ -1,0 +1,62 @@
+#pragma once
+
+#include "flow/static_frames.h"
+
+#include <string>
+#include <vector>
+
+namespace idvo::dataset {
+
+// Everything `idvo prepare` needs; the CLI binds flags to these fields.
+struct PrepareOptions {
+  std::string raw_root;       // KITTI raw root (<root>/<date>/<drive>_sync); or
+  std::string odometry_root;  // KITTI odometry root (<root>/sequences/NN)
+  std::vector<std::string> sequences = {"00", "01", "02", "03", "04", "05", "06", "07", "08"};
+  std::vector<std::string> drives;    // raw: only these drives (default: all)
+  std::string exclude_scenes_file;    // raw: drives to leave out (default: the Eigen test scenes)
+  bool include_test_scenes = false;   // raw: keep the Eigen test scenes (not for training!)
+  std::vector<int> cameras = {2, 3};  // colour cameras, each a monocular shot
+  std::string output;                 // the .h5 store
+  int width = 416;                    // working size (SfMLearner's 416x128)
+  int height = 128;
+  int crop_top = 0;  // pixels cut from the original image before resizing
+  int crop_bottom = 0;
+  int window = 3;         // frames per snippet (3 or 5)
+  int deflate_level = 3;  // frames: raw pixels + deflate (see README for why)
+  bool remove_static = true;
+  flow::StaticOptions static_options;
+  std::string report_csv;        // every frame's flow and decision (default: <output>.frames.csv)
+  std::string static_truth;      // a static_frames.txt to score the decisions against
+  bool skip_bad_frames = false;  // drop unreadable frames (cutting the shot) instead of stopping
+  bool force = false;            // replace an existing output
+  int batch_frames = 32;         // frames decoded in parallel at a time (memory bound)
+
+  void Check() const;  // throws InputError
+};
+
+struct PrepareSummary {
+  size_t sources = 0;  // input shots (drive x camera, or sequence x camera)
+  size_t frames_in = 0;
+  size_t frames_kept = 0;
+  size_t static_removed = 0;
+  size_t bad_frames = 0;         // dropped with skip_bad_frames
+  size_t short_shot_frames = 0;  // kept frames in shots too short for a window
+  size_t shots = 0;
+  size_t snippets = 0;
+  double seconds = 0.0;
+  // With a static truth list: decisions against it (frames of the listed drives only).
+  bool scored = false;
+  double precision = 0.0;
+  double recall = 0.0;
+  size_t true_positives = 0, false_positives = 0, false_negatives = 0;
+};
+
+// Reads the sources, resizes frames, removes static frames by optical flow, cuts shots at the
+// removals and writes the store atomically (temporary name, renamed when complete).
+PrepareSummary RunPrepare(const PrepareOptions& options);
+
+// Precision and recall of the `static` decisions of a report CSV against a static_frames.txt
+// list (only frames of the drives the report covers count).
+PrepareSummary ScoreStaticDecisions(const std::string& report_csv, const std::string& truth_list);
+
+}  // namespace idvo::dataset

@@ -1,0 +1,110 @@
+#include "dataset/sampler.h"
+
+#include "common/error.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace idvo::dataset {
+
+cv::Mat ScaleAndCrop(const cv::Mat& rgb, double scale, const cv::Point& offset,
+                     const cv::Size& size, Eigen::Matrix3d* intrinsics) {
+  const int width = static_cast<int>(std::lround(rgb.cols * scale));
+  const int height = static_cast<int>(std::lround(rgb.rows * scale));
+  cv::Mat scaled;
+  cv::resize(rgb, scaled, cv::Size(width, height), 0, 0, cv::INTER_LINEAR);
+  // The same mapping as the image: x' = s_x x - offset (s_x = width / cols exactly).
+  const double sx = static_cast<double>(width) / rgb.cols,
+               sy = static_cast<double>(height) / rgb.rows;
+  intrinsics->row(0) *= sx;
+  intrinsics->row(1) *= sy;
+  (*intrinsics)(0, 2) -= offset.x;
+  (*intrinsics)(1, 2) -= offset.y;
+  return scaled(cv::Rect(offset, size)).clone();
+}
+
+ShotSampler::ShotSampler(const SnippetStore& store, const SamplerOptions& options)
+    : store_(store), options_(options), rng_(options.seed) {
+  if (options_.window == 0) options_.window = store.window();
+  if (options_.batch < 1) throw InputError("sampler: batch must be at least 1");
+  for (uint32_t i = 0; i < store.shots().size(); ++i) {
+    if (static_cast<int>(store.shots()[i].size()) >= options_.window) order_.push_back(i);
+  }
+  if (order_.empty()) {
+    throw InputError(store.path(), 0,
+                     "has no shot of at least " + std::to_string(options_.window) + " frames");
+  }
+  lanes_.resize(static_cast<size_t>(options_.batch));
+  order_position_ = order_.size();  // shuffle on the first draw
+}
+
+uint32_t ShotSampler::DrawShot() {
+  if (order_position_ >= order_.size()) {
+    // Fisher-Yates with the sampler's own generator (portable, seeded).
+    for (size_t i = order_.size(); i > 1; --i) std::swap(order_[i - 1], order_[rng_.Next() % i]);
+    order_position_ = 0;
+    if (samples_ > 0) ++epochs_;
+  }
+  return order_[order_position_++];
+}
+
+Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues) {
+  const ShotInfo& info = store_.shots()[shot];
+  Sample sample;
+  sample.shot = shot;
+  sample.start = start;
+  sample.continues = continues;
+  sample.intrinsics = info.meta.intrinsics;
+  const size_t w = static_cast<size_t>(options_.window);
+  const AugmentOptions& a = options_.augment;
+  double scale = 1.0, brightness = 0.0, contrast = 1.0;
+  cv::Point offset(0, 0);
+  const cv::Size size(store_.width(), store_.height());
+  if (a.enabled) {
+    scale = rng_.Uniform(1.0, a.max_scale);
+    const int extra_x = static_cast<int>(std::lround(size.width * scale)) - size.width;
+    const int extra_y = static_cast<int>(std::lround(size.height * scale)) - size.height;
+    offset = cv::Point(
+        extra_x > 0 ? static_cast<int>(rng_.Next() % static_cast<uint64_t>(extra_x + 1)) : 0,
+        extra_y > 0 ? static_cast<int>(rng_.Next() % static_cast<uint64_t>(extra_y + 1)) : 0);
+    brightness = rng_.Uniform(-a.brightness, a.brightness) * 255.0;
+    contrast = 1.0 + rng_.Uniform(-a.contrast, a.contrast);
+  }
+  for (size_t i = 0; i < w; ++i) {
+    cv::Mat frame = store_.ReadFrame(shot, start + i);
+    if (a.enabled) {
+      Eigen::Matrix3d k = info.meta.intrinsics;
+      frame = ScaleAndCrop(frame, scale, offset, size, &k);
+      sample.intrinsics = k;
+      // I' = contrast (I - 128) + 128 + brightness, saturated.
+      frame.convertTo(frame, CV_8UC3, contrast, 128.0 * (1.0 - contrast) + brightness);
+    }
+    sample.frames.push_back(frame);
+    sample.timestamps_s.push_back(info.timestamps_s[start + i]);
+    if (!info.poses.empty()) sample.poses.push_back(info.poses[start + i]);
+  }
+  ++samples_;
+  return sample;
+}
+
+std::vector<Sample> ShotSampler::NextBatch() {
+  std::vector<Sample> batch;
+  const uint32_t w = static_cast<uint32_t>(options_.window);
+  for (Lane& lane : lanes_) {
+    bool continues = lane.shot >= 0;
+    if (lane.shot < 0 || lane.next + w > store_.shots()[static_cast<size_t>(lane.shot)].size()) {
+      lane.shot = static_cast<int>(DrawShot());
+      // A random offset inside the first step, so windows do not always start at frame 0.
+      lane.next = static_cast<uint32_t>(rng_.Next() % std::max<uint32_t>(1, w - 1));
+      if (lane.next + w > store_.shots()[static_cast<size_t>(lane.shot)].size()) lane.next = 0;
+      continues = false;
+    }
+    batch.push_back(Load(static_cast<uint32_t>(lane.shot), lane.next, continues));
+    lane.next += w - 1;  // the next window starts on this one's last frame
+  }
+  return batch;
+}
+
+}  // namespace idvo::dataset

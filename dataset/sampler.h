@@ -1,0 +1,77 @@
+#pragma once
+
+#include "common/geometry.h"
+#include "common/random.h"
+#include "dataset/store.h"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace idvo::dataset {
+
+struct AugmentOptions {
+  bool enabled = true;
+  double max_scale = 1.15;   // zoom in by up to this factor, then crop back to the store's size
+  double brightness = 0.15;  // +- fraction of the full range added to every pixel
+  double contrast = 0.15;    // +- fraction of contrast around mid-grey
+};
+
+struct SamplerOptions {
+  int batch = 4;      // parallel lanes
+  int window = 0;     // frames per sample; 0 = the store's window
+  uint64_t seed = 1;  // same seed, same sequence of samples and augmentations
+  AugmentOptions augment;
+};
+
+// One training window: `window` consecutive frames of one shot, augmented consistently
+// (one scale, crop and colour change for the whole window, intrinsics updated).
+struct Sample {
+  uint32_t shot = 0;
+  uint32_t start = 0;           // first frame within the shot
+  bool continues = false;       // this lane's previous sample was the window just before, in the
+                                // same shot (an LSTM may carry its state over)
+  std::vector<cv::Mat> frames;  // CV_8UC3 RGB at the store's size
+  Eigen::Matrix3d intrinsics = Eigen::Matrix3d::Identity();
+  std::vector<double> timestamps_s;
+  std::vector<Pose> poses;  // when the store has ground truth
+};
+
+// Shot-level random selection (the paper's answer to file-level shuffling): shots are drawn
+// in a seeded random order, each lane walks its shot in order, window after window (each
+// starting on the previous window's last frame, so pose chains continue), from a random
+// offset; when a shot is used up the lane draws the next one. Frames never mix shots.
+class ShotSampler {
+ public:
+  ShotSampler(const SnippetStore& store, const SamplerOptions& options);
+  std::vector<Sample> NextBatch();
+  // Samples drawn so far, and completed passes over all shots.
+  uint64_t samples() const { return samples_; }
+  uint64_t epochs() const { return epochs_; }
+
+ private:
+  struct Lane {
+    int shot = -1;
+    uint32_t next = 0;
+  };
+  uint32_t DrawShot();
+  Sample Load(uint32_t shot, uint32_t start, bool continues);
+
+  const SnippetStore& store_;
+  SamplerOptions options_;
+  Rng rng_;
+  std::vector<uint32_t> order_;
+  size_t order_position_ = 0;
+  std::vector<Lane> lanes_;
+  uint64_t samples_ = 0;
+  uint64_t epochs_ = 0;
+};
+
+// Scales `rgb` by `scale`, crops `size` at `offset` and updates K the same way (used by the
+// sampler; exposed for tests).
+cv::Mat ScaleAndCrop(const cv::Mat& rgb, double scale, const cv::Point& offset,
+                     const cv::Size& size, Eigen::Matrix3d* intrinsics);
+
+}  // namespace idvo::dataset

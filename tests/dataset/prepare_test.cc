@@ -1,0 +1,251 @@
+// idvo synth -> idvo prepare -> the store, on generated drives with known stops.
+#include "dataset/prepare.h"
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/log.h"
+#include "dataset/store.h"
+#include "ingest/kitti_calibration.h"
+#include "ingest/kitti_dataset.h"
+#include "ingest/kitti_raw.h"
+#include "synth/synth.h"
+#include "tests/test_support.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+
+namespace idvo::dataset {
+namespace {
+
+using testing::TempDir;
+
+// Two raw drives (the first an Eigen test scene) at a quarter of KITTI's size, with stops.
+class Prepare : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    SetLogLevel(LogLevel::kQuiet);
+    dir_ = new TempDir();
+    synth::SynthOptions o;
+    o.output_dir = dir_->File("raw");
+    o.drives = 3;
+    o.test_drives = 1;
+    o.frames = 240;
+    o.width = 414;
+    o.height = 125;
+    o.velodyne = false;
+    o.depth = false;
+    o.stop_interval_s = 5.0;
+    synth::RunSynth(o);
+    PrepareOptions p = Options("store.h5");
+    summary_ = new PrepareSummary(RunPrepare(p));
+  }
+  static void TearDownTestSuite() {
+    delete summary_;
+    delete dir_;
+  }
+  static PrepareOptions Options(const std::string& out) {
+    PrepareOptions p;
+    p.raw_root = dir_->File("raw");
+    p.output = dir_->File(out);
+    p.width = 208;
+    p.height = 64;
+    p.static_truth = dir_->File("raw/static_frames.txt");
+    return p;
+  }
+  static TempDir* dir_;
+  static PrepareSummary* summary_;
+};
+TempDir* Prepare::dir_ = nullptr;
+PrepareSummary* Prepare::summary_ = nullptr;
+
+TEST_F(Prepare, LeavesOutTheEigenTestDriveAndKeepsBothCameras) {
+  EXPECT_EQ(summary_->sources, 4u);  // two training drives x cameras 02 and 03
+  const SnippetStore store(dir_->File("store.h5"));
+  for (const ShotInfo& shot : store.shots()) {
+    EXPECT_NE(shot.meta.drive, "2011_09_26_drive_0002_sync");
+    EXPECT_TRUE(shot.meta.camera == 2 || shot.meta.camera == 3);
+  }
+  EXPECT_EQ(summary_->frames_in, 4u * 240u);
+  EXPECT_EQ(summary_->frames_in,
+            summary_->frames_kept + summary_->static_removed + summary_->short_shot_frames);
+}
+
+TEST_F(Prepare, RemovesTheStopsAndCutsShotsThere) {
+  ASSERT_GT(summary_->static_removed, 20u) << "the generated drives should have stopped";
+  EXPECT_TRUE(summary_->scored);
+  EXPECT_GE(summary_->recall, 0.95);
+  EXPECT_GE(summary_->precision, 0.9);
+  std::printf("static frames: precision %.3f, recall %.3f (%zu removed)\n", summary_->precision,
+              summary_->recall, summary_->static_removed);
+  // Shots hold consecutive frames only: a removal always starts a new shot.
+  const SnippetStore store(dir_->File("store.h5"));
+  EXPECT_GT(store.shots().size(), 4u);
+  for (const ShotInfo& shot : store.shots()) {
+    for (size_t k = 1; k < shot.size(); ++k)
+      EXPECT_EQ(shot.frame_ids[k], shot.frame_ids[k - 1] + 1) << shot.name;
+    EXPECT_GE(shot.size(), 3u);
+  }
+}
+
+TEST_F(Prepare, ScalesTheIntrinsicsAndKeepsTheTruePoses) {
+  const SnippetStore store(dir_->File("store.h5"));
+  const ShotInfo& shot = store.shots().front();
+  const ingest::RawCalibration calib =
+      ingest::ReadRawCalibration(dir_->File("raw/" + shot.meta.date));
+  const Eigen::Matrix3d k = calib.Intrinsics(shot.meta.camera);
+  EXPECT_NEAR(shot.meta.intrinsics(0, 0), k(0, 0) * 208.0 / 414.0, 1e-9);
+  EXPECT_NEAR(shot.meta.intrinsics(0, 2), k(0, 2) * 208.0 / 414.0, 1e-9);
+  EXPECT_NEAR(shot.meta.intrinsics(1, 1), k(1, 1) * 64.0 / 125.0, 1e-9);
+  EXPECT_NEAR(shot.meta.intrinsics(1, 2), k(1, 2) * 64.0 / 125.0, 1e-9);
+  // Poses from OXTS (devkit conversion) equal the generator's camera poses.
+  const std::string poses_path =
+      dir_->File("raw/" + shot.meta.date + "/" + shot.meta.drive + "/poses/image_0" +
+                 std::to_string(shot.meta.camera) + ".txt");
+  const std::vector<Pose> truth = ingest::ReadOdometryPoses(poses_path);
+  ASSERT_EQ(shot.poses.size(), shot.size());
+  for (size_t i = 0; i < shot.size(); ++i) {
+    const Pose& expected = truth[static_cast<size_t>(shot.frame_ids[i])];
+    EXPECT_LT((shot.poses[i] - expected).cwiseAbs().maxCoeff(), 1e-5) << i;
+  }
+  // The frames are the source images resized (INTER_AREA), in RGB order.
+  char name[32];
+  std::snprintf(name, sizeof(name), "%010lld.png", static_cast<long long>(shot.frame_ids[2]));
+  const cv::Mat source = cv::imread(
+      dir_->File("raw/" + shot.meta.date + "/" + shot.meta.drive + "/image_02/data/") + name);
+  cv::Mat resized, rgb;
+  cv::resize(source, resized, cv::Size(208, 64), 0, 0, cv::INTER_AREA);
+  cv::cvtColor(resized, rgb, cv::COLOR_BGR2RGB);
+  if (shot.meta.camera == 2) {
+    EXPECT_EQ(cv::norm(store.ReadFrame(0, 2), rgb, cv::NORM_INF), 0.0);
+  }
+}
+
+TEST_F(Prepare, WritesAValidStoreAndAFrameReport) {
+  const auto errors = ValidateStore(dir_->File("store.h5"));
+  EXPECT_TRUE(errors.empty()) << errors.front();
+  const std::string report = ReadTextFile(dir_->File("store.h5.frames.csv"));
+  EXPECT_EQ(report.substr(0, report.find('\n')),
+            "kind,date,drive,camera,frame,timestamp_s,flow_px,decision,shot");
+  EXPECT_EQ(static_cast<size_t>(std::count(report.begin(), report.end(), '\n')), 1 + 4u * 240u);
+  const PrepareSummary scored =
+      ScoreStaticDecisions(dir_->File("store.h5.frames.csv"), dir_->File("raw/static_frames.txt"));
+  EXPECT_EQ(scored.true_positives, summary_->true_positives);
+  // Nothing but the store, its report and the sources: no temporary file left.
+  for (const auto& entry : fs::directory_iterator(dir_->path())) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name == "raw" || name.rfind("store", 0) == 0 || name.rfind("out", 0) == 0) << name;
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << name;
+  }
+}
+
+TEST_F(Prepare, NeverOverwritesWithoutForce) {
+  const std::string before = testing::ReadAll(dir_->File("store.h5.frames.csv"));
+  PrepareOptions p = Options("store.h5");
+  EXPECT_THROW(RunPrepare(p), InputError);
+  EXPECT_EQ(testing::ReadAll(dir_->File("store.h5.frames.csv")), before);
+}
+
+TEST_F(Prepare, ABadFrameStopsTheRunOrIsDroppedAndCounted) {
+  // A copy of the sources with one truncated PNG in the middle of a drive.
+  const std::string raw2 = dir_->File("raw_bad");
+  fs::copy(dir_->File("raw"), raw2, fs::copy_options::recursive);
+  const std::string drive =
+      raw2 + "/2011_09_26/2011_09_26_drive_0901_sync/image_02/data/0000000040.png";
+  ASSERT_TRUE(fs::exists(drive)) << drive;
+  fs::resize_file(drive, 100);
+  PrepareOptions p = Options("out_bad.h5");
+  p.raw_root = raw2;
+  p.static_truth.clear();
+  testing::ExpectInputError([&] { RunPrepare(p); }, drive + ":", "cannot read the image");
+  EXPECT_FALSE(fs::exists(p.output));
+  EXPECT_FALSE(fs::exists(p.output + ".frames.csv"));
+  p.skip_bad_frames = true;
+  const PrepareSummary s = RunPrepare(p);
+  EXPECT_EQ(s.bad_frames, 1u);
+  const SnippetStore store(p.output);
+  for (const ShotInfo& shot : store.shots()) {
+    for (size_t k = 1; k < shot.size(); ++k)
+      EXPECT_EQ(shot.frame_ids[k], shot.frame_ids[k - 1] + 1);  // the gap cut it
+    if (shot.meta.drive == "2011_09_26_drive_0901_sync" && shot.meta.camera == 2) {
+      for (int64_t id : shot.frame_ids) EXPECT_NE(id, 40);
+    }
+  }
+  fs::remove_all(raw2);
+}
+
+TEST_F(Prepare, MismatchedTimestampsOrAMissingCalibrationKeyAreNamed) {
+  const std::string raw2 = dir_->File("raw_broken");
+  fs::copy(dir_->File("raw"), raw2, fs::copy_options::recursive);
+  const std::string stamps =
+      raw2 + "/2011_09_26/2011_09_26_drive_0901_sync/image_03/timestamps.txt";
+  std::string content = ReadTextFile(stamps);
+  content.erase(content.rfind('\n', content.size() - 2) + 1);  // one timestamp short
+  std::ofstream(stamps, std::ios::binary) << content;
+  PrepareOptions p = Options("out_broken.h5");
+  p.raw_root = raw2;
+  testing::ExpectInputError([&] { RunPrepare(p); }, stamps + ":", "has 239 timestamps but");
+  const std::string calib = raw2 + "/2011_09_26/calib_cam_to_cam.txt";
+  std::string text = ReadTextFile(calib);
+  const size_t at = text.find("P_rect_03:");
+  text.erase(at, text.find('\n', at) - at + 1);
+  std::ofstream(calib, std::ios::binary) << text;
+  testing::ExpectInputError([&] { RunPrepare(p); }, calib + ":", "P_rect_03");
+  EXPECT_FALSE(fs::exists(p.output));
+  fs::remove_all(raw2);
+}
+
+TEST_F(Prepare, KeepStaticAndOdometryLayout) {
+  // The odometry layout of the same generator, sequences 00 and 01, static frames kept.
+  synth::SynthOptions o;
+  o.output_dir = dir_->File("odo");
+  o.layout = synth::Layout::kOdometry;
+  o.drives = 2;
+  o.test_drives = 0;
+  o.frames = 40;
+  o.width = 414;
+  o.height = 125;
+  o.velodyne = false;
+  o.depth = false;
+  synth::RunSynth(o);
+  PrepareOptions p = Options("out_odo.h5");
+  p.raw_root.clear();
+  p.odometry_root = dir_->File("odo");
+  p.sequences = {"00", "01"};
+  p.static_truth.clear();
+  p.remove_static = false;
+  p.window = 5;
+  const PrepareSummary s = RunPrepare(p);
+  EXPECT_EQ(s.frames_kept, 4u * 40u);
+  EXPECT_EQ(s.shots, 4u);
+  EXPECT_EQ(s.snippets, 4u * 36u);
+  const SnippetStore store(p.output);
+  EXPECT_EQ(store.shots()[0].meta.kind, "kitti_odometry");
+  EXPECT_EQ(store.shots()[0].meta.drive, "00");
+  EXPECT_EQ(store.shots()[0].poses.size(), 40u);
+  EXPECT_TRUE(ValidateStore(p.output).empty());
+}
+
+TEST(PrepareOptions, CheckRejectsBadCombinations) {
+  PrepareOptions o;
+  o.output = "x.h5";
+  EXPECT_THROW(o.Check(), InputError);  // no source
+  o.raw_root = "a";
+  o.odometry_root = "b";
+  EXPECT_THROW(o.Check(), InputError);  // two sources
+  o.odometry_root.clear();
+  EXPECT_NO_THROW(o.Check());
+  o.cameras = {1};
+  EXPECT_THROW(o.Check(), InputError);
+  o.cameras = {2};
+  o.window = 1;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
+}  // namespace
+}  // namespace idvo::dataset

@@ -1,0 +1,154 @@
+#include "dataset/sampler.h"
+
+#include "tests/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+namespace idvo::dataset {
+namespace {
+
+using testing::TempDir;
+
+// A store whose every frame encodes (shot, index) in its pixels, so samples can be checked.
+std::string MakeStore(const TempDir& dir, const std::vector<int>& shot_lengths, int window) {
+  const std::string path = dir.File("store.h5");
+  StoreWriter writer(path, 24, 40, window, 1);
+  for (size_t s = 0; s < shot_lengths.size(); ++s) {
+    ShotMeta meta;
+    meta.kind = "kitti_raw";
+    meta.date = "2011_09_26";
+    meta.drive = "2011_09_26_drive_000" + std::to_string(s) + "_sync";
+    meta.camera = 2;
+    meta.intrinsics << 30, 0, 20, 0, 30, 12, 0, 0, 1;
+    writer.BeginShot(meta);
+    for (int k = 0; k < shot_lengths[s]; ++k) {
+      cv::Mat frame(24, 40, CV_8UC3,
+                    cv::Scalar(static_cast<double>(s * 10), static_cast<double>(k), 128));
+      const Pose pose = MakePose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, k));
+      writer.AddFrame(frame, 0.1 * k, k, 1.0, &pose);
+    }
+    writer.EndShot();
+  }
+  writer.Finish(nlohmann::json::object(), nlohmann::json::array());
+  return path;
+}
+
+TEST(ShotSampler, NeverMixesShotsAndKeepsFrameOrder) {
+  TempDir dir;
+  const SnippetStore store(MakeStore(dir, {12, 7, 30, 5}, 3));
+  SamplerOptions options;
+  options.batch = 3;
+  options.augment.enabled = false;
+  ShotSampler sampler(store, options);
+  std::map<uint32_t, int> visits;
+  for (int step = 0; step < 60; ++step) {
+    for (const Sample& s : sampler.NextBatch()) {
+      ASSERT_EQ(s.frames.size(), 3u);
+      for (size_t i = 0; i < 3; ++i) {
+        // Channel 0 is the shot, channel 1 the frame index: one shot, consecutive frames.
+        EXPECT_EQ(s.frames[i].at<cv::Vec3b>(0, 0)[0], s.shot * 10);
+        EXPECT_EQ(s.frames[i].at<cv::Vec3b>(5, 5)[1], s.start + i);
+        EXPECT_NEAR(s.timestamps_s[i], 0.1 * (s.start + i), 1e-12);
+        EXPECT_EQ(s.poses[i](2, 3), s.start + i);
+      }
+      EXPECT_LE(s.start + 3, store.shots()[s.shot].size());
+      ++visits[s.shot];
+    }
+  }
+  EXPECT_EQ(visits.size(), 4u);  // every shot is drawn
+  EXPECT_GE(sampler.epochs(), 1u);
+}
+
+TEST(ShotSampler, ConsecutiveWindowsOfALaneContinueTheShot) {
+  TempDir dir;
+  const SnippetStore store(MakeStore(dir, {40, 40}, 5));
+  SamplerOptions options;
+  options.batch = 2;
+  options.augment.enabled = false;
+  ShotSampler sampler(store, options);
+  std::vector<Sample> previous = sampler.NextBatch();
+  int continued = 0;
+  for (int step = 0; step < 30; ++step) {
+    std::vector<Sample> batch = sampler.NextBatch();
+    for (size_t lane = 0; lane < batch.size(); ++lane) {
+      if (batch[lane].continues) {
+        ++continued;
+        EXPECT_EQ(batch[lane].shot, previous[lane].shot);
+        EXPECT_EQ(batch[lane].start, previous[lane].start + 4);  // starts on the last frame
+      } else {
+        EXPECT_TRUE(batch[lane].start < 4 || batch[lane].shot != previous[lane].shot ||
+                    previous[lane].start + 4 + 5 > 40);
+      }
+    }
+    previous = std::move(batch);
+  }
+  EXPECT_GT(continued, 40);
+}
+
+TEST(ShotSampler, SameSeedSameSamples) {
+  TempDir dir;
+  const SnippetStore store(MakeStore(dir, {20, 15, 9}, 3));
+  SamplerOptions options;
+  options.seed = 7;
+  ShotSampler a(store, options), b(store, options);
+  options.seed = 8;
+  ShotSampler c(store, options);
+  bool differs = false;
+  for (int step = 0; step < 10; ++step) {
+    const auto x = a.NextBatch(), y = b.NextBatch(), z = c.NextBatch();
+    for (size_t i = 0; i < x.size(); ++i) {
+      EXPECT_EQ(x[i].shot, y[i].shot);
+      EXPECT_EQ(x[i].start, y[i].start);
+      EXPECT_EQ(x[i].intrinsics, y[i].intrinsics);
+      EXPECT_EQ(cv::norm(x[i].frames[1], y[i].frames[1], cv::NORM_INF), 0.0);
+      differs = differs || x[i].shot != z[i].shot || x[i].start != z[i].start ||
+                x[i].intrinsics != z[i].intrinsics;
+    }
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(ScaleAndCrop, IntrinsicsFollowTheImage) {
+  // A single bright pixel at (u, v) in a K-projected image moves where K' says.
+  cv::Mat image = cv::Mat::zeros(64, 96, CV_8UC3);
+  image.at<cv::Vec3b>(30, 50) = cv::Vec3b(255, 255, 255);
+  Eigen::Matrix3d k;
+  k << 80, 0, 48, 0, 80, 32, 0, 0, 1;
+  const Eigen::Vector3d point =
+      k.inverse() * Eigen::Vector3d(50, 30, 1);  // the ray through the pixel
+  Eigen::Matrix3d scaled = k;
+  const cv::Mat out = ScaleAndCrop(image, 1.5, cv::Point(10, 7), cv::Size(96, 64), &scaled);
+  const Eigen::Vector3d projected = scaled * point;
+  cv::Point brightest;
+  cv::Mat gray;
+  cv::extractChannel(out, gray, 0);
+  cv::minMaxLoc(gray, nullptr, nullptr, nullptr, &brightest);
+  EXPECT_NEAR(projected.x() / projected.z(), brightest.x, 1.0);
+  EXPECT_NEAR(projected.y() / projected.z(), brightest.y, 1.0);
+  EXPECT_NEAR(scaled(0, 0), 120.0, 1e-9);
+  EXPECT_NEAR(scaled(0, 2), 48 * 1.5 - 10, 1e-9);
+}
+
+TEST(ShotSampler, AugmentationIsConsistentAcrossAWindow) {
+  TempDir dir;
+  const SnippetStore store(MakeStore(dir, {30}, 3));
+  SamplerOptions options;
+  options.batch = 1;
+  ShotSampler sampler(store, options);
+  bool changed = false;
+  for (int step = 0; step < 8; ++step) {
+    const Sample s = sampler.NextBatch()[0];
+    // Channel 2 was 128 everywhere: one brightness/contrast change for the whole window.
+    const int c0 = s.frames[0].at<cv::Vec3b>(10, 10)[2];
+    for (const cv::Mat& f : s.frames) EXPECT_EQ(f.at<cv::Vec3b>(10, 10)[2], c0);
+    changed = changed || c0 != 128 || s.intrinsics(0, 0) != 30.0;
+    EXPECT_GE(s.intrinsics(0, 0), 30.0);
+    EXPECT_LE(s.intrinsics(0, 0), 30.0 * 1.16);
+  }
+  EXPECT_TRUE(changed);
+}
+
+}  // namespace
+}  // namespace idvo::dataset
