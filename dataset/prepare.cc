@@ -196,7 +196,9 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
         tbb::parallel_for(begin, end, [&](size_t k) {
           DecodedFrame& d = decoded[k - begin];
           const cv::Mat& previous = k == begin ? previous_gray : decoded[k - begin - 1].gray;
-          if (d.ok && !previous.empty() && (k == begin || decoded[k - begin - 1].ok)) {
+          const bool adjacent =
+              k > 0 && source.frames[k].frame_id == source.frames[k - 1].frame_id + 1;
+          if (d.ok && adjacent && !previous.empty() && (k == begin || decoded[k - begin - 1].ok)) {
             d.flow = flow::MedianFlowMagnitude(previous, d.gray, o.static_options.method);
           }
         });
@@ -204,6 +206,8 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
           const ingest::FrameSource& frame = source.frames[k];
           DecodedFrame& d = decoded[k - begin];
           std::string decision;
+          // A frame missing from the source (dropped while listing) cuts the shot too.
+          if (k > 0 && frame.frame_id != source.frames[k - 1].frame_id + 1) close_shot();
           if (!d.ok) {
             if (!o.skip_bad_frames) throw InputError(frame.image_path, 0, d.error);
             decision = "bad";

@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/log.h"
 #include "common/text_parse.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_raw.h"
@@ -172,7 +173,18 @@ std::vector<ShotSource> ListRawShots(const std::string& root, const RawListOptio
               has_oxts.push_back(false);
               continue;
             }
-            packets.push_back(ReadOxtsPacket(oxts.string()));
+            if (options.skip_bad_frames) {
+              // A truncated or malformed packet drops its frame (counted), as a missing one.
+              try {
+                packets.push_back(ReadOxtsPacket(oxts.string()));
+              } catch (const InputError& e) {
+                LogWarning(std::string(e.what()) + " (frame dropped)");
+                has_oxts.push_back(false);
+                continue;
+              }
+            } else {
+              packets.push_back(ReadOxtsPacket(oxts.string()));
+            }
             has_oxts.push_back(true);
           }
           const std::vector<Pose> relative = OxtsToPoses(packets);

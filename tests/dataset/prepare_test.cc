@@ -179,6 +179,28 @@ TEST_F(Prepare, ABadFrameStopsTheRunOrIsDroppedAndCounted) {
   fs::remove_all(raw2);
 }
 
+TEST_F(Prepare, ATruncatedOxtsPacketIsNamedOrItsFrameDropped) {
+  const std::string raw2 = dir_->File("raw_oxts");
+  fs::copy(dir_->File("raw"), raw2, fs::copy_options::recursive);
+  const std::string oxts = raw2 + "/2011_09_28/2011_09_28_drive_0905_sync/oxts/data/0000000100.txt";
+  ASSERT_TRUE(fs::exists(oxts)) << oxts;
+  fs::resize_file(oxts, 40);
+  PrepareOptions p = Options("out_oxts.h5");
+  p.raw_root = raw2;
+  p.static_truth.clear();
+  testing::ExpectInputError([&] { RunPrepare(p); }, oxts + ":", "");
+  EXPECT_FALSE(fs::exists(p.output));
+  p.skip_bad_frames = true;
+  const PrepareSummary s = RunPrepare(p);
+  EXPECT_EQ(s.bad_frames, 2u);  // frame 100 of both cameras
+  const SnippetStore store(p.output);
+  for (const ShotInfo& shot : store.shots()) {
+    if (shot.meta.drive != "2011_09_28_drive_0905_sync") continue;
+    for (int64_t id : shot.frame_ids) EXPECT_NE(id, 100);
+  }
+  fs::remove_all(raw2);
+}
+
 TEST_F(Prepare, MismatchedTimestampsOrAMissingCalibrationKeyAreNamed) {
   const std::string raw2 = dir_->File("raw_broken");
   fs::copy(dir_->File("raw"), raw2, fs::copy_options::recursive);
