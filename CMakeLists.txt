@@ -18,6 +18,7 @@ add_subdirectory(evaluate)
 if(IDVO_BUILD_CLI)
   # The data stages: readers of the KITTI layouts, the synthetic-drive generator.
   add_subdirectory(ingest)
+  add_subdirectory(h5)
   add_subdirectory(flow)
   add_subdirectory(dataset)
   add_subdirectory(synth)

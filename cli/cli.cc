@@ -37,6 +37,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   CLI::App* evaluate = app.add_subcommand("evaluate", "Score any method's poses or depth");
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);
+  AddEvaluateDepthCommand(evaluate, select);
   AddVersionCommand(&app, select);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend());

@@ -14,8 +14,9 @@ namespace idvo::cli {
 using CommandRunner = std::function<int(std::ostream& out)>;
 using CommandRunnerSlot = std::function<void(CommandRunner)>;
 
-// `idvo evaluate pose`
+// `idvo evaluate pose` and `idvo evaluate depth`
 void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
+void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
 // `idvo prepare` and `idvo inspect`
 void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select);
 void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select);

@@ -24,6 +24,9 @@ std::string ReadTextFile(const std::string& path) {
     throw InputError(path, 0, std::string("cannot open (") + std::strerror(errno) + ")");
   }
   std::string content;
+  // Reserve the whole file first: appending chunk by chunk would copy big files many times.
+  const auto size = fs::file_size(path, ec);
+  if (!ec) content.reserve(static_cast<size_t>(size));
   char buffer[1 << 16];
   size_t n = 0;
   while ((n = std::fread(buffer, 1, sizeof(buffer), file)) > 0) content.append(buffer, n);

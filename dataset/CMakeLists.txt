@@ -1,7 +1,7 @@
 # The HDF5 training store: prepare (sources -> resized, static-free shots), the reader, the
 # shot-level sampler with augmentation.
 idvo_add_library(dataset
-  SRCS h5.cc store.cc prepare.cc sampler.cc
-  PUBLIC_LINK_LIBS idvo::ingest idvo::flow opencv_core nlohmann_json::nlohmann_json
-  PRIVATE_LINK_LIBS idvo::schemas HDF5::HDF5 TBB::tbb opencv_imgcodecs opencv_imgproc
+  SRCS store.cc prepare.cc sampler.cc
+  PUBLIC_LINK_LIBS idvo::ingest idvo::flow idvo::h5 opencv_core nlohmann_json::nlohmann_json
+  PRIVATE_LINK_LIBS idvo::schemas TBB::tbb opencv_imgcodecs opencv_imgproc
   PCH <Eigen/Core> <opencv2/core.hpp> <nlohmann/json.hpp> <string> <vector>)

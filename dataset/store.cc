@@ -3,8 +3,9 @@
 #include "common/error.h"
 #include "common/json_schema.h"
 #include "common/version.h"
-#include "dataset/h5.h"
 #include "schemas/schemas.h"
+
+#include "h5/h5.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <mutex>
 
 namespace idvo::dataset {
+namespace h5 = idvo::h5;
 namespace {
 
 std::string ShotName(size_t index) {

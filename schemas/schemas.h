@@ -8,5 +8,7 @@ namespace idvo::schemas {
 extern const char* const kPoseMetrics;
 // schemas/snippet_store.schema.json: the HDF5 training store (checked on its description).
 extern const char* const kSnippetStore;
+// schemas/depth_metrics.schema.json: the document `idvo evaluate depth --json` writes.
+extern const char* const kDepthMetrics;
 
 }  // namespace idvo::schemas

@@ -12,6 +12,7 @@ if(IDVO_BUILD_CLI)
   add_subdirectory(flow)
   add_subdirectory(dataset)
   add_subdirectory(synth)
+  add_subdirectory(evaluate_depth)
   add_subdirectory(cli)
 endif()
 

@@ -234,3 +234,50 @@ TEST(PipelineCli, SynthPrepareInspect) {
 
 }  // namespace
 }  // namespace idvo::cli
+
+namespace idvo::cli {
+namespace {
+
+TEST(DepthCli, EvaluatesGeneratedTestDrivesAndRejectsAWrongCount) {
+  TempDir dir;
+  ASSERT_EQ(Idvo({"-q", "synth", "--out", dir.File("raw"), "--drives", "1", "--test-drives", "1",
+                  "--frames", "8", "--width", "310", "--height", "94", "--sensors",
+                  "cam2,velodyne,depth", "--test-frames", "4"})
+                .code,
+            0);
+  // A constant-depth prediction for the 4 listed images (a baseline), written as .npy.
+  const std::vector<float> values(4 * 32 * 104, 12.0f);
+  std::string npy = "\x93NUMPY";
+  npy += '\x01';
+  npy += '\x00';
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (4, 32, 104), }";
+  header.append((64 - (10 + header.size() + 1) % 64) % 64, ' ');
+  header += '\n';
+  npy += static_cast<char>(header.size());
+  npy += '\x00';
+  npy += header;
+  npy.append(reinterpret_cast<const char*>(values.data()), values.size() * 4);
+  const std::string pred = dir.Write("pred.npy", npy);
+  const CliRun run = Idvo({"evaluate", "depth", "--data", dir.File("raw"), "--pred", pred, "--json",
+                           dir.File("d.json")});
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("| images | abs_rel | sq_rel | rmse | rmse_log | a1 | a2 | a3 |"),
+            std::string::npos);
+  EXPECT_NE(run.out.find("| 4 |"), std::string::npos) << run.out;
+  const auto doc = nlohmann::json::parse(testing::ReadAll(dir.File("d.json")));
+  EXPECT_TRUE(JsonSchema(nlohmann::json::parse(schemas::kDepthMetrics)).Validate(doc).empty());
+  // Three images listed in a list of four: one line, exit 1, no output.
+  std::string content = testing::ReadAll(dir.File("raw/test_files_eigen.txt"));
+  content =
+      content.substr(0, content.find('\n', content.find('\n', content.find('\n') + 1) + 1) + 1);
+  dir.Write("three.txt", content);
+  const CliRun bad = Idvo({"evaluate", "depth", "--data", dir.File("raw"), "--files",
+                           dir.File("three.txt"), "--pred", pred, "--json", dir.File("bad.json")});
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("holds 4 predictions but the file list has 3 images"), std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("bad.json")));
+}
+
+}  // namespace
+}  // namespace idvo::cli

@@ -1,6 +1,7 @@
 #pragma once
 
-// Thin RAII wrappers over the HDF5 C API for dataset/ (not a general binding). Every failure
+// Thin RAII wrappers over the HDF5 C API for the stores and caches of idvo (not a general
+// binding). Every failure
 // throws InputError naming the file and the object; HDF5's own error printing is switched
 // off so that users see one line.
 
@@ -10,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace idvo::dataset::h5 {
+namespace idvo::h5 {
 
 // An HDF5 identifier closed with the right H5*close at scope exit.
 class Handle {
@@ -67,6 +68,16 @@ std::vector<double> ReadDoubles(hid_t parent, const std::string& name, const std
                                 std::vector<hsize_t>* shape = nullptr);
 std::vector<int64_t> ReadInts(hid_t parent, const std::string& name, const std::string& file,
                               std::vector<hsize_t>* shape = nullptr);
+std::vector<float> ReadFloats(hid_t parent, const std::string& name, const std::string& file,
+                              std::vector<hsize_t>* shape = nullptr);
+// 1D int32 datasets, deflate-compressed in chunks of 1M values (sparse maps, indices).
+void WriteInt32s(hid_t parent, const std::string& name, const std::vector<int32_t>& values,
+                 int deflate_level, const std::string& file);
+std::vector<int32_t> ReadInt32s(hid_t parent, const std::string& name, const std::string& file);
+// A float32 dataset, deflate-compressed in chunks of `chunk` (empty: contiguous).
+void WriteFloats(hid_t parent, const std::string& name, const std::vector<hsize_t>& shape,
+                 const std::vector<float>& values, const std::vector<hsize_t>& chunk,
+                 int deflate_level, const std::string& file);
 
 // An extendible uint8 image stack [N, H, W, C], one chunk per frame, deflate-compressed.
 class FrameStack {
@@ -89,4 +100,4 @@ void ReadFrame(hid_t parent, const std::string& name, hsize_t index, uint8_t* pi
 // The shape of a dataset.
 std::vector<hsize_t> Shape(hid_t parent, const std::string& name, const std::string& file);
 
-}  // namespace idvo::dataset::h5
+}  // namespace idvo::h5

@@ -1,10 +1,11 @@
-#include "dataset/h5.h"
+#include "h5/h5.h"
 
 #include "common/error.h"
 
+#include <algorithm>
 #include <mutex>
 
-namespace idvo::dataset::h5 {
+namespace idvo::h5 {
 namespace {
 
 [[noreturn]] void Fail(const std::string& file, const std::string& what) {
@@ -211,6 +212,54 @@ std::vector<int64_t> ReadInts(hid_t parent, const std::string& name, const std::
   return ReadArray<int64_t>(parent, name, H5T_NATIVE_INT64, file, shape);
 }
 
+void WriteInt32s(hid_t parent, const std::string& name, const std::vector<int32_t>& values,
+                 int deflate_level, const std::string& file) {
+  const hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (n > 0) {
+    const hsize_t chunk = std::min<hsize_t>(n, 1 << 20);
+    H5Pset_chunk(properties.get(), 1, &chunk);
+    if (deflate_level > 0) H5Pset_deflate(properties.get(), static_cast<unsigned>(deflate_level));
+  }
+  Handle dataset(Check(H5Dcreate2(parent, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT,
+                                  properties.get(), H5P_DEFAULT),
+                       file, "cannot create dataset " + name),
+                 H5Dclose);
+  if (n > 0) {
+    Check(H5Dwrite(dataset.get(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          file, "cannot write dataset " + name, 0);
+  }
+}
+
+std::vector<int32_t> ReadInt32s(hid_t parent, const std::string& name, const std::string& file) {
+  return ReadArray<int32_t>(parent, name, H5T_NATIVE_INT32, file, nullptr);
+}
+
+std::vector<float> ReadFloats(hid_t parent, const std::string& name, const std::string& file,
+                              std::vector<hsize_t>* shape) {
+  return ReadArray<float>(parent, name, H5T_NATIVE_FLOAT, file, shape);
+}
+
+void WriteFloats(hid_t parent, const std::string& name, const std::vector<hsize_t>& shape,
+                 const std::vector<float>& values, const std::vector<hsize_t>& chunk,
+                 int deflate_level, const std::string& file) {
+  Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
+  Handle properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (!chunk.empty()) {
+    H5Pset_chunk(properties.get(), static_cast<int>(chunk.size()), chunk.data());
+    if (deflate_level > 0) H5Pset_deflate(properties.get(), static_cast<unsigned>(deflate_level));
+  }
+  Handle dataset(Check(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT,
+                                  properties.get(), H5P_DEFAULT),
+                       file, "cannot create dataset " + name),
+                 H5Dclose);
+  if (!values.empty()) {
+    Check(H5Dwrite(dataset.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          file, "cannot write dataset " + name, 0);
+  }
+}
+
 FrameStack::FrameStack(hid_t parent, const std::string& name, int height, int width, int channels,
                        int deflate_level, const std::string& file)
     : height_(height), width_(width), channels_(channels), file_(file) {
@@ -273,4 +322,4 @@ void ReadFrame(hid_t parent, const std::string& name, hsize_t index, uint8_t* pi
         file, "cannot read a frame of " + name, 0);
 }
 
-}  // namespace idvo::dataset::h5
+}  // namespace idvo::h5

@@ -1,0 +1,498 @@
+#include "evaluate/depth_evaluation.h"
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/text_parse.h"
+#include "common/version.h"
+#include "evaluate/npy.h"
+#include "ingest/kitti_calibration.h"
+
+#include "h5/h5.h"
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+namespace fs = std::filesystem;
+
+namespace idvo::evaluate {
+
+void DepthEvalOptions::Check() const {
+  if (predictions.empty()) throw InputError("--pred is required");
+  if (gt_cache.empty() && data_root.empty())
+    throw InputError("give --data (the KITTI raw root) or --gt-cache");
+  if (!(metrics.min_depth_m > 0) || !(metrics.max_depth_m > metrics.min_depth_m)) {
+    throw InputError("--min-depth must be positive and below --max-depth");
+  }
+  if (metrics.scaling == DepthScaling::kFixed && !(metrics.fixed_scale > 0))
+    throw InputError("--scaling fixed needs a positive factor");
+  if (resize_disparity && !disparity)
+    throw InputError("--resize-disparity needs --disparity predictions");
+}
+
+std::string DepthProtocol(const DepthEvalOptions& o) {
+  std::string scaling = o.metrics.scaling == DepthScaling::kMedian ? "per-image median scaling"
+                        : o.metrics.scaling == DepthScaling::kFixed
+                            ? "fixed scale " + FormatNumber(o.metrics.fixed_scale)
+                            : "no scaling";
+  return "eigen-split (SfMLearner eval_depth): ground truth from the Velodyne scan (" +
+         DepthValueName(o.gt_value) + ", round-half-even" +
+         (o.pixel_offset == 1 ? std::string(" - 1 (MATLAB)") : std::string(", no offset")) +
+         " pixels, nearest point wins), " + (o.resize_disparity ? "disparity" : "depth") +
+         " resized bilinearly to the ground truth, " + DepthCropName(o.metrics.crop) + " crop, " +
+         FormatNumber(o.metrics.min_depth_m) + " < gt < " + FormatNumber(o.metrics.max_depth_m) +
+         " m, " + scaling + ", prediction clamped to the caps; mean over images";
+}
+
+DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::string& files,
+                                       DepthValue value, bool skip_missing, int pixel_offset) {
+  const std::vector<ingest::ImageRef> refs = ingest::ReadImageList(files);
+  if (refs.empty()) throw InputError(files, 0, "lists no test image");
+  const std::vector<DepthTestImage> images = ResolveTestImages(data_root, refs);
+  DepthGroundTruth gt;
+  gt.value = value;
+  gt.pixel_offset = pixel_offset;
+  gt.maps.resize(images.size());
+  gt.missing.assign(images.size(), false);
+  for (const auto& image : images) gt.names.push_back(ingest::FormatImageRef(image.ref));
+  // One calibration per recording day, read before the parallel part.
+  std::map<std::string, ingest::RawCalibration> calibrations;
+  std::map<std::string, std::string> calibration_errors;
+  for (const auto& image : images) {
+    if (calibrations.count(image.calibration_dir) ||
+        calibration_errors.count(image.calibration_dir))
+      continue;
+    try {
+      calibrations.emplace(image.calibration_dir,
+                           ingest::ReadRawCalibration(image.calibration_dir));
+    } catch (const InputError& e) {
+      if (!skip_missing) throw;
+      calibration_errors.emplace(image.calibration_dir, e.what());
+    }
+  }
+  std::vector<std::string> errors(images.size());
+  tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
+    const DepthTestImage& image = images[i];
+    try {
+      const auto calib = calibrations.find(image.calibration_dir);
+      if (calib == calibrations.end()) {
+        errors[i] = calibration_errors.at(image.calibration_dir);
+        return;
+      }
+      std::error_code ec;
+      if (!fs::is_regular_file(image.scan_path, ec)) {
+        throw InputError(image.scan_path, 0,
+                         "is missing (the ground truth of " + gt.names[i] + ")");
+      }
+      const std::vector<ingest::VelodynePoint> points = ingest::ReadVelodyneScan(image.scan_path);
+      // The image gives the size; without it, the calibration's S_rect.
+      cv::Size size;
+      if (fs::is_regular_file(image.image_path, ec)) {
+        size = PngSize(image.image_path);
+      } else {
+        const Eigen::Vector2d s = calib->second.s_rect[static_cast<size_t>(image.ref.camera)];
+        size = cv::Size(static_cast<int>(s.x()), static_cast<int>(s.y()));
+      }
+      gt.maps[i] = ProjectScan(points, calib->second, image.ref.camera, size.width, size.height,
+                               value, pixel_offset);
+    } catch (const InputError& e) {
+      errors[i] = e.what();
+    }
+  });
+  for (size_t i = 0; i < images.size(); ++i) {
+    if (errors[i].empty()) continue;
+    if (!skip_missing) throw InputError(errors[i]);
+    gt.missing[i] = true;
+  }
+  return gt;
+}
+
+void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) {
+  if (fs::path(path).extension() == ".npy") {
+    // Dense N x H x W, written map by map (no N x H x W buffer in memory).
+    std::vector<float> all;
+    size_t n = 0;
+    for (size_t i = 0; i < gt.maps.size(); ++i) {
+      if (gt.missing[i])
+        throw InputError(path, 0, "a dense .npy cannot hold the skipped image " + gt.names[i]);
+      if (gt.maps[i].width != gt.maps[0].width || gt.maps[i].height != gt.maps[0].height) {
+        throw InputError(
+            path, 0, "a dense .npy needs one image size; " + gt.names[i] + " differs (use .h5)");
+      }
+      ++n;
+    }
+    const size_t h = gt.maps.empty() ? 0 : static_cast<size_t>(gt.maps[0].height);
+    const size_t w = gt.maps.empty() ? 0 : static_cast<size_t>(gt.maps[0].width);
+    all.assign(n * h * w, 0.0f);
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t k = 0; k < gt.maps[i].size(); ++k)
+        all[i * h * w + static_cast<size_t>(gt.maps[i].pixels[k])] = gt.maps[i].values[k];
+    }
+    WriteNpyFloat(path, {n, h, w}, all);
+    return;
+  }
+  const std::string temporary = TemporarySibling(path);
+  {
+    h5::Handle file = h5::CreateFile(temporary);
+    std::vector<int64_t> sizes, offsets = {0};
+    std::vector<int32_t> pixels;
+    std::vector<float> values;
+    for (const SparseDepth& m : gt.maps) {
+      sizes.push_back(m.height);
+      sizes.push_back(m.width);
+      pixels.insert(pixels.end(), m.pixels.begin(), m.pixels.end());
+      values.insert(values.end(), m.values.begin(), m.values.end());
+      offsets.push_back(static_cast<int64_t>(pixels.size()));
+    }
+    const hsize_t n = gt.maps.size();
+    h5::WriteInts(file.get(), "sizes", {n, 2}, sizes, temporary);
+    h5::WriteInts(file.get(), "offsets", {n + 1}, offsets, temporary);
+    // Uncompressed: inflating 14 M values costs more than reading 100 MB (measured).
+    h5::WriteInt32s(file.get(), "pixels", pixels, 0, temporary);
+    h5::WriteFloats(file.get(), "values", {values.size()}, values, {}, 0, temporary);
+    h5::WriteString(file.get(), "format", "idvo.depth_ground_truth", temporary);
+    h5::WriteInt(file.get(), "format_version", 1, temporary);
+    h5::WriteString(file.get(), "tool_version", kVersion, temporary);
+    h5::WriteString(file.get(), "value", DepthValueName(gt.value), temporary);
+    h5::WriteInt(file.get(), "pixel_offset", gt.pixel_offset, temporary);
+    h5::WriteString(file.get(), "files", nlohmann::json(gt.names).dump(), temporary);
+    h5::WriteString(file.get(), "missing", nlohmann::json(gt.missing).dump(), temporary);
+  }
+  std::error_code ec;
+  fs::rename(temporary, path, ec);
+  if (ec) throw InputError(path, 0, "cannot move the finished cache into place");
+}
+
+DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
+                                      const std::vector<std::string>& names) {
+  DepthGroundTruth gt;
+  if (fs::path(path).extension() == ".npy") {
+    const NpyFloatArray array = ReadNpyFloat(path);
+    if (array.shape.size() != 3)
+      throw InputError(path, 0, "expected ground truth as an N x H x W array");
+    if (array.shape[0] != names.size()) {
+      throw InputError(path, 0,
+                       "holds " + std::to_string(array.shape[0]) + " maps but the file list has " +
+                           std::to_string(names.size()) + " images");
+    }
+    const int h = static_cast<int>(array.shape[1]), w = static_cast<int>(array.shape[2]);
+    gt.names = names;
+    gt.missing.assign(names.size(), false);
+    for (size_t i = 0; i < names.size(); ++i) {
+      const cv::Mat dense(h, w, CV_32F,
+                          const_cast<float*>(array.values.data()) + i * static_cast<size_t>(h * w));
+      gt.maps.push_back(SparseDepth::FromDense(dense));
+    }
+    return gt;
+  }
+  h5::Handle file = h5::OpenFile(path);
+  if (!h5::HasAttribute(file.get(), "format") ||
+      h5::ReadString(file.get(), "format", path) != "idvo.depth_ground_truth") {
+    throw InputError(
+        path, 0, "is not an idvo ground-truth cache (written by idvo evaluate depth --export-gt)");
+  }
+  gt.value = ParseDepthValueName(h5::ReadString(file.get(), "value", path));
+  gt.pixel_offset = static_cast<int>(h5::ReadInt(file.get(), "pixel_offset", path));
+  gt.names = nlohmann::json::parse(h5::ReadString(file.get(), "files", path))
+                 .get<std::vector<std::string>>();
+  gt.missing =
+      nlohmann::json::parse(h5::ReadString(file.get(), "missing", path)).get<std::vector<bool>>();
+  const std::vector<int64_t> sizes = h5::ReadInts(file.get(), "sizes", path);
+  const std::vector<int64_t> offsets = h5::ReadInts(file.get(), "offsets", path);
+  const std::vector<int32_t> pixels = h5::ReadInt32s(file.get(), "pixels", path);
+  const std::vector<float> values = h5::ReadFloats(file.get(), "values", path);
+  if (sizes.size() != 2 * gt.names.size() || offsets.size() != gt.names.size() + 1 ||
+      static_cast<size_t>(offsets.back()) != pixels.size() || pixels.size() != values.size()) {
+    throw InputError(path, 0,
+                     "is an inconsistent ground-truth cache (sizes, offsets and values disagree)");
+  }
+  gt.maps.resize(gt.names.size());
+  for (size_t i = 0; i < gt.names.size(); ++i) {
+    SparseDepth& m = gt.maps[i];
+    m.height = static_cast<int>(sizes[2 * i]);
+    m.width = static_cast<int>(sizes[2 * i + 1]);
+    m.pixels.assign(pixels.begin() + offsets[i], pixels.begin() + offsets[i + 1]);
+    m.values.assign(values.begin() + offsets[i], values.begin() + offsets[i + 1]);
+  }
+  return gt;
+}
+
+std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
+                                          const std::vector<std::string>& names, bool disparity,
+                                          bool keep_disparity) {
+  std::vector<cv::Mat> maps;
+  std::error_code ec;
+  const std::string what = disparity ? "disparity" : "depth";
+  auto check_values = [&](const cv::Mat& m, size_t i) {
+    for (int r = 0; r < m.rows; ++r) {
+      const float* p = m.ptr<float>(r);
+      for (int c = 0; c < m.cols; ++c) {
+        if (!std::isfinite(p[c]) || p[c] < 0.0f || (disparity && p[c] == 0.0f)) {
+          throw InputError(path, 0,
+                           "prediction " + std::to_string(i) + " (" + names[i] + ") holds " +
+                               (!std::isfinite(p[c]) ? "a NaN or infinite "
+                                : p[c] < 0.0f        ? "a negative "
+                                                     : "a zero ") +
+                               what + " at row " + std::to_string(r) + ", column " +
+                               std::to_string(c));
+        }
+      }
+    }
+  };
+  if (fs::is_directory(path, ec)) {
+    // A folder of KITTI depth PNGs (uint16, metres x 256): <folder>/<list line> or
+    // <folder>/%06d.png.
+    for (size_t i = 0; i < names.size(); ++i) {
+      char flat[32];
+      std::snprintf(flat, sizeof(flat), "%06zu.png", i);
+      std::string file = (fs::path(path) / names[i]).string();
+      if (!fs::is_regular_file(file, ec)) file = (fs::path(path) / flat).string();
+      const cv::Mat png = cv::imread(file, cv::IMREAD_UNCHANGED);
+      if (png.empty() || png.type() != CV_16U) {
+        throw InputError(
+            file, 0,
+            "is missing or not a 16-bit depth PNG (expected " + names[i] + " or " + flat + ")");
+      }
+      cv::Mat depth;
+      png.convertTo(depth, CV_32F, 1.0 / 256.0);
+      maps.push_back(depth);
+    }
+  } else {
+    // One buffer for all maps (each image a view into it), filled straight from the file.
+    std::vector<size_t> shape;
+    cv::Mat all;
+    if (fs::path(path).extension() == ".npy") {
+      const NpyHeader header = ReadNpyHeader(path);
+      shape = header.shape;
+      const size_t rows = shape.empty() ? 0 : header.count() / shape.back();
+      all.create(static_cast<int>(rows), static_cast<int>(shape.empty() ? 0 : shape.back()),
+                 CV_32F);
+      ReadNpyData(path, header, all.ptr<float>(0));
+    } else {
+      h5::Handle file = h5::OpenFile(path);
+      const std::string dataset = h5::Exists(file.get(), "depth")       ? "depth"
+                                  : h5::Exists(file.get(), "disparity") ? "disparity"
+                                                                        : "";
+      if (dataset.empty())
+        throw InputError(path, 0, "has no dataset \"depth\" or \"disparity\" (N x H x W float32)");
+      std::vector<hsize_t> dims;
+      std::vector<float> values = h5::ReadFloats(file.get(), dataset, path, &dims);
+      shape.assign(dims.begin(), dims.end());
+      all.create(
+          static_cast<int>(values.size() / std::max<size_t>(1, shape.empty() ? 1 : shape.back())),
+          static_cast<int>(shape.empty() ? 0 : shape.back()), CV_32F);
+      std::copy(values.begin(), values.end(), all.ptr<float>(0));
+    }
+    // N x H x W; also N x 1 x H x W and N x H x W x 1 as some scripts save.
+    if (shape.size() == 4 && shape[1] == 1) shape.erase(shape.begin() + 1);
+    if (shape.size() == 4 && shape[3] == 1) {
+      shape.pop_back();
+      all = all.reshape(1, static_cast<int>(shape[0] * shape[1]));
+    }
+    if (shape.size() != 3)
+      throw InputError(
+          path, 0,
+          "expected an N x H x W array of predictions, found rank " + std::to_string(shape.size()));
+    const size_t h = shape[1];
+    for (size_t i = 0; i < shape[0]; ++i) {
+      maps.push_back(all.rowRange(static_cast<int>(i * h), static_cast<int>((i + 1) * h)));
+    }
+  }
+  if (maps.size() != names.size()) {
+    throw InputError(path, 0,
+                     "holds " + std::to_string(maps.size()) +
+                         " predictions but the file list has " + std::to_string(names.size()) +
+                         " images (expected one per line, in list order)");
+  }
+  for (size_t i = 0; i < maps.size(); ++i) {
+    check_values(maps[i], i);
+    if (disparity && !keep_disparity) {
+      cv::Mat depth;
+      cv::divide(1.0, maps[i], depth);  // 1 / 0 = +inf, clamped to the cap later
+      maps[i] = depth;
+    }
+  }
+  return maps;
+}
+
+DepthReport EvaluateDepth(const DepthEvalOptions& options) {
+  options.Check();
+  DepthReport report;
+  report.options = options;
+  const auto t0 = std::chrono::steady_clock::now();
+  DepthGroundTruth gt;
+  if (!options.gt_cache.empty()) {
+    std::vector<std::string> names;
+    if (fs::path(options.gt_cache).extension() == ".npy") {
+      if (options.files.empty())
+        throw InputError(options.gt_cache, 0, "a .npy ground truth needs --files (its image list)");
+      for (const auto& ref : ingest::ReadImageList(options.files))
+        names.push_back(ingest::FormatImageRef(ref));
+    }
+    gt = ReadDepthGroundTruth(options.gt_cache, names);
+  } else {
+    std::string files = options.files;
+    if (files.empty()) {
+      files = (fs::path(options.data_root) / "test_files_eigen.txt").string();
+      std::error_code ec;
+      if (!fs::is_regular_file(files, ec)) {
+        throw InputError(files, 0,
+                         "is missing: give --files (the Eigen list, e.g. "
+                         "shared/data/kitti/splits/test_files_eigen.txt)");
+      }
+      report.options.files = files;
+    }
+    gt = BuildDepthGroundTruth(options.data_root, files, options.gt_value, options.skip_missing,
+                               options.pixel_offset);
+    if (!options.export_gt.empty()) WriteDepthGroundTruth(gt, options.export_gt);
+  }
+  report.options.gt_value = gt.value;
+  report.options.pixel_offset = gt.pixel_offset;
+  const auto t1 = std::chrono::steady_clock::now();
+  std::vector<cv::Mat> predictions = ReadDepthPredictions(
+      options.predictions, gt.names, options.disparity, options.resize_disparity);
+  report.listed = gt.names.size();
+  std::vector<DepthImageResult> results(gt.names.size());
+  std::vector<bool> scored(gt.names.size(), false);
+  tbb::parallel_for(size_t{0}, gt.names.size(), [&](size_t i) {
+    if (gt.missing[i]) return;
+    // One buffer per thread: a fresh 1242 x 375 image per test image would be mapped and
+    // faulted in anew each time (that, not the arithmetic, dominated the run).
+    thread_local cv::Mat resized;
+    cv::resize(predictions[i], resized, cv::Size(gt.maps[i].width, gt.maps[i].height), 0, 0,
+               cv::INTER_LINEAR);
+    if (options.resize_disparity) cv::divide(1.0, resized, resized);
+    results[i].index = i;
+    results[i].name = gt.names[i];
+    results[i].errors = ScoreDepth(resized, gt.maps[i], options.metrics);
+    scored[i] = true;
+  });
+  std::vector<double> scales;
+  for (size_t i = 0; i < results.size(); ++i) {
+    if (gt.missing[i]) {
+      ++report.skipped;
+      report.skipped_names.push_back(gt.names[i]);
+      continue;
+    }
+    if (results[i].errors.pixels == 0) {
+      ++report.empty;
+      continue;
+    }
+    report.images.push_back(results[i]);
+    scales.push_back(results[i].errors.scale);
+  }
+  if (report.images.empty())
+    throw InputError(options.predictions, 0, "no test image has ground truth inside the crop");
+  DepthErrors& m = report.mean;
+  for (const auto& r : report.images) {
+    m.abs_rel += r.errors.abs_rel;
+    m.sq_rel += r.errors.sq_rel;
+    m.rmse += r.errors.rmse;
+    m.rmse_log += r.errors.rmse_log;
+    m.a1 += r.errors.a1;
+    m.a2 += r.errors.a2;
+    m.a3 += r.errors.a3;
+    m.pixels += r.errors.pixels;
+  }
+  const double n = static_cast<double>(report.images.size());
+  m.abs_rel /= n;
+  m.sq_rel /= n;
+  m.rmse /= n;
+  m.rmse_log /= n;
+  m.a1 /= n;
+  m.a2 /= n;
+  m.a3 /= n;
+  // monodepth2's summary of the scales: median, and std of scale / median.
+  report.scale_median = MedianOf(scales);
+  double sum = 0, sum2 = 0;
+  for (double s : scales) {
+    sum += s / report.scale_median;
+    sum2 += (s / report.scale_median) * (s / report.scale_median);
+  }
+  report.scale_std_ratio = std::sqrt(std::max(0.0, sum2 / n - (sum / n) * (sum / n)));
+  const auto t2 = std::chrono::steady_clock::now();
+  report.seconds_ground_truth = std::chrono::duration<double>(t1 - t0).count();
+  report.seconds_metrics = std::chrono::duration<double>(t2 - t1).count();
+  return report;
+}
+
+std::string DepthReportMarkdown(const DepthReport& r) {
+  const DepthErrors& m = r.mean;
+  auto f = [](double v) { return FormatNumber(v, 4); };
+  std::string md = "# Depth evaluation (idvo " + std::string(kVersion) + ")\n\n";
+  md += "Protocol: " + DepthProtocol(r.options) + ".\n\n";
+  md +=
+      "| images | abs_rel | sq_rel | rmse | rmse_log | a1 | a2 | a3 "
+      "|\n|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  md += "| " + std::to_string(r.images.size()) + " | " + f(m.abs_rel) + " | " + f(m.sq_rel) +
+        " | " + f(m.rmse) + " | " + f(m.rmse_log) + " | " + f(m.a1) + " | " + f(m.a2) + " | " +
+        f(m.a3) + " |\n\n";
+  md += "Scaling ratios: median " + f(r.scale_median) + ", std of ratio / median " +
+        f(r.scale_std_ratio) + ".\n";
+  md += std::to_string(r.listed) + " images listed, " + std::to_string(r.images.size()) + " scored";
+  if (r.skipped > 0)
+    md += ", " + std::to_string(r.skipped) + " skipped (missing scan or calibration)";
+  if (r.empty > 0) md += ", " + std::to_string(r.empty) + " without ground truth in the crop";
+  return md + ".\n";
+}
+
+std::string DepthReportJson(const DepthReport& r) {
+  const DepthEvalOptions& o = r.options;
+  auto errors = [](const DepthErrors& e) {
+    return nlohmann::json{
+        {"abs_rel", e.abs_rel}, {"sq_rel", e.sq_rel}, {"rmse", e.rmse}, {"rmse_log", e.rmse_log},
+        {"a1", e.a1},           {"a2", e.a2},         {"a3", e.a3},     {"pixels", e.pixels}};
+  };
+  nlohmann::json doc = {{"schema", "idvo.depth_metrics"},
+                        {"schema_version", 1},
+                        {"tool", {{"name", "idvo"}, {"version", kVersion}}},
+                        {"settings",
+                         {{"data_root", o.data_root},
+                          {"files", o.files},
+                          {"predictions", o.predictions},
+                          {"gt_cache", o.gt_cache},
+                          {"disparity", o.disparity},
+                          {"resize", o.resize_disparity ? "disparity" : "depth"},
+                          {"gt_value", DepthValueName(o.gt_value)},
+                          {"pixel_offset", o.pixel_offset},
+                          {"crop", DepthCropName(o.metrics.crop)},
+                          {"scaling", o.metrics.scaling == DepthScaling::kMedian  ? "median"
+                                      : o.metrics.scaling == DepthScaling::kFixed ? "fixed"
+                                                                                  : "none"},
+                          {"fixed_scale", o.metrics.fixed_scale},
+                          {"min_depth_m", o.metrics.min_depth_m},
+                          {"max_depth_m", o.metrics.max_depth_m},
+                          {"skip_missing", o.skip_missing}}},
+                        {"protocol", DepthProtocol(o)},
+                        {"images",
+                         {{"listed", r.listed},
+                          {"scored", r.images.size()},
+                          {"skipped", r.skipped},
+                          {"empty", r.empty},
+                          {"skipped_names", r.skipped_names}}},
+                        {"metrics", errors(r.mean)},
+                        {"scale", {{"median", r.scale_median}, {"std_ratio", r.scale_std_ratio}}}};
+  return doc.dump(2) + "\n";
+}
+
+std::string DepthReportCsv(const DepthReport& r) {
+  std::string csv = "index,image,pixels,scale,abs_rel,sq_rel,rmse,rmse_log,a1,a2,a3\n";
+  char line[512];
+  for (const auto& image : r.images) {
+    const DepthErrors& e = image.errors;
+    std::snprintf(line, sizeof(line), "%zu,%s,%zu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                  image.index, image.name.c_str(), e.pixels, e.scale, e.abs_rel, e.sq_rel, e.rmse,
+                  e.rmse_log, e.a1, e.a2, e.a3);
+    csv += line;
+  }
+  return csv;
+}
+
+}  // namespace idvo::evaluate

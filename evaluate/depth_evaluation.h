@@ -1,0 +1,80 @@
+#pragma once
+
+#include "evaluate/depth_ground_truth.h"
+#include "evaluate/depth_metrics.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace idvo::evaluate {
+
+// Everything `idvo evaluate depth` needs; the CLI binds flags to these fields.
+struct DepthEvalOptions {
+  std::string data_root;  // KITTI raw root holding the test drives (scans, calibration, images)
+  std::string files;      // Eigen-style list; default <data_root>/test_files_eigen.txt
+  std::string
+      predictions;  // .npy N x H x W, .h5 (dataset "depth" or "disparity"), or a folder of PNGs
+  bool disparity = false;         // the predictions are disparities (depth = 1 / disparity)
+  bool resize_disparity = false;  // resize disparity then invert (monodepth2) instead of the
+                                  // protocol's depth resize
+  DepthValue gt_value = DepthValue::kVelodyneX;
+  int pixel_offset = 1;   // the protocol's "round(u) - 1" (MATLAB); 0 for a 0-based pixel grid
+  std::string gt_cache;   // read the ground truth from this cache (.h5 written by --export-gt)
+  std::string export_gt;  // write the ground truth to this cache (.h5 sparse, or .npy dense)
+  DepthMetricOptions metrics;
+  bool skip_missing = false;  // skip test images whose scan or calibration is missing (counted)
+  void Check() const;         // throws InputError
+};
+
+struct DepthImageResult {
+  size_t index = 0;  // position in the file list
+  std::string name;  // the list line
+  DepthErrors errors;
+};
+
+struct DepthReport {
+  DepthEvalOptions options;
+  std::vector<DepthImageResult> images;
+  size_t listed = 0;   // images in the list
+  size_t skipped = 0;  // missing scans or calibration (with skip_missing)
+  std::vector<std::string> skipped_names;
+  size_t empty = 0;  // images without a valid ground-truth pixel in the crop (not averaged)
+  DepthErrors mean;  // mean over scored images
+  double scale_median = 0,
+         scale_std_ratio = 0;  // median of the per-image scales, std of scale / median
+  double seconds_ground_truth = 0, seconds_metrics = 0;
+};
+
+// The ground truth of every listed image, in parallel (TBB), or from a cache.
+struct DepthGroundTruth {
+  std::vector<SparseDepth> maps;   // empty for a skipped image
+  std::vector<std::string> names;  // list lines
+  std::vector<bool> missing;
+  DepthValue value = DepthValue::kVelodyneX;
+  int pixel_offset = 1;
+};
+DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::string& files,
+                                       DepthValue value, bool skip_missing, int pixel_offset = 1);
+// The cache: .h5 stores the sparse maps (pixel indices and values, deflated) with the list
+// and the variant; .npy stores them dense, N x H x W float32 (all images of one size), for
+// other tools. Reading a .npy needs the file list (`names`) it was made from.
+void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path);
+DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
+                                      const std::vector<std::string>& names = {});
+
+// Reads the predictions as N depth maps (CV_32F, metres; disparities inverted unless
+// `keep_disparity`). Throws InputError for a wrong dtype, a truncated file, NaN or negative
+// values (naming the image), or a missing PNG.
+std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
+                                          const std::vector<std::string>& names, bool disparity,
+                                          bool keep_disparity);
+
+DepthReport EvaluateDepth(const DepthEvalOptions& options);
+
+std::string DepthReportMarkdown(const DepthReport& report);
+std::string DepthReportJson(const DepthReport& report);  // schemas/depth_metrics.schema.json
+std::string DepthReportCsv(const DepthReport& report);   // one line per image
+std::string DepthProtocol(const DepthEvalOptions& options);
+
+}  // namespace idvo::evaluate

@@ -1,0 +1,52 @@
+#pragma once
+
+#include "evaluate/depth_metrics.h"
+#include "ingest/kitti_calibration.h"
+#include "ingest/kitti_raw.h"
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace idvo::evaluate {
+
+// Which number a ground-truth pixel holds (protocols §3).
+enum class DepthValue {
+  kVelodyneX,  // the point's forward distance in the Velodyne frame: the published tables'
+               // variant (SfMLearner, Zhou et al.; "vel_depth=True")
+  kCameraZ,    // the projective depth w of P_rect_02 (z in camera 02's rectified frame), as
+               // monodepth2's generate_depth_map
+};
+std::string DepthValueName(DepthValue value);  // "velo-x" | "cam-z"
+DepthValue ParseDepthValueName(const std::string& name);
+
+// The sparse depth map of one scan, exactly as the protocol: P = P_rect_0c * R_rect_00 *
+// [R|T]_velo_to_cam; points with velodyne x >= 0; [u v w] = P X; pixel = (round(u/w) - 1,
+// round(v/w) - 1) with NumPy's round-half-to-even (the MATLAB offset of the original code);
+// pixels inside width x height; where several points land the smallest value wins; no
+// interpolation; 0 = no ground truth. CV_32F.
+// `pixel_offset` is the protocol's 1; 0 projects without the offset (a 0-based pixel grid).
+cv::Mat SparseDepthMap(const std::vector<ingest::VelodynePoint>& points,
+                       const ingest::RawCalibration& calibration, int camera, int width, int height,
+                       DepthValue value, int pixel_offset = 1);
+// The same map in sparse form (no dense image is allocated).
+SparseDepth ProjectScan(const std::vector<ingest::VelodynePoint>& points,
+                        const ingest::RawCalibration& calibration, int camera, int width,
+                        int height, DepthValue value, int pixel_offset = 1);
+
+// One test image of an Eigen-style list, with the files its ground truth needs.
+struct DepthTestImage {
+  ingest::ImageRef ref;         // date, drive, camera, frame
+  std::string image_path;       // <root>/<date>/<drive>/image_0c/data/<frame>.png
+  std::string scan_path;        // <root>/<date>/<drive>/velodyne_points/data/<frame>.bin
+  std::string calibration_dir;  // <root>/<date>
+};
+std::vector<DepthTestImage> ResolveTestImages(const std::string& root,
+                                              const std::vector<ingest::ImageRef>& refs);
+
+// The width and height of a PNG from its header (no decoding). Throws InputError when the file
+// is missing or not a PNG.
+cv::Size PngSize(const std::string& path);
+
+}  // namespace idvo::evaluate

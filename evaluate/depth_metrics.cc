@@ -1,0 +1,144 @@
+#include "evaluate/depth_metrics.h"
+
+#include "common/error.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace idvo::evaluate {
+
+std::string DepthCropName(DepthCrop crop) {
+  switch (crop) {
+    case DepthCrop::kGarg:
+      return "garg";
+    case DepthCrop::kEigen:
+      return "eigen";
+    case DepthCrop::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+DepthCrop ParseDepthCropName(const std::string& name) {
+  if (name == "garg") return DepthCrop::kGarg;
+  if (name == "eigen") return DepthCrop::kEigen;
+  if (name == "none") return DepthCrop::kNone;
+  throw InputError("unknown crop \"" + name + "\" (expected garg, eigen or none)");
+}
+
+template <typename T>
+static T NumpyMedian(std::vector<T> values) {
+  if (values.empty()) return std::nan("");
+  const size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
+  const T upper = values[mid];
+  if (values.size() % 2 == 1) return upper;
+  const T lower =
+      *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid));
+  return (lower + upper) / T(2);
+}
+
+double MedianOf(std::vector<double> values) { return NumpyMedian(std::move(values)); }
+float MedianOf(std::vector<float> values) { return NumpyMedian(std::move(values)); }
+
+SparseDepth SparseDepth::FromDense(const cv::Mat& dense) {
+  CV_Assert(dense.type() == CV_32F);
+  SparseDepth sparse;
+  sparse.width = dense.cols;
+  sparse.height = dense.rows;
+  for (int r = 0; r < dense.rows; ++r) {
+    const float* row = dense.ptr<float>(r);
+    for (int c = 0; c < dense.cols; ++c) {
+      if (row[c] != 0.0f) {
+        sparse.pixels.push_back(r * dense.cols + c);
+        sparse.values.push_back(row[c]);
+      }
+    }
+  }
+  return sparse;
+}
+
+cv::Mat SparseDepth::ToDense() const {
+  cv::Mat dense(height, width, CV_32F, cv::Scalar(0));
+  float* data = dense.ptr<float>(0);
+  for (size_t i = 0; i < pixels.size(); ++i) data[pixels[i]] = values[i];
+  return dense;
+}
+
+DepthErrors ScoreDepth(const cv::Mat& prediction, const cv::Mat& ground_truth,
+                       const DepthMetricOptions& options) {
+  return ScoreDepth(prediction, SparseDepth::FromDense(ground_truth), options);
+}
+
+DepthErrors ScoreDepth(const cv::Mat& prediction, const SparseDepth& ground_truth,
+                       const DepthMetricOptions& options) {
+  CV_Assert(prediction.type() == CV_32F && prediction.rows == ground_truth.height &&
+            prediction.cols == ground_truth.width && prediction.isContinuous());
+  const int h = ground_truth.height, w = ground_truth.width;
+  int r0 = 0, r1 = h, c0 = 0, c1 = w;
+  if (options.crop == DepthCrop::kGarg) {
+    r0 = static_cast<int>(0.40810811 * h);
+    r1 = static_cast<int>(0.99189189 * h);
+    c0 = static_cast<int>(0.03594771 * w);
+    c1 = static_cast<int>(0.96405229 * w);
+  } else if (options.crop == DepthCrop::kEigen) {
+    r0 = static_cast<int>(0.3324324 * h);
+    r1 = static_cast<int>(0.91351351 * h);
+    c0 = static_cast<int>(0.0359477 * w);
+    c1 = static_cast<int>(0.96405229 * w);
+  }
+  // The ground truth of the published code is float64 (np.zeros); predictions are float32.
+  std::vector<double> gt;
+  std::vector<float> pred;
+  const float* p = prediction.ptr<float>(0);
+  for (size_t i = 0; i < ground_truth.pixels.size(); ++i) {
+    const int index = ground_truth.pixels[i];
+    const int r = index / w, c = index % w;
+    if (r < r0 || r >= r1 || c < c0 || c >= c1) continue;
+    const double d = ground_truth.values[i];
+    if (d > options.min_depth_m && d < options.max_depth_m) {
+      gt.push_back(d);
+      pred.push_back(p[index]);
+    }
+  }
+  DepthErrors e;
+  e.pixels = gt.size();
+  if (gt.empty()) return e;
+  if (options.scaling == DepthScaling::kMedian) {
+    e.scale = MedianOf(gt) / static_cast<double>(MedianOf(pred));
+  } else if (options.scaling == DepthScaling::kFixed) {
+    e.scale = options.fixed_scale;
+  }
+  const float lo = static_cast<float>(options.min_depth_m),
+              hi = static_cast<float>(options.max_depth_m);
+  double abs_rel = 0, sq_rel = 0, sq = 0, sq_log = 0;
+  size_t a1 = 0, a2 = 0, a3 = 0;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    float p = static_cast<float>(static_cast<double>(pred[i]) *
+                                 e.scale);  // pred[mask] *= scale (float32)
+    p = std::min(std::max(p, lo), hi);
+    const double g = gt[i], q = p;
+    const double diff = g - q;
+    abs_rel += std::abs(diff) / g;
+    sq_rel += diff * diff / g;
+    sq += diff * diff;
+    // np.log of the float32 prediction is computed in float32.
+    const double log_diff = std::log(g) - static_cast<double>(std::log(p));
+    sq_log += log_diff * log_diff;
+    const double thresh = std::max(g / q, q / g);
+    a1 += thresh < 1.25;
+    a2 += thresh < 1.25 * 1.25;
+    a3 += thresh < 1.25 * 1.25 * 1.25;
+  }
+  const double n = static_cast<double>(gt.size());
+  e.abs_rel = abs_rel / n;
+  e.sq_rel = sq_rel / n;
+  e.rmse = std::sqrt(sq / n);
+  e.rmse_log = std::sqrt(sq_log / n);
+  e.a1 = static_cast<double>(a1) / n;
+  e.a2 = static_cast<double>(a2) / n;
+  e.a3 = static_cast<double>(a3) / n;
+  return e;
+}
+
+}  // namespace idvo::evaluate

@@ -1,0 +1,156 @@
+#include "evaluate/npy.h"
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/text_parse.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+
+namespace idvo::evaluate {
+namespace {
+
+// The value of `key` in the header dict, e.g. 'descr': '<f4' -> "<f4" (quotes removed) or
+// 'shape': (697, 128, 416) -> "(697, 128, 416)".
+std::string HeaderValue(const std::string& header, const std::string& key,
+                        const std::string& path) {
+  const size_t at = header.find("'" + key + "'");
+  if (at == std::string::npos) throw InputError(path, 0, "the .npy header has no '" + key + "'");
+  size_t start = header.find(':', at);
+  if (start == std::string::npos) throw InputError(path, 0, "malformed .npy header");
+  ++start;
+  while (start < header.size() && header[start] == ' ') ++start;
+  if (header[start] == '\'') {
+    const size_t end = header.find('\'', start + 1);
+    return header.substr(start + 1, end - start - 1);
+  }
+  if (header[start] == '(') return header.substr(start, header.find(')', start) - start + 1);
+  const size_t end = header.find_first_of(",}", start);
+  return header.substr(start, end - start);
+}
+
+}  // namespace
+
+size_t NpyHeader::count() const {
+  size_t n = 1;
+  for (size_t d : shape) n *= d;
+  return n;
+}
+
+NpyHeader ReadNpyHeader(const std::string& path) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) throw InputError(path, 0, "cannot open");
+  unsigned char prefix[12] = {};
+  const size_t got = std::fread(prefix, 1, sizeof(prefix), file);
+  if (got < 10 || std::memcmp(prefix, "\x93NUMPY", 6) != 0) {
+    std::fclose(file);
+    throw InputError(path, 0, "is not a NumPy .npy file (no \\x93NUMPY magic)");
+  }
+  const int major = prefix[6];
+  size_t header_length = 0, offset = 0;
+  if (major == 1) {
+    header_length = prefix[8] | (static_cast<size_t>(prefix[9]) << 8);
+    offset = 10;
+  } else if (major == 2 || major == 3) {
+    if (got < 12) {
+      std::fclose(file);
+      throw InputError(path, 0, "truncated .npy header");
+    }
+    header_length = prefix[8] | (static_cast<size_t>(prefix[9]) << 8) |
+                    (static_cast<size_t>(prefix[10]) << 16) |
+                    (static_cast<size_t>(prefix[11]) << 24);
+    offset = 12;
+  } else {
+    std::fclose(file);
+    throw InputError(path, 0, "unsupported .npy format version " + std::to_string(major));
+  }
+  std::string header(header_length, '\0');
+  std::fseek(file, static_cast<long>(offset), SEEK_SET);
+  const size_t read = std::fread(header.data(), 1, header_length, file);
+  std::fseek(file, 0, SEEK_END);
+  const long file_size = std::ftell(file);
+  std::fclose(file);
+  if (read != header_length) throw InputError(path, 0, "truncated .npy header");
+  NpyHeader h;
+  h.dtype = HeaderValue(header, "descr", path);
+  if (h.dtype != "<f4" && h.dtype != "<f8") {
+    throw InputError(path, 0,
+                     "has dtype '" + h.dtype + "', expected float32 '<f4' (or float64 '<f8')");
+  }
+  if (HeaderValue(header, "fortran_order", path).find("True") != std::string::npos) {
+    throw InputError(path, 0, "is in Fortran order, expected C order (np.ascontiguousarray)");
+  }
+  const std::string shape = HeaderValue(header, "shape", path);
+  for (const std::string& item : SplitList(shape.substr(1, shape.size() - 2), ',')) {
+    int64_t dim = 0;
+    if (!TryParseInt64(item, &dim) || dim < 0)
+      throw InputError(path, 0, "malformed .npy shape " + shape);
+    h.shape.push_back(static_cast<size_t>(dim));
+  }
+  h.data_offset = offset + header_length;
+  const size_t element = h.dtype == "<f4" ? 4 : 8;
+  const size_t available = static_cast<size_t>(std::max(0L, file_size)) -
+                           std::min(static_cast<size_t>(std::max(0L, file_size)), h.data_offset);
+  if (available < h.count() * element) {
+    throw InputError(path, 0,
+                     "is truncated: the header promises " + std::to_string(h.count() * element) +
+                         " data bytes, the file holds " + std::to_string(available));
+  }
+  return h;
+}
+
+void ReadNpyData(const std::string& path, const NpyHeader& header, float* out) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) throw InputError(path, 0, "cannot open");
+  std::fseek(file, static_cast<long>(header.data_offset), SEEK_SET);
+  const size_t n = header.count();
+  size_t read = 0;
+  if (header.dtype == "<f4") {
+    read = std::fread(out, 4, n, file);
+  } else {
+    std::vector<double> chunk(1 << 16);
+    while (read < n) {
+      const size_t want = std::min(chunk.size(), n - read);
+      const size_t got = std::fread(chunk.data(), 8, want, file);
+      for (size_t i = 0; i < got; ++i) out[read + i] = static_cast<float>(chunk[i]);
+      read += got;
+      if (got < want) break;
+    }
+  }
+  std::fclose(file);
+  if (read != n) throw InputError(path, 0, "read error (the file changed or is truncated)");
+}
+
+NpyFloatArray ReadNpyFloat(const std::string& path) {
+  const NpyHeader header = ReadNpyHeader(path);
+  NpyFloatArray array;
+  array.shape = header.shape;
+  array.dtype = header.dtype;
+  array.values.resize(header.count());
+  ReadNpyData(path, header, array.values.data());
+  return array;
+}
+
+void WriteNpyFloat(const std::string& path, const std::vector<size_t>& shape,
+                   const std::vector<float>& values) {
+  std::string dims;
+  for (size_t d : shape) dims += std::to_string(d) + ", ";
+  if (shape.size() > 1) dims.resize(dims.size() - 2);
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + dims + "), }";
+  // Pad so that the data starts on a 64-byte boundary, ending the header with '\n'.
+  const size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  std::string out = "\x93NUMPY";
+  out += static_cast<char>(1);
+  out += static_cast<char>(0);
+  out += static_cast<char>(header.size() & 0xff);
+  out += static_cast<char>((header.size() >> 8) & 0xff);
+  out += header;
+  out.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+  WriteFileAtomic(path, out);
+}
+
+}  // namespace idvo::evaluate
