@@ -18,6 +18,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
     std::string crop = "garg";
     std::string scaling = "median";
     std::string gt_value = "velo-x";
+    std::string gt_duplicates = "nearest";
     std::string json, csv;
     bool force = false;
   };
@@ -42,8 +43,13 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       ->check(CLI::IsMember({"velo-x", "cam-z"}))
       ->capture_default_str();
   cmd->add_flag(
-      "--no-matlab-offset", [&o](int64_t) { o.pixel_offset = 0; },
+      "--no-matlab-offset", [&o](int64_t) { o.projection.pixel_offset = 0; },
       "Project the scans without the protocol's round(u) - 1 pixel offset");
+  cmd->add_option("--gt-duplicates", flags->gt_duplicates,
+                  "Several points on one pixel: nearest (the protocol) or sfmlearner (its "
+                  "sub2ind code, bit-exact gt_depths.npz; differs in columns 0 and W-1 only)")
+      ->check(CLI::IsMember({"nearest", "sfmlearner"}))
+      ->capture_default_str();
   cmd->add_option("--gt-cache", o.gt_cache,
                   "Read the ground truth from a cache written by --export-gt");
   cmd->add_option("--export-gt", o.export_gt,
@@ -66,7 +72,8 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
     select([flags](std::ostream& out) {
       evaluate::DepthEvalOptions options = flags->options;
       options.metrics.crop = evaluate::ParseDepthCropName(flags->crop);
-      options.gt_value = evaluate::ParseDepthValueName(flags->gt_value);
+      options.projection.value = evaluate::ParseDepthValueName(flags->gt_value);
+      options.projection.duplicates = evaluate::ParseDuplicatePointsName(flags->gt_duplicates);
       if (flags->scaling == "median") {
         options.metrics.scaling = evaluate::DepthScaling::kMedian;
       } else if (flags->scaling == "none") {

@@ -43,22 +43,26 @@ std::string DepthProtocol(const DepthEvalOptions& o) {
                             ? "fixed scale " + FormatNumber(o.metrics.fixed_scale)
                             : "no scaling";
   return "eigen-split (SfMLearner eval_depth): ground truth from the Velodyne scan (" +
-         DepthValueName(o.gt_value) + ", round-half-even" +
-         (o.pixel_offset == 1 ? std::string(" - 1 (MATLAB)") : std::string(", no offset")) +
-         " pixels, nearest point wins), " + (o.resize_disparity ? "disparity" : "depth") +
+         DepthValueName(o.projection.value) + ", round-half-even" +
+         (o.projection.pixel_offset == 1 ? std::string(" - 1 (MATLAB)")
+                                         : std::string(", no offset")) +
+         " pixels, " +
+         (o.projection.duplicates == DuplicatePoints::kNearest
+              ? std::string("nearest point wins")
+              : std::string("duplicates as SfMLearner's sub2ind code")) +
+         "), " + (o.resize_disparity ? "disparity" : "depth") +
          " resized bilinearly to the ground truth, " + DepthCropName(o.metrics.crop) + " crop, " +
          FormatNumber(o.metrics.min_depth_m) + " < gt < " + FormatNumber(o.metrics.max_depth_m) +
          " m, " + scaling + ", prediction clamped to the caps; mean over images";
 }
 
 DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::string& files,
-                                       DepthValue value, bool skip_missing, int pixel_offset) {
+                                       const GroundTruthProjection& projection, bool skip_missing) {
   const std::vector<ingest::ImageRef> refs = ingest::ReadImageList(files);
   if (refs.empty()) throw InputError(files, 0, "lists no test image");
   const std::vector<DepthTestImage> images = ResolveTestImages(data_root, refs);
   DepthGroundTruth gt;
-  gt.value = value;
-  gt.pixel_offset = pixel_offset;
+  gt.projection = projection;
   gt.maps.resize(images.size());
   gt.missing.assign(images.size(), false);
   for (const auto& image : images) gt.names.push_back(ingest::FormatImageRef(image.ref));
@@ -100,8 +104,8 @@ DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::
         const Eigen::Vector2d s = calib->second.s_rect[static_cast<size_t>(image.ref.camera)];
         size = cv::Size(static_cast<int>(s.x()), static_cast<int>(s.y()));
       }
-      gt.maps[i] = ProjectScan(points, calib->second, image.ref.camera, size.width, size.height,
-                               value, pixel_offset);
+      gt.maps[i] =
+          ProjectScan(points, calib->second, image.ref.camera, size.width, size.height, projection);
     } catch (const InputError& e) {
       errors[i] = e.what();
     }
@@ -160,8 +164,10 @@ void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) 
     h5::WriteString(file.get(), "format", "idvo.depth_ground_truth", temporary);
     h5::WriteInt(file.get(), "format_version", 1, temporary);
     h5::WriteString(file.get(), "tool_version", kVersion, temporary);
-    h5::WriteString(file.get(), "value", DepthValueName(gt.value), temporary);
-    h5::WriteInt(file.get(), "pixel_offset", gt.pixel_offset, temporary);
+    h5::WriteString(file.get(), "value", DepthValueName(gt.projection.value), temporary);
+    h5::WriteInt(file.get(), "pixel_offset", gt.projection.pixel_offset, temporary);
+    h5::WriteString(file.get(), "duplicates", DuplicatePointsName(gt.projection.duplicates),
+                    temporary);
     h5::WriteString(file.get(), "files", nlohmann::json(gt.names).dump(), temporary);
     h5::WriteString(file.get(), "missing", nlohmann::json(gt.missing).dump(), temporary);
   }
@@ -198,8 +204,12 @@ DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
     throw InputError(
         path, 0, "is not an idvo ground-truth cache (written by idvo evaluate depth --export-gt)");
   }
-  gt.value = ParseDepthValueName(h5::ReadString(file.get(), "value", path));
-  gt.pixel_offset = static_cast<int>(h5::ReadInt(file.get(), "pixel_offset", path));
+  gt.projection.value = ParseDepthValueName(h5::ReadString(file.get(), "value", path));
+  gt.projection.pixel_offset = static_cast<int>(h5::ReadInt(file.get(), "pixel_offset", path));
+  if (h5::HasAttribute(file.get(), "duplicates")) {
+    gt.projection.duplicates =
+        ParseDuplicatePointsName(h5::ReadString(file.get(), "duplicates", path));
+  }
   gt.names = nlohmann::json::parse(h5::ReadString(file.get(), "files", path))
                  .get<std::vector<std::string>>();
   gt.missing =
@@ -349,12 +359,10 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options) {
       }
       report.options.files = files;
     }
-    gt = BuildDepthGroundTruth(options.data_root, files, options.gt_value, options.skip_missing,
-                               options.pixel_offset);
+    gt = BuildDepthGroundTruth(options.data_root, files, options.projection, options.skip_missing);
     if (!options.export_gt.empty()) WriteDepthGroundTruth(gt, options.export_gt);
   }
-  report.options.gt_value = gt.value;
-  report.options.pixel_offset = gt.pixel_offset;
+  report.options.projection = gt.projection;
   const auto t1 = std::chrono::steady_clock::now();
   std::vector<cv::Mat> predictions = ReadDepthPredictions(
       options.predictions, gt.names, options.disparity, options.resize_disparity);
@@ -460,8 +468,9 @@ std::string DepthReportJson(const DepthReport& r) {
                           {"gt_cache", o.gt_cache},
                           {"disparity", o.disparity},
                           {"resize", o.resize_disparity ? "disparity" : "depth"},
-                          {"gt_value", DepthValueName(o.gt_value)},
-                          {"pixel_offset", o.pixel_offset},
+                          {"gt_value", DepthValueName(o.projection.value)},
+                          {"pixel_offset", o.projection.pixel_offset},
+                          {"gt_duplicates", DuplicatePointsName(o.projection.duplicates)},
                           {"crop", DepthCropName(o.metrics.crop)},
                           {"scaling", o.metrics.scaling == DepthScaling::kMedian  ? "median"
                                       : o.metrics.scaling == DepthScaling::kFixed ? "fixed"

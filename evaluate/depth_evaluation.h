@@ -15,11 +15,10 @@ struct DepthEvalOptions {
   std::string files;      // Eigen-style list; default <data_root>/test_files_eigen.txt
   std::string
       predictions;  // .npy N x H x W, .h5 (dataset "depth" or "disparity"), or a folder of PNGs
-  bool disparity = false;         // the predictions are disparities (depth = 1 / disparity)
-  bool resize_disparity = false;  // resize disparity then invert (monodepth2) instead of the
-                                  // protocol's depth resize
-  DepthValue gt_value = DepthValue::kVelodyneX;
-  int pixel_offset = 1;   // the protocol's "round(u) - 1" (MATLAB); 0 for a 0-based pixel grid
+  bool disparity = false;            // the predictions are disparities (depth = 1 / disparity)
+  bool resize_disparity = false;     // resize disparity then invert (monodepth2) instead of the
+                                     // protocol's depth resize
+  GroundTruthProjection projection;  // velo-x, the MATLAB offset, the nearest point
   std::string gt_cache;   // read the ground truth from this cache (.h5 written by --export-gt)
   std::string export_gt;  // write the ground truth to this cache (.h5 sparse, or .npy dense)
   DepthMetricOptions metrics;
@@ -51,11 +50,10 @@ struct DepthGroundTruth {
   std::vector<SparseDepth> maps;   // empty for a skipped image
   std::vector<std::string> names;  // list lines
   std::vector<bool> missing;
-  DepthValue value = DepthValue::kVelodyneX;
-  int pixel_offset = 1;
+  GroundTruthProjection projection;
 };
 DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::string& files,
-                                       DepthValue value, bool skip_missing, int pixel_offset = 1);
+                                       const GroundTruthProjection& projection, bool skip_missing);
 // The cache: .h5 stores the sparse maps (pixel indices and values, deflated) with the list
 // and the variant; .npy stores them dense, N x H x W float32 (all images of one size), for
 // other tools. Reading a .npy needs the file list (`names`) it was made from.

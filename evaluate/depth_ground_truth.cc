@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 namespace idvo::evaluate {
 
@@ -21,13 +22,87 @@ DepthValue ParseDepthValueName(const std::string& name) {
   throw InputError("unknown ground-truth depth value \"" + name + "\" (expected velo-x or cam-z)");
 }
 
+std::string DuplicatePointsName(DuplicatePoints rule) {
+  return rule == DuplicatePoints::kNearest ? "nearest" : "sfmlearner";
+}
+
+DuplicatePoints ParseDuplicatePointsName(const std::string& name) {
+  if (name == "nearest") return DuplicatePoints::kNearest;
+  if (name == "sfmlearner") return DuplicatePoints::kSfmLearner;
+  throw InputError("unknown duplicate-point rule \"" + name +
+                   "\" (expected nearest or sfmlearner)");
+}
+
+namespace {
+
+using Hit = std::pair<int32_t, float>;  // pixel index row * width + col, value
+
+// The protocol: sorted by pixel then value, the first of each pixel is its smallest.
+void KeepNearest(std::vector<Hit> hits, SparseDepth* map) {
+  std::sort(hits.begin(), hits.end());
+  for (size_t i = 0; i < hits.size(); ++i) {
+    if (i > 0 && hits[i].first == hits[i - 1].first) continue;
+    map->pixels.push_back(hits[i].first);
+    map->values.push_back(hits[i].second);
+  }
+}
+
+// SfMLearner's generate_depth_map, step by step, on the hits in scan order:
+//   depth[y, x] = value                   -> each pixel keeps its last point
+//   inds = y * (W - 1) + x - 1            -> (r, W-1) and (r+1, 0) share an index
+//   for each index hit more than once: depth at its first point = min over its points
+void KeepAsSfmLearner(const std::vector<Hit>& hits, int width, SparseDepth* map) {
+  std::vector<size_t> order(hits.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return hits[a].first < hits[b].first; });
+  std::vector<Hit> last;  // per pixel, in pixel order
+  for (size_t k = 0; k < order.size(); ++k) {
+    const Hit& hit = hits[order[k]];
+    if (!last.empty() && last.back().first == hit.first) {
+      last.back().second = hit.second;  // stable: a later point overwrites
+    } else {
+      last.push_back(hit);
+    }
+  }
+  auto index = [&](int32_t pixel) {
+    const int64_t row = pixel / width, col = pixel % width;
+    return row * (width - 1) + col - 1;
+  };
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;  // scan order again, then by index
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return index(hits[a].first) < index(hits[b].first); });
+  for (size_t begin = 0; begin < order.size();) {
+    size_t end = begin + 1;
+    float smallest = hits[order[begin]].second;
+    while (end < order.size() && index(hits[order[end]].first) == index(hits[order[begin]].first))
+      smallest = std::min(smallest, hits[order[end++]].second);
+    if (end - begin > 1) {
+      const int32_t first = hits[order[begin]].first;  // stable: the first point in scan order
+      const auto at =
+          std::lower_bound(last.begin(), last.end(), Hit(first, -1e30f),
+                           [](const Hit& a, const Hit& b) { return a.first < b.first; });
+      at->second = smallest;
+    }
+    begin = end;
+  }
+  for (const Hit& hit : last) {
+    map->pixels.push_back(hit.first);
+    map->values.push_back(hit.second);
+  }
+}
+
+}  // namespace
+
 SparseDepth ProjectScan(const std::vector<ingest::VelodynePoint>& points,
                         const ingest::RawCalibration& calibration, int camera, int width,
-                        int height, DepthValue value, int pixel_offset) {
+                        int height, const GroundTruthProjection& projection) {
+  const DepthValue value = projection.value;
+  const int pixel_offset = projection.pixel_offset;
   // P_velo2im = P_rect_0c (3x4) * R_rect_00 (4x4) * velo_to_cam (4x4).
   const Eigen::Matrix<double, 3, 4> p = calibration.p_rect[static_cast<size_t>(camera)] *
                                         calibration.RectFromCam0() * calibration.cam0_from_velo;
-  std::vector<std::pair<int32_t, float>> hits;
+  std::vector<Hit> hits;
   hits.reserve(points.size() / 4);
   for (const ingest::VelodynePoint& point : points) {
     if (!(point.x >= 0.0f)) continue;
@@ -40,16 +115,22 @@ SparseDepth ProjectScan(const std::vector<ingest::VelodynePoint>& points,
     const float d = value == DepthValue::kVelodyneX ? point.x : static_cast<float>(uvw.z());
     hits.emplace_back(static_cast<int32_t>(row) * width + static_cast<int32_t>(col), d);
   }
-  // Where several points land on one pixel the smallest value wins; then depth < 0 -> none.
-  std::sort(hits.begin(), hits.end());
+  SparseDepth all;
+  if (projection.duplicates == DuplicatePoints::kNearest) {
+    KeepNearest(std::move(hits), &all);
+  } else {
+    KeepAsSfmLearner(hits, width, &all);
+  }
+  // Then depth <= 0 -> no ground truth (0 is "none" in the dense map anyway).
   SparseDepth map;
   map.width = width;
   map.height = height;
-  for (size_t i = 0; i < hits.size(); ++i) {
-    if (i > 0 && hits[i].first == hits[i - 1].first) continue;  // sorted: the first is the smallest
-    if (hits[i].second > 0.0f) {
-      map.pixels.push_back(hits[i].first);
-      map.values.push_back(hits[i].second);
+  map.pixels.reserve(all.pixels.size());
+  map.values.reserve(all.pixels.size());
+  for (size_t i = 0; i < all.pixels.size(); ++i) {
+    if (all.values[i] > 0.0f) {
+      map.pixels.push_back(all.pixels[i]);
+      map.values.push_back(all.values[i]);
     }
   }
   return map;
@@ -57,8 +138,8 @@ SparseDepth ProjectScan(const std::vector<ingest::VelodynePoint>& points,
 
 cv::Mat SparseDepthMap(const std::vector<ingest::VelodynePoint>& points,
                        const ingest::RawCalibration& calibration, int camera, int width, int height,
-                       DepthValue value, int pixel_offset) {
-  return ProjectScan(points, calibration, camera, width, height, value, pixel_offset).ToDense();
+                       const GroundTruthProjection& projection) {
+  return ProjectScan(points, calibration, camera, width, height, projection).ToDense();
 }
 
 std::vector<DepthTestImage> ResolveTestImages(const std::string& root,

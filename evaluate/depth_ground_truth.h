@@ -21,19 +21,38 @@ enum class DepthValue {
 std::string DepthValueName(DepthValue value);  // "velo-x" | "cam-z"
 DepthValue ParseDepthValueName(const std::string& name);
 
+// What happens where several scan points land on one pixel.
+enum class DuplicatePoints {
+  kNearest,     // the protocol: the smallest value wins
+  kSfmLearner,  // SfMLearner's (and monodepth's, monodepth2's) code as written: its sub2ind
+                // is row * (W - 1) + col - 1, so pixel (r, W-1) shares an index with
+                // (r+1, 0); every pixel keeps its last point in scan order, then each index hit
+                // more than once gets the smallest value of its points at the pixel of its first
+                // point. Differs from kNearest only in columns 0 and W-1, outside both crops:
+                // for a bit-exact gt_depths.npz.
+};
+std::string DuplicatePointsName(DuplicatePoints rule);  // "nearest" | "sfmlearner"
+DuplicatePoints ParseDuplicatePointsName(const std::string& name);
+
+// How a scan becomes a ground-truth map.
+struct GroundTruthProjection {
+  DepthValue value = DepthValue::kVelodyneX;
+  int pixel_offset = 1;  // the protocol's "round(u) - 1" (MATLAB); 0 for a 0-based pixel grid
+  DuplicatePoints duplicates = DuplicatePoints::kNearest;
+};
+
 // The sparse depth map of one scan, exactly as the protocol: P = P_rect_0c * R_rect_00 *
 // [R|T]_velo_to_cam; points with velodyne x >= 0; [u v w] = P X; pixel = (round(u/w) - 1,
 // round(v/w) - 1) with NumPy's round-half-to-even (the MATLAB offset of the original code);
 // pixels inside width x height; where several points land the smallest value wins; no
-// interpolation; 0 = no ground truth. CV_32F.
-// `pixel_offset` is the protocol's 1; 0 projects without the offset (a 0-based pixel grid).
+// interpolation; 0 = no ground truth. CV_32F. `projection` picks the variants.
 cv::Mat SparseDepthMap(const std::vector<ingest::VelodynePoint>& points,
                        const ingest::RawCalibration& calibration, int camera, int width, int height,
-                       DepthValue value, int pixel_offset = 1);
+                       const GroundTruthProjection& projection = {});
 // The same map in sparse form (no dense image is allocated).
 SparseDepth ProjectScan(const std::vector<ingest::VelodynePoint>& points,
                         const ingest::RawCalibration& calibration, int camera, int width,
-                        int height, DepthValue value, int pixel_offset = 1);
+                        int height, const GroundTruthProjection& projection = {});
 
 // One test image of an Eigen-style list, with the files its ground truth needs.
 struct DepthTestImage {

@@ -89,19 +89,19 @@ TEST_F(DepthOnGeneratedDrives, TheDenseTruthFedBackScoresNearZero) {
   ASSERT_EQ(refs_.size(), 12u);
   DepthEvalOptions full =
       Options(DensePredictions("full.npy", cv::Size(621, 188), cv::INTER_NEAREST));
-  full.gt_value = DepthValue::kCameraZ;
+  full.projection.value = DepthValue::kCameraZ;
   full.metrics.scaling = DepthScaling::kNone;
-  full.pixel_offset = 0;
+  full.projection.pixel_offset = 0;
   const DepthReport exact = EvaluateDepth(full);
   EXPECT_EQ(exact.images.size(), 12u);
   EXPECT_LT(exact.mean.abs_rel, 0.015);
   EXPECT_GT(exact.mean.a1, 0.985);
-  full.pixel_offset = 1;
+  full.projection.pixel_offset = 1;
   const DepthReport shifted = EvaluateDepth(full);
   DepthEvalOptions small =
       Options(DensePredictions("small.npy", cv::Size(207, 62), cv::INTER_AREA));
-  small.gt_value = DepthValue::kCameraZ;
-  small.pixel_offset = 0;
+  small.projection.value = DepthValue::kCameraZ;
+  small.projection.pixel_offset = 0;
   const DepthReport blurred = EvaluateDepth(small);
   std::printf(
       "dense truth fed back: full size abs_rel %.5f (protocol offset: %.4f); at 207x62 abs_rel "
@@ -116,8 +116,8 @@ TEST_F(DepthOnGeneratedDrives, TheDenseTruthFedBackScoresNearZero) {
   // Against the published variant (Velodyne x, measured 0.27 m behind the camera) the same
   // prediction is off by that offset.
   DepthEvalOptions velo = full;
-  velo.gt_value = DepthValue::kVelodyneX;
-  velo.pixel_offset = 0;
+  velo.projection.value = DepthValue::kVelodyneX;
+  velo.projection.pixel_offset = 0;
   EXPECT_GT(EvaluateDepth(velo).mean.abs_rel, exact.mean.abs_rel);
 }
 
@@ -149,6 +149,25 @@ TEST_F(DepthOnGeneratedDrives, MedianScalingRecoversAConstantFactorExactly) {
   cached.gt_cache = dir_->File("gt.npy");
   cached.files = dir_->File("raw/test_files_eigen.txt");
   EXPECT_EQ(EvaluateDepth(cached).mean.pixels, r.mean.pixels);
+}
+
+TEST_F(DepthOnGeneratedDrives, SfmLearnerDuplicateRuleIsRecordedAndLeavesTheCropsUnchanged) {
+  DepthEvalOptions o = Options(DensePredictions("dup.npy", cv::Size(207, 62), cv::INTER_AREA));
+  const DepthReport nearest = EvaluateDepth(o);
+  o.projection.duplicates = DuplicatePoints::kSfmLearner;
+  o.export_gt = dir_->File("gt_sfm.h5");
+  const DepthReport sfm = EvaluateDepth(o);
+  EXPECT_EQ(sfm.mean.pixels, nearest.mean.pixels);
+  EXPECT_EQ(sfm.mean.abs_rel, nearest.mean.abs_rel);  // columns 0 and W-1 lie outside the crop
+  EXPECT_EQ(ReadDepthGroundTruth(dir_->File("gt_sfm.h5")).projection.duplicates,
+            DuplicatePoints::kSfmLearner);
+  const auto doc = nlohmann::json::parse(DepthReportJson(sfm));
+  EXPECT_EQ(doc["settings"]["gt_duplicates"], "sfmlearner");
+  EXPECT_NE(DepthProtocol(sfm.options).find("sub2ind"), std::string::npos);
+  DepthEvalOptions cached = Options(o.predictions);
+  cached.data_root.clear();
+  cached.gt_cache = dir_->File("gt_sfm.h5");
+  EXPECT_EQ(EvaluateDepth(cached).options.projection.duplicates, DuplicatePoints::kSfmLearner);
 }
 
 TEST_F(DepthOnGeneratedDrives, AKnownErrorGivesTheHandComputedMetrics) {

@@ -1,5 +1,6 @@
 #include "evaluate/depth_metrics.h"
 
+#include "common/error.h"
 #include "evaluate/depth_ground_truth.h"
 #include "evaluate/npy.h"
 #include "ingest/kitti_calibration.h"
@@ -8,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 namespace idvo::evaluate {
@@ -108,14 +111,98 @@ TEST(SparseDepthMap, FollowsTheProtocolOnAHandMadeRig) {
       {10.f, 0.1875f, 0.f, 0.f},  // u = 48.5 exactly -> 48, minus 1 = 47
       {10.f, -10.f, 0.f, 0.f},    // u = 130: outside a 100-pixel-wide image
   };
-  const cv::Mat depth = SparseDepthMap(points, calib, 2, 100, 80, DepthValue::kVelodyneX);
+  const cv::Mat depth = SparseDepthMap(points, calib, 2, 100, 80, {DepthValue::kVelodyneX});
   EXPECT_EQ(depth.at<float>(35, 57), 10.f);
   EXPECT_EQ(depth.at<float>(39, 49), 10.f);
   EXPECT_EQ(depth.at<float>(39, 47), 10.f);
   EXPECT_EQ(cv::countNonZero(depth), 3);
   // The camera-z variant stores w (here equal to x, the rig being axis-aligned).
-  const cv::Mat z = SparseDepthMap(points, calib, 2, 100, 80, DepthValue::kCameraZ);
+  const cv::Mat z = SparseDepthMap(points, calib, 2, 100, 80, {DepthValue::kCameraZ});
   EXPECT_EQ(z.at<float>(35, 57), 10.f);
+}
+
+// SfMLearner's sub2ind (row * (W - 1) + col - 1) gives pixels (r, W-1) and (r+1, 0) one index.
+TEST(SparseDepthMap, SfmLearnerDuplicateRuleReproducesItsSharedIndex) {
+  ingest::RawCalibration calib;
+  calib.p_rect[2] << 80, 0, 50, 0, 0, 80, 40, 0, 0, 0, 1, 0;
+  calib.r_rect[0] = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d axes;
+  axes << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  calib.cam0_from_velo = MakePose(axes, Eigen::Vector3d::Zero());
+  // u = 50 - 80 y / x, v = 40 - 80 z / x; pixel = (round(u) - 1, round(v) - 1).
+  auto at_a = [](float x) {  // pixel (row 10, col 99): u = 100, v = 11
+    return ingest::VelodynePoint{x, -0.625f * x, 0.3625f * x, 0.f};
+  };
+  auto at_b = [](float x) {  // pixel (row 11, col 0): u = 1, v = 12
+    return ingest::VelodynePoint{x, 0.6125f * x, 0.35f * x, 0.f};
+  };
+  const ingest::VelodynePoint inner1{10.f, -1.f, 0.5f, 0.f}, inner2{20.f, -2.f, 1.0f, 0.f};
+  const GroundTruthProjection nearest{DepthValue::kVelodyneX, 1, DuplicatePoints::kNearest};
+  const GroundTruthProjection sfm{DepthValue::kVelodyneX, 1, DuplicatePoints::kSfmLearner};
+  // Scan order a(16), b(8), a(20): A keeps its last point (20), then the shared index's
+  // minimum (8) goes to its first point's pixel, A.
+  std::vector<ingest::VelodynePoint> points = {at_a(16), at_b(8), inner2, at_a(20), inner1};
+  cv::Mat n = SparseDepthMap(points, calib, 2, 100, 80, nearest);
+  EXPECT_EQ(n.at<float>(10, 99), 16.f);
+  EXPECT_EQ(n.at<float>(11, 0), 8.f);
+  cv::Mat s = SparseDepthMap(points, calib, 2, 100, 80, sfm);
+  EXPECT_EQ(s.at<float>(10, 99), 8.f);
+  EXPECT_EQ(s.at<float>(11, 0), 8.f);
+  EXPECT_EQ(s.at<float>(35, 57), 10.f);  // an ordinary pixel: the nearest point, both rules
+  EXPECT_EQ(cv::countNonZero(s), 3);
+  // Order b(8), a(16), a(20): the minimum goes to B, and A keeps its last point, 20.
+  points = {at_b(8), at_a(16), at_a(20)};
+  s = SparseDepthMap(points, calib, 2, 100, 80, sfm);
+  EXPECT_EQ(s.at<float>(10, 99), 20.f);
+  EXPECT_EQ(s.at<float>(11, 0), 8.f);
+  n = SparseDepthMap(points, calib, 2, 100, 80, nearest);
+  EXPECT_EQ(n.at<float>(10, 99), 16.f);
+  EXPECT_EQ(DuplicatePointsName(ParseDuplicatePointsName("sfmlearner")), "sfmlearner");
+  EXPECT_THROW(ParseDuplicatePointsName("max"), InputError);
+}
+
+// The real scan: the SfMLearner rule, written here as its Python is (a dense image, a counter
+// of sub2ind indices, the first point of each repeated index), agrees pixel for pixel, and
+// differs from the protocol's rule only in the first and last columns (outside both crops).
+TEST(SparseDepthMap, SfmLearnerRuleOnARealScanMatchesItsCodeAndTheEdgesOnly) {
+  IDVO_REQUIRE_SHARED_DATA(data);
+  const auto points = ingest::ReadVelodyneScan(data + "/kitti/object_sample/000008.bin");
+  const auto calib = ingest::ReadRawCalibration(data + "/kitti/raw_samples/2011_09_26");
+  const int w = 1242, h = 375;
+  const Eigen::Matrix<double, 3, 4> p =
+      calib.p_rect[2] * calib.RectFromCam0() * calib.cam0_from_velo;
+  std::vector<std::array<double, 3>> im;  // x, y, depth of the kept points, in scan order
+  for (const auto& q : points) {
+    if (q.x < 0) continue;
+    const Eigen::Vector3d uvw = p * Eigen::Vector4d(q.x, q.y, q.z, 1);
+    const double u = std::nearbyint(uvw.x() / uvw.z()) - 1,
+                 v = std::nearbyint(uvw.y() / uvw.z()) - 1;
+    if (u >= 0 && v >= 0 && u < w && v < h) im.push_back({u, v, q.x});
+  }
+  cv::Mat expected(h, w, CV_32F, cv::Scalar(0));
+  std::map<int64_t, std::vector<size_t>> by_index;
+  for (size_t i = 0; i < im.size(); ++i) {
+    const int x = static_cast<int>(im[i][0]), y = static_cast<int>(im[i][1]);
+    expected.at<float>(y, x) = static_cast<float>(im[i][2]);
+    by_index[int64_t{y} * (w - 1) + x - 1].push_back(i);
+  }
+  size_t shared = 0;
+  for (const auto& [index, members] : by_index) {
+    if (members.size() < 2) continue;
+    double smallest = 1e30;
+    for (size_t i : members) smallest = std::min(smallest, im[i][2]);
+    expected.at<float>(static_cast<int>(im[members[0]][1]), static_cast<int>(im[members[0]][0])) =
+        static_cast<float>(smallest);
+    for (size_t i : members) shared += im[i][0] != im[members[0]][0] ? 1 : 0;
+  }
+  const cv::Mat ours = SparseDepthMap(points, calib, 2, w, h,
+                                      {DepthValue::kVelodyneX, 1, DuplicatePoints::kSfmLearner});
+  EXPECT_EQ(cv::countNonZero(ours != expected), 0);
+  const cv::Mat nearest = SparseDepthMap(points, calib, 2, w, h, {DepthValue::kVelodyneX});
+  const cv::Mat differ = ours != nearest;
+  EXPECT_EQ(cv::countNonZero(differ.colRange(1, w - 1)), 0);
+  std::printf("real scan: %zu points share an index across the image edge; %d pixels differ\n",
+              shared, cv::countNonZero(differ));
 }
 
 // The real scan of ../shared/data/kitti/object_sample with the 2011_09_26 calibration.
@@ -126,7 +213,7 @@ TEST(SparseDepthMap, RealScanAgreesWithADirectPerPointComputation) {
   const cv::Size size = PngSize(data + "/kitti/object_sample/000008.png");
   EXPECT_EQ(size, cv::Size(1242, 375));
   const cv::Mat depth =
-      SparseDepthMap(points, calib, 2, size.width, size.height, DepthValue::kVelodyneX);
+      SparseDepthMap(points, calib, 2, size.width, size.height, {DepthValue::kVelodyneX});
   // Direct computation, point by point, of the nearest value per pixel.
   const Eigen::Matrix<double, 3, 4> p =
       calib.p_rect[2] * calib.RectFromCam0() * calib.cam0_from_velo;
