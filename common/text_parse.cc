@@ -1,6 +1,7 @@
 #include "common/text_parse.h"
 
 #include "common/error.h"
+#include "common/file_io.h"
 
 #include <charconv>
 #include <cmath>
@@ -100,6 +101,30 @@ std::string FormatNumber(double value, int significant_digits) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.*g", significant_digits, value);
   return buffer;
+}
+
+std::vector<double> ReadTimesFile(const std::string& path) {
+  const std::string content = ReadTextFile(path);
+  LineReader reader(content);
+  TextLine line;
+  std::vector<std::string_view> fields;
+  std::vector<double> times;
+  while (reader.Next(&line)) {
+    if (IsBlankOrComment(line.text)) continue;
+    SplitFields(line.text, &fields);
+    if (fields.size() != 1) {
+      throw InputError(path, line.number,
+                       "expected one time in seconds per line, found " +
+                           std::to_string(fields.size()) + " fields");
+    }
+    const double t = ParseDouble(fields[0], path, line.number, "time");
+    if (!times.empty() && t <= times.back()) {
+      throw InputError(path, line.number, "time does not increase");
+    }
+    times.push_back(t);
+  }
+  if (times.empty()) throw InputError(path, 0, "contains no times (expected one per line)");
+  return times;
 }
 
 }  // namespace idvo

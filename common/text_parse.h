@@ -44,6 +44,10 @@ double ParseDouble(std::string_view token, const std::string& path, int line,
 int64_t ParseInt64(std::string_view token, const std::string& path, int line,
                    const std::string& what);
 
+// Reads a file of one time in seconds per line (KITTI `times.txt`), strictly increasing; blank
+// and `#` lines are skipped. Throws InputError naming the file and line.
+std::vector<double> ReadTimesFile(const std::string& path);
+
 // Splits `a,b,c` (flag values such as `--sequences 09,10`); empty items are dropped.
 std::vector<std::string> SplitList(std::string_view text, char separator = ',');
 

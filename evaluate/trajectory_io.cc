@@ -266,29 +266,7 @@ SnippetSet ReadSnippetFolder(const std::string& folder) {
   return set;
 }
 
-std::vector<double> ReadTimes(const std::string& path) {
-  const std::string content = ReadTextFile(path);
-  LineReader reader(content);
-  TextLine line;
-  std::vector<std::string_view> fields;
-  std::vector<double> times;
-  while (reader.Next(&line)) {
-    if (IsBlankOrComment(line.text)) continue;
-    SplitFields(line.text, &fields);
-    if (fields.size() != 1) {
-      throw InputError(path, line.number,
-                       "expected one time in seconds per line, found " +
-                           std::to_string(fields.size()) + " fields");
-    }
-    const double t = ParseDouble(fields[0], path, line.number, "time");
-    if (!times.empty() && t <= times.back()) {
-      throw InputError(path, line.number, "time does not increase");
-    }
-    times.push_back(t);
-  }
-  if (times.empty()) throw InputError(path, 0, "contains no times (expected one per line)");
-  return times;
-}
+std::vector<double> ReadTimes(const std::string& path) { return ReadTimesFile(path); }
 
 std::string FormatKitti(const Trajectory& trajectory, bool with_index) {
   std::string out;

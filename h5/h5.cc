@@ -103,11 +103,27 @@ void WriteDouble(hid_t object, const std::string& name, double value, const std:
         "cannot write attribute " + name, 0);
 }
 
-std::string ReadString(hid_t object, const std::string& name, const std::string& file) {
+namespace {
+
+Handle OpenAttribute(hid_t object, const std::string& name, const std::string& file) {
   if (!HasAttribute(object, name)) Fail(file, "missing attribute " + name);
-  Handle attribute(
+  return Handle(
       Check(H5Aopen(object, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
       H5Aclose);
+}
+
+template <typename T>
+T ReadScalar(hid_t object, const std::string& name, hid_t memory_type, const std::string& file) {
+  const Handle attribute = OpenAttribute(object, name, file);
+  T value{};
+  Check(H5Aread(attribute.get(), memory_type, &value), file, "cannot read attribute " + name, 0);
+  return value;
+}
+
+}  // namespace
+
+std::string ReadString(hid_t object, const std::string& name, const std::string& file) {
+  const Handle attribute = OpenAttribute(object, name, file);
   Handle type(H5Aget_type(attribute.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING) Fail(file, "attribute " + name + " is not a string");
   if (H5Tis_variable_str(type.get()) > 0) {
@@ -130,25 +146,11 @@ std::string ReadString(hid_t object, const std::string& name, const std::string&
 }
 
 int64_t ReadInt(hid_t object, const std::string& name, const std::string& file) {
-  if (!HasAttribute(object, name)) Fail(file, "missing attribute " + name);
-  Handle attribute(
-      Check(H5Aopen(object, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
-      H5Aclose);
-  int64_t value = 0;
-  Check(H5Aread(attribute.get(), H5T_NATIVE_INT64, &value), file, "cannot read attribute " + name,
-        0);
-  return value;
+  return ReadScalar<int64_t>(object, name, H5T_NATIVE_INT64, file);
 }
 
 double ReadDouble(hid_t object, const std::string& name, const std::string& file) {
-  if (!HasAttribute(object, name)) Fail(file, "missing attribute " + name);
-  Handle attribute(
-      Check(H5Aopen(object, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
-      H5Aclose);
-  double value = 0;
-  Check(H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &value), file, "cannot read attribute " + name,
-        0);
-  return value;
+  return ReadScalar<double>(object, name, H5T_NATIVE_DOUBLE, file);
 }
 
 namespace {

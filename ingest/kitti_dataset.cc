@@ -67,27 +67,7 @@ std::vector<std::string> SortedFiles(const fs::path& dir, const std::string& ext
 
 }  // namespace
 
-std::vector<double> ReadOdometryTimes(const std::string& path) {
-  const std::string content = ReadTextFile(path);
-  LineReader reader(content);
-  TextLine line;
-  std::vector<std::string_view> fields;
-  std::vector<double> times;
-  while (reader.Next(&line)) {
-    if (IsBlankOrComment(line.text)) continue;
-    SplitFields(line.text, &fields);
-    if (fields.size() != 1) {
-      throw InputError(
-          path, line.number,
-          "expected one time in seconds, found " + std::to_string(fields.size()) + " fields");
-    }
-    times.push_back(ParseDouble(fields[0], path, line.number, "time"));
-    if (times.size() > 1 && times.back() <= times[times.size() - 2])
-      throw InputError(path, line.number, "time does not increase");
-  }
-  if (times.empty()) throw InputError(path, 0, "contains no times");
-  return times;
-}
+std::vector<double> ReadOdometryTimes(const std::string& path) { return ReadTimesFile(path); }
 
 std::vector<Pose> ReadOdometryPoses(const std::string& path) {
   const std::string content = ReadTextFile(path);

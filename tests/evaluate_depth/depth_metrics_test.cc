@@ -94,15 +94,21 @@ TEST(MedianOf, MatchesNumpy) {
   EXPECT_EQ(MedianOf(std::vector<float>{1.f, 2.f}), 1.5f);
 }
 
-TEST(SparseDepthMap, FollowsTheProtocolOnAHandMadeRig) {
-  // P_rect = K [I|0], R_rect = I, velo_to_cam = the axis permutation: a Velodyne point
-  // (x forward, y left, z up) = (10, -1, 0.5) is camera (1, -0.5, 10).
+// P_rect = K [I|0] (f 80, centre (50, 40)), R_rect = I, velo_to_cam = the axis permutation: a
+// Velodyne point (x forward, y left, z up) is camera (-y, -z, x).
+ingest::RawCalibration HandMadeRig() {
   ingest::RawCalibration calib;
   calib.p_rect[2] << 80, 0, 50, 0, 0, 80, 40, 0, 0, 0, 1, 0;
   calib.r_rect[0] = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d axes;
   axes << 0, -1, 0, 0, 0, -1, 1, 0, 0;
   calib.cam0_from_velo = MakePose(axes, Eigen::Vector3d::Zero());
+  return calib;
+}
+
+TEST(SparseDepthMap, FollowsTheProtocolOnAHandMadeRig) {
+  // The Velodyne point (10, -1, 0.5) is camera (1, -0.5, 10).
+  const ingest::RawCalibration calib = HandMadeRig();
   std::vector<ingest::VelodynePoint> points = {
       {10.f, -1.f, 0.5f, 0.f},    // u = 58, v = 36 -> pixel (57, 35) after the MATLAB offset
       {20.f, -2.f, 1.0f, 0.f},    // the same pixel, farther: the nearer one wins
@@ -123,12 +129,7 @@ TEST(SparseDepthMap, FollowsTheProtocolOnAHandMadeRig) {
 
 // SfMLearner's sub2ind (row * (W - 1) + col - 1) gives pixels (r, W-1) and (r+1, 0) one index.
 TEST(SparseDepthMap, SfmLearnerDuplicateRuleReproducesItsSharedIndex) {
-  ingest::RawCalibration calib;
-  calib.p_rect[2] << 80, 0, 50, 0, 0, 80, 40, 0, 0, 0, 1, 0;
-  calib.r_rect[0] = Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d axes;
-  axes << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-  calib.cam0_from_velo = MakePose(axes, Eigen::Vector3d::Zero());
+  const ingest::RawCalibration calib = HandMadeRig();
   // u = 50 - 80 y / x, v = 40 - 80 z / x; pixel = (round(u) - 1, round(v) - 1).
   auto at_a = [](float x) {  // pixel (row 10, col 99): u = 100, v = 11
     return ingest::VelodynePoint{x, -0.625f * x, 0.3625f * x, 0.f};
