@@ -170,17 +170,26 @@ void WriteArray(hid_t parent, const std::string& name, const std::vector<hsize_t
   }
 }
 
-template <typename T>
-std::vector<T> ReadArray(hid_t parent, const std::string& name, hid_t memory_type,
-                         const std::string& file, std::vector<hsize_t>* shape) {
+Handle OpenDataset(hid_t parent, const std::string& name, const std::string& file) {
   if (!Exists(parent, name)) Fail(file, "missing dataset " + name);
-  Handle dataset(
+  return Handle(
       Check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), file, "cannot open dataset " + name),
       H5Dclose);
-  Handle space(H5Dget_space(dataset.get()), H5Sclose);
+}
+
+std::vector<hsize_t> DatasetShape(hid_t dataset) {
+  const Handle space(H5Dget_space(dataset), H5Sclose);
   const int rank = H5Sget_simple_extent_ndims(space.get());
   std::vector<hsize_t> dims(static_cast<size_t>(std::max(rank, 0)));
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+template <typename T>
+std::vector<T> ReadArray(hid_t parent, const std::string& name, hid_t memory_type,
+                         const std::string& file, std::vector<hsize_t>* shape) {
+  const Handle dataset = OpenDataset(parent, name, file);
+  const std::vector<hsize_t> dims = DatasetShape(dataset.get());
   hsize_t count = 1;
   for (hsize_t d : dims) count *= d;
   std::vector<T> values(count);
@@ -294,22 +303,12 @@ void FrameStack::Append(const uint8_t* pixels) {
 }
 
 std::vector<hsize_t> Shape(hid_t parent, const std::string& name, const std::string& file) {
-  if (!Exists(parent, name)) Fail(file, "missing dataset " + name);
-  Handle dataset(
-      Check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), file, "cannot open dataset " + name),
-      H5Dclose);
-  Handle space(H5Dget_space(dataset.get()), H5Sclose);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  std::vector<hsize_t> dims(static_cast<size_t>(std::max(rank, 0)));
-  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  return dims;
+  return DatasetShape(OpenDataset(parent, name, file).get());
 }
 
 void ReadFrame(hid_t parent, const std::string& name, hsize_t index, uint8_t* pixels,
                const std::string& file) {
-  Handle dataset(
-      Check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), file, "cannot open dataset " + name),
-      H5Dclose);
+  const Handle dataset = OpenDataset(parent, name, file);
   Handle space(H5Dget_space(dataset.get()), H5Sclose);
   hsize_t dims[4] = {0, 0, 0, 0};
   if (H5Sget_simple_extent_ndims(space.get()) != 4)
