@@ -40,6 +40,17 @@ const std::vector<cv::Mat>& Frames() {
   return frames;
 }
 
+// Mean encoded size and decode time per frame of `packed`.
+template <typename Bytes>
+void ReportSizes(const std::vector<Bytes>& packed, benchmark::State& state) {
+  double bytes = 0;
+  for (const auto& p : packed) bytes += static_cast<double>(p.size());
+  state.counters["kB_per_frame"] = bytes / packed.size() / 1000.0;
+  state.counters["decode_ms_per_frame"] = benchmark::Counter(
+      static_cast<double>(packed.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 void BM_Deflate(benchmark::State& state) {
   const int level = static_cast<int>(state.range(0));
   std::vector<std::vector<Bytef>> packed;
@@ -57,12 +68,7 @@ void BM_Deflate(benchmark::State& state) {
       uncompress(raw.data(), &size, p.data(), p.size());
     }
   }
-  double bytes = 0;
-  for (const auto& p : packed) bytes += static_cast<double>(p.size());
-  state.counters["kB_per_frame"] = bytes / packed.size() / 1000.0;
-  state.counters["decode_ms_per_frame"] = benchmark::Counter(
-      static_cast<double>(packed.size()),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  ReportSizes(packed, state);
 }
 BENCHMARK(BM_Deflate)->Arg(1)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond);
 
@@ -76,12 +82,7 @@ void BM_Codec(benchmark::State& state, const std::string& extension, std::vector
   for (auto _ : state) {
     for (const auto& p : packed) benchmark::DoNotOptimize(cv::imdecode(p, cv::IMREAD_COLOR));
   }
-  double bytes = 0;
-  for (const auto& p : packed) bytes += static_cast<double>(p.size());
-  state.counters["kB_per_frame"] = bytes / packed.size() / 1000.0;
-  state.counters["decode_ms_per_frame"] = benchmark::Counter(
-      static_cast<double>(packed.size()),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  ReportSizes(packed, state);
 }
 BENCHMARK_CAPTURE(BM_Codec, png, std::string(".png"),
                   std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 3})

@@ -78,16 +78,30 @@ void WritePlain(const std::string& path, std::string_view content) {
 
 }  // namespace
 
-void WriteFileAtomic(const std::string& path, std::string_view content) {
-  EnsureParent(path);
-  const std::string temporary = TemporarySibling(path);
-  WritePlain(temporary, content);
-  std::error_code ec;
-  fs::rename(temporary, path, ec);
-  if (ec) {
-    fs::remove(temporary, ec);
-    throw InputError(path, 0, "cannot move the finished file into place");
+StagedFile::StagedFile(std::string path) : path_(std::move(path)) {
+  EnsureParent(path_);
+  temporary_ = TemporarySibling(path_);
+}
+
+StagedFile::~StagedFile() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(temporary_, ec);
   }
+}
+
+void StagedFile::Commit() {
+  std::error_code ec;
+  fs::rename(temporary_, path_, ec);
+  if (ec)
+    throw InputError(path_, 0, "cannot move the finished file into place (" + ec.message() + ")");
+  committed_ = true;
+}
+
+void WriteFileAtomic(const std::string& path, std::string_view content) {
+  StagedFile file(path);
+  WritePlain(file.temporary(), content);
+  file.Commit();
 }
 
 StagedDirectory::StagedDirectory(std::string path, bool force)

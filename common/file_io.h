@@ -19,6 +19,26 @@ void CheckOutputPath(const std::string& path, bool force);
 // it into place, so readers never see a half-written file. Creates missing parent folders.
 void WriteFileAtomic(const std::string& path, std::string_view content);
 
+// One output file that appears all at once: it is written under `temporary()`, a hidden sibling
+// of `path`, and `Commit()` renames it into place. If Commit() is never reached, the
+// destructor removes the temporary file, so a failed run leaves nothing behind. Creates
+// missing parent folders. For writers that need a path (HDF5) or stream large data.
+class StagedFile {
+ public:
+  explicit StagedFile(std::string path);
+  ~StagedFile();
+  StagedFile(const StagedFile&) = delete;
+  StagedFile& operator=(const StagedFile&) = delete;
+
+  const std::string& temporary() const { return temporary_; }
+  void Commit();
+
+ private:
+  std::string path_;
+  std::string temporary_;
+  bool committed_ = false;
+};
+
 // A directory of outputs that appears all at once: files are written into a hidden
 // temporary sibling and `Commit()` renames it to `path` (replacing an old `path` only when
 // `force` was given). If Commit() is never reached, the destructor removes the temporary

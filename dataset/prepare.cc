@@ -18,12 +18,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <set>
 #include <tuple>
-
-namespace fs = std::filesystem;
 
 namespace idvo::dataset {
 
@@ -82,23 +79,6 @@ nlohmann::json OptionsJson(const PrepareOptions& o) {
           {"skip_bad_frames", o.skip_bad_frames}};
 }
 
-// Removes a temporary file unless released (a failed run leaves nothing behind).
-class TemporaryFile {
- public:
-  explicit TemporaryFile(std::string path) : path_(std::move(path)) {}
-  ~TemporaryFile() {
-    if (!path_.empty()) {
-      std::error_code ec;
-      fs::remove(path_, ec);
-    }
-  }
-  const std::string& path() const { return path_; }
-  void Release() { path_.clear(); }
-
- private:
-  std::string path_;
-};
-
 }  // namespace
 
 PrepareSummary RunPrepare(const PrepareOptions& o) {
@@ -132,11 +112,11 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
   summary.sources = sources.size();
   summary.bad_frames = listed_bad;
 
-  TemporaryFile temporary(TemporarySibling(o.output));
+  StagedFile store(o.output);
   std::string report = "kind,date,drive,camera,frame,timestamp_s,flow_px,decision,shot\n";
   nlohmann::json drives = nlohmann::json::array();
   {
-    StoreWriter writer(temporary.path(), o.height, o.width, o.window, o.deflate_level);
+    StoreWriter writer(store.temporary(), o.height, o.width, o.window, o.deflate_level);
     size_t total = 0;
     for (const auto& s : sources) total += s.frames.size();
     Progress progress("prepare", total);
@@ -288,13 +268,8 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
     summary.frames_kept = writer.frames_written();
     summary.snippets = writer.snippets();
   }
+  store.Commit();
   WriteFileAtomic(report_path, report);
-  std::error_code ec;
-  fs::rename(temporary.path(), o.output, ec);
-  if (ec)
-    throw InputError(o.output, 0,
-                     "cannot move the finished store into place (" + ec.message() + ")");
-  temporary.Release();
   if (!o.static_truth.empty()) {
     const PrepareSummary scored = ScoreStaticDecisions(report_path, o.static_truth);
     summary.scored = true;

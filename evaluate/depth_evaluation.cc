@@ -121,8 +121,6 @@ DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::
 void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) {
   if (fs::path(path).extension() == ".npy") {
     // Dense N x H x W, written map by map (no N x H x W buffer in memory).
-    std::vector<float> all;
-    size_t n = 0;
     for (size_t i = 0; i < gt.maps.size(); ++i) {
       if (gt.missing[i])
         throw InputError(path, 0, "a dense .npy cannot hold the skipped image " + gt.names[i]);
@@ -130,20 +128,19 @@ void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) 
         throw InputError(
             path, 0, "a dense .npy needs one image size; " + gt.names[i] + " differs (use .h5)");
       }
-      ++n;
     }
     const size_t h = gt.maps.empty() ? 0 : static_cast<size_t>(gt.maps[0].height);
     const size_t w = gt.maps.empty() ? 0 : static_cast<size_t>(gt.maps[0].width);
-    all.assign(n * h * w, 0.0f);
-    for (size_t i = 0; i < n; ++i) {
-      for (size_t k = 0; k < gt.maps[i].size(); ++k)
-        all[i * h * w + static_cast<size_t>(gt.maps[i].pixels[k])] = gt.maps[i].values[k];
-    }
-    WriteNpyFloat(path, {n, h, w}, all);
+    WriteNpyFloatItems(path, {gt.maps.size(), h, w}, [&](size_t i, float* dense) {
+      const SparseDepth& map = gt.maps[i];
+      for (size_t k = 0; k < map.size(); ++k)
+        dense[static_cast<size_t>(map.pixels[k])] = map.values[k];
+    });
     return;
   }
-  const std::string temporary = TemporarySibling(path);
+  StagedFile staged(path);
   {
+    const std::string& temporary = staged.temporary();
     h5::Handle file = h5::CreateFile(temporary);
     std::vector<int64_t> sizes, offsets = {0};
     std::vector<int32_t> pixels;
@@ -171,9 +168,7 @@ void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) 
     h5::WriteString(file.get(), "files", nlohmann::json(gt.names).dump(), temporary);
     h5::WriteString(file.get(), "missing", nlohmann::json(gt.missing).dump(), temporary);
   }
-  std::error_code ec;
-  fs::rename(temporary, path, ec);
-  if (ec) throw InputError(path, 0, "cannot move the finished cache into place");
+  staged.Commit();
 }
 
 DepthGroundTruth ReadDepthGroundTruth(const std::string& path,

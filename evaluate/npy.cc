@@ -133,8 +133,9 @@ NpyFloatArray ReadNpyFloat(const std::string& path) {
   return array;
 }
 
-void WriteNpyFloat(const std::string& path, const std::vector<size_t>& shape,
-                   const std::vector<float>& values) {
+namespace {
+
+std::string NpyHeaderBytes(const std::vector<size_t>& shape) {
   std::string dims;
   for (size_t d : shape) dims += std::to_string(d) + ", ";
   if (shape.size() > 1) dims.resize(dims.size() - 2);
@@ -149,8 +150,43 @@ void WriteNpyFloat(const std::string& path, const std::vector<size_t>& shape,
   out += static_cast<char>(header.size() & 0xff);
   out += static_cast<char>((header.size() >> 8) & 0xff);
   out += header;
+  return out;
+}
+
+}  // namespace
+
+void WriteNpyFloat(const std::string& path, const std::vector<size_t>& shape,
+                   const std::vector<float>& values) {
+  std::string out = NpyHeaderBytes(shape);
   out.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
   WriteFileAtomic(path, out);
+}
+
+void WriteNpyFloatItems(const std::string& path, const std::vector<size_t>& shape,
+                        const std::function<void(size_t, float*)>& fill) {
+  StagedFile staged(path);
+  std::FILE* file = std::fopen(staged.temporary().c_str(), "wb");
+  if (file == nullptr) throw InputError(path, 0, "cannot write");
+  const std::string header = NpyHeaderBytes(shape);
+  bool ok = std::fwrite(header.data(), 1, header.size(), file) == header.size();
+  size_t item_size = 1;
+  for (size_t k = 1; k < shape.size(); ++k) item_size *= shape[k];
+  std::vector<float> item(item_size);
+  const size_t items = shape.empty() ? 0 : shape[0];
+  try {
+    for (size_t i = 0; i < items && ok; ++i) {
+      std::fill(item.begin(), item.end(), 0.0f);
+      fill(i, item.data());
+      ok = std::fwrite(item.data(), sizeof(float), item.size(), file) == item.size();
+    }
+  } catch (...) {
+    std::fclose(file);
+    throw;
+  }
+  ok = std::fflush(file) == 0 && ok;
+  ok = std::fclose(file) == 0 && ok;
+  if (!ok) throw InputError(path, 0, "write failed (disk full?)");
+  staged.Commit();
 }
 
 }  // namespace idvo::evaluate

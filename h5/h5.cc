@@ -83,24 +83,27 @@ void WriteString(hid_t object, const std::string& name, const std::string& value
   Check(H5Awrite(attribute.get(), type.get(), &text), file, "cannot write attribute " + name, 0);
 }
 
-void WriteInt(hid_t object, const std::string& name, int64_t value, const std::string& file) {
+namespace {
+
+template <typename T>
+void WriteScalar(hid_t object, const std::string& name, const T& value, hid_t file_type,
+                 hid_t memory_type, const std::string& file) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle attribute(
-      Check(H5Acreate2(object, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      Check(H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
             file, "cannot create attribute " + name),
       H5Aclose);
-  Check(H5Awrite(attribute.get(), H5T_NATIVE_INT64, &value), file, "cannot write attribute " + name,
-        0);
+  Check(H5Awrite(attribute.get(), memory_type, &value), file, "cannot write attribute " + name, 0);
+}
+
+}  // namespace
+
+void WriteInt(hid_t object, const std::string& name, int64_t value, const std::string& file) {
+  WriteScalar(object, name, value, H5T_STD_I64LE, H5T_NATIVE_INT64, file);
 }
 
 void WriteDouble(hid_t object, const std::string& name, double value, const std::string& file) {
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attribute(
-      Check(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-            file, "cannot create attribute " + name),
-      H5Aclose);
-  Check(H5Awrite(attribute.get(), H5T_NATIVE_DOUBLE, &value), file,
-        "cannot write attribute " + name, 0);
+  WriteScalar(object, name, value, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, file);
 }
 
 namespace {

@@ -57,6 +57,30 @@ TEST(WriteFileAtomic, WritesAndLeavesNoTemporary) {
   EXPECT_EQ(files, 1u);
 }
 
+TEST(StagedFile, AppearsOnlyOnCommitAndAnAbandonedOneLeavesNothing) {
+  testing::TempDir dir;
+  const std::string path = dir.File("sub/store.h5");
+  {
+    StagedFile staged(path);
+    WriteFileAtomic(staged.temporary(), "x");
+    EXPECT_FALSE(fs::exists(path));
+    staged.Commit();
+  }
+  EXPECT_EQ(ReadTextFile(path), "x");
+  try {
+    StagedFile staged(dir.File("sub/other.h5"));
+    WriteFileAtomic(staged.temporary(), "y");
+    throw InputError("a writer failed");
+  } catch (const InputError&) {
+  }
+  size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(dir.File("sub"))) {
+    EXPECT_EQ(entry.path().filename(), "store.h5");
+    ++files;
+  }
+  EXPECT_EQ(files, 1u);
+}
+
 TEST(StagedDirectory, AppearsOnlyOnCommit) {
   testing::TempDir dir;
   const std::string path = dir.File("csv");

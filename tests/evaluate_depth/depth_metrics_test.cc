@@ -253,6 +253,13 @@ TEST(Npy, RoundTripsAndRejectsBadFiles) {
   const NpyFloatArray a = ReadNpyFloat(path);
   EXPECT_EQ(a.shape, (std::vector<size_t>{2, 3, 4}));
   EXPECT_EQ(a.values, values);
+  // Item by item: the same bytes.
+  const std::string items = dir.File("items.npy");
+  WriteNpyFloatItems(items, {2, 3, 4}, [&](size_t i, float* out) {
+    std::copy(values.begin() + static_cast<ptrdiff_t>(i * 12),
+              values.begin() + static_cast<ptrdiff_t>((i + 1) * 12), out);
+  });
+  EXPECT_EQ(testing::ReadAll(items), testing::ReadAll(path));
   // Truncated data.
   std::string bytes = testing::ReadAll(path);
   const std::string cut = dir.Write("cut.npy", bytes.substr(0, bytes.size() - 8));
