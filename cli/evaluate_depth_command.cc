@@ -85,6 +85,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
         throw InputError("--scaling: expected median, none or fixed:S, found \"" + flags->scaling +
                          "\"");
       }
+      options.Check();  // a wrong combination fails before --force is asked for
       for (const std::string* path : {&flags->json, &flags->csv, &options.export_gt}) {
         if (!path->empty()) CheckOutputPath(*path, flags->force);
       }

@@ -28,6 +28,9 @@ void DepthEvalOptions::Check() const {
   if (predictions.empty()) throw InputError("--pred is required");
   if (gt_cache.empty() && data_root.empty())
     throw InputError("give --data (the KITTI raw root) or --gt-cache");
+  if (!gt_cache.empty() && !export_gt.empty())
+    throw InputError(
+        "--export-gt writes the ground truth built from --data; --gt-cache already is one");
   if (!(metrics.min_depth_m > 0) || !(metrics.max_depth_m > metrics.min_depth_m)) {
     throw InputError("--min-depth must be positive and below --max-depth");
   }

@@ -149,6 +149,10 @@ TEST_F(DepthOnGeneratedDrives, MedianScalingRecoversAConstantFactorExactly) {
   cached.gt_cache = dir_->File("gt.npy");
   cached.files = dir_->File("raw/test_files_eigen.txt");
   EXPECT_EQ(EvaluateDepth(cached).mean.pixels, r.mean.pixels);
+  // A cache is not exported again (nothing would be written).
+  cached.export_gt = dir_->File("again.h5");
+  testing::ExpectInputError([&] { EvaluateDepth(cached); }, "", "--gt-cache already is one");
+  EXPECT_FALSE(fs::exists(dir_->File("again.h5")));
 }
 
 TEST_F(DepthOnGeneratedDrives, SfmLearnerDuplicateRuleIsRecordedAndLeavesTheCropsUnchanged) {
