@@ -127,4 +127,24 @@ std::vector<double> ReadTimesFile(const std::string& path) {
   return times;
 }
 
+void AppendCsv(std::string* out, double v, char separator) {
+  if (std::isfinite(v)) {
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
+    out->append(buffer, result.ptr);
+  }
+  out->push_back(separator);
+}
+
+void AppendCsv(std::string* out, int64_t v, char separator) {
+  char buffer[24];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
+  out->append(buffer, result.ptr);
+  out->push_back(separator);
+}
+
+void AppendCsv(std::string* out, size_t v, char separator) {
+  AppendCsv(out, static_cast<int64_t>(v), separator);
+}
+
 }  // namespace idvo

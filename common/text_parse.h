@@ -51,6 +51,12 @@ std::vector<double> ReadTimesFile(const std::string& path);
 // Splits `a,b,c` (flag values such as `--sequences 09,10`); empty items are dropped.
 std::vector<std::string> SplitList(std::string_view text, char separator = ',');
 
+// CSV fields: the shortest decimal that reads back as exactly `v` (std::to_chars); an
+// undefined (non-finite) value is an empty field. `separator` follows the field.
+void AppendCsv(std::string* out, double v, char separator);
+void AppendCsv(std::string* out, int64_t v, char separator);
+void AppendCsv(std::string* out, size_t v, char separator);
+
 // `printf("%.*g")` into a std::string; used for human-readable tables.
 std::string FormatNumber(double value, int significant_digits = 5);
 

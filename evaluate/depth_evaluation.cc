@@ -491,13 +491,14 @@ std::string DepthReportJson(const DepthReport& r) {
 
 std::string DepthReportCsv(const DepthReport& r) {
   std::string csv = "index,image,pixels,scale,abs_rel,sq_rel,rmse,rmse_log,a1,a2,a3\n";
-  char line[512];
   for (const auto& image : r.images) {
     const DepthErrors& e = image.errors;
-    std::snprintf(line, sizeof(line), "%zu,%s,%zu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
-                  image.index, image.name.c_str(), e.pixels, e.scale, e.abs_rel, e.sq_rel, e.rmse,
-                  e.rmse_log, e.a1, e.a2, e.a3);
-    csv += line;
+    AppendCsv(&csv, image.index, ',');
+    csv += image.name + ",";
+    AppendCsv(&csv, e.pixels, ',');
+    for (double v : {e.scale, e.abs_rel, e.sq_rel, e.rmse, e.rmse_log, e.a1, e.a2})
+      AppendCsv(&csv, v, ',');
+    AppendCsv(&csv, e.a3, '\n');
   }
   return csv;
 }

@@ -6,7 +6,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -164,28 +163,6 @@ std::string NotApplicableLines(const PoseReport& report, const std::string& metr
 }
 
 // ---- CSV ----
-
-// Appends the shortest decimal that reads back as exactly `v` (std::to_chars); undefined
-// values are empty fields. `separator` follows the field.
-void AppendCsv(std::string* out, double v, char separator) {
-  if (std::isfinite(v)) {
-    char buffer[32];
-    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
-    out->append(buffer, result.ptr);
-  }
-  out->push_back(separator);
-}
-
-void AppendCsv(std::string* out, int64_t v, char separator) {
-  char buffer[24];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
-  out->append(buffer, result.ptr);
-  out->push_back(separator);
-}
-
-void AppendCsv(std::string* out, size_t v, char separator) {
-  AppendCsv(out, static_cast<int64_t>(v), separator);
-}
 
 std::string SafeName(const std::string& name) {
   std::string out;
