@@ -14,6 +14,9 @@ if(IDVO_BUILD_CLI)
   add_subdirectory(synth)
   add_subdirectory(evaluate_depth)
   add_subdirectory(cli)
+  if(IDVO_WITH_TORCH)
+    add_subdirectory(model)
+  endif()
 endif()
 
 # evaluate/ without LibTorch, installed and used from a separate project (about a minute).

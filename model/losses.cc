@@ -1,0 +1,197 @@
+#include "model/losses.h"
+
+#include "model/dhem.h"
+#include "model/icp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace idvo::model {
+
+namespace F = torch::nn::functional;
+
+namespace {
+
+// max(0, (|x| - typical) / |x|): zero below the typical value, approaching 1 far above it.
+torch::Tensor Hinge(const torch::Tensor& x, double typical) {
+  const torch::Tensor magnitude = x.abs();
+  return torch::relu((magnitude - typical) / (magnitude + 1e-9));
+}
+
+torch::Tensor Norm3(const torch::Tensor& v) {
+  // The epsilon keeps the gradient finite at zero motion.
+  return torch::sqrt(v.pow(2).sum(-1) + 1e-24) - 1e-12;
+}
+
+Eigen::Matrix4d ToEigen4(const torch::Tensor& m) {
+  const torch::Tensor c = m.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  Eigen::Matrix4d out;
+  const double* p = c.data_ptr<double>();
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) out(r, k) = p[r * 4 + k];
+  return out;
+}
+
+Eigen::Matrix3d ToEigen3(const torch::Tensor& m) {
+  const torch::Tensor c = m.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  Eigen::Matrix3d out;
+  const double* p = c.data_ptr<double>();
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) out(r, k) = p[r * 3 + k];
+  return out;
+}
+
+}  // namespace
+
+InertiaTerms InertiaLoss(const torch::Tensor& poses, const torch::Tensor& dt_s,
+                         const LossOptions& o) {
+  const torch::Tensor v = Norm3(poses.slice(2, 0, 3)) / dt_s;    // [B, P] m/s
+  const torch::Tensor phi = Norm3(poses.slice(2, 3, 6)) / dt_s;  // [B, P] rad/s
+  const torch::Tensor start = torch::cumsum(dt_s, 1) - dt_s;
+  const torch::Tensor mid = start + 0.5 * dt_s;  // time of each velocity sample
+  InertiaTerms out;
+  const int64_t pairs = poses.size(1);
+  torch::Tensor total = torch::zeros({poses.size(0)}, poses.options());
+  if (pairs >= 2) {
+    const torch::Tensor step = mid.slice(1, 1) - mid.slice(1, 0, pairs - 1);
+    out.acceleration = ((v.slice(1, 1) - v.slice(1, 0, pairs - 1)) +
+                        o.chi * (phi.slice(1, 1) - phi.slice(1, 0, pairs - 1))) /
+                       step;
+    total = total + Hinge(out.acceleration, o.a_typ).sum(1);
+    if (pairs >= 3) {
+      const torch::Tensor a_time = 0.5 * (mid.slice(1, 1) + mid.slice(1, 0, pairs - 1));
+      const torch::Tensor a_step = a_time.slice(1, 1) - a_time.slice(1, 0, pairs - 2);
+      out.jerk = (out.acceleration.slice(1, 1) - out.acceleration.slice(1, 0, pairs - 2)) / a_step;
+      total = total + Hinge(out.jerk, o.j_typ).sum(1);
+    }
+  }
+  out.loss = total.mean();
+  return out;
+}
+
+torch::Tensor Ssim(const torch::Tensor& x_in, const torch::Tensor& y_in) {
+  const torch::Tensor x =
+      F::pad(0.5 * (x_in + 1.0), F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReflect));
+  const torch::Tensor y =
+      F::pad(0.5 * (y_in + 1.0), F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReflect));
+  auto pool = [](const torch::Tensor& t) {
+    return F::avg_pool2d(t, F::AvgPool2dFuncOptions(3).stride(1));
+  };
+  constexpr double kC1 = 0.01 * 0.01;
+  constexpr double kC2 = 0.03 * 0.03;
+  const torch::Tensor mu_x = pool(x);
+  const torch::Tensor mu_y = pool(y);
+  const torch::Tensor sigma_x = pool(x * x) - mu_x * mu_x;
+  const torch::Tensor sigma_y = pool(y * y) - mu_y * mu_y;
+  const torch::Tensor sigma_xy = pool(x * y) - mu_x * mu_y;
+  const torch::Tensor numerator = (2 * mu_x * mu_y + kC1) * (2 * sigma_xy + kC2);
+  const torch::Tensor denominator = (mu_x * mu_x + mu_y * mu_y + kC1) * (sigma_x + sigma_y + kC2);
+  return numerator / denominator;
+}
+
+torch::Tensor SecondOrderSmoothness(const torch::Tensor& d) {
+  auto dx = [](const torch::Tensor& t) { return t.slice(3, 1) - t.slice(3, 0, t.size(3) - 1); };
+  auto dy = [](const torch::Tensor& t) { return t.slice(2, 1) - t.slice(2, 0, t.size(2) - 1); };
+  const torch::Tensor gx = dx(d);
+  const torch::Tensor gy = dy(d);
+  return dx(gx).abs().mean() + dy(gx).abs().mean() + dx(gy).abs().mean() + dy(gy).abs().mean();
+}
+
+torch::Tensor DhemMasks(const torch::Tensor& source_from_target, const torch::Tensor& intrinsics,
+                        const torch::Tensor& median_depth, int width, int height, int64_t h,
+                        int64_t w, const LossOptions& o) {
+  const int64_t n = source_from_target.size(0);
+  const torch::Tensor depth = median_depth.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  torch::Tensor masks = torch::ones({n, 1, h, w}, torch::kFloat);
+  const double sx = static_cast<double>(w) / width;
+  const double sy = static_cast<double>(h) / height;
+  for (int64_t i = 0; i < n; ++i) {
+    const DhemWidths band =
+        ComputeDhemWidths(ToEigen3(intrinsics[i]), ToEigen4(source_from_target[i]),
+                          std::max(depth.data_ptr<double>()[i], 1e-3), width, height, o.dhem_gain,
+                          o.dhem_max_fraction);
+    // A pixel is blocked when its centre lies inside the band.
+    const int64_t left = std::min<int64_t>(w, std::lround(band.left_px * sx));
+    const int64_t right = std::min<int64_t>(w, std::lround(band.right_px * sx));
+    const int64_t top = std::min<int64_t>(h, std::lround(band.top_px * sy));
+    const int64_t bottom = std::min<int64_t>(h, std::lround(band.bottom_px * sy));
+    torch::Tensor m = masks[i][0];
+    if (left > 0) m.slice(1, 0, left).zero_();
+    if (right > 0) m.slice(1, w - right, w).zero_();
+    if (top > 0) m.slice(0, 0, top).zero_();
+    if (bottom > 0) m.slice(0, h - bottom, h).zero_();
+  }
+  return masks.to(source_from_target.device(), source_from_target.scalar_type());
+}
+
+torch::Tensor PointCloudAlignmentLoss(const torch::Tensor& source_points,
+                                      const torch::Tensor& target_points,
+                                      const torch::Tensor& target_from_source,
+                                      const torch::Tensor& intrinsics, const LossOptions& o) {
+  const int64_t n = source_points.size(0);
+  const int64_t h = target_points.size(2), w = target_points.size(3);
+  const int64_t count = h * w;
+  // The same evenly spread subset of pixels for every element.
+  const int64_t keep = std::min<int64_t>(count, std::max(o.icp_max_points, 6));
+  const torch::Tensor subset =
+      torch::linspace(0, static_cast<double>(count - 1), keep, torch::kDouble)
+          .round()
+          .to(torch::kLong);
+  const torch::Tensor source =
+      source_points.view({n, 3, count}).index_select(2, subset.to(source_points.device()));
+  const torch::Tensor moved = target_from_source.slice(1, 0, 3).slice(2, 0, 3).matmul(source) +
+                              target_from_source.slice(1, 0, 3).slice(2, 3, 4);  // [N, 3, K]
+  const torch::Tensor moved_cpu = moved.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  const torch::Tensor target_cpu =
+      target_points.detach().to(torch::kCPU, torch::kDouble).contiguous().view({n, 3, count});
+  const torch::Tensor target_flat = target_points.reshape({n, 3, count});
+  torch::Tensor total = torch::zeros({}, source_points.options());
+  for (int64_t i = 0; i < n; ++i) {
+    PointGrid grid;
+    grid.width = static_cast<int>(w);
+    grid.height = static_cast<int>(h);
+    grid.intrinsics = ToEigen3(intrinsics[i]);
+    grid.points.resize(count);
+    const double* t = target_cpu[i].data_ptr<double>();
+    std::vector<double> depths(count);
+    for (int64_t k = 0; k < count; ++k) {
+      grid.points[k] = Eigen::Vector3d(t[k], t[count + k], t[2 * count + k]);
+      depths[k] = t[2 * count + k];
+    }
+    std::nth_element(depths.begin(), depths.begin() + count / 2, depths.end());
+    const double max_distance = 0.1 * std::max(depths[count / 2], 1e-3);
+    std::vector<Eigen::Vector3d> cloud(keep);
+    const double* s = moved_cpu[i].data_ptr<double>();
+    for (int64_t k = 0; k < keep; ++k)
+      cloud[k] = Eigen::Vector3d(s[k], s[keep + k], s[2 * keep + k]);
+    const IcpResult icp = ProjectiveIcp(cloud, grid, o.icp_iterations, max_distance);
+
+    Eigen::Matrix<double, 4, 4, Eigen::RowMajor> row_major = icp.correction;
+    const torch::Tensor correction = torch::from_blob(row_major.data(), {4, 4}, torch::kDouble)
+                                         .to(moved.device(), moved.scalar_type(), false, true);
+    const torch::Tensor x = moved[i];  // [3, K]
+    const torch::Tensor corrected = correction.slice(0, 0, 3).slice(1, 0, 3).matmul(x) +
+                                    correction.slice(0, 0, 3).slice(1, 3, 4);
+    torch::Tensor loss = (x - corrected.detach()).abs().mean();
+    std::vector<int64_t> from, to;
+    for (int64_t k = 0; k < keep; ++k) {
+      if (icp.matches[k] >= 0) {
+        from.push_back(k);
+        to.push_back(icp.matches[k]);
+      }
+    }
+    if (!from.empty()) {
+      const torch::Tensor from_index = torch::tensor(from, torch::kLong).to(moved.device());
+      const torch::Tensor to_index = torch::tensor(to, torch::kLong).to(moved.device());
+      loss =
+          loss + (corrected.index_select(1, from_index) - target_flat[i].index_select(1, to_index))
+                     .abs()
+                     .mean();
+    }
+    total = total + loss;
+  }
+  return total / static_cast<double>(n);
+}
+
+}  // namespace idvo::model

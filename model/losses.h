@@ -1,0 +1,53 @@
+#pragma once
+
+// The loss terms of iDVO (the paper's Eq. 3-10, protocols §5), each a differentiable
+// function of network outputs so it can be tested and checked against numeric gradients.
+
+#include "model/options.h"
+
+#include <torch/torch.h>
+
+namespace idvo::model {
+
+struct InertiaTerms {
+  torch::Tensor loss;          // mean over the batch of sum_t (L_acce + L_jerk)
+  torch::Tensor acceleration;  // [B, P-1] the "acceleration" a_t, per second^2
+  torch::Tensor jerk;          // [B, P-2]
+};
+
+// Inertia loss from the relative poses of consecutive pairs, `poses` [B, P, 6] (translation,
+// Euler angles) with their real time steps `dt_s` [B, P] seconds. v_t = |t_t| / dt_t and
+// phi_t = |angles_t| / dt_t (the norm of the change of position and of orientation per
+// second); a = dv/dt + chi dphi/dt and j = da/dt, each differentiated between the midpoints of
+// the samples it comes from; L = max(0, (|a| - a_typ) / |a|) summed over a and likewise for j
+// (the magnitude in the denominator, see protocols §5).
+InertiaTerms InertiaLoss(const torch::Tensor& poses, const torch::Tensor& dt_s,
+                         const LossOptions& options);
+
+// Per-pixel SSIM of two images [N, C, H, W] with values in [-1, 1], over 3x3 windows
+// (reflection-padded, constants of Wang et al. for a [0, 1] range): [N, C, H, W].
+torch::Tensor Ssim(const torch::Tensor& x, const torch::Tensor& y);
+
+// SfMLearner's second-order smoothness of one disparity map [N, 1, H, W]: mean |d2/dx2| +
+// |d2/dxdy| + |d2/dydx| + |d2/dy2|.
+torch::Tensor SecondOrderSmoothness(const torch::Tensor& disparity);
+
+// The DHEM of every reconstruction: `source_from_target` [N, 4, 4], K [N, 3, 3] at the full
+// size `width` x `height`, the target's median depth [N]; returns [N, 1, h, w] 0/1 masks at
+// the scale h x w (band widths scale with the image). No gradient.
+torch::Tensor DhemMasks(const torch::Tensor& source_from_target, const torch::Tensor& intrinsics,
+                        const torch::Tensor& median_depth, int width, int height, int64_t h,
+                        int64_t w, const LossOptions& options);
+
+// Mahjourian et al.'s 3D loss for one scale: the source's points [N, 3, h, w] moved into the
+// target's camera by `target_from_source` [N, 4, 4] are aligned by ICP (no gradient) to the
+// target's points [N, 3, h, w] (K at this scale for the projective matches). The loss is
+// mean |X - sg(C X)| (how far the ICP correction C still moves the points: it carries the
+// correction's gradient to the ego-motion and depth, in the same metres as the residuals)
+// plus mean |C X - Y| over matched points (the residuals, with gradient to both clouds).
+torch::Tensor PointCloudAlignmentLoss(const torch::Tensor& source_points,
+                                      const torch::Tensor& target_points,
+                                      const torch::Tensor& target_from_source,
+                                      const torch::Tensor& intrinsics, const LossOptions& options);
+
+}  // namespace idvo::model

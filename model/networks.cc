@@ -1,0 +1,242 @@
+#include "model/networks.h"
+
+#include <algorithm>
+#include <string>
+
+namespace idvo::model {
+
+namespace F = torch::nn::functional;
+
+namespace {
+
+int Channels(int paper, int divisor) { return std::max(2, paper / divisor); }
+
+torch::nn::Conv2d Conv(int in, int out, int kernel, int stride) {
+  return torch::nn::Conv2d(
+      torch::nn::Conv2dOptions(in, out, kernel).stride(stride).padding((kernel - 1) / 2));
+}
+
+torch::nn::Sequential ConvRelu(int in, int out, int kernel, int stride) {
+  return torch::nn::Sequential(Conv(in, out, kernel, stride), torch::nn::ReLU());
+}
+
+// SfMLearner's `downsample_conv`: a stride-2 convolution, then a stride-1 one.
+torch::nn::Sequential DownsamplePair(int in, int out, int kernel) {
+  return torch::nn::Sequential(Conv(in, out, kernel, 2), torch::nn::ReLU(),
+                               Conv(out, out, kernel, 1), torch::nn::ReLU());
+}
+
+torch::nn::Sequential UpConv(int in, int out) {
+  return torch::nn::Sequential(
+      torch::nn::ConvTranspose2d(
+          torch::nn::ConvTranspose2dOptions(in, out, 3).stride(2).padding(1).output_padding(1)),
+      torch::nn::ReLU());
+}
+
+// Crops `x` to the spatial size of `like` (up-convolutions overshoot odd sizes).
+torch::Tensor CropLike(const torch::Tensor& x, const torch::Tensor& like) {
+  return x.slice(2, 0, like.size(2)).slice(3, 0, like.size(3));
+}
+
+torch::Tensor Upsample2(const torch::Tensor& x) {
+  return F::interpolate(x, F::InterpolateFuncOptions()
+                               .scale_factor(std::vector<double>{2.0, 2.0})
+                               .mode(torch::kBilinear)
+                               .align_corners(false));
+}
+
+}  // namespace
+
+// ---- DispNet ----
+
+DispNetImpl::DispNetImpl(const NetworkOptions& o) {
+  const int d = o.width_divisor;
+  const int paper_conv[7] = {32, 64, 128, 256, 512, 512, 512};
+  const int kernel[7] = {7, 5, 3, 3, 3, 3, 3};
+  const int paper_up[7] = {512, 512, 256, 128, 64, 32, 16};
+  int c[7];
+  int u[7];
+  for (int i = 0; i < 7; ++i) {
+    c[i] = Channels(paper_conv[i], d);
+    u[i] = Channels(paper_up[i], d);
+  }
+  for (int i = 0; i < 7; ++i) {
+    down_.push_back(register_module("conv" + std::to_string(i + 1),
+                                    DownsamplePair(i == 0 ? 3 : c[i - 1], c[i], kernel[i])));
+  }
+  // up_[0] is upconv7 ... up_[6] upconv1; iconv_ likewise.
+  for (int i = 0; i < 7; ++i) {
+    const int level = 7 - i;
+    up_.push_back(
+        register_module("upconv" + std::to_string(level), UpConv(i == 0 ? c[6] : u[i - 1], u[i])));
+    // iconv7..4 take the skip of conv6..conv3; iconv3..1 also the upsampled disparity.
+    int in = u[i];
+    if (level >= 2) in += c[level - 2];
+    if (level <= 3) in += 1;
+    iconv_.push_back(register_module("iconv" + std::to_string(level), ConvRelu(in, u[i], 3, 1)));
+  }
+  for (int i = 3; i < 7; ++i) {
+    predict_.push_back(
+        register_module("predict_disp" + std::to_string(7 - i), Conv(u[i], 1, 3, 1)));
+  }
+}
+
+std::vector<torch::Tensor> DispNetImpl::forward(const torch::Tensor& images) {
+  std::vector<torch::Tensor> conv;  // conv1 .. conv7 outputs
+  torch::Tensor x = images;
+  for (auto& layer : down_) {
+    x = layer->forward(x);
+    conv.push_back(x);
+  }
+  auto disparity = [&](int index, const torch::Tensor& features) {
+    return 10.0 * torch::sigmoid(predict_[index]->forward(features)) + 0.01;
+  };
+  std::vector<torch::Tensor> disparities;  // coarsest first while building
+  torch::Tensor previous = conv[6];
+  torch::Tensor disp;
+  for (int i = 0; i < 7; ++i) {
+    const int level = 7 - i;
+    const torch::Tensor& like = level >= 2 ? conv[level - 2] : images;
+    torch::Tensor up = CropLike(up_[i]->forward(previous), like);
+    std::vector<torch::Tensor> parts = {up};
+    if (level >= 2) parts.push_back(like);
+    if (level <= 3) parts.push_back(CropLike(Upsample2(disp), like));
+    previous = iconv_[i]->forward(torch::cat(parts, 1));
+    if (level <= 4) {
+      disp = disparity(i - 3, previous);
+      disparities.push_back(disp);
+    }
+  }
+  std::reverse(disparities.begin(), disparities.end());
+  return disparities;
+}
+
+// ---- Pose network ----
+
+PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), frames_(frames) {
+  const int d = o.width_divisor;
+  const bool snippet = o.pose_net == "sfmlearner";
+  const int paper_conv[7] = {16, 32, 64, 128, 256, 256, 256};
+  const int kernel[7] = {7, 5, 3, 3, 3, 3, 3};
+  int c[7];
+  for (int i = 0; i < 7; ++i) c[i] = Channels(paper_conv[i], d);
+  const int input_channels = snippet ? 3 * frames : 6;
+  const int convs = snippet ? 7 : 5;
+  for (int i = 0; i < convs; ++i) {
+    conv_.push_back(
+        register_module("conv" + std::to_string(i + 1),
+                        ConvRelu(i == 0 ? input_channels : c[i - 1], c[i], kernel[i], 2)));
+  }
+  const int pairs = frames - 1;
+  if (snippet) {
+    pose_conv_ = register_module("pose_pred",
+                                 torch::nn::Conv2d(torch::nn::Conv2dOptions(c[6], 6 * pairs, 1)));
+  } else if (o.rcnn) {
+    const int input = c[4] * o.pool_rows * o.pool_cols;
+    lstm_ = register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(input, o.lstm_hidden)
+                                                        .num_layers(o.lstm_layers)
+                                                        .batch_first(true)));
+    head_ = register_module("pose_head", torch::nn::Linear(o.lstm_hidden, 6));
+  } else {
+    pointwise_ = register_module(
+        "pointwise",
+        torch::nn::Sequential(
+            torch::nn::Conv2d(torch::nn::Conv2dOptions(c[4], o.lstm_hidden, 1)), torch::nn::ReLU(),
+            torch::nn::Conv2d(torch::nn::Conv2dOptions(o.lstm_hidden, o.lstm_hidden, 1)),
+            torch::nn::ReLU()));
+    head_ = register_module("pose_head", torch::nn::Linear(o.lstm_hidden, 6));
+  }
+  if (o.explainability) {
+    const int paper_up[5] = {256, 128, 64, 32, 16};
+    int u[5];
+    for (int i = 0; i < 5; ++i) u[i] = Channels(paper_up[i], d);
+    for (int i = 0; i < 5; ++i) {
+      upconv_.push_back(register_module("upconv" + std::to_string(5 - i),
+                                        UpConv(i == 0 ? c[4] : u[i - 1], u[i])));
+    }
+    const int per_input = snippet ? pairs : 2;
+    for (int i = 1; i < 5; ++i) {
+      mask_conv_.push_back(
+          register_module("predict_mask" + std::to_string(5 - i), Conv(u[i], per_input, 3, 1)));
+    }
+  }
+}
+
+torch::Tensor PoseNetImpl::Encode(const torch::Tensor& input, std::vector<torch::Tensor>* skips) {
+  torch::Tensor x = input;
+  for (auto& layer : conv_) {
+    x = layer->forward(x);
+    skips->push_back(x);
+  }
+  return x;
+}
+
+std::vector<torch::Tensor> PoseNetImpl::DecodeMasks(const std::vector<torch::Tensor>& skips,
+                                                    const torch::Tensor& input) {
+  // upconv5 from conv5, cropped like conv4; upconv4 like conv3 (1/8: mask4) ... upconv1
+  // like the input (full size: mask1).
+  std::vector<torch::Tensor> masks;
+  torch::Tensor x = skips[4];
+  for (int i = 0; i < 5; ++i) {
+    const torch::Tensor& like = i < 4 ? skips[3 - i] : input;
+    x = CropLike(upconv_[i]->forward(x), like);
+    if (i >= 1) masks.push_back(torch::sigmoid(mask_conv_[i - 1]->forward(x)));
+  }
+  std::reverse(masks.begin(), masks.end());
+  return masks;
+}
+
+PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& state) {
+  const int64_t batch = frames.size(0);
+  const int64_t count = frames.size(1);
+  TORCH_CHECK(count == frames_, "pose network built for ", frames_, " frames, given ", count);
+  const int64_t pairs = count - 1;
+  PoseOutput out;
+  std::vector<torch::Tensor> skips;
+  torch::Tensor input;
+  if (options_.pose_net == "sfmlearner") {
+    // The target (middle frame) first, then the sources in order, stacked on channels.
+    const int64_t target = count / 2;
+    std::vector<torch::Tensor> parts = {frames.select(1, target)};
+    for (int64_t i = 0; i < count; ++i)
+      if (i != target) parts.push_back(frames.select(1, i));
+    input = torch::cat(parts, 1);
+    const torch::Tensor features = Encode(input, &skips);
+    out.poses = 0.01 * pose_conv_->forward(features).mean({2, 3}).view({batch, pairs, 6});
+  } else {
+    // Every adjacent pair through the shared encoder at once: [B * P, 6, H, W].
+    const torch::Tensor first = frames.slice(1, 0, pairs);
+    const torch::Tensor second = frames.slice(1, 1, count);
+    input = torch::cat({first, second}, 2).flatten(0, 1);
+    const torch::Tensor features = Encode(input, &skips);
+    const torch::Tensor pooled = F::adaptive_avg_pool2d(
+        features, F::AdaptiveAvgPool2dFuncOptions({options_.pool_rows, options_.pool_cols}));
+    torch::Tensor hidden;
+    if (options_.rcnn) {
+      const torch::Tensor sequence = pooled.flatten(1).view({batch, pairs, -1});
+      auto result = state.defined() ? lstm_->forward(sequence, std::make_tuple(state.h, state.c))
+                                    : lstm_->forward(sequence);
+      hidden = std::get<0>(result);
+      out.state.h = std::get<0>(std::get<1>(result));
+      out.state.c = std::get<1>(std::get<1>(result));
+    } else {
+      hidden = pointwise_->forward(pooled).mean({2, 3}).view({batch, pairs, -1});
+    }
+    out.poses = 0.01 * head_->forward(hidden);
+  }
+  if (options_.explainability) {
+    for (torch::Tensor& m : DecodeMasks(skips, input)) {
+      // idvo: [B * P, 2, h, w] -> [B, 2 P, h, w]; sfmlearner: already [B, P, h, w].
+      out.masks.push_back(m.reshape({batch, -1, m.size(2), m.size(3)}));
+    }
+  }
+  return out;
+}
+
+int64_t CountParameters(const torch::nn::Module& module) {
+  int64_t total = 0;
+  for (const auto& p : module.parameters()) total += p.numel();
+  return total;
+}
+
+}  // namespace idvo::model

@@ -1,0 +1,174 @@
+#include "model/objective.h"
+
+#include "model/losses.h"
+#include "model/warp.h"
+
+#include <cmath>
+
+namespace idvo::model {
+
+namespace F = torch::nn::functional;
+
+Model::Model(const NetworkOptions& o, int window) : options(o), frames(window) {
+  depth = DispNet(o);
+  pose = PoseNet(o, window);
+}
+
+std::vector<torch::Tensor> Model::parameters() const {
+  std::vector<torch::Tensor> all = depth->parameters();
+  for (const auto& p : pose->parameters()) all.push_back(p);
+  return all;
+}
+
+void Model::to(const torch::Device& device) {
+  depth->to(device);
+  pose->to(device);
+}
+
+void Model::train(bool on) {
+  depth->train(on);
+  pose->train(on);
+}
+
+std::vector<Reconstruction> Reconstructions(const std::string& pose_net, int frames) {
+  std::vector<Reconstruction> out;
+  if (pose_net == "sfmlearner") {
+    const int target = frames / 2;
+    for (int s = 0; s < frames; ++s)
+      if (s != target) out.push_back({target, s, true});
+  } else {
+    for (int k = 0; k + 1 < frames; ++k) {
+      out.push_back({k, k + 1, true});
+      out.push_back({k + 1, k, false});
+    }
+  }
+  return out;
+}
+
+torch::Tensor SourceFromTarget(const std::string& pose_net, const torch::Tensor& poses,
+                               const std::vector<Reconstruction>& recs) {
+  const int64_t batch = poses.size(0), pairs = poses.size(1);
+  const torch::Tensor matrices = PoseVectorToMatrix(poses.reshape({batch * pairs, 6}));
+  if (pose_net == "sfmlearner") return matrices.view({batch, pairs, 4, 4});  // already s_from_t
+  // Pair k gives prev_from_curr = k_from_(k+1): the source k+1 of target k needs its inverse.
+  const torch::Tensor k_from_next = matrices.view({batch, pairs, 4, 4});
+  const torch::Tensor next_from_k = InverseRigid(matrices).view({batch, pairs, 4, 4});
+  std::vector<torch::Tensor> out;
+  for (size_t r = 0; r < recs.size(); ++r) {
+    const int64_t k = static_cast<int64_t>(r / 2);
+    out.push_back(r % 2 == 0 ? next_from_k.select(1, k) : k_from_next.select(1, k));
+  }
+  return torch::stack(out, 1);
+}
+
+const std::vector<std::string>& LossTermNames() {
+  static const std::vector<std::string> names = {"inertia", "rec", "ssim", "3d", "mask", "smooth"};
+  return names;
+}
+
+Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& o, bool warmup,
+                           const LstmState& state) {
+  const std::string& net = model.options.pose_net;
+  const int64_t b = batch.frames.size(0), f = batch.frames.size(1);
+  const int64_t height = batch.frames.size(3), width = batch.frames.size(4);
+  const auto options = batch.frames.options();
+  Objective out;
+
+  const std::vector<torch::Tensor> disparities = model.depth->forward(batch.frames.flatten(0, 1));
+  out.pose = model.pose->forward(batch.frames, state);
+  const std::vector<Reconstruction> recs = Reconstructions(net, static_cast<int>(f));
+  const int64_t r = static_cast<int64_t>(recs.size());
+  const torch::Tensor source_from_target =
+      SourceFromTarget(net, out.pose.poses, recs);  // [B,R,4,4]
+  const torch::Tensor s_from_t = source_from_target.reshape({b * r, 4, 4});
+
+  std::vector<int64_t> target_index, source_index, pair_recs;
+  for (int64_t i = 0; i < r; ++i) {
+    target_index.push_back(recs[i].target);
+    source_index.push_back(recs[i].source);
+    if (recs[i].with_3d) pair_recs.push_back(i);
+  }
+  const torch::Tensor tgt = torch::tensor(target_index, torch::kLong).to(options.device());
+  const torch::Tensor src = torch::tensor(source_index, torch::kLong).to(options.device());
+  const torch::Tensor with_3d = torch::tensor(pair_recs, torch::kLong).to(options.device());
+
+  const bool use_dhem = o.dhem && !warmup;
+  torch::Tensor median_depth;  // [B * R], the targets' median depth at full size, detached
+  torch::Tensor zero = torch::zeros({}, options);
+  torch::Tensor rec_loss = zero, ssim_loss = zero, loss_3d = zero, mask_loss = zero,
+                smooth_loss = zero;
+  const int scales = std::min<int>(o.scales, static_cast<int>(disparities.size()));
+  double smooth_weight = 1.0;
+  for (int s = 0; s < scales; ++s) {
+    const torch::Tensor& disp_flat = disparities[s];  // [B*F, 1, h, w]
+    const int64_t h = disp_flat.size(2), w = disp_flat.size(3);
+    const torch::Tensor disp = disp_flat.view({b, f, 1, h, w});
+    out.disparities.push_back(disp);
+    const torch::Tensor depth = 1.0 / disp;
+    const torch::Tensor images =
+        s == 0
+            ? batch.frames
+            : F::interpolate(
+                  batch.frames.flatten(0, 1),
+                  F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kArea))
+                  .view({b, f, 3, h, w});
+    const torch::Tensor k = ScaleIntrinsics(batch.intrinsics, static_cast<double>(w) / width,
+                                            static_cast<double>(h) / height);
+    const torch::Tensor k_rep = k.unsqueeze(1).expand({b, r, 3, 3}).reshape({b * r, 3, 3});
+    const torch::Tensor targets = images.index_select(1, tgt).flatten(0, 1);
+    const torch::Tensor sources = images.index_select(1, src).flatten(0, 1);
+    const torch::Tensor target_depth = depth.index_select(1, tgt).flatten(0, 1);
+    if (use_dhem && s == 0) {
+      median_depth = std::get<0>(target_depth.detach().flatten(1).median(1));
+    }
+    const WarpResult warp = Warp(sources, target_depth, s_from_t, k_rep);
+    torch::Tensor weight = warp.valid;
+    if (!out.pose.masks.empty()) {
+      const torch::Tensor explain = out.pose.masks[s].reshape({b * r, 1, h, w});
+      weight = weight * explain;
+      mask_loss = mask_loss - torch::log(explain + 1e-6).mean();
+    }
+    if (use_dhem) {
+      weight = weight *
+               DhemMasks(s_from_t.detach(),
+                         batch.intrinsics.unsqueeze(1).expand({b, r, 3, 3}).reshape({b * r, 3, 3}),
+                         median_depth, static_cast<int>(width), static_cast<int>(height), h, w, o);
+    }
+    rec_loss = rec_loss + ((targets - warp.image).abs() * weight).mean();
+    if (o.w_ssim != 0.0) {
+      const torch::Tensor dissimilarity =
+          torch::clamp(0.5 * (1.0 - Ssim(targets, warp.image)), 0.0, 1.0);
+      ssim_loss = ssim_loss + (dissimilarity * weight).mean();
+    }
+    if (o.w_3d != 0.0 && !pair_recs.empty()) {
+      const int64_t r3 = static_cast<int64_t>(pair_recs.size());
+      const torch::Tensor k3 = k.unsqueeze(1).expand({b, r3, 3, 3}).reshape({b * r3, 3, 3});
+      const torch::Tensor t_idx = tgt.index_select(0, with_3d);
+      const torch::Tensor s_idx = src.index_select(0, with_3d);
+      const torch::Tensor target_points =
+          BackProject(depth.index_select(1, t_idx).flatten(0, 1), k3);
+      const torch::Tensor source_points =
+          BackProject(depth.index_select(1, s_idx).flatten(0, 1), k3);
+      const torch::Tensor target_from_source =
+          InverseRigid(source_from_target.index_select(1, with_3d).reshape({b * r3, 4, 4}));
+      loss_3d = loss_3d +
+                PointCloudAlignmentLoss(source_points, target_points, target_from_source, k3, o);
+    }
+    if (o.w_smooth != 0.0) {
+      smooth_loss = smooth_loss + smooth_weight * SecondOrderSmoothness(disp_flat);
+      smooth_weight /= 2.3;  // SfMLearner's decay over scales
+    }
+  }
+
+  torch::Tensor inertia = zero;
+  if (o.inertia && !warmup && net != "sfmlearner") {
+    inertia = InertiaLoss(out.pose.poses, batch.dt_s, o).loss;
+  }
+  out.terms = {o.w_inertia * inertia, o.w_rec * rec_loss,   o.w_ssim * ssim_loss,
+               o.w_3d * loss_3d,      o.w_mask * mask_loss, o.w_smooth * smooth_loss};
+  out.total = out.terms[0];
+  for (size_t i = 1; i < out.terms.size(); ++i) out.total = out.total + out.terms[i];
+  return out;
+}
+
+}  // namespace idvo::model

@@ -1,0 +1,65 @@
+#pragma once
+
+// The networks together and the training objective of one batch (the paper's Eq. 10).
+
+#include "model/networks.h"
+#include "model/options.h"
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+namespace idvo::model {
+
+struct Model {
+  NetworkOptions options;
+  int frames = 0;  // frames per window the pose network takes
+  DispNet depth{nullptr};
+  PoseNet pose{nullptr};
+
+  Model() = default;
+  Model(const NetworkOptions& options, int frames);
+  std::vector<torch::Tensor> parameters() const;
+  void to(const torch::Device& device);
+  void train(bool on);
+};
+
+// One batch of windows at the network's size.
+struct Batch {
+  torch::Tensor frames;      // [B, F, 3, H, W] float, RGB in [-1, 1]
+  torch::Tensor intrinsics;  // [B, 3, 3] K at H x W
+  torch::Tensor dt_s;        // [B, F-1] time from each frame to the next, seconds
+};
+
+// One reconstruction: `target` synthesised from `source` (frame indices in the window).
+struct Reconstruction {
+  int target = 0;
+  int source = 0;
+  bool with_3d = false;  // the 3D loss is taken once per pair of frames
+};
+
+// The reconstructions of a window: "idvo" both directions of every adjacent pair (2k:
+// frame k from k+1, 2k+1: k+1 from k); "sfmlearner" the middle frame from every other.
+std::vector<Reconstruction> Reconstructions(const std::string& pose_net, int frames);
+
+// source_from_target [B, R, 4, 4] for every reconstruction from the pose network's output.
+torch::Tensor SourceFromTarget(const std::string& pose_net, const torch::Tensor& poses,
+                               const std::vector<Reconstruction>& reconstructions);
+
+// Names of the logged loss terms, in CSV order.
+const std::vector<std::string>& LossTermNames();
+
+struct Objective {
+  torch::Tensor total;
+  std::vector<torch::Tensor> terms;  // LossTermNames() order, weighted as in the total
+  PoseOutput pose;
+  std::vector<torch::Tensor> disparities;  // [B, F, 1, h, w] per scale, finest first
+};
+
+// Runs both networks on `batch` and sums the losses (protocols §5). `warmup` is the depth
+// pre-training of the paper (no inertia loss, no DHEM). `state` continues the LSTM.
+Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& options,
+                           bool warmup, const LstmState& state = {});
+
+}  // namespace idvo::model

@@ -1,0 +1,232 @@
+#include "model/options.h"
+
+#include "common/error.h"
+
+#include <cmath>
+
+namespace idvo::model {
+
+namespace {
+
+void RequireFiniteNonNegative(double value, const char* flag) {
+  if (!std::isfinite(value) || value < 0.0)
+    throw InputError(std::string(flag) + " must be a finite number >= 0");
+}
+
+void RequireDevice(const std::string& device) {
+  if (device != "auto" && device != "cpu" && device != "cuda")
+    throw InputError("--device must be auto, cpu or cuda (got \"" + device + "\")");
+}
+
+template <typename T>
+void Read(const nlohmann::json& j, const char* key, T* value, const std::string& source) {
+  if (!j.contains(key)) return;  // older files keep the default
+  try {
+    *value = j.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(source + ": option \"" + key + "\" has the wrong type");
+  }
+}
+
+}  // namespace
+
+void NetworkOptions::Check() const {
+  if (pose_net != "idvo" && pose_net != "sfmlearner")
+    throw InputError("pose network must be idvo or sfmlearner (got \"" + pose_net + "\")");
+  if (width_divisor < 1) throw InputError("--width-divisor must be >= 1");
+  if (lstm_hidden < 1 || lstm_layers < 1)
+    throw InputError("--lstm-hidden and --lstm-layers must be >= 1");
+  if (pool_rows < 1 || pool_cols < 1) throw InputError("the LSTM input grid must be at least 1x1");
+}
+
+void LossOptions::Check() const {
+  RequireFiniteNonNegative(w_inertia, "--w-inertia");
+  RequireFiniteNonNegative(w_rec, "--w-rec");
+  RequireFiniteNonNegative(w_ssim, "--w-ssim");
+  RequireFiniteNonNegative(w_3d, "--w-3d");
+  RequireFiniteNonNegative(w_mask, "--w-mask");
+  RequireFiniteNonNegative(w_smooth, "--w-smooth");
+  RequireFiniteNonNegative(chi, "--chi");
+  RequireFiniteNonNegative(dhem_gain, "--dhem-gain");
+  if (!(a_typ > 0.0) || !(j_typ > 0.0) || !std::isfinite(a_typ) || !std::isfinite(j_typ))
+    throw InputError("--a-typ and --j-typ must be finite numbers > 0");
+  if (!(dhem_max_fraction >= 0.0 && dhem_max_fraction <= 0.5))
+    throw InputError("--dhem-max-fraction must be in [0, 0.5]");
+  if (scales < 1 || scales > 4) throw InputError("--scales must be 1 to 4");
+  if (icp_iterations < 0) throw InputError("--icp-iterations must be >= 0");
+  if (icp_max_points < 6) throw InputError("--icp-points must be >= 6");
+}
+
+void TrainOptions::ApplyPresets() {
+  if (preset == "idvo") {
+    network.pose_net = "idvo";
+    loss = LossOptions{};
+  } else if (preset == "sfmlearner") {
+    // SfMLearner (Zhou et al. 2017): its snippet pose network, L1 + smoothness +
+    // explainability (the weights of its KITTI training), no SSIM, 3D, inertia or DHEM.
+    network.pose_net = "sfmlearner";
+    loss = LossOptions{};
+    loss.w_inertia = 0.0;
+    loss.inertia = false;
+    loss.dhem = false;
+    loss.w_ssim = 0.0;
+    loss.w_3d = 0.0;
+    loss.w_mask = 0.2;
+    loss.w_smooth = 0.5;
+  } else {
+    throw InputError("--preset must be idvo or sfmlearner (got \"" + preset + "\")");
+  }
+  if (size == "full") {
+    network.width_divisor = 1;
+    network.lstm_hidden = 1000;
+  } else if (size == "cpu") {
+    network.width_divisor = 4;
+    network.lstm_hidden = 256;
+  } else if (size == "tiny") {
+    network.width_divisor = 16;
+    network.lstm_hidden = 32;
+  } else {
+    throw InputError("--size must be full, cpu or tiny (got \"" + size + "\")");
+  }
+}
+
+void TrainOptions::Check() const {
+  if (store.empty()) throw InputError("--store is required");
+  if (run_dir.empty()) throw InputError("--run is required");
+  if (resume && force) throw InputError("--resume and --force exclude each other");
+  network.Check();
+  loss.Check();
+  if (network.pose_net == "sfmlearner" && loss.inertia && loss.w_inertia > 0.0)
+    throw InputError("the inertia loss needs the pairwise pose network (--preset idvo)");
+  if (iterations < 1) throw InputError("--iterations must be >= 1");
+  if (batch < 1) throw InputError("--batch must be >= 1");
+  if (!(learning_rate > 0.0) || !std::isfinite(learning_rate))
+    throw InputError("--lr must be a finite number > 0");
+  if (!(beta1 >= 0.0 && beta1 < 1.0) || !(beta2 >= 0.0 && beta2 < 1.0))
+    throw InputError("--beta1 and --beta2 must be in [0, 1)");
+  RequireDevice(device);
+  if (threads < 0) throw InputError("--threads must be >= 0");
+  if (warmup_iterations < 0) throw InputError("--warmup must be >= 0");
+  if (validate_every < 0 || checkpoint_every < 0)
+    throw InputError("--validate-every and --checkpoint-every must be >= 0");
+  if (validation_windows < 1) throw InputError("--val-windows must be >= 1");
+  if (log_every < 1) throw InputError("--log-every must be >= 1");
+}
+
+void InferDepthOptions::Check() const {
+  if (checkpoint.empty() || data_root.empty() || files.empty() || output.empty())
+    throw InputError("infer depth needs --checkpoint, --data, --files and --out");
+  RequireDevice(device);
+  if (threads < 0) throw InputError("--threads must be >= 0");
+  if (batch < 1) throw InputError("--batch must be >= 1");
+}
+
+void InferPoseOptions::Check() const {
+  if (checkpoint.empty() || odometry_root.empty() || output_dir.empty())
+    throw InputError("infer pose needs --checkpoint, --odometry and --out");
+  if (sequences.empty()) throw InputError("--sequences must name at least one sequence");
+  if (snippet_window < 2) throw InputError("--snippet-window must be >= 2");
+  RequireDevice(device);
+  if (threads < 0) throw InputError("--threads must be >= 0");
+}
+
+void MeanOdometryOptions::Check() const {
+  if (store.empty() || odometry_root.empty() || output_dir.empty())
+    throw InputError("infer mean-odometry needs --store, --odometry and --out");
+  if (sequences.empty()) throw InputError("--sequences must name at least one sequence");
+  if (snippet_window < 2) throw InputError("--snippet-window must be >= 2");
+}
+
+nlohmann::json ToJson(const NetworkOptions& o) {
+  return {{"pose_net", o.pose_net},
+          {"width_divisor", o.width_divisor},
+          {"lstm_hidden", o.lstm_hidden},
+          {"lstm_layers", o.lstm_layers},
+          {"rcnn", o.rcnn},
+          {"pool_rows", o.pool_rows},
+          {"pool_cols", o.pool_cols},
+          {"explainability", o.explainability}};
+}
+
+nlohmann::json ToJson(const LossOptions& o) {
+  return {{"w_inertia", o.w_inertia},
+          {"w_rec", o.w_rec},
+          {"w_ssim", o.w_ssim},
+          {"w_3d", o.w_3d},
+          {"w_mask", o.w_mask},
+          {"w_smooth", o.w_smooth},
+          {"chi", o.chi},
+          {"a_typ", o.a_typ},
+          {"j_typ", o.j_typ},
+          {"inertia", o.inertia},
+          {"dhem", o.dhem},
+          {"dhem_gain", o.dhem_gain},
+          {"dhem_max_fraction", o.dhem_max_fraction},
+          {"scales", o.scales},
+          {"icp_iterations", o.icp_iterations},
+          {"icp_max_points", o.icp_max_points}};
+}
+
+nlohmann::json ToJson(const TrainOptions& o) {
+  return {{"store", o.store},
+          {"val_store", o.val_store},
+          {"run_dir", o.run_dir},
+          {"preset", o.preset},
+          {"size", o.size},
+          {"network", ToJson(o.network)},
+          {"loss", ToJson(o.loss)},
+          {"iterations", o.iterations},
+          {"batch", o.batch},
+          {"learning_rate", o.learning_rate},
+          {"beta1", o.beta1},
+          {"beta2", o.beta2},
+          {"seed", o.seed},
+          {"device", o.device},
+          {"threads", o.threads},
+          {"warmup_iterations", o.warmup_iterations},
+          {"init_depth", o.init_depth},
+          {"validate_every", o.validate_every},
+          {"validation_windows", o.validation_windows},
+          {"checkpoint_every", o.checkpoint_every},
+          {"log_every", o.log_every},
+          {"carry_state", o.carry_state},
+          {"augment", o.augment}};
+}
+
+NetworkOptions NetworkOptionsFromJson(const nlohmann::json& j, const std::string& source) {
+  NetworkOptions o;
+  Read(j, "pose_net", &o.pose_net, source);
+  Read(j, "width_divisor", &o.width_divisor, source);
+  Read(j, "lstm_hidden", &o.lstm_hidden, source);
+  Read(j, "lstm_layers", &o.lstm_layers, source);
+  Read(j, "rcnn", &o.rcnn, source);
+  Read(j, "pool_rows", &o.pool_rows, source);
+  Read(j, "pool_cols", &o.pool_cols, source);
+  Read(j, "explainability", &o.explainability, source);
+  o.Check();
+  return o;
+}
+
+LossOptions LossOptionsFromJson(const nlohmann::json& j, const std::string& source) {
+  LossOptions o;
+  Read(j, "w_inertia", &o.w_inertia, source);
+  Read(j, "w_rec", &o.w_rec, source);
+  Read(j, "w_ssim", &o.w_ssim, source);
+  Read(j, "w_3d", &o.w_3d, source);
+  Read(j, "w_mask", &o.w_mask, source);
+  Read(j, "w_smooth", &o.w_smooth, source);
+  Read(j, "chi", &o.chi, source);
+  Read(j, "a_typ", &o.a_typ, source);
+  Read(j, "j_typ", &o.j_typ, source);
+  Read(j, "inertia", &o.inertia, source);
+  Read(j, "dhem", &o.dhem, source);
+  Read(j, "dhem_gain", &o.dhem_gain, source);
+  Read(j, "dhem_max_fraction", &o.dhem_max_fraction, source);
+  Read(j, "scales", &o.scales, source);
+  Read(j, "icp_iterations", &o.icp_iterations, source);
+  Read(j, "icp_max_points", &o.icp_max_points, source);
+  o.Check();
+  return o;
+}
+
+}  // namespace idvo::model

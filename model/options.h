@@ -1,0 +1,129 @@
+#pragma once
+
+// Options of the model, its losses, the trainer and inference. This header is free of
+// LibTorch so the CLI can bind flags to it without paying for <torch/torch.h>.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace idvo::model {
+
+// The networks (protocols §5). Channel counts are the paper's divided by `width_divisor`.
+struct NetworkOptions {
+  // "idvo": the pose RCNN over each adjacent pair, LSTM state carried along a shot;
+  // "sfmlearner": SfMLearner's pose network over the whole snippet, poses target -> sources.
+  std::string pose_net = "idvo";
+  int width_divisor = 1;   // 1 = the paper's channels (DispNet ~31.6 M parameters)
+  int lstm_hidden = 1000;  // units in each LSTM layer
+  int lstm_layers = 2;
+  bool rcnn = true;  // false (--no-rcnn): the LSTM replaced by kernel-1 convolutions
+  // The fifth convolution's features are average-pooled to this grid before the LSTM (the
+  // paper does not say how a feature map enters an LSTM; a coarse grid keeps left/right and
+  // up/down apart while the input stays small).
+  int pool_rows = 2;
+  int pool_cols = 4;
+  bool explainability = true;  // the mask decoder (multi-scale explainability masks)
+
+  void Check() const;  // throws InputError
+};
+
+// Losses and their weights (protocols §5, the paper's Eq. 3-10).
+struct LossOptions {
+  double w_inertia = 1.0;  // w1
+  double w_rec = 1.0;      // w2, masked L1
+  double w_ssim = 0.2;     // w3
+  double w_3d = 0.1;       // w4, Mahjourian et al.'s point-cloud alignment
+  double w_mask = 0.15;    // w5, BCE of the explainability mask against 1
+  double w_smooth = 0.0;   // second-order disparity smoothness (SfMLearner; not in iDVO)
+  double chi = 100.0;      // angular weight of the inertia "acceleration"
+  double a_typ = 2.0;      // typical acceleration, m/s^2 (with each frame's real time step)
+  double j_typ = 0.5;      // typical jerk, m/s^3
+  bool inertia = true;     // false: --no-inertia
+  bool dhem = true;        // false: --no-dhem
+  double dhem_gain = 1.0;  // band width = gain x outward displacement of the border
+  double dhem_max_fraction = 0.25;  // band width cap, as a fraction of the image size
+  int scales = 4;                   // 1/8, 1/4, 1/2, 1 (1-4)
+  int icp_iterations = 3;           // ICP steps of the 3D loss per pair and scale
+  int icp_max_points = 1024;        // points of the 3D loss per pair and scale (subsampled)
+
+  void Check() const;
+};
+
+struct TrainOptions {
+  std::string store;      // the HDF5 training store (idvo prepare)
+  std::string val_store;  // held-out shots for validation (optional)
+  std::string run_dir;    // checkpoints, logs, options (must not exist unless --force/--resume)
+  std::string preset = "idvo";  // idvo | sfmlearner (fixes network + losses; flags refine)
+  std::string size = "full";    // full | cpu | tiny: network width for the machine at hand
+  NetworkOptions network;
+  LossOptions loss;
+  int64_t iterations = 200000;
+  int batch = 16;
+  double learning_rate = 2e-4;
+  double beta1 = 0.9;
+  double beta2 = 0.999;
+  uint64_t seed = 1;
+  std::string device = "auto";      // auto | cpu | cuda
+  int threads = 0;                  // intra-op threads on CPU; 0 = all cores
+  int64_t warmup_iterations = 0;    // depth pre-training: plain SfMLearner losses (no inertia,
+                                    // no DHEM) for this many iterations first
+  std::string init_depth;           // start the depth network from this checkpoint
+  int64_t validate_every = 1000;    // iterations between validations (0: never)
+  int validation_windows = 64;      // windows of the validation store scored each time
+  int64_t checkpoint_every = 1000;  // iterations between checkpoints
+  int64_t log_every = 10;           // iterations between progress lines / CSV rows
+  bool carry_state = true;          // carry the LSTM state across consecutive windows
+  bool augment = true;
+  bool resume = false;  // continue the run in run_dir where it stopped
+  bool force = false;   // replace an existing run_dir
+
+  // Applies `preset` and `size` to network/loss (call before flags refine them).
+  void ApplyPresets();
+  void Check() const;
+};
+
+struct InferDepthOptions {
+  std::string checkpoint;
+  std::string data_root;  // KITTI raw root the list refers to
+  std::string files;      // Eigen-style list (test_files_eigen.txt lines)
+  std::string output;     // .npy, N x H x W float32 depth at the network's size
+  std::string device = "auto";
+  int threads = 0;
+  int batch = 8;
+  bool force = false;
+  void Check() const;
+};
+
+struct InferPoseOptions {
+  std::string checkpoint;
+  std::string odometry_root;  // <root>/sequences/NN/image_2
+  std::vector<std::string> sequences = {"09", "10"};
+  std::string output_dir;  // <out>/NN.txt (full KITTI trajectory) and <out>/NN_snippets/
+  int snippet_window = 5;  // frames per SfMLearner snippet file
+  std::string device = "auto";
+  int threads = 0;
+  bool force = false;
+  void Check() const;
+};
+
+struct MeanOdometryOptions {
+  std::string store;          // training store with ground-truth poses
+  std::string odometry_root;  // sequences to predict (for frame counts and times)
+  std::vector<std::string> sequences = {"09", "10"};
+  std::string output_dir;
+  int snippet_window = 5;
+  bool force = false;
+  void Check() const;
+};
+
+nlohmann::json ToJson(const NetworkOptions& o);
+nlohmann::json ToJson(const LossOptions& o);
+nlohmann::json ToJson(const TrainOptions& o);
+// Reads what ToJson wrote (a checkpoint's options); throws InputError naming `source`.
+NetworkOptions NetworkOptionsFromJson(const nlohmann::json& j, const std::string& source);
+LossOptions LossOptionsFromJson(const nlohmann::json& j, const std::string& source);
+
+}  // namespace idvo::model

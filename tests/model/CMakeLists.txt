@@ -1,0 +1,3 @@
+idvo_add_test(model SRCS networks_test.cc geometry_test.cc losses_test.cc
+              LINK_LIBS idvo::model idvo::synth ${TORCH_LIBRARIES} opencv_core)
+target_precompile_headers(idvo_model_tests PRIVATE <torch/torch.h> <gtest/gtest.h>)

@@ -1,0 +1,191 @@
+#include "model/losses.h"
+
+#include "model/warp.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+namespace idvo::model {
+namespace {
+
+// Windows of relative poses with motion along z only: [1, P, 6].
+torch::Tensor Forward(std::vector<double> metres, std::vector<double> yaw = {}) {
+  torch::Tensor poses = torch::zeros({1, static_cast<int64_t>(metres.size()), 6}, torch::kDouble);
+  for (size_t i = 0; i < metres.size(); ++i) {
+    poses[0][i][2] = metres[i];
+    if (!yaw.empty()) poses[0][i][4] = yaw[i];
+  }
+  return poses;
+}
+
+torch::Tensor Steps(size_t n, double dt = 0.1) {
+  return torch::full({1, static_cast<int64_t>(n)}, dt, torch::kDouble);
+}
+
+TEST(InertiaLoss, IsZeroBelowTheTypicalValues) {
+  LossOptions o;
+  // 10 m/s, then +0.1 m/s per 0.1 s: 1 m/s^2 < a_typ, and no jerk.
+  torch::Tensor poses = Forward({1.0, 1.01, 1.02}).requires_grad_(true);
+  const InertiaTerms t = InertiaLoss(poses, Steps(3), o);
+  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(t.jerk[0][0].item<double>(), 0.0, 1e-6);
+  EXPECT_EQ(t.loss.item<double>(), 0.0);
+  t.loss.backward();
+  EXPECT_EQ(poses.grad().abs().max().item<double>(), 0.0);
+}
+
+TEST(InertiaLoss, HasTheHandComputedValueAboveThem) {
+  LossOptions o;
+  // v = 10, 11, 13 m/s at 0.05, 0.15, 0.25 s: a = 10, 20 m/s^2; j = 100 m/s^3.
+  torch::Tensor poses = Forward({1.0, 1.1, 1.3}).requires_grad_(true);
+  const InertiaTerms t = InertiaLoss(poses, Steps(3), o);
+  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 10.0, 1e-6);
+  EXPECT_NEAR(t.acceleration[0][1].item<double>(), 20.0, 1e-6);
+  EXPECT_NEAR(t.jerk[0][0].item<double>(), 100.0, 1e-4);
+  const double expected = (10.0 - 2.0) / 10.0 + (20.0 - 2.0) / 20.0 + (100.0 - 0.5) / 100.0;
+  EXPECT_NEAR(t.loss.item<double>(), expected, 1e-7);
+  t.loss.backward();
+  // The loss pulls the speeds together: the fastest pair is pushed back, the slowest forward.
+  EXPECT_GT(poses.grad()[0][2][2].item<double>(), 0.0);
+  EXPECT_LT(poses.grad()[0][0][2].item<double>(), 0.0);
+}
+
+TEST(InertiaLoss, UsesEachFramesRealTimeStep) {
+  LossOptions o;
+  // The same displacements over 0.1 s and then 0.11 s: a constant 10 m/s needs 1.1 m.
+  torch::Tensor dt = torch::tensor({{0.1, 0.11}}, torch::kDouble);
+  const InertiaTerms t = InertiaLoss(Forward({1.0, 1.1}), dt, o);
+  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 0.0, 1e-6);
+  EXPECT_EQ(t.loss.item<double>(), 0.0);
+}
+
+TEST(InertiaLoss, WeighsTheAngularChangeByChi) {
+  LossOptions o;
+  // Constant speed; yaw rate 0 then 0.1 rad/s over 0.1 s: a = chi * 1 rad/s^2 = 100.
+  const InertiaTerms t = InertiaLoss(Forward({1.0, 1.0}, {0.0, 0.01}), Steps(2), o);
+  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 100.0, 1e-3);
+}
+
+// Central differences against autograd for every input entry.
+void ExpectGradientsMatch(const std::function<torch::Tensor(const torch::Tensor&)>& f,
+                          torch::Tensor x, double eps, double tolerance) {
+  x = x.clone().to(torch::kDouble).requires_grad_(true);
+  f(x).backward();
+  const torch::Tensor analytic = x.grad().clone();
+  torch::NoGradGuard no_grad;
+  torch::Tensor flat = x.detach().clone().view(-1);
+  for (int64_t i = 0; i < flat.numel(); ++i) {
+    const double keep = flat[i].item<double>();
+    flat[i] = keep + eps;
+    const double plus = f(flat.view(x.sizes())).item<double>();
+    flat[i] = keep - eps;
+    const double minus = f(flat.view(x.sizes())).item<double>();
+    flat[i] = keep;
+    const double numeric = (plus - minus) / (2 * eps);
+    EXPECT_NEAR(analytic.view(-1)[i].item<double>(), numeric, tolerance) << "entry " << i;
+  }
+}
+
+TEST(InertiaLoss, GradientMatchesNumericDifferences) {
+  LossOptions o;
+  torch::manual_seed(2);
+  const torch::Tensor poses = torch::rand({2, 4, 6}, torch::kDouble) * 0.3;
+  const torch::Tensor dt = 0.09 + 0.02 * torch::rand({2, 4}, torch::kDouble);
+  ExpectGradientsMatch([&](const torch::Tensor& p) { return InertiaLoss(p, dt, o).loss; }, poses,
+                       1e-7, 1e-5);
+}
+
+TEST(Ssim, IsOneForIdenticalImagesAndGradientMatches) {
+  torch::manual_seed(3);
+  const torch::Tensor x = torch::rand({1, 2, 6, 7}, torch::kDouble) * 2 - 1;
+  EXPECT_NEAR(Ssim(x, x).min().item<double>(), 1.0, 1e-9);
+  const torch::Tensor y = torch::rand({1, 2, 6, 7}, torch::kDouble) * 2 - 1;
+  ExpectGradientsMatch([&](const torch::Tensor& a) { return (1 - Ssim(a, y)).mean(); }, x, 1e-6,
+                       1e-6);
+}
+
+TEST(SecondOrderSmoothness, IsZeroOnAPlaneAndGradientMatches) {
+  const torch::Tensor plane = (torch::arange(5, torch::kDouble).view({1, 1, 5, 1}) +
+                               2 * torch::arange(6, torch::kDouble).view({1, 1, 1, 6}));
+  EXPECT_NEAR(SecondOrderSmoothness(plane).item<double>(), 0.0, 1e-12);
+  torch::manual_seed(4);
+  ExpectGradientsMatch(SecondOrderSmoothness, torch::rand({1, 1, 5, 6}, torch::kDouble), 1e-7,
+                       1e-6);
+}
+
+// The photometric term through the warp: its gradient with respect to the pose vector and
+// the depth matches numeric differences (bilinear sampling is smooth away from pixel
+// centres, which random values avoid).
+TEST(Warp, PhotometricGradientMatchesNumericDifferences) {
+  torch::manual_seed(5);
+  const torch::Tensor source = torch::rand({1, 1, 8, 9}, torch::kDouble);
+  const torch::Tensor target = torch::rand({1, 1, 8, 9}, torch::kDouble);
+  const torch::Tensor k =
+      torch::tensor({{{7.0, 0.0, 4.0}, {0.0, 7.0, 3.5}, {0.0, 0.0, 1.0}}}, torch::kDouble);
+  const torch::Tensor depth = 3.0 + torch::rand({1, 1, 8, 9}, torch::kDouble);
+  const torch::Tensor pose =
+      torch::tensor({{0.05, -0.03, 0.1, 0.01, -0.02, 0.015}}, torch::kDouble);
+  auto loss_of_pose = [&](const torch::Tensor& p) {
+    const WarpResult w = Warp(source, depth, PoseVectorToMatrix(p), k);
+    return ((w.image - target).abs() * w.valid).mean();
+  };
+  ExpectGradientsMatch(loss_of_pose, pose, 1e-7, 1e-5);
+  auto loss_of_depth = [&](const torch::Tensor& d) {
+    const WarpResult w = Warp(source, d, PoseVectorToMatrix(pose), k);
+    return ((w.image - target).pow(2) * w.valid).mean();
+  };
+  ExpectGradientsMatch(loss_of_depth, depth, 1e-7, 1e-5);
+}
+
+TEST(DhemMasks, BlockTheBandsAtEveryScale) {
+  LossOptions o;
+  const torch::Tensor k =
+      torch::tensor({{{241.7, 0.0, 204.2}, {0.0, 246.3, 59.4}, {0.0, 0.0, 1.0}}});
+  // Forward 1 m at 12 m median depth: the target reconstructed from the later frame.
+  torch::Tensor target_from_source = torch::eye(4).unsqueeze(0);
+  target_from_source[0][2][3] = 1.0;
+  const torch::Tensor s_from_t = InverseRigid(target_from_source);
+  const torch::Tensor full = DhemMasks(s_from_t, k, torch::tensor({12.0}), 416, 128, 128, 416, o);
+  const torch::Tensor half = DhemMasks(s_from_t, k, torch::tensor({12.0}), 416, 128, 64, 208, o);
+  const double blocked_full = 1.0 - full.mean().item<double>();
+  const double blocked_half = 1.0 - half.mean().item<double>();
+  EXPECT_GT(blocked_full, 0.05);
+  EXPECT_NEAR(blocked_full, blocked_half, 0.03);
+  EXPECT_EQ(full[0][0][64][0].item<float>(), 0.0f);    // left band
+  EXPECT_EQ(full[0][0][64][208].item<float>(), 1.0f);  // centre kept
+  const torch::Tensor none =
+      DhemMasks(torch::eye(4).unsqueeze(0), k, torch::tensor({12.0}), 416, 128, 128, 416, o);
+  EXPECT_EQ(none.min().item<float>(), 1.0f);
+}
+
+// The 3D loss is smallest at the true motion, and one gradient step on a wrong motion moves
+// it towards the truth.
+TEST(PointCloudAlignmentLoss, PullsTheMotionTowardsTheTruth) {
+  LossOptions o;
+  o.icp_iterations = 5;
+  const torch::Tensor k =
+      torch::tensor({{{40.0, 0.0, 29.5}, {0.0, 40.0, 19.5}, {0.0, 0.0, 1.0}}}, torch::kDouble);
+  const auto u = torch::arange(60, torch::kDouble).view({1, 1, 1, 60});
+  const auto v = torch::arange(40, torch::kDouble).view({1, 1, 40, 1});
+  const torch::Tensor depth = 5.0 + 0.6 * torch::sin(u * 0.2) * torch::cos(v * 0.25);
+  const torch::Tensor points = BackProject(depth, k);
+  // The same surface seen from the source: target = identity motion of the same cloud.
+  const torch::Tensor truth = torch::zeros({1, 6}, torch::kDouble);
+  const double at_truth =
+      PointCloudAlignmentLoss(points, points, PoseVectorToMatrix(truth), k, o).item<double>();
+  torch::Tensor wrong =
+      torch::tensor({{0.05, 0.0, 0.08, 0.0, 0.01, 0.0}}, torch::kDouble).requires_grad_(true);
+  const torch::Tensor loss =
+      PointCloudAlignmentLoss(points, points, PoseVectorToMatrix(wrong), k, o);
+  EXPECT_LT(at_truth, 1e-6);
+  EXPECT_GT(loss.item<double>(), 10 * at_truth + 1e-3);
+  loss.backward();
+  const torch::Tensor g = wrong.grad();
+  // Descending the gradient reduces the translation error.
+  EXPECT_GT(g[0][0].item<double>(), 0.0);
+  EXPECT_GT(g[0][2].item<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace idvo::model

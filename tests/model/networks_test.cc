@@ -1,0 +1,92 @@
+#include "model/networks.h"
+
+#include "model/objective.h"
+
+#include <gtest/gtest.h>
+
+namespace idvo::model {
+namespace {
+
+NetworkOptions Tiny(const std::string& pose_net = "idvo") {
+  NetworkOptions o;
+  o.pose_net = pose_net;
+  o.width_divisor = 16;
+  o.lstm_hidden = 8;
+  return o;
+}
+
+TEST(DispNet, GivesFourDisparityScalesInRange) {
+  torch::manual_seed(3);
+  DispNet net(Tiny());
+  // 100 x 150 is not a multiple of 128: the up-convolutions are cropped to the skips.
+  const auto disparities = net->forward(torch::rand({2, 3, 100, 150}) * 2 - 1);
+  ASSERT_EQ(disparities.size(), 4u);
+  const int64_t heights[] = {100, 50, 25, 13};
+  const int64_t widths[] = {150, 75, 38, 19};
+  for (int s = 0; s < 4; ++s) {
+    EXPECT_EQ(disparities[s].sizes(), (std::vector<int64_t>{2, 1, heights[s], widths[s]})) << s;
+    EXPECT_GE(disparities[s].min().item<double>(), 0.01);
+    EXPECT_LE(disparities[s].max().item<double>(), 10.01);
+  }
+}
+
+TEST(DispNet, HasThePapersParameterCountAtFullWidth) {
+  NetworkOptions o;
+  DispNet net(o);
+  // SfMLearner's DispNetS has ~31.6 M parameters (protocols §5).
+  EXPECT_NEAR(CountParameters(*net) / 1e6, 31.6, 0.1);
+}
+
+TEST(PoseNet, RcnnGivesOnePosePerPairAndMasksPerReconstruction) {
+  torch::manual_seed(4);
+  PoseNet net(Tiny(), 5);
+  const PoseOutput out = net->forward(torch::rand({3, 5, 3, 64, 96}) * 2 - 1);
+  EXPECT_EQ(out.poses.sizes(), (std::vector<int64_t>{3, 4, 6}));
+  ASSERT_EQ(out.masks.size(), 4u);
+  for (int s = 0; s < 4; ++s) {
+    EXPECT_EQ(out.masks[s].sizes(), (std::vector<int64_t>{3, 8, 64 >> s, 96 >> s})) << s;
+  }
+  EXPECT_EQ(out.state.h.sizes(), (std::vector<int64_t>{2, 3, 8}));
+}
+
+TEST(PoseNet, CarriedLstmStateChangesTheNextWindowsPoses) {
+  torch::manual_seed(5);
+  PoseNet net(Tiny(), 3);
+  const torch::Tensor first = torch::rand({1, 3, 3, 64, 96}) * 2 - 1;
+  const torch::Tensor second = torch::rand({1, 3, 3, 64, 96}) * 2 - 1;
+  const PoseOutput a = net->forward(first);
+  const PoseOutput fresh = net->forward(second);
+  const PoseOutput carried = net->forward(second, a.state);
+  EXPECT_GT((fresh.poses - carried.poses).abs().max().item<double>(), 1e-7);
+  // Running both windows as one sequence of pairs equals carrying the state across: the
+  // state is the LSTM's, not a copy of something else.
+  PoseNet joint(Tiny(), 5);
+  torch::NoGradGuard no_grad;
+  for (size_t i = 0; i < net->parameters().size(); ++i)
+    joint->parameters()[i].copy_(net->parameters()[i]);
+  const torch::Tensor five = torch::cat({first, second.slice(1, 1, 3)}, 1);
+  // Pairs of the joint window: (0,1), (1,2) from `first`, then (2,3), (3,4) = second's pairs
+  // only if second starts where first ends; make it so.
+  const torch::Tensor second_continuing =
+      torch::cat({first.slice(1, 2, 3), second.slice(1, 1, 3)}, 1);
+  const PoseOutput carried2 = net->forward(second_continuing, a.state);
+  const PoseOutput whole = joint->forward(five);
+  EXPECT_LT((whole.poses.slice(1, 2, 4) - carried2.poses).abs().max().item<double>(), 1e-6);
+}
+
+TEST(PoseNet, NoRcnnAndSfmlearnerShapes) {
+  torch::manual_seed(6);
+  NetworkOptions conv = Tiny();
+  conv.rcnn = false;
+  PoseNet pointwise(conv, 5);
+  EXPECT_EQ(pointwise->forward(torch::rand({2, 5, 3, 64, 96})).poses.sizes(),
+            (std::vector<int64_t>{2, 4, 6}));
+  PoseNet snippet(Tiny("sfmlearner"), 3);
+  const PoseOutput out = snippet->forward(torch::rand({2, 3, 3, 128, 192}));
+  EXPECT_EQ(out.poses.sizes(), (std::vector<int64_t>{2, 2, 6}));
+  EXPECT_EQ(out.masks[0].sizes(), (std::vector<int64_t>{2, 2, 128, 192}));
+  EXPECT_FALSE(out.state.defined());
+}
+
+}  // namespace
+}  // namespace idvo::model
