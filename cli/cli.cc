@@ -34,6 +34,10 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddSynthCommand(&app, select);
   AddPrepareCommand(&app, select);
   AddInspectCommand(&app, select);
+#ifdef IDVO_HAVE_MODEL
+  AddTrainCommand(&app, select);
+  AddInferCommand(&app, select);
+#endif
   CLI::App* evaluate = app.add_subcommand("evaluate", "Score any method's poses or depth");
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);

@@ -22,6 +22,9 @@ void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select);
 void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo synth`
 void AddSynthCommand(CLI::App* app, const CommandRunnerSlot& select);
+// `idvo train` and `idvo infer depth|pose|mean-odometry` (built with LibTorch only)
+void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select);
+void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo version`
 void AddVersionCommand(CLI::App* app, const CommandRunnerSlot& select);
 

@@ -33,6 +33,9 @@ class Rng {
     const double u2 = Uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
   }
+  // The whole state, for checkpoints that resume exactly.
+  uint64_t state() const { return state_; }
+  void set_state(uint64_t state) { state_ = state; }
   // A child generator for an independent stream (objects, textures).
   Rng Fork() { return Rng(Next()); }
 

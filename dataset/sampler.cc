@@ -30,6 +30,9 @@ ShotSampler::ShotSampler(const SnippetStore& store, const SamplerOptions& option
   if (options_.window == 0) options_.window = store.window();
   if (options_.batch < 1) throw InputError("sampler: batch must be at least 1");
   for (uint32_t i = 0; i < store.shots().size(); ++i) {
+    if (!options_.shots.empty() &&
+        std::find(options_.shots.begin(), options_.shots.end(), i) == options_.shots.end())
+      continue;
     if (static_cast<int>(store.shots()[i].size()) >= options_.window) order_.push_back(i);
   }
   if (order_.empty()) {
@@ -105,6 +108,48 @@ std::vector<Sample> ShotSampler::NextBatch() {
     lane.next += w - 1;  // the next window starts on this one's last frame
   }
   return batch;
+}
+
+nlohmann::json ShotSampler::SaveState() const {
+  nlohmann::json lanes = nlohmann::json::array();
+  for (const Lane& lane : lanes_) lanes.push_back({lane.shot, lane.next});
+  // The generator state as text: JSON numbers are doubles in many readers.
+  return {{"rng", std::to_string(rng_.state())},
+          {"order", order_},
+          {"order_position", order_position_},
+          {"lanes", lanes},
+          {"samples", samples_},
+          {"epochs", epochs_},
+          {"window", options_.window}};
+}
+
+void ShotSampler::RestoreState(const nlohmann::json& state, const std::string& source) {
+  try {
+    const std::vector<uint32_t> order = state.at("order").get<std::vector<uint32_t>>();
+    std::vector<uint32_t> sorted_old = order, sorted_new = order_;
+    std::sort(sorted_old.begin(), sorted_old.end());
+    std::sort(sorted_new.begin(), sorted_new.end());
+    const auto& lanes = state.at("lanes");
+    if (sorted_old != sorted_new || lanes.size() != lanes_.size() ||
+        state.at("window").get<int>() != options_.window) {
+      throw InputError(source, 0,
+                       "the sampler state does not fit this store and batch (other shots, "
+                       "lanes or window)");
+    }
+    order_ = order;
+    order_position_ = state.at("order_position").get<size_t>();
+    for (size_t i = 0; i < lanes_.size(); ++i) {
+      lanes_[i].shot = lanes[i].at(0).get<int>();
+      lanes_[i].next = lanes[i].at(1).get<uint32_t>();
+    }
+    samples_ = state.at("samples").get<uint64_t>();
+    epochs_ = state.at("epochs").get<uint64_t>();
+    rng_.set_state(std::stoull(state.at("rng").get<std::string>()));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source, 0, std::string("malformed sampler state (") + e.what() + ")");
+  } catch (const std::logic_error&) {
+    throw InputError(source, 0, "malformed sampler generator state");
+  }
 }
 
 }  // namespace idvo::dataset

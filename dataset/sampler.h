@@ -5,6 +5,7 @@
 #include "dataset/store.h"
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include <cstdint>
@@ -24,6 +25,7 @@ struct SamplerOptions {
   int window = 0;     // frames per sample; 0 = the store's window
   uint64_t seed = 1;  // same seed, same sequence of samples and augmentations
   AugmentOptions augment;
+  std::vector<uint32_t> shots;  // draw only from these shots (empty: every shot)
 };
 
 // One training window: `window` consecutive frames of one shot, augmented consistently
@@ -50,6 +52,11 @@ class ShotSampler {
   // Samples drawn so far, and completed passes over all shots.
   uint64_t samples() const { return samples_; }
   uint64_t epochs() const { return epochs_; }
+  // Everything that decides the next batches (generator, shot order, lanes), so a resumed
+  // run draws exactly what the interrupted one would have drawn. Restore() checks that the
+  // state fits this store and options and throws InputError naming `source` otherwise.
+  nlohmann::json SaveState() const;
+  void RestoreState(const nlohmann::json& state, const std::string& source);
 
  private:
   struct Lane {

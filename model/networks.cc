@@ -189,7 +189,10 @@ std::vector<torch::Tensor> PoseNetImpl::DecodeMasks(const std::vector<torch::Ten
 PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& state) {
   const int64_t batch = frames.size(0);
   const int64_t count = frames.size(1);
-  TORCH_CHECK(count == frames_, "pose network built for ", frames_, " frames, given ", count);
+  // The RCNN takes any number of pairs (inference runs whole sequences in chunks); the
+  // snippet network's first convolution fixes its frame count.
+  TORCH_CHECK(count >= 2 && (options_.pose_net != "sfmlearner" || count == frames_),
+              "pose network built for ", frames_, " frames, given ", count);
   const int64_t pairs = count - 1;
   PoseOutput out;
   std::vector<torch::Tensor> skips;

@@ -54,6 +54,7 @@ class PoseNetImpl : public torch::nn::Module {
  public:
   PoseNetImpl(const NetworkOptions& options, int frames);
   // frames: [B, F, 3, H, W] in [-1, 1]; `state` continues the LSTM (undefined: zeros).
+  // "idvo" accepts any F >= 2 (a sequence of pairs); "sfmlearner" exactly frames().
   PoseOutput forward(const torch::Tensor& frames, const LstmState& state = {});
   int frames() const { return frames_; }
 

@@ -65,6 +65,7 @@ void TrainOptions::ApplyPresets() {
     // SfMLearner (Zhou et al. 2017): its snippet pose network, L1 + smoothness +
     // explainability (the weights of its KITTI training), no SSIM, 3D, inertia or DHEM.
     network.pose_net = "sfmlearner";
+    window = 3;
     loss = LossOptions{};
     loss.w_inertia = 0.0;
     loss.inertia = false;
@@ -99,6 +100,9 @@ void TrainOptions::Check() const {
   if (network.pose_net == "sfmlearner" && loss.inertia && loss.w_inertia > 0.0)
     throw InputError("the inertia loss needs the pairwise pose network (--preset idvo)");
   if (iterations < 1) throw InputError("--iterations must be >= 1");
+  if (window != 0 && window < 2) throw InputError("--window must be >= 2 (or 0: the store's)");
+  if (!(val_fraction >= 0.0 && val_fraction < 1.0))
+    throw InputError("--val-fraction must be in [0, 1)");
   if (batch < 1) throw InputError("--batch must be >= 1");
   if (!(learning_rate > 0.0) || !std::isfinite(learning_rate))
     throw InputError("--lr must be a finite number > 0");
@@ -175,6 +179,8 @@ nlohmann::json ToJson(const TrainOptions& o) {
           {"size", o.size},
           {"network", ToJson(o.network)},
           {"loss", ToJson(o.loss)},
+          {"window", o.window},
+          {"val_fraction", o.val_fraction},
           {"iterations", o.iterations},
           {"batch", o.batch},
           {"learning_rate", o.learning_rate},

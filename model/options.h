@@ -60,6 +60,8 @@ struct TrainOptions {
   std::string size = "full";    // full | cpu | tiny: network width for the machine at hand
   NetworkOptions network;
   LossOptions loss;
+  int window = 0;             // frames per training window (0: the store's; sfmlearner: 3)
+  double val_fraction = 0.1;  // without --val-store: this share of the shots held out
   int64_t iterations = 200000;
   int batch = 16;
   double learning_rate = 2e-4;
@@ -77,8 +79,9 @@ struct TrainOptions {
   int64_t log_every = 10;           // iterations between progress lines / CSV rows
   bool carry_state = true;          // carry the LSTM state across consecutive windows
   bool augment = true;
-  bool resume = false;  // continue the run in run_dir where it stopped
-  bool force = false;   // replace an existing run_dir
+  bool resume = false;             // continue the run in run_dir where it stopped
+  bool force = false;              // replace an existing run_dir
+  int64_t fail_at_iteration = -1;  // tests only: the loss of this iteration is made NaN
 
   // Applies `preset` and `size` to network/loss (call before flags refine them).
   void ApplyPresets();

@@ -1,0 +1,51 @@
+#include "model/batch.h"
+
+#include "common/error.h"
+
+#include <thread>
+
+namespace idvo::model {
+
+torch::Tensor ImageToTensor(const cv::Mat& rgb) {
+  const cv::Mat contiguous = rgb.isContinuous() ? rgb : rgb.clone();
+  const torch::Tensor bytes =
+      torch::from_blob(const_cast<uint8_t*>(contiguous.ptr<uint8_t>()),
+                       {contiguous.rows, contiguous.cols, 3}, torch::kUInt8);
+  return bytes.permute({2, 0, 1}).to(torch::kFloat).div(127.5).sub(1.0);
+}
+
+Batch ToBatch(const std::vector<dataset::Sample>& samples, const torch::Device& device) {
+  std::vector<torch::Tensor> frames, intrinsics, steps;
+  for (const dataset::Sample& s : samples) {
+    std::vector<torch::Tensor> window;
+    for (const cv::Mat& f : s.frames) window.push_back(ImageToTensor(f));
+    frames.push_back(torch::stack(window));
+    torch::Tensor k = torch::empty({3, 3}, torch::kFloat);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) k[r][c] = static_cast<float>(s.intrinsics(r, c));
+    intrinsics.push_back(k);
+    std::vector<float> dt;
+    for (size_t i = 0; i + 1 < s.timestamps_s.size(); ++i)
+      dt.push_back(static_cast<float>(s.timestamps_s[i + 1] - s.timestamps_s[i]));
+    steps.push_back(torch::tensor(dt, torch::kFloat));
+  }
+  Batch b;
+  b.frames = torch::stack(frames).to(device);
+  b.intrinsics = torch::stack(intrinsics).to(device);
+  b.dt_s = torch::stack(steps).to(device);
+  return b;
+}
+
+torch::Device ResolveDevice(const std::string& device, int threads) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  torch::set_num_threads(threads > 0 ? threads : cores);
+  if (device == "cpu") return torch::kCPU;
+  if (device == "cuda") {
+    if (!torch::cuda::is_available())
+      throw InputError("--device cuda: no CUDA device is available to this LibTorch build");
+    return torch::kCUDA;
+  }
+  return torch::cuda::is_available() ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+}
+
+}  // namespace idvo::model

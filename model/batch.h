@@ -1,0 +1,26 @@
+#pragma once
+
+// Samples of the store (OpenCV images) to network tensors.
+
+#include "dataset/sampler.h"
+#include "model/objective.h"
+
+#include <opencv2/core.hpp>
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+namespace idvo::model {
+
+// CV_8UC3 RGB -> [3, H, W] float in [-1, 1] (SfMLearner's (x - 0.5) / 0.5).
+torch::Tensor ImageToTensor(const cv::Mat& rgb);
+
+// Windows of equal size -> a batch on `device` (frames, K, time steps).
+Batch ToBatch(const std::vector<dataset::Sample>& samples, const torch::Device& device);
+
+// "auto" (CUDA when this LibTorch build sees a GPU, else CPU), "cpu" or "cuda" (InputError
+// when unavailable); sets LibTorch's intra-op threads (0: every core).
+torch::Device ResolveDevice(const std::string& device, int threads);
+
+}  // namespace idvo::model

@@ -1,0 +1,140 @@
+#include "model/checkpoint.h"
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/version.h"
+#include "model/options.h"
+
+#include <filesystem>
+
+namespace idvo::model {
+
+namespace {
+
+torch::serialize::InputArchive OpenArchive(const std::string& path, const torch::Device& device) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, 0, "no such checkpoint file");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path, device);
+  } catch (const c10::Error&) {
+    throw InputError(path, 0, "not a LibTorch archive (expected an idvo checkpoint)");
+  }
+  return archive;
+}
+
+nlohmann::json RecordOf(torch::serialize::InputArchive& archive, const std::string& path) {
+  c10::IValue value;
+  if (!archive.try_read("record", value) || !value.isString())
+    throw InputError(path, 0, "has no idvo checkpoint record (not written by idvo train)");
+  nlohmann::json record;
+  try {
+    record = nlohmann::json::parse(value.toStringRef());
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(path, 0, "the checkpoint record is not valid JSON");
+  }
+  if (record.value("format", "") != kCheckpointFormat)
+    throw InputError(path, 0, "is not an idvo checkpoint (format field)");
+  if (record.value("format_version", 0) > kCheckpointVersion) {
+    throw InputError(
+        path, 0,
+        "checkpoint format version " + std::to_string(record.value("format_version", 0)) +
+            " is newer than this idvo reads (" + std::to_string(kCheckpointVersion) + ")");
+  }
+  return record;
+}
+
+void Restore(torch::serialize::InputArchive& archive, const char* key, torch::nn::Module& module,
+             const std::string& path) {
+  torch::serialize::InputArchive part;
+  if (!archive.try_read(key, part))
+    throw InputError(path, 0, std::string("has no ") + key + " network");
+  try {
+    module.load(part);
+  } catch (const c10::Error&) {
+    throw InputError(
+        path, 0,
+        std::string("the ") + key + " network does not match the options recorded with it");
+  }
+}
+
+}  // namespace
+
+void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* optimizer,
+                    const LstmState& lanes, nlohmann::json record) {
+  record["format"] = kCheckpointFormat;
+  record["format_version"] = kCheckpointVersion;
+  record["tool_version"] = kVersion;
+  record["network"] = ToJson(model.options);
+  record["frames"] = model.frames;
+  torch::serialize::OutputArchive archive;
+  torch::serialize::OutputArchive depth, pose;
+  model.depth->save(depth);
+  model.pose->save(pose);
+  archive.write("depth", depth);
+  archive.write("pose", pose);
+  if (optimizer != nullptr) {
+    torch::serialize::OutputArchive state;
+    optimizer->save(state);
+    archive.write("optimizer", state);
+  }
+  if (lanes.defined()) {
+    archive.write("lanes_h", lanes.h.detach().cpu());
+    archive.write("lanes_c", lanes.c.detach().cpu());
+  }
+  archive.write("record", c10::IValue(record.dump()));
+  StagedFile staged(path);
+  archive.save_to(staged.temporary());
+  staged.Commit();
+}
+
+nlohmann::json ReadCheckpointRecord(const std::string& path) {
+  torch::serialize::InputArchive archive = OpenArchive(path, torch::kCPU);
+  return RecordOf(archive, path);
+}
+
+Model LoadModel(const std::string& path, const torch::Device& device) {
+  torch::serialize::InputArchive archive = OpenArchive(path, device);
+  const nlohmann::json record = RecordOf(archive, path);
+  const NetworkOptions network = NetworkOptionsFromJson(record.at("network"), path);
+  Model model(network, record.at("frames").get<int>());
+  Restore(archive, "depth", *model.depth, path);
+  Restore(archive, "pose", *model.pose, path);
+  model.to(device);
+  return model;
+}
+
+void LoadCheckpointInto(const std::string& path, Model* model, torch::optim::Adam* optimizer,
+                        LstmState* lanes, const torch::Device& device) {
+  torch::serialize::InputArchive archive = OpenArchive(path, device);
+  RecordOf(archive, path);
+  Restore(archive, "depth", *model->depth, path);
+  Restore(archive, "pose", *model->pose, path);
+  if (optimizer != nullptr) {
+    torch::serialize::InputArchive state;
+    if (!archive.try_read("optimizer", state)) throw InputError(path, 0, "has no optimizer state");
+    optimizer->load(state);
+  }
+  if (lanes != nullptr) {
+    torch::Tensor h, c;
+    if (archive.try_read("lanes_h", h) && archive.try_read("lanes_c", c)) {
+      lanes->h = h.to(device);
+      lanes->c = c.to(device);
+    } else {
+      *lanes = LstmState{};
+    }
+  }
+}
+
+void LoadDepthInto(const std::string& path, Model* model, const torch::Device& device) {
+  torch::serialize::InputArchive archive = OpenArchive(path, device);
+  const nlohmann::json record = RecordOf(archive, path);
+  const NetworkOptions saved = NetworkOptionsFromJson(record.at("network"), path);
+  if (saved.width_divisor != model->options.width_divisor) {
+    throw InputError(path, 0,
+                     "its depth network has width divisor " + std::to_string(saved.width_divisor) +
+                         ", this run " + std::to_string(model->options.width_divisor));
+  }
+  Restore(archive, "depth", *model->depth, path);
+}
+
+}  // namespace idvo::model

@@ -1,0 +1,37 @@
+#pragma once
+
+// Checkpoints: one LibTorch archive holding both networks, the optimizer's state, the LSTM
+// state of the sampler's lanes and a JSON record (format, tool version, resolved options,
+// iteration, sampler state, input size), written atomically.
+
+#include "model/objective.h"
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include <string>
+
+namespace idvo::model {
+
+inline constexpr const char* kCheckpointFormat = "idvo.checkpoint";
+inline constexpr int kCheckpointVersion = 1;
+
+// Writes `path` through a temporary sibling. `optimizer` and `lanes` may be null/undefined.
+void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* optimizer,
+                    const LstmState& lanes, nlohmann::json record);
+
+// The JSON record of a checkpoint; throws InputError naming `path` when the file is not an
+// idvo checkpoint or of a newer version.
+nlohmann::json ReadCheckpointRecord(const std::string& path);
+
+// A model built from the record's network options and window, with the saved weights.
+Model LoadModel(const std::string& path, const torch::Device& device);
+
+// Restores the weights (and, when given, the optimizer and lane state) into `model`.
+void LoadCheckpointInto(const std::string& path, Model* model, torch::optim::Adam* optimizer,
+                        LstmState* lanes, const torch::Device& device);
+
+// Copies only the depth network of a checkpoint (`--init-depth`).
+void LoadDepthInto(const std::string& path, Model* model, const torch::Device& device);
+
+}  // namespace idvo::model

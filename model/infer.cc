@@ -1,0 +1,267 @@
+#include "model/infer.h"
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/log.h"
+#include "common/progress.h"
+#include "dataset/store.h"
+#include "evaluate/npy.h"
+#include "evaluate/trajectory_io.h"
+#include "ingest/kitti_dataset.h"
+#include "ingest/kitti_raw.h"
+#include "model/batch.h"
+#include "model/checkpoint.h"
+#include "model/odometry.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+namespace idvo::model {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct InputGeometry {
+  int width = 416;
+  int height = 128;
+  int crop_top = 0;
+  int crop_bottom = 0;
+};
+
+InputGeometry GeometryOf(const std::string& checkpoint) {
+  const nlohmann::json record = ReadCheckpointRecord(checkpoint);
+  InputGeometry g;
+  try {
+    const nlohmann::json& in = record.at("input");
+    g.width = in.at("width").get<int>();
+    g.height = in.at("height").get<int>();
+    g.crop_top = in.value("crop_top", 0);
+    g.crop_bottom = in.value("crop_bottom", 0);
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(checkpoint, 0, "the checkpoint does not record its input size");
+  }
+  return g;
+}
+
+// Reads an image as `idvo prepare` stores it: crop rows, area-resize, RGB.
+cv::Mat LoadAsStored(const std::string& path, const InputGeometry& g) {
+  const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+  if (bgr.empty()) throw InputError(path, 0, "cannot read the image (missing or not an image)");
+  if (bgr.rows <= g.crop_top + g.crop_bottom + 1)
+    throw InputError(path, 0, "is too small for the training crop");
+  cv::Mat resized, rgb;
+  cv::resize(bgr.rowRange(g.crop_top, bgr.rows - g.crop_bottom), resized,
+             cv::Size(g.width, g.height), 0, 0, cv::INTER_AREA);
+  cv::cvtColor(resized, rgb, cv::COLOR_BGR2RGB);
+  return rgb;
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::vector<PoseVector> Rows(const torch::Tensor& poses) {
+  const torch::Tensor c = poses.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  std::vector<PoseVector> rows(static_cast<size_t>(c.size(0)));
+  const double* p = c.data_ptr<double>();
+  for (size_t i = 0; i < rows.size(); ++i)
+    for (int k = 0; k < 6; ++k) rows[i][k] = p[i * 6 + k];
+  return rows;
+}
+
+// The snippet files and the full trajectory of one sequence from its steps k_from_(k+1)
+// (`windows`, when not empty, holds each snippet's own poses instead of chained steps).
+void WriteSequence(StagedDirectory* out, const std::string& sequence,
+                   const std::vector<double>& times, const std::vector<Pose>& steps,
+                   const std::vector<std::vector<Pose>>& windows, int snippet_window) {
+  evaluate::Trajectory full;
+  full.world_from_cam.push_back(Pose::Identity());
+  for (const Pose& step : steps) full.world_from_cam.push_back(full.world_from_cam.back() * step);
+  out->Write(sequence + ".txt", evaluate::FormatKitti(full));
+  const size_t n = full.size();
+  for (size_t f = 0; f + snippet_window <= n; ++f) {
+    evaluate::Trajectory snippet;
+    if (!windows.empty()) {
+      snippet.world_from_cam = windows[f];
+    } else {
+      snippet.world_from_cam.push_back(Pose::Identity());
+      for (int k = 0; k + 1 < snippet_window; ++k)
+        snippet.world_from_cam.push_back(snippet.world_from_cam.back() * steps[f + k]);
+    }
+    for (int k = 0; k < snippet_window; ++k) snippet.timestamps_s.push_back(times[f + k]);
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06zu.txt", f);
+    out->Write(sequence + "_snippets/" + name, evaluate::FormatTum(snippet));
+  }
+}
+
+}  // namespace
+
+InferSummary RunInferDepth(const InferDepthOptions& o) {
+  o.Check();
+  CheckOutputPath(o.output, o.force);
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<ingest::ImageRef> refs = ingest::ReadImageList(o.files);
+  if (refs.empty()) throw InputError(o.files, 0, "lists no image");
+  const torch::Device device = ResolveDevice(o.device, o.threads);
+  const InputGeometry g = GeometryOf(o.checkpoint);
+  Model model = LoadModel(o.checkpoint, device);
+  model.train(false);
+  torch::NoGradGuard no_grad;
+  std::vector<float> depths;
+  depths.reserve(refs.size() * static_cast<size_t>(g.width * g.height));
+  Progress progress("infer depth", refs.size(), "images");
+  for (size_t first = 0; first < refs.size(); first += static_cast<size_t>(o.batch)) {
+    std::vector<torch::Tensor> images;
+    for (size_t i = first; i < std::min(refs.size(), first + o.batch); ++i) {
+      const ingest::ImageRef& r = refs[i];
+      char frame[16];
+      std::snprintf(frame, sizeof(frame), "%010lld", static_cast<long long>(r.frame));
+      const std::string path =
+          (fs::path(o.data_root) / r.date / r.drive / ("image_0" + std::to_string(r.camera)) /
+           "data" / (std::string(frame) + ".png"))
+              .string();
+      images.push_back(ImageToTensor(LoadAsStored(path, g)));
+    }
+    const torch::Tensor disparity = model.depth->forward(torch::stack(images).to(device))[0];
+    const torch::Tensor depth = (1.0 / disparity).to(torch::kCPU, torch::kFloat).contiguous();
+    depths.insert(depths.end(), depth.data_ptr<float>(), depth.data_ptr<float>() + depth.numel());
+    progress.Advance(images.size());
+  }
+  progress.Finish();
+  evaluate::WriteNpyFloat(
+      o.output, {refs.size(), static_cast<size_t>(g.height), static_cast<size_t>(g.width)}, depths);
+  InferSummary s;
+  s.items = refs.size();
+  s.seconds = Seconds(start);
+  s.outputs = {o.output};
+  return s;
+}
+
+InferSummary RunInferPose(const InferPoseOptions& o) {
+  o.Check();
+  CheckOutputPath(o.output_dir, o.force);
+  const auto start = std::chrono::steady_clock::now();
+  const torch::Device device = ResolveDevice(o.device, o.threads);
+  const InputGeometry g = GeometryOf(o.checkpoint);
+  Model model = LoadModel(o.checkpoint, device);
+  model.train(false);
+  torch::NoGradGuard no_grad;
+  const std::string& net = model.options.pose_net;
+  const int frames = model.frames;
+  const std::vector<ingest::ShotSource> shots =
+      ingest::ListOdometryShots(o.odometry_root, o.sequences, {2});
+  StagedDirectory out(o.output_dir, o.force);
+  InferSummary s;
+  for (const ingest::ShotSource& shot : shots) {
+    const size_t n = shot.frames.size();
+    if (n < static_cast<size_t>(std::max(frames, o.snippet_window)))
+      throw InputError(o.odometry_root, 0, "sequence " + shot.drive + " is shorter than a window");
+    std::vector<torch::Tensor> images;
+    std::vector<double> times;
+    Progress progress("infer pose " + shot.drive, n, "frames");
+    for (const auto& f : shot.frames) {
+      images.push_back(ImageToTensor(LoadAsStored(f.image_path, g)));
+      times.push_back(f.timestamp_s);
+      progress.Advance();
+    }
+    progress.Finish();
+    const torch::Tensor all = torch::stack(images);  // [N, 3, H, W]
+    std::vector<Pose> steps(n - 1);
+    std::vector<std::vector<Pose>> windows;
+    if (net == "sfmlearner") {
+      // Each step k_from_(k+1) from the window centred nearest to k+1 that holds both frames:
+      // its outputs are source_from_target, so target_from_i = inv(out[i]) (identity for the
+      // target) and k_from_(k+1) = inv(target_from_k) target_from_(k+1).
+      const int target = frames / 2;
+      const size_t lowest = static_cast<size_t>(target);
+      const size_t highest = n - static_cast<size_t>(frames - target);
+      auto target_from = [&](const std::vector<PoseVector>& out, size_t centre, size_t i) {
+        if (i == centre) return Pose(Pose::Identity());
+        const size_t position = i + target - centre;  // in the window
+        const size_t index = position < static_cast<size_t>(target) ? position : position - 1;
+        return InverseRigid(PoseFromVector(out[index]));
+      };
+      size_t cached_centre = n;
+      std::vector<PoseVector> cached;
+      for (size_t k = 0; k + 1 < n; ++k) {
+        const size_t centre = std::clamp(k + 1, lowest, highest);
+        if (centre != cached_centre) {
+          const torch::Tensor window = all.slice(0, static_cast<int64_t>(centre - target),
+                                                 static_cast<int64_t>(centre - target + frames));
+          cached = Rows(model.pose->forward(window.unsqueeze(0).to(device)).poses[0]);
+          cached_centre = centre;
+        }
+        steps[k] =
+            InverseRigid(target_from(cached, centre, k)) * target_from(cached, centre, k + 1);
+      }
+    } else {
+      // The full trajectory: pairs in chunks of the training window, the LSTM state carried.
+      LstmState state;
+      for (size_t first = 0; first + 1 < n; first += static_cast<size_t>(frames - 1)) {
+        const size_t last = std::min(n - 1, first + static_cast<size_t>(frames - 1));
+        const torch::Tensor window =
+            all.slice(0, static_cast<int64_t>(first), static_cast<int64_t>(last) + 1)
+                .unsqueeze(0)
+                .to(device);
+        const PoseOutput p = model.pose->forward(window, state);
+        state = p.state;
+        const std::vector<PoseVector> rows = Rows(p.poses[0]);
+        for (size_t k = 0; k < rows.size(); ++k) steps[first + k] = PoseFromVector(rows[k]);
+      }
+      // Snippets: the RCNN on each window from a fresh state.
+      Progress snippets("snippets " + shot.drive, n - o.snippet_window + 1, "windows");
+      for (size_t f = 0; f + o.snippet_window <= n; ++f) {
+        const torch::Tensor window =
+            all.slice(0, static_cast<int64_t>(f), static_cast<int64_t>(f) + o.snippet_window)
+                .unsqueeze(0)
+                .to(device);
+        windows.push_back(WindowTrajectory(net, Rows(model.pose->forward(window).poses[0])));
+        snippets.Advance();
+      }
+      snippets.Finish();
+    }
+    WriteSequence(&out, shot.drive, times, steps, windows, o.snippet_window);
+    s.items += n;
+    s.outputs.push_back((fs::path(o.output_dir) / (shot.drive + ".txt")).string());
+  }
+  out.Commit();
+  s.seconds = Seconds(start);
+  return s;
+}
+
+InferSummary RunMeanOdometry(const MeanOdometryOptions& o) {
+  o.Check();
+  CheckOutputPath(o.output_dir, o.force);
+  const auto start = std::chrono::steady_clock::now();
+  const dataset::SnippetStore store(o.store);
+  std::vector<uint32_t> shots;
+  for (uint32_t i = 0; i < store.shots().size(); ++i) shots.push_back(i);
+  const Pose mean = MeanRelativeMotion(store, shots);
+  const std::vector<ingest::ShotSource> sequences =
+      ingest::ListOdometryShots(o.odometry_root, o.sequences, {2});
+  StagedDirectory out(o.output_dir, o.force);
+  InferSummary s;
+  for (const ingest::ShotSource& shot : sequences) {
+    const size_t n = shot.frames.size();
+    if (n < static_cast<size_t>(o.snippet_window))
+      throw InputError(o.odometry_root, 0, "sequence " + shot.drive + " is shorter than a window");
+    std::vector<double> times;
+    for (const auto& f : shot.frames) times.push_back(f.timestamp_s);
+    WriteSequence(&out, shot.drive, times, std::vector<Pose>(n - 1, mean), {}, o.snippet_window);
+    s.items += n;
+    s.outputs.push_back((fs::path(o.output_dir) / (shot.drive + ".txt")).string());
+  }
+  out.Commit();
+  s.seconds = Seconds(start);
+  return s;
+}
+
+}  // namespace idvo::model

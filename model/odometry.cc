@@ -1,0 +1,79 @@
+#include "model/odometry.h"
+
+#include "common/error.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+namespace idvo::model {
+
+Pose PoseFromVector(const PoseVector& v) {
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()))
+                                .toRotationMatrix();
+  return MakePose(r, Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
+PoseVector VectorFromPose(const Pose& pose) {
+  const Eigen::Matrix3d r = pose.topLeftCorner<3, 3>();
+  // R = Rx Ry Rz: r02 = sin(ry); r12 = -sin(rx) cos(ry), r22 = cos(rx) cos(ry);
+  // r01 = -cos(ry) sin(rz), r00 = cos(ry) cos(rz).
+  const double ry = std::asin(std::clamp(r(0, 2), -1.0, 1.0));
+  const double rx = std::atan2(-r(1, 2), r(2, 2));
+  const double rz = std::atan2(-r(0, 1), r(0, 0));
+  return {pose(0, 3), pose(1, 3), pose(2, 3), rx, ry, rz};
+}
+
+std::vector<Pose> WindowTrajectory(const std::string& pose_net,
+                                   const std::vector<PoseVector>& outputs) {
+  const size_t frames = outputs.size() + 1;
+  std::vector<Pose> first_from_cam(frames, Pose::Identity());
+  if (pose_net == "sfmlearner") {
+    const size_t target = frames / 2;
+    std::vector<Pose> target_from_cam(frames, Pose::Identity());
+    size_t next = 0;
+    for (size_t i = 0; i < frames; ++i) {
+      if (i == target) continue;
+      target_from_cam[i] = InverseRigid(PoseFromVector(outputs[next++]));
+    }
+    const Pose first_from_target = InverseRigid(target_from_cam[0]);
+    for (size_t i = 0; i < frames; ++i) first_from_cam[i] = first_from_target * target_from_cam[i];
+  } else {
+    for (size_t k = 0; k + 1 < frames; ++k)
+      first_from_cam[k + 1] = first_from_cam[k] * PoseFromVector(outputs[k]);
+  }
+  return first_from_cam;
+}
+
+Pose MeanRelativeMotion(const dataset::SnippetStore& store, const std::vector<uint32_t>& shots) {
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
+  size_t count = 0;
+  for (uint32_t s : shots) {
+    const dataset::ShotInfo& shot = store.shots().at(s);
+    if (shot.poses.empty()) {
+      throw InputError(store.path(), 0,
+                       "shot " + shot.name +
+                           " has no ground-truth poses (the mean-odometry "
+                           "baseline needs them)");
+    }
+    for (size_t i = 0; i + 1 < shot.poses.size(); ++i) {
+      const Pose step = InverseRigid(shot.poses[i]) * shot.poses[i + 1];
+      translation += step.topRightCorner<3, 1>();
+      rotation += RotationLog(step.topLeftCorner<3, 3>());
+      ++count;
+    }
+  }
+  if (count == 0) throw InputError(store.path(), 0, "has no pair of consecutive frames");
+  translation /= static_cast<double>(count);
+  rotation /= static_cast<double>(count);
+  const double angle = rotation.norm();
+  const Eigen::Matrix3d r = angle > 0
+                                ? Eigen::AngleAxisd(angle, rotation / angle).toRotationMatrix()
+                                : Eigen::Matrix3d::Identity();
+  return MakePose(r, translation);
+}
+
+}  // namespace idvo::model

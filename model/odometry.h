@@ -1,0 +1,34 @@
+#pragma once
+
+// Turning pose-network outputs into trajectories, and the "Mean Odom." baseline. Torch-free.
+
+#include "common/geometry.h"
+#include "dataset/store.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace idvo::model {
+
+using PoseVector = std::array<double, 6>;  // tx, ty, tz, rx, ry, rz (R = Rx Ry Rz)
+
+// The transform of a 6-DoF vector (the convention of model/warp.h PoseVectorToMatrix).
+Pose PoseFromVector(const PoseVector& v);
+// Its inverse map: translation and the Rx Ry Rz Euler angles of a rotation.
+PoseVector VectorFromPose(const Pose& pose);
+
+// The poses of a window's frames in its first frame (first_from_cam, frame 0 = identity) from
+// the network's outputs: "idvo" gives prev_from_curr of each adjacent pair (chained);
+// "sfmlearner" gives source_from_target for every frame but the middle one (inverted and
+// re-expressed in frame 0).
+std::vector<Pose> WindowTrajectory(const std::string& pose_net,
+                                   const std::vector<PoseVector>& outputs);
+
+// The mean motion between consecutive frames of the given shots' ground truth
+// (cam_k_from_cam_k+1): mean translation and the rotation of the mean rotation vector. The
+// "Mean Odom." row of SfMLearner's table predicts every step as this motion. Throws
+// InputError when the store holds no ground-truth poses.
+Pose MeanRelativeMotion(const dataset::SnippetStore& store, const std::vector<uint32_t>& shots);
+
+}  // namespace idvo::model

@@ -1,0 +1,477 @@
+#include "model/trainer.h"
+
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/log.h"
+#include "common/text_parse.h"
+#include "common/version.h"
+#include "dataset/sampler.h"
+#include "dataset/store.h"
+#include "evaluate/snippet_ate.h"
+#include "model/batch.h"
+#include "model/checkpoint.h"
+#include "model/objective.h"
+#include "model/odometry.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <limits>
+#include <sstream>
+
+namespace idvo::model {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_stop_signal{0};
+
+extern "C" void OnStopSignal(int signal) { g_stop_signal = signal; }
+
+// SIGINT/SIGTERM ask the loop to write a checkpoint and stop; the previous handlers come back
+// when training ends.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    previous_int_ = std::signal(SIGINT, OnStopSignal);
+    previous_term_ = std::signal(SIGTERM, OnStopSignal);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, previous_int_);
+    std::signal(SIGTERM, previous_term_);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  bool requested() const { return g_stop_signal != 0; }
+
+ private:
+  void (*previous_int_)(int) = SIG_DFL;
+  void (*previous_term_)(int) = SIG_DFL;
+};
+
+struct WindowRef {
+  uint32_t shot = 0;
+  uint32_t start = 0;
+};
+
+// Held-out shots spread evenly over the store (deterministic).
+std::vector<uint32_t> SpreadShots(size_t count, size_t held) {
+  std::vector<uint32_t> out;
+  for (size_t j = 0; j < held; ++j) {
+    const auto index = static_cast<uint32_t>((j * count) / held + count / (2 * held));
+    if (out.empty() || out.back() != index) out.push_back(std::min<uint32_t>(index, count - 1));
+  }
+  return out;
+}
+
+// Windows of the validation shots, stepping window-1 frames as the sampler does, spread
+// evenly when there are more than `limit`.
+std::vector<WindowRef> ValidationWindows(const dataset::SnippetStore& store,
+                                         const std::vector<uint32_t>& shots, int window,
+                                         int limit) {
+  std::vector<WindowRef> all;
+  for (uint32_t s : shots) {
+    const size_t n = store.shots()[s].size();
+    for (size_t start = 0; start + window <= n; start += window - 1)
+      all.push_back({s, static_cast<uint32_t>(start)});
+  }
+  if (all.size() <= static_cast<size_t>(limit)) return all;
+  std::vector<WindowRef> chosen;
+  for (int i = 0; i < limit; ++i)
+    chosen.push_back(all[(static_cast<size_t>(i) * all.size()) / limit]);
+  return chosen;
+}
+
+dataset::Sample LoadWindow(const dataset::SnippetStore& store, const WindowRef& ref, int window) {
+  const dataset::ShotInfo& info = store.shots()[ref.shot];
+  dataset::Sample s;
+  s.shot = ref.shot;
+  s.start = ref.start;
+  s.intrinsics = info.meta.intrinsics;
+  for (int i = 0; i < window; ++i) {
+    s.frames.push_back(store.ReadFrame(ref.shot, ref.start + i));
+    s.timestamps_s.push_back(info.timestamps_s[ref.start + i]);
+    if (!info.poses.empty()) s.poses.push_back(info.poses[ref.start + i]);
+  }
+  return s;
+}
+
+std::vector<PoseVector> Rows(const torch::Tensor& poses) {
+  const torch::Tensor c = poses.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  std::vector<PoseVector> rows(static_cast<size_t>(c.size(0)));
+  const double* p = c.data_ptr<double>();
+  for (size_t i = 0; i < rows.size(); ++i)
+    for (int k = 0; k < 6; ++k) rows[i][k] = p[i * 6 + k];
+  return rows;
+}
+
+std::vector<Eigen::Vector3d> Positions(const std::vector<Pose>& first_from_cam) {
+  std::vector<Eigen::Vector3d> out;
+  for (const Pose& p : first_from_cam) out.push_back(p.topRightCorner<3, 1>());
+  return out;
+}
+
+void MeanStd(const std::vector<double>& v, double* mean, double* std_dev) {
+  if (v.empty()) {
+    *mean = *std_dev = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  double sum = 0, sq = 0;
+  for (double x : v) sum += x;
+  *mean = sum / static_cast<double>(v.size());
+  for (double x : v) sq += (x - *mean) * (x - *mean);
+  *std_dev = std::sqrt(sq / static_cast<double>(v.size()));
+}
+
+ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
+                          const std::vector<WindowRef>& windows, int window,
+                          const LossOptions& loss, int batch, const torch::Device& device,
+                          const Pose* mean_motion) {
+  ValidationRecord record;
+  model.train(false);
+  torch::NoGradGuard no_grad;
+  std::vector<double> ates, baseline;
+  double loss_sum = 0.0;
+  for (size_t first = 0; first < windows.size(); first += static_cast<size_t>(batch)) {
+    std::vector<dataset::Sample> samples;
+    for (size_t i = first; i < std::min(windows.size(), first + batch); ++i)
+      samples.push_back(LoadWindow(store, windows[i], window));
+    const Batch b = ToBatch(samples, device);
+    const Objective obj = ComputeObjective(model, b, loss, /*warmup=*/false);
+    loss_sum += obj.total.item<double>() * static_cast<double>(samples.size());
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const dataset::Sample& s = samples[i];
+      if (s.poses.empty()) continue;
+      std::vector<Pose> gt;
+      for (const Pose& p : s.poses) gt.push_back(InverseRigid(s.poses[0]) * p);
+      const std::vector<Pose> pred =
+          WindowTrajectory(model.options.pose_net, Rows(obj.pose.poses[static_cast<int64_t>(i)]));
+      ates.push_back(evaluate::SnippetAte(Positions(gt), Positions(pred)));
+      if (mean_motion != nullptr) {
+        std::vector<Pose> constant(1, Pose::Identity());
+        for (int k = 1; k < window; ++k) constant.push_back(constant.back() * *mean_motion);
+        baseline.push_back(evaluate::SnippetAte(Positions(gt), Positions(constant)));
+      }
+    }
+  }
+  model.train(true);
+  record.windows = windows.size();
+  record.loss = windows.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                : loss_sum / static_cast<double>(windows.size());
+  double unused = 0;
+  MeanStd(ates, &record.ate, &record.ate_std);
+  MeanStd(baseline, &record.baseline_ate, &unused);
+  return record;
+}
+
+std::string CsvNumber(double v) {
+  std::string s;
+  AppendCsv(&s, v, ',');
+  s.pop_back();
+  return s;
+}
+
+// Keeps the header and the rows of iterations <= `iteration` (a resumed run rewrites what
+// came after its checkpoint).
+void TruncateLog(const std::string& path, int64_t iteration) {
+  if (!fs::exists(path)) return;
+  std::istringstream in(ReadTextFile(path));
+  std::string line, kept;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header || std::stoll(line.substr(0, line.find(','))) <= iteration) kept += line + "\n";
+    header = false;
+  }
+  WriteFileAtomic(path, kept);
+}
+
+TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOptions& now,
+                                    const std::string& source) {
+  TrainOptions o = now;  // iterations, device, threads, logging and run folder from now
+  try {
+    o.store = saved.at("store").get<std::string>();
+    o.val_store = saved.at("val_store").get<std::string>();
+    o.preset = saved.at("preset").get<std::string>();
+    o.size = saved.at("size").get<std::string>();
+    o.window = saved.at("window").get<int>();
+    o.val_fraction = saved.at("val_fraction").get<double>();
+    o.batch = saved.at("batch").get<int>();
+    o.learning_rate = saved.at("learning_rate").get<double>();
+    o.beta1 = saved.at("beta1").get<double>();
+    o.beta2 = saved.at("beta2").get<double>();
+    o.seed = saved.at("seed").get<uint64_t>();
+    o.warmup_iterations = saved.at("warmup_iterations").get<int64_t>();
+    o.validate_every = saved.at("validate_every").get<int64_t>();
+    o.validation_windows = saved.at("validation_windows").get<int>();
+    o.carry_state = saved.at("carry_state").get<bool>();
+    o.augment = saved.at("augment").get<bool>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(
+        source, 0, std::string("the recorded training options are incomplete (") + e.what() + ")");
+  }
+  o.network = NetworkOptionsFromJson(saved.at("network"), source);
+  o.loss = LossOptionsFromJson(saved.at("loss"), source);
+  return o;
+}
+
+std::string FormatDuration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const auto s = static_cast<int64_t>(std::lround(seconds));
+  std::ostringstream out;
+  if (s >= 3600) out << s / 3600 << "h";
+  if (s >= 60) out << (s / 60) % 60 << "m";
+  out << s % 60 << "s";
+  return out.str();
+}
+
+}  // namespace
+
+TrainSummary RunTrain(const TrainOptions& requested) {
+  requested.Check();
+  const fs::path run(requested.run_dir);
+  const std::string last_path = (run / "checkpoints" / "last.pt").string();
+  const std::string best_path = (run / "checkpoints" / "best.pt").string();
+  TrainOptions o = requested;
+  nlohmann::json resume_record;
+  if (requested.resume) {
+    if (!fs::exists(last_path))
+      throw InputError(last_path, 0, "no checkpoint to resume from (--resume needs a run folder)");
+    resume_record = ReadCheckpointRecord(last_path);
+    o = TrainOptionsFromRecord(resume_record.at("options"), requested, last_path);
+    o.resume = true;
+    LogInfo("resuming " + run.string() + " at iteration " +
+            std::to_string(resume_record.at("iteration").get<int64_t>()) +
+            " with its recorded options (only --iterations, --device, --threads and logging "
+            "flags apply)");
+  } else {
+    if (fs::exists(run) && !requested.force) {
+      throw InputError(run.string(), 0,
+                       "already exists (use --resume to continue it, or --force to replace it)");
+    }
+    if (fs::exists(run)) fs::remove_all(run);
+  }
+
+  dataset::SnippetStore store(o.store);
+  const int window = o.window > 0 ? o.window : store.window();
+  const torch::Device device = ResolveDevice(o.device, o.threads);
+  torch::manual_seed(o.seed);
+
+  // Shots for training and for validation.
+  std::vector<uint32_t> train_shots, val_shots;
+  std::unique_ptr<dataset::SnippetStore> val_store_holder;
+  for (uint32_t i = 0; i < store.shots().size(); ++i) train_shots.push_back(i);
+  if (o.val_store.empty() && o.val_fraction > 0.0 && train_shots.size() >= 2) {
+    const size_t held = std::max<size_t>(
+        1,
+        static_cast<size_t>(std::lround(o.val_fraction * static_cast<double>(train_shots.size()))));
+    val_shots = SpreadShots(train_shots.size(), std::min(held, train_shots.size() - 1));
+    std::vector<uint32_t> rest;
+    for (uint32_t s : train_shots)
+      if (std::find(val_shots.begin(), val_shots.end(), s) == val_shots.end()) rest.push_back(s);
+    train_shots = rest;
+  }
+  if (!o.val_store.empty()) {
+    val_store_holder = std::make_unique<dataset::SnippetStore>(o.val_store);
+    for (uint32_t i = 0; i < val_store_holder->shots().size(); ++i) val_shots.push_back(i);
+  }
+  const dataset::SnippetStore& val_store = val_store_holder ? *val_store_holder : store;
+  const std::vector<WindowRef> val_windows =
+      ValidationWindows(val_store, val_shots, window, o.validation_windows);
+  bool has_truth = !store.shots().empty();
+  for (uint32_t s : train_shots) has_truth = has_truth && !store.shots()[s].poses.empty();
+  Pose mean_motion = Pose::Identity();
+  if (has_truth) mean_motion = MeanRelativeMotion(store, train_shots);
+
+  Model model(o.network, window);
+  if (!o.init_depth.empty() && !o.resume) LoadDepthInto(o.init_depth, &model, torch::kCPU);
+  model.to(device);
+  model.train(true);
+  torch::optim::Adam optimizer(
+      model.parameters(), torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2}));
+  dataset::SamplerOptions sampler_options;
+  sampler_options.batch = o.batch;
+  sampler_options.window = window;
+  sampler_options.seed = o.seed;
+  sampler_options.augment.enabled = o.augment;
+  sampler_options.shots = train_shots;
+  dataset::ShotSampler sampler(store, sampler_options);
+
+  TrainSummary summary;
+  int64_t iteration = 0;
+  LstmState lanes;
+  double best = std::numeric_limits<double>::infinity();
+  if (o.resume) {
+    LoadCheckpointInto(last_path, &model, &optimizer, &lanes, device);
+    iteration = resume_record.at("iteration").get<int64_t>();
+    sampler.RestoreState(resume_record.at("sampler"), last_path);
+    best = resume_record.value("best_metric", std::numeric_limits<double>::infinity());
+    summary.first_iteration = iteration;
+    TruncateLog((run / "log.csv").string(), iteration);
+    TruncateLog((run / "validation.csv").string(), iteration);
+  }
+  fs::create_directories(run / "checkpoints");
+  nlohmann::json resolved = ToJson(o);
+  resolved["store_window"] = store.window();
+  resolved["window_used"] = window;
+  resolved["train_shots"] = train_shots.size();
+  resolved["val_shots"] = val_shots.size();
+  resolved["device_used"] = device.str();
+  resolved["threads_used"] = torch::get_num_threads();
+  resolved["tool_version"] = kVersion;
+  WriteFileAtomic((run / "options.json").string(), resolved.dump(2) + "\n");
+
+  const nlohmann::json& store_options = store.options();
+  const nlohmann::json input = {{"width", store.width()},
+                                {"height", store.height()},
+                                {"crop_top", store_options.value("crop_top", 0)},
+                                {"crop_bottom", store_options.value("crop_bottom", 0)},
+                                {"store", o.store}};
+  auto record_for = [&](int64_t at, const nlohmann::json& sampler_state) {
+    nlohmann::json r;
+    r["iteration"] = at;
+    r["options"] = ToJson(o);
+    r["sampler"] = sampler_state;
+    r["input"] = input;
+    if (std::isfinite(best)) r["best_metric"] = best;
+    return r;
+  };
+
+  const std::vector<std::string>& names = LossTermNames();
+  const std::string log_path = (run / "log.csv").string();
+  const std::string val_path = (run / "validation.csv").string();
+  const bool new_log = !fs::exists(log_path);
+  std::ofstream log(log_path, std::ios::app);
+  if (new_log) {
+    log << "iteration,elapsed_s,total";
+    for (const auto& n : names) log << "," << n;
+    log << ",iterations_per_s\n";
+  }
+  const bool new_val = !fs::exists(val_path);
+  std::ofstream val_log(val_path, std::ios::app);
+  if (new_val) val_log << "iteration,loss,snippet_ate,snippet_ate_std,mean_odometry_ate,windows\n";
+
+  // The loader runs one batch ahead on its own thread; the sampler state saved with a
+  // checkpoint is the one before that look-ahead.
+  auto fetch = [&sampler, &device]() {
+    std::vector<dataset::Sample> samples = sampler.NextBatch();
+    std::vector<bool> continues;
+    for (const auto& s : samples) continues.push_back(s.continues);
+    return std::make_pair(ToBatch(samples, device), continues);
+  };
+  nlohmann::json sampler_state = sampler.SaveState();
+  std::future<std::pair<Batch, std::vector<bool>>> next = std::async(std::launch::async, fetch);
+
+  StopSignals signals;
+  const auto start = std::chrono::steady_clock::now();
+  const int64_t first = iteration;
+  auto save_last = [&]() {
+    SaveCheckpoint(last_path, model, &optimizer, lanes, record_for(iteration, sampler_state));
+    summary.last_checkpoint = last_path;
+  };
+  while (iteration < o.iterations) {
+    auto [batch, continues] = next.get();
+    const nlohmann::json state_after_batch = sampler.SaveState();
+    next = std::async(std::launch::async, fetch);
+
+    const bool warmup = iteration < o.warmup_iterations;
+    LstmState state;
+    if (o.carry_state && lanes.defined()) {
+      std::vector<float> keep;
+      for (bool c : continues) keep.push_back(c ? 1.0f : 0.0f);
+      const torch::Tensor mask = torch::tensor(keep).to(device).view({1, -1, 1});
+      state.h = lanes.h.detach() * mask;
+      state.c = lanes.c.detach() * mask;
+    }
+    Objective obj = ComputeObjective(model, batch, o.loss, warmup, state);
+    double total = obj.total.item<double>();
+    if (iteration + 1 == o.fail_at_iteration) total = std::numeric_limits<double>::quiet_NaN();
+    if (!std::isfinite(total)) {
+      std::string terms;
+      for (size_t i = 0; i < names.size(); ++i)
+        terms += " " + names[i] + "=" + FormatNumber(obj.terms[i].item<double>(), 4);
+      next.wait();
+      throw InputError(
+          "training diverged at iteration " + std::to_string(iteration + 1) + ": the loss is " +
+          FormatNumber(total) + " (" + terms.substr(1) + "); stopped, the last good checkpoint " +
+          (fs::exists(last_path) ? "is " + last_path : std::string("was never written")) +
+          " (lower --lr, or --resume from it)");
+    }
+    optimizer.zero_grad();
+    obj.total.backward();
+    optimizer.step();
+    if (obj.pose.state.defined()) lanes = {obj.pose.state.h.detach(), obj.pose.state.c.detach()};
+    ++iteration;
+    sampler_state = state_after_batch;
+    summary.last_loss = total;
+
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = static_cast<double>(iteration - first) / std::max(elapsed, 1e-9);
+    log << iteration << "," << CsvNumber(elapsed) << "," << CsvNumber(total);
+    for (const auto& t : obj.terms) log << "," << CsvNumber(t.item<double>());
+    log << "," << CsvNumber(rate) << "\n";
+    if (iteration % o.log_every == 0 || iteration == o.iterations) {
+      log.flush();
+      std::string line = "iter " + std::to_string(iteration) + "/" + std::to_string(o.iterations) +
+                         (warmup ? " (warm-up)" : "") + "  loss " + FormatNumber(total, 4);
+      for (size_t i = 0; i < names.size(); ++i)
+        line += "  " + names[i] + " " + FormatNumber(obj.terms[i].item<double>(), 3);
+      line += "  " + FormatNumber(rate, 3) + " it/s  ETA " +
+              FormatDuration(static_cast<double>(o.iterations - iteration) / rate);
+      LogInfo(line);
+    }
+
+    const bool stop = signals.requested();
+    if (o.validate_every > 0 && !val_windows.empty() &&
+        (iteration % o.validate_every == 0 || iteration == o.iterations)) {
+      ValidationRecord v = Validate(model, val_store, val_windows, window, o.loss, o.batch, device,
+                                    has_truth ? &mean_motion : nullptr);
+      v.iteration = iteration;
+      summary.validations.push_back(v);
+      val_log << iteration << "," << CsvNumber(v.loss) << "," << CsvNumber(v.ate) << ","
+              << CsvNumber(v.ate_std) << "," << CsvNumber(v.baseline_ate) << "," << v.windows
+              << "\n";
+      val_log.flush();
+      LogInfo("validation at " + std::to_string(iteration) + ": loss " + FormatNumber(v.loss, 4) +
+              ", snippet ATE " + FormatNumber(v.ate, 4) + " (mean odometry " +
+              FormatNumber(v.baseline_ate, 4) + ") on " + std::to_string(v.windows) + " windows");
+      const double metric = std::isfinite(v.ate) ? v.ate : v.loss;
+      if (metric < best) {
+        best = metric;
+        SaveCheckpoint(best_path, model, nullptr, {}, record_for(iteration, sampler_state));
+        summary.best_checkpoint = best_path;
+      }
+    }
+    if ((o.checkpoint_every > 0 && iteration % o.checkpoint_every == 0) ||
+        iteration == o.iterations || stop) {
+      save_last();
+    }
+    if (stop) {
+      summary.interrupted = true;
+      LogInfo("stopped by signal " + std::to_string(g_stop_signal.load()) + " at iteration " +
+              std::to_string(iteration) + "; checkpoint " + last_path +
+              " (continue with --resume)");
+      break;
+    }
+  }
+  next.wait();
+  log.flush();
+  summary.iterations = iteration;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.iterations_per_s =
+      static_cast<double>(iteration - first) / std::max(summary.seconds, 1e-9);
+  if (summary.last_checkpoint.empty() && fs::exists(last_path)) summary.last_checkpoint = last_path;
+  if (fs::exists(best_path)) summary.best_checkpoint = best_path;
+  return summary;
+}
+
+}  // namespace idvo::model
