@@ -99,7 +99,7 @@ void TrainOptions::Check() const {
   loss.Check();
   if (network.pose_net == "sfmlearner" && loss.inertia && loss.w_inertia > 0.0)
     throw InputError("the inertia loss needs the pairwise pose network (--preset idvo)");
-  if (iterations < 1) throw InputError("--iterations must be >= 1");
+  if (iterations < 0) throw InputError("--iterations must be >= 0 (0: save the initial weights)");
   if (window != 0 && window < 2) throw InputError("--window must be >= 2 (or 0: the store's)");
   if (!(val_fraction >= 0.0 && val_fraction < 1.0))
     throw InputError("--val-fraction must be in [0, 1)");

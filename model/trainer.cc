@@ -464,6 +464,7 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     }
   }
   next.wait();
+  if (o.iterations == 0 && !o.resume) save_last();  // the untrained network, for baselines
   log.flush();
   summary.iterations = iteration;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
