@@ -16,3 +16,8 @@ if(TARGET benchmark::benchmark)
   target_link_libraries(idvo_bench_store PRIVATE idvo_build_settings idvo::synth benchmark::benchmark
                         opencv_imgcodecs opencv_imgproc HDF5::HDF5)
 endif()
+if(TARGET idvo_model)
+  add_executable(idvo_bench_train_step train_step_bench.cc)
+  target_link_libraries(idvo_bench_train_step PRIVATE idvo_build_settings idvo::model ${TORCH_LIBRARIES})
+  target_precompile_headers(idvo_bench_train_step PRIVATE <torch/torch.h>)
+endif()

@@ -173,6 +173,8 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select) {
   d->add_option("--data", depth->data_root, "KITTI raw root the list refers to")->required();
   d->add_option("--files", depth->files, "Image list (test_files_eigen.txt format)")->required();
   d->add_option("--out", depth->output, "The .npy to write (N x H x W float32 depth)")->required();
+  d->add_option("--constant", depth->constant_m,
+                 "Baseline: every pixel at this depth (m) instead of the network's prediction");
   d->add_option("--device", depth->device, "auto, cpu or cuda")->capture_default_str();
   d->add_option("--threads", depth->threads, "Intra-op threads (0: every core)");
   d->add_option("--batch", depth->batch, "Images per forward pass")->capture_default_str();
@@ -193,7 +195,7 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select) {
   p->add_option("--odometry", pose->odometry_root, "KITTI odometry root (sequences/NN/image_2)")
       ->required();
   p->add_option("--sequences", pose->sequences, "Sequences")->delimiter(',')->capture_default_str();
-  p->add_option("--out", pose->output_dir, "Output folder: NN.txt and NN_snippets/")->required();
+  p->add_option("--out", pose->output_dir, "Output folder: NN.txt and snippets/NN/")->required();
   p->add_option("--snippet-window", pose->snippet_window, "Frames per snippet file")
       ->capture_default_str();
   p->add_option("--device", pose->device, "auto, cpu or cuda")->capture_default_str();
@@ -215,7 +217,7 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select) {
   m->add_option("--odometry", mean->odometry_root, "KITTI odometry root of the sequences")
       ->required();
   m->add_option("--sequences", mean->sequences, "Sequences")->delimiter(',')->capture_default_str();
-  m->add_option("--out", mean->output_dir, "Output folder: NN.txt and NN_snippets/")->required();
+  m->add_option("--out", mean->output_dir, "Output folder: NN.txt and snippets/NN/")->required();
   m->add_option("--snippet-window", mean->snippet_window, "Frames per snippet file")
       ->capture_default_str();
   m->add_flag("--force", mean->force, "Replace an existing output folder");

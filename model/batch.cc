@@ -36,6 +36,15 @@ Batch ToBatch(const std::vector<dataset::Sample>& samples, const torch::Device& 
   return b;
 }
 
+std::vector<PoseVector> PoseRows(const torch::Tensor& poses) {
+  const torch::Tensor c = poses.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  std::vector<PoseVector> rows(static_cast<size_t>(c.size(0)));
+  const double* p = c.data_ptr<double>();
+  for (size_t i = 0; i < rows.size(); ++i)
+    for (int k = 0; k < 6; ++k) rows[i][k] = p[i * 6 + k];
+  return rows;
+}
+
 torch::Device ResolveDevice(const std::string& device, int threads) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   torch::set_num_threads(threads > 0 ? threads : cores);

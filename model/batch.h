@@ -4,6 +4,7 @@
 
 #include "dataset/sampler.h"
 #include "model/objective.h"
+#include "model/odometry.h"
 
 #include <opencv2/core.hpp>
 #include <torch/torch.h>
@@ -18,6 +19,9 @@ torch::Tensor ImageToTensor(const cv::Mat& rgb);
 
 // Windows of equal size -> a batch on `device` (frames, K, time steps).
 Batch ToBatch(const std::vector<dataset::Sample>& samples, const torch::Device& device);
+
+// The rows of one window's pose output [P, 6] as vectors (on the CPU, in double).
+std::vector<PoseVector> PoseRows(const torch::Tensor& poses);
 
 // "auto" (CUDA when this LibTorch build sees a GPU, else CPU), "cpu" or "cuda" (InputError
 // when unavailable); sets LibTorch's intra-op threads (0: every core).

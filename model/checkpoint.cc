@@ -6,6 +6,7 @@
 #include "model/options.h"
 
 #include <filesystem>
+#include <mutex>
 
 namespace idvo::model {
 
@@ -81,6 +82,9 @@ void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* o
     archive.write("lanes_h", lanes.h.detach().cpu());
     archive.write("lanes_c", lanes.c.detach().cpu());
   }
+  // LibTorch's CPU generator (the weights' initialisation; nothing in training draws from it
+  // today, but a resumed run must not depend on that staying so).
+  archive.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
   archive.write("record", c10::IValue(record.dump()));
   StagedFile staged(path);
   archive.save_to(staged.temporary());
@@ -113,6 +117,12 @@ void LoadCheckpointInto(const std::string& path, Model* model, torch::optim::Ada
     torch::serialize::InputArchive state;
     if (!archive.try_read("optimizer", state)) throw InputError(path, 0, "has no optimizer state");
     optimizer->load(state);
+  }
+  torch::Tensor rng;
+  if (optimizer != nullptr && archive.try_read("torch_rng", rng)) {
+    at::Generator generator = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(generator.mutex());
+    generator.set_state(rng.cpu());
   }
   if (lanes != nullptr) {
     torch::Tensor h, c;

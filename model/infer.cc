@@ -67,15 +67,6 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-std::vector<PoseVector> Rows(const torch::Tensor& poses) {
-  const torch::Tensor c = poses.detach().to(torch::kCPU, torch::kDouble).contiguous();
-  std::vector<PoseVector> rows(static_cast<size_t>(c.size(0)));
-  const double* p = c.data_ptr<double>();
-  for (size_t i = 0; i < rows.size(); ++i)
-    for (int k = 0; k < 6; ++k) rows[i][k] = p[i * 6 + k];
-  return rows;
-}
-
 // The snippet files and the full trajectory of one sequence from its steps k_from_(k+1)
 // (`windows`, when not empty, holds each snippet's own poses instead of chained steps).
 void WriteSequence(StagedDirectory* out, const std::string& sequence,
@@ -98,7 +89,7 @@ void WriteSequence(StagedDirectory* out, const std::string& sequence,
     for (int k = 0; k < snippet_window; ++k) snippet.timestamps_s.push_back(times[f + k]);
     char name[32];
     std::snprintf(name, sizeof(name), "%06zu.txt", f);
-    out->Write(sequence + "_snippets/" + name, evaluate::FormatTum(snippet));
+    out->Write("snippets/" + sequence + "/" + name, evaluate::FormatTum(snippet));
   }
 }
 
@@ -130,8 +121,14 @@ InferSummary RunInferDepth(const InferDepthOptions& o) {
               .string();
       images.push_back(ImageToTensor(LoadAsStored(path, g)));
     }
-    const torch::Tensor disparity = model.depth->forward(torch::stack(images).to(device))[0];
-    const torch::Tensor depth = (1.0 / disparity).to(torch::kCPU, torch::kFloat).contiguous();
+    torch::Tensor depth;
+    if (o.constant_m > 0.0) {
+      depth =
+          torch::full({static_cast<int64_t>(images.size()), 1, g.height, g.width}, o.constant_m);
+    } else {
+      const torch::Tensor disparity = model.depth->forward(torch::stack(images).to(device))[0];
+      depth = (1.0 / disparity).to(torch::kCPU, torch::kFloat).contiguous();
+    }
     depths.insert(depths.end(), depth.data_ptr<float>(), depth.data_ptr<float>() + depth.numel());
     progress.Advance(images.size());
   }
@@ -196,7 +193,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
         if (centre != cached_centre) {
           const torch::Tensor window = all.slice(0, static_cast<int64_t>(centre - target),
                                                  static_cast<int64_t>(centre - target + frames));
-          cached = Rows(model.pose->forward(window.unsqueeze(0).to(device)).poses[0]);
+          cached = PoseRows(model.pose->forward(window.unsqueeze(0).to(device)).poses[0]);
           cached_centre = centre;
         }
         steps[k] =
@@ -213,7 +210,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
                 .to(device);
         const PoseOutput p = model.pose->forward(window, state);
         state = p.state;
-        const std::vector<PoseVector> rows = Rows(p.poses[0]);
+        const std::vector<PoseVector> rows = PoseRows(p.poses[0]);
         for (size_t k = 0; k < rows.size(); ++k) steps[first + k] = PoseFromVector(rows[k]);
       }
       // Snippets: the RCNN on each window from a fresh state.
@@ -223,7 +220,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
             all.slice(0, static_cast<int64_t>(f), static_cast<int64_t>(f) + o.snippet_window)
                 .unsqueeze(0)
                 .to(device);
-        windows.push_back(WindowTrajectory(net, Rows(model.pose->forward(window).poses[0])));
+        windows.push_back(WindowTrajectory(net, PoseRows(model.pose->forward(window).poses[0])));
         snippets.Advance();
       }
       snippets.Finish();

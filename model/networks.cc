@@ -17,24 +17,20 @@ torch::nn::Conv2d Conv(int in, int out, int kernel, int stride) {
 }
 
 torch::nn::Sequential ConvRelu(int in, int out, int kernel, int stride) {
-  return torch::nn::Sequential(Conv(in, out, kernel, stride), torch::nn::ReLU());
+  return torch::nn::Sequential(Conv(in, out, kernel, stride),
+                               torch::nn::ReLU(torch::nn::ReLUOptions().inplace(true)));
 }
 
 // SfMLearner's `downsample_conv`: a stride-2 convolution, then a stride-1 one.
 torch::nn::Sequential DownsamplePair(int in, int out, int kernel) {
-  return torch::nn::Sequential(Conv(in, out, kernel, 2), torch::nn::ReLU(),
-                               Conv(out, out, kernel, 1), torch::nn::ReLU());
-}
-
-torch::nn::Sequential UpConv(int in, int out) {
   return torch::nn::Sequential(
-      torch::nn::ConvTranspose2d(
-          torch::nn::ConvTranspose2dOptions(in, out, 3).stride(2).padding(1).output_padding(1)),
-      torch::nn::ReLU());
+      Conv(in, out, kernel, 2), torch::nn::ReLU(torch::nn::ReLUOptions().inplace(true)),
+      Conv(out, out, kernel, 1), torch::nn::ReLU(torch::nn::ReLUOptions().inplace(true)));
 }
 
 // Crops `x` to the spatial size of `like` (up-convolutions overshoot odd sizes).
 torch::Tensor CropLike(const torch::Tensor& x, const torch::Tensor& like) {
+  if (x.size(2) == like.size(2) && x.size(3) == like.size(3)) return x;
   return x.slice(2, 0, like.size(2)).slice(3, 0, like.size(3));
 }
 
@@ -46,6 +42,45 @@ torch::Tensor Upsample2(const torch::Tensor& x) {
 }
 
 }  // namespace
+
+// ---- Up-convolution ----
+
+torch::Tensor SubPixelTransposedConv(const torch::Tensor& x, const torch::Tensor& weight,
+                                     const torch::Tensor& bias) {
+  // Output row 2i takes kernel row 1 at input row i; row 2i+1 takes kernel row 2 at i and
+  // kernel row 0 at i+1 (likewise for columns). Each parity is one small convolution.
+  const torch::Tensor w = weight.transpose(0, 1);  // [O, C, 3, 3], a convolution's layout
+  const auto device = x.device();
+  const torch::Tensor even = torch::tensor({1}, torch::kLong).to(device);
+  const torch::Tensor odd = torch::tensor({2, 0}, torch::kLong).to(device);
+  auto taps = [&](const torch::Tensor& rows, const torch::Tensor& cols) {
+    return w.index_select(2, rows).index_select(3, cols);
+  };
+  const int64_t h = x.size(2), wd = x.size(3);
+  const torch::Tensor padded = F::pad(x, F::PadFuncOptions({0, 1, 0, 1}));
+  const auto options = F::Conv2dFuncOptions().bias(bias);
+  const torch::Tensor y00 = F::conv2d(x, taps(even, even), options);
+  const torch::Tensor y01 = F::conv2d(padded.slice(2, 0, h), taps(even, odd), options);
+  const torch::Tensor y10 = F::conv2d(padded.slice(3, 0, wd), taps(odd, even), options);
+  const torch::Tensor y11 = F::conv2d(padded, taps(odd, odd), options);
+  // [N, O, h, 2, w, 2] -> [N, O, 2h, 2w]
+  const torch::Tensor rows =
+      torch::stack({torch::stack({y00, y01}, 4), torch::stack({y10, y11}, 4)}, 3);
+  return rows.reshape({x.size(0), weight.size(1), 2 * h, 2 * wd});
+}
+
+UpConvImpl::UpConvImpl(int in, int out) {
+  conv = register_module(
+      "conv",
+      torch::nn::ConvTranspose2d(
+          torch::nn::ConvTranspose2dOptions(in, out, 3).stride(2).padding(1).output_padding(1)));
+}
+
+torch::Tensor UpConvImpl::forward(const torch::Tensor& x) {
+  torch::Tensor y = SubPixelTransposedConv(x, conv->weight, conv->bias)
+                        .contiguous(torch::MemoryFormat::ChannelsLast);
+  return y.relu_();
+}
 
 // ---- DispNet ----
 
@@ -81,7 +116,10 @@ DispNetImpl::DispNetImpl(const NetworkOptions& o) {
   }
 }
 
-std::vector<torch::Tensor> DispNetImpl::forward(const torch::Tensor& images) {
+std::vector<torch::Tensor> DispNetImpl::forward(const torch::Tensor& input) {
+  // Channels-last activations: oneDNN's CPU convolutions with few or odd channel counts (the
+  // full-size iconv1, the skips concatenated with a disparity) run 2-4x faster in NHWC.
+  const torch::Tensor images = input.contiguous(torch::MemoryFormat::ChannelsLast);
   std::vector<torch::Tensor> conv;  // conv1 .. conv7 outputs
   torch::Tensor x = images;
   for (auto& layer : down_) {
@@ -141,9 +179,10 @@ PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), fra
     pointwise_ = register_module(
         "pointwise",
         torch::nn::Sequential(
-            torch::nn::Conv2d(torch::nn::Conv2dOptions(c[4], o.lstm_hidden, 1)), torch::nn::ReLU(),
+            torch::nn::Conv2d(torch::nn::Conv2dOptions(c[4], o.lstm_hidden, 1)),
+            torch::nn::ReLU(torch::nn::ReLUOptions().inplace(true)),
             torch::nn::Conv2d(torch::nn::Conv2dOptions(o.lstm_hidden, o.lstm_hidden, 1)),
-            torch::nn::ReLU()));
+            torch::nn::ReLU(torch::nn::ReLUOptions().inplace(true))));
     head_ = register_module("pose_head", torch::nn::Linear(o.lstm_hidden, 6));
   }
   if (o.explainability) {
@@ -163,7 +202,7 @@ PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), fra
 }
 
 torch::Tensor PoseNetImpl::Encode(const torch::Tensor& input, std::vector<torch::Tensor>* skips) {
-  torch::Tensor x = input;
+  torch::Tensor x = input.contiguous(torch::MemoryFormat::ChannelsLast);  // see DispNet
   for (auto& layer : conv_) {
     x = layer->forward(x);
     skips->push_back(x);

@@ -12,6 +12,23 @@
 
 namespace idvo::model {
 
+// A stride-2 up-convolution (ConvTranspose2d, kernel 3, padding 1, output padding 1) + ReLU.
+// Its parameters are a ConvTranspose2d's, but the forward pass computes the same output as
+// four sub-pixel convolutions (1x1, 1x2, 2x1, 2x2 taps of the kernel) interleaved: LibTorch's
+// CPU transposed convolution has no oneDNN path and is ~10x slower than this.
+class UpConvImpl : public torch::nn::Module {
+ public:
+  UpConvImpl(int in, int out);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::nn::ConvTranspose2d conv{nullptr};
+};
+TORCH_MODULE(UpConv);
+
+// ConvTranspose2d(kernel 3, stride 2, padding 1, output padding 1) of `x` [N, C, h, w] with
+// `weight` [C, O, 3, 3] and `bias` [O], computed by sub-pixel convolutions: [N, O, 2h, 2w].
+torch::Tensor SubPixelTransposedConv(const torch::Tensor& x, const torch::Tensor& weight,
+                                     const torch::Tensor& bias);
+
 // DispNet (SfMLearner's DispNetS): seven stride-2 convolution pairs (channels 32 ... 512,
 // kernels 7, 7, 5, 5, then 3), up-convolutions with skip connections, and disparity
 // `10 * sigmoid(x) + 0.01` at 1/8, 1/4, 1/2 and full scale.
@@ -24,7 +41,7 @@ class DispNetImpl : public torch::nn::Module {
 
  private:
   std::vector<torch::nn::Sequential> down_;
-  std::vector<torch::nn::Sequential> up_;
+  std::vector<UpConv> up_;
   std::vector<torch::nn::Sequential> iconv_;
   std::vector<torch::nn::Conv2d> predict_;  // for iconv4 .. iconv1
 };
@@ -70,7 +87,7 @@ class PoseNetImpl : public torch::nn::Module {
   torch::nn::Sequential pointwise_{nullptr};  // --no-rcnn
   torch::nn::Linear head_{nullptr};           // "idvo": hidden -> 6
   torch::nn::Conv2d pose_conv_{nullptr};      // "sfmlearner": conv7 -> 6 (F-1)
-  std::vector<torch::nn::Sequential> upconv_;
+  std::vector<UpConv> upconv_;
   std::vector<torch::nn::Conv2d> mask_conv_;
 };
 TORCH_MODULE(PoseNet);

@@ -123,6 +123,8 @@ void InferDepthOptions::Check() const {
   RequireDevice(device);
   if (threads < 0) throw InputError("--threads must be >= 0");
   if (batch < 1) throw InputError("--batch must be >= 1");
+  if (!(constant_m >= 0.0) || !std::isfinite(constant_m))
+    throw InputError("--constant must be >= 0");
 }
 
 void InferPoseOptions::Check() const {

@@ -90,9 +90,10 @@ struct TrainOptions {
 
 struct InferDepthOptions {
   std::string checkpoint;
-  std::string data_root;  // KITTI raw root the list refers to
-  std::string files;      // Eigen-style list (test_files_eigen.txt lines)
-  std::string output;     // .npy, N x H x W float32 depth at the network's size
+  std::string data_root;    // KITTI raw root the list refers to
+  std::string files;        // Eigen-style list (test_files_eigen.txt lines)
+  std::string output;       // .npy, N x H x W float32 depth at the network's size
+  double constant_m = 0.0;  // > 0: the constant-depth baseline (every pixel at this depth)
   std::string device = "auto";
   int threads = 0;
   int batch = 8;
@@ -104,7 +105,7 @@ struct InferPoseOptions {
   std::string checkpoint;
   std::string odometry_root;  // <root>/sequences/NN/image_2
   std::vector<std::string> sequences = {"09", "10"};
-  std::string output_dir;  // <out>/NN.txt (full KITTI trajectory) and <out>/NN_snippets/
+  std::string output_dir;  // <out>/NN.txt (full KITTI trajectory) and <out>/snippets/NN/
   int snippet_window = 5;  // frames per SfMLearner snippet file
   std::string device = "auto";
   int threads = 0;

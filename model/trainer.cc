@@ -73,15 +73,15 @@ std::vector<uint32_t> SpreadShots(size_t count, size_t held) {
   return out;
 }
 
-// Windows of the validation shots, stepping window-1 frames as the sampler does, spread
-// evenly when there are more than `limit`.
+// Every window of the validation shots (each frame starts one, as the snippet ATE of the
+// evaluation counts them), spread evenly when there are more than `limit`.
 std::vector<WindowRef> ValidationWindows(const dataset::SnippetStore& store,
                                          const std::vector<uint32_t>& shots, int window,
                                          int limit) {
   std::vector<WindowRef> all;
   for (uint32_t s : shots) {
     const size_t n = store.shots()[s].size();
-    for (size_t start = 0; start + window <= n; start += window - 1)
+    for (size_t start = 0; start + window <= n; ++start)
       all.push_back({s, static_cast<uint32_t>(start)});
   }
   if (all.size() <= static_cast<size_t>(limit)) return all;
@@ -103,15 +103,6 @@ dataset::Sample LoadWindow(const dataset::SnippetStore& store, const WindowRef& 
     if (!info.poses.empty()) s.poses.push_back(info.poses[ref.start + i]);
   }
   return s;
-}
-
-std::vector<PoseVector> Rows(const torch::Tensor& poses) {
-  const torch::Tensor c = poses.detach().to(torch::kCPU, torch::kDouble).contiguous();
-  std::vector<PoseVector> rows(static_cast<size_t>(c.size(0)));
-  const double* p = c.data_ptr<double>();
-  for (size_t i = 0; i < rows.size(); ++i)
-    for (int k = 0; k < 6; ++k) rows[i][k] = p[i * 6 + k];
-  return rows;
 }
 
 std::vector<Eigen::Vector3d> Positions(const std::vector<Pose>& first_from_cam) {
@@ -153,8 +144,8 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
       if (s.poses.empty()) continue;
       std::vector<Pose> gt;
       for (const Pose& p : s.poses) gt.push_back(InverseRigid(s.poses[0]) * p);
-      const std::vector<Pose> pred =
-          WindowTrajectory(model.options.pose_net, Rows(obj.pose.poses[static_cast<int64_t>(i)]));
+      const std::vector<Pose> pred = WindowTrajectory(
+          model.options.pose_net, PoseRows(obj.pose.poses[static_cast<int64_t>(i)]));
       ates.push_back(evaluate::SnippetAte(Positions(gt), Positions(pred)));
       if (mean_motion != nullptr) {
         std::vector<Pose> constant(1, Pose::Identity());

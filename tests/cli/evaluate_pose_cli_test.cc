@@ -1,6 +1,7 @@
 #include "cli/cli.h"
 #include "common/json_schema.h"
 #include "schemas/schemas.h"
+#include "tests/cli_run.h"
 #include "tests/test_support.h"
 
 #include <gtest/gtest.h>
@@ -16,20 +17,8 @@ namespace {
 
 using testing::TempDir;
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun Idvo(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  CliRun r;
-  r.code = RunCli(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using testing::CliRun;
+using testing::Idvo;
 
 // One line on stderr, starting with "idvo: error: <location>" and mentioning `part`.
 void ExpectOneLineError(const CliRun& r, const std::string& location, const std::string& part) {

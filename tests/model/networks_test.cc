@@ -15,6 +15,23 @@ NetworkOptions Tiny(const std::string& pose_net = "idvo") {
   return o;
 }
 
+TEST(SubPixelTransposedConv, EqualsConvTranspose2dForwardAndBackward) {
+  torch::manual_seed(8);
+  torch::nn::ConvTranspose2d reference(
+      torch::nn::ConvTranspose2dOptions(5, 3, 3).stride(2).padding(1).output_padding(1));
+  reference->to(torch::kDouble);
+  const torch::Tensor x = torch::rand({2, 5, 7, 6}, torch::kDouble).requires_grad_(true);
+  const torch::Tensor expected = reference->forward(x);
+  const torch::Tensor mine = SubPixelTransposedConv(x, reference->weight, reference->bias);
+  ASSERT_EQ(mine.sizes(), expected.sizes());
+  EXPECT_LT((mine - expected).abs().max().item<double>(), 1e-12);
+  const torch::Tensor g = torch::rand_like(expected);
+  const auto grads_expected = torch::autograd::grad({expected}, {x, reference->weight}, {g});
+  const auto grads_mine = torch::autograd::grad({mine}, {x, reference->weight}, {g});
+  EXPECT_LT((grads_expected[0] - grads_mine[0]).abs().max().item<double>(), 1e-12);
+  EXPECT_LT((grads_expected[1] - grads_mine[1]).abs().max().item<double>(), 1e-12);
+}
+
 TEST(DispNet, GivesFourDisparityScalesInRange) {
   torch::manual_seed(3);
   DispNet net(Tiny());

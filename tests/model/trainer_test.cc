@@ -1,8 +1,8 @@
 #include "model/trainer.h"
 
-#include "cli/cli.h"
 #include "common/error.h"
 #include "model/checkpoint.h"
+#include "tests/cli_run.h"
 #include "tests/test_support.h"
 
 #include <gtest/gtest.h>
@@ -24,20 +24,8 @@ namespace {
 
 using testing::TempDir;
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun Idvo(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  CliRun r;
-  r.code = cli::RunCli(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using testing::CliRun;
+using testing::Idvo;
 
 // Rows of a run's log.csv: iteration -> total loss.
 std::vector<std::vector<double>> ReadLog(const std::string& path) {
@@ -255,10 +243,10 @@ TEST_F(Trainer, EndToEndThroughTheCommandLine) {
                             "--sequences", "00", "--out", File("pred")});
   ASSERT_EQ(pose.code, 0) << pose.err;
   EXPECT_TRUE(fs::exists(File("pred/00.txt")));
-  EXPECT_TRUE(fs::exists(File("pred/00_snippets/000019.txt")));
-  EXPECT_FALSE(fs::exists(File("pred/00_snippets/000020.txt")));
+  EXPECT_TRUE(fs::exists(File("pred/snippets/00/000019.txt")));
+  EXPECT_FALSE(fs::exists(File("pred/snippets/00/000020.txt")));
   const CliRun snippets = Idvo({"evaluate", "pose", "--gt", File("odo/poses/00.txt"), "--pred",
-                                File("pred/00_snippets"), "--json", File("snip.json")});
+                                File("pred/snippets/00"), "--json", File("snip.json")});
   ASSERT_EQ(snippets.code, 0) << snippets.err;
   const auto snip = nlohmann::json::parse(testing::ReadAll(File("snip.json")));
   EXPECT_EQ(snip.dump().find("null"), std::string::npos);  // every figure defined
@@ -269,7 +257,7 @@ TEST_F(Trainer, EndToEndThroughTheCommandLine) {
                             "--odometry", File("odo"), "--sequences", "00", "--out", File("mean")});
   ASSERT_EQ(mean.code, 0) << mean.err;
   EXPECT_EQ(Idvo({"evaluate", "pose", "--gt", File("odo/poses/00.txt"), "--pred",
-                  File("mean/00_snippets")})
+                  File("mean/snippets/00")})
                 .code,
             0);
 

@@ -1,0 +1,131 @@
+// One training iteration (forward, backward, Adam step) of a configuration on random frames,
+// and the data loader's throughput on a store; prints one JSON line per measurement.
+//   idvo_bench_train_step step --preset idvo|sfmlearner --size full|cpu|tiny --batch 4
+//                              --width 416 --height 128 [--frames F] [--iterations 3]
+//   idvo_bench_train_step loader --store S.h5 --batch 4 [--batches 50]
+// Peak memory is the process's maximum RSS (run one measurement per process).
+#include "dataset/sampler.h"
+#include "dataset/store.h"
+#include "model/batch.h"
+#include "model/networks.h"
+#include "model/objective.h"
+#include "model/options.h"
+
+#include <torch/csrc/autograd/profiler.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <sys/resource.h>
+#include <thread>
+
+namespace {
+
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+std::string Arg(int argc, char** argv, const char* name, const char* fallback) {
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
+  return fallback;
+}
+
+int Step(int argc, char** argv) {
+  idvo::model::TrainOptions o;
+  o.preset = Arg(argc, argv, "--preset", "idvo");
+  o.size = Arg(argc, argv, "--size", "full");
+  o.ApplyPresets();
+  const int batch = std::stoi(Arg(argc, argv, "--batch", "4"));
+  const int width = std::stoi(Arg(argc, argv, "--width", "416"));
+  const int height = std::stoi(Arg(argc, argv, "--height", "128"));
+  const int frames = std::stoi(Arg(argc, argv, "--frames", o.preset == "sfmlearner" ? "3" : "5"));
+  const int iterations = std::stoi(Arg(argc, argv, "--iterations", "3"));
+  torch::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
+  torch::manual_seed(1);
+  idvo::model::Model model(o.network, frames);
+  model.train(true);
+  torch::optim::Adam optimizer(model.parameters(), torch::optim::AdamOptions(2e-4));
+  idvo::model::Batch b;
+  b.frames = torch::rand({batch, frames, 3, height, width}) * 2 - 1;
+  b.intrinsics =
+      torch::tensor(
+          {{0.58 * width, 0.0, 0.5 * width}, {0.0, 1.92 * height, 0.5 * height}, {0.0, 0.0, 1.0}})
+          .to(torch::kFloat)
+          .unsqueeze(0)
+          .expand({batch, 3, 3})
+          .contiguous();
+  b.dt_s = torch::full({batch, frames - 1}, 0.1);
+  // Where the time goes: the depth network alone (forward + backward on every frame).
+  double depth_total = 0;
+  for (int i = 0; i <= iterations; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto disparities = model.depth->forward(b.frames.flatten(0, 1));
+    torch::Tensor sum = disparities[0].sum();
+    for (size_t s = 1; s < disparities.size(); ++s) sum = sum + disparities[s].sum();
+    optimizer.zero_grad();
+    sum.backward();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (i > 0) depth_total += s;
+  }
+  if (const char* trace = std::getenv("IDVO_TRACE")) {  // a Chrome trace of one step
+    torch::autograd::profiler::RecordProfile guard(trace);
+    idvo::model::Objective obj = idvo::model::ComputeObjective(model, b, o.loss, false);
+    optimizer.zero_grad();
+    obj.total.backward();
+  }
+  double total = 0;
+  for (int i = 0; i <= iterations; ++i) {  // iteration 0 warms up
+    const auto start = std::chrono::steady_clock::now();
+    idvo::model::Objective obj = idvo::model::ComputeObjective(model, b, o.loss, false);
+    optimizer.zero_grad();
+    obj.total.backward();
+    optimizer.step();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (i > 0) total += s;
+  }
+  std::printf(
+      "{\"measure\": \"train_step\", \"preset\": \"%s\", \"size\": \"%s\", \"batch\": %d, "
+      "\"frames\": %d, "
+      "\"width\": %d, \"height\": %d, \"parameters_m\": %.2f, \"seconds_per_iteration\": %.3f, "
+      "\"depth_net_seconds\": %.3f, \"threads\": %d, \"peak_rss_mb\": %.0f}\n",
+      o.preset.c_str(), o.size.c_str(), batch, frames, width, height,
+      (idvo::model::CountParameters(*model.depth) + idvo::model::CountParameters(*model.pose)) /
+          1e6,
+      total / iterations, depth_total / iterations, torch::get_num_threads(), PeakRssMb());
+  return 0;
+}
+
+int Loader(int argc, char** argv) {
+  const idvo::dataset::SnippetStore store(Arg(argc, argv, "--store", ""));
+  idvo::dataset::SamplerOptions so;
+  so.batch = std::stoi(Arg(argc, argv, "--batch", "4"));
+  const int batches = std::stoi(Arg(argc, argv, "--batches", "50"));
+  idvo::dataset::ShotSampler sampler(store, so);
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < batches; ++i) idvo::model::ToBatch(sampler.NextBatch(), torch::kCPU);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf(
+      "{\"measure\": \"loader\", \"batch\": %d, \"window\": %d, \"width\": %d, \"height\": %d, "
+      "\"seconds_per_batch\": %.4f, \"windows_per_s\": %.1f, \"peak_rss_mb\": %.0f}\n",
+      so.batch, store.window(), store.width(), store.height(), s / batches, batches * so.batch / s,
+      PeakRssMb());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string what = argc > 1 ? argv[1] : "";
+  if (what == "step") return Step(argc, argv);
+  if (what == "loader") return Loader(argc, argv);
+  std::fprintf(stderr, "usage: idvo_bench_train_step step|loader [options] (see the source)\n");
+  return 2;
+}

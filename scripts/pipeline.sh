@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# The whole iDVO pipeline on generated KITTI-layout data, end to end:
+#   idvo synth (training drives, one Eigen test drive, two held-out odometry sequences)
+#   -> idvo prepare (static frames removed, 208x64, 5-frame windows)
+#   -> idvo train (CPU preset) -> idvo infer (poses, depth) -> idvo evaluate (pose, depth)
+# and prints the pose and depth tables next to the mean-odometry, untrained-network and
+# constant-depth baselines.
+#
+# Usage: pipeline.sh OUT_DIR [extra idvo train flags...]
+# Environment: IDVO (the binary), IDVO_ITERATIONS (default 450: ~8 min here), IDVO_SIZE
+# (cpu), IDVO_BATCH (4), IDVO_RUN (run folder name, default "run"), IDVO_DRIVES (5),
+# IDVO_FRAMES (200). Generated data and the store are reused when present.
+set -euo pipefail
+idvo="${IDVO:?set IDVO to the idvo binary}"
+out="$1"
+shift
+iterations="${IDVO_ITERATIONS:-450}"
+size="${IDVO_SIZE:-cpu}"
+batch="${IDVO_BATCH:-4}"
+run="${IDVO_RUN:-run}"
+drives="${IDVO_DRIVES:-5}"
+frames="${IDVO_FRAMES:-200}"
+mkdir -p "$out"
+cd "$out"
+
+step() { echo; echo "=== $* ==="; }
+
+if [ ! -f raw/synth.json ]; then
+  step "synth: $drives training drives + 1 Eigen test drive (KITTI raw layout, 416x128)"
+  "$idvo" -q synth --out raw --drives "$drives" --test-drives 1 --frames "$frames" --width 416 \
+    --height 128 --sensors cam2,cam3,velodyne,depth --test-frames 20 --stop-interval 12 --seed 7
+fi
+if [ ! -f odo/synth.json ]; then
+  step "synth: 2 held-out odometry sequences (KITTI odometry layout)"
+  "$idvo" -q synth --out odo --layout odometry --drives 2 --frames "$frames" --width 416 \
+    --height 128 --sensors cam2 --stop-interval 12 --seed 8
+fi
+if [ ! -f train.h5 ]; then
+  step "prepare: static frames removed by optical flow, 208x64, 5-frame windows"
+  "$idvo" prepare --raw raw --out train.h5 --width 208 --height 64 --window 5 \
+    --static-truth raw/static_frames.txt
+fi
+
+step "train: $iterations iterations, size $size, batch $batch $*"
+warmup=$(( iterations * 3 / 10 ))
+"$idvo" train --store train.h5 --run "$run" --size "$size" --batch "$batch" \
+  --iterations "$iterations" --warmup "$warmup" --validate-every 50 --val-windows 64 --val-fraction 0.2 \
+  --checkpoint-every 100 --log-every 25 --force "$@"
+if [ ! -f untrained/checkpoints/last.pt ]; then
+  "$idvo" -q train --store train.h5 --run untrained --size "$size" --iterations 0 --force "$@"
+fi
+
+step "infer: poses of the held-out sequences, depth of the Eigen test images"
+best="$run/checkpoints/best.pt"
+[ -f "$best" ] || best="$run/checkpoints/last.pt"
+"$idvo" -q infer pose --checkpoint "$best" --odometry odo --sequences 00,01 --out "$run/pred" --force
+"$idvo" -q infer pose --checkpoint untrained/checkpoints/last.pt --odometry odo --sequences 00,01 \
+  --out untrained/pred --force
+"$idvo" -q infer mean-odometry --store train.h5 --odometry odo --sequences 00,01 --out mean/pred --force
+"$idvo" -q infer depth --checkpoint "$best" --data raw --files raw/test_files_eigen.txt \
+  --out "$run/depth.npy" --force
+"$idvo" -q infer depth --checkpoint "$best" --data raw --files raw/test_files_eigen.txt \
+  --out constant_depth.npy --constant 10 --force
+
+step "evaluate"
+for method in "$run" untrained mean; do
+  "$idvo" -q evaluate pose --gt-dir odo/poses --pred-dir "$method/pred/snippets" --sequences 00,01 \
+    --json "$method/pose_snippets.json" --force > /dev/null
+  "$idvo" -q evaluate pose --gt-dir odo/poses --pred-dir "$method/pred" --sequences 00,01 \
+    --json "$method/pose_full.json" --force > /dev/null
+done
+"$idvo" -q evaluate depth --data raw --pred "$run/depth.npy" --json "$run/depth.json" --force > /dev/null
+"$idvo" -q evaluate depth --data raw --pred constant_depth.npy --json constant_depth.json --force > /dev/null
+
+python3 - "$run" <<'EOF'
+import json, sys
+run = sys.argv[1]
+def load(p):
+    with open(p) as f:
+        return json.load(f)
+def fmt(x):
+    return "n/a" if x is None else f"{x:.4f}"
+print("\n## Pose on the held-out generated sequences (5-frame snippet ATE, mean ± std)\n")
+print("| method | seq | snippet ATE | speed RMSE (m/s) | roughness pred (gt), m/s | share over a_typ pred (gt) | share over j_typ pred (gt) |")
+print("|---|---|---:|---:|---:|---:|---:|")
+for name, folder in ((f"trained ({run})", run), ("untrained network", "untrained"), ("mean odometry", "mean")):
+    snip = load(f"{folder}/pose_snippets.json")
+    full = load(f"{folder}/pose_full.json")
+    for s, f in zip(snip["sequences"], full["sequences"]):
+        a = s["snippet_ate"]
+        m = f.get("smoothness", {})
+        print(f"| {name} | {s['name']} | {fmt(a['mean'])} ± {fmt(a['std'])} | {fmt(m.get('speed_rmse_mps'))} | "
+              f"{fmt(m.get('roughness_pred_mps'))} ({fmt(m.get('roughness_gt_mps'))}) | "
+              f"{fmt(m.get('accel_share_pred'))} ({fmt(m.get('accel_share_gt'))}) | "
+              f"{fmt(m.get('jerk_share_pred'))} ({fmt(m.get('jerk_share_gt'))}) |")
+print("\n## Depth on the generated Eigen test images (median scaling, Garg crop, 80 m cap)\n")
+print("| method | abs_rel | sq_rel | rmse | rmse_log | a1 |")
+print("|---|---:|---:|---:|---:|---:|")
+for name, path in ((f"trained ({run})", f"{run}/depth.json"), ("constant depth", "constant_depth.json")):
+    d = load(path)["metrics"]
+    print(f"| {name} | {fmt(d['abs_rel'])} | {fmt(d['sq_rel'])} | {fmt(d['rmse'])} | {fmt(d['rmse_log'])} | {fmt(d['a1'])} |")
+EOF
