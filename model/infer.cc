@@ -67,6 +67,14 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+void CheckSequenceLength(const std::string& root, const ingest::ShotSource& shot, int window) {
+  if (shot.frames.size() < static_cast<size_t>(window)) {
+    throw InputError((fs::path(root) / "sequences" / shot.drive).string(), 0,
+                     "has " + std::to_string(shot.frames.size()) +
+                         " frames, fewer than one window of " + std::to_string(window));
+  }
+}
+
 // The snippet files and the full trajectory of one sequence from its steps k_from_(k+1)
 // (`windows`, when not empty, holds each snippet's own poses instead of chained steps).
 void WriteSequence(StagedDirectory* out, const std::string& sequence,
@@ -159,8 +167,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
   InferSummary s;
   for (const ingest::ShotSource& shot : shots) {
     const size_t n = shot.frames.size();
-    if (n < static_cast<size_t>(std::max(frames, o.snippet_window)))
-      throw InputError(o.odometry_root, 0, "sequence " + shot.drive + " is shorter than a window");
+    CheckSequenceLength(o.odometry_root, shot, std::max(frames, o.snippet_window));
     std::vector<torch::Tensor> images;
     std::vector<double> times;
     Progress progress("infer pose " + shot.drive, n, "frames");
@@ -248,8 +255,7 @@ InferSummary RunMeanOdometry(const MeanOdometryOptions& o) {
   InferSummary s;
   for (const ingest::ShotSource& shot : sequences) {
     const size_t n = shot.frames.size();
-    if (n < static_cast<size_t>(o.snippet_window))
-      throw InputError(o.odometry_root, 0, "sequence " + shot.drive + " is shorter than a window");
+    CheckSequenceLength(o.odometry_root, shot, o.snippet_window);
     std::vector<double> times;
     for (const auto& f : shot.frames) times.push_back(f.timestamp_s);
     WriteSequence(&out, shot.drive, times, std::vector<Pose>(n - 1, mean), {}, o.snippet_window);

@@ -24,22 +24,11 @@ torch::Tensor Norm3(const torch::Tensor& v) {
   return torch::sqrt(v.pow(2).sum(-1) + 1e-24) - 1e-12;
 }
 
-Eigen::Matrix4d ToEigen4(const torch::Tensor& m) {
+// A small square matrix tensor (any device and dtype) as an Eigen matrix.
+template <int N>
+Eigen::Matrix<double, N, N> ToEigen(const torch::Tensor& m) {
   const torch::Tensor c = m.detach().to(torch::kCPU, torch::kDouble).contiguous();
-  Eigen::Matrix4d out;
-  const double* p = c.data_ptr<double>();
-  for (int r = 0; r < 4; ++r)
-    for (int k = 0; k < 4; ++k) out(r, k) = p[r * 4 + k];
-  return out;
-}
-
-Eigen::Matrix3d ToEigen3(const torch::Tensor& m) {
-  const torch::Tensor c = m.detach().to(torch::kCPU, torch::kDouble).contiguous();
-  Eigen::Matrix3d out;
-  const double* p = c.data_ptr<double>();
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) out(r, k) = p[r * 3 + k];
-  return out;
+  return Eigen::Map<const Eigen::Matrix<double, N, N, Eigen::RowMajor>>(c.data_ptr<double>());
 }
 
 }  // namespace
@@ -108,7 +97,7 @@ torch::Tensor DhemMasks(const torch::Tensor& source_from_target, const torch::Te
   const double sy = static_cast<double>(h) / height;
   for (int64_t i = 0; i < n; ++i) {
     const DhemWidths band =
-        ComputeDhemWidths(ToEigen3(intrinsics[i]), ToEigen4(source_from_target[i]),
+        ComputeDhemWidths(ToEigen<3>(intrinsics[i]), ToEigen<4>(source_from_target[i]),
                           std::max(depth.data_ptr<double>()[i], 1e-3), width, height, o.dhem_gain,
                           o.dhem_max_fraction);
     // A pixel is blocked when its centre lies inside the band.
@@ -151,7 +140,7 @@ torch::Tensor PointCloudAlignmentLoss(const torch::Tensor& source_points,
     PointGrid grid;
     grid.width = static_cast<int>(w);
     grid.height = static_cast<int>(h);
-    grid.intrinsics = ToEigen3(intrinsics[i]);
+    grid.intrinsics = ToEigen<3>(intrinsics[i]);
     grid.points.resize(count);
     const double* t = target_cpu[i].data_ptr<double>();
     std::vector<double> depths(count);
