@@ -8,6 +8,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export IDVO="${IDVO:-$root/build/cli/idvo}"
+export IDVO_ITERATIONS="${IDVO_ITERATIONS:-450}"  # the figures in the README
 out="${1:-$root/build/bench-learn}"
 echo "##### with the inertia loss (the paper's iDVO)"
 IDVO_RUN=run bash "$root/scripts/pipeline.sh" "$out"

@@ -7,14 +7,14 @@
 # constant-depth baselines.
 #
 # Usage: pipeline.sh OUT_DIR [extra idvo train flags...]
-# Environment: IDVO (the binary), IDVO_ITERATIONS (default 450: ~8 min here), IDVO_SIZE
+# Environment: IDVO (the binary), IDVO_ITERATIONS (default 800: ~8 min here), IDVO_SIZE
 # (cpu), IDVO_BATCH (4), IDVO_RUN (run folder name, default "run"), IDVO_DRIVES (5),
 # IDVO_FRAMES (200). Generated data and the store are reused when present.
 set -euo pipefail
 idvo="${IDVO:?set IDVO to the idvo binary}"
 out="$1"
 shift
-iterations="${IDVO_ITERATIONS:-450}"
+iterations="${IDVO_ITERATIONS:-800}"
 size="${IDVO_SIZE:-cpu}"
 batch="${IDVO_BATCH:-4}"
 run="${IDVO_RUN:-run}"
