@@ -1,6 +1,5 @@
 #include "model/losses.h"
 
-#include "model/dhem.h"
 #include "model/icp.h"
 
 #include <algorithm>
@@ -87,20 +86,37 @@ torch::Tensor SecondOrderSmoothness(const torch::Tensor& d) {
   return dx(gx).abs().mean() + dy(gx).abs().mean() + dx(gy).abs().mean() + dy(gy).abs().mean();
 }
 
-torch::Tensor DhemMasks(const torch::Tensor& source_from_target, const torch::Tensor& intrinsics,
-                        const torch::Tensor& median_depth, int width, int height, int64_t h,
-                        int64_t w, const LossOptions& o) {
+std::vector<DhemWidths> DhemBands(const torch::Tensor& source_from_target,
+                                  const torch::Tensor& intrinsics,
+                                  const torch::Tensor& median_depth, int width, int height,
+                                  const LossOptions& o) {
   const int64_t n = source_from_target.size(0);
+  // One copy to the CPU for the whole batch, not one per reconstruction.
+  const torch::Tensor poses =
+      source_from_target.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  const torch::Tensor ks = intrinsics.detach().to(torch::kCPU, torch::kDouble).contiguous();
   const torch::Tensor depth = median_depth.detach().to(torch::kCPU, torch::kDouble).contiguous();
+  using Matrix3r = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+  using Matrix4r = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
+  std::vector<DhemWidths> bands;
+  bands.reserve(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    const Eigen::Matrix3d k = Eigen::Map<const Matrix3r>(ks.data_ptr<double>() + 9 * i);
+    const Pose pose = Eigen::Map<const Matrix4r>(poses.data_ptr<double>() + 16 * i);
+    bands.push_back(ComputeDhemWidths(k, pose, std::max(depth.data_ptr<double>()[i], 1e-3), width,
+                                      height, o.dhem_gain, o.dhem_max_fraction));
+  }
+  return bands;
+}
+
+torch::Tensor DhemMasks(const std::vector<DhemWidths>& bands, int width, int height, int64_t h,
+                        int64_t w, const torch::TensorOptions& options) {
+  const auto n = static_cast<int64_t>(bands.size());
   torch::Tensor masks = torch::ones({n, 1, h, w}, torch::kFloat);
   const double sx = static_cast<double>(w) / width;
   const double sy = static_cast<double>(h) / height;
   for (int64_t i = 0; i < n; ++i) {
-    const DhemWidths band =
-        ComputeDhemWidths(ToEigen<3>(intrinsics[i]), ToEigen<4>(source_from_target[i]),
-                          std::max(depth.data_ptr<double>()[i], 1e-3), width, height, o.dhem_gain,
-                          o.dhem_max_fraction);
-    // A pixel is blocked when its centre lies inside the band.
+    const DhemWidths& band = bands[static_cast<size_t>(i)];
     const int64_t left = std::min<int64_t>(w, std::lround(band.left_px * sx));
     const int64_t right = std::min<int64_t>(w, std::lround(band.right_px * sx));
     const int64_t top = std::min<int64_t>(h, std::lround(band.top_px * sy));
@@ -111,7 +127,7 @@ torch::Tensor DhemMasks(const torch::Tensor& source_from_target, const torch::Te
     if (top > 0) m.slice(0, 0, top).zero_();
     if (bottom > 0) m.slice(0, h - bottom, h).zero_();
   }
-  return masks.to(source_from_target.device(), source_from_target.scalar_type());
+  return masks.to(options.device(), options.dtype().toScalarType());
 }
 
 torch::Tensor PointCloudAlignmentLoss(const torch::Tensor& source_points,

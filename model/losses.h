@@ -3,9 +3,12 @@
 // The loss terms of iDVO (the paper's Eq. 3-10, protocols §5), each a differentiable
 // function of network outputs so it can be tested and checked against numeric gradients.
 
+#include "model/dhem.h"
 #include "model/options.h"
 
 #include <torch/torch.h>
+
+#include <vector>
 
 namespace idvo::model {
 
@@ -32,12 +35,18 @@ torch::Tensor Ssim(const torch::Tensor& x, const torch::Tensor& y);
 // |d2/dxdy| + |d2/dydx| + |d2/dy2|.
 torch::Tensor SecondOrderSmoothness(const torch::Tensor& disparity);
 
-// The DHEM of every reconstruction: `source_from_target` [N, 4, 4], K [N, 3, 3] at the full
-// size `width` x `height`, the target's median depth [N]; returns [N, 1, h, w] 0/1 masks at
-// the scale h x w (band widths scale with the image). No gradient.
-torch::Tensor DhemMasks(const torch::Tensor& source_from_target, const torch::Tensor& intrinsics,
-                        const torch::Tensor& median_depth, int width, int height, int64_t h,
-                        int64_t w, const LossOptions& options);
+// The DHEM band widths of every reconstruction (pixels at the full size), computed once per
+// batch: `source_from_target` [N, 4, 4], K [N, 3, 3] at the full size `width` x `height`, the
+// targets' median depth [N]. No gradient.
+std::vector<DhemWidths> DhemBands(const torch::Tensor& source_from_target,
+                                  const torch::Tensor& intrinsics,
+                                  const torch::Tensor& median_depth, int width, int height,
+                                  const LossOptions& options);
+
+// Those bands as [N, 1, h, w] 0/1 masks at the scale h x w of a `width` x `height` image (band
+// widths scale with the image; a pixel is blocked when its centre lies inside a band).
+torch::Tensor DhemMasks(const std::vector<DhemWidths>& bands, int width, int height, int64_t h,
+                        int64_t w, const torch::TensorOptions& options);
 
 // Mahjourian et al.'s 3D loss for one scale: the source's points [N, 3, h, w] moved into the
 // target's camera by `target_from_source` [N, 4, 4] are aligned by ICP (no gradient) to the

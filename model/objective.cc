@@ -93,7 +93,7 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   const torch::Tensor with_3d = torch::tensor(pair_recs, torch::kLong).to(options.device());
 
   const bool use_dhem = o.dhem && !warmup;
-  torch::Tensor median_depth;  // [B * R], the targets' median depth at full size, detached
+  std::vector<DhemWidths> bands;  // per reconstruction, from the full-size median depth
   torch::Tensor zero = torch::zeros({}, options);
   torch::Tensor rec_loss = zero, ssim_loss = zero, loss_3d = zero, mask_loss = zero,
                 smooth_loss = zero;
@@ -119,7 +119,8 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
     const torch::Tensor sources = images.index_select(1, src).flatten(0, 1);
     const torch::Tensor target_depth = depth.index_select(1, tgt).flatten(0, 1);
     if (use_dhem && s == 0) {
-      median_depth = std::get<0>(target_depth.detach().flatten(1).median(1));
+      bands = DhemBands(s_from_t, k_rep, std::get<0>(target_depth.detach().flatten(1).median(1)),
+                        static_cast<int>(width), static_cast<int>(height), o);
     }
     const WarpResult warp = Warp(sources, target_depth, s_from_t, k_rep);
     torch::Tensor weight = warp.valid;
@@ -129,10 +130,8 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
       mask_loss = mask_loss - torch::log(explain + 1e-6).mean();
     }
     if (use_dhem) {
-      weight = weight *
-               DhemMasks(s_from_t.detach(),
-                         batch.intrinsics.unsqueeze(1).expand({b, r, 3, 3}).reshape({b * r, 3, 3}),
-                         median_depth, static_cast<int>(width), static_cast<int>(height), h, w, o);
+      weight = weight * DhemMasks(bands, static_cast<int>(width), static_cast<int>(height), h, w,
+                                  weight.options());
     }
     rec_loss = rec_loss + ((targets - warp.image).abs() * weight).mean();
     if (o.w_ssim != 0.0) {

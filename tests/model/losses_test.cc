@@ -146,8 +146,9 @@ TEST(DhemMasks, BlockTheBandsAtEveryScale) {
   torch::Tensor target_from_source = torch::eye(4).unsqueeze(0);
   target_from_source[0][2][3] = 1.0;
   const torch::Tensor s_from_t = InverseRigid(target_from_source);
-  const torch::Tensor full = DhemMasks(s_from_t, k, torch::tensor({12.0}), 416, 128, 128, 416, o);
-  const torch::Tensor half = DhemMasks(s_from_t, k, torch::tensor({12.0}), 416, 128, 64, 208, o);
+  const auto bands = DhemBands(s_from_t, k, torch::tensor({12.0}), 416, 128, o);
+  const torch::Tensor full = DhemMasks(bands, 416, 128, 128, 416, torch::kFloat);
+  const torch::Tensor half = DhemMasks(bands, 416, 128, 64, 208, torch::kFloat);
   const double blocked_full = 1.0 - full.mean().item<double>();
   const double blocked_half = 1.0 - half.mean().item<double>();
   EXPECT_GT(blocked_full, 0.05);
@@ -155,7 +156,8 @@ TEST(DhemMasks, BlockTheBandsAtEveryScale) {
   EXPECT_EQ(full[0][0][64][0].item<float>(), 0.0f);    // left band
   EXPECT_EQ(full[0][0][64][208].item<float>(), 1.0f);  // centre kept
   const torch::Tensor none =
-      DhemMasks(torch::eye(4).unsqueeze(0), k, torch::tensor({12.0}), 416, 128, 128, 416, o);
+      DhemMasks(DhemBands(torch::eye(4).unsqueeze(0), k, torch::tensor({12.0}), 416, 128, o), 416,
+                128, 128, 416, torch::kFloat);
   EXPECT_EQ(none.min().item<float>(), 1.0f);
 }
 
