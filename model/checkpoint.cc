@@ -96,9 +96,10 @@ nlohmann::json ReadCheckpointRecord(const std::string& path) {
   return RecordOf(archive, path);
 }
 
-Model LoadModel(const std::string& path, const torch::Device& device) {
+Model LoadModel(const std::string& path, const torch::Device& device, nlohmann::json* record_out) {
   torch::serialize::InputArchive archive = OpenArchive(path, device);
   const nlohmann::json record = RecordOf(archive, path);
+  if (record_out != nullptr) *record_out = record;
   const NetworkOptions network = NetworkOptionsFromJson(record.at("network"), path);
   Model model(network, record.at("frames").get<int>());
   Restore(archive, "depth", *model.depth, path);

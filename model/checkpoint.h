@@ -24,8 +24,10 @@ void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* o
 // idvo checkpoint or of a newer version.
 nlohmann::json ReadCheckpointRecord(const std::string& path);
 
-// A model built from the record's network options and window, with the saved weights.
-Model LoadModel(const std::string& path, const torch::Device& device);
+// A model built from the record's network options and window, with the saved weights;
+// `record` (optional) receives the checkpoint's JSON record from the same read.
+Model LoadModel(const std::string& path, const torch::Device& device,
+                nlohmann::json* record = nullptr);
 
 // Restores the weights (and, when given, the optimizer and lane state) into `model`.
 void LoadCheckpointInto(const std::string& path, Model* model, torch::optim::Adam* optimizer,

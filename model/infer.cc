@@ -35,8 +35,7 @@ struct InputGeometry {
   int crop_bottom = 0;
 };
 
-InputGeometry GeometryOf(const std::string& checkpoint) {
-  const nlohmann::json record = ReadCheckpointRecord(checkpoint);
+InputGeometry GeometryOf(const nlohmann::json& record, const std::string& checkpoint) {
   InputGeometry g;
   try {
     const nlohmann::json& in = record.at("input");
@@ -110,8 +109,9 @@ InferSummary RunInferDepth(const InferDepthOptions& o) {
   const std::vector<ingest::ImageRef> refs = ingest::ReadImageList(o.files);
   if (refs.empty()) throw InputError(o.files, 0, "lists no image");
   const torch::Device device = ResolveDevice(o.device, o.threads);
-  const InputGeometry g = GeometryOf(o.checkpoint);
-  Model model = LoadModel(o.checkpoint, device);
+  nlohmann::json record;
+  Model model = LoadModel(o.checkpoint, device, &record);
+  const InputGeometry g = GeometryOf(record, o.checkpoint);
   model.train(false);
   torch::NoGradGuard no_grad;
   std::vector<float> depths;
@@ -155,8 +155,9 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
   CheckOutputPath(o.output_dir, o.force);
   const auto start = std::chrono::steady_clock::now();
   const torch::Device device = ResolveDevice(o.device, o.threads);
-  const InputGeometry g = GeometryOf(o.checkpoint);
-  Model model = LoadModel(o.checkpoint, device);
+  nlohmann::json record;
+  Model model = LoadModel(o.checkpoint, device, &record);
+  const InputGeometry g = GeometryOf(record, o.checkpoint);
   model.train(false);
   torch::NoGradGuard no_grad;
   const std::string& net = model.options.pose_net;
