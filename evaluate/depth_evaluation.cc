@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 
 namespace fs = std::filesystem;
 
@@ -59,8 +60,19 @@ std::string DepthProtocol(const DepthEvalOptions& o) {
          " m, " + scaling + ", prediction clamped to the caps; mean over images";
 }
 
+namespace {
+
+void ResizePrediction(const cv::Mat& prediction, cv::Size size, bool resize_disparity,
+                      cv::Mat* resized) {
+  cv::resize(prediction, *resized, size, 0, 0, cv::INTER_LINEAR);
+  if (resize_disparity) cv::divide(1.0, *resized, *resized);
+}
+
+}  // namespace
+
 DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::string& files,
-                                       const GroundTruthProjection& projection, bool skip_missing) {
+                                       const GroundTruthProjection& projection, bool skip_missing,
+                                       const std::vector<bool>& wanted) {
   const std::vector<ingest::ImageRef> refs = ingest::ReadImageList(files);
   if (refs.empty()) throw InputError(files, 0, "lists no test image");
   const std::vector<DepthTestImage> images = ResolveTestImages(data_root, refs);
@@ -72,7 +84,13 @@ DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::
   // One calibration per recording day, read before the parallel part.
   std::map<std::string, ingest::RawCalibration> calibrations;
   std::map<std::string, std::string> calibration_errors;
-  for (const auto& image : images) {
+  if (!wanted.empty() && wanted.size() != images.size()) {
+    throw std::invalid_argument("BuildDepthGroundTruth: one wanted flag per listed image");
+  }
+  auto is_wanted = [&](size_t i) { return wanted.empty() || wanted[i]; };
+  for (size_t i = 0; i < images.size(); ++i) {
+    const DepthTestImage& image = images[i];
+    if (!is_wanted(i)) continue;
     if (calibrations.count(image.calibration_dir) ||
         calibration_errors.count(image.calibration_dir))
       continue;
@@ -87,6 +105,7 @@ DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::
   std::vector<std::string> errors(images.size());
   tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
     const DepthTestImage& image = images[i];
+    if (!is_wanted(i)) return;
     try {
       const auto calib = calibrations.find(image.calibration_dir);
       if (calib == calibrations.end()) {
@@ -372,9 +391,8 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options) {
     // One buffer per thread: a fresh 1242 x 375 image per test image would be mapped and
     // faulted in anew each time (that, not the arithmetic, dominated the run).
     thread_local cv::Mat resized;
-    cv::resize(predictions[i], resized, cv::Size(gt.maps[i].width, gt.maps[i].height), 0, 0,
-               cv::INTER_LINEAR);
-    if (options.resize_disparity) cv::divide(1.0, resized, resized);
+    ResizePrediction(predictions[i], cv::Size(gt.maps[i].width, gt.maps[i].height),
+                     options.resize_disparity, &resized);
     results[i].index = i;
     results[i].name = gt.names[i];
     results[i].errors = ScoreDepth(resized, gt.maps[i], options.metrics);
@@ -449,7 +467,13 @@ std::string DepthReportMarkdown(const DepthReport& r) {
   return md + ".\n";
 }
 
-std::string DepthReportJson(const DepthReport& r) {
+cv::Mat PredictionAtSize(const cv::Mat& prediction, cv::Size size, bool resize_disparity) {
+  cv::Mat resized;
+  ResizePrediction(prediction, size, resize_disparity, &resized);
+  return resized;
+}
+
+std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
   const DepthEvalOptions& o = r.options;
   auto errors = [](const DepthErrors& e) {
     return nlohmann::json{
@@ -457,7 +481,7 @@ std::string DepthReportJson(const DepthReport& r) {
         {"a1", e.a1},           {"a2", e.a2},         {"a3", e.a3},     {"pixels", e.pixels}};
   };
   nlohmann::json doc = {{"schema", "idvo.depth_metrics"},
-                        {"schema_version", 1},
+                        {"schema_version", kDepthMetricsSchemaVersion},
                         {"tool", {{"name", "idvo"}, {"version", kVersion}}},
                         {"settings",
                          {{"data_root", o.data_root},
@@ -486,6 +510,14 @@ std::string DepthReportJson(const DepthReport& r) {
                           {"skipped_names", r.skipped_names}}},
                         {"metrics", errors(r.mean)},
                         {"scale", {{"median", r.scale_median}, {"std_ratio", r.scale_std_ratio}}}};
+  auto absolute = [](const std::string& path) {
+    return path.empty() ? std::string() : fs::absolute(path).lexically_normal().string();
+  };
+  doc["inputs"] = {{"data_root", absolute(o.data_root)},
+                   {"files", absolute(o.files)},
+                   {"predictions", absolute(o.predictions)},
+                   {"gt_cache", absolute(o.gt_cache)}};
+  if (!csv_path.empty()) doc["csv"] = csv_path;
   return doc.dump(2) + "\n";
 }
 

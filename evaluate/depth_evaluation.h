@@ -52,8 +52,11 @@ struct DepthGroundTruth {
   std::vector<bool> missing;
   GroundTruthProjection projection;
 };
+// With `wanted` (one flag per listed image), only the flagged images are projected; the
+// others keep an empty map (the report draws a few images of a long list).
 DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::string& files,
-                                       const GroundTruthProjection& projection, bool skip_missing);
+                                       const GroundTruthProjection& projection, bool skip_missing,
+                                       const std::vector<bool>& wanted = {});
 // The cache: .h5 stores the sparse maps (pixel indices and values, deflated) with the list
 // and the variant; .npy stores them dense, N x H x W float32 (all images of one size), for
 // other tools. Reading a .npy needs the file list (`names`) it was made from.
@@ -70,9 +73,17 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
 
 DepthReport EvaluateDepth(const DepthEvalOptions& options);
 
+// A prediction resized to the ground truth's size as the protocol does (bilinear on depth;
+// with `resize_disparity`, `prediction` holds disparities: resized, then inverted).
+cv::Mat PredictionAtSize(const cv::Mat& prediction, cv::Size size, bool resize_disparity);
+
 std::string DepthReportMarkdown(const DepthReport& report);
-std::string DepthReportJson(const DepthReport& report);  // schemas/depth_metrics.schema.json
-std::string DepthReportCsv(const DepthReport& report);   // one line per image
+// schemas/depth_metrics.schema.json, version 2: also the inputs as absolute paths and, when
+// given, where the per-image CSV was written (the CLI records it relative to the JSON's
+// folder), so `idvo report` can find both.
+inline constexpr int kDepthMetricsSchemaVersion = 2;
+std::string DepthReportJson(const DepthReport& report, const std::string& csv_path = "");
+std::string DepthReportCsv(const DepthReport& report);  // one line per image
 std::string DepthProtocol(const DepthEvalOptions& options);
 
 }  // namespace idvo::evaluate

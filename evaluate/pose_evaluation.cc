@@ -279,6 +279,13 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     report.ape = ComputeApe(pairs.gt, pairs.pred, options.alignment);
     aligned = ApplySimilarity(report.ape->transform, pairs.pred);
   });
+  const std::vector<Pose>& shown = report.ape ? aligned : pairs.pred;
+  report.gt_positions.reserve(pairs.size());
+  report.pred_positions.reserve(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    report.gt_positions.push_back(pairs.gt[k].block<3, 1>(0, 3));
+    report.pred_positions.push_back(shown[k].block<3, 1>(0, 3));
+  }
   if (report.ape) {
     TryMetric(&report, "rpe", [&] { report.rpe = ComputeRpe(pairs.gt, aligned, options.rpe); });
   } else {

@@ -72,6 +72,10 @@ struct SequenceReport {
   std::string matching;                 // how poses were paired
   std::vector<int64_t> pair_frame_ids;  // frame id of each pair
   std::vector<double> pair_times_s;     // time of each pair (s)
+  // Positions of each pair (m): the ground truth, and the prediction aligned as for the APE
+  // (unaligned when the APE could not be computed). Empty for snippet folders.
+  std::vector<Eigen::Vector3d> gt_positions;
+  std::vector<Eigen::Vector3d> pred_positions;
   std::optional<SnippetAteResult> snippet_ate;
   std::optional<ApeResult> ape;
   std::optional<RpeResult> rpe;

@@ -107,6 +107,13 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
                          {"jerk_share_pred", Number(m.jerk_share_pred)}};
   }
   out["not_applicable"] = s.not_applicable;
+  const PoseCsvFiles names = PoseCsvFileNames(s);
+  json files = json::object();
+  if (!names.frames.empty()) files["frames"] = names.frames;
+  if (!names.segments.empty()) files["segments"] = names.segments;
+  if (!names.rpe.empty()) files["rpe"] = names.rpe;
+  if (!names.snippets.empty()) files["snippets"] = names.snippets;
+  out["csv_files"] = files;
   return out;
 }
 
@@ -173,7 +180,17 @@ std::string SafeName(const std::string& name) {
 
 }  // namespace
 
-std::string PoseReportJson(const PoseReport& report) {
+PoseCsvFiles PoseCsvFileNames(const SequenceReport& sequence) {
+  const std::string base = SafeName(sequence.name);
+  PoseCsvFiles names;
+  if (sequence.snippet_ate) names.snippets = base + "_snippets.csv";
+  if (sequence.ape || sequence.smoothness) names.frames = base + "_frames.csv";
+  if (sequence.rpe) names.rpe = base + "_rpe.csv";
+  if (sequence.kitti) names.segments = base + "_segments.csv";
+  return names;
+}
+
+std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir) {
   json doc = {{"schema", "idvo.pose_metrics"},
               {"schema_version", kPoseMetricsSchemaVersion},
               {"tool", {{"name", "idvo"}, {"version", kVersion}}},
@@ -185,6 +202,7 @@ std::string PoseReportJson(const PoseReport& report) {
   if (report.pooled_snippet_ate) pooled["snippet_ate"] = SnippetJson(*report.pooled_snippet_ate);
   if (report.pooled_kitti) pooled["kitti"] = KittiJson(*report.pooled_kitti, report.options.kitti);
   doc["pooled"] = pooled;
+  if (!csv_dir.empty()) doc["csv_dir"] = csv_dir;
   return doc.dump(2) + "\n";
 }
 
@@ -330,7 +348,7 @@ std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
   std::map<std::string, std::string> files;
   const double nan = std::nan("");
   for (const auto& s : report.sequences) {
-    const std::string base = SafeName(s.name);
+    const PoseCsvFiles names = PoseCsvFileNames(s);
     if (s.snippet_ate) {
       std::string csv = "first_frame,ate,scale\n";
       csv.reserve(s.snippet_ate->windows.size() * 48);
@@ -339,14 +357,14 @@ std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
         AppendCsv(&csv, w.ate, ',');
         AppendCsv(&csv, w.scale, '\n');
       }
-      files[base + "_snippets.csv"] = std::move(csv);
+      files[names.snippets] = std::move(csv);
     }
     if (s.ape || s.smoothness) {
       std::string csv =
           "frame,time_s,ape_translation_m,ape_rotation_deg,speed_gt_mps,speed_pred_mps,"
           "yaw_rate_gt_dps,yaw_rate_pred_dps,accel_gt_mps2,accel_pred_mps2,jerk_gt_mps3,"
-          "jerk_pred_mps3\n";
-      csv.reserve(s.pair_frame_ids.size() * 200);
+          "jerk_pred_mps3,gt_x_m,gt_y_m,gt_z_m,pred_x_m,pred_y_m,pred_z_m\n";
+      csv.reserve(s.pair_frame_ids.size() * 320);
       const SmoothnessResult* m = s.smoothness ? &*s.smoothness : nullptr;
       const std::vector<double> none;
       const auto& ape_t = s.ape ? s.ape->translation_m : none;
@@ -363,10 +381,17 @@ std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
         AppendCsv(&csv, k < ape_r.size() ? ape_r[k] : nan, ',');
         for (size_t c = 0; c < curves.size(); ++c) {
           const std::vector<double>& curve = *curves[c];
-          AppendCsv(&csv, k < curve.size() ? curve[k] : nan, c + 1 == curves.size() ? '\n' : ',');
+          AppendCsv(&csv, k < curve.size() ? curve[k] : nan, ',');
+        }
+        const bool has_position = k < s.gt_positions.size() && k < s.pred_positions.size();
+        for (int c = 0; c < 6; ++c) {
+          const double v = !has_position ? nan
+                           : c < 3       ? s.gt_positions[k](c)
+                                         : s.pred_positions[k](c - 3);
+          AppendCsv(&csv, v, c == 5 ? '\n' : ',');
         }
       }
-      files[base + "_frames.csv"] = std::move(csv);
+      files[names.frames] = std::move(csv);
     }
     if (s.rpe) {
       std::string csv =
@@ -381,7 +406,7 @@ std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
         AppendCsv(&csv, s.rpe->translation_m[k], ',');
         AppendCsv(&csv, s.rpe->rotation_deg[k], '\n');
       }
-      files[base + "_rpe.csv"] = std::move(csv);
+      files[names.rpe] = std::move(csv);
     }
     if (s.kitti) {
       std::string csv = "first_frame,last_frame,length_m,speed_mps,t_err_pct,r_err_deg_per_100m\n";
@@ -394,7 +419,7 @@ std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
         AppendCsv(&csv, g.t_err * 100.0, ',');
         AppendCsv(&csv, g.r_err * kRadToDeg * 100.0, '\n');
       }
-      files[base + "_segments.csv"] = std::move(csv);
+      files[names.segments] = std::move(csv);
     }
   }
   return files;

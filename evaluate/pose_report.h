@@ -8,18 +8,29 @@
 namespace idvo::evaluate {
 
 // Version of the JSON document `PoseReportJson` writes (schemas/pose_metrics.schema.json).
-inline constexpr int kPoseMetricsSchemaVersion = 1;
+// Version 2 added the CSV file names per sequence, `csv_dir`, and the positions of the
+// frames CSV.
+inline constexpr int kPoseMetricsSchemaVersion = 2;
 
 // The report as Markdown tables (what `idvo evaluate pose` prints on stdout): one table per
 // metric family with a row per sequence (and a pooled row), each headed by its protocol.
 std::string PoseReportMarkdown(const PoseReport& report);
 
 // The report as a JSON document following schemas/pose_metrics.schema.json (NaN as null).
-std::string PoseReportJson(const PoseReport& report);
+// `csv_dir`, when given, is recorded as where the CSV files of `PoseReportCsv` were written
+// (the CLI records it relative to the JSON file's folder, so the pair can be moved together).
+std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir = "");
+
+// The CSV files written for one sequence; a name is empty when the file is not written.
+struct PoseCsvFiles {
+  std::string frames, segments, rpe, snippets;
+};
+PoseCsvFiles PoseCsvFileNames(const SequenceReport& sequence);
 
 // Per-frame and per-segment CSV files, by file name: `<seq>_frames.csv` (APE errors and the
 // speed, yaw-rate, acceleration and jerk curves), `<seq>_segments.csv` (devkit segments),
-// `<seq>_rpe.csv` and `<seq>_snippets.csv`. Undefined values are empty fields.
+// `<seq>_rpe.csv` and `<seq>_snippets.csv`. The frames file ends with the paired positions:
+// ground truth and the prediction aligned as for the APE. Undefined values are empty fields.
 std::map<std::string, std::string> PoseReportCsv(const PoseReport& report);
 
 }  // namespace idvo::evaluate

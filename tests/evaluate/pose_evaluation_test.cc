@@ -10,6 +10,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <sstream>
+
 namespace idvo::evaluate {
 namespace {
 
@@ -275,8 +278,35 @@ TEST(PoseReport, CsvFilesHoldCurvesAndSegments) {
   EXPECT_EQ(
       frames.substr(0, frames.find('\n')),
       "frame,time_s,ape_translation_m,ape_rotation_deg,speed_gt_mps,speed_pred_mps,yaw_rate_gt_dps,"
-      "yaw_rate_pred_dps,accel_gt_mps2,accel_pred_mps2,jerk_gt_mps3,jerk_pred_mps3");
+      "yaw_rate_pred_dps,accel_gt_mps2,accel_pred_mps2,jerk_gt_mps3,jerk_pred_mps3,gt_x_m,gt_y_m,"
+      "gt_z_m,pred_x_m,pred_y_m,pred_z_m");
   EXPECT_EQ(std::count(frames.begin(), frames.end(), '\n'), 1101);
+  // The positions: the ground truth's, and the prediction aligned as for the APE (within the
+  // APE error of the ground truth).
+  const size_t row_500 = [&] {
+    size_t at = 0;
+    for (int line = 0; line < 501; ++line) at = frames.find('\n', at) + 1;
+    return at;
+  }();
+  std::vector<double> fields;
+  std::stringstream row(frames.substr(row_500, frames.find('\n', row_500) - row_500));
+  for (std::string f; std::getline(row, f, ',');) fields.push_back(f.empty() ? NAN : std::stod(f));
+  ASSERT_EQ(fields.size(), 18u);
+  EXPECT_EQ(fields[0], 500);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_DOUBLE_EQ(fields[12 + a], gt[500](a, 3));
+    EXPECT_NEAR(fields[15 + a], gt[500](a, 3), r.sequences[0].ape->translation_stats.max + 1e-9);
+  }
+  const double error =
+      std::hypot(fields[15] - fields[12], fields[16] - fields[13], fields[17] - fields[14]);
+  EXPECT_NEAR(error, r.sequences[0].ape->translation_m[500], 1e-9);
+  // The JSON names the files per sequence, and the folder when given.
+  const nlohmann::json doc = nlohmann::json::parse(PoseReportJson(r, "csv"));
+  EXPECT_EQ(doc["schema_version"], 2);
+  EXPECT_EQ(doc["csv_dir"], "csv");
+  EXPECT_EQ(doc["sequences"][0]["csv_files"]["frames"], "gt_frames.csv");
+  EXPECT_EQ(doc["sequences"][0]["csv_files"]["snippets"], "gt_snippets.csv");
+  EXPECT_FALSE(nlohmann::json::parse(PoseReportJson(r)).contains("csv_dir"));
   const std::string& segments = files.at("gt_segments.csv");
   EXPECT_EQ(static_cast<size_t>(std::count(segments.begin(), segments.end(), '\n')),
             r.sequences[0].kitti->segments.size() + 1);
