@@ -1,6 +1,6 @@
 idvo_add_library(cli
-  SRCS cli.cc evaluate_depth_command.cc evaluate_pose_command.cc inspect_prepare_command.cc synth_command.cc version_command.cc
-  PUBLIC_LINK_LIBS idvo::evaluate idvo::evaluate_depth idvo::synth idvo::dataset
+  SRCS cli.cc evaluate_depth_command.cc evaluate_pose_command.cc inspect_prepare_command.cc report_command.cc synth_command.cc version_command.cc
+  PUBLIC_LINK_LIBS idvo::evaluate idvo::evaluate_depth idvo::report idvo::synth idvo::dataset
   PRIVATE_LINK_LIBS CLI11::CLI11
   PCH <CLI/CLI.hpp> <Eigen/Core> <string> <vector>)
 if(IDVO_WITH_TORCH)

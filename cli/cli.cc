@@ -42,6 +42,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);
   AddEvaluateDepthCommand(evaluate, select);
+  AddReportCommand(&app, select);
   AddVersionCommand(&app, select);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend());

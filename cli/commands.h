@@ -25,6 +25,8 @@ void AddSynthCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo train` and `idvo infer depth|pose|mean-odometry` (built with LibTorch only)
 void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select);
 void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select);
+// `idvo report`
+void AddReportCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo version`
 void AddVersionCommand(CLI::App* app, const CommandRunnerSlot& select);
 

@@ -4,13 +4,17 @@
 #include "common/log.h"
 #include "common/text_parse.h"
 #include "evaluate/depth_evaluation.h"
+#include "report/report.h"
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <memory>
 #include <ostream>
 
 namespace idvo::cli {
+
+namespace fs = std::filesystem;
 
 void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select) {
   struct Flags {
@@ -19,7 +23,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
     std::string scaling = "median";
     std::string gt_value = "velo-x";
     std::string gt_duplicates = "nearest";
-    std::string json, csv;
+    std::string json, csv, report, method;
     bool force = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -67,6 +71,10 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
   cmd->add_option("--json", flags->json,
                   "Write the metrics as JSON (schemas/depth_metrics.schema.json)");
   cmd->add_option("--csv", flags->csv, "Write one line of metrics per image");
+  cmd->add_option("--report", flags->report,
+                  "Write the HTML report of this evaluation (metrics, test images, plots)");
+  cmd->add_option("--method", flags->method,
+                  "The method's name in the report (default: the predictions' file stem)");
   cmd->add_flag("--force", flags->force, "Overwrite existing outputs");
   cmd->callback([flags, select] {
     select([flags](std::ostream& out) {
@@ -86,12 +94,39 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
                          "\"");
       }
       options.Check();  // a wrong combination fails before --force is asked for
-      for (const std::string* path : {&flags->json, &flags->csv, &options.export_gt}) {
+      for (const std::string* path :
+           {&flags->json, &flags->csv, &options.export_gt, &flags->report}) {
         if (!path->empty()) CheckOutputPath(*path, flags->force);
       }
       const evaluate::DepthReport report = evaluate::EvaluateDepth(options);
-      if (!flags->csv.empty()) WriteFileAtomic(flags->csv, evaluate::DepthReportCsv(report));
-      if (!flags->json.empty()) WriteFileAtomic(flags->json, evaluate::DepthReportJson(report));
+      const std::string csv = evaluate::DepthReportCsv(report);
+      // The CSV is recorded relative to the JSON's folder, so the two can move together.
+      std::string recorded_csv;
+      if (!flags->csv.empty()) {
+        const fs::path json_dir =
+            fs::absolute(flags->json.empty() ? "." : flags->json).parent_path().lexically_normal();
+        recorded_csv =
+            fs::absolute(flags->csv).lexically_normal().lexically_relative(json_dir).string();
+        if (recorded_csv.empty()) recorded_csv = fs::absolute(flags->csv).string();
+      }
+      const std::string json = evaluate::DepthReportJson(report, recorded_csv);
+      std::string html;
+      if (!flags->report.empty()) {
+        // Built before anything is written, so a failure leaves no output.
+        std::string method = flags->method;
+        if (method.empty())
+          method = fs::path(options.predictions).lexically_normal().stem().string();
+        if (method.empty()) method = "prediction";
+        report::ReportInputs inputs;
+        inputs.depth.push_back(
+            report::DepthInputFromMemory(method, json, csv, "idvo evaluate depth"));
+        report::ReportSettings settings;
+        settings.title = "Depth evaluation: " + method;
+        html = report::BuildReport(inputs, settings, false).html;
+      }
+      if (!flags->csv.empty()) WriteFileAtomic(flags->csv, csv);
+      if (!flags->json.empty()) WriteFileAtomic(flags->json, json);
+      if (!flags->report.empty()) WriteFileAtomic(flags->report, html);
       out << evaluate::DepthReportMarkdown(report);
       LogInfo("ground truth " + FormatNumber(report.seconds_ground_truth, 3) +
               " s, predictions and metrics " + FormatNumber(report.seconds_metrics, 3) + " s");

@@ -5,30 +5,67 @@
 #include "common/log.h"
 #include "evaluate/pose_report.h"
 #include "evaluate/trajectory_io.h"
+#include "report/report.h"
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
+#include <map>
 #include <memory>
 #include <ostream>
 
 namespace idvo::cli {
 
+namespace fs = std::filesystem;
+
 int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs& outputs,
                     std::ostream& out) {
   options.Check();
   // Refuse to clobber before doing any work.
-  if (!outputs.json_path.empty()) CheckOutputPath(outputs.json_path, outputs.force);
-  if (!outputs.csv_dir.empty()) CheckOutputPath(outputs.csv_dir, outputs.force);
+  for (const std::string* path : {&outputs.json_path, &outputs.csv_dir, &outputs.report_path}) {
+    if (!path->empty()) CheckOutputPath(*path, outputs.force);
+  }
 
   const evaluate::PoseReport report = evaluate::EvaluatePose(options);
   const std::string markdown = evaluate::PoseReportMarkdown(report);
 
+  const std::map<std::string, std::string> csv_files = evaluate::PoseReportCsv(report);
   std::unique_ptr<StagedDirectory> csv;
   if (!outputs.csv_dir.empty()) {
     csv = std::make_unique<StagedDirectory>(outputs.csv_dir, outputs.force);
-    for (const auto& [name, content] : evaluate::PoseReportCsv(report)) csv->Write(name, content);
+    for (const auto& [name, content] : csv_files) csv->Write(name, content);
   }
-  const std::string json = outputs.json_path.empty() ? "" : evaluate::PoseReportJson(report);
+  // The CSV folder is recorded relative to the JSON's folder, so the two can move together.
+  std::string recorded_csv_dir;
+  if (!outputs.csv_dir.empty()) {
+    const fs::path json_dir =
+        fs::absolute(outputs.json_path.empty() ? "." : outputs.json_path).parent_path();
+    recorded_csv_dir = fs::absolute(outputs.csv_dir)
+                           .lexically_normal()
+                           .lexically_relative(json_dir.lexically_normal())
+                           .string();
+    if (recorded_csv_dir.empty()) recorded_csv_dir = fs::absolute(outputs.csv_dir).string();
+  }
+  const std::string json = evaluate::PoseReportJson(report, recorded_csv_dir);
+  std::string html;
+  if (!outputs.report_path.empty()) {
+    // The page is built before anything is written, so a failure leaves no output.
+    std::string method = outputs.method;
+    if (method.empty()) {
+      method = fs::path(options.pred_path.empty() ? options.pred_dir : options.pred_path)
+                   .lexically_normal()
+                   .filename()
+                   .stem()
+                   .string();
+    }
+    if (method.empty()) method = "prediction";
+    report::ReportInputs inputs;
+    inputs.pose.push_back(
+        report::PoseInputFromMemory(method, json, csv_files, "idvo evaluate pose"));
+    report::ReportSettings settings;
+    settings.title = "Pose evaluation: " + method;
+    html = report::BuildReport(inputs, settings, false).html;
+  }
   if (csv) {
     csv->Commit();
     LogInfo("wrote " + outputs.csv_dir);
@@ -36,6 +73,10 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
   if (!outputs.json_path.empty()) {
     WriteFileAtomic(outputs.json_path, json);
     LogInfo("wrote " + outputs.json_path);
+  }
+  if (!outputs.report_path.empty()) {
+    WriteFileAtomic(outputs.report_path, html);
+    LogInfo("wrote " + outputs.report_path);
   }
   out << markdown;
   return 0;
@@ -181,6 +222,12 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
       ->group(kOutputs);
   cmd->add_option("--csv-dir", flags->outputs.csv_dir,
                   "Write per-frame and per-segment CSV files here")
+      ->group(kOutputs);
+  cmd->add_option("--report", flags->outputs.report_path,
+                  "Write the HTML report of this evaluation (plots and tables, self-contained)")
+      ->group(kOutputs);
+  cmd->add_option("--method", flags->outputs.method,
+                  "The method's name in the report (default: the prediction's file stem)")
       ->group(kOutputs);
   cmd->add_flag("--force", flags->outputs.force, "Overwrite existing outputs")->group(kOutputs);
 

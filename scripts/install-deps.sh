@@ -9,6 +9,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libopencv-dev libhdf5-dev libtorch-dev
   python3-h5py
+  librsvg2-dev fonts-dejavu-core
+  chromium
 )
 
 missing=()

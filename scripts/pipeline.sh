@@ -67,10 +67,19 @@ for method in "$run" untrained mean; do
   "$idvo" -q evaluate pose --gt-dir odo/poses --pred-dir "$method/pred/snippets" --sequences 00,01 \
     --json "$method/pose_snippets.json" --force > /dev/null
   "$idvo" -q evaluate pose --gt-dir odo/poses --pred-dir "$method/pred" --sequences 00,01 \
-    --json "$method/pose_full.json" --force > /dev/null
+    --json "$method/pose_full.json" --csv-dir "$method/pose_full_csv" --force > /dev/null
 done
-"$idvo" -q evaluate depth --data raw --pred "$run/depth.npy" --json "$run/depth.json" --force > /dev/null
-"$idvo" -q evaluate depth --data raw --pred constant_depth.npy --json constant_depth.json --force > /dev/null
+"$idvo" -q evaluate depth --data raw --pred "$run/depth.npy" --json "$run/depth.json" \
+  --csv "$run/depth_images.csv" --force > /dev/null
+"$idvo" -q evaluate depth --data raw --pred constant_depth.npy --json constant_depth.json \
+  --csv constant_depth_images.csv --force > /dev/null
+
+step "report: report.html (trajectories, speed curves, error plots, depth images, loss curves)"
+"$idvo" -q report --title "idvo demo on generated drives" \
+  --pose "trained=$run/pose_full.json" --pose untrained=untrained/pose_full.json \
+  --pose mean-odometry=mean/pose_full.json \
+  --depth "trained=$run/depth.json" --depth constant=constant_depth.json \
+  --run "trained=$run" -o report.html --force
 
 python3 - "$run" <<'EOF'
 import json, sys
@@ -100,3 +109,5 @@ for name, path in ((f"trained ({run})", f"{run}/depth.json"), ("constant depth",
     d = load(path)["metrics"]
     print(f"| {name} | {fmt(d['abs_rel'])} | {fmt(d['sq_rel'])} | {fmt(d['rmse'])} | {fmt(d['rmse_log'])} | {fmt(d['a1'])} |")
 EOF
+echo
+echo "report: $(pwd)/report.html (open it in a browser; it needs no network)"

@@ -7,5 +7,6 @@ start=$(date +%s)
 bash "$root/scripts/install-deps.sh"
 bash "$root/scripts/build.sh"
 build="${IDVO_BUILD_DIR:-$root/build}"
-ctest --test-dir "$build" -j 2 --output-on-failure --timeout 900
+# The browser test must run here, not skip: chromium is one of the dependencies above.
+IDVO_REQUIRE_BROWSER=1 ctest --test-dir "$build" -j 2 --output-on-failure --timeout 900
 echo "test.sh: all tests passed in $(( $(date +%s) - start )) s"

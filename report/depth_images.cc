@@ -1,0 +1,214 @@
+#include "report/depth_images.h"
+
+#include "common/error.h"
+#include "evaluate/depth_evaluation.h"
+#include "ingest/kitti_raw.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+namespace idvo::report {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kDisplayWidth = 620;  // px of each panel on the page
+
+std::string Encode(const cv::Mat& image, const char* ext) {
+  std::vector<uchar> bytes;
+  std::vector<int> params;
+  if (std::string(ext) == ".jpg") params = {cv::IMWRITE_JPEG_QUALITY, 88};
+  cv::imencode(ext, image, bytes, params);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+// Inverse depth mapped to [0, 255] (near is bright), as depth maps are usually shown.
+uchar InverseDepthLevel(float depth, double min_m, double max_m) {
+  const double d = std::clamp(static_cast<double>(depth), min_m, max_m);
+  const double v = (1.0 / d - 1.0 / max_m) / (1.0 / min_m - 1.0 / max_m);
+  return static_cast<uchar>(std::lround(255.0 * std::clamp(v, 0.0, 1.0)));
+}
+
+// The 256 colours of an OpenCV colour map.
+std::vector<cv::Vec3b> ColorTable(cv::ColormapTypes map) {
+  cv::Mat ramp(1, 256, CV_8UC1), colored;
+  for (int i = 0; i < 256; ++i) ramp.at<uchar>(0, i) = static_cast<uchar>(i);
+  cv::applyColorMap(ramp, colored, map);
+  std::vector<cv::Vec3b> table(256);
+  for (int i = 0; i < 256; ++i) table[static_cast<size_t>(i)] = colored.at<cv::Vec3b>(0, i);
+  return table;
+}
+
+DepthPanel MakePanel(const std::string& title, const cv::Mat& image) {
+  return {title, Encode(image, ".jpg"), Encode(image, ".png")};
+}
+
+}  // namespace
+
+std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
+    const std::vector<double>& abs_rel, const std::vector<double>& list_index, int count) {
+  std::vector<std::pair<size_t, std::string>> chosen;
+  const size_t n = std::min(abs_rel.size(), list_index.size());
+  if (n == 0 || count <= 0) return chosen;
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return abs_rel[a] < abs_rel[b]; });
+  std::vector<std::pair<size_t, std::string>> ranks = {
+      {0, "lowest abs_rel"}, {n / 2, "median abs_rel"}, {n - 1, "highest abs_rel"}};
+  for (int k = 1; k < count; ++k) {
+    const size_t r = static_cast<size_t>(std::lround(static_cast<double>(k) * (n - 1) / count));
+    ranks.emplace_back(r, "");
+  }
+  for (size_t r = 0; r < n; ++r) ranks.emplace_back(r, "");  // fills up when ranks repeat
+  std::vector<bool> used(n, false);
+  for (const auto& [rank, why] : ranks) {
+    if (static_cast<int>(chosen.size()) >= count) break;
+    if (used[rank]) continue;
+    used[rank] = true;
+    chosen.emplace_back(
+        static_cast<size_t>(list_index[order[rank]]),
+        why.empty() ? "abs_rel rank " + std::to_string(rank + 1) + " of " + std::to_string(n)
+                    : why);
+  }
+  return chosen;
+}
+
+std::vector<DepthSample> DrawDepthSamples(const DepthInput& input, int count) {
+  std::vector<DepthSample> samples;
+  if (count <= 0) return samples;
+  const json& in = input.doc["inputs"];
+  const json& settings = input.doc["settings"];
+  const std::string data_root = in["data_root"].get<std::string>();
+  const std::string files = in["files"].get<std::string>();
+  const std::string predictions = in["predictions"].get<std::string>();
+  const std::string gt_cache = in["gt_cache"].get<std::string>();
+  std::error_code ec;
+  for (const std::string* path : {&files, &predictions}) {
+    if (!fs::exists(*path, ec)) {
+      throw InputError(input.source, 0,
+                       "records " + *path +
+                           " but it is not there (the report draws test images "
+                           "from it; give --depth-images 0 to leave them out)");
+    }
+  }
+
+  std::vector<std::string> names;
+  for (const auto& ref : ingest::ReadImageList(files)) names.push_back(ingest::FormatImageRef(ref));
+  std::vector<std::pair<size_t, std::string>> chosen;
+  if (input.images) {
+    chosen =
+        ChooseDepthSamples(input.images->Numbers("abs_rel"), input.images->Numbers("index"), count);
+  } else {
+    for (int k = 0; k < count && static_cast<size_t>(k) < names.size(); ++k) {
+      chosen.emplace_back(static_cast<size_t>(k) * names.size() / static_cast<size_t>(count),
+                          "evenly spaced in the list");
+    }
+  }
+  for (const auto& c : chosen) {
+    if (c.first >= names.size()) {
+      throw InputError(input.source, 0,
+                       "has a per-image row for image " + std::to_string(c.first) +
+                           " but the list " + files + " has " + std::to_string(names.size()));
+    }
+  }
+
+  evaluate::GroundTruthProjection projection;
+  projection.value = evaluate::ParseDepthValueName(settings["gt_value"].get<std::string>());
+  projection.pixel_offset = settings["pixel_offset"].get<int>();
+  projection.duplicates =
+      evaluate::ParseDuplicatePointsName(settings["gt_duplicates"].get<std::string>());
+  evaluate::DepthGroundTruth gt;
+  if (!gt_cache.empty()) {
+    gt = evaluate::ReadDepthGroundTruth(gt_cache, names);
+  } else {
+    std::vector<bool> wanted(names.size(), false);
+    for (const auto& c : chosen) wanted[c.first] = true;
+    gt = evaluate::BuildDepthGroundTruth(data_root, files, projection, true, wanted);
+  }
+  const bool disparity = settings["disparity"].get<bool>();
+  const bool resize_disparity = settings["resize"].get<std::string>() == "disparity";
+  const std::vector<cv::Mat> maps =
+      evaluate::ReadDepthPredictions(predictions, names, disparity, resize_disparity);
+
+  evaluate::DepthMetricOptions metrics;
+  metrics.crop = evaluate::ParseDepthCropName(settings["crop"].get<std::string>());
+  const std::string scaling = settings["scaling"].get<std::string>();
+  metrics.scaling = scaling == "median"  ? evaluate::DepthScaling::kMedian
+                    : scaling == "fixed" ? evaluate::DepthScaling::kFixed
+                                         : evaluate::DepthScaling::kNone;
+  metrics.fixed_scale = settings["fixed_scale"].get<double>();
+  metrics.min_depth_m = settings["min_depth_m"].get<double>();
+  metrics.max_depth_m = settings["max_depth_m"].get<double>();
+  const double near_m = std::max(metrics.min_depth_m, 1.0);
+  const std::vector<cv::Vec3b> magma = ColorTable(cv::COLORMAP_MAGMA);
+  const std::vector<cv::Vec3b> turbo = ColorTable(cv::COLORMAP_TURBO);
+
+  for (const auto& [index, why] : chosen) {
+    if (gt.missing[index] || gt.maps[index].width == 0) continue;
+    const evaluate::SparseDepth& truth = gt.maps[index];
+    const cv::Size size(truth.width, truth.height);
+    const cv::Mat pred = evaluate::PredictionAtSize(maps[index], size, resize_disparity);
+    const evaluate::DepthErrors errors = evaluate::ScoreDepth(pred, truth, metrics);
+
+    DepthSample sample;
+    sample.method = input.name;
+    sample.image = names[index];
+    sample.index = index;
+    sample.why = why;
+    sample.abs_rel = errors.abs_rel;
+    sample.scale = errors.scale;
+    sample.points = errors.pixels;
+
+    const double f = std::min(1.0, static_cast<double>(kDisplayWidth) / truth.width);
+    const cv::Size shown(static_cast<int>(std::lround(truth.width * f)),
+                         static_cast<int>(std::lround(truth.height * f)));
+    cv::Mat rgb = cv::imread((fs::path(data_root) / names[index]).string(), cv::IMREAD_COLOR);
+    if (rgb.empty()) rgb = cv::Mat(size, CV_8UC3, cv::Scalar(96, 96, 96));
+    cv::resize(rgb, rgb, shown, 0, 0, cv::INTER_AREA);
+    cv::Mat dim;
+    cv::addWeighted(rgb, 0.45, cv::Mat(rgb.size(), rgb.type(), cv::Scalar(0, 0, 0)), 0.55, 0, dim);
+
+    // The prediction as the evaluation scored it: scaled, clamped to the caps.
+    cv::Mat scaled = pred * errors.scale;
+    cv::Mat levels(size, CV_8UC1);
+    for (int r = 0; r < size.height; ++r) {
+      for (int c = 0; c < size.width; ++c) {
+        levels.at<uchar>(r, c) =
+            InverseDepthLevel(scaled.at<float>(r, c), near_m, metrics.max_depth_m);
+      }
+    }
+    cv::Mat depth_image;
+    cv::applyColorMap(levels, depth_image, cv::COLORMAP_MAGMA);
+    cv::resize(depth_image, depth_image, shown, 0, 0, cv::INTER_AREA);
+
+    cv::Mat points_image = rgb.clone(), error_image = dim.clone();
+    for (size_t k = 0; k < truth.size(); ++k) {
+      const float d = truth.values[k];
+      if (!(d > metrics.min_depth_m && d < metrics.max_depth_m)) continue;
+      const int r = truth.pixels[k] / truth.width, c = truth.pixels[k] % truth.width;
+      const cv::Point at(static_cast<int>(c * f), static_cast<int>(r * f));
+      cv::circle(points_image, at, 1, magma[InverseDepthLevel(d, near_m, metrics.max_depth_m)],
+                 cv::FILLED);
+      const double p = std::clamp(static_cast<double>(scaled.at<float>(r, c)), metrics.min_depth_m,
+                                  metrics.max_depth_m);
+      const double rel = std::abs(p - d) / d;
+      const uchar level = static_cast<uchar>(std::lround(255.0 * std::min(rel / 0.3, 1.0)));
+      cv::circle(error_image, at, 1, turbo[level], cv::FILLED);
+    }
+    sample.panels.push_back(MakePanel("image and ground-truth points", points_image));
+    sample.panels.push_back(MakePanel("predicted depth", depth_image));
+    sample.panels.push_back(MakePanel("relative error at the points", error_image));
+    samples.push_back(std::move(sample));
+  }
+  return samples;
+}
+
+}  // namespace idvo::report

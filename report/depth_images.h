@@ -1,0 +1,41 @@
+#pragma once
+
+// Test images of a depth evaluation drawn for the report: the camera image with the
+// ground-truth points, the predicted depth (scaled as the evaluation scaled it) and the error
+// at the ground-truth points.
+
+#include "report/inputs.h"
+
+#include <string>
+#include <vector>
+
+namespace idvo::report {
+
+struct DepthPanel {
+  std::string title;  // "image + ground truth", "prediction", "error"
+  std::string jpeg;   // for the page
+  std::string png;    // for --png-dir
+};
+
+struct DepthSample {
+  std::string method;
+  std::string image;  // the list line
+  size_t index = 0;   // position in the list
+  std::string why;    // "lowest abs_rel", "median abs_rel", ...
+  double abs_rel = 0, scale = 1;
+  size_t points = 0;  // ground-truth points in the evaluation mask
+  std::vector<DepthPanel> panels;
+};
+
+// Up to `count` images per input: with the per-image CSV, the lowest, median and highest
+// abs_rel (then evenly spaced ranks), else evenly spaced in the list. Reads the predictions,
+// the ground truth (scans or the cache) and the camera images recorded in the JSON; throws
+// InputError naming what is missing.
+std::vector<DepthSample> DrawDepthSamples(const DepthInput& input, int count);
+
+// The indices to draw for `count` images of the per-image `abs_rel` values (with their list
+// indices): ranks 0, n-1 and the median first, then evenly spaced ranks; each with the reason.
+std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
+    const std::vector<double>& abs_rel, const std::vector<double>& list_index, int count);
+
+}  // namespace idvo::report
