@@ -12,7 +12,8 @@
 
 namespace idvo::cli {
 
-int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
+           const ModelCommands& model) {
   CLI::App app{
       "idvo: iDVO monocular visual odometry for road vehicles: data pipeline, trainer "
       "and evaluation with the community's exact protocols",
@@ -34,10 +35,12 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddSynthCommand(&app, select);
   AddPrepareCommand(&app, select);
   AddInspectCommand(&app, select);
-#ifdef IDVO_HAVE_MODEL
-  AddTrainCommand(&app, select);
-  AddInferCommand(&app, select);
-#endif
+  if (model.add_train && model.add_infer) {
+    model.add_train(&app, select);
+    model.add_infer(&app, select);
+  } else {
+    AddModelHandOverCommands(&app, args, select);
+  }
   CLI::App* evaluate = app.add_subcommand("evaluate", "Score any method's poses or depth");
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);

@@ -2,6 +2,8 @@
 
 #include <functional>
 #include <iosfwd>
+#include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -22,9 +24,14 @@ void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select);
 void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo synth`
 void AddSynthCommand(CLI::App* app, const CommandRunnerSlot& select);
-// `idvo train` and `idvo infer depth|pose|mean-odometry` (built with LibTorch only)
+using AddCommand = void (*)(CLI::App* app, const CommandRunnerSlot& select);
+
+// `idvo train` and `idvo infer depth|pose|mean-odometry`: in idvo::cli_model (LibTorch).
 void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select);
 void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select);
+// The stand-ins of `idvo`: the same names, handing the command line over to `idvo-model`.
+void AddModelHandOverCommands(CLI::App* app, const std::vector<std::string>& args,
+                              const CommandRunnerSlot& select);
 // `idvo report`
 void AddReportCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo version`

@@ -16,10 +16,12 @@ struct CliRun {
   std::string err;
 };
 
-inline CliRun Idvo(const std::vector<std::string>& args) {
+// With `model` empty, train and infer are handed over to the idvo-model binary (exec): only
+// the model's suite, which links idvo::cli_model, may run them, giving its commands.
+inline CliRun Idvo(const std::vector<std::string>& args, const cli::ModelCommands& model = {}) {
   std::ostringstream out, err;
   CliRun r;
-  r.code = cli::RunCli(args, out, err);
+  r.code = cli::RunCli(args, out, err, model);
   r.out = out.str();
   r.err = err.str();
   return r;

@@ -5,3 +5,13 @@ add_test(NAME cli.binary_version COMMAND idvo version)
 set_tests_properties(cli.binary_version PROPERTIES PASS_REGULAR_EXPRESSION "^idvo [0-9]+\\.[0-9]+\\.[0-9]+")
 add_test(NAME cli.binary_bad_input_exits_1
          COMMAND ${CMAKE_COMMAND} -DIDVO=$<TARGET_FILE:idvo> -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.cmake)
+
+# `idvo` starts without LibTorch and hands train/infer over to idvo-model (cli/cli.h).
+if(IDVO_WITH_TORCH)
+  add_test(NAME cli.binary_hands_train_over_to_idvo_model COMMAND idvo train --help)
+  set_tests_properties(cli.binary_hands_train_over_to_idvo_model PROPERTIES
+                       PASS_REGULAR_EXPRESSION "--store" LABELS cli)
+  add_test(NAME cli.binary_does_not_link_libtorch
+           COMMAND sh -c "ldd \"$1\" | grep -q libtorch && exit 1 || exit 0" sh $<TARGET_FILE:idvo>)
+  set_tests_properties(cli.binary_does_not_link_libtorch PROPERTIES LABELS cli)
+endif()

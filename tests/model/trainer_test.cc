@@ -25,7 +25,11 @@ namespace {
 using testing::TempDir;
 
 using testing::CliRun;
-using testing::Idvo;
+
+// The command line as `idvo-model` runs it: train and infer in this process.
+CliRun Idvo(const std::vector<std::string>& args) {
+  return testing::Idvo(args, {&cli::AddTrainCommand, &cli::AddInferCommand});
+}
 
 // Rows of a run's log.csv: iteration -> total loss.
 std::vector<std::vector<double>> ReadLog(const std::string& path) {
