@@ -17,6 +17,7 @@ add_subdirectory(schemas)
 add_subdirectory(evaluate)
 if(IDVO_BUILD_CLI)
   # The data stages: readers of the KITTI layouts, the synthetic-drive generator.
+  add_subdirectory(image)
   add_subdirectory(ingest)
   add_subdirectory(h5)
   add_subdirectory(flow)

@@ -96,7 +96,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       options.Check();  // a wrong combination fails before --force is asked for
       for (const std::string* path :
            {&flags->json, &flags->csv, &options.export_gt, &flags->report}) {
-        if (!path->empty()) CheckOutputPath(*path, flags->force);
+        if (!path->empty()) CheckFileOutputPath(*path, flags->force);
       }
       const evaluate::DepthReport report = evaluate::EvaluateDepth(options);
       const std::string csv = evaluate::DepthReportCsv(report);

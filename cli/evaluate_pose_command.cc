@@ -22,9 +22,10 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
                     std::ostream& out) {
   options.Check();
   // Refuse to clobber before doing any work.
-  for (const std::string* path : {&outputs.json_path, &outputs.csv_dir, &outputs.report_path}) {
-    if (!path->empty()) CheckOutputPath(*path, outputs.force);
+  for (const std::string* path : {&outputs.json_path, &outputs.report_path}) {
+    if (!path->empty()) CheckFileOutputPath(*path, outputs.force);
   }
+  if (!outputs.csv_dir.empty()) CheckOutputPath(outputs.csv_dir, outputs.force);
 
   const evaluate::PoseReport report = evaluate::EvaluatePose(options);
   const std::string markdown = evaluate::PoseReportMarkdown(report);

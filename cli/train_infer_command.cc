@@ -174,7 +174,7 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select) {
   d->add_option("--files", depth->files, "Image list (test_files_eigen.txt format)")->required();
   d->add_option("--out", depth->output, "The .npy to write (N x H x W float32 depth)")->required();
   d->add_option("--constant", depth->constant_m,
-                 "Baseline: every pixel at this depth (m) instead of the network's prediction");
+                "Baseline: every pixel at this depth (m) instead of the network's prediction");
   d->add_option("--device", depth->device, "auto, cpu or cuda")->capture_default_str();
   d->add_option("--threads", depth->threads, "Intra-op threads (0: every core)");
   d->add_option("--batch", depth->batch, "Images per forward pass")->capture_default_str();

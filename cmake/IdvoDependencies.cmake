@@ -19,6 +19,8 @@ if(IDVO_BUILD_CLI)
   find_package(TBB REQUIRED)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video)
   find_package(HDF5 REQUIRED COMPONENTS C)
+  find_package(PNG REQUIRED)
+  find_package(JPEG REQUIRED)
   # The report's PNG output: librsvg draws the same SVG the page shows.
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(RSVG REQUIRED IMPORTED_TARGET librsvg-2.0 cairo)

@@ -43,6 +43,14 @@ void CheckOutputPath(const std::string& path, bool force) {
   }
 }
 
+void CheckFileOutputPath(const std::string& path, bool force) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw InputError(path, 0, "is a folder; expected the name of a file to write");
+  }
+  CheckOutputPath(path, force);
+}
+
 std::string TemporarySibling(const std::string& path) {
   static std::atomic<unsigned> counter{0};
   const fs::path p(path);

@@ -14,6 +14,8 @@ std::string ReadTextFile(const std::string& path);
 // without --force. Call it for every output before any work starts, so a run that would
 // fail at the end fails at the start.
 void CheckOutputPath(const std::string& path, bool force);
+// As CheckOutputPath for an output file: a folder at `path` is refused even with --force.
+void CheckFileOutputPath(const std::string& path, bool force);
 
 // Writes `content` to `path` through a temporary file in the same directory, then renames
 // it into place, so readers never see a half-written file. Creates missing parent folders.

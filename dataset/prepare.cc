@@ -11,7 +11,7 @@
 #include "ingest/kitti_raw.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include "image/image_io.h"
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
@@ -153,7 +153,11 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
         std::vector<DecodedFrame> decoded(end - begin);
         tbb::parallel_for(begin, end, [&](size_t k) {
           DecodedFrame& d = decoded[k - begin];
-          const cv::Mat image = cv::imread(source.frames[k].image_path, cv::IMREAD_COLOR);
+          cv::Mat image;
+          try {
+            image = image::ReadPngColor(source.frames[k].image_path);
+          } catch (const InputError&) {
+          }
           if (image.empty()) {
             d.error = "cannot read the image (missing, truncated or not a PNG)";
             return;

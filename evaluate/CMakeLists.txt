@@ -12,6 +12,6 @@ if(IDVO_BUILD_CLI)
   idvo_add_library(evaluate_depth
     SRCS depth_evaluation.cc depth_ground_truth.cc depth_metrics.cc npy.cc
     PUBLIC_LINK_LIBS idvo::common idvo::ingest opencv_core
-    PRIVATE_LINK_LIBS idvo::h5 TBB::tbb opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
+    PRIVATE_LINK_LIBS idvo::h5 TBB::tbb idvo::image opencv_imgproc nlohmann_json::nlohmann_json
     PCH <Eigen/Core> <opencv2/core.hpp> <string> <vector>)
 endif()

@@ -5,11 +5,11 @@
 #include "common/text_parse.h"
 #include "common/version.h"
 #include "evaluate/npy.h"
+#include "image/image_io.h"
 #include "ingest/kitti_calibration.h"
 
 #include "h5/h5.h"
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
@@ -281,7 +281,11 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
       std::snprintf(flat, sizeof(flat), "%06zu.png", i);
       std::string file = (fs::path(path) / names[i]).string();
       if (!fs::is_regular_file(file, ec)) file = (fs::path(path) / flat).string();
-      const cv::Mat png = cv::imread(file, cv::IMREAD_UNCHANGED);
+      cv::Mat png;
+      try {
+        png = image::ReadPngUnchanged(file);
+      } catch (const InputError&) {
+      }
       if (png.empty() || png.type() != CV_16U) {
         throw InputError(
             file, 0,

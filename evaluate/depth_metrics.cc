@@ -70,23 +70,30 @@ DepthErrors ScoreDepth(const cv::Mat& prediction, const cv::Mat& ground_truth,
   return ScoreDepth(prediction, SparseDepth::FromDense(ground_truth), options);
 }
 
-DepthErrors ScoreDepth(const cv::Mat& prediction, const SparseDepth& ground_truth,
-                       const DepthMetricOptions& options) {
-  CV_Assert(prediction.type() == CV_32F && prediction.rows == ground_truth.height &&
-            prediction.cols == ground_truth.width && prediction.isContinuous());
-  const int h = ground_truth.height, w = ground_truth.width;
+cv::Rect CropRect(DepthCrop crop, cv::Size size) {
+  const int h = size.height, w = size.width;
   int r0 = 0, r1 = h, c0 = 0, c1 = w;
-  if (options.crop == DepthCrop::kGarg) {
+  if (crop == DepthCrop::kGarg) {
     r0 = static_cast<int>(0.40810811 * h);
     r1 = static_cast<int>(0.99189189 * h);
     c0 = static_cast<int>(0.03594771 * w);
     c1 = static_cast<int>(0.96405229 * w);
-  } else if (options.crop == DepthCrop::kEigen) {
+  } else if (crop == DepthCrop::kEigen) {
     r0 = static_cast<int>(0.3324324 * h);
     r1 = static_cast<int>(0.91351351 * h);
     c0 = static_cast<int>(0.0359477 * w);
     c1 = static_cast<int>(0.96405229 * w);
   }
+  return cv::Rect(c0, r0, c1 - c0, r1 - r0);
+}
+
+DepthErrors ScoreDepth(const cv::Mat& prediction, const SparseDepth& ground_truth,
+                       const DepthMetricOptions& options) {
+  CV_Assert(prediction.type() == CV_32F && prediction.rows == ground_truth.height &&
+            prediction.cols == ground_truth.width && prediction.isContinuous());
+  const int w = ground_truth.width;
+  const cv::Rect crop = CropRect(options.crop, cv::Size(w, ground_truth.height));
+  const int r0 = crop.y, r1 = crop.y + crop.height, c0 = crop.x, c1 = crop.x + crop.width;
   // The ground truth of the published code is float64 (np.zeros); predictions are float32.
   std::vector<double> gt;
   std::vector<float> pred;

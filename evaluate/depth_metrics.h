@@ -15,6 +15,8 @@ enum class DepthCrop {
 };
 std::string DepthCropName(DepthCrop crop);  // "garg" | "eigen" | "none"
 DepthCrop ParseDepthCropName(const std::string& name);
+// The pixels a crop keeps in an image of `size` (the protocol's int() truncation).
+cv::Rect CropRect(DepthCrop crop, cv::Size size);
 
 enum class DepthScaling {
   kMedian,  // per image: median(gt[mask]) / median(pred[mask])

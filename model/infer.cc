@@ -1,5 +1,7 @@
 #include "model/infer.h"
 
+#include "image/image_io.h"
+
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -13,7 +15,6 @@
 #include "model/checkpoint.h"
 #include "model/odometry.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
 
@@ -51,8 +52,10 @@ InputGeometry GeometryOf(const nlohmann::json& record, const std::string& checkp
 
 // Reads an image as `idvo prepare` stores it: crop rows, area-resize, RGB.
 cv::Mat LoadAsStored(const std::string& path, const InputGeometry& g) {
-  const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-  if (bgr.empty()) throw InputError(path, 0, "cannot read the image (missing or not an image)");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, 0, "cannot read the image (missing)");
+  const cv::Mat bgr = image::ReadPngColor(path);  // throws naming the file
   if (bgr.rows <= g.crop_top + g.crop_bottom + 1)
     throw InputError(path, 0, "is too small for the training crop");
   cv::Mat resized, rgb;

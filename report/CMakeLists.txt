@@ -3,5 +3,5 @@
 idvo_add_library(report
   SRCS csv_table.cc depth_images.cc figures.cc inputs.cc plot.cc raster.cc report.cc
   PUBLIC_LINK_LIBS idvo::common idvo::evaluate idvo::evaluate_depth nlohmann_json::nlohmann_json
-  PRIVATE_LINK_LIBS idvo::schemas idvo::ingest PkgConfig::RSVG opencv_imgcodecs opencv_imgproc
+  PRIVATE_LINK_LIBS idvo::schemas idvo::ingest PkgConfig::RSVG idvo::image opencv_imgproc
   PCH <nlohmann/json.hpp> <string> <vector>)

@@ -4,13 +4,12 @@
 #include "evaluate/depth_evaluation.h"
 #include "ingest/kitti_raw.h"
 
-#include <opencv2/imgcodecs.hpp>
+#include "image/image_io.h"
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <numeric>
 
 namespace idvo::report {
 
@@ -20,14 +19,6 @@ using nlohmann::json;
 namespace {
 
 constexpr int kDisplayWidth = 620;  // px of each panel on the page
-
-std::string Encode(const cv::Mat& image, const char* ext) {
-  std::vector<uchar> bytes;
-  std::vector<int> params;
-  if (std::string(ext) == ".jpg") params = {cv::IMWRITE_JPEG_QUALITY, 88};
-  cv::imencode(ext, image, bytes, params);
-  return std::string(bytes.begin(), bytes.end());
-}
 
 // Inverse depth mapped to [0, 255] (near is bright), as depth maps are usually shown.
 uchar InverseDepthLevel(float depth, double min_m, double max_m) {
@@ -47,7 +38,7 @@ std::vector<cv::Vec3b> ColorTable(cv::ColormapTypes map) {
 }
 
 DepthPanel MakePanel(const std::string& title, const cv::Mat& image) {
-  return {title, Encode(image, ".jpg"), Encode(image, ".png")};
+  return {title, image::EncodeJpeg(image, 88), image::EncodePng(image, 6)};
 }
 
 }  // namespace
@@ -55,10 +46,14 @@ DepthPanel MakePanel(const std::string& title, const cv::Mat& image) {
 std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
     const std::vector<double>& abs_rel, const std::vector<double>& list_index, int count) {
   std::vector<std::pair<size_t, std::string>> chosen;
-  const size_t n = std::min(abs_rel.size(), list_index.size());
+  // Images without a finite abs_rel (no ground-truth pixel) are not ranked.
+  std::vector<size_t> order;
+  for (size_t i = 0; i < std::min(abs_rel.size(), list_index.size()); ++i) {
+    if (std::isfinite(abs_rel[i]) && std::isfinite(list_index[i]) && list_index[i] >= 0)
+      order.push_back(i);
+  }
+  const size_t n = order.size();
   if (n == 0 || count <= 0) return chosen;
-  std::vector<size_t> order(n);
-  std::iota(order.begin(), order.end(), size_t{0});
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return abs_rel[a] < abs_rel[b]; });
   std::vector<std::pair<size_t, std::string>> ranks = {
@@ -81,9 +76,31 @@ std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
   return chosen;
 }
 
-std::vector<DepthSample> DrawDepthSamples(const DepthInput& input, int count) {
+std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
+    const std::vector<DepthInput>& inputs, int count) {
+  for (const DepthInput& in : inputs) {
+    if (!in.images) continue;
+    auto chosen =
+        ChooseDepthSamples(in.images->Numbers("abs_rel"), in.images->Numbers("index"), count);
+    if (inputs.size() > 1) {
+      for (auto& c : chosen) c.second += " of " + in.name;
+    }
+    return chosen;
+  }
+  std::vector<std::pair<size_t, std::string>> chosen;
+  if (inputs.empty() || count <= 0) return chosen;
+  const size_t listed = inputs[0].doc["images"]["listed"].get<size_t>();
+  for (int k = 0; k < count && static_cast<size_t>(k) < listed; ++k) {
+    chosen.emplace_back(static_cast<size_t>(k) * listed / static_cast<size_t>(count),
+                        "evenly spaced in the list");
+  }
+  return chosen;
+}
+
+std::vector<DepthSample> DrawDepthSamples(
+    const DepthInput& input, const std::vector<std::pair<size_t, std::string>>& chosen) {
   std::vector<DepthSample> samples;
-  if (count <= 0) return samples;
+  if (chosen.empty()) return samples;
   const json& in = input.doc["inputs"];
   const json& settings = input.doc["settings"];
   const std::string data_root = in["data_root"].get<std::string>();
@@ -102,16 +119,6 @@ std::vector<DepthSample> DrawDepthSamples(const DepthInput& input, int count) {
 
   std::vector<std::string> names;
   for (const auto& ref : ingest::ReadImageList(files)) names.push_back(ingest::FormatImageRef(ref));
-  std::vector<std::pair<size_t, std::string>> chosen;
-  if (input.images) {
-    chosen =
-        ChooseDepthSamples(input.images->Numbers("abs_rel"), input.images->Numbers("index"), count);
-  } else {
-    for (int k = 0; k < count && static_cast<size_t>(k) < names.size(); ++k) {
-      chosen.emplace_back(static_cast<size_t>(k) * names.size() / static_cast<size_t>(count),
-                          "evenly spaced in the list");
-    }
-  }
   for (const auto& c : chosen) {
     if (c.first >= names.size()) {
       throw InputError(input.source, 0,
@@ -170,7 +177,10 @@ std::vector<DepthSample> DrawDepthSamples(const DepthInput& input, int count) {
     const double f = std::min(1.0, static_cast<double>(kDisplayWidth) / truth.width);
     const cv::Size shown(static_cast<int>(std::lround(truth.width * f)),
                          static_cast<int>(std::lround(truth.height * f)));
-    cv::Mat rgb = cv::imread((fs::path(data_root) / names[index]).string(), cv::IMREAD_COLOR);
+    // The camera image, or grey when the data root holds none (a ground-truth cache).
+    cv::Mat rgb;
+    const fs::path camera = fs::path(data_root) / names[index];
+    if (fs::is_regular_file(camera, ec)) rgb = image::ReadPngColor(camera.string());
     if (rgb.empty()) rgb = cv::Mat(size, CV_8UC3, cv::Scalar(96, 96, 96));
     cv::resize(rgb, rgb, shown, 0, 0, cv::INTER_AREA);
     cv::Mat dim;
@@ -190,6 +200,7 @@ std::vector<DepthSample> DrawDepthSamples(const DepthInput& input, int count) {
     cv::resize(depth_image, depth_image, shown, 0, 0, cv::INTER_AREA);
 
     cv::Mat points_image = rgb.clone(), error_image = dim.clone();
+    const cv::Rect crop = evaluate::CropRect(metrics.crop, size);
     for (size_t k = 0; k < truth.size(); ++k) {
       const float d = truth.values[k];
       if (!(d > metrics.min_depth_m && d < metrics.max_depth_m)) continue;
@@ -197,12 +208,18 @@ std::vector<DepthSample> DrawDepthSamples(const DepthInput& input, int count) {
       const cv::Point at(static_cast<int>(c * f), static_cast<int>(r * f));
       cv::circle(points_image, at, 1, magma[InverseDepthLevel(d, near_m, metrics.max_depth_m)],
                  cv::FILLED);
+      if (!crop.contains(cv::Point(c, r))) continue;  // the metrics see only the crop
       const double p = std::clamp(static_cast<double>(scaled.at<float>(r, c)), metrics.min_depth_m,
                                   metrics.max_depth_m);
       const double rel = std::abs(p - d) / d;
       const uchar level = static_cast<uchar>(std::lround(255.0 * std::min(rel / 0.3, 1.0)));
       cv::circle(error_image, at, 1, turbo[level], cv::FILLED);
     }
+    // The evaluation crop, outlined on the error panel.
+    cv::rectangle(error_image,
+                  cv::Rect(static_cast<int>(crop.x * f), static_cast<int>(crop.y * f),
+                           static_cast<int>(crop.width * f), static_cast<int>(crop.height * f)),
+                  cv::Scalar(255, 255, 255), 1);
     sample.panels.push_back(MakePanel("image and ground-truth points", points_image));
     sample.panels.push_back(MakePanel("predicted depth", depth_image));
     sample.panels.push_back(MakePanel("relative error at the points", error_image));

@@ -27,14 +27,21 @@ struct DepthSample {
   std::vector<DepthPanel> panels;
 };
 
-// Up to `count` images per input: with the per-image CSV, the lowest, median and highest
-// abs_rel (then evenly spaced ranks), else evenly spaced in the list. Reads the predictions,
-// the ground truth (scans or the cache) and the camera images recorded in the JSON; throws
+// The images to draw, the same for every input so that methods are seen side by side: ranked
+// by the first input that wrote its per-image CSV (lowest, median, highest abs_rel, then
+// evenly spaced ranks), else evenly spaced in the list. Each with the reason.
+std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
+    const std::vector<DepthInput>& inputs, int count);
+
+// Draws the chosen images (list index, reason) of one input. Reads the predictions, the
+// ground truth (scans or the cache) and the camera images recorded in the JSON; throws
 // InputError naming what is missing.
-std::vector<DepthSample> DrawDepthSamples(const DepthInput& input, int count);
+std::vector<DepthSample> DrawDepthSamples(
+    const DepthInput& input, const std::vector<std::pair<size_t, std::string>>& chosen);
 
 // The indices to draw for `count` images of the per-image `abs_rel` values (with their list
-// indices): ranks 0, n-1 and the median first, then evenly spaced ranks; each with the reason.
+// indices): lowest, median and highest first, then evenly spaced ranks; each with the reason.
+// Images whose abs_rel is not finite are left out.
 std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
     const std::vector<double>& abs_rel, const std::vector<double>& list_index, int count);
 

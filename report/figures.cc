@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 
 namespace idvo::report {
@@ -49,18 +50,33 @@ std::vector<double> Slice(const std::vector<double>& v, std::pair<size_t, size_t
 
 const char* kAxisNames[] = {"x", "y", "z"};
 
-// A method's curves for one sequence.
+// A method's curves for one sequence, with its colour and its typical values.
 struct MethodCurves {
   std::string method;
   std::string color;
+  bool dashed = false;
+  double a_typ = 0, j_typ = 0;  // the method's own smoothness settings
   SequenceCurves curves;
 };
 
-Figure HistogramFigure(const std::string& id, const std::string& title, const std::string& quantity,
-                       const std::string& unit, const std::vector<double>& gt,
-                       const std::vector<MethodCurves>& methods,
-                       std::vector<double> SequenceCurves::*pred_member, double typical,
-                       const std::string& typical_name) {
+bool AnyFinite(const std::vector<double>& v) {
+  for (double x : v)
+    if (std::isfinite(x)) return true;
+  return false;
+}
+
+// Empty when neither the ground truth nor any method has a value.
+std::optional<Figure> HistogramFigure(const std::string& id, const std::string& title,
+                                      const std::string& quantity, const std::string& unit,
+                                      const std::vector<double>& gt,
+                                      const std::vector<MethodCurves>& methods,
+                                      std::vector<double> SequenceCurves::*pred_member,
+                                      double MethodCurves::*typical_member, size_t ref,
+                                      const std::string& typical_name) {
+  bool any = AnyFinite(gt);
+  for (const MethodCurves& m : methods) any = any || AnyFinite(m.curves.*pred_member);
+  if (!any) return std::nullopt;
+  const double typical = methods[ref].*typical_member;
   // The range covers the ground truth's spread and the typical value; larger predicted values
   // pile up in the last bin, which is what a saw-tooth looks like here.
   const std::vector<double> gt_abs = Abs(Finite(gt));
@@ -75,11 +91,11 @@ Figure HistogramFigure(const std::string& id, const std::string& title, const st
   p.y_label = "share of frames (%)";
   p.y_from_zero = true;
   p.height = 300;
-  auto add = [&](const std::string& label, const std::string& color,
-                 const std::vector<double>& values) {
+  auto add = [&](const std::string& label, const std::string& color, bool dashed,
+                 const std::vector<double>& values, double limit) {
     const Histogram h = MakeHistogram(Abs(values), 0.0, hi, bins);
     size_t above_typical = 0;
-    for (double v : values) above_typical += std::abs(v) > typical;
+    for (double v : values) above_typical += std::isfinite(v) && std::abs(v) > limit;
     Series s;
     s.label = label + (h.count ? " (" +
                                      FormatNumber(100.0 * static_cast<double>(above_typical) /
@@ -88,16 +104,33 @@ Figure HistogramFigure(const std::string& id, const std::string& title, const st
                                      "% above " + typical_name + ")"
                                : std::string());
     s.color = color;
+    s.dashed = dashed;
     s.style = SeriesStyle::kStep;
     s.x = h.edges;
     s.y = h.percent;
     s.width = 1.8;
     p.series.push_back(std::move(s));
   };
-  add("ground truth", kGroundTruthColor, gt);
-  for (const MethodCurves& m : methods) add(m.method, m.color, m.curves.*pred_member);
-  p.vertical_lines.push_back(
-      {typical, typical_name + " = " + FormatNumber(typical) + " " + unit, "#444444"});
+  add("ground truth", kGroundTruthColor, false, gt, typical);
+  for (const MethodCurves& m : methods) {
+    add(m.method, m.color, m.dashed, m.curves.*pred_member, m.*typical_member);
+  }
+  // One line per distinct typical value (methods evaluated with other --a-typ/--j-typ).
+  std::vector<double> values;
+  for (const MethodCurves& m : methods) {
+    if (std::find(values.begin(), values.end(), m.*typical_member) == values.end())
+      values.push_back(m.*typical_member);
+  }
+  for (double v : values) {
+    std::string who;
+    if (values.size() > 1) {
+      for (const MethodCurves& m : methods)
+        if (m.*typical_member == v) who += (who.empty() ? " (" : ", ") + m.method;
+      who += ")";
+    }
+    p.vertical_lines.push_back(
+        {v, typical_name + " = " + FormatNumber(v) + " " + unit + who, "#444444"});
+  }
   p.note = "values above " + FormatNumber(hi, 3) + " " + unit + " are counted in the last bin";
   fig.caption = "Distribution of |" + quantity +
                 "| per frame; the dashed line is the paper's typical value " + typical_name +
@@ -216,16 +249,17 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
         sequences.push_back(name);
     }
   }
-  const json& smooth = inputs.empty() ? json::object() : inputs[0].doc["settings"]["smoothness"];
-  const double a_typ = smooth.value("accel_limit_mps2", 1.0);
-  const double j_typ = smooth.value("jerk_limit_mps3", 1.0);
+  // (Each method's typical values are its own settings'.)
 
   for (const std::string& seq : sequences) {
     std::vector<MethodCurves> methods;
     for (size_t m = 0; m < inputs.size(); ++m) {
       for (const json& s : inputs[m].doc["sequences"]) {
         if (s["name"] != seq || !s["csv_files"].contains("frames")) continue;
-        methods.push_back({inputs[m].name, MethodColor(m),
+        const json& limits = inputs[m].doc["settings"]["smoothness"];
+        methods.push_back({inputs[m].name, MethodColor(m), MethodDashed(m),
+                           limits.value("accel_limit_mps2", 1.0),
+                           limits.value("jerk_limit_mps3", 1.0),
                            ReadSequenceCurves(inputs[m].csv.at(s["csv_files"]["frames"]))});
       }
     }
@@ -277,6 +311,7 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
       add_path("ground truth", kGroundTruthColor, g.gt[ax], g.gt[ay], 2.0);
       for (const MethodCurves& m : methods) {
         add_path(m.method + " (aligned)", m.color, m.curves.pred[ax], m.curves.pred[ay], 1.5);
+        p.series.back().dashed = m.dashed;
       }
       fig.caption =
           "Ground truth and each estimate after its alignment (as for the APE), seen "
@@ -303,11 +338,15 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
         Plot& p = fig.plot;
         const std::pair<size_t, size_t> all = {0, g.time_s.size()};
         const std::pair<size_t, size_t> window = zoom ? CentredWindow(g.time_s, zoom_s) : all;
-        if (zoom && window == all) continue;  // the sequence is no longer than the zoom
+        if (zoom && window == all) continue;             // the sequence is no longer than the zoom
+        if (window.second < window.first + 2) continue;  // fewer than two samples to draw
+        bool any = AnyFinite(Slice(g.*(c.gt), window));
+        for (const MethodCurves& m : methods) any = any || AnyFinite(m.curves.*(c.pred));
+        if (!any) continue;  // no smoothness curves (too few pairs, or stamps paired twice)
         const std::vector<double> t = shifted(g.time_s);
-        const double lo = window.first < t.size() ? t[window.first] : 0.0;
-        const double hi =
-            window.second > 0 && window.second <= t.size() ? t[window.second - 1] : 0.0;
+        const double lo = t[window.first];
+        const double hi = t[window.second - 1];
+        if (!(hi > lo)) continue;
         p.title =
             std::string(c.title) + ", sequence " + seq +
             (zoom ? " (zoom on " + FormatNumber(lo, 4) + "-" + FormatNumber(hi, 4) + " s)" : "");
@@ -327,6 +366,7 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
           Series s;
           s.label = m.method;
           s.color = m.color;
+          s.dashed = m.dashed;
           for (size_t k = 0; k < mt.size(); ++k) {
             if (zoom && (mt[k] < lo || mt[k] > hi)) continue;
             s.x.push_back(mt[k]);
@@ -344,13 +384,16 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
       }
     }
 
-    std::vector<double> SequenceCurves::*accel_pred = &SequenceCurves::accel_pred;
-    std::vector<double> SequenceCurves::*jerk_pred = &SequenceCurves::jerk_pred;
-    figures.push_back(HistogramFigure("acceleration_" + sid, "Acceleration, sequence " + seq,
-                                      "acceleration", "m/s²", g.accel_gt, methods, accel_pred,
-                                      a_typ, "a_typ"));
-    figures.push_back(HistogramFigure("jerk_" + sid, "Jerk, sequence " + seq, "jerk", "m/s³",
-                                      g.jerk_gt, methods, jerk_pred, j_typ, "j_typ"));
+    if (auto f = HistogramFigure("acceleration_" + sid, "Acceleration, sequence " + seq,
+                                 "acceleration", "m/s²", g.accel_gt, methods,
+                                 &SequenceCurves::accel_pred, &MethodCurves::a_typ, ref, "a_typ")) {
+      figures.push_back(std::move(*f));
+    }
+    if (auto f = HistogramFigure("jerk_" + sid, "Jerk, sequence " + seq, "jerk", "m/s³", g.jerk_gt,
+                                 methods, &SequenceCurves::jerk_pred, &MethodCurves::j_typ, ref,
+                                 "j_typ")) {
+      figures.push_back(std::move(*f));
+    }
   }
 
   // KITTI t_rel / r_rel against segment length and speed, pooled per method.
@@ -372,6 +415,18 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
        "t_rel_pct", "t_rel (%)"},
       {"r_rel_speed", "Rotation error against speed", "by_speed", "speed_kmh", "speed (km/h)",
        "r_rel_deg_per_100m", "r_rel (deg/100 m)"}};
+  // Which sequences each method's pooled figures cover; named in the legend when they differ.
+  std::vector<std::string> pooled_over(inputs.size());
+  for (size_t m = 0; m < inputs.size(); ++m) {
+    for (const json& s : inputs[m].doc["sequences"]) {
+      if (!s.contains("kitti")) continue;
+      pooled_over[m] += (pooled_over[m].empty() ? "" : ", ") + s["name"].get<std::string>();
+    }
+  }
+  bool same_sequences = true;
+  for (size_t m = 1; m < inputs.size(); ++m) {
+    same_sequences = same_sequences && pooled_over[m] == pooled_over[0];
+  }
   for (const Binned& b : binned) {
     Figure fig;
     fig.id = b.id;
@@ -386,8 +441,9 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
       const json& pooled = inputs[m].doc["pooled"];
       if (!pooled.contains("kitti")) continue;
       Series s;
-      s.label = inputs[m].name;
+      s.label = inputs[m].name + (same_sequences ? "" : " (" + pooled_over[m] + ")");
       s.color = MethodColor(m);
+      s.dashed = MethodDashed(m);
       s.style = SeriesStyle::kLineMarkers;
       for (const json& bin : pooled["kitti"][b.bins]) {
         if (bin["segments"].get<size_t>() < 3 || bin[b.value].is_null()) continue;
@@ -397,7 +453,7 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
       if (!s.x.empty()) p.series.push_back(std::move(s));
     }
     if (p.series.empty()) continue;
-    p.note = "all sequences pooled; bins with at least 3 segments, as the devkit plots";
+    p.note = "sequences pooled; bins of 3 or more segments (as the devkit)";
     fig.caption = std::string(b.title) + ", the devkit's segments of all sequences pooled.";
     figures.push_back(std::move(fig));
   }
@@ -463,6 +519,7 @@ std::vector<Figure> RunFigures(const std::vector<RunInput>& runs) {
       Series s;
       s.label = runs[r].name;
       s.color = MethodColor(r);
+      s.dashed = MethodDashed(r);
       s.x = runs[r].log.Numbers("iteration");
       s.y = runs[r].log.Numbers(term);
       p.series.push_back(std::move(s));
@@ -530,6 +587,7 @@ std::vector<Figure> DepthFigures(const std::vector<DepthInput>& inputs) {
     Series s;
     s.label = inputs[m].name;
     s.color = MethodColor(m);
+    s.dashed = MethodDashed(m);
     s.style = SeriesStyle::kStep;
     s.x = h.edges;
     s.y = h.percent;

@@ -45,9 +45,11 @@ void CheckDocument(const json& doc, const std::string& source, const std::string
                                                             : "";
     throw InputError(source, 0, "holds \"" + found + "\" but " + kind + " was expected" + hint);
   }
-  const int v = doc.contains("schema_version") && doc["schema_version"].is_number_integer()
-                    ? doc["schema_version"].get<int>()
-                    : -1;
+  if (!doc.contains("schema_version") || !doc["schema_version"].is_number_integer()) {
+    throw InputError(
+        source, 0, "has no integer \"schema_version\"; expected the JSON of " + writer + " --json");
+  }
+  const int v = doc["schema_version"].get<int>();
   if (v < version) {
     throw InputError(source, 0,
                      "was written by an older idvo (schema_version " + std::to_string(v) +
@@ -140,8 +142,10 @@ fs::path Beside(const std::string& json_path, const std::string& recorded) {
 }  // namespace
 
 std::pair<std::string, std::string> SplitNamedPath(const std::string& spec) {
+  // A name before '=' has no '/': "/data/a=b/m.json" is a path.
   const size_t eq = spec.find('=');
-  if (eq != std::string::npos && eq > 0) return {spec.substr(0, eq), spec.substr(eq + 1)};
+  if (eq != std::string::npos && eq > 0 && spec.substr(0, eq).find('/') == std::string::npos)
+    return {spec.substr(0, eq), spec.substr(eq + 1)};
   return {StemOf(spec), spec};
 }
 

@@ -23,6 +23,7 @@ struct Range {
 };
 
 std::string Num(double v) {
+  if (!std::isfinite(v)) v = 0.0;  // never "nan" in an attribute (callers skip such points)
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.1f", v);
   return buf;
@@ -43,7 +44,10 @@ std::string TickLabel(double v, double step) {
 }
 
 double TextWidth(const std::string& text, double font_px) {
-  return static_cast<double>(text.size()) * font_px * 0.58;
+  // DejaVu Sans averages ~0.62 em per character; UTF-8 continuation bytes take no width.
+  double chars = 0;
+  for (unsigned char c : text) chars += (c & 0xC0) == 0x80 ? 0.0 : 1.0;
+  return chars * font_px * 0.62;
 }
 
 struct Frame {
@@ -53,17 +57,22 @@ struct Frame {
   double Y(double v) const { return top + height - (v - y.lo) / (y.hi - y.lo) * height; }
 };
 
+struct LegendEntry {
+  std::string label, color;
+  bool dashed = false;
+};
+
 // The legend entries in order of first appearance.
-std::vector<std::pair<std::string, std::string>> LegendEntries(const Plot& plot) {
-  std::vector<std::pair<std::string, std::string>> entries;
-  auto add = [&](const std::string& label, const std::string& color) {
+std::vector<LegendEntry> LegendEntries(const Plot& plot) {
+  std::vector<LegendEntry> entries;
+  auto add = [&](const std::string& label, const std::string& color, bool dashed) {
     if (label.empty()) return;
     for (const auto& e : entries)
-      if (e.first == label) return;
-    entries.emplace_back(label, color);
+      if (e.label == label) return;
+    entries.push_back({label, color, dashed});
   };
-  for (const Series& s : plot.series) add(s.label, s.color);
-  for (const Box& b : plot.boxes) add(b.label, b.color);
+  for (const Series& s : plot.series) add(s.label, s.color, s.dashed);
+  for (const Box& b : plot.boxes) add(b.label, b.color, false);
   return entries;
 }
 
@@ -73,7 +82,7 @@ void Pad(Range* r, double fraction) {
     r->hi = 1;
     return;
   }
-  if (r->hi - r->lo < 1e-12 * std::max(1.0, std::abs(r->hi))) {
+  if (!(r->hi - r->lo >= 1e-12 * std::max(1.0, std::abs(r->hi)))) {
     const double d = std::max(std::abs(r->hi) * 0.05, 0.5);
     r->lo -= d;
     r->hi += d;
@@ -85,6 +94,8 @@ void Pad(Range* r, double fraction) {
 }
 
 }  // namespace
+
+bool MethodDashed(size_t index) { return index >= 8; }
 
 const std::string& MethodColor(size_t index) {
   static const std::vector<std::string> kColors = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
@@ -178,7 +189,8 @@ std::vector<size_t> SimplifyPolyline(const std::vector<double>& x, const std::ve
 }
 
 std::string RenderSvg(const Plot& plot) {
-  const double w = plot.width, h = plot.height;
+  const double w = plot.width;
+  double h = plot.height;
   const bool boxes = !plot.categories.empty();
 
   // Legend rows above the plot area, wrapped to the width.
@@ -186,7 +198,7 @@ std::string RenderSvg(const Plot& plot) {
   std::vector<std::vector<size_t>> rows(1);
   double row_width = 0;
   for (size_t i = 0; i < legend.size(); ++i) {
-    const double item = 28 + TextWidth(legend[i].first, 12) + 16;
+    const double item = 28 + TextWidth(legend[i].label, 12) + 16;
     if (row_width + item > w - 80 && !rows.back().empty()) {
       rows.emplace_back();
       row_width = 0;
@@ -195,12 +207,15 @@ std::string RenderSvg(const Plot& plot) {
     row_width += item;
   }
   const double legend_height = legend.empty() ? 0 : 18.0 * static_cast<double>(rows.size()) + 4;
+  // A long legend makes the figure taller instead of squeezing the plot area.
+  const double below = 46 + (plot.note.empty() ? 0 : 16);
+  h = std::max(h, 30 + legend_height + below + 120);
 
   Frame f;
   f.left = 74;
   f.top = 30 + legend_height;
   f.width = w - f.left - 20;
-  f.height = h - f.top - 46 - (plot.note.empty() ? 0 : 16);
+  f.height = h - f.top - below;
 
   // Data ranges.
   for (const Series& s : plot.series) {
@@ -228,10 +243,12 @@ std::string RenderSvg(const Plot& plot) {
   if (plot.x_range) {
     f.x.lo = plot.x_range->first;
     f.x.hi = plot.x_range->second;
+    if (!(f.x.hi > f.x.lo)) Pad(&f.x, 0.0);
   }
   if (plot.y_range) {
     f.y.lo = plot.y_range->first;
     f.y.hi = plot.y_range->second;
+    if (!(f.y.hi > f.y.lo)) Pad(&f.y, 0.0);
   }
   if (plot.equal_aspect) {
     // Widen the tighter axis so one unit is as many pixels on both.
@@ -258,9 +275,10 @@ std::string RenderSvg(const Plot& plot) {
     double x = f.left;
     const double y = 30 + 18.0 * static_cast<double>(r) + 9;
     for (size_t i : rows[r]) {
-      const auto& [label, color] = legend[i];
+      const std::string& label = legend[i].label;
       svg += "<line x1=\"" + Num(x) + "\" y1=\"" + Num(y) + "\" x2=\"" + Num(x + 22) + "\" y2=\"" +
-             Num(y) + "\" stroke=\"" + color + "\" stroke-width=\"3\"/>";
+             Num(y) + "\" stroke=\"" + legend[i].color + "\" stroke-width=\"3\"" +
+             (legend[i].dashed ? " stroke-dasharray=\"6 4\"" : "") + "/>";
       svg += "<text x=\"" + Num(x + 28) + "\" y=\"" + Num(y + 4) + "\">" + EscapeXml(label) +
              "</text>\n";
       x += 28 + TextWidth(label, 12) + 16;
@@ -312,6 +330,7 @@ std::string RenderSvg(const Plot& plot) {
          "\" height=\"" + Num(f.height) + "\" viewBox=\"" + Num(f.left) + " " + Num(f.top) + " " +
          Num(f.width) + " " + Num(f.height) + "\" overflow=\"hidden\">\n";
   for (const VerticalLine& l : plot.vertical_lines) {
+    if (!std::isfinite(l.x)) continue;
     const double x = f.X(l.x);
     svg += "<line x1=\"" + Num(x) + "\" y1=\"" + Num(f.top) + "\" x2=\"" + Num(x) + "\" y2=\"" +
            Num(f.top + f.height) + "\" stroke=\"" + l.color +
@@ -378,7 +397,7 @@ std::string RenderSvg(const Plot& plot) {
   if (boxes) {
     // Boxes of one category side by side, in legend order.
     std::map<std::string, size_t> slot;
-    for (const auto& e : legend) slot.emplace(e.first, slot.size());
+    for (const auto& e : legend) slot.emplace(e.label, slot.size());
     const double slots = std::max<double>(1.0, static_cast<double>(slot.size()));
     const double category_px = f.width / static_cast<double>(plot.categories.size());
     const double box_px = std::min(48.0, 0.8 * category_px / slots);
@@ -406,6 +425,7 @@ std::string RenderSvg(const Plot& plot) {
     }
   }
   for (const PointMark& p : plot.points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
     const double x = f.X(p.x), y = f.Y(p.y);
     if (p.square) {
       svg += "<rect x=\"" + Num(x - 5) + "\" y=\"" + Num(y - 5) +

@@ -16,6 +16,10 @@ namespace idvo::report {
 // in order.
 inline constexpr const char* kGroundTruthColor = "#000000";
 const std::string& MethodColor(size_t index);
+// Methods past the eighth reuse the colours with dashed lines.
+bool MethodDashed(size_t index);
+// Methods past the eighth reuse the colours with dashed lines.
+bool MethodDashed(size_t index);
 
 enum class SeriesStyle {
   kLine,         // polyline; NaN values break the line

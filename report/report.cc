@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <ostream>
 #include <set>
@@ -21,7 +22,20 @@ namespace idvo::report {
 
 using nlohmann::json;
 
+namespace fs = std::filesystem;
+
 namespace {
+
+// Marks a PNG folder as the report's own, so --force replaces no other folder.
+const char* kPngMarker = ".idvo-report";
+
+// `stem`, or `stem_2`, `stem_3`, ... when taken; records the result.
+std::string UniqueName(std::set<std::string>* taken, const std::string& stem) {
+  std::string name = stem;
+  for (int k = 2; taken->count(name); ++k) name = stem + "_" + std::to_string(k);
+  taken->insert(name);
+  return name;
+}
 
 const char* kStyle = R"(
 body { font-family: "DejaVu Sans", Arial, Helvetica, sans-serif; margin: 0 auto; max-width: 1280px;
@@ -317,8 +331,8 @@ std::string DepthSection(const std::vector<DepthInput>& inputs, const std::vecto
     html +=
         "<h3>Test images</h3>\n<p class=\"protocol\">Left: the camera image with the "
         "ground-truth points (inverse depth, near is bright). Middle: the prediction, scaled "
-        "as the evaluation scaled it. Right: |d - d*| / d* at the points, from 0 (blue) to 0.3 "
-        "and above (red).</p>\n";
+        "as the evaluation scaled it. Right: |d - d*| / d* at the points inside the evaluation "
+        "crop (white frame), from 0 (blue) to 0.3 and above (red).</p>\n";
   }
   for (const DepthSample& s : samples) {
     html += "<h4>" + Esc(s.method) + ": " + Esc(s.image) + "</h4>\n<p class=\"protocol\">" +
@@ -359,14 +373,29 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
   if (inputs.pose.empty() && inputs.depth.empty() && inputs.runs.empty()) {
     throw InputError("nothing to report: give --pose, --depth or --run");
   }
-  const std::vector<Figure> pose_figures = PoseFigures(inputs.pose, settings.zoom_s);
-  const std::vector<Figure> depth_figures = DepthFigures(inputs.depth);
+  std::vector<Figure> pose_figures = PoseFigures(inputs.pose, settings.zoom_s);
+  std::vector<Figure> depth_figures = DepthFigures(inputs.depth);
   std::vector<DepthSample> samples;
+  const auto chosen = ChooseDepthSamples(inputs.depth, settings.depth_images);
   for (const DepthInput& d : inputs.depth) {
-    for (DepthSample& s : DrawDepthSamples(d, settings.depth_images))
-      samples.push_back(std::move(s));
+    for (DepthSample& s : DrawDepthSamples(d, chosen)) samples.push_back(std::move(s));
   }
-  const std::vector<Figure> run_figures = RunFigures(inputs.runs);
+  std::vector<Figure> run_figures = RunFigures(inputs.runs);
+  // Ids are unique on the page (sequence names "a b" and "a_b" map to one id part), and so
+  // are the PNG files named after them.
+  std::set<std::string> ids;
+  for (auto* group : {&pose_figures, &depth_figures, &run_figures}) {
+    for (Figure& f : *group) f.id = UniqueName(&ids, f.id);
+  }
+  // Image by image, each method under it.
+  std::stable_sort(samples.begin(), samples.end(), [&](const DepthSample& a, const DepthSample& b) {
+    auto rank = [&](size_t index) {
+      for (size_t k = 0; k < chosen.size(); ++k)
+        if (chosen[k].first == index) return k;
+      return chosen.size();
+    };
+    return rank(a.index) < rank(b.index);
+  });
 
   ReportFiles files;
   std::string& html = files.html;
@@ -398,7 +427,7 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
             "depth_" + s.method + "_" + std::to_string(s.index) + "_" + kPanelNames[p];
         for (char& c : stem)
           if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '_';
-        files.png[stem + ".png"] = s.panels[p].png;
+        files.png[UniqueName(&ids, stem) + ".png"] = s.panels[p].png;
       }
     }
   }
@@ -407,17 +436,28 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
 
 void WriteReport(const ReportFiles& files, const std::string& html_path, const std::string& png_dir,
                  bool force) {
-  std::unique_ptr<StagedDirectory> pngs;
+  // The PNG folder first (it replaces an old one as a whole), then the page.
   if (!png_dir.empty()) {
-    pngs = std::make_unique<StagedDirectory>(png_dir, force);
-    for (const auto& [name, bytes] : files.png) pngs->Write(name, bytes);
+    StagedDirectory pngs(png_dir, force);
+    for (const auto& [name, bytes] : files.png) pngs.Write(name, bytes);
+    pngs.Write(kPngMarker, "written by idvo report; --force may replace this folder\n");
+    pngs.Commit();
   }
   if (!html_path.empty()) WriteFileAtomic(html_path, files.html);
-  if (pngs) pngs->Commit();
 }
 
 void ReportOptions::Check() const {
   if (output.empty()) throw InputError("--out: the HTML page to write is required");
+  if (!png_dir.empty()) {
+    const fs::path page = fs::absolute(output).lexically_normal();
+    const fs::path dir = fs::absolute(png_dir).lexically_normal();
+    const fs::path rel = page.lexically_relative(dir);
+    if (page == dir || (!rel.empty() && *rel.begin() != "..")) {
+      throw InputError(output, 0,
+                       "is inside --png-dir " + png_dir +
+                           ", which is replaced as a whole; write the page elsewhere");
+    }
+  }
   if (pose.empty() && depth.empty() && runs.empty()) {
     throw InputError("nothing to report: give --pose FILE.json, --depth FILE.json or --run DIR");
   }
@@ -433,8 +473,19 @@ void ReportOptions::Check() const {
 
 int RunReport(const ReportOptions& options, std::ostream& out) {
   options.Check();
-  CheckOutputPath(options.output, options.force);
-  if (!options.png_dir.empty()) CheckOutputPath(options.png_dir, options.force);
+  CheckFileOutputPath(options.output, options.force);
+  if (!options.png_dir.empty()) {
+    CheckOutputPath(options.png_dir, options.force);
+    // --force replaces the folder as a whole: only one this command wrote.
+    std::error_code ec;
+    if (fs::exists(options.png_dir, ec) &&
+        (!fs::is_directory(options.png_dir, ec) ||
+         !fs::exists(fs::path(options.png_dir) / kPngMarker, ec))) {
+      throw InputError(options.png_dir, 0,
+                       "exists and was not written by idvo report; refusing to replace it "
+                       "(choose another --png-dir)");
+    }
+  }
   ReportInputs inputs;
   for (const auto& spec : options.pose) inputs.pose.push_back(LoadPoseInput(spec));
   for (const auto& spec : options.depth) inputs.depth.push_back(LoadDepthInput(spec));

@@ -3,5 +3,5 @@
 idvo_add_library(synth
   SRCS motion.cc world.cc shading.cc rig.cc render.cc synth.cc
   PUBLIC_LINK_LIBS idvo::ingest opencv_core
-  PRIVATE_LINK_LIBS TBB::tbb opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
+  PRIVATE_LINK_LIBS TBB::tbb idvo::image opencv_imgproc nlohmann_json::nlohmann_json
   PCH <Eigen/Core> <Eigen/Geometry> <opencv2/core.hpp> <string> <vector>)

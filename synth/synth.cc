@@ -1,5 +1,7 @@
 #include "synth/synth.h"
 
+#include "image/image_io.h"
+
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -12,7 +14,6 @@
 #include "synth/world.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <tbb/parallel_invoke.h>
 
 #include <chrono>
@@ -42,11 +43,7 @@ std::string Format(const char* pattern, long long value) {
   return buffer;
 }
 
-std::string EncodePng(const cv::Mat& image) {
-  std::vector<uchar> buffer;
-  cv::imencode(".png", image, buffer, {cv::IMWRITE_PNG_COMPRESSION, 1});
-  return std::string(buffer.begin(), buffer.end());
-}
+std::string EncodePng(const cv::Mat& image) { return image::EncodePng(image, 1); }
 
 // KITTI depth PNG: uint16, metres x 256, 0 = no depth (also beyond 255.99 m).
 cv::Mat DepthToPng(const cv::Mat& depth) {

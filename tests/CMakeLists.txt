@@ -8,6 +8,7 @@ target_compile_definitions(idvo_test_support PUBLIC IDVO_SOURCE_DIR="${PROJECT_S
 add_subdirectory(common)
 add_subdirectory(evaluate)
 if(IDVO_BUILD_CLI)
+  add_subdirectory(image)
   add_subdirectory(ingest)
   add_subdirectory(flow)
   add_subdirectory(dataset)

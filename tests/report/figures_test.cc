@@ -2,6 +2,7 @@
 #include "report/figures.h"
 
 #include "report/depth_images.h"
+#include "report/report.h"
 #include "tests/report/report_fixtures.h"
 
 #include <gtest/gtest.h>
@@ -67,7 +68,13 @@ TEST(ChooseDepthSamples, LowestMedianHighestThenEvenlySpaced) {
   ASSERT_EQ(all.size(), 5u);
   EXPECT_EQ(all[3], std::make_pair(size_t{13}, std::string("abs_rel rank 2 of 5")));
   EXPECT_EQ(ChooseDepthSamples(abs_rel, index, 9).size(), 5u);  // no image twice
-  EXPECT_TRUE(ChooseDepthSamples({}, {}, 3).empty());
+  EXPECT_TRUE(ChooseDepthSamples(std::vector<double>{}, std::vector<double>{}, 3).empty());
+  // Images without a finite abs_rel are not ranked (NaN would break the order).
+  const auto finite = ChooseDepthSamples({NAN, 0.3, 0.1, NAN, 0.2}, {0, 1, 2, 3, 4}, 3);
+  ASSERT_EQ(finite.size(), 3u);
+  EXPECT_EQ(finite[0].first, 2u);
+  EXPECT_EQ(finite[1].first, 4u);
+  EXPECT_EQ(finite[2], std::make_pair(size_t{1}, std::string("highest abs_rel")));
 }
 
 // The pose figures of two methods on one sequence: the plots show the CSV's numbers.
@@ -125,6 +132,39 @@ TEST(PoseFigures, DrawEachMethodOnEverySequencePlot) {
   EXPECT_EQ(boxes.boxes[0].count, inputs[0].doc["sequences"][0]["snippet_ate"]["windows"]);
   EXPECT_NEAR(boxes.boxes[1].mean,
               inputs[1].doc["sequences"][0]["snippet_ate"]["mean"].get<double>(), 1e-12);
+}
+
+// Edge cases: a zoom too short to hold two samples, sequence names that map to one id, and
+// more methods than colours.
+TEST(PoseFigures, EdgeCasesDrawNothingBroken) {
+  TempDir dir;
+  const auto gt = testing::CarTrajectory(120, 4);
+  std::vector<PoseInput> inputs;
+  for (int m = 0; m < 10; ++m) {
+    const std::string seq = m % 2 ? "x y" : "x_y";
+    inputs.push_back(
+        LoadPoseInput("m" + std::to_string(m) + "=" +
+                      testing::WritePoseEvaluation(dir, "e" + std::to_string(m), gt,
+                                                   testing::SawTooth(gt, 0.1 * m, 5, m), seq)));
+  }
+  const std::vector<Figure> figures = PoseFigures(inputs, 0.05);  // 0.05 s: < 2 samples
+  size_t dashed = 0;
+  for (const Figure& f : figures) {
+    EXPECT_EQ(f.id.find("zoom"), std::string::npos) << f.id;
+    const std::string svg = RenderSvg(f.plot);
+    EXPECT_EQ(svg.find("nan"), std::string::npos) << f.id;
+    EXPECT_EQ(svg.find("height=\"-"), std::string::npos) << f.id;
+    for (const Series& s : f.plot.series) dashed += s.dashed;
+  }
+  EXPECT_GT(dashed, 0u);  // methods 9 and 10 reuse colours, dashed
+  // Both sequence names become "x_y" in ids; the page keeps them apart.
+  ReportInputs all;
+  all.pose = inputs;
+  const ReportFiles files = BuildReport(all, ReportSettings{}, true);
+  EXPECT_EQ(files.html.find("id=\"fig-trajectory_x_y\""),
+            files.html.rfind("id=\"fig-trajectory_x_y\""));
+  EXPECT_NE(files.html.find("id=\"fig-trajectory_x_y_2\""), std::string::npos);
+  EXPECT_TRUE(files.png.count("trajectory_x_y.png") && files.png.count("trajectory_x_y_2.png"));
 }
 
 TEST(RunFigures, OnePlotPerLossTermAndTheValidationCurve) {

@@ -36,11 +36,12 @@ TEST(CsvTable, NamesTheFileAndLineOfBadRows) {
   ExpectInputError([] { CsvTable::Parse("", "t.csv"); }, "t.csv:", "is empty");
 }
 
-class ReportInputs : public ::testing::Test {
+class PoseInputFiles : public ::testing::Test {
  protected:
   void SetUp() override {
     gt_ = testing::CarTrajectory(300, 7);
     json_ = testing::WritePoseEvaluation(dir_, "a", gt_, gt_, "05");
+    original_ = Doc();
   }
   nlohmann::json Doc() const { return nlohmann::json::parse(testing::ReadAll(json_)); }
   void Rewrite(const nlohmann::json& doc) const { dir_.Write("a.json", doc.dump(2)); }
@@ -48,9 +49,10 @@ class ReportInputs : public ::testing::Test {
   TempDir dir_;
   std::vector<Pose> gt_;
   std::string json_;
+  nlohmann::json original_;
 };
 
-TEST_F(ReportInputs, LoadsTheJsonAndEveryCsvItNames) {
+TEST_F(PoseInputFiles, LoadsTheJsonAndEveryCsvItNames) {
   const PoseInput in = LoadPoseInput("ORB=" + json_);
   EXPECT_EQ(in.name, "ORB");
   EXPECT_EQ(in.csv.size(), 4u);
@@ -63,7 +65,7 @@ TEST_F(ReportInputs, LoadsTheJsonAndEveryCsvItNames) {
   EXPECT_EQ(LoadPoseInput(dir_.File("moved/a.json")).csv.size(), 4u);
 }
 
-TEST_F(ReportInputs, MissingOrBrokenFilesAreNamed) {
+TEST_F(PoseInputFiles, MissingOrBrokenFilesAreNamed) {
   ExpectInputError([&] { LoadPoseInput(dir_.File("none.json")); }, dir_.File("none.json") + ":",
                    "cannot open");
   dir_.Write("broken.json", "{\n  \"schema\": \n");
@@ -76,23 +78,26 @@ TEST_F(ReportInputs, MissingOrBrokenFilesAreNamed) {
   ExpectInputError([&] { LoadPoseInput(json_); }, json_ + ":", "but it is not there");
 }
 
-TEST_F(ReportInputs, OlderSchemasAndOtherDocumentsAreRefused) {
+TEST_F(PoseInputFiles, OlderSchemasAndOtherDocumentsAreRefused) {
   nlohmann::json doc = Doc();
   doc["schema_version"] = 1;
   Rewrite(doc);
   ExpectInputError([&] { LoadPoseInput(json_); }, json_ + ":",
                    "was written by an older idvo (schema_version 1; this idvo reads 2): run idvo "
                    "evaluate pose again");
-  doc = Doc();
-  Rewrite(Doc());
+  doc = original_;
   doc["schema"] = "idvo.depth_metrics";
   Rewrite(doc);
   ExpectInputError([&] { LoadPoseInput(json_); }, json_ + ":", "pass it with --depth");
+  doc = original_;
+  doc["schema_version"] = "2";
+  Rewrite(doc);
+  ExpectInputError([&] { LoadPoseInput(json_); }, json_ + ":", "has no integer \"schema_version\"");
   ExpectInputError([&] { LoadDepthInput(dir_.File("a_csv/05_frames.csv")); },
                    dir_.File("a_csv/05_frames.csv") + ":", "is not valid JSON");
 }
 
-TEST_F(ReportInputs, ASchemaViolationIsNamed) {
+TEST_F(PoseInputFiles, ASchemaViolationIsNamed) {
   nlohmann::json doc = Doc();
   doc["sequences"][0]["ape"]["translation_m"]["rmse"] = "large";
   Rewrite(doc);
@@ -100,15 +105,13 @@ TEST_F(ReportInputs, ASchemaViolationIsNamed) {
                    "does not follow its schema: /sequences/0/ape/translation_m/rmse");
 }
 
-TEST_F(ReportInputs, NoCsvFolderOrCsvFromAnotherEvaluation) {
-  nlohmann::json doc = Doc();
+TEST_F(PoseInputFiles, NoCsvFolderOrCsvFromAnotherEvaluation) {
+  nlohmann::json doc = original_;
   doc.erase("csv_dir");
   Rewrite(doc);
   ExpectInputError([&] { LoadPoseInput(json_); }, json_ + ":",
                    "run idvo evaluate pose with --csv-dir");
-  doc = Doc();
-  doc["csv_dir"] = "a_csv";
-  Rewrite(doc);
+  Rewrite(original_);
   // Frames of a shorter evaluation in the folder.
   const std::string other = testing::WritePoseEvaluation(dir_, "b", testing::CarTrajectory(200, 7),
                                                          testing::CarTrajectory(200, 7), "05");
@@ -124,7 +127,7 @@ TEST_F(ReportInputs, NoCsvFolderOrCsvFromAnotherEvaluation) {
                    dir_.File("a_csv/05_frames.csv") + ":1:", "has no column");
 }
 
-TEST_F(ReportInputs, MethodsOnDifferentGroundTruthOrWithOneNameAreRefused) {
+TEST_F(PoseInputFiles, MethodsOnDifferentGroundTruthOrWithOneNameAreRefused) {
   const std::string other = testing::WritePoseEvaluation(dir_, "b", testing::CarTrajectory(250, 7),
                                                          testing::CarTrajectory(250, 7), "05");
   const std::vector<PoseInput> inputs = {LoadPoseInput(json_), LoadPoseInput(other)};
@@ -135,7 +138,7 @@ TEST_F(ReportInputs, MethodsOnDifferentGroundTruthOrWithOneNameAreRefused) {
                    "NAME=PATH");
 }
 
-TEST_F(ReportInputs, AFailedReportWritesNothing) {
+TEST_F(PoseInputFiles, AFailedReportWritesNothing) {
   ReportOptions o;
   o.pose = {json_, dir_.File("none.json")};
   o.output = dir_.File("out/report.html");
@@ -154,6 +157,40 @@ TEST_F(ReportInputs, AFailedReportWritesNothing) {
   EXPECT_NE(testing::ReadAll(dir_.File("out/report.html")).find("<!DOCTYPE html>"),
             std::string::npos);
   EXPECT_TRUE(fs::is_regular_file(dir_.File("out/png/trajectory_05.png")));
+}
+
+TEST_F(PoseInputFiles, ThePngFolderNeverSwallowsThePageOrAForeignFolder) {
+  ReportOptions o;
+  o.pose = {json_};
+  o.output = dir_.File("png/report.html");
+  o.png_dir = dir_.File("png");
+  std::ostringstream out;
+  ExpectInputError([&] { RunReport(o, out); }, o.output + ":", "is inside --png-dir");
+  // A folder that idvo report did not write is not replaced, even with --force.
+  o.output = dir_.File("report.html");
+  o.png_dir = dir_.File("a_csv");
+  o.force = true;
+  ExpectInputError([&] { RunReport(o, out); }, dir_.File("a_csv") + ":",
+                   "was not written by idvo report");
+  EXPECT_TRUE(fs::exists(dir_.File("a_csv/05_frames.csv")));
+  // Its own folder is replaced with --force.
+  o.png_dir = dir_.File("png");
+  ASSERT_EQ(RunReport(o, out), 0);
+  ASSERT_EQ(RunReport(o, out), 0);
+  EXPECT_TRUE(fs::exists(dir_.File("png/trajectory_05.png")));
+  EXPECT_TRUE(fs::exists(dir_.File("report.html")));
+  // A folder where the page should go is refused before any work.
+  fs::create_directories(dir_.File("folder.html"));
+  o.output = dir_.File("folder.html");
+  ExpectInputError([&] { RunReport(o, out); }, o.output + ":", "is a folder");
+}
+
+TEST(SplitNamedPath, ANameHasNoSlash) {
+  EXPECT_EQ(SplitNamedPath("ORB=a/b.json"),
+            std::make_pair(std::string("ORB"), std::string("a/b.json")));
+  EXPECT_EQ(SplitNamedPath("/data/a=b/m.json"),
+            std::make_pair(std::string("m"), std::string("/data/a=b/m.json")));
+  EXPECT_EQ(SplitNamedPath("runs/x/"), std::make_pair(std::string("x"), std::string("runs/x/")));
 }
 
 TEST(RunInputs, NeedTheTrainingLog) {

@@ -229,9 +229,8 @@ TEST(SnippetReport, ShowsTheSnippetAteAndWhyTheRestIsMissing) {
     std::snprintf(name, sizeof(name), "snips/%06d.txt", start);
     dir.Write(name, evaluate::FormatTum(snippet));
   }
-  const auto e = Idvo({"evaluate", "pose", "--gt", dir.File("gt.txt"), "--pred",
-                       dir.File("snips"), "--json", dir.File("s.json"), "--csv-dir",
-                       dir.File("s_csv")});
+  const auto e = Idvo({"evaluate", "pose", "--gt", dir.File("gt.txt"), "--pred", dir.File("snips"),
+                       "--json", dir.File("s.json"), "--csv-dir", dir.File("s_csv")});
   ASSERT_EQ(e.code, 0) << e.err;
   const auto r = Idvo({"report", "--pose", dir.File("s.json"), "-o", dir.File("r.html")});
   ASSERT_EQ(r.code, 0) << r.err;
