@@ -100,16 +100,8 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       }
       const evaluate::DepthReport report = evaluate::EvaluateDepth(options);
       const std::string csv = evaluate::DepthReportCsv(report);
-      // The CSV is recorded relative to the JSON's folder, so the two can move together.
-      std::string recorded_csv;
-      if (!flags->csv.empty()) {
-        const fs::path json_dir =
-            fs::absolute(flags->json.empty() ? "." : flags->json).parent_path().lexically_normal();
-        recorded_csv =
-            fs::absolute(flags->csv).lexically_normal().lexically_relative(json_dir).string();
-        if (recorded_csv.empty()) recorded_csv = fs::absolute(flags->csv).string();
-      }
-      const std::string json = evaluate::DepthReportJson(report, recorded_csv);
+      const std::string json =
+          evaluate::DepthReportJson(report, PathRelativeToFile(flags->csv, flags->json));
       std::string html;
       if (!flags->report.empty()) {
         // Built before anything is written, so a failure leaves no output.

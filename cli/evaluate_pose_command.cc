@@ -36,18 +36,8 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
     csv = std::make_unique<StagedDirectory>(outputs.csv_dir, outputs.force);
     for (const auto& [name, content] : csv_files) csv->Write(name, content);
   }
-  // The CSV folder is recorded relative to the JSON's folder, so the two can move together.
-  std::string recorded_csv_dir;
-  if (!outputs.csv_dir.empty()) {
-    const fs::path json_dir =
-        fs::absolute(outputs.json_path.empty() ? "." : outputs.json_path).parent_path();
-    recorded_csv_dir = fs::absolute(outputs.csv_dir)
-                           .lexically_normal()
-                           .lexically_relative(json_dir.lexically_normal())
-                           .string();
-    if (recorded_csv_dir.empty()) recorded_csv_dir = fs::absolute(outputs.csv_dir).string();
-  }
-  const std::string json = evaluate::PoseReportJson(report, recorded_csv_dir);
+  const std::string json =
+      evaluate::PoseReportJson(report, PathRelativeToFile(outputs.csv_dir, outputs.json_path));
   std::string html;
   if (!outputs.report_path.empty()) {
     // The page is built before anything is written, so a failure leaves no output.

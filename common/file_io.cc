@@ -43,6 +43,14 @@ void CheckOutputPath(const std::string& path, bool force) {
   }
 }
 
+std::string PathRelativeToFile(const std::string& target, const std::string& file) {
+  if (target.empty()) return "";
+  const fs::path dir = fs::absolute(file.empty() ? "." : file).parent_path().lexically_normal();
+  const std::string relative =
+      fs::absolute(target).lexically_normal().lexically_relative(dir).string();
+  return relative.empty() ? fs::absolute(target).string() : relative;
+}
+
 void CheckFileOutputPath(const std::string& path, bool force) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {

@@ -64,6 +64,10 @@ class StagedDirectory {
   bool committed_ = false;
 };
 
+// `target` as recorded in a file written at `file` (empty: the current folder): relative to
+// that file's folder, so the two can be moved together. Empty when `target` is.
+std::string PathRelativeToFile(const std::string& target, const std::string& file);
+
 // A unique temporary path next to `path` (same file system, so rename is atomic).
 std::string TemporarySibling(const std::string& path);
 

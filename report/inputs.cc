@@ -149,15 +149,32 @@ std::pair<std::string, std::string> SplitNamedPath(const std::string& spec) {
   return {StemOf(spec), spec};
 }
 
+namespace {
+
+// The name, the source and the checked document of an input.
+template <typename Input>
+Input StartInput(const std::string& name, const std::string& source, const std::string& text,
+                 bool pose) {
+  Input input;
+  input.name = name;
+  input.source = source;
+  input.doc = ParseJson(text, source);
+  if (pose) {
+    CheckDocument(input.doc, source, "idvo.pose_metrics", evaluate::kPoseMetricsSchemaVersion,
+                  schemas::kPoseMetrics, "idvo evaluate pose");
+  } else {
+    CheckDocument(input.doc, source, "idvo.depth_metrics", evaluate::kDepthMetricsSchemaVersion,
+                  schemas::kDepthMetrics, "idvo evaluate depth");
+  }
+  return input;
+}
+
+}  // namespace
+
 PoseInput PoseInputFromMemory(const std::string& name, const std::string& json_text,
                               const std::map<std::string, std::string>& csv_files,
                               const std::string& source) {
-  PoseInput input;
-  input.name = name;
-  input.source = source;
-  input.doc = ParseJson(json_text, source);
-  CheckDocument(input.doc, source, "idvo.pose_metrics", evaluate::kPoseMetricsSchemaVersion,
-                schemas::kPoseMetrics, "idvo evaluate pose");
+  PoseInput input = StartInput<PoseInput>(name, source, json_text, true);
   for (const auto& [file, text] : csv_files) input.csv.emplace(file, CsvTable::Parse(text, file));
   CheckPoseCsv(input);
   return input;
@@ -165,12 +182,7 @@ PoseInput PoseInputFromMemory(const std::string& name, const std::string& json_t
 
 PoseInput LoadPoseInput(const std::string& spec) {
   const auto [name, path] = SplitNamedPath(spec);
-  PoseInput input;
-  input.name = name;
-  input.source = path;
-  input.doc = ParseJson(ReadTextFile(path), path);
-  CheckDocument(input.doc, path, "idvo.pose_metrics", evaluate::kPoseMetricsSchemaVersion,
-                schemas::kPoseMetrics, "idvo evaluate pose");
+  PoseInput input = StartInput<PoseInput>(name, path, ReadTextFile(path), true);
   if (!input.doc.contains("csv_dir")) {
     throw InputError(path, 0,
                      "records no CSV folder: run idvo evaluate pose with --csv-dir as well as "
@@ -201,12 +213,7 @@ PoseInput LoadPoseInput(const std::string& spec) {
 
 DepthInput DepthInputFromMemory(const std::string& name, const std::string& json_text,
                                 const std::string& csv_text, const std::string& source) {
-  DepthInput input;
-  input.name = name;
-  input.source = source;
-  input.doc = ParseJson(json_text, source);
-  CheckDocument(input.doc, source, "idvo.depth_metrics", evaluate::kDepthMetricsSchemaVersion,
-                schemas::kDepthMetrics, "idvo evaluate depth");
+  DepthInput input = StartInput<DepthInput>(name, source, json_text, false);
   if (!csv_text.empty()) input.images = CsvTable::Parse(csv_text, source + " (per-image CSV)");
   CheckDepthCsv(input);
   return input;
@@ -214,12 +221,7 @@ DepthInput DepthInputFromMemory(const std::string& name, const std::string& json
 
 DepthInput LoadDepthInput(const std::string& spec) {
   const auto [name, path] = SplitNamedPath(spec);
-  DepthInput input;
-  input.name = name;
-  input.source = path;
-  input.doc = ParseJson(ReadTextFile(path), path);
-  CheckDocument(input.doc, path, "idvo.depth_metrics", evaluate::kDepthMetricsSchemaVersion,
-                schemas::kDepthMetrics, "idvo evaluate depth");
+  DepthInput input = StartInput<DepthInput>(name, path, ReadTextFile(path), false);
   if (input.doc.contains("csv")) {
     const fs::path csv = Beside(path, input.doc["csv"].get<std::string>());
     std::error_code ec;

@@ -42,6 +42,19 @@ TEST(CheckOutputPath, RefusesExistingWithoutForce) {
   EXPECT_NO_THROW(CheckOutputPath(dir.File("new.json"), false));
 }
 
+TEST(CheckFileOutputPath, RefusesAFolderEvenWithForce) {
+  testing::TempDir dir;
+  EXPECT_THROW(CheckFileOutputPath(dir.path(), true), InputError);
+  EXPECT_NO_THROW(CheckFileOutputPath(dir.File("page.html"), false));
+}
+
+TEST(PathRelativeToFile, IsRelativeToTheFilesFolder) {
+  EXPECT_EQ(PathRelativeToFile("out/csv", "out/m.json"), "csv");
+  EXPECT_EQ(PathRelativeToFile("a/csv", "b/m.json"), "../a/csv");
+  EXPECT_EQ(PathRelativeToFile("csv", ""), "csv");
+  EXPECT_EQ(PathRelativeToFile("", "m.json"), "");
+}
+
 TEST(WriteFileAtomic, WritesAndLeavesNoTemporary) {
   testing::TempDir dir;
   const std::string path = dir.File("sub/out.txt");
