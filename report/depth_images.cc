@@ -154,7 +154,7 @@ std::vector<DepthSample> DrawDepthSamples(
   metrics.fixed_scale = settings["fixed_scale"].get<double>();
   metrics.min_depth_m = settings["min_depth_m"].get<double>();
   metrics.max_depth_m = settings["max_depth_m"].get<double>();
-  const double near_m = std::max(metrics.min_depth_m, 1.0);
+  // (The colour scale is set per image, below.)
   const std::vector<cv::Vec3b> magma = ColorTable(cv::COLORMAP_MAGMA);
   const std::vector<cv::Vec3b> turbo = ColorTable(cv::COLORMAP_TURBO);
 
@@ -188,6 +188,17 @@ std::vector<DepthSample> DrawDepthSamples(
 
     // The prediction as the evaluation scored it: scaled, clamped to the caps.
     cv::Mat scaled = pred * errors.scale;
+    // Colours span inverse depth up to the 95th percentile of the ground truth's (as monodepth2
+    // normalises its disparity images), the same scale for prediction and points.
+    std::vector<double> inverse;
+    inverse.reserve(truth.size());
+    for (float d : truth.values) {
+      if (d > metrics.min_depth_m && d < metrics.max_depth_m) inverse.push_back(1.0 / d);
+    }
+    std::sort(inverse.begin(), inverse.end());
+    const double near_m =
+        inverse.empty() ? std::max(metrics.min_depth_m, 1.0)
+                        : std::max(metrics.min_depth_m, 1.0 / inverse[inverse.size() * 95 / 100]);
     cv::Mat levels(size, CV_8UC1);
     for (int r = 0; r < size.height; ++r) {
       for (int c = 0; c < size.width; ++c) {

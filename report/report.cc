@@ -330,7 +330,8 @@ std::string DepthSection(const std::vector<DepthInput>& inputs, const std::vecto
   if (!samples.empty()) {
     html +=
         "<h3>Test images</h3>\n<p class=\"protocol\">Left: the camera image with the "
-        "ground-truth points (inverse depth, near is bright). Middle: the prediction, scaled "
+        "ground-truth points (inverse depth, near is bright, the same colour scale in both "
+        "panels). Middle: the prediction, scaled "
         "as the evaluation scaled it. Right: |d - d*| / d* at the points inside the evaluation "
         "crop (white frame), from 0 (blue) to 0.3 and above (red).</p>\n";
   }

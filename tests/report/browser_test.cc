@@ -52,6 +52,7 @@ BrowserRun Open(const std::string& binary, const TempDir& dir, const std::string
   const std::string command =
       binary +
       " --headless --no-sandbox --disable-gpu --disable-background-networking --no-first-run"
+      " --disable-dev-shm-usage"  // CI containers often have a small /dev/shm
       " --user-data-dir=" +
       profile + " --enable-logging=stderr --log-level=0 --hide-scrollbars --window-size=1280," +
       std::to_string(height) + " --screenshot=" + shot + " file://" + page + " > " + log + " 2>&1";
