@@ -86,6 +86,7 @@ struct PoseFlags {
   std::string rpe_pairs_from = "estimate";
   std::string kitti_precision = "float64";
   std::string yaw_axis = "y";
+  std::string up_axis = "y";
 
   evaluate::PoseEvalOptions Resolve() const {
     evaluate::PoseEvalOptions o = options;
@@ -97,6 +98,7 @@ struct PoseFlags {
     o.rpe.pairs_from_reference = rpe_pairs_from == "reference";
     o.kitti.float32 = kitti_precision == "float32";
     o.smoothness.yaw_axis = yaw_axis == "x" ? 0 : yaw_axis == "y" ? 1 : 2;
+    o.align.up_axis = up_axis == "x" ? 0 : up_axis == "y" ? 1 : 2;
     return o;
   }
 };
@@ -165,8 +167,18 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
       ->capture_default_str()
       ->group(kMetrics);
   cmd->add_option("--align", flags->alignment,
-                  "Alignment for APE/RPE/smoothness: none, se3, sim3, scale")
-      ->check(CLI::IsMember({"none", "se3", "sim3", "scale"}))
+                  "Alignment for APE/RPE/smoothness: none, se3, sim3, scale, or 4dof (yaw about "
+                  "--up-axis + translation)")
+      ->check(CLI::IsMember({"none", "se3", "sim3", "scale", "4dof"}))
+      ->capture_default_str()
+      ->group(kMetrics);
+  cmd->add_option("--align-first", o.align.first_n,
+                  "Fit the alignment on the first N pairs only (0: all), as evo --n_to_align")
+      ->capture_default_str()
+      ->group(kMetrics);
+  cmd->add_option("--up-axis", flags->up_axis,
+                  "The world's vertical axis for --align 4dof (KITTI: y; TUM, ENU: z)")
+      ->check(CLI::IsMember({"x", "y", "z"}))
       ->capture_default_str()
       ->group(kMetrics);
   cmd->add_option("--delta", o.rpe.delta, "RPE delta")->capture_default_str()->group(kMetrics);

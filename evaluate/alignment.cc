@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include <cassert>
@@ -18,6 +19,8 @@ std::string AlignmentName(Alignment alignment) {
       return "sim3";
     case Alignment::kScale:
       return "scale";
+    case Alignment::kYaw:
+      return "4dof";
   }
   return "?";
 }
@@ -27,6 +30,7 @@ Alignment ParseAlignmentName(const std::string& name) {
   if (name == "se3") return Alignment::kSe3;
   if (name == "sim3") return Alignment::kSim3;
   if (name == "scale") return Alignment::kScale;
+  if (name == "4dof" || name == "posyaw") return Alignment::kYaw;
   throw InputError("unknown alignment \"" + name + "\" (expected none, se3, sim3 or scale)");
 }
 
@@ -65,18 +69,56 @@ Similarity Umeyama(const std::vector<Eigen::Vector3d>& src, const std::vector<Ei
   return result;
 }
 
-Similarity FitAlignment(const std::vector<Pose>& ref, const std::vector<Pose>& est,
-                        Alignment alignment) {
-  if (alignment == Alignment::kNone) return Similarity{};
-  if (ref.size() != est.size() || ref.size() < 3) {
-    throw InputError("alignment " + AlignmentName(alignment) + " needs at least 3 paired poses, " +
-                     "found " + std::to_string(std::min(ref.size(), est.size())));
+Similarity YawAlignment(const std::vector<Eigen::Vector3d>& src,
+                        const std::vector<Eigen::Vector3d>& dst, const Eigen::Vector3d& axis) {
+  Eigen::Vector3d mean_src = Eigen::Vector3d::Zero(), mean_dst = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < src.size(); ++i) {
+    mean_src += src[i];
+    mean_dst += dst[i];
   }
-  std::vector<Eigen::Vector3d> src(est.size());
-  std::vector<Eigen::Vector3d> dst(ref.size());
-  for (size_t i = 0; i < est.size(); ++i) {
+  mean_src /= static_cast<double>(src.size());
+  mean_dst /= static_cast<double>(dst.size());
+  // |R x - y|^2 = |R x_p - y_p|^2 + (x_a - y_a)^2 for the components in the plane and along
+  // the axis; the planar part is smallest at the angle of sum(x_p . y_p), sum(a . x_p x y_p).
+  double dot = 0.0, cross = 0.0;
+  for (size_t i = 0; i < src.size(); ++i) {
+    const Eigen::Vector3d x = src[i] - mean_src, y = dst[i] - mean_dst;
+    const Eigen::Vector3d xp = x - x.dot(axis) * axis, yp = y - y.dot(axis) * axis;
+    dot += xp.dot(yp);
+    cross += axis.dot(xp.cross(yp));
+  }
+  Similarity result;
+  result.rotation = Eigen::AngleAxisd(std::atan2(cross, dot), axis).toRotationMatrix();
+  result.translation = mean_dst - result.rotation * mean_src;
+  return result;
+}
+
+std::string AlignOptionsText(Alignment alignment, const AlignOptions& options) {
+  static const char* kAxes[] = {"x", "y", "z"};
+  std::string text = AlignmentName(alignment);
+  if (alignment == Alignment::kYaw) text += std::string(" (about ") + kAxes[options.up_axis] + ")";
+  if (alignment != Alignment::kNone && options.first_n > 0)
+    text += " fitted on the first " + std::to_string(options.first_n) + " pairs";
+  return text;
+}
+
+Similarity FitAlignment(const std::vector<Pose>& ref, const std::vector<Pose>& est,
+                        Alignment alignment, const AlignOptions& options) {
+  if (alignment == Alignment::kNone) return Similarity{};
+  const size_t n = options.first_n > 0 ? std::min(options.first_n, ref.size()) : ref.size();
+  if (ref.size() != est.size() || n < 3) {
+    throw InputError("alignment " + AlignOptionsText(alignment, options) +
+                     " needs at least 3 paired poses, found " +
+                     std::to_string(std::min(n, est.size())));
+  }
+  std::vector<Eigen::Vector3d> src(n);
+  std::vector<Eigen::Vector3d> dst(n);
+  for (size_t i = 0; i < n; ++i) {
     src[i] = est[i].topRightCorner<3, 1>();
     dst[i] = ref[i].topRightCorner<3, 1>();
+  }
+  if (alignment == Alignment::kYaw) {
+    return YawAlignment(src, dst, Eigen::Vector3d::Unit(options.up_axis));
   }
   Similarity fit = Umeyama(src, dst, alignment != Alignment::kSe3);
   if (alignment == Alignment::kScale) {

@@ -13,9 +13,20 @@ enum class Alignment {
   kSe3,    // Umeyama rotation + translation (evo -a)
   kSim3,   // Umeyama rotation + translation + scale (evo -as)
   kScale,  // the Sim(3) Umeyama scale alone, applied about the origin (evo -s)
+  kYaw,    // 4-DoF: rotation about the world's vertical axis + translation, no scale (the
+           // unobservable directions of visual-inertial odometry; rpg_trajectory_evaluation's
+           // "posyaw")
 };
 
-std::string AlignmentName(Alignment alignment);         // "none" | "se3" | "sim3" | "scale"
+// Refinements of an alignment.
+struct AlignOptions {
+  size_t first_n = 0;  // fit on the first n pairs only (0: all of them), as evo --n_to_align
+  int up_axis = 1;     // the world's vertical axis for kYaw: 0 x, 1 y (KITTI), 2 z (TUM, ENU)
+};
+std::string AlignOptionsText(Alignment alignment, const AlignOptions& options);  // for protocols
+
+// "none" | "se3" | "sim3" | "scale" | "4dof"
+std::string AlignmentName(Alignment alignment);
 Alignment ParseAlignmentName(const std::string& name);  // throws InputError
 
 // y = scale * rotation * x + translation.
@@ -35,9 +46,16 @@ struct Similarity {
 Similarity Umeyama(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
                    bool with_scale);
 
-// The transform `alignment` applies to `est` to fit `ref` (positions of paired poses).
+// The rotation about `axis` (unit) and translation that best map `src` onto `dst` in least
+// squares (closed form: the angle from the summed planar dot and cross products of the
+// centred points). Preconditions: equal sizes, at least 2 points.
+Similarity YawAlignment(const std::vector<Eigen::Vector3d>& src,
+                        const std::vector<Eigen::Vector3d>& dst, const Eigen::Vector3d& axis);
+
+// The transform `alignment` applies to `est` to fit `ref` (positions of paired poses),
+// fitted on the first `options.first_n` pairs when given.
 Similarity FitAlignment(const std::vector<Pose>& ref, const std::vector<Pose>& est,
-                        Alignment alignment);
+                        Alignment alignment, const AlignOptions& options = {});
 
 // Applies a similarity to poses as evo does: positions p -> s R p + t, rotations R_i -> R R_i.
 std::vector<Pose> ApplySimilarity(const Similarity& transform, const std::vector<Pose>& poses);

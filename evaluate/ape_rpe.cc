@@ -9,11 +9,12 @@
 namespace idvo::evaluate {
 
 ApeResult ComputeApe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
-                     Alignment alignment) {
+                     Alignment alignment, const AlignOptions& options) {
   assert(ref.size() == est.size());
   ApeResult result;
   result.alignment = alignment;
-  result.transform = FitAlignment(ref, est, alignment);
+  result.align_options = options;
+  result.transform = FitAlignment(ref, est, alignment, options);
   const std::vector<Pose> aligned = ApplySimilarity(result.transform, est);
   result.translation_m.resize(ref.size());
   result.rotation_deg.resize(ref.size());

@@ -12,6 +12,7 @@ namespace idvo::evaluate {
 // Absolute pose error on paired poses (evo `evo_ape` semantics, protocols §2).
 struct ApeResult {
   Alignment alignment = Alignment::kNone;
+  AlignOptions align_options;
   Similarity transform;               // applied to the estimate
   std::vector<double> translation_m;  // |p_est_aligned - p_ref| per pair
   std::vector<double> rotation_deg;   // angle of R_ref^T R_est_aligned per pair
@@ -21,7 +22,7 @@ struct ApeResult {
 
 // `ref` and `est` are paired (equal sizes, >= 3 poses unless alignment is none).
 ApeResult ComputeApe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
-                     Alignment alignment);
+                     Alignment alignment, const AlignOptions& options = {});
 
 enum class DeltaUnit { kFrames, kMeters };
 std::string DeltaUnitName(DeltaUnit unit);              // "frames" | "m"

@@ -67,7 +67,9 @@ std::string SnippetAteProtocol(const SnippetAteResult& result) {
 }
 
 std::string ApeProtocol(const ApeResult& result) {
-  return "evo-ape: Umeyama alignment " + AlignmentName(result.alignment) +
+  return std::string(result.alignment == Alignment::kYaw ? "evo-ape: 4-DoF alignment "
+                                                         : "evo-ape: Umeyama alignment ") +
+         AlignOptionsText(result.alignment, result.align_options) +
          " on positions; translation |p_est - p_ref| (m), rotation angle of R_ref^T R_est via "
          "the SO(3) log (deg); std ddof 0";
 }
@@ -276,7 +278,7 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
 
   std::vector<Pose> aligned;
   TryMetric(&report, "ape", [&] {
-    report.ape = ComputeApe(pairs.gt, pairs.pred, options.alignment);
+    report.ape = ComputeApe(pairs.gt, pairs.pred, options.alignment, options.align);
     aligned = ApplySimilarity(report.ape->transform, pairs.pred);
   });
   const std::vector<Pose>& shown = report.ape ? aligned : pairs.pred;

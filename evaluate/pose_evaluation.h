@@ -42,6 +42,7 @@ struct PoseEvalOptions {
 
   int window = 5;                          // frames per snippet-ATE window (SfMLearner: 5)
   Alignment alignment = Alignment::kSim3;  // for APE, RPE and the smoothness scale
+  AlignOptions align;                      // fit on the first n pairs; 4-DoF vertical axis
   RpeOptions rpe;
   KittiOptions kitti;
   SmoothnessOptions smoothness;

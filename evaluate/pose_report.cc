@@ -120,6 +120,8 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
 json SettingsJson(const PoseEvalOptions& o) {
   static const char* kAxes[] = {"x", "y", "z"};
   return {{"alignment", AlignmentName(o.alignment)},
+          {"align_first", o.align.first_n},
+          {"up_axis", kAxes[o.align.up_axis]},
           {"window", o.window},
           {"association", AssociationName(o.association)},
           {"max_time_diff_s", o.max_time_diff_s},

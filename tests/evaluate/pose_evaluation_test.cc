@@ -313,6 +313,25 @@ TEST(PoseReport, CsvFilesHoldCurvesAndSegments) {
   EXPECT_TRUE(files.count("gt_rpe.csv") && files.count("gt_snippets.csv"));
 }
 
+TEST(EvaluatePose, FourDofAlignmentOnTheFirstPairsIsRecorded) {
+  TempDir dir;
+  const auto gt = testing::CarTrajectory(300, 15);
+  const std::string gt_path = dir.Write("gt.txt", Kitti(gt));
+  PoseEvalOptions o = Single(gt_path, dir.Write("p.txt", Kitti(Noisy(gt, 0.01, 6))));
+  o.alignment = Alignment::kYaw;
+  o.align.first_n = 50;
+  const PoseReport r = EvaluatePose(o);
+  EXPECT_DOUBLE_EQ(r.sequences[0].ape->transform.scale, 1.0);
+  const nlohmann::json doc = nlohmann::json::parse(PoseReportJson(r));
+  EXPECT_TRUE(JsonSchema(nlohmann::json::parse(schemas::kPoseMetrics)).Validate(doc).empty());
+  EXPECT_EQ(doc["settings"]["alignment"], "4dof");
+  EXPECT_EQ(doc["settings"]["align_first"], 50);
+  EXPECT_EQ(doc["settings"]["up_axis"], "y");
+  EXPECT_NE(doc["sequences"][0]["ape"]["protocol"].get<std::string>().find(
+                "evo-ape: 4-DoF alignment 4dof (about y) fitted on the first 50 pairs"),
+            std::string::npos);
+}
+
 TEST(PoseReport, MarkdownNamesEveryProtocol) {
   TempDir dir;
   const auto gt = testing::CarTrajectory(1100, 14);
