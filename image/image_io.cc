@@ -69,8 +69,9 @@ bool ReadPngHeader(PngReader* r, PngSource* src, bool color, PngShape* shape) {
     if (has_trns) png_set_tRNS_to_alpha(r->png);
     if (bits == 16) png_set_strip_16(r->png);
     png_set_strip_alpha(r->png);
-    if (type == PNG_COLOR_TYPE_GRAY || type == PNG_COLOR_TYPE_GRAY_ALPHA)
+    if (type == PNG_COLOR_TYPE_GRAY || type == PNG_COLOR_TYPE_GRAY_ALPHA) {
       png_set_gray_to_rgb(r->png);
+    }
   } else {
     if (has_trns) png_set_tRNS_to_alpha(r->png);
     if (type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(r->png);
@@ -151,8 +152,10 @@ void OnJpegError(j_common_ptr cinfo) {
   std::longjmp(error->jump, 1);
 }
 
+// `size` is libjpeg's unsigned long.
 bool WriteJpeg(jpeg_compress_struct* cinfo, JpegError* error, const cv::Mat& image, int quality,
-               unsigned char** buffer, unsigned long* size, std::vector<unsigned char>* rgb_row) {
+               unsigned char** buffer, unsigned long* size,  // NOLINT(google-runtime-int)
+               std::vector<unsigned char>* rgb_row) {
   if (setjmp(error->jump)) return false;
   jpeg_create_compress(cinfo);
   jpeg_mem_dest(cinfo, buffer, size);
@@ -168,9 +171,10 @@ bool WriteJpeg(jpeg_compress_struct* cinfo, JpegError* error, const cv::Mat& ima
     JSAMPROW row = rgb_row->data();
     if (image.channels() == 3) {
       for (int c = 0; c < image.cols; ++c) {  // BGR -> RGB
-        row[3 * c] = src[3 * c + 2];
-        row[3 * c + 1] = src[3 * c + 1];
-        row[3 * c + 2] = src[3 * c];
+        const size_t i = 3 * static_cast<size_t>(c);
+        row[i] = src[i + 2];
+        row[i + 1] = src[i + 1];
+        row[i + 2] = src[i];
       }
     } else {
       std::memcpy(row, src, static_cast<size_t>(image.cols));
@@ -184,8 +188,9 @@ bool WriteJpeg(jpeg_compress_struct* cinfo, JpegError* error, const cv::Mat& ima
 }  // namespace
 
 cv::Mat DecodePng(const std::string& bytes, bool color, const std::string& source) {
-  if (bytes.size() < 8 || png_sig_cmp(reinterpret_cast<png_const_bytep>(bytes.data()), 0, 8) != 0)
+  if (bytes.size() < 8 || png_sig_cmp(reinterpret_cast<png_const_bytep>(bytes.data()), 0, 8) != 0) {
     throw InputError(source, 0, "is not a PNG image");
+  }
   PngReader reader;
   reader.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &reader, &OnPngError, &OnPngWarning);
   if (reader.png) reader.info = png_create_info_struct(reader.png);
@@ -224,8 +229,9 @@ std::string EncodePng(const cv::Mat& image, int compression) {
   if (writer.png) writer.info = png_create_info_struct(writer.png);
   if (!writer.png || !writer.info) throw std::runtime_error("libpng: out of memory");
   std::vector<png_bytep> rows(static_cast<size_t>(image.rows));
-  for (int r = 0; r < image.rows; ++r)
+  for (int r = 0; r < image.rows; ++r) {
     rows[static_cast<size_t>(r)] = const_cast<png_bytep>(image.ptr<png_byte>(r));
+  }
   std::string out;
   out.reserve(image.total() * image.elemSize() / 2);
   if (!WritePng(&writer, &out, image, compression, rows.data())) {
@@ -243,15 +249,16 @@ std::string EncodeJpeg(const cv::Mat& image, int quality) {
   cinfo.err = jpeg_std_error(&error.manager);
   error.manager.error_exit = &OnJpegError;
   unsigned char* buffer = nullptr;
-  unsigned long size = 0;
+  unsigned long size = 0;  // NOLINT(google-runtime-int): libjpeg's type
   std::vector<unsigned char> row(static_cast<size_t>(image.cols) * 3);
   const bool ok = WriteJpeg(&cinfo, &error, image, quality, &buffer, &size, &row);
   std::string out;
   if (ok) out.assign(reinterpret_cast<const char*>(buffer), size);
   jpeg_destroy_compress(&cinfo);
   std::free(buffer);
-  if (!ok)
+  if (!ok) {
     throw std::runtime_error(std::string("libjpeg could not encode an image: ") + error.message);
+  }
   return out;
 }
 

@@ -36,8 +36,9 @@ CsvTable CsvTable::Parse(std::string_view content, const std::string& source) {
     std::vector<std::string> fields = SplitCommas(line.text);
     if (header) {
       for (const auto& f : fields) {
-        if (f.empty())
+        if (f.empty()) {
           throw InputError(source, line.number, "has an empty column name in the header");
+        }
       }
       table.columns_ = std::move(fields);
       header = false;
@@ -58,8 +59,9 @@ CsvTable CsvTable::Parse(std::string_view content, const std::string& source) {
 CsvTable CsvTable::Read(const std::string& path) { return Parse(ReadTextFile(path), path); }
 
 bool CsvTable::Has(const std::string& column) const {
-  for (const auto& c : columns_)
+  for (const auto& c : columns_) {
     if (c == column) return true;
+  }
   return false;
 }
 
@@ -76,8 +78,9 @@ void CsvTable::Require(const std::vector<std::string>& columns) const {
 }
 
 size_t CsvTable::Index(const std::string& column) const {
-  for (size_t i = 0; i < columns_.size(); ++i)
+  for (size_t i = 0; i < columns_.size(); ++i) {
     if (columns_[i] == column) return i;
+  }
   Require({column});
   return 0;
 }

@@ -49,8 +49,9 @@ std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
   // Images without a finite abs_rel (no ground-truth pixel) are not ranked.
   std::vector<size_t> order;
   for (size_t i = 0; i < std::min(abs_rel.size(), list_index.size()); ++i) {
-    if (std::isfinite(abs_rel[i]) && std::isfinite(list_index[i]) && list_index[i] >= 0)
+    if (std::isfinite(abs_rel[i]) && std::isfinite(list_index[i]) && list_index[i] >= 0) {
       order.push_back(i);
+    }
   }
   const size_t n = order.size();
   if (n == 0 || count <= 0) return chosen;

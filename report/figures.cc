@@ -18,8 +18,9 @@ namespace {
 std::vector<double> Finite(const std::vector<double>& values) {
   std::vector<double> out;
   out.reserve(values.size());
-  for (double v : values)
+  for (double v : values) {
     if (std::isfinite(v)) out.push_back(v);
+  }
   return out;
 }
 
@@ -60,8 +61,9 @@ struct MethodCurves {
 };
 
 bool AnyFinite(const std::vector<double>& v) {
-  for (double x : v)
+  for (double x : v) {
     if (std::isfinite(x)) return true;
+  }
   return false;
 }
 
@@ -118,14 +120,16 @@ std::optional<Figure> HistogramFigure(const std::string& id, const std::string& 
   // One line per distinct typical value (methods evaluated with other --a-typ/--j-typ).
   std::vector<double> values;
   for (const MethodCurves& m : methods) {
-    if (std::find(values.begin(), values.end(), m.*typical_member) == values.end())
+    if (std::find(values.begin(), values.end(), m.*typical_member) == values.end()) {
       values.push_back(m.*typical_member);
+    }
   }
   for (double v : values) {
     std::string who;
     if (values.size() > 1) {
-      for (const MethodCurves& m : methods)
+      for (const MethodCurves& m : methods) {
         if (m.*typical_member == v) who += (who.empty() ? " (" : ", ") + m.method;
+      }
       who += ")";
     }
     p.vertical_lines.push_back(
@@ -203,8 +207,9 @@ std::pair<int, int> TopViewAxes(const std::vector<double>& x, const std::vector<
   }
   // Drop the axis of the smallest extent (KITTI: y, the vertical).
   int drop = 0;
-  for (int a = 1; a < 3; ++a)
+  for (int a = 1; a < 3; ++a) {
     if (extent[a] < extent[drop]) drop = a;
+  }
   const int first = drop == 0 ? 1 : 0;
   const int second = drop == 2 ? 1 : 2;
   return {first, second};
@@ -245,8 +250,9 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
   for (const PoseInput& in : inputs) {
     for (const json& s : in.doc["sequences"]) {
       const std::string name = s["name"].get<std::string>();
-      if (std::find(sequences.begin(), sequences.end(), name) == sequences.end())
+      if (std::find(sequences.begin(), sequences.end(), name) == sequences.end()) {
         sequences.push_back(name);
+      }
     }
   }
   // (Each method's typical values are its own settings'.)

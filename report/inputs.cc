@@ -144,8 +144,9 @@ fs::path Beside(const std::string& json_path, const std::string& recorded) {
 std::pair<std::string, std::string> SplitNamedPath(const std::string& spec) {
   // A name before '=' has no '/': "/data/a=b/m.json" is a path.
   const size_t eq = spec.find('=');
-  if (eq != std::string::npos && eq > 0 && spec.substr(0, eq).find('/') == std::string::npos)
+  if (eq != std::string::npos && eq > 0 && spec.substr(0, eq).find('/') == std::string::npos) {
     return {spec.substr(0, eq), spec.substr(eq + 1)};
+  }
   return {StemOf(spec), spec};
 }
 

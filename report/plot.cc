@@ -67,8 +67,9 @@ std::vector<LegendEntry> LegendEntries(const Plot& plot) {
   std::vector<LegendEntry> entries;
   auto add = [&](const std::string& label, const std::string& color, bool dashed) {
     if (label.empty()) return;
-    for (const auto& e : entries)
+    for (const auto& e : entries) {
       if (e.label == label) return;
+    }
     entries.push_back({label, color, dashed});
   };
   for (const Series& s : plot.series) add(s.label, s.color, s.dashed);
@@ -183,8 +184,9 @@ std::vector<size_t> SimplifyPolyline(const std::vector<double>& x, const std::ve
     }
   }
   std::vector<size_t> kept;
-  for (size_t i = 0; i < n; ++i)
+  for (size_t i = 0; i < n; ++i) {
     if (keep[i]) kept.push_back(i);
+  }
   return kept;
 }
 
@@ -287,9 +289,11 @@ std::string RenderSvg(const Plot& plot) {
 
   // Grid, ticks and labels.
   svg += "<g stroke=\"#e3e3e3\" stroke-width=\"1\">\n";
-  const std::vector<double> yticks = NiceTicks(f.y.lo, f.y.hi, std::max(3, int(f.height / 45)));
+  const std::vector<double> yticks =
+      NiceTicks(f.y.lo, f.y.hi, std::max(3, static_cast<int>(f.height / 45)));
   const std::vector<double> xticks =
-      boxes ? std::vector<double>{} : NiceTicks(f.x.lo, f.x.hi, std::max(3, int(f.width / 90)));
+      boxes ? std::vector<double>{}
+            : NiceTicks(f.x.lo, f.x.hi, std::max(3, static_cast<int>(f.width / 90)));
   for (double t : yticks) {
     svg += "<line x1=\"" + Num(f.left) + "\" y1=\"" + Num(f.Y(t)) + "\" x2=\"" +
            Num(f.left + f.width) + "\" y2=\"" + Num(f.Y(t)) + "\"/>\n";

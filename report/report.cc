@@ -270,10 +270,12 @@ std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<
     html +=
         "<h4>Snippet ATE</h4>\n" + ProtocolLines(inputs, {"snippet_ate", "protocol"}) + ate.Html();
   }
-  if (!ape.rows.empty())
+  if (!ape.rows.empty()) {
     html += "<h4>APE</h4>\n" + ProtocolLines(inputs, {"ape", "protocol"}) + ape.Html();
-  if (!rpe.rows.empty())
+  }
+  if (!rpe.rows.empty()) {
     html += "<h4>RPE</h4>\n" + ProtocolLines(inputs, {"rpe", "protocol"}) + rpe.Html();
+  }
   if (!kitti.rows.empty()) {
     html += "<h4>KITTI odometry t_rel / r_rel</h4>\n" +
             ProtocolLines(inputs, {"kitti", "protocol"}) + kitti.Html();
@@ -321,8 +323,9 @@ std::string DepthSection(const std::vector<DepthInput>& inputs, const std::vecto
     const std::string text = in.doc["protocol"].get<std::string>();
     if (!protocols.insert(text).second) continue;
     std::string who;
-    for (const DepthInput& other : inputs)
+    for (const DepthInput& other : inputs) {
       if (other.doc["protocol"] == text) who += (who.empty() ? "" : ", ") + other.name;
+    }
     html += "<p class=\"protocol\"><b>Protocol</b> (" + Esc(who) + "): " + Esc(text) + "</p>\n";
   }
   html += table.Html();
@@ -391,8 +394,9 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
   // Image by image, each method under it.
   std::stable_sort(samples.begin(), samples.end(), [&](const DepthSample& a, const DepthSample& b) {
     auto rank = [&](size_t index) {
-      for (size_t k = 0; k < chosen.size(); ++k)
+      for (size_t k = 0; k < chosen.size(); ++k) {
         if (chosen[k].first == index) return k;
+      }
       return chosen.size();
     };
     return rank(a.index) < rank(b.index);
@@ -426,8 +430,9 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
       for (size_t p = 0; p < s.panels.size() && p < 3; ++p) {
         std::string stem =
             "depth_" + s.method + "_" + std::to_string(s.index) + "_" + kPanelNames[p];
-        for (char& c : stem)
+        for (char& c : stem) {
           if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '_';
+        }
         files.png[UniqueName(&ids, stem) + ".png"] = s.panels[p].png;
       }
     }
@@ -494,8 +499,9 @@ int RunReport(const ReportOptions& options, std::ostream& out) {
   const ReportFiles files = BuildReport(inputs, options.settings, !options.png_dir.empty());
   WriteReport(files, options.output, options.png_dir, options.force);
   out << "wrote " << options.output << " (" << files.html.size() / 1024 << " KiB)";
-  if (!options.png_dir.empty())
+  if (!options.png_dir.empty()) {
     out << " and " << files.png.size() << " PNG files in " << options.png_dir;
+  }
   out << "\n";
   return 0;
 }
