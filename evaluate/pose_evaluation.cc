@@ -1,11 +1,14 @@
 #include "evaluate/pose_evaluation.h"
 
 #include "common/error.h"
+#include "common/file_io.h"
 #include "common/log.h"
 #include "common/text_parse.h"
 #include "evaluate/trajectory_io.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 
 namespace fs = std::filesystem;
@@ -191,8 +194,8 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
   const TrajectoryFormat pred_format = options.pred_format == TrajectoryFormat::kAuto
                                            ? DetectFormat(input.pred_path)
                                            : options.pred_format;
-  report.gt = {input.gt_path, gt_format, 0};
-  report.pred = {input.pred_path, pred_format, 0};
+  report.gt = {input.gt_path, gt_format, 0, ""};
+  report.pred = {input.pred_path, pred_format, 0, ""};
   const std::string snippet_only = "the prediction is a snippet folder, not a full trajectory";
 
   if (gt_format == TrajectoryFormat::kSnippets) {
@@ -215,6 +218,7 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
 
   Trajectory gt = ReadTrajectory(input.gt_path, gt_format);
   report.gt.poses = gt.size();
+  report.gt.fingerprint = Fingerprint(ReadTextFile(input.gt_path));
   if (gt_format == TrajectoryFormat::kTum) {
     report.times = {"tum-stamps", "", 0.0};
   } else if (!input.times_path.empty()) {
@@ -323,6 +327,17 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
 }
 
 }  // namespace
+
+std::string Fingerprint(std::string_view bytes) {
+  uint64_t hash = 14695981039346656037ULL;  // the FNV-1a 64 offset basis
+  for (unsigned char c : bytes) {
+    hash ^= c;
+    hash *= 1099511628211ULL;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(hash));  // NOLINT
+  return hex;
+}
 
 PoseReport EvaluatePose(const PoseEvalOptions& options) {
   options.Check();

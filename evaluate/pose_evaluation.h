@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace idvo::evaluate {
@@ -54,8 +55,12 @@ struct PoseEvalOptions {
 struct InputInfo {
   std::string path;
   TrajectoryFormat format = TrajectoryFormat::kAuto;
-  size_t poses = 0;  // poses, or snippets for a snippet folder
+  size_t poses = 0;         // poses, or snippets for a snippet folder
+  std::string fingerprint;  // FNV-1a 64 of the file's bytes (hex); empty for a folder
 };
+
+// FNV-1a 64 of `bytes` as 16 hex digits: tells two ground-truth files apart in reports.
+std::string Fingerprint(std::string_view bytes);
 
 struct TimeInfo {
   std::string source;     // "times.txt", "tum-stamps" or "fixed-period"

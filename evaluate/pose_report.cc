@@ -58,7 +58,9 @@ json KittiJson(const KittiResult& r, const KittiOptions& options) {
 }
 
 json InputJson(const InputInfo& in) {
-  return {{"path", in.path}, {"format", FormatName(in.format)}, {"poses", in.poses}};
+  json out = {{"path", in.path}, {"format", FormatName(in.format)}, {"poses", in.poses}};
+  if (!in.fingerprint.empty()) out["fnv1a64"] = in.fingerprint;
+  return out;
 }
 
 json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {

@@ -279,19 +279,31 @@ void CheckConsistent(const std::vector<PoseInput>& pose, const std::vector<Depth
   for (const auto& r : runs) names.push_back(r.name);
   unique(names, "--run");
 
-  // Sequence name -> (ground-truth poses, the input that first named it).
-  std::map<std::string, std::pair<size_t, std::string>> ground_truth;
+  // Sequence name -> the first input's ground truth of it.
+  std::map<std::string, std::pair<const json*, std::string>> ground_truth;
   for (const PoseInput& p : pose) {
     for (const json& seq : p.doc["sequences"]) {
       const std::string name = seq["name"].get<std::string>();
-      const size_t poses = seq["ground_truth"]["poses"].get<size_t>();
-      const auto [it, fresh] = ground_truth.emplace(name, std::make_pair(poses, p.source));
-      if (!fresh && it->second.first != poses) {
+      const json& gt = seq["ground_truth"];
+      const size_t poses = gt["poses"].get<size_t>();
+      const auto [it, fresh] = ground_truth.emplace(name, std::make_pair(&gt, p.source));
+      if (fresh) continue;
+      const json& first = *it->second.first;
+      if (first["poses"].get<size_t>() != poses) {
+        const size_t first_poses = first["poses"].get<size_t>();
         throw InputError(p.source, 0,
                          "and " + it->second.second + " disagree on the ground truth of sequence " +
                              name + " (" + std::to_string(poses) + " vs " +
-                             std::to_string(it->second.first) +
+                             std::to_string(first_poses) +
                              " poses): they were not evaluated on the same sequence");
+      }
+      if (first.contains("fnv1a64") && gt.contains("fnv1a64") &&
+          first["fnv1a64"] != gt["fnv1a64"]) {
+        throw InputError(p.source, 0,
+                         "and " + it->second.second + " disagree on the ground truth of sequence " +
+                             name + " (the files " + gt["path"].get<std::string>() + " and " +
+                             first["path"].get<std::string>() +
+                             " differ): they were not evaluated on the same sequence");
       }
     }
   }

@@ -332,6 +332,16 @@ TEST(EvaluatePose, FourDofAlignmentOnTheFirstPairsIsRecorded) {
             std::string::npos);
 }
 
+TEST(Fingerprint, IsFnv1a64) {
+  EXPECT_EQ(Fingerprint(""), "cbf29ce484222325");  // the published test vectors
+  EXPECT_EQ(Fingerprint("a"), "af63dc4c8601ec8c");
+  TempDir dir;
+  const std::string gt_path = dir.Write("gt.txt", Kitti(testing::CarTrajectory(50, 3)));
+  const nlohmann::json doc =
+      nlohmann::json::parse(PoseReportJson(EvaluatePose(Single(gt_path, gt_path))));
+  EXPECT_EQ(doc["sequences"][0]["ground_truth"]["fnv1a64"], Fingerprint(testing::ReadAll(gt_path)));
+}
+
 TEST(PoseReport, MarkdownNamesEveryProtocol) {
   TempDir dir;
   const auto gt = testing::CarTrajectory(1100, 14);

@@ -133,6 +133,15 @@ TEST_F(PoseInputFiles, MethodsOnDifferentGroundTruthOrWithOneNameAreRefused) {
   const std::vector<PoseInput> inputs = {LoadPoseInput(json_), LoadPoseInput(other)};
   ExpectInputError([&] { CheckConsistent(inputs, {}, {}); }, other + ":",
                    "disagree on the ground truth of sequence 05 (250 vs 300 poses)");
+  // The same number of poses, another trajectory: the files' fingerprints differ.
+  auto other_gt = testing::CarTrajectory(300, 8);
+  const std::string third = testing::WritePoseEvaluation(dir_, "c", other_gt, other_gt, "05");
+  const std::vector<PoseInput> same_count = {LoadPoseInput(json_), LoadPoseInput(third)};
+  ExpectInputError([&] { CheckConsistent(same_count, {}, {}); }, third + ":",
+                   "disagree on the ground truth of sequence 05 (the files");
+  // The same file evaluated twice is consistent.
+  const std::string again = testing::WritePoseEvaluation(dir_, "d", gt_, gt_, "05");
+  EXPECT_NO_THROW(CheckConsistent({LoadPoseInput(json_), LoadPoseInput(again)}, {}, {}));
   const std::vector<PoseInput> same = {LoadPoseInput("x=" + json_), LoadPoseInput("x=" + json_)};
   ExpectInputError([&] { CheckConsistent(same, {}, {}); }, "two --pose inputs are named \"x\"",
                    "NAME=PATH");
