@@ -37,9 +37,7 @@ std::vector<cv::Vec3b> ColorTable(cv::ColormapTypes map) {
   return table;
 }
 
-DepthPanel MakePanel(const std::string& title, const cv::Mat& image) {
-  return {title, image::EncodeJpeg(image, 88), image::EncodePng(image, 6)};
-}
+DepthPanel MakePanel(const std::string& title, const cv::Mat& image) { return {title, image}; }
 
 }  // namespace
 

@@ -6,15 +6,16 @@
 
 #include "report/inputs.h"
 
+#include <opencv2/core.hpp>
+
 #include <string>
 #include <vector>
 
 namespace idvo::report {
 
 struct DepthPanel {
-  std::string title;  // "image + ground truth", "prediction", "error"
-  std::string jpeg;   // for the page
-  std::string png;    // for --png-dir
+  std::string title;  // "image and ground-truth points", "predicted depth", ...
+  cv::Mat image;      // BGR at the page's size; the report encodes it (JPEG, PNG for --png-dir)
 };
 
 struct DepthSample {

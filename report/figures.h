@@ -54,6 +54,7 @@ struct Figure {
   std::string id;  // unique on the page; also the PNG's file stem
   Plot plot;
   std::string caption;
+  std::string svg;  // RenderSvg(plot), rendered once by the report for the page and the PNG
 };
 
 // The figures of the pose section: per sequence (shared by the methods that evaluated it),

@@ -9,6 +9,8 @@
 #include "report/figures.h"
 #include "report/raster.h"
 
+#include "image/image_io.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -109,22 +111,18 @@ std::string Swatch(const std::string& color) {
   return "<span class=\"swatch\" style=\"background:" + color + "\"></span>";
 }
 
-// Protocol lines of one metric family: each distinct protocol with the methods using it.
-std::string ProtocolLines(const std::vector<PoseInput>& inputs,
-                          std::initializer_list<const char*> path) {
+// One "Protocol" paragraph per distinct protocol, in order of first use, naming the methods
+// that used it (always, or only when the methods used several).
+std::string ProtocolParagraphs(
+    const std::vector<std::pair<std::string, std::string>>& protocol_and_method, bool always_name) {
   std::vector<std::pair<std::string, std::vector<std::string>>> protocols;
-  for (const PoseInput& in : inputs) {
-    for (const json& s : in.doc["sequences"]) {
-      const json& p = At(s, path);
-      if (!p.is_string()) continue;
-      const std::string text = p.get<std::string>();
-      auto it = std::find_if(protocols.begin(), protocols.end(),
-                             [&](const auto& e) { return e.first == text; });
-      if (it == protocols.end()) {
-        protocols.push_back({text, {in.name}});
-      } else if (std::find(it->second.begin(), it->second.end(), in.name) == it->second.end()) {
-        it->second.push_back(in.name);
-      }
+  for (const auto& [text, method] : protocol_and_method) {
+    auto it = std::find_if(protocols.begin(), protocols.end(),
+                           [&](const auto& e) { return e.first == text; });
+    if (it == protocols.end()) {
+      protocols.push_back({text, {method}});
+    } else if (std::find(it->second.begin(), it->second.end(), method) == it->second.end()) {
+      it->second.push_back(method);
     }
   }
   std::string html;
@@ -132,15 +130,28 @@ std::string ProtocolLines(const std::vector<PoseInput>& inputs,
     std::string who;
     for (const auto& n : names) who += (who.empty() ? "" : ", ") + n;
     html += "<p class=\"protocol\"><b>Protocol</b>" +
-            (protocols.size() > 1 ? " (" + Esc(who) + ")" : std::string()) + ": " + Esc(text) +
-            "</p>\n";
+            (always_name || protocols.size() > 1 ? " (" + Esc(who) + ")" : std::string()) + ": " +
+            Esc(text) + "</p>\n";
   }
   return html;
 }
 
+// Protocol lines of one pose metric family.
+std::string ProtocolLines(const std::vector<PoseInput>& inputs,
+                          std::initializer_list<const char*> path) {
+  std::vector<std::pair<std::string, std::string>> used;
+  for (const PoseInput& in : inputs) {
+    for (const json& s : in.doc["sequences"]) {
+      const json& p = At(s, path);
+      if (p.is_string()) used.emplace_back(p.get<std::string>(), in.name);
+    }
+  }
+  return ProtocolParagraphs(used, false);
+}
+
 std::string FigureHtml(const Figure& f) {
-  return "<figure id=\"fig-" + f.id + "\">\n" + RenderSvg(f.plot) + "<figcaption>" +
-         Esc(f.caption) + "</figcaption></figure>\n";
+  return "<figure id=\"fig-" + f.id + "\">\n" + f.svg + "<figcaption>" + Esc(f.caption) +
+         "</figcaption></figure>\n";
 }
 
 std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<Figure>& figures) {
@@ -318,16 +329,10 @@ std::string DepthSection(const std::vector<DepthInput>& inputs, const std::vecto
                           std::to_string(in.doc["images"]["listed"].get<size_t>()),
                           Num(in.doc["scale"]["median"]), Num(in.doc["scale"]["std_ratio"])});
   }
-  std::set<std::string> protocols;
-  for (const DepthInput& in : inputs) {
-    const std::string text = in.doc["protocol"].get<std::string>();
-    if (!protocols.insert(text).second) continue;
-    std::string who;
-    for (const DepthInput& other : inputs) {
-      if (other.doc["protocol"] == text) who += (who.empty() ? "" : ", ") + other.name;
-    }
-    html += "<p class=\"protocol\"><b>Protocol</b> (" + Esc(who) + "): " + Esc(text) + "</p>\n";
-  }
+  std::vector<std::pair<std::string, std::string>> used;
+  for (const DepthInput& in : inputs)
+    used.emplace_back(in.doc["protocol"].get<std::string>(), in.name);
+  html += ProtocolParagraphs(used, true);
   html += table.Html();
   for (const Figure& f : figures) html += FigureHtml(f);
   if (!samples.empty()) {
@@ -345,7 +350,7 @@ std::string DepthSection(const std::vector<DepthInput>& inputs, const std::vecto
             " ground-truth points</p>\n<div class=\"panels\">\n";
     for (const DepthPanel& p : s.panels) {
       html += "<div><img alt=\"" + Esc(p.title) + "\" src=\"data:image/jpeg;base64," +
-              Base64(p.jpeg) + "\">" + Esc(p.title) + "</div>\n";
+              Base64(image::EncodeJpeg(p.image, 88)) + "\">" + Esc(p.title) + "</div>\n";
     }
     html += "</div>\n";
   }
@@ -389,7 +394,10 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
   // are the PNG files named after them.
   std::set<std::string> ids;
   for (auto* group : {&pose_figures, &depth_figures, &run_figures}) {
-    for (Figure& f : *group) f.id = UniqueName(&ids, f.id);
+    for (Figure& f : *group) {
+      f.id = UniqueName(&ids, f.id);
+      f.svg = RenderSvg(f.plot);
+    }
   }
   // Image by image, each method under it.
   std::stable_sort(samples.begin(), samples.end(), [&](const DepthSample& a, const DepthSample& b) {
@@ -422,7 +430,7 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
   if (with_png) {
     for (const auto* group : {&pose_figures, &depth_figures, &run_figures}) {
       for (const Figure& f : *group) {
-        files.png[f.id + ".png"] = SvgToPng(RenderSvg(f.plot), settings.png_scale);
+        files.png[f.id + ".png"] = SvgToPng(f.svg, settings.png_scale);
       }
     }
     const char* kPanelNames[] = {"points", "prediction", "error"};
@@ -433,7 +441,7 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
         for (char& c : stem) {
           if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '_';
         }
-        files.png[UniqueName(&ids, stem) + ".png"] = s.panels[p].png;
+        files.png[UniqueName(&ids, stem) + ".png"] = image::EncodePng(s.panels[p].image, 6);
       }
     }
   }
