@@ -45,6 +45,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);
   AddEvaluateDepthCommand(evaluate, select);
+  AddEvaluateBatchCommand(evaluate, select);
+  AddEvaluatePresetsCommand(evaluate, select);
   AddReportCommand(&app, select);
   AddVersionCommand(&app, select);
 

@@ -19,6 +19,10 @@ using CommandRunnerSlot = std::function<void(CommandRunner)>;
 // `idvo evaluate pose` and `idvo evaluate depth`
 void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
 void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
+// `idvo evaluate batch`: N methods x M sequences x K runs
+void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
+// `idvo evaluate presets`: the protocol presets and the settings each fixes
+void AddEvaluatePresetsCommand(CLI::App* evaluate, const CommandRunnerSlot& select);
 // `idvo prepare` and `idvo inspect`
 void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select);
 void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select);

@@ -1,9 +1,11 @@
 #include "cli/commands.h"
+#include "cli/setting_overlay.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
 #include "common/text_parse.h"
 #include "evaluate/depth_evaluation.h"
+#include "evaluate/depth_presets.h"
 #include "report/report.h"
 
 #include <CLI/CLI.hpp>
@@ -16,16 +18,62 @@ namespace idvo::cli {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+struct Flags {
+  evaluate::DepthEvalOptions options;
+  std::string crop = "garg";
+  std::string scaling = "median";
+  std::string gt_value = "velo-x";
+  std::string gt_duplicates = "nearest";
+  bool no_matlab_offset = false;
+  std::string preset;
+  std::string json, csv, report, method;
+  bool force = false;
+
+  evaluate::DepthEvalOptions Resolve() const {
+    evaluate::DepthEvalOptions o = options;
+    o.metrics.crop = evaluate::ParseDepthCropName(crop);
+    o.projection.value = evaluate::ParseDepthValueName(gt_value);
+    o.projection.duplicates = evaluate::ParseDuplicatePointsName(gt_duplicates);
+    o.projection.pixel_offset = no_matlab_offset ? 0 : 1;
+    evaluate::ParseDepthScaling(scaling, &o.metrics);
+    return o;
+  }
+
+  // The preset's settings refined by every setting flag given (see SettingOverlay).
+  evaluate::DepthEvalOptions Effective(const SettingOverlay<Flags>& overlay) const {
+    if (preset.empty()) return Resolve();
+    Flags effective = *this;
+    evaluate::ApplyDepthPreset(preset, &effective.options);
+    const evaluate::DepthEvalOptions& p = effective.options;
+    effective.crop = evaluate::DepthCropName(p.metrics.crop);
+    effective.gt_value = evaluate::DepthValueName(p.projection.value);
+    effective.gt_duplicates = evaluate::DuplicatePointsName(p.projection.duplicates);
+    effective.no_matlab_offset = p.projection.pixel_offset == 0;
+    effective.scaling = evaluate::DepthScalingText(p.metrics);
+    overlay.Apply(*this, &effective);
+    evaluate::DepthEvalOptions result = effective.Resolve();
+    result.preset = preset;
+    return result;
+  }
+};
+
+std::vector<std::string> DepthPresetList() {
+  std::vector<std::string> names;
+  for (const auto& preset : evaluate::DepthPresets()) names.push_back(preset.name);
+  return names;
+}
+
+std::string DepthPresetNames() {
+  std::string text;
+  for (const auto& name : DepthPresetList()) text += (text.empty() ? "" : ", ") + name;
+  return text + " (see `idvo evaluate presets`)";
+}
+
+}  // namespace
+
 void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select) {
-  struct Flags {
-    evaluate::DepthEvalOptions options;
-    std::string crop = "garg";
-    std::string scaling = "median";
-    std::string gt_value = "velo-x";
-    std::string gt_duplicates = "nearest";
-    std::string json, csv, report, method;
-    bool force = false;
-  };
   auto flags = std::make_shared<Flags>();
   evaluate::DepthEvalOptions& o = flags->options;
   CLI::App* cmd = evaluate->add_subcommand("depth",
@@ -39,33 +87,70 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       ->required();
   cmd->add_flag("--disparity", o.disparity,
                 "The predictions are disparities (depth = 1 / disparity)");
-  cmd->add_flag(
-      "--resize-disparity", o.resize_disparity,
-      "Resize the disparity, then invert (monodepth2) instead of resizing depth (the protocol)");
-  cmd->add_option("--gt-value", flags->gt_value,
-                  "Ground-truth value: velo-x (published tables) or cam-z (monodepth2)")
-      ->check(CLI::IsMember({"velo-x", "cam-z"}))
-      ->capture_default_str();
-  cmd->add_flag(
-      "--no-matlab-offset", [&o](int64_t) { o.projection.pixel_offset = 0; },
-      "Project the scans without the protocol's round(u) - 1 pixel offset");
-  cmd->add_option("--gt-duplicates", flags->gt_duplicates,
-                  "Several points on one pixel: nearest (the protocol) or sfmlearner (its "
-                  "sub2ind code, bit-exact gt_depths.npz; differs in columns 0 and W-1 only)")
-      ->check(CLI::IsMember({"nearest", "sfmlearner"}))
-      ->capture_default_str();
+
+  // Settings: fixed by --preset, each refined by its flag when given.
+  auto overlay = std::make_shared<SettingOverlay<Flags>>();
+  const auto setting = [&](CLI::Option* option, auto field) { overlay->Add(option, field); };
+  const char* kProtocol = "Protocol";
+  cmd->add_option("--preset", flags->preset,
+                  "Protocol preset fixing every setting below (explicit flags refine it): " +
+                      DepthPresetNames())
+      ->check(CLI::IsMember(DepthPresetList()))
+      ->group(kProtocol);
+  const char* kSettings = "Settings";
+  setting(
+      cmd->add_flag("--resize-disparity", o.resize_disparity,
+                    "Resize the disparity, then invert (monodepth2) instead of resizing depth "
+                    "(the protocol)")
+          ->group(kSettings),
+      [](auto& f) -> auto& { return f.options.resize_disparity; });
+  setting(
+      cmd->add_option("--gt-value", flags->gt_value,
+                      "Ground-truth value: velo-x (the published tables, SfMLearner and "
+                      "monodepth2) or cam-z (depth along the camera axis)")
+          ->check(CLI::IsMember({"velo-x", "cam-z"}))
+          ->capture_default_str()
+          ->group(kSettings),
+      [](auto& f) -> auto& { return f.gt_value; });
+  setting(
+      cmd->add_flag("--no-matlab-offset", flags->no_matlab_offset,
+                    "Project the scans without the protocol's round(u) - 1 pixel offset")
+          ->group(kSettings),
+      [](auto& f) -> auto& { return f.no_matlab_offset; });
+  setting(
+      cmd->add_option("--gt-duplicates", flags->gt_duplicates,
+                      "Several points on one pixel: nearest (the protocol) or sfmlearner (its "
+                      "sub2ind code, bit-exact gt_depths.npz; differs in columns 0 and W-1 "
+                      "only)")
+          ->check(CLI::IsMember({"nearest", "sfmlearner"}))
+          ->capture_default_str()
+          ->group(kSettings),
+      [](auto& f) -> auto& { return f.gt_duplicates; });
   cmd->add_option("--gt-cache", o.gt_cache,
                   "Read the ground truth from a cache written by --export-gt");
   cmd->add_option("--export-gt", o.export_gt,
                   "Write the ground truth to this cache (.h5; also .npy if sizes agree)");
-  cmd->add_option("--crop", flags->crop, "garg, eigen or none")
-      ->check(CLI::IsMember({"garg", "eigen", "none"}))
-      ->capture_default_str();
-  cmd->add_option("--scaling", flags->scaling, "median, none, or fixed:S")->capture_default_str();
-  cmd->add_option("--min-depth", o.metrics.min_depth_m, "Lower depth cap, m")
-      ->capture_default_str();
-  cmd->add_option("--max-depth", o.metrics.max_depth_m, "Upper depth cap, m")
-      ->capture_default_str();
+  setting(
+      cmd->add_option("--crop", flags->crop, "garg, eigen or none")
+          ->check(CLI::IsMember({"garg", "eigen", "none"}))
+          ->capture_default_str()
+          ->group(kSettings),
+      [](auto& f) -> auto& { return f.crop; });
+  setting(
+      cmd->add_option("--scaling", flags->scaling, "median, none, or fixed:S")
+          ->capture_default_str()
+          ->group(kSettings),
+      [](auto& f) -> auto& { return f.scaling; });
+  setting(
+      cmd->add_option("--min-depth", o.metrics.min_depth_m, "Lower depth cap, m")
+          ->capture_default_str()
+          ->group(kSettings),
+      [](auto& f) -> auto& { return f.options.metrics.min_depth_m; });
+  setting(
+      cmd->add_option("--max-depth", o.metrics.max_depth_m, "Upper depth cap, m")
+          ->capture_default_str()
+          ->group(kSettings),
+      [](auto& f) -> auto& { return f.options.metrics.max_depth_m; });
   cmd->add_flag("--skip-missing", o.skip_missing,
                 "Skip test images whose scan or calibration is missing (counted)");
   cmd->add_option("--json", flags->json,
@@ -76,26 +161,13 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
   cmd->add_option("--method", flags->method,
                   "The method's name in the report (default: the predictions' file stem)");
   cmd->add_flag("--force", flags->force, "Overwrite existing outputs");
-  cmd->callback([flags, select] {
-    select([flags](std::ostream& out) {
-      evaluate::DepthEvalOptions options = flags->options;
-      options.metrics.crop = evaluate::ParseDepthCropName(flags->crop);
-      options.projection.value = evaluate::ParseDepthValueName(flags->gt_value);
-      options.projection.duplicates = evaluate::ParseDuplicatePointsName(flags->gt_duplicates);
-      if (flags->scaling == "median") {
-        options.metrics.scaling = evaluate::DepthScaling::kMedian;
-      } else if (flags->scaling == "none") {
-        options.metrics.scaling = evaluate::DepthScaling::kNone;
-      } else if (flags->scaling.rfind("fixed:", 0) == 0 &&
-                 TryParseDouble(flags->scaling.substr(6), &options.metrics.fixed_scale)) {
-        options.metrics.scaling = evaluate::DepthScaling::kFixed;
-      } else {
-        throw InputError("--scaling: expected median, none or fixed:S, found \"" + flags->scaling +
-                         "\"");
-      }
+  cmd->callback([cmd, flags, overlay, select] {
+    overlay->CheckCovers(*cmd, {"Settings"});
+    select([flags, overlay](std::ostream& out) {
+      const evaluate::DepthEvalOptions options = flags->Effective(*overlay);
       options.Check();  // a wrong combination fails before --force is asked for
-      for (const std::string* path :
-           {&flags->json, &flags->csv, &options.export_gt, &flags->report}) {
+      for (const std::string* path : std::initializer_list<const std::string*>{
+               &flags->json, &flags->csv, &options.export_gt, &flags->report}) {
         if (!path->empty()) CheckFileOutputPath(*path, flags->force);
       }
       const evaluate::DepthReport report = evaluate::EvaluateDepth(options);

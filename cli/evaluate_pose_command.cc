@@ -1,8 +1,10 @@
 #include "cli/evaluate_pose_command.h"
 
 #include "cli/commands.h"
+#include "cli/pose_flags.h"
 #include "common/file_io.h"
 #include "common/log.h"
+#include "evaluate/pose_presets.h"
 #include "evaluate/pose_report.h"
 #include "evaluate/trajectory_io.h"
 #include "report/report.h"
@@ -75,35 +77,191 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
 
 namespace {
 
-struct PoseFlags {
-  evaluate::PoseEvalOptions options;
-  PoseOutputs outputs;
-  std::string gt_format = "auto";
-  std::string pred_format = "auto";
-  std::string association = "evo";
-  std::string alignment = "sim3";
-  std::string delta_unit = "frames";
-  std::string rpe_pairs_from = "estimate";
-  std::string kitti_precision = "float64";
-  std::string yaw_axis = "y";
-  std::string up_axis = "y";
+std::vector<std::string> PosePresetList() {
+  std::vector<std::string> names;
+  for (const auto& preset : evaluate::PosePresets()) names.push_back(preset.name);
+  return names;
+}
 
-  evaluate::PoseEvalOptions Resolve() const {
-    evaluate::PoseEvalOptions o = options;
-    o.gt_format = evaluate::ParseFormatName(gt_format);
-    o.pred_format = evaluate::ParseFormatName(pred_format);
-    o.association = evaluate::ParseAssociationName(association);
-    o.alignment = evaluate::ParseAlignmentName(alignment);
-    o.rpe.unit = evaluate::ParseDeltaUnitName(delta_unit);
-    o.rpe.pairs_from_reference = rpe_pairs_from == "reference";
-    o.kitti.float32 = kitti_precision == "float32";
-    o.smoothness.yaw_axis = yaw_axis == "x" ? 0 : yaw_axis == "y" ? 1 : 2;
-    o.align.up_axis = up_axis == "x" ? 0 : up_axis == "y" ? 1 : 2;
-    return o;
-  }
-};
+std::string PosePresetNames() {
+  std::string text;
+  for (const auto& name : PosePresetList()) text += (text.empty() ? "" : ", ") + name;
+  return text + " (see `idvo evaluate presets`)";
+}
 
 }  // namespace
+
+void AddPoseSettingFlags(CLI::App* cmd, PoseFlags* flags, SettingOverlay<PoseFlags>* overlay) {
+  evaluate::PoseEvalOptions& o = flags->options;
+  // Fixed by --preset, each refined by its flag when given.
+  const auto setting = [&](CLI::Option* option, auto field) { overlay->Add(option, field); };
+  const char* kMetrics = "Metrics";
+  cmd->add_option("--preset", flags->preset,
+                  "Protocol preset fixing every setting below (explicit flags refine it): " +
+                      PosePresetNames())
+      ->check(CLI::IsMember(PosePresetList()))
+      ->group("Protocol");
+
+  const char* kMatch = "Timestamp association (TUM files)";
+  setting(
+      cmd->add_option("--association", flags->association,
+                      "evo: nearest stamp of the longer file; tum: greedy, closest first")
+          ->check(CLI::IsMember({"evo", "tum", "evo-nearest", "tum-greedy"}))
+          ->capture_default_str()
+          ->group(kMatch),
+      [](auto& f) -> auto& { return f.association; });
+  setting(
+      cmd->add_option("--max-time-diff", o.max_time_diff_s,
+                      "Largest stamp difference for a pair, s")
+          ->capture_default_str()
+          ->group(kMatch),
+      [](auto& f) -> auto& { return f.options.max_time_diff_s; });
+  setting(
+      cmd->add_option("--time-offset", o.time_offset_s, "Added to the prediction's stamps, s")
+          ->capture_default_str()
+          ->group(kMatch),
+      [](auto& f) -> auto& { return f.options.time_offset_s; });
+
+  setting(
+      cmd->add_option("--window", o.window, "Frames per snippet-ATE window")
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.options.window; });
+  setting(
+      cmd->add_option("--align", flags->alignment,
+                      "Alignment for APE/RPE/smoothness: none, se3, sim3, scale, or 4dof (yaw "
+                      "about --up-axis + translation); the unaligned figures are shown beside")
+          ->check(CLI::IsMember({"none", "se3", "sim3", "scale", "4dof"}))
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.alignment; });
+  setting(
+      cmd->add_option("--align-first", o.align.first_n,
+                      "Fit the alignment on the first N pairs only (0: all), as evo "
+                      "--n_to_align")
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.options.align.first_n; });
+  setting(
+      cmd->add_option("--up-axis", flags->up_axis,
+                      "The world's vertical axis for --align 4dof (KITTI: y; TUM, ENU: z)")
+          ->check(CLI::IsMember({"x", "y", "z"}))
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.up_axis; });
+  setting(
+      cmd->add_option("--delta", o.rpe.delta, "RPE delta")->capture_default_str()->group(kMetrics),
+      [](auto& f) -> auto& { return f.options.rpe.delta; });
+  setting(
+      cmd->add_option("--delta-unit", flags->delta_unit, "RPE delta unit: frames or m")
+          ->check(CLI::IsMember({"frames", "m"}))
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.delta_unit; });
+  setting(
+      cmd->add_flag("--all-pairs", o.rpe.all_pairs,
+                    "RPE over all pairs (i, i+delta) instead of consecutive ones")
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.options.rpe.all_pairs; });
+  setting(
+      cmd->add_option("--rpe-pairs-from", flags->rpe_pairs_from,
+                      "Path walked for --delta-unit m: estimate (evo) or reference")
+          ->check(CLI::IsMember({"estimate", "reference"}))
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.rpe_pairs_from; });
+  setting(
+      cmd->add_option("--lengths", o.kitti.lengths_m, "KITTI segment lengths, m")
+          ->delimiter(',')
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.options.kitti.lengths_m; });
+  setting(
+      cmd->add_option("--step", o.kitti.step_frames, "KITTI start-frame step")
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.options.kitti.step_frames; });
+  setting(
+      cmd->add_option("--kitti-precision", flags->kitti_precision,
+                      "float64, or float32 to reproduce the official devkit's arithmetic")
+          ->check(CLI::IsMember({"float32", "float64"}))
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.kitti_precision; });
+  setting(
+      cmd->add_option("--kitti-align", flags->kitti_align,
+                      "Score the devkit segments on the estimate aligned as for the APE (yes, "
+                      "as kitti-odom-eval --align) or as given (no, the devkit)")
+          ->check(CLI::IsMember({"yes", "no"}))
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.kitti_align; });
+  setting(
+      cmd->add_option("--a-typ", o.smoothness.accel_limit_mps2,
+                      "Acceleration limit for the smoothness share, m/s^2")
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.options.smoothness.accel_limit_mps2; });
+  setting(
+      cmd->add_option("--j-typ", o.smoothness.jerk_limit_mps3,
+                      "Jerk limit for the smoothness share, m/s^3")
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.options.smoothness.jerk_limit_mps3; });
+  setting(
+      cmd->add_option("--yaw-axis", flags->yaw_axis, "Camera axis of the yaw rate (KITTI: y)")
+          ->check(CLI::IsMember({"x", "y", "z"}))
+          ->capture_default_str()
+          ->group(kMetrics),
+      [](auto& f) -> auto& { return f.yaw_axis; });
+}
+
+void AddPoseImportFlags(CLI::App* cmd, PoseFlags* flags) {
+  const char* kImport = "Import (how the prediction is read)";
+  evaluate::PredictionImport& im = flags->options.import;
+  cmd->add_option("--relative", flags->relative,
+                  "The prediction's lines are relative motions i -> i+1, chained from the "
+                  "identity: matrix (12 numbers), euler (tx ty tz + 3 angles), axis-angle "
+                  "(tx ty tz rx ry rz) or quaternion (tx ty tz + 4)")
+      ->check(CLI::IsMember({"matrix", "euler", "axis-angle", "quaternion"}))
+      ->group(kImport);
+  cmd->add_option("--euler-order", im.relative_format.euler_order,
+                  "Euler order as SciPy's from_euler: lowercase extrinsic (xyz), uppercase "
+                  "intrinsic (ZYX)")
+      ->capture_default_str()
+      ->group(kImport);
+  cmd->add_flag("--degrees", im.relative_format.degrees, "Euler angles in degrees")->group(kImport);
+  cmd->add_option("--quaternion-order", flags->quaternion_order, "xyzw (TUM, SciPy) or wxyz")
+      ->check(CLI::IsMember({"xyzw", "wxyz"}))
+      ->capture_default_str()
+      ->group(kImport);
+  cmd->add_option("--relative-direction", flags->relative_direction,
+                  "i-from-next: line i is frame i+1's pose in frame i (cam_i_from_cam_i+1); "
+                  "next-from-i: its inverse")
+      ->check(CLI::IsMember({"i-from-next", "next-from-i"}))
+      ->capture_default_str()
+      ->group(kImport);
+  cmd->add_option("--time-unit", flags->time_unit,
+                  "Unit of the prediction's TUM stamps (auto: detected against the ground "
+                  "truth's and reported)")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
+      ->capture_default_str()
+      ->group(kImport);
+  cmd->add_flag("--interpolate", im.interpolate,
+                "Interpolate the prediction at the ground truth's stamps (translation linear, "
+                "rotation SLERP; off by default, recorded when used)")
+      ->group(kImport);
+  cmd->add_option("--extrinsic", im.extrinsic,
+                  "A fixed transform applied to the prediction: 12 numbers (row-major 3x4) or "
+                  "FILE:KEY of a KITTI calib file, e.g. calib.txt:Tr")
+      ->group(kImport);
+  cmd->add_option("--extrinsic-side", flags->extrinsic_side,
+                  "conjugate: E P inv(E) (KITTI Tr: camera poses from LiDAR poses); right: P E "
+                  "(body_from_cam); left: E P")
+      ->check(CLI::IsMember({"conjugate", "right", "left"}))
+      ->capture_default_str()
+      ->group(kImport);
+}
 
 void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select) {
   auto flags = std::make_shared<PoseFlags>();
@@ -149,75 +307,9 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
       ->capture_default_str()
       ->group(kInputs);
 
-  const char* kMatch = "Timestamp association (TUM files)";
-  cmd->add_option("--association", flags->association,
-                  "evo: nearest stamp of the longer file; tum: greedy, closest first")
-      ->check(CLI::IsMember({"evo", "tum", "evo-nearest", "tum-greedy"}))
-      ->capture_default_str()
-      ->group(kMatch);
-  cmd->add_option("--max-time-diff", o.max_time_diff_s, "Largest stamp difference for a pair, s")
-      ->capture_default_str()
-      ->group(kMatch);
-  cmd->add_option("--time-offset", o.time_offset_s, "Added to the prediction's stamps, s")
-      ->capture_default_str()
-      ->group(kMatch);
-
-  const char* kMetrics = "Metrics";
-  cmd->add_option("--window", o.window, "Frames per snippet-ATE window")
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--align", flags->alignment,
-                  "Alignment for APE/RPE/smoothness: none, se3, sim3, scale, or 4dof (yaw about "
-                  "--up-axis + translation)")
-      ->check(CLI::IsMember({"none", "se3", "sim3", "scale", "4dof"}))
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--align-first", o.align.first_n,
-                  "Fit the alignment on the first N pairs only (0: all), as evo --n_to_align")
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--up-axis", flags->up_axis,
-                  "The world's vertical axis for --align 4dof (KITTI: y; TUM, ENU: z)")
-      ->check(CLI::IsMember({"x", "y", "z"}))
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--delta", o.rpe.delta, "RPE delta")->capture_default_str()->group(kMetrics);
-  cmd->add_option("--delta-unit", flags->delta_unit, "RPE delta unit: frames or m")
-      ->check(CLI::IsMember({"frames", "m"}))
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_flag("--all-pairs", o.rpe.all_pairs,
-                "RPE over all pairs (i, i+delta) instead of consecutive ones")
-      ->group(kMetrics);
-  cmd->add_option("--rpe-pairs-from", flags->rpe_pairs_from,
-                  "Path walked for --delta-unit m: estimate (evo) or reference")
-      ->check(CLI::IsMember({"estimate", "reference"}))
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--lengths", o.kitti.lengths_m, "KITTI segment lengths, m")
-      ->delimiter(',')
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--step", o.kitti.step_frames, "KITTI start-frame step")
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--kitti-precision", flags->kitti_precision,
-                  "float64, or float32 to reproduce the official devkit's arithmetic")
-      ->check(CLI::IsMember({"float32", "float64"}))
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--a-typ", o.smoothness.accel_limit_mps2,
-                  "Acceleration limit for the smoothness share, m/s^2")
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--j-typ", o.smoothness.jerk_limit_mps3,
-                  "Jerk limit for the smoothness share, m/s^3")
-      ->capture_default_str()
-      ->group(kMetrics);
-  cmd->add_option("--yaw-axis", flags->yaw_axis, "Camera axis of the yaw rate (KITTI: y)")
-      ->check(CLI::IsMember({"x", "y", "z"}))
-      ->capture_default_str()
-      ->group(kMetrics);
+  auto overlay = std::make_shared<SettingOverlay<PoseFlags>>();
+  AddPoseSettingFlags(cmd, flags.get(), overlay.get());
+  AddPoseImportFlags(cmd, flags.get());
 
   const char* kOutputs = "Outputs";
   cmd->add_option("--json", flags->outputs.json_path,
@@ -234,9 +326,10 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
       ->group(kOutputs);
   cmd->add_flag("--force", flags->outputs.force, "Overwrite existing outputs")->group(kOutputs);
 
-  cmd->callback([flags, select] {
-    select([flags](std::ostream& out) {
-      return RunEvaluatePose(flags->Resolve(), flags->outputs, out);
+  cmd->callback([cmd, flags, overlay, select] {
+    overlay->CheckCovers(*cmd, PoseSettingGroups());
+    select([flags, overlay](std::ostream& out) {
+      return RunEvaluatePose(flags->Effective(*overlay), flags->outputs, out);
     });
   });
 }

@@ -74,6 +74,9 @@ void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select) {
                 "Drop unreadable frames (the shot is cut there) instead of stopping");
   cmd->add_option("--batch", o.batch_frames, "Frames decoded in parallel at a time")
       ->capture_default_str();
+  cmd->add_option("--splits", o.splits_dir,
+                  "Splits folder (odometry_to_raw.txt, test_scenes_eigen.txt): warn about and "
+                  "record the odometry sequences and Eigen test drives the store holds");
   cmd->add_flag("--force", o.force, "Replace an existing store and report");
   cmd->callback([flags, select] {
     select([flags](std::ostream& out) {

@@ -1,4 +1,5 @@
 #include "cli/commands.h"
+#include "cli/manifest_file.h"
 #include "report/report.h"
 
 #include <CLI/CLI.hpp>
@@ -19,6 +20,10 @@ void AddReportCommand(CLI::App* app, const CommandRunnerSlot& select) {
   cmd->add_option("--depth", o->depth,
                   "[NAME=]FILE.json of idvo evaluate depth --json FILE [--csv FILE] (repeatable)");
   cmd->add_option("--run", o->runs, "[NAME=]DIR of idvo train --out DIR: loss curves (repeatable)");
+  auto manifest = std::make_shared<std::string>();
+  cmd->add_option("--manifest", *manifest,
+                  "A batch manifest (.json or .toml, as idvo evaluate batch): every method and "
+                  "run evaluated with the manifest's preset, and the tables of mean +- std");
   cmd->add_option("-o,--out", o->output, "The HTML page to write")->required();
   cmd->add_option("--png-dir", o->png_dir, "Also write every plot (and depth panel) as PNG here");
   cmd->add_option("--png-scale", o->settings.png_scale, "PNG pixels per page pixel")
@@ -30,8 +35,12 @@ void AddReportCommand(CLI::App* app, const CommandRunnerSlot& select) {
   cmd->add_option("--zoom", o->settings.zoom_s, "Length of the zoomed speed/yaw-rate plots, s")
       ->capture_default_str();
   cmd->add_flag("--force", o->force, "Overwrite existing outputs");
-  cmd->callback(
-      [o, select] { select([o](std::ostream& out) { return report::RunReport(*o, out); }); });
+  cmd->callback([o, manifest, select] {
+    select([o, manifest](std::ostream& out) {
+      if (!manifest->empty()) o->manifest = ReadManifestFile(*manifest);
+      return report::RunReport(*o, out);
+    });
+  });
 }
 
 }  // namespace idvo::cli

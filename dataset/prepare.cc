@@ -6,12 +6,14 @@
 #include "common/progress.h"
 #include "common/text_parse.h"
 #include "common/version.h"
+#include "dataset/leakage.h"
 #include "dataset/store.h"
 #include "ingest/kitti_dataset.h"
 #include "ingest/kitti_raw.h"
 
-#include <nlohmann/json.hpp>
+#include "h5/h5.h"
 #include "image/image_io.h"
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
@@ -79,6 +81,44 @@ nlohmann::json OptionsJson(const PrepareOptions& o) {
           {"skip_bad_frames", o.skip_bad_frames}};
 }
 
+struct Splits {
+  OdometryToRaw odometry_to_raw;
+  std::set<std::string> test_drives;
+};
+
+Splits ReadSplits(const std::string& dir) {
+  Splits splits;
+  splits.odometry_to_raw = ReadOdometryToRaw(dir + "/odometry_to_raw.txt");
+  splits.test_drives = ReadDriveList(dir + "/test_scenes_eigen.txt");
+  return splits;
+}
+
+// Warns about the odometry sequences and Eigen test drives whose frames the written store
+// holds, and records them in its root attribute `leakage` (JSON text).
+void RecordLeakage(const std::string& file, const std::string& output, const std::string& dir,
+                   const Splits& splits) {
+  const StoreFrames frames = ReadStoreFrames(file);
+  const std::string warning = "store " + output + " holds frames of (do not evaluate on) ";
+  std::set<std::string> odometry, eigen;
+  for (const auto& entry : splits.odometry_to_raw.sequences) {
+    for (const Overlap& o : OdometryOverlaps(frames, splits.odometry_to_raw, {entry.first})) {
+      odometry.insert(entry.first);
+      LogWarning(warning + DescribeOverlap(o));
+    }
+  }
+  for (const std::string& drive : splits.test_drives) {
+    for (const Overlap& o : DepthOverlaps(frames, {drive}, splits.odometry_to_raw)) {
+      eigen.insert(drive);
+      LogWarning(warning + DescribeOverlap(o));
+    }
+  }
+  const nlohmann::json leakage = {
+      {"splits", dir}, {"odometry_sequences", odometry}, {"eigen_test_drives", eigen}};
+  h5::Handle handle(H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+  if (!handle) throw InputError(file, 0, "HDF5: cannot open the store to record its leakage");
+  h5::WriteString(handle.get(), "leakage", leakage.dump(), file);
+}
+
 }  // namespace
 
 PrepareSummary RunPrepare(const PrepareOptions& o) {
@@ -87,6 +127,7 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
   const std::string report_path = o.report_csv.empty() ? o.output + ".frames.csv" : o.report_csv;
   CheckOutputPath(o.output, o.force);
   CheckOutputPath(report_path, o.force);
+  const Splits splits = o.splits_dir.empty() ? Splits() : ReadSplits(o.splits_dir);
 
   PrepareSummary summary;
   std::vector<ingest::ShotSource> sources;
@@ -267,11 +308,14 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
                         {"frames_kept", kept_in_source}});
     }
     progress.Finish();
-    writer.Finish(OptionsJson(o), drives);
+    nlohmann::json options = OptionsJson(o);
+    if (!o.splits_dir.empty()) options["splits_dir"] = o.splits_dir;  // absent without --splits
+    writer.Finish(options, drives);
     summary.shots = writer.shots_written();
     summary.frames_kept = writer.frames_written();
     summary.snippets = writer.snippets();
   }
+  if (!o.splits_dir.empty()) RecordLeakage(store.temporary(), o.output, o.splits_dir, splits);
   store.Commit();
   WriteFileAtomic(report_path, report);
   if (!o.static_truth.empty()) {

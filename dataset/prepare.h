@@ -30,6 +30,10 @@ struct PrepareOptions {
   bool skip_bad_frames = false;  // drop unreadable frames (cutting the shot) instead of stopping
   bool force = false;            // replace an existing output
   int batch_frames = 32;         // frames decoded in parallel at a time (memory bound)
+  // A splits folder (odometry_to_raw.txt, test_scenes_eigen.txt): warn about, and record in
+  // the store's `leakage` attribute, the odometry sequences 00-10 and Eigen test drives whose
+  // frames the store holds (default "": not checked).
+  std::string splits_dir;
 
   void Check() const;  // throws InputError
 };

@@ -4,11 +4,12 @@
 #include "common/file_io.h"
 #include "common/text_parse.h"
 #include "common/version.h"
+#include "evaluate/depth_presets.h"
 #include "evaluate/npy.h"
-#include "image/image_io.h"
 #include "ingest/kitti_calibration.h"
 
 #include "h5/h5.h"
+#include "image/image_io.h"
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
@@ -37,8 +38,12 @@ void DepthEvalOptions::Check() const {
   }
   if (metrics.scaling == DepthScaling::kFixed && !(metrics.fixed_scale > 0))
     throw InputError("--scaling fixed needs a positive factor");
-  if (resize_disparity && !disparity)
-    throw InputError("--resize-disparity needs --disparity predictions");
+  if (resize_disparity && !disparity) {
+    throw InputError(preset.empty() ? "--resize-disparity needs --disparity predictions"
+                                    : "--preset " + preset +
+                                          " resizes disparities, then inverts them: give "
+                                          "--disparity with the method's disparity file");
+  }
 }
 
 std::string DepthProtocol(const DepthEvalOptions& o) {
@@ -455,6 +460,7 @@ std::string DepthReportMarkdown(const DepthReport& r) {
   const DepthErrors& m = r.mean;
   auto f = [](double v) { return FormatNumber(v, 4); };
   std::string md = "# Depth evaluation (idvo " + std::string(kVersion) + ")\n\n";
+  md += "Settings: `" + DepthSettingsLine(r.options) + "`\n\n";
   md += "Protocol: " + DepthProtocol(r.options) + ".\n\n";
   md +=
       "| images | abs_rel | sq_rel | rmse | rmse_log | a1 | a2 | a3 "
@@ -484,36 +490,38 @@ std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
         {"abs_rel", e.abs_rel}, {"sq_rel", e.sq_rel}, {"rmse", e.rmse}, {"rmse_log", e.rmse_log},
         {"a1", e.a1},           {"a2", e.a2},         {"a3", e.a3},     {"pixels", e.pixels}};
   };
-  nlohmann::json doc = {{"schema", "idvo.depth_metrics"},
-                        {"schema_version", kDepthMetricsSchemaVersion},
-                        {"tool", {{"name", "idvo"}, {"version", kVersion}}},
-                        {"settings",
-                         {{"data_root", o.data_root},
-                          {"files", o.files},
-                          {"predictions", o.predictions},
-                          {"gt_cache", o.gt_cache},
-                          {"disparity", o.disparity},
-                          {"resize", o.resize_disparity ? "disparity" : "depth"},
-                          {"gt_value", DepthValueName(o.projection.value)},
-                          {"pixel_offset", o.projection.pixel_offset},
-                          {"gt_duplicates", DuplicatePointsName(o.projection.duplicates)},
-                          {"crop", DepthCropName(o.metrics.crop)},
-                          {"scaling", o.metrics.scaling == DepthScaling::kMedian  ? "median"
-                                      : o.metrics.scaling == DepthScaling::kFixed ? "fixed"
-                                                                                  : "none"},
-                          {"fixed_scale", o.metrics.fixed_scale},
-                          {"min_depth_m", o.metrics.min_depth_m},
-                          {"max_depth_m", o.metrics.max_depth_m},
-                          {"skip_missing", o.skip_missing}}},
-                        {"protocol", DepthProtocol(o)},
-                        {"images",
-                         {{"listed", r.listed},
-                          {"scored", r.images.size()},
-                          {"skipped", r.skipped},
-                          {"empty", r.empty},
-                          {"skipped_names", r.skipped_names}}},
-                        {"metrics", errors(r.mean)},
-                        {"scale", {{"median", r.scale_median}, {"std_ratio", r.scale_std_ratio}}}};
+  nlohmann::json doc = {
+      {"schema", "idvo.depth_metrics"},
+      {"schema_version", kDepthMetricsSchemaVersion},
+      {"tool", {{"name", "idvo"}, {"version", kVersion}}},
+      {"settings",
+       {{"preset", o.preset.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.preset)},
+        {"data_root", o.data_root},
+        {"files", o.files},
+        {"predictions", o.predictions},
+        {"gt_cache", o.gt_cache},
+        {"disparity", o.disparity},
+        {"resize", o.resize_disparity ? "disparity" : "depth"},
+        {"gt_value", DepthValueName(o.projection.value)},
+        {"pixel_offset", o.projection.pixel_offset},
+        {"gt_duplicates", DuplicatePointsName(o.projection.duplicates)},
+        {"crop", DepthCropName(o.metrics.crop)},
+        {"scaling", o.metrics.scaling == DepthScaling::kMedian  ? "median"
+                    : o.metrics.scaling == DepthScaling::kFixed ? "fixed"
+                                                                : "none"},
+        {"fixed_scale", o.metrics.fixed_scale},
+        {"min_depth_m", o.metrics.min_depth_m},
+        {"max_depth_m", o.metrics.max_depth_m},
+        {"skip_missing", o.skip_missing}}},
+      {"protocol", DepthProtocol(o)},
+      {"images",
+       {{"listed", r.listed},
+        {"scored", r.images.size()},
+        {"skipped", r.skipped},
+        {"empty", r.empty},
+        {"skipped_names", r.skipped_names}}},
+      {"metrics", errors(r.mean)},
+      {"scale", {{"median", r.scale_median}, {"std_ratio", r.scale_std_ratio}}}};
   auto absolute = [](const std::string& path) {
     return path.empty() ? std::string() : fs::absolute(path).lexically_normal().string();
   };
@@ -526,7 +534,8 @@ std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
 }
 
 std::string DepthReportCsv(const DepthReport& r) {
-  std::string csv = "index,image,pixels,scale,abs_rel,sq_rel,rmse,rmse_log,a1,a2,a3\n";
+  std::string csv = "# " + DepthSettingsLine(r.options) +
+                    "\nindex,image,pixels,scale,abs_rel,sq_rel,rmse,rmse_log,a1,a2,a3\n";
   for (const auto& image : r.images) {
     const DepthErrors& e = image.errors;
     AppendCsv(&csv, image.index, ',');

@@ -11,6 +11,7 @@ namespace idvo::evaluate {
 
 // Everything `idvo evaluate depth` needs; the CLI binds flags to these fields.
 struct DepthEvalOptions {
+  std::string preset;     // the protocol preset the settings started from (empty: none)
   std::string data_root;  // KITTI raw root holding the test drives (scans, calibration, images)
   std::string files;      // Eigen-style list; default <data_root>/test_files_eigen.txt
   std::string
@@ -81,7 +82,8 @@ std::string DepthReportMarkdown(const DepthReport& report);
 // schemas/depth_metrics.schema.json, version 2: also the inputs as absolute paths and, when
 // given, where the per-image CSV was written (the CLI records it relative to the JSON's
 // folder), so `idvo report` can find both.
-inline constexpr int kDepthMetricsSchemaVersion = 2;
+// Version 3 added the preset to the settings.
+inline constexpr int kDepthMetricsSchemaVersion = 3;
 std::string DepthReportJson(const DepthReport& report, const std::string& csv_path = "");
 std::string DepthReportCsv(const DepthReport& report);  // one line per image
 std::string DepthProtocol(const DepthEvalOptions& options);

@@ -15,6 +15,9 @@ struct KittiOptions {
   int step_frames = 10;         // start frames 0, step, 2 step, ...
   double frame_period_s = 0.1;  // the devkit's fixed frame time, for segment speeds only
   bool float32 = false;         // replicate the devkit's float accumulation exactly
+  // Score the estimate aligned as for the APE (kitti-odom-eval --align) instead of as given;
+  // the unaligned devkit figures are reported beside it.
+  bool aligned = false;
 };
 
 struct KittiSegment {

@@ -6,6 +6,7 @@
 #include "common/text_parse.h"
 #include "evaluate/trajectory_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -18,6 +19,13 @@ namespace idvo::evaluate {
 void PoseEvalOptions::Check() const {
   const bool single = !gt_path.empty() || !pred_path.empty();
   const bool multi = !gt_dir.empty() || !pred_dir.empty() || !sequences.empty();
+  if (!inputs.empty()) {
+    if (single || multi)
+      throw InputError("give either a list of inputs or --gt/--gt-dir, not both");
+    if (!times_dir.empty() || !times_path.empty())
+      throw InputError("the times of listed inputs are given per input");
+    return CheckSettings();
+  }
   if (single && multi) {
     throw InputError("give either --gt/--pred or --gt-dir/--pred-dir/--sequences, not both");
   }
@@ -30,6 +38,20 @@ void PoseEvalOptions::Check() const {
   if (!single && !multi) throw InputError("nothing to evaluate: give --gt and --pred");
   if (!times_path.empty() && multi)
     throw InputError("--times is for one sequence; use --times-dir");
+  CheckSettings();
+}
+
+void PoseEvalOptions::CheckSettings() const {
+  if (import.relative) {
+    import.relative_format.Check();
+    if (pred_format != TrajectoryFormat::kAuto && pred_format != TrajectoryFormat::kKitti) {
+      throw InputError("--relative reads lines of relative motion; --format " +
+                       FormatName(pred_format) + " does not apply");
+    }
+    if (import.interpolate)
+      throw InputError("--interpolate needs timestamped (TUM) predictions, not --relative");
+  }
+  if (!import.extrinsic.empty()) ParseExtrinsic(import.extrinsic);  // a bad one fails first
   if (window < 2) throw InputError("--window must be at least 2, found " + std::to_string(window));
   if (!(default_frame_period_s > 0)) throw InputError("--dt must be positive");
   if (!(max_time_diff_s >= 0)) throw InputError("--max-time-diff must not be negative");
@@ -95,7 +117,10 @@ std::string KittiProtocol(const KittiOptions& options) {
   for (double l : options.lengths_m) lengths += (lengths.empty() ? "" : ",") + FormatNumber(l);
   return "kitti-devkit: lengths " + lengths + " m, start every " +
          std::to_string(options.step_frames) + " frames, end = first frame with path > start + " +
-         "length, E = inv(inv(P_s) P_e) inv(G_s) G_e, no alignment, segments pooled; " +
+         "length, E = inv(inv(P_s) P_e) inv(G_s) G_e, " +
+         (options.aligned ? "estimate aligned as for the APE first (kitti-odom-eval --align)"
+                          : "no alignment") +
+         ", segments pooled; " +
          (options.float32 ? "float32 as the official C++ code"
                           : "float64 (the official code "
                             "uses float32: ~5th-6th digit)");
@@ -132,6 +157,15 @@ std::string DiscoverTimes(const std::string& gt_path) {
 std::vector<SequenceInput> ResolveInputs(const PoseEvalOptions& options) {
   std::vector<SequenceInput> inputs;
   std::error_code ec;
+  for (const auto& listed : options.inputs) {
+    SequenceInput in;
+    in.name = listed.name;
+    in.gt_path = listed.gt_path;
+    in.pred_path = listed.pred_path;
+    in.times_path = listed.times_path.empty() ? DiscoverTimes(in.gt_path) : listed.times_path;
+    inputs.push_back(in);
+  }
+  if (!inputs.empty()) return inputs;
   if (!options.gt_path.empty()) {
     SequenceInput in;
     in.name = options.name.empty() ? fs::path(options.gt_path).stem().string() : options.name;
@@ -183,15 +217,22 @@ void TryMetric(SequenceReport* report, const std::string& metric, Fn&& fn) {
   }
 }
 
+// The devkit's segments of every sequence, pooled (one list per variant).
+struct PooledSegments {
+  std::vector<KittiSegment> segments;
+  size_t skipped = 0;
+};
+
 SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOptions& options,
-                                std::vector<KittiSegment>* pooled_segments,
-                                size_t* pooled_skipped) {
+                                PooledSegments* pooled, PooledSegments* pooled_unaligned) {
   SequenceReport report;
   report.name = input.name;
   const TrajectoryFormat gt_format = options.gt_format == TrajectoryFormat::kAuto
                                          ? DetectFormat(input.gt_path)
                                          : options.gt_format;
-  const TrajectoryFormat pred_format = options.pred_format == TrajectoryFormat::kAuto
+  const PredictionImport& import = options.import;
+  const TrajectoryFormat pred_format = import.relative ? TrajectoryFormat::kKitti
+                                       : options.pred_format == TrajectoryFormat::kAuto
                                            ? DetectFormat(input.pred_path)
                                            : options.pred_format;
   report.gt = {input.gt_path, gt_format, 0, ""};
@@ -245,13 +286,68 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     return report;
   }
 
-  const Trajectory pred = ReadTrajectory(input.pred_path, pred_format);
+  Trajectory pred = import.relative
+                        ? ReadRelativeTrajectory(input.pred_path, import.relative_format)
+                        : ReadTrajectory(input.pred_path, pred_format);
   report.pred.poses = pred.size();
+  if (import.relative) {
+    report.import_notes.push_back(RelativeFormatText(import.relative_format) + ": " +
+                                  std::to_string(pred.size() - 1) + " lines, " +
+                                  std::to_string(pred.size()) + " poses");
+  }
+  if (!import.extrinsic.empty()) {
+    ApplyExtrinsic(&pred, ParseExtrinsic(import.extrinsic), import.extrinsic_side);
+    report.import_notes.push_back("extrinsic " + import.extrinsic + " applied (" +
+                                  ExtrinsicSideName(import.extrinsic_side) + ")");
+  }
   PosePairs pairs;
   if (pred_format == TrajectoryFormat::kTum) {
-    pairs =
-        MatchByTime(gt, pred, options.association, options.max_time_diff_s, options.time_offset_s);
+    TimeUnit unit = import.time_unit;
+    if (unit == TimeUnit::kAuto) {
+      const TimeUnitChoice choice =
+          gt.timestamps_s.empty() ? TimeUnitChoice{TimeUnit::kSeconds, "no ground-truth stamps"}
+                                  : DetectTimeUnit(pred.timestamps_s, gt.timestamps_s);
+      unit = choice.unit;
+      if (unit != TimeUnit::kSeconds) {
+        report.import_notes.push_back("stamps in " + TimeUnitName(unit) + ": " + choice.reason);
+        LogInfo(report.name + ": prediction stamps in " + TimeUnitName(unit) + " (" +
+                choice.reason + ")");
+      }
+    }
+    report.pred_time_unit = TimeUnitName(unit);
+    ConvertStamps(&pred, unit);
+    if (import.interpolate) {
+      if (gt.timestamps_s.empty()) {
+        throw InputError(input.gt_path, 0,
+                         "has no timestamps to interpolate the prediction at (give --times)");
+      }
+      std::vector<double> stamps = gt.timestamps_s;
+      for (double& t : stamps) t -= options.time_offset_s;  // into the prediction's clock
+      pred = InterpolateAt(pred, stamps, gt.frame_ids);
+      report.import_notes.push_back(
+          "interpolated at " + std::to_string(pred.size()) +
+          " ground-truth stamps inside the estimate's time range (translation linear, rotation "
+          "SLERP)");
+    }
+    try {
+      pairs = MatchByTime(gt, pred, options.association, options.max_time_diff_s,
+                          options.time_offset_s);
+    } catch (const InputError& e) {
+      throw InputError(std::string(e.what()) + "; " +
+                       DiagnoseNoMatch(gt.timestamps_s, pred.timestamps_s, options.max_time_diff_s,
+                                       options.time_offset_s));
+    }
+    if (2 * pairs.size() < std::min(gt.size(), pred.size())) {
+      LogWarning(report.name + ": only " + std::to_string(pairs.size()) + " of " +
+                 std::to_string(pred.size()) + " predicted poses pair with the ground truth; " +
+                 DiagnoseNoMatch(gt.timestamps_s, pred.timestamps_s, options.max_time_diff_s,
+                                 options.time_offset_s));
+    }
   } else {
+    if (import.interpolate) {
+      throw InputError(input.pred_path, 0,
+                       "has no timestamps to interpolate (--interpolate needs a TUM prediction)");
+    }
     if (gt_format == TrajectoryFormat::kTum) {
       throw InputError(input.pred_path, 0,
                        "is a KITTI trajectory without timestamps but the ground truth " +
@@ -260,9 +356,8 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     if (pred_format == TrajectoryFormat::kKitti && gt.size() != pred.size()) {
       throw InputError(input.pred_path, 0,
                        "has " + std::to_string(pred.size()) + " poses but the ground truth " +
-                           input.gt_path + " has " + std::to_string(gt.size()) +
-                           "; a 12-column KITTI prediction needs one pose per ground-truth frame "
-                           "(write the 13-column form, index first, for partial predictions)");
+                           input.gt_path + " has " + std::to_string(gt.size()) + ": " +
+                           DiagnoseCountMismatch(gt.size(), pred.size()));
     }
     pairs = MatchByFrame(gt, pred);
   }
@@ -284,6 +379,9 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
   TryMetric(&report, "ape", [&] {
     report.ape = ComputeApe(pairs.gt, pairs.pred, options.alignment, options.align);
     aligned = ApplySimilarity(report.ape->transform, pairs.pred);
+    if (options.alignment != Alignment::kNone) {
+      report.ape_unaligned = ComputeApe(pairs.gt, pairs.pred, Alignment::kNone, {});
+    }
   });
   const std::vector<Pose>& shown = report.ape ? aligned : pairs.pred;
   report.gt_positions.reserve(pairs.size());
@@ -293,19 +391,35 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     report.pred_positions.push_back(shown[k].block<3, 1>(0, 3));
   }
   if (report.ape) {
-    TryMetric(&report, "rpe", [&] { report.rpe = ComputeRpe(pairs.gt, aligned, options.rpe); });
+    TryMetric(&report, "rpe", [&] {
+      report.rpe = ComputeRpe(pairs.gt, aligned, options.rpe);
+      if (report.ape_unaligned)
+        report.rpe_unaligned = ComputeRpe(pairs.gt, pairs.pred, options.rpe);
+    });
   } else {
     report.not_applicable["rpe"] = "needs the APE alignment";
   }
 
-  TryMetric(&report, "kitti", [&] {
+  const auto devkit = [&](const PosePairs& scored, PooledSegments* pool) {
     size_t skipped = 0;
     std::vector<KittiSegment> segments =
-        KittiSegments(gt.world_from_cam, pairs, options.kitti, &skipped);
-    pooled_segments->insert(pooled_segments->end(), segments.begin(), segments.end());
-    *pooled_skipped += skipped;
-    report.kitti = SummarizeKitti(std::move(segments), skipped, options.kitti);
-  });
+        KittiSegments(gt.world_from_cam, scored, options.kitti, &skipped);
+    pool->segments.insert(pool->segments.end(), segments.begin(), segments.end());
+    pool->skipped += skipped;
+    return SummarizeKitti(std::move(segments), skipped, options.kitti);
+  };
+  if (!options.kitti.aligned) {
+    TryMetric(&report, "kitti", [&] { report.kitti = devkit(pairs, pooled); });
+  } else if (!report.ape) {
+    report.not_applicable["kitti"] = "needs the APE alignment (kitti aligned)";
+  } else {
+    TryMetric(&report, "kitti", [&] {
+      PosePairs scored = pairs;
+      scored.pred = aligned;
+      report.kitti = devkit(scored, pooled);
+      report.kitti_unaligned = devkit(pairs, pooled_unaligned);
+    });
+  }
 
   // Pairs must be strictly increasing in time for derivatives (an evo-nearest association
   // can use a ground-truth stamp twice).
@@ -343,12 +457,13 @@ PoseReport EvaluatePose(const PoseEvalOptions& options) {
   options.Check();
   PoseReport report;
   report.options = options;
-  std::vector<KittiSegment> pooled_segments;
-  size_t pooled_skipped = 0;
+  PooledSegments pooled_segments;
+  PooledSegments pooled_unaligned;
   SnippetAteResult pooled_ate;
   bool any_ate = false;
   for (const SequenceInput& input : ResolveInputs(options)) {
-    report.sequences.push_back(EvaluateSequence(input, options, &pooled_segments, &pooled_skipped));
+    report.sequences.push_back(
+        EvaluateSequence(input, options, &pooled_segments, &pooled_unaligned));
     const SequenceReport& seq = report.sequences.back();
     if (seq.snippet_ate) {
       if (!any_ate) {
@@ -368,9 +483,20 @@ PoseReport EvaluatePose(const PoseEvalOptions& options) {
     report.pooled_snippet_ate = std::move(pooled_ate);
   }
   bool any_kitti = false;
-  for (const auto& seq : report.sequences) any_kitti = any_kitti || seq.kitti.has_value();
+  bool any_unaligned = false;
+  for (const auto& seq : report.sequences) {
+    any_kitti = any_kitti || seq.kitti.has_value();
+    any_unaligned = any_unaligned || seq.kitti_unaligned.has_value();
+  }
   if (any_kitti) {
-    report.pooled_kitti = SummarizeKitti(std::move(pooled_segments), pooled_skipped, options.kitti);
+    report.pooled_kitti =
+        SummarizeKitti(std::move(pooled_segments.segments), pooled_segments.skipped, options.kitti);
+  }
+  if (any_unaligned) {
+    KittiOptions unaligned = options.kitti;
+    unaligned.aligned = false;
+    report.pooled_kitti_unaligned =
+        SummarizeKitti(std::move(pooled_unaligned.segments), pooled_unaligned.skipped, unaligned);
   }
   return report;
 }

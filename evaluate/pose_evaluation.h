@@ -3,6 +3,7 @@
 #include "evaluate/ape_rpe.h"
 #include "evaluate/association.h"
 #include "evaluate/kitti_odometry.h"
+#include "evaluate/pose_import.h"
 #include "evaluate/smoothness.h"
 #include "evaluate/snippet_ate.h"
 #include "evaluate/trajectory.h"
@@ -15,8 +16,21 @@
 
 namespace idvo::evaluate {
 
+// How the prediction's file is read (pose_import.h): learned-VO methods seldom write what the
+// devkit reads. Recorded in the settings; the defaults read the file as it is.
+struct PredictionImport {
+  bool relative = false;                 // lines are relative motions i -> i+1, chained
+  RelativeFormat relative_format;        // their rotation form and direction
+  TimeUnit time_unit = TimeUnit::kAuto;  // of TUM stamps; auto: detected against the GT
+  bool interpolate = false;  // the estimate at the ground truth's stamps (linear + SLERP)
+  std::string extrinsic;     // 12 numbers or FILE:KEY; empty: none
+  ExtrinsicSide extrinsic_side = ExtrinsicSide::kConjugate;
+};
+
 // Everything `idvo evaluate pose` needs; the CLI only binds flags to these fields.
 struct PoseEvalOptions {
+  std::string preset;  // the protocol preset the settings started from (empty: none)
+
   // Inputs: either one pair of files ...
   std::string gt_path;    // ground-truth trajectory (KITTI 12/13 or TUM), or a snippet folder
   std::string pred_path;  // predicted trajectory, or an SfMLearner snippet folder
@@ -26,8 +40,14 @@ struct PoseEvalOptions {
   std::string gt_dir;
   std::string pred_dir;
   std::vector<std::string> sequences;
+  // ... or a list of named pairs (what `idvo evaluate batch` builds from its patterns).
+  struct SequencePaths {
+    std::string name, gt_path, pred_path, times_path;  // times_path may be empty
+  };
+  std::vector<SequencePaths> inputs;
   TrajectoryFormat gt_format = TrajectoryFormat::kAuto;  // detected from content by default
   TrajectoryFormat pred_format = TrajectoryFormat::kAuto;
+  PredictionImport import;
 
   // Time steps of KITTI ground truth (TUM files carry their own stamps). Without these,
   // `<root>/sequences/<seq>/times.txt` is used when the ground truth is `<root>/poses/<seq>.txt`
@@ -50,6 +70,7 @@ struct PoseEvalOptions {
 
   // Throws InputError naming the offending option.
   void Check() const;
+  void CheckSettings() const;  // the settings alone (not the inputs)
 };
 
 struct InputInfo {
@@ -86,8 +107,15 @@ struct SequenceReport {
   std::optional<ApeResult> ape;
   std::optional<RpeResult> rpe;
   std::optional<KittiResult> kitti;
+  // The same metrics without alignment, beside the aligned ones: APE and RPE whenever an
+  // alignment is chosen, the devkit's figures when `kitti.aligned`.
+  std::optional<ApeResult> ape_unaligned;
+  std::optional<RpeResult> rpe_unaligned;
+  std::optional<KittiResult> kitti_unaligned;
   std::optional<SmoothnessResult> smoothness;
   std::map<std::string, std::string> not_applicable;  // metric -> reason
+  std::string pred_time_unit;             // the unit of the prediction's stamps (TUM), as used
+  std::vector<std::string> import_notes;  // what was done to the prediction, one line each
 };
 
 struct PoseReport {
@@ -96,6 +124,7 @@ struct PoseReport {
   // Pooled over all sequences: the windows of every sequence, and the devkit's segments.
   std::optional<SnippetAteResult> pooled_snippet_ate;
   std::optional<KittiResult> pooled_kitti;
+  std::optional<KittiResult> pooled_kitti_unaligned;  // with `kitti.aligned`
 };
 
 // Reads the inputs, pairs them and computes every metric family. Throws InputError for any

@@ -2,6 +2,7 @@
 
 #include "common/text_parse.h"
 #include "common/version.h"
+#include "evaluate/pose_presets.h"
 #include "evaluate/trajectory_io.h"
 
 #include <nlohmann/json.hpp>
@@ -63,6 +64,34 @@ json InputJson(const InputInfo& in) {
   return out;
 }
 
+json ApeJson(const ApeResult& ape) {
+  const Similarity& t = ape.transform;
+  json rotation = json::array();
+  for (int r = 0; r < 3; ++r)
+    rotation.push_back({t.rotation(r, 0), t.rotation(r, 1), t.rotation(r, 2)});
+  return {{"protocol", ApeProtocol(ape)},
+          {"alignment", AlignmentName(ape.alignment)},
+          {"scale", t.scale},
+          {"rotation", rotation},
+          {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}},
+          {"translation_m", StatsJson(ape.translation_stats)},
+          {"rotation_deg", StatsJson(ape.rotation_stats)}};
+}
+
+json RpeJson(const RpeResult& rpe) {
+  return {{"protocol", RpeProtocol(rpe)},
+          {"delta", rpe.options.delta},
+          {"delta_unit", DeltaUnitName(rpe.options.unit)},
+          {"pairs", rpe.pairs.size()},
+          {"translation_m", StatsJson(rpe.translation_stats)},
+          {"rotation_deg", StatsJson(rpe.rotation_stats)}};
+}
+
+KittiOptions Unaligned(KittiOptions options) {
+  options.aligned = false;
+  return options;
+}
+
 json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
   json out = {{"name", s.name},
               {"ground_truth", InputJson(s.gt)},
@@ -72,28 +101,13 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
   if (!s.times.path.empty()) out["time_steps"]["path"] = s.times.path;
   if (s.times.source == "fixed-period") out["time_steps"]["period_s"] = s.times.period_s;
   if (s.snippet_ate) out["snippet_ate"] = SnippetJson(*s.snippet_ate);
-  if (s.ape) {
-    const Similarity& t = s.ape->transform;
-    json rotation = json::array();
-    for (int r = 0; r < 3; ++r)
-      rotation.push_back({t.rotation(r, 0), t.rotation(r, 1), t.rotation(r, 2)});
-    out["ape"] = {{"protocol", ApeProtocol(*s.ape)},
-                  {"alignment", AlignmentName(s.ape->alignment)},
-                  {"scale", t.scale},
-                  {"rotation", rotation},
-                  {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}},
-                  {"translation_m", StatsJson(s.ape->translation_stats)},
-                  {"rotation_deg", StatsJson(s.ape->rotation_stats)}};
-  }
-  if (s.rpe) {
-    out["rpe"] = {{"protocol", RpeProtocol(*s.rpe)},
-                  {"delta", s.rpe->options.delta},
-                  {"delta_unit", DeltaUnitName(s.rpe->options.unit)},
-                  {"pairs", s.rpe->pairs.size()},
-                  {"translation_m", StatsJson(s.rpe->translation_stats)},
-                  {"rotation_deg", StatsJson(s.rpe->rotation_stats)}};
-  }
+  if (s.ape) out["ape"] = ApeJson(*s.ape);
+  if (s.ape_unaligned) out["ape_unaligned"] = ApeJson(*s.ape_unaligned);
+  if (s.rpe) out["rpe"] = RpeJson(*s.rpe);
+  if (s.rpe_unaligned) out["rpe_unaligned"] = RpeJson(*s.rpe_unaligned);
   if (s.kitti) out["kitti"] = KittiJson(*s.kitti, options.kitti);
+  if (s.kitti_unaligned)
+    out["kitti_unaligned"] = KittiJson(*s.kitti_unaligned, Unaligned(options.kitti));
   if (s.smoothness) {
     const SmoothnessResult& m = *s.smoothness;
     out["smoothness"] = {{"protocol", SmoothnessProtocol(m.options)},
@@ -109,6 +123,8 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
                          {"jerk_share_pred", Number(m.jerk_share_pred)}};
   }
   out["not_applicable"] = s.not_applicable;
+  if (!s.pred_time_unit.empty()) out["prediction"]["time_unit"] = s.pred_time_unit;
+  out["import_notes"] = s.import_notes;
   const PoseCsvFiles names = PoseCsvFileNames(s);
   json files = json::object();
   if (!names.frames.empty()) files["frames"] = names.frames;
@@ -121,7 +137,8 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
 
 json SettingsJson(const PoseEvalOptions& o) {
   static const char* kAxes[] = {"x", "y", "z"};
-  return {{"alignment", AlignmentName(o.alignment)},
+  return {{"preset", o.preset.empty() ? json(nullptr) : json(o.preset)},
+          {"alignment", AlignmentName(o.alignment)},
           {"align_first", o.align.first_n},
           {"up_axis", kAxes[o.align.up_axis]},
           {"window", o.window},
@@ -140,7 +157,15 @@ json SettingsJson(const PoseEvalOptions& o) {
            {{"lengths_m", o.kitti.lengths_m},
             {"step_frames", o.kitti.step_frames},
             {"frame_period_s", o.kitti.frame_period_s},
-            {"precision", o.kitti.float32 ? "float32" : "float64"}}},
+            {"precision", o.kitti.float32 ? "float32" : "float64"},
+            {"aligned", o.kitti.aligned}}},
+          {"import",
+           {{"relative", o.import.relative ? json(RelativeFormatText(o.import.relative_format))
+                                           : json(nullptr)},
+            {"time_unit", TimeUnitName(o.import.time_unit)},
+            {"interpolate", o.import.interpolate},
+            {"extrinsic", o.import.extrinsic.empty() ? json(nullptr) : json(o.import.extrinsic)},
+            {"extrinsic_side", ExtrinsicSideName(o.import.extrinsic_side)}}},
           {"smoothness",
            {{"accel_limit_mps2", o.smoothness.accel_limit_mps2},
             {"jerk_limit_mps3", o.smoothness.jerk_limit_mps3},
@@ -184,6 +209,10 @@ std::string SafeName(const std::string& name) {
 
 }  // namespace
 
+std::string PoseSettingsJsonText(const PoseEvalOptions& options) {
+  return SettingsJson(options).dump();
+}
+
 PoseCsvFiles PoseCsvFileNames(const SequenceReport& sequence) {
   const std::string base = SafeName(sequence.name);
   PoseCsvFiles names;
@@ -205,6 +234,10 @@ std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir)
   json pooled = json::object();
   if (report.pooled_snippet_ate) pooled["snippet_ate"] = SnippetJson(*report.pooled_snippet_ate);
   if (report.pooled_kitti) pooled["kitti"] = KittiJson(*report.pooled_kitti, report.options.kitti);
+  if (report.pooled_kitti_unaligned) {
+    pooled["kitti_unaligned"] =
+        KittiJson(*report.pooled_kitti_unaligned, Unaligned(report.options.kitti));
+  }
   doc["pooled"] = pooled;
   if (!csv_dir.empty()) doc["csv_dir"] = csv_dir;
   return doc.dump(2) + "\n";
@@ -214,6 +247,7 @@ std::string PoseReportMarkdown(const PoseReport& report) {
   const PoseEvalOptions& o = report.options;
   const bool many = report.sequences.size() > 1;
   std::string md = "# Pose evaluation (idvo " + std::string(kVersion) + ")\n\n";
+  md += "Settings: `" + PoseSettingsLine(o) + "`\n\n";
   for (const auto& s : report.sequences) {
     md += "- **" + s.name + "**: ground truth `" + s.gt.path + "` (" + FormatName(s.gt.format) +
           ", " + std::to_string(s.gt.poses) + "), prediction `" + s.pred.path + "` (" +
@@ -224,6 +258,7 @@ std::string PoseReportMarkdown(const PoseReport& report) {
           ", time steps: " + s.times.source +
           (s.times.source == "fixed-period" ? " " + FormatNumber(s.times.period_s) + " s" : "") +
           "\n";
+    for (const std::string& note : s.import_notes) md += "  - prediction: " + note + "\n";
   }
 
   // Snippet ATE
@@ -252,15 +287,36 @@ std::string PoseReportMarkdown(const PoseReport& report) {
     md += "Protocol: evo-ape: Umeyama " + AlignmentName(o.alignment) +
           " alignment on positions; translation |p_est - p_ref| in m, rotation angle of "
           "R_ref^T R_est in deg; std ddof 0.\n\n";
-    md += Header({"sequence", "pairs", "scale", "rmse (m)", "mean", "median", "std", "min", "max",
-                  "rot rmse (deg)", "rot mean", "rot max"});
+    const bool side = o.alignment != Alignment::kNone;
+    std::vector<std::string> header = {"sequence", "pairs",          "scale",    "rmse (m)",
+                                       "mean",     "median",         "std",      "min",
+                                       "max",      "rot rmse (deg)", "rot mean", "rot max"};
+    if (side) {
+      header.insert(header.end(), {"unaligned rmse (m)", "unaligned rot rmse (deg)"});
+    }
+    md += Header(header);
     for (const auto& s : report.sequences) {
       if (!s.ape) continue;
       const ErrorStats& t = s.ape->translation_stats;
       const ErrorStats& r = s.ape->rotation_stats;
-      md += Row({s.name, std::to_string(t.count), Cell(s.ape->transform.scale), Cell(t.rmse),
-                 Cell(t.mean), Cell(t.median), Cell(t.std), Cell(t.min), Cell(t.max), Cell(r.rmse),
-                 Cell(r.mean), Cell(r.max)});
+      std::vector<std::string> row = {s.name,
+                                      std::to_string(t.count),
+                                      Cell(s.ape->transform.scale),
+                                      Cell(t.rmse),
+                                      Cell(t.mean),
+                                      Cell(t.median),
+                                      Cell(t.std),
+                                      Cell(t.min),
+                                      Cell(t.max),
+                                      Cell(r.rmse),
+                                      Cell(r.mean),
+                                      Cell(r.max)};
+      if (side) {
+        const double nan = std::nan("");
+        row.push_back(Cell(s.ape_unaligned ? s.ape_unaligned->translation_stats.rmse : nan));
+        row.push_back(Cell(s.ape_unaligned ? s.ape_unaligned->rotation_stats.rmse : nan));
+      }
+      md += Row(row);
     }
   }
   md += NotApplicableLines(report, "ape");
@@ -277,14 +333,26 @@ std::string PoseReportMarkdown(const PoseReport& report) {
         break;
       }
     }
-    md += Header({"sequence", "pairs", "t rmse (m)", "t mean", "t median", "t max",
-                  "rot rmse (deg)", "rot mean", "rot max"});
+    const bool side = o.alignment != Alignment::kNone;
+    std::vector<std::string> header = {"sequence",       "pairs",    "t rmse (m)",
+                                       "t mean",         "t median", "t max",
+                                       "rot rmse (deg)", "rot mean", "rot max"};
+    if (side) header.emplace_back("unaligned t rmse (m)");
+    md += Header(header);
     for (const auto& s : report.sequences) {
       if (!s.rpe) continue;
       const ErrorStats& t = s.rpe->translation_stats;
       const ErrorStats& r = s.rpe->rotation_stats;
-      md += Row({s.name, std::to_string(t.count), Cell(t.rmse), Cell(t.mean), Cell(t.median),
-                 Cell(t.max), Cell(r.rmse), Cell(r.mean), Cell(r.max)});
+      std::vector<std::string> row = {s.name,         std::to_string(t.count),
+                                      Cell(t.rmse),   Cell(t.mean),
+                                      Cell(t.median), Cell(t.max),
+                                      Cell(r.rmse),   Cell(r.mean),
+                                      Cell(r.max)};
+      if (side) {
+        row.push_back(
+            Cell(s.rpe_unaligned ? s.rpe_unaligned->translation_stats.rmse : std::nan("")));
+      }
+      md += Row(row);
     }
   }
   md += NotApplicableLines(report, "rpe");
@@ -293,17 +361,27 @@ std::string PoseReportMarkdown(const PoseReport& report) {
   if (report.pooled_kitti) {
     md += "\n## KITTI odometry t_rel / r_rel\n\n";
     md += "Protocol: " + KittiProtocol(o.kitti) + ".\n\n";
-    md += Header({"sequence", "segments", "t_rel (%)", "r_rel (deg/100 m)", "skipped"});
+    const bool side = o.kitti.aligned;
+    std::vector<std::string> header = {"sequence", "segments", "t_rel (%)", "r_rel (deg/100 m)",
+                                       "skipped"};
+    if (side) header.insert(header.end(), {"unaligned t_rel (%)", "unaligned r_rel (deg/100 m)"});
+    md += Header(header);
+    const auto row = [&](const std::string& name, const KittiResult& k,
+                         const std::optional<KittiResult>& unaligned) {
+      std::vector<std::string> cells = {name, std::to_string(k.segments.size()), Cell(k.t_rel_pct),
+                                        Cell(k.r_rel_deg_per_100m), std::to_string(k.skipped)};
+      if (side) {
+        const double nan = std::nan("");
+        cells.push_back(Cell(unaligned ? unaligned->t_rel_pct : nan));
+        cells.push_back(Cell(unaligned ? unaligned->r_rel_deg_per_100m : nan));
+      }
+      return Row(cells);
+    };
     for (const auto& s : report.sequences) {
-      if (!s.kitti) continue;
-      md += Row({s.name, std::to_string(s.kitti->segments.size()), Cell(s.kitti->t_rel_pct),
-                 Cell(s.kitti->r_rel_deg_per_100m), std::to_string(s.kitti->skipped)});
+      if (s.kitti) md += row(s.name, *s.kitti, s.kitti_unaligned);
     }
     const KittiResult& p = *report.pooled_kitti;
-    if (many) {
-      md += Row({"all (pooled)", std::to_string(p.segments.size()), Cell(p.t_rel_pct),
-                 Cell(p.r_rel_deg_per_100m), std::to_string(p.skipped)});
-    }
+    if (many) md += row("all (pooled)", p, report.pooled_kitti_unaligned);
     md += "\nBy segment length" + std::string(many ? " (all sequences pooled)" : "") + ":\n\n";
     md += Header({"length (m)", "segments", "t_rel (%)", "r_rel (deg/100 m)"});
     for (const KittiBin& b : p.by_length) {
@@ -351,10 +429,12 @@ std::string PoseReportMarkdown(const PoseReport& report) {
 std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
   std::map<std::string, std::string> files;
   const double nan = std::nan("");
+  // Every file starts with the settings record, as a comment line.
+  const std::string settings = "# " + PoseSettingsLine(report.options) + "\n";
   for (const auto& s : report.sequences) {
     const PoseCsvFiles names = PoseCsvFileNames(s);
     if (s.snippet_ate) {
-      std::string csv = "first_frame,ate,scale\n";
+      std::string csv = settings + "first_frame,ate,scale\n";
       csv.reserve(s.snippet_ate->windows.size() * 48);
       for (const auto& w : s.snippet_ate->windows) {
         AppendCsv(&csv, w.first_frame, ',');
@@ -365,6 +445,7 @@ std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
     }
     if (s.ape || s.smoothness) {
       std::string csv =
+          settings +
           "frame,time_s,ape_translation_m,ape_rotation_deg,speed_gt_mps,speed_pred_mps,"
           "yaw_rate_gt_dps,yaw_rate_pred_dps,accel_gt_mps2,accel_pred_mps2,jerk_gt_mps3,"
           "jerk_pred_mps3,gt_x_m,gt_y_m,gt_z_m,pred_x_m,pred_y_m,pred_z_m\n";
@@ -399,7 +480,7 @@ std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
     }
     if (s.rpe) {
       std::string csv =
-          "first_pair,second_pair,first_frame,second_frame,translation_m,rotation_deg\n";
+          settings + "first_pair,second_pair,first_frame,second_frame,translation_m,rotation_deg\n";
       csv.reserve(s.rpe->pairs.size() * 80);
       for (size_t k = 0; k < s.rpe->pairs.size(); ++k) {
         const auto [i, j] = s.rpe->pairs[k];
@@ -413,7 +494,8 @@ std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {
       files[names.rpe] = std::move(csv);
     }
     if (s.kitti) {
-      std::string csv = "first_frame,last_frame,length_m,speed_mps,t_err_pct,r_err_deg_per_100m\n";
+      std::string csv =
+          settings + "first_frame,last_frame,length_m,speed_mps,t_err_pct,r_err_deg_per_100m\n";
       csv.reserve(s.kitti->segments.size() * 80);
       for (const auto& g : s.kitti->segments) {
         AppendCsv(&csv, g.first_frame, ',');

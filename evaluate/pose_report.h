@@ -10,7 +10,9 @@ namespace idvo::evaluate {
 // Version of the JSON document `PoseReportJson` writes (schemas/pose_metrics.schema.json).
 // Version 2 added the CSV file names per sequence, `csv_dir`, and the positions of the
 // frames CSV.
-inline constexpr int kPoseMetricsSchemaVersion = 2;
+// Version 3 added the preset, the unaligned figures beside the aligned ones (`ape_unaligned`,
+// `rpe_unaligned`, `kitti_unaligned`) and the import settings.
+inline constexpr int kPoseMetricsSchemaVersion = 3;
 
 // The report as Markdown tables (what `idvo evaluate pose` prints on stdout): one table per
 // metric family with a row per sequence (and a pooled row), each headed by its protocol.
@@ -20,6 +22,9 @@ std::string PoseReportMarkdown(const PoseReport& report);
 // `csv_dir`, when given, is recorded as where the CSV files of `PoseReportCsv` were written
 // (the CLI records it relative to the JSON file's folder, so the pair can be moved together).
 std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir = "");
+
+// The `settings` object of that document, as JSON text.
+std::string PoseSettingsJsonText(const PoseEvalOptions& options);
 
 // The CSV files written for one sequence; a name is empty when the file is not written.
 struct PoseCsvFiles {

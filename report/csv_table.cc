@@ -32,7 +32,8 @@ CsvTable CsvTable::Parse(std::string_view content, const std::string& source) {
   TextLine line;
   bool header = true;
   while (reader.Next(&line)) {
-    if (line.text.empty()) continue;
+    // `#` lines are comments: idvo starts its CSV files with the settings record.
+    if (line.text.empty() || line.text[0] == '#') continue;
     std::vector<std::string> fields = SplitCommas(line.text);
     if (header) {
       for (const auto& f : fields) {

@@ -1,7 +1,8 @@
 #pragma once
 
 // A CSV file as the report reads it: a header line of column names, then rows of fields;
-// an empty field is an undefined number (NaN), as `idvo evaluate` writes them.
+// an empty field is an undefined number (NaN), as `idvo evaluate` writes them. Lines starting
+// with `#` (the settings record idvo writes first) are comments.
 
 #include <string>
 #include <string_view>

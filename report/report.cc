@@ -5,6 +5,8 @@
 #include "common/log.h"
 #include "common/text_parse.h"
 #include "common/version.h"
+#include "evaluate/pose_presets.h"
+#include "evaluate/pose_report.h"
 #include "report/depth_images.h"
 #include "report/figures.h"
 #include "report/raster.h"
@@ -377,6 +379,91 @@ std::string RunSection(const std::vector<RunInput>& runs, const std::vector<Figu
 
 }  // namespace
 
+// The batch's Markdown (headings, list items, pipe tables) as HTML: the same text as the
+// terminal shows, so the two cannot disagree.
+std::string BatchSection(const std::string& markdown) {
+  std::string html = "<section id=\"runs\"><h2>Methods and runs</h2>\n";
+  bool in_list = false;
+  bool in_table = false;
+  size_t row = 0;
+  const auto close = [&] {
+    if (in_list) html += "</ul>\n";
+    if (in_table) html += "</table>\n";
+    in_list = in_table = false;
+  };
+  const auto inline_text = [](std::string text) {
+    // `code` and **bold**, escaped.
+    std::string out;
+    bool code = false, bold = false;
+    for (size_t i = 0; i < text.size(); ++i) {
+      if (text[i] == '`') {
+        out += code ? "</code>" : "<code>";
+        code = !code;
+      } else if (!code && text.compare(i, 2, "**") == 0) {
+        out += bold ? "</b>" : "<b>";
+        bold = !bold;
+        ++i;
+      } else {
+        out += Esc(std::string(1, text[i]));
+      }
+    }
+    return out;
+  };
+  size_t start = 0;
+  while (start < markdown.size()) {
+    size_t end = markdown.find('\n', start);
+    if (end == std::string::npos) end = markdown.size();
+    const std::string line = markdown.substr(start, end - start);
+    start = end + 1;
+    if (line.rfind("# ", 0) == 0) {
+      close();
+      html += "<p><b>" + inline_text(line.substr(2)) + "</b></p>\n";
+    } else if (line.rfind("## ", 0) == 0) {
+      close();
+      html += "<h3>" + inline_text(line.substr(3)) + "</h3>\n";
+    } else if (line.rfind("- ", 0) == 0) {
+      if (!in_list) {
+        close();
+        html += "<ul>\n";
+        in_list = true;
+      }
+      html += "<li>" + inline_text(line.substr(2)) + "</li>\n";
+    } else if (line.rfind("|", 0) == 0) {
+      if (!in_table) {
+        close();
+        html += "<table>\n";
+        in_table = true;
+        row = 0;
+      }
+      ++row;
+      if (row == 2) continue;  // the |---| line
+      std::vector<std::string> cells;
+      size_t p = 1;
+      while (p < line.size()) {
+        const size_t q = line.find('|', p);
+        if (q == std::string::npos) break;
+        std::string cell = line.substr(p, q - p);
+        while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
+        while (!cell.empty() && cell.back() == ' ') cell.pop_back();
+        cells.push_back(cell);
+        p = q + 1;
+      }
+      html += "<tr>";
+      for (size_t c = 0; c < cells.size(); ++c) {
+        const std::string tag = row == 1 ? "th" : "td";
+        html += "<" + tag + (c == 0 ? " class=\"text\"" : "") + ">" + inline_text(cells[c]) + "</" +
+                tag + ">";
+      }
+      html += "</tr>\n";
+    } else if (!line.empty()) {
+      close();
+      html += "<p>" + inline_text(line) + "</p>\n";
+    }
+  }
+  close();
+  return html + "</section>\n";
+}
+
 ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settings, bool with_png) {
   CheckConsistent(inputs.pose, inputs.depth, inputs.runs);
   if (inputs.pose.empty() && inputs.depth.empty() && inputs.runs.empty()) {
@@ -418,10 +505,12 @@ ReportFiles BuildReport(const ReportInputs& inputs, const ReportSettings& settin
           " from " + std::to_string(inputs.pose.size()) + " pose, " +
           std::to_string(inputs.depth.size()) + " depth and " + std::to_string(inputs.runs.size()) +
           " training inputs. The page is self-contained: it needs no network.</p>\n<nav>";
+  if (!inputs.batch_markdown.empty()) html += "<a href=\"#runs\">Runs</a>";
   if (!inputs.pose.empty()) html += "<a href=\"#pose\">Pose</a>";
   if (!inputs.depth.empty()) html += "<a href=\"#depth\">Depth</a>";
   if (!inputs.runs.empty()) html += "<a href=\"#training\">Training</a>";
   html += "</nav>\n";
+  if (!inputs.batch_markdown.empty()) html += BatchSection(inputs.batch_markdown);
   if (!inputs.pose.empty()) html += PoseSection(inputs.pose, pose_figures);
   if (!inputs.depth.empty()) html += DepthSection(inputs.depth, depth_figures, samples);
   if (!inputs.runs.empty()) html += RunSection(inputs.runs, run_figures);
@@ -460,6 +549,23 @@ void WriteReport(const ReportFiles& files, const std::string& html_path, const s
   if (!html_path.empty()) WriteFileAtomic(html_path, files.html);
 }
 
+ReportInputs BatchReportInputs(const evaluate::BatchResult& batch) {
+  ReportInputs inputs;
+  const evaluate::Manifest& m = batch.manifest;
+  for (size_t mi = 0; mi < m.methods.size(); ++mi) {
+    for (size_t ri = 0; ri < batch.reports[mi].size(); ++ri) {
+      const evaluate::PoseReport& report = batch.reports[mi][ri];
+      const std::string run = evaluate::MethodRuns(m, m.methods[mi])[ri];
+      const std::string name = m.methods[mi].name + (run.empty() ? std::string() : "#" + run);
+      inputs.pose.push_back(PoseInputFromMemory(name, evaluate::PoseReportJson(report),
+                                                evaluate::PoseReportCsv(report),
+                                                "idvo evaluate batch"));
+    }
+  }
+  inputs.batch_markdown = evaluate::BatchMarkdown(batch);
+  return inputs;
+}
+
 void ReportOptions::Check() const {
   if (output.empty()) throw InputError("--out: the HTML page to write is required");
   if (!png_dir.empty()) {
@@ -472,8 +578,9 @@ void ReportOptions::Check() const {
                            ", which is replaced as a whole; write the page elsewhere");
     }
   }
-  if (pose.empty() && depth.empty() && runs.empty()) {
-    throw InputError("nothing to report: give --pose FILE.json, --depth FILE.json or --run DIR");
+  if (pose.empty() && depth.empty() && runs.empty() && !manifest) {
+    throw InputError(
+        "nothing to report: give --pose FILE.json, --depth FILE.json, --run DIR or --manifest");
   }
   if (settings.depth_images < 0 || settings.depth_images > 50) {
     throw InputError("--depth-images: expected 0 to 50, found " +
@@ -501,6 +608,12 @@ int RunReport(const ReportOptions& options, std::ostream& out) {
     }
   }
   ReportInputs inputs;
+  if (options.manifest) {
+    evaluate::PoseEvalOptions settings;
+    if (!options.manifest->preset.empty())
+      evaluate::ApplyPosePreset(options.manifest->preset, &settings);
+    inputs = BatchReportInputs(evaluate::RunBatch(*options.manifest, settings));
+  }
   for (const auto& spec : options.pose) inputs.pose.push_back(LoadPoseInput(spec));
   for (const auto& spec : options.depth) inputs.depth.push_back(LoadDepthInput(spec));
   for (const auto& spec : options.runs) inputs.runs.push_back(LoadRunInput(spec));

@@ -5,10 +5,12 @@
 // `idvo evaluate pose`, `idvo evaluate depth` and training runs; optionally every plot as a
 // PNG for papers.
 
+#include "evaluate/batch.h"
 #include "report/inputs.h"
 
 #include <iosfwd>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,7 +27,12 @@ struct ReportInputs {
   std::vector<PoseInput> pose;
   std::vector<DepthInput> depth;
   std::vector<RunInput> runs;
+  std::string batch_markdown;  // tables of mean +- std over runs (evaluate::BatchMarkdown)
 };
+
+// One pose input per method and run of a batch (named after the method, plus "#run" when
+// there are several runs) and the batch's tables.
+ReportInputs BatchReportInputs(const evaluate::BatchResult& batch);
 
 struct ReportFiles {
   std::string html;
@@ -46,8 +53,10 @@ struct ReportOptions {
   std::vector<std::string> pose;   // [NAME=]metrics.json (with its CSV folder)
   std::vector<std::string> depth;  // [NAME=]depth.json
   std::vector<std::string> runs;   // [NAME=]run folder
-  std::string output;              // the HTML page
-  std::string png_dir;             // also every plot as PNG here
+  // A batch manifest (read by the CLI), evaluated with its preset: its methods and runs.
+  std::optional<evaluate::Manifest> manifest;
+  std::string output;   // the HTML page
+  std::string png_dir;  // also every plot as PNG here
   bool force = false;
   ReportSettings settings;
   void Check() const;  // throws InputError

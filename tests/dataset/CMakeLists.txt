@@ -1,4 +1,4 @@
-idvo_add_test(dataset SRCS store_test.cc sampler_test.cc prepare_test.cc
+idvo_add_test(dataset SRCS store_test.cc sampler_test.cc prepare_test.cc leakage_test.cc
               LINK_LIBS idvo::dataset idvo::synth idvo::schemas opencv_imgcodecs opencv_imgproc
               GROUPED_SUITES Prepare)
 

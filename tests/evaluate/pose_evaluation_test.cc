@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/json_schema.h"
+#include "evaluate/pose_presets.h"
 #include "evaluate/pose_report.h"
 #include "evaluate/trajectory_io.h"
 #include "schemas/schemas.h"
@@ -274,7 +275,11 @@ TEST(PoseReport, CsvFilesHoldCurvesAndSegments) {
   const PoseReport r = EvaluatePose(Single(gt_path, dir.Write("p.txt", Kitti(Noisy(gt, 0.01, 4)))));
   const auto files = PoseReportCsv(r);
   ASSERT_EQ(files.size(), 4u);
-  const std::string& frames = files.at("gt_frames.csv");
+  // Every file starts with the settings record as a comment line, then the header.
+  const std::string& with_settings = files.at("gt_frames.csv");
+  ASSERT_EQ(with_settings.substr(0, with_settings.find('\n')), "# " + PoseSettingsLine(r.options));
+  for (const auto& [name, content] : files) EXPECT_EQ(content.rfind("# idvo ", 0), 0u) << name;
+  const std::string frames = with_settings.substr(with_settings.find('\n') + 1);
   EXPECT_EQ(
       frames.substr(0, frames.find('\n')),
       "frame,time_s,ape_translation_m,ape_rotation_deg,speed_gt_mps,speed_pred_mps,yaw_rate_gt_dps,"
@@ -302,14 +307,14 @@ TEST(PoseReport, CsvFilesHoldCurvesAndSegments) {
   EXPECT_NEAR(error, r.sequences[0].ape->translation_m[500], 1e-9);
   // The JSON names the files per sequence, and the folder when given.
   const nlohmann::json doc = nlohmann::json::parse(PoseReportJson(r, "csv"));
-  EXPECT_EQ(doc["schema_version"], 2);
+  EXPECT_EQ(doc["schema_version"], kPoseMetricsSchemaVersion);
   EXPECT_EQ(doc["csv_dir"], "csv");
   EXPECT_EQ(doc["sequences"][0]["csv_files"]["frames"], "gt_frames.csv");
   EXPECT_EQ(doc["sequences"][0]["csv_files"]["snippets"], "gt_snippets.csv");
   EXPECT_FALSE(nlohmann::json::parse(PoseReportJson(r)).contains("csv_dir"));
   const std::string& segments = files.at("gt_segments.csv");
   EXPECT_EQ(static_cast<size_t>(std::count(segments.begin(), segments.end(), '\n')),
-            r.sequences[0].kitti->segments.size() + 1);
+            r.sequences[0].kitti->segments.size() + 2);  // the settings line and the header
   EXPECT_TRUE(files.count("gt_rpe.csv") && files.count("gt_snippets.csv"));
 }
 

@@ -4,6 +4,7 @@
 #include "common/error.h"
 #include "common/json_schema.h"
 #include "common/log.h"
+#include "evaluate/depth_presets.h"
 #include "evaluate/npy.h"
 #include "ingest/kitti_raw.h"
 #include "schemas/schemas.h"
@@ -216,7 +217,8 @@ TEST_F(DepthOnGeneratedDrives, WritesSchemaValidJsonAndPerImageCsv) {
   EXPECT_EQ(doc["settings"]["crop"], "garg");
   EXPECT_EQ(doc["images"]["scored"], 12);
   const std::string csv = DepthReportCsv(r);
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 13);
+  EXPECT_EQ(csv.rfind("# " + DepthSettingsLine(r.options) + "\n", 0), 0u);  // the settings first
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 14);
   const std::string md = DepthReportMarkdown(r);
   EXPECT_NE(md.find("| images | abs_rel | sq_rel | rmse | rmse_log | a1 | a2 | a3 |"),
             std::string::npos);

@@ -1,6 +1,7 @@
 // What the report reads, and the one-line messages for inputs it cannot use.
 #include "report/inputs.h"
 
+#include "evaluate/pose_report.h"
 #include "report/report.h"
 #include "tests/report/report_fixtures.h"
 
@@ -83,8 +84,10 @@ TEST_F(PoseInputFiles, OlderSchemasAndOtherDocumentsAreRefused) {
   doc["schema_version"] = 1;
   Rewrite(doc);
   ExpectInputError([&] { LoadPoseInput(json_); }, json_ + ":",
-                   "was written by an older idvo (schema_version 1; this idvo reads 2): run idvo "
-                   "evaluate pose again");
+                   "was written by an older idvo (schema_version 1; this idvo reads " +
+                       std::to_string(evaluate::kPoseMetricsSchemaVersion) +
+                       "): run idvo "
+                       "evaluate pose again");
   doc = original_;
   doc["schema"] = "idvo.depth_metrics";
   Rewrite(doc);

@@ -1,0 +1,152 @@
+#include "cli/commands.h"
+#include "cli/manifest_file.h"
+#include "cli/pose_flags.h"
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/log.h"
+#include "evaluate/batch.h"
+#include "evaluate/trajectory_io.h"
+#include "report/report.h"
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <ostream>
+
+namespace idvo::cli {
+
+namespace {
+
+struct BatchFlags {
+  std::string manifest, gt, times;
+  std::vector<std::string> sequences, runs, methods;
+  std::string markdown, csv, json, latex, report, title;
+  std::vector<std::string> latex_metrics = {"snippet_ate", "t_rel_pct", "r_rel_deg_per_100m"};
+  bool force = false;
+};
+
+// The manifest, refined by the flags: --gt, --times, --sequences and --runs replace its
+// entries, each --method NAME=PATTERN adds a method.
+evaluate::Manifest BuildManifest(const BatchFlags& b, evaluate::TrajectoryFormat format) {
+  evaluate::Manifest m;
+  if (!b.manifest.empty()) m = ReadManifestFile(b.manifest);
+  if (!b.gt.empty()) m.gt_pattern = b.gt;
+  if (!b.times.empty()) m.times_pattern = b.times;
+  if (!b.sequences.empty()) m.sequences = b.sequences;
+  if (!b.runs.empty()) m.runs = b.runs;
+  for (const std::string& spec : b.methods) {
+    const size_t eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
+      throw InputError(
+          "--method: expected NAME=PATTERN (with {seq}, and {run} for runs), found \"" + spec +
+          "\"");
+    }
+    m.methods.push_back({spec.substr(0, eq), spec.substr(eq + 1), format});
+  }
+  m.Check();
+  return m;
+}
+
+}  // namespace
+
+void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select) {
+  auto flags = std::make_shared<PoseFlags>();
+  auto batch = std::make_shared<BatchFlags>();
+  CLI::App* cmd = evaluate->add_subcommand(
+      "batch",
+      "Evaluate N methods x M sequences x K runs (seeds) from a manifest or flags: tables of "
+      "mean +- std over runs, pooled devkit figures; Markdown, CSV, JSON, LaTeX and HTML");
+  const char* kInputs = "Inputs";
+  cmd->add_option("--manifest", batch->manifest,
+                  "Manifest (.json or .toml): ground_truth, sequences, runs, methods [{name, "
+                  "pattern, format}], preset; paths relative to its folder")
+      ->group(kInputs);
+  cmd->add_option("--gt", batch->gt, "Ground-truth pattern with {seq}, e.g. poses/{seq}.txt")
+      ->group(kInputs);
+  cmd->add_option("--times", batch->times, "times.txt pattern with {seq} (optional)")
+      ->group(kInputs);
+  cmd->add_option("--sequences", batch->sequences, "Sequences, e.g. 09,10")
+      ->delimiter(',')
+      ->group(kInputs);
+  cmd->add_option("--runs", batch->runs, "Runs (seeds) replacing {run}, e.g. 1,2,3")
+      ->delimiter(',')
+      ->group(kInputs);
+  cmd->add_option("--method", batch->methods,
+                  "NAME=PATTERN of one method's predictions, {seq} and {run} replaced "
+                  "(repeatable)")
+      ->group(kInputs);
+  cmd->add_option("--format", flags->pred_format,
+                  "Prediction format of the --method patterns (auto: detected)")
+      ->check(CLI::IsMember({"auto", "kitti", "kitti13", "tum", "snippets"}))
+      ->capture_default_str()
+      ->group(kInputs);
+  cmd->add_option("--dt", flags->options.default_frame_period_s,
+                  "Frame period in s when no times are known")
+      ->capture_default_str()
+      ->group(kInputs);
+
+  auto overlay = std::make_shared<SettingOverlay<PoseFlags>>();
+  AddPoseSettingFlags(cmd, flags.get(), overlay.get());
+  AddPoseImportFlags(cmd, flags.get());
+
+  const char* kOutputs = "Outputs (the Markdown tables are also printed)";
+  cmd->add_option("--markdown", batch->markdown, "Write the Markdown tables")->group(kOutputs);
+  cmd->add_option("--csv", batch->csv,
+                  "Write one line per method, sequence and metric: mean, std and every run")
+      ->group(kOutputs);
+  cmd->add_option("--json", batch->json, "Write the cells as JSON (schema idvo.pose_batch)")
+      ->group(kOutputs);
+  cmd->add_option("--latex", batch->latex,
+                  "Write a LaTeX tabular: methods x (sequences x metrics), mean $\\pm$ std, best "
+                  "in bold")
+      ->group(kOutputs);
+  cmd->add_option("--latex-metrics", batch->latex_metrics,
+                  "Metrics of the LaTeX table: snippet_ate, ape_rmse_m, rpe_t_rmse_m, "
+                  "rpe_r_rmse_deg, t_rel_pct, r_rel_deg_per_100m")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->group(kOutputs);
+  cmd->add_option("--report", batch->report,
+                  "Write the HTML report: every method and run side by side, and the tables")
+      ->group(kOutputs);
+  cmd->add_flag("--force", batch->force, "Overwrite existing outputs")->group(kOutputs);
+
+  cmd->callback([cmd, flags, overlay, batch, select] {
+    overlay->CheckCovers(*cmd, PoseSettingGroups());
+    select([flags, overlay, batch](std::ostream& out) {
+      const evaluate::Manifest manifest =
+          BuildManifest(*batch, evaluate::ParseFormatName(flags->pred_format));
+      PoseFlags effective = *flags;
+      if (effective.preset.empty()) effective.preset = manifest.preset;
+      if (!flags->preset.empty() && !manifest.preset.empty() && flags->preset != manifest.preset) {
+        LogWarning("--preset " + flags->preset + " replaces the manifest's preset " +
+                   manifest.preset);
+      }
+      const evaluate::PoseEvalOptions options = effective.Effective(*overlay);
+      for (const std::string* path : std::initializer_list<const std::string*>{
+               &batch->markdown, &batch->csv, &batch->json, &batch->latex, &batch->report}) {
+        if (!path->empty()) CheckFileOutputPath(*path, batch->force);
+      }
+      const evaluate::BatchResult result = evaluate::RunBatch(manifest, options);
+      const std::string markdown = evaluate::BatchMarkdown(result);
+      const std::string latex =
+          batch->latex.empty() ? std::string() : evaluate::BatchLatex(result, batch->latex_metrics);
+      std::string html;
+      if (!batch->report.empty()) {
+        report::ReportSettings settings;
+        settings.title = "Pose evaluation: " + std::to_string(manifest.methods.size()) +
+                         " methods x " + std::to_string(manifest.sequences.size()) + " sequences";
+        html = report::BuildReport(report::BatchReportInputs(result), settings, false).html;
+      }
+      if (!batch->markdown.empty()) WriteFileAtomic(batch->markdown, markdown);
+      if (!batch->csv.empty()) WriteFileAtomic(batch->csv, evaluate::BatchCsv(result));
+      if (!batch->json.empty()) WriteFileAtomic(batch->json, evaluate::BatchJson(result));
+      if (!batch->latex.empty()) WriteFileAtomic(batch->latex, latex);
+      if (!batch->report.empty()) WriteFileAtomic(batch->report, html);
+      out << markdown;
+      return 0;
+    });
+  });
+}
+
+}  // namespace idvo::cli
