@@ -1,6 +1,6 @@
 idvo_add_library(cli
   SRCS cli.cc evaluate_batch_command.cc evaluate_depth_command.cc evaluate_pose_command.cc
-       evaluate_presets_command.cc manifest_file.cc inspect_prepare_command.cc model_handover.cc report_command.cc synth_command.cc version_command.cc
+       evaluate_presets_command.cc leakage_flags.cc manifest_file.cc inspect_prepare_command.cc model_handover.cc report_command.cc synth_command.cc version_command.cc
   PUBLIC_LINK_LIBS idvo::evaluate idvo::evaluate_depth idvo::report idvo::synth idvo::dataset
   PRIVATE_LINK_LIBS CLI11::CLI11 toml11::toml11
   PCH <CLI/CLI.hpp> <Eigen/Core> <string> <vector>)

@@ -1,4 +1,5 @@
 #include "cli/commands.h"
+#include "cli/leakage_flags.h"
 #include "cli/manifest_file.h"
 #include "cli/pose_flags.h"
 #include "common/error.h"
@@ -111,9 +112,12 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       ->group(kOutputs);
   cmd->add_flag("--force", batch->force, "Overwrite existing outputs")->group(kOutputs);
 
-  cmd->callback([cmd, flags, overlay, batch, select] {
+  auto leakage = std::make_shared<LeakageFlags>();
+  AddLeakageFlags(cmd, leakage.get());
+
+  cmd->callback([cmd, flags, overlay, batch, leakage, select] {
     overlay->CheckCovers(*cmd, PoseSettingGroups());
-    select([flags, overlay, batch](std::ostream& out) {
+    select([flags, overlay, batch, leakage](std::ostream& out) {
       const evaluate::Manifest manifest =
           BuildManifest(*batch, evaluate::ParseFormatName(flags->pred_format));
       PoseFlags effective = *flags;
@@ -122,7 +126,8 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
         LogWarning("--preset " + flags->preset + " replaces the manifest's preset " +
                    manifest.preset);
       }
-      const evaluate::PoseEvalOptions options = effective.Effective(*overlay);
+      evaluate::PoseEvalOptions options = effective.Effective(*overlay);
+      options.leakage = CheckOdometryLeakage(*leakage, manifest.sequences);
       for (const std::string* path : std::initializer_list<const std::string*>{
                &batch->markdown, &batch->csv, &batch->json, &batch->latex, &batch->report}) {
         if (!path->empty()) CheckFileOutputPath(*path, batch->force);

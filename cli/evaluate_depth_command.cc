@@ -1,4 +1,5 @@
 #include "cli/commands.h"
+#include "cli/leakage_flags.h"
 #include "cli/setting_overlay.h"
 #include "common/error.h"
 #include "common/file_io.h"
@@ -161,11 +162,24 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
   cmd->add_option("--method", flags->method,
                   "The method's name in the report (default: the predictions' file stem)");
   cmd->add_flag("--force", flags->force, "Overwrite existing outputs");
-  cmd->callback([cmd, flags, overlay, select] {
+  auto leakage = std::make_shared<LeakageFlags>();
+  AddLeakageFlags(cmd, leakage.get());
+  cmd->callback([cmd, flags, overlay, leakage, select] {
     overlay->CheckCovers(*cmd, {"Settings"});
-    select([flags, overlay](std::ostream& out) {
-      const evaluate::DepthEvalOptions options = flags->Effective(*overlay);
+    select([flags, overlay, leakage](std::ostream& out) {
+      evaluate::DepthEvalOptions options = flags->Effective(*overlay);
       options.Check();  // a wrong combination fails before --force is asked for
+      if (!leakage->train_store.empty()) {
+        std::string list = options.files;
+        if (list.empty() && !options.data_root.empty())
+          list = (fs::path(options.data_root) / "test_files_eigen.txt").string();
+        if (list.empty()) {
+          throw InputError("--train-store: give --files, the evaluated list, to check against");
+        }
+        options.leakage = CheckDepthLeakage(*leakage, list);
+      } else {
+        CheckDepthLeakage(*leakage, "");  // refuses --splits/--allow-overlap alone
+      }
       for (const std::string* path : std::initializer_list<const std::string*>{
                &flags->json, &flags->csv, &options.export_gt, &flags->report}) {
         if (!path->empty()) CheckFileOutputPath(*path, flags->force);

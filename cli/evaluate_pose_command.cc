@@ -1,6 +1,7 @@
 #include "cli/evaluate_pose_command.h"
 
 #include "cli/commands.h"
+#include "cli/leakage_flags.h"
 #include "cli/pose_flags.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -326,10 +327,21 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
       ->group(kOutputs);
   cmd->add_flag("--force", flags->outputs.force, "Overwrite existing outputs")->group(kOutputs);
 
-  cmd->callback([cmd, flags, overlay, select] {
+  auto leakage = std::make_shared<LeakageFlags>();
+  AddLeakageFlags(cmd, leakage.get());
+
+  cmd->callback([cmd, flags, overlay, leakage, select] {
     overlay->CheckCovers(*cmd, PoseSettingGroups());
-    select([flags, overlay](std::ostream& out) {
-      return RunEvaluatePose(flags->Effective(*overlay), flags->outputs, out);
+    select([flags, overlay, leakage](std::ostream& out) {
+      evaluate::PoseEvalOptions options = flags->Effective(*overlay);
+      options.Check();
+      std::vector<std::string> sequences = options.sequences;
+      if (sequences.empty()) {
+        sequences.push_back(options.name.empty() ? fs::path(options.gt_path).stem().string()
+                                                 : options.name);
+      }
+      options.leakage = CheckOdometryLeakage(*leakage, sequences);
+      return RunEvaluatePose(options, flags->outputs, out);
     });
   });
 }

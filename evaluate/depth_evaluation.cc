@@ -461,6 +461,7 @@ std::string DepthReportMarkdown(const DepthReport& r) {
   auto f = [](double v) { return FormatNumber(v, 4); };
   std::string md = "# Depth evaluation (idvo " + std::string(kVersion) + ")\n\n";
   md += "Settings: `" + DepthSettingsLine(r.options) + "`\n\n";
+  if (!r.options.leakage.empty()) md += "**Leakage " + r.options.leakage + "**\n\n";
   md += "Protocol: " + DepthProtocol(r.options) + ".\n\n";
   md +=
       "| images | abs_rel | sq_rel | rmse | rmse_log | a1 | a2 | a3 "
@@ -496,6 +497,7 @@ std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
       {"tool", {{"name", "idvo"}, {"version", kVersion}}},
       {"settings",
        {{"preset", o.preset.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.preset)},
+        {"leakage", o.leakage.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.leakage)},
         {"data_root", o.data_root},
         {"files", o.files},
         {"predictions", o.predictions},

@@ -12,6 +12,7 @@ namespace idvo::evaluate {
 // Everything `idvo evaluate depth` needs; the CLI binds flags to these fields.
 struct DepthEvalOptions {
   std::string preset;     // the protocol preset the settings started from (empty: none)
+  std::string leakage;    // "flagged: ..." when evaluated despite training-store overlap
   std::string data_root;  // KITTI raw root holding the test drives (scans, calibration, images)
   std::string files;      // Eigen-style list; default <data_root>/test_files_eigen.txt
   std::string

@@ -109,7 +109,7 @@ std::string DepthSettingsLine(const DepthEvalOptions& o) {
          " crop=" + DepthCropName(o.metrics.crop) +
          " min_depth_m=" + FormatNumber(o.metrics.min_depth_m) +
          " max_depth_m=" + FormatNumber(o.metrics.max_depth_m) +
-         " scaling=" + DepthScalingText(o.metrics);
+         " scaling=" + DepthScalingText(o.metrics) + (o.leakage.empty() ? "" : " leakage=flagged");
 }
 
 }  // namespace idvo::evaluate

@@ -29,7 +29,8 @@ struct PredictionImport {
 
 // Everything `idvo evaluate pose` needs; the CLI only binds flags to these fields.
 struct PoseEvalOptions {
-  std::string preset;  // the protocol preset the settings started from (empty: none)
+  std::string preset;   // the protocol preset the settings started from (empty: none)
+  std::string leakage;  // "flagged: ..." when evaluated despite training-store overlap
 
   // Inputs: either one pair of files ...
   std::string gt_path;    // ground-truth trajectory (KITTI 12/13 or TUM), or a snippet folder

@@ -120,9 +120,12 @@ std::string PoseSettingsLine(const PoseEvalOptions& o) {
                                                                : " relative_direction=next_from_i";
   }
   if (im.interpolate) line += " interpolate=linear+slerp";
-  if (!im.extrinsic.empty())
-    line +=
-        " extrinsic=" + im.extrinsic + " extrinsic_side=" + ExtrinsicSideName(im.extrinsic_side);
+  if (!im.extrinsic.empty()) {
+    std::string spec = im.extrinsic;  // one token: spaces of a 12-number spec become commas
+    for (char& c : spec) c = c == ' ' ? ',' : c;
+    line += " extrinsic=" + spec + " extrinsic_side=" + ExtrinsicSideName(im.extrinsic_side);
+  }
+  if (!o.leakage.empty()) line += " leakage=flagged";
   return line;
 }
 

@@ -138,6 +138,7 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
 json SettingsJson(const PoseEvalOptions& o) {
   static const char* kAxes[] = {"x", "y", "z"};
   return {{"preset", o.preset.empty() ? json(nullptr) : json(o.preset)},
+          {"leakage", o.leakage.empty() ? json(nullptr) : json(o.leakage)},
           {"alignment", AlignmentName(o.alignment)},
           {"align_first", o.align.first_n},
           {"up_axis", kAxes[o.align.up_axis]},
@@ -248,6 +249,8 @@ std::string PoseReportMarkdown(const PoseReport& report) {
   const bool many = report.sequences.size() > 1;
   std::string md = "# Pose evaluation (idvo " + std::string(kVersion) + ")\n\n";
   md += "Settings: `" + PoseSettingsLine(o) + "`\n\n";
+  if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
+  if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
   for (const auto& s : report.sequences) {
     md += "- **" + s.name + "**: ground truth `" + s.gt.path + "` (" + FormatName(s.gt.format) +
           ", " + std::to_string(s.gt.poses) + "), prediction `" + s.pred.path + "` (" +

@@ -1,4 +1,5 @@
-idvo_add_test(cli SRCS evaluate_pose_cli_test.cc LINK_LIBS idvo::cli idvo::schemas)
+idvo_add_test(cli SRCS evaluate_batch_cli_test.cc evaluate_pose_cli_test.cc
+  LINK_LIBS idvo::cli idvo::schemas idvo::dataset opencv_core)
 
 # The installed binary itself: exit statuses as a shell sees them.
 add_test(NAME cli.binary_version COMMAND idvo version)

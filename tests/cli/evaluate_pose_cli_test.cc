@@ -266,6 +266,27 @@ TEST(DepthCli, EvaluatesGeneratedTestDrivesAndRejectsAWrongCount) {
   EXPECT_NE(bad.err.find("holds 4 predictions but the file list has 3 images"), std::string::npos)
       << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir.File("bad.json")));
+
+  // A preset equals its plain flags; the record names it.
+  const CliRun preset = Idvo({"evaluate", "depth", "--data", dir.File("raw"), "--pred", pred,
+                              "--preset", "eigen-garg-median-cap50", "--json", dir.File("p.json")});
+  ASSERT_EQ(preset.code, 0) << preset.err;
+  const CliRun plain = Idvo({"evaluate", "depth", "--data", dir.File("raw"), "--pred", pred,
+                             "--max-depth", "50", "--json", dir.File("q.json")});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  auto p = nlohmann::json::parse(testing::ReadAll(dir.File("p.json")));
+  auto q = nlohmann::json::parse(testing::ReadAll(dir.File("q.json")));
+  EXPECT_EQ(p["settings"]["preset"], "eigen-garg-median-cap50");
+  EXPECT_EQ(p["settings"]["max_depth_m"], 50.0);
+  EXPECT_TRUE(JsonSchema(nlohmann::json::parse(schemas::kDepthMetrics)).Validate(p).empty());
+  EXPECT_EQ(p["metrics"], q["metrics"]);
+  EXPECT_NE(p["metrics"], doc["metrics"]);  // the 80 m cap of the default scores otherwise
+  EXPECT_NE(preset.out.find("preset=eigen-garg-median-cap50"), std::string::npos);
+  const CliRun mono = Idvo(
+      {"evaluate", "depth", "--data", dir.File("raw"), "--pred", pred, "--preset", "monodepth2"});
+  EXPECT_EQ(mono.code, 1);
+  EXPECT_NE(mono.err.find("--preset monodepth2 resizes disparities"), std::string::npos)
+      << mono.err;
 }
 
 }  // namespace

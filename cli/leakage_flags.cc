@@ -1,0 +1,76 @@
+#include "cli/leakage_flags.h"
+
+#include "common/error.h"
+#include "common/log.h"
+#include "dataset/leakage.h"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+
+namespace idvo::cli {
+namespace {
+
+dataset::OdometryToRaw ReadMap(const LeakageFlags& flags) {
+  if (flags.splits.empty()) {
+    LogInfo(
+        "--train-store without --splits: only odometry shots of the evaluated sequences are "
+        "checked (give --splits DIR with odometry_to_raw.txt to check raw drives too)");
+    return {};
+  }
+  return dataset::ReadOdometryToRaw(
+      (std::filesystem::path(flags.splits) / "odometry_to_raw.txt").string());
+}
+
+std::string Decide(const LeakageFlags& flags, const std::vector<dataset::Overlap>& overlaps) {
+  if (overlaps.empty()) {
+    LogInfo("leakage guard: " + flags.train_store + " holds no frame of what is evaluated");
+    return "";
+  }
+  const std::string line = dataset::DescribeOverlaps(flags.train_store, overlaps);
+  if (!flags.allow_overlap) throw InputError(line);
+  LogWarning("flagged: " + line);
+  return "flagged: " + line;
+}
+
+}  // namespace
+
+void AddLeakageFlags(CLI::App* cmd, LeakageFlags* flags) {
+  const char* kGroup = "Leakage guard";
+  cmd->add_option("--train-store", flags->train_store,
+                  "The training store (idvo prepare) of the evaluated model: evaluating on "
+                  "frames it holds is refused")
+      ->group(kGroup);
+  cmd->add_option("--splits", flags->splits,
+                  "Folder with odometry_to_raw.txt (the KITTI devkit's sequence -> raw drive "
+                  "map), e.g. shared/data/kitti/splits")
+      ->group(kGroup);
+  cmd->add_flag("--allow-overlap", flags->allow_overlap,
+                "Evaluate anyway; the overlap is recorded in every output")
+      ->group(kGroup);
+}
+
+std::string CheckOdometryLeakage(const LeakageFlags& flags,
+                                 const std::vector<std::string>& sequences) {
+  if (flags.train_store.empty()) {
+    if (!flags.splits.empty() || flags.allow_overlap)
+      throw InputError("--splits and --allow-overlap need --train-store STORE");
+    return "";
+  }
+  const dataset::OdometryToRaw map = ReadMap(flags);
+  return Decide(flags, dataset::OdometryOverlaps(dataset::ReadStoreFrames(flags.train_store), map,
+                                                 sequences));
+}
+
+std::string CheckDepthLeakage(const LeakageFlags& flags, const std::string& files_list) {
+  if (flags.train_store.empty()) {
+    if (!flags.splits.empty() || flags.allow_overlap)
+      throw InputError("--splits and --allow-overlap need --train-store STORE");
+    return "";
+  }
+  const dataset::OdometryToRaw map = ReadMap(flags);
+  return Decide(flags, dataset::DepthOverlaps(dataset::ReadStoreFrames(flags.train_store),
+                                              dataset::ReadDriveList(files_list), map));
+}
+
+}  // namespace idvo::cli
