@@ -204,13 +204,16 @@ std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<
 
   // Metric tables.
   Table ate{{"method", "sequence", "mean (m)", "std (m)", "windows", "skipped"}};
+  // The unaligned figures stand beside the aligned ones ("n/a" where no alignment was chosen).
   Table ape{{"method", "sequence", "alignment", "pairs", "scale", "rmse (m)", "mean", "median",
-             "std", "max", "rot rmse (deg)", "rot mean", "rot max"},
+             "std", "max", "rot rmse (deg)", "rot mean", "rot max", "unaligned rmse (m)",
+             "unaligned rot rmse (deg)"},
             3};
   Table rpe{{"method", "sequence", "delta", "pairs", "t rmse (m)", "t mean", "t median", "t max",
-             "rot rmse (deg)", "rot mean", "rot max"},
+             "rot rmse (deg)", "rot mean", "rot max", "unaligned t rmse (m)"},
             3};
-  Table kitti{{"method", "sequence", "segments", "t_rel (%)", "r_rel (deg/100 m)", "skipped"}};
+  Table kitti{{"method", "sequence", "segments", "t_rel (%)", "r_rel (deg/100 m)", "skipped",
+               "unaligned t_rel (%)", "unaligned r_rel (deg/100 m)"}};
   Table smooth{{"method", "sequence", "speed rmse (m/s)", "yaw-rate rmse (deg/s)",
                 "roughness gt (m/s)", "roughness pred (m/s)", "ratio", "|a| > a_typ gt (%)",
                 "|a| > a_typ pred (%)", "|j| > j_typ gt (%)", "|j| > j_typ pred (%)"}};
@@ -234,7 +237,9 @@ std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<
         ape.rows.push_back({in.name, seq, a["alignment"].get<std::string>(),
                             std::to_string(t["count"].get<size_t>()), Num(a["scale"], 5),
                             Num(t["rmse"], 5), Num(t["mean"]), Num(t["median"]), Num(t["std"]),
-                            Num(t["max"]), Num(r["rmse"]), Num(r["mean"]), Num(r["max"])});
+                            Num(t["max"]), Num(r["rmse"]), Num(r["mean"]), Num(r["max"]),
+                            Num(At(s, {"ape_unaligned", "translation_m", "rmse"}), 5),
+                            Num(At(s, {"ape_unaligned", "rotation_deg", "rmse"}))});
       }
       if (s.contains("rpe")) {
         const json& a = s["rpe"];
@@ -243,13 +248,16 @@ std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<
         rpe.rows.push_back(
             {in.name, seq, Num(a["delta"]) + " " + a["delta_unit"].get<std::string>(),
              std::to_string(a["pairs"].get<size_t>()), Num(t["rmse"], 5), Num(t["mean"]),
-             Num(t["median"]), Num(t["max"]), Num(r["rmse"]), Num(r["mean"]), Num(r["max"])});
+             Num(t["median"]), Num(t["max"]), Num(r["rmse"]), Num(r["mean"]), Num(r["max"]),
+             Num(At(s, {"rpe_unaligned", "translation_m", "rmse"}), 5)});
       }
       if (s.contains("kitti")) {
         const json& k = s["kitti"];
         kitti.rows.push_back({in.name, seq, std::to_string(k["segments"].get<size_t>()),
                               Num(k["t_rel_pct"], 5), Num(k["r_rel_deg_per_100m"], 5),
-                              std::to_string(k["skipped"].get<size_t>())});
+                              std::to_string(k["skipped"].get<size_t>()),
+                              Num(At(s, {"kitti_unaligned", "t_rel_pct"}), 5),
+                              Num(At(s, {"kitti_unaligned", "r_rel_deg_per_100m"}), 5)});
       }
       if (s.contains("smoothness")) {
         const json& m = s["smoothness"];
@@ -269,7 +277,9 @@ std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<
       const json& k = pooled["kitti"];
       kitti.rows.push_back({in.name, "all (pooled)", std::to_string(k["segments"].get<size_t>()),
                             Num(k["t_rel_pct"], 5), Num(k["r_rel_deg_per_100m"], 5),
-                            std::to_string(k["skipped"].get<size_t>())});
+                            std::to_string(k["skipped"].get<size_t>()),
+                            Num(At(pooled, {"kitti_unaligned", "t_rel_pct"}), 5),
+                            Num(At(pooled, {"kitti_unaligned", "r_rel_deg_per_100m"}), 5)});
     }
     if (pooled.contains("snippet_ate") && in.doc["sequences"].size() > 1) {
       const json& a = pooled["snippet_ate"];

@@ -1,6 +1,6 @@
 # Each schema is embedded as a C string (schemas/schemas.h) and also installed as a file.
 set(schema_sources)
-foreach(pair "pose_metrics;kPoseMetrics" "snippet_store;kSnippetStore" "depth_metrics;kDepthMetrics")
+foreach(pair "pose_metrics;kPoseMetrics" "snippet_store;kSnippetStore" "depth_metrics;kDepthMetrics" "pose_batch;kPoseBatch")
   list(GET pair 0 stem)
   list(GET pair 1 symbol)
   set(json ${CMAKE_CURRENT_SOURCE_DIR}/${stem}.schema.json)
@@ -13,4 +13,4 @@ foreach(pair "pose_metrics;kPoseMetrics" "snippet_store;kSnippetStore" "depth_me
   list(APPEND schema_sources ${out})
 endforeach()
 idvo_add_library(schemas SRCS ${schema_sources})
-install(FILES pose_metrics.schema.json snippet_store.schema.json depth_metrics.schema.json DESTINATION share/idvo/schemas COMPONENT evaluate)
+install(FILES pose_metrics.schema.json snippet_store.schema.json depth_metrics.schema.json pose_batch.schema.json DESTINATION share/idvo/schemas COMPONENT evaluate)

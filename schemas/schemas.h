@@ -10,5 +10,7 @@ extern const char* const kPoseMetrics;
 extern const char* const kSnippetStore;
 // schemas/depth_metrics.schema.json: the document `idvo evaluate depth --json` writes.
 extern const char* const kDepthMetrics;
+// schemas/pose_batch.schema.json: the document `idvo evaluate batch --json` writes.
+extern const char* const kPoseBatch;
 
 }  // namespace idvo::schemas

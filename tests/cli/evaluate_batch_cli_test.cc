@@ -158,6 +158,11 @@ TEST_F(BatchCli, ManifestWritesEveryExportAndNeverOverwrites) {
   EXPECT_NE(r.out.find("2 methods x 2 sequences x 3 runs"), std::string::npos);
   EXPECT_NE(r.out.find("preset=evo-ape-se3"), std::string::npos);
   const nlohmann::json j = ReadJson(dir_.File("t.json"));
+  const auto errors = JsonSchema(nlohmann::json::parse(schemas::kPoseBatch)).Validate(j);
+  EXPECT_TRUE(errors.empty()) << errors.front();
+  nlohmann::json broken = j;
+  broken["cells"][0]["metric"] = "ate";
+  EXPECT_FALSE(JsonSchema(nlohmann::json::parse(schemas::kPoseBatch)).Validate(broken).empty());
   EXPECT_EQ(j["settings"]["alignment"], "se3");
   EXPECT_EQ(j["manifest"]["methods"][1]["runs"], nlohmann::json::array({""}));  // no {run}
   const std::string tex = testing::ReadAll(dir_.File("t.tex"));

@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 
@@ -334,6 +335,40 @@ TEST(ImportForms, InterpolationAndExtrinsicAreAppliedAndRecorded) {
   EXPECT_GT(EvaluatePose(y).sequences[0].ape->translation_stats.max, 1.0);  // without: wrong
 }
 
+TEST(ImportForms, KeyframeOnlyEstimatesPairByTimeOrIndex) {
+  TempDir dir;
+  const auto gt = testing::CarTrajectory(900, 8);
+  Trajectory g;
+  g.world_from_cam = gt;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    g.frame_ids.push_back(static_cast<int64_t>(i));
+    g.timestamps_s.push_back(0.1 * static_cast<double>(i));
+  }
+  Trajectory keys;  // every third frame, the poses exact
+  for (size_t i = 0; i < gt.size(); i += 3) {
+    keys.world_from_cam.push_back(gt[i]);
+    keys.frame_ids.push_back(static_cast<int64_t>(i));
+    keys.timestamps_s.push_back(g.timestamps_s[i]);
+  }
+  const std::string tum_gt = dir.Write("gt.tum", FormatTum(g));
+  const PoseReport by_time = EvaluatePose(Pair(tum_gt, dir.Write("keys.tum", FormatTum(keys))));
+  const std::string kitti_gt = dir.Write("gt.txt", FormatKitti(g));
+  const PoseReport by_index =
+      EvaluatePose(Pair(kitti_gt, dir.Write("keys13.txt", FormatKitti(keys, true))));
+  for (const PoseReport* r : {&by_time, &by_index}) {
+    const SequenceReport& s = r->sequences[0];
+    EXPECT_EQ(s.pair_frame_ids.size(), 300u);
+    EXPECT_EQ(s.pair_frame_ids[1], 3);
+    ASSERT_TRUE(s.ape.has_value());
+    EXPECT_LT(s.ape->translation_stats.max, 1e-6);
+  }
+  EXPECT_EQ(by_time.sequences[0].matching, "evo-nearest");
+  EXPECT_EQ(by_index.sequences[0].matching, "frame-index");
+  // 5-frame windows need consecutive frames: all skipped, and counted.
+  ASSERT_TRUE(by_index.sequences[0].snippet_ate.has_value());
+  EXPECT_GT(by_index.sequences[0].snippet_ate->skipped, 0u);
+}
+
 // ---- batch ----
 
 TEST(BatchRuns, MeanAndSampleStdByHand) {
@@ -510,6 +545,25 @@ TEST_F(BatchOnRealFiles, LatexTableIsWellFormedWithTheBestInBold) {
   EXPECT_EQ(bold, 6u);
   EXPECT_NE(tex.find("% idvo: idvo "), std::string::npos);
   testing::ExpectInputError([&] { BatchLatex(r, {"ate"}); }, "", "unknown metric \"ate\"");
+}
+
+TEST_F(BatchOnRealFiles, LatexTableCompilesWhenTexIsInstalled) {
+  if (std::system("command -v pdflatex > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "pdflatex not installed: the table is checked textually only";
+  }
+  PoseEvalOptions settings;
+  ApplyPosePreset("kitti-devkit", &settings);
+  const BatchResult r =
+      RunBatch(ReadManifestJson(dir_.Write("m.json", manifest_.dump())), settings);
+  const std::string tex = BatchLatex(r, {"snippet_ate", "t_rel_pct", "r_rel_deg_per_100m"});
+  dir_.Write("table.tex", tex);
+  dir_.Write("doc.tex",
+             "\\documentclass{article}\n\\begin{document}\n\\input{table.tex}\n\\end{document}\n");
+  const std::string command = "cd '" + dir_.path() +
+                              "' && pdflatex -interaction=nonstopmode -halt-on-error doc.tex "
+                              "> latex.log 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << testing::ReadAll(dir_.File("latex.log"));
+  EXPECT_TRUE(fs::exists(dir_.File("doc.pdf")));
 }
 
 TEST(BatchManifest, BadManifestsAreRefusedWithTheEntry) {

@@ -253,7 +253,9 @@ TEST_F(Trainer, EndToEndThroughTheCommandLine) {
                                 File("pred/snippets/00"), "--json", File("snip.json")});
   ASSERT_EQ(snippets.code, 0) << snippets.err;
   const auto snip = nlohmann::json::parse(testing::ReadAll(File("snip.json")));
-  EXPECT_EQ(snip.dump().find("null"), std::string::npos);  // every figure defined
+  // Every figure defined (the settings use null for "none", e.g. no preset).
+  EXPECT_EQ(snip["sequences"].dump().find("null"), std::string::npos);
+  EXPECT_EQ(snip["pooled"].dump().find("null"), std::string::npos);
   const CliRun full =
       Idvo({"evaluate", "pose", "--gt", File("odo/poses/00.txt"), "--pred", File("pred/00.txt")});
   ASSERT_EQ(full.code, 0) << full.err;
