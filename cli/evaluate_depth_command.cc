@@ -171,8 +171,9 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       options.Check();  // a wrong combination fails before --force is asked for
       if (!leakage->train_store.empty()) {
         std::string list = options.files;
-        if (list.empty() && !options.data_root.empty())
+        if (list.empty() && !options.data_root.empty()) {
           list = (fs::path(options.data_root) / "test_files_eigen.txt").string();
+        }
         if (list.empty()) {
           throw InputError("--train-store: give --files, the evaluated list, to check against");
         }
@@ -192,8 +193,9 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       if (!flags->report.empty()) {
         // Built before anything is written, so a failure leaves no output.
         std::string method = flags->method;
-        if (method.empty())
+        if (method.empty()) {
           method = fs::path(options.predictions).lexically_normal().stem().string();
+        }
         if (method.empty()) method = "prediction";
         report::ReportInputs inputs;
         inputs.depth.push_back(

@@ -53,8 +53,9 @@ void AddLeakageFlags(CLI::App* cmd, LeakageFlags* flags) {
 std::string CheckOdometryLeakage(const LeakageFlags& flags,
                                  const std::vector<std::string>& sequences) {
   if (flags.train_store.empty()) {
-    if (!flags.splits.empty() || flags.allow_overlap)
+    if (!flags.splits.empty() || flags.allow_overlap) {
       throw InputError("--splits and --allow-overlap need --train-store STORE");
+    }
     return "";
   }
   const dataset::OdometryToRaw map = ReadMap(flags);
@@ -64,8 +65,9 @@ std::string CheckOdometryLeakage(const LeakageFlags& flags,
 
 std::string CheckDepthLeakage(const LeakageFlags& flags, const std::string& files_list) {
   if (flags.train_store.empty()) {
-    if (!flags.splits.empty() || flags.allow_overlap)
+    if (!flags.splits.empty() || flags.allow_overlap) {
       throw InputError("--splits and --allow-overlap need --train-store STORE");
+    }
     return "";
   }
   const dataset::OdometryToRaw map = ReadMap(flags);

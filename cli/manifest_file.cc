@@ -34,8 +34,9 @@ nlohmann::json ToJson(const toml::value& v, const std::string& path) {
 std::string FirstLine(const std::string& text) {
   std::string line = text.substr(0, text.find('\n'));
   const size_t bracket = line.find("] ");
-  if (line.rfind("[error]", 0) == 0 && bracket != std::string::npos)
+  if (line.rfind("[error]", 0) == 0 && bracket != std::string::npos) {
     line = line.substr(bracket + 2);
+  }
   return line;
 }
 

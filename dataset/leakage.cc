@@ -60,8 +60,9 @@ Overlap Inside(const std::vector<int64_t>& sorted, int64_t first, int64_t last) 
 std::string DriveWithoutSuffix(const std::string& drive) {
   for (const std::string_view suffix : {std::string_view("_sync"), std::string_view("_extract")}) {
     if (drive.size() > suffix.size() &&
-        drive.compare(drive.size() - suffix.size(), suffix.size(), suffix) == 0)
+        drive.compare(drive.size() - suffix.size(), suffix.size(), suffix) == 0) {
       return drive.substr(0, drive.size() - suffix.size());
+    }
   }
   return drive;
 }
@@ -97,8 +98,9 @@ OdometryToRaw ReadOdometryToRaw(const std::string& path) {
                        "expected each sequence once, found sequence " + sequence + " again");
     }
   }
-  if (map.sequences.empty())
+  if (map.sequences.empty()) {
     throw InputError(path, 0, "lists no sequence (expected lines `NN drive first last`)");
+  }
   return map;
 }
 
@@ -159,6 +161,22 @@ StoreFrames ReadStoreFrames(const std::string& store_path) {
   return frames;
 }
 
+namespace {
+
+// Every frame of a shot's sorted frame list overlaps.
+Overlap AllOf(const std::vector<int64_t>& frames, const std::string& evaluated,
+              const std::string& source) {
+  Overlap o;
+  o.evaluated = evaluated;
+  o.source = source;
+  o.frames = frames.size();
+  o.first = frames.front();
+  o.last = frames.back();
+  return o;
+}
+
+}  // namespace
+
 std::vector<Overlap> OdometryOverlaps(const StoreFrames& store, const OdometryToRaw& map,
                                       const std::vector<std::string>& sequences) {
   std::vector<Overlap> overlaps;
@@ -182,13 +200,7 @@ std::vector<Overlap> OdometryOverlaps(const StoreFrames& store, const OdometryTo
     }
     const auto odometry = store.odometry.find(sequence);
     if (odometry != store.odometry.end() && !odometry->second.empty()) {
-      Overlap o;
-      o.evaluated = evaluated;
-      o.source = "odometry sequence " + sequence;
-      o.frames = odometry->second.size();
-      o.first = odometry->second.front();
-      o.last = odometry->second.back();
-      overlaps.push_back(std::move(o));
+      overlaps.push_back(AllOf(odometry->second, evaluated, "odometry sequence " + sequence));
     }
   }
   return overlaps;
@@ -204,13 +216,7 @@ std::vector<Overlap> DepthOverlaps(const StoreFrames& store,
     const std::string evaluated = "Eigen test drive " + drive;
     const auto raw = store.raw.find(drive);
     if (raw != store.raw.end() && !raw->second.empty()) {
-      Overlap o;
-      o.evaluated = evaluated;
-      o.source = "raw drive " + drive;
-      o.frames = raw->second.size();
-      o.first = raw->second.front();
-      o.last = raw->second.back();
-      overlaps.push_back(std::move(o));
+      overlaps.push_back(AllOf(raw->second, evaluated, "raw drive " + drive));
     }
     for (const auto& [sequence, range] : map.sequences) {
       if (range.drive != drive) continue;

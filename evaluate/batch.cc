@@ -45,8 +45,9 @@ std::vector<std::string> StringList(const json& value, const std::string& source
     throw InputError(source, 0, where + ": expected a list of strings, found " + value.dump());
   }
   std::vector<std::string> out;
-  for (size_t i = 0; i < value.size(); ++i)
+  for (size_t i = 0; i < value.size(); ++i) {
     out.push_back(StringAt(value[i], source, where + "[" + std::to_string(i) + "]"));
+  }
   return out;
 }
 
@@ -78,8 +79,9 @@ void Manifest::Check() const {
   if (methods.empty()) throw InputError(s, 0, "lists no methods");
   std::set<std::string> seen;
   for (const auto& seq : sequences) {
-    if (seq.empty() || seq == kPooled)
+    if (seq.empty() || seq == kPooled) {
       throw InputError(s, 0, "sequence name \"" + seq + "\" is empty or reserved");
+    }
     if (!seen.insert(seq).second) throw InputError(s, 0, "lists sequence \"" + seq + "\" twice");
   }
   seen.clear();
@@ -89,8 +91,9 @@ void Manifest::Check() const {
   seen.clear();
   for (const auto& m : methods) {
     if (m.name.empty()) throw InputError(s, 0, "has a method without a name");
-    if (!seen.insert(m.name).second)
+    if (!seen.insert(m.name).second) {
       throw InputError(s, 0, "names method \"" + m.name + "\" twice");
+    }
     if (m.pattern.find("{seq}") == std::string::npos) {
       throw InputError(s, 0,
                        "method " + m.name + ": pattern \"" + m.pattern +
@@ -108,15 +111,17 @@ Manifest ManifestFromJson(const json& doc, const std::string& source) {
   RefuseUnknownKeys(doc, {"ground_truth", "sequences", "runs", "methods", "preset"}, source, "");
   Manifest m;
   m.source = source;
-  if (!doc.contains("ground_truth"))
+  if (!doc.contains("ground_truth")) {
     throw InputError(source, 0, std::string("has no ground_truth; ") + kExample);
+  }
   const json& gt = doc["ground_truth"];
   if (gt.is_object()) {
     RefuseUnknownKeys(gt, {"pattern", "times"}, source, "ground_truth: ");
     if (!gt.contains("pattern")) throw InputError(source, 0, "ground_truth: has no pattern");
     m.gt_pattern = Resolve(StringAt(gt["pattern"], source, "ground_truth.pattern"), source);
-    if (gt.contains("times"))
+    if (gt.contains("times")) {
       m.times_pattern = Resolve(StringAt(gt["times"], source, "ground_truth.times"), source);
+    }
   } else {
     m.gt_pattern = Resolve(StringAt(gt, source, "ground_truth"), source);
   }
@@ -130,12 +135,14 @@ Manifest ManifestFromJson(const json& doc, const std::string& source) {
   for (size_t i = 0; i < methods.size(); ++i) {
     const std::string where = "methods[" + std::to_string(i) + "]";
     const json& item = methods[i];
-    if (!item.is_object())
+    if (!item.is_object()) {
       throw InputError(source, 0, where + ": expected {\"name\": ..., \"pattern\": ...}");
+    }
     RefuseUnknownKeys(item, {"name", "pattern", "format"}, source, where + ": ");
     ManifestMethod method;
-    if (!item.contains("name") || !item.contains("pattern"))
+    if (!item.contains("name") || !item.contains("pattern")) {
       throw InputError(source, 0, where + ": needs a name and a pattern");
+    }
     method.name = StringAt(item["name"], source, where + ".name");
     method.pattern = Resolve(StringAt(item["pattern"], source, where + ".pattern"), source);
     if (item.contains("format")) {
@@ -241,8 +248,9 @@ double SequenceMetric(const SequenceReport& s, const std::string& key) {
 double PooledMetric(const PoseReport& r, const std::string& key) {
   if (key == "snippet_ate") return r.pooled_snippet_ate ? r.pooled_snippet_ate->mean : Nan();
   if (key == "t_rel_pct") return r.pooled_kitti ? r.pooled_kitti->t_rel_pct : Nan();
-  if (key == "r_rel_deg_per_100m")
+  if (key == "r_rel_deg_per_100m") {
     return r.pooled_kitti ? r.pooled_kitti->r_rel_deg_per_100m : Nan();
+  }
   return Nan();
 }
 
@@ -281,8 +289,9 @@ BatchResult RunBatch(const Manifest& manifest, const PoseEvalOptions& settings) 
         paths.name = seq;
         paths.gt_path = ExpandPattern(manifest.gt_pattern, seq, run);
         paths.pred_path = ExpandPattern(method.pattern, seq, run);
-        if (!manifest.times_pattern.empty())
+        if (!manifest.times_pattern.empty()) {
           paths.times_path = ExpandPattern(manifest.times_pattern, seq, run);
+        }
         const std::string where =
             (manifest.source.empty() ? std::string("batch") : manifest.source) + ": method " +
             method.name + ", sequence " + seq + (run.empty() ? "" : ", run " + run);
@@ -439,9 +448,10 @@ std::string BatchMarkdown(const BatchResult& r) {
           text = Decimals(c->mean, digits);
           if (text == BestText(r, seq, metric->key, digits)) text = "**" + text + "**";
           if (std::isfinite(c->std)) text += " ± " + Decimals(c->std, digits);
-          if (c->runs < c->values.size())
+          if (c->runs < c->values.size()) {
             text += " (" + std::to_string(c->runs) + " of " + std::to_string(c->values.size()) +
                     " runs)";
+          }
         }
         md += " " + text + " |";
       }
@@ -517,8 +527,9 @@ std::string BatchLatex(const BatchResult& r, const std::vector<std::string>& key
     }
     if (found == nullptr) {
       std::string known;
-      for (const BatchMetric& metric : BatchMetrics())
+      for (const BatchMetric& metric : BatchMetrics()) {
         known += (known.empty() ? "" : ", ") + metric.key;
+      }
       throw InputError("unknown metric \"" + key + "\" for the LaTeX table (expected " + known +
                        ")");
     }

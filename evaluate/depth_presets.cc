@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "common/text_parse.h"
 #include "common/version.h"
+#include "evaluate/preset_table.h"
 
 namespace idvo::evaluate {
 namespace {
@@ -62,17 +63,7 @@ const std::vector<DepthPreset>& DepthPresets() {
 }
 
 void ApplyDepthPreset(const std::string& name, DepthEvalOptions* options) {
-  std::string known;
-  for (const DepthPreset& preset : DepthPresets()) {
-    if (preset.name == name) {
-      ResetSettings(options);
-      preset.apply(options);
-      options->preset = name;
-      return;
-    }
-    known += (known.empty() ? "" : ", ") + preset.name;
-  }
-  throw InputError("unknown depth preset \"" + name + "\" (expected one of " + known + ")");
+  ApplyNamedPreset(DepthPresets(), "depth", name, ResetSettings, options);
 }
 
 std::string DepthScalingText(const DepthMetricOptions& m) {

@@ -20,10 +20,12 @@ void PoseEvalOptions::Check() const {
   const bool single = !gt_path.empty() || !pred_path.empty();
   const bool multi = !gt_dir.empty() || !pred_dir.empty() || !sequences.empty();
   if (!inputs.empty()) {
-    if (single || multi)
+    if (single || multi) {
       throw InputError("give either a list of inputs or --gt/--gt-dir, not both");
-    if (!times_dir.empty() || !times_path.empty())
+    }
+    if (!times_dir.empty() || !times_path.empty()) {
       throw InputError("the times of listed inputs are given per input");
+    }
     return CheckSettings();
   }
   if (single && multi) {
@@ -36,8 +38,9 @@ void PoseEvalOptions::Check() const {
     throw InputError("--gt-dir, --pred-dir and --sequences must be given together");
   }
   if (!single && !multi) throw InputError("nothing to evaluate: give --gt and --pred");
-  if (!times_path.empty() && multi)
+  if (!times_path.empty() && multi) {
     throw InputError("--times is for one sequence; use --times-dir");
+  }
   CheckSettings();
 }
 
@@ -48,8 +51,9 @@ void PoseEvalOptions::CheckSettings() const {
       throw InputError("--relative reads lines of relative motion; --format " +
                        FormatName(pred_format) + " does not apply");
     }
-    if (import.interpolate)
+    if (import.interpolate) {
       throw InputError("--interpolate needs timestamped (TUM) predictions, not --relative");
+    }
   }
   if (!import.extrinsic.empty()) ParseExtrinsic(import.extrinsic);  // a bad one fails first
   if (window < 2) throw InputError("--window must be at least 2, found " + std::to_string(window));
@@ -64,12 +68,14 @@ void PoseEvalOptions::CheckSettings() const {
   }
   if (kitti.lengths_m.empty()) throw InputError("--lengths must list at least one length");
   for (double length : kitti.lengths_m) {
-    if (!(length > 0))
+    if (!(length > 0)) {
       throw InputError("--lengths must be positive, found " + FormatNumber(length));
+    }
   }
   if (kitti.step_frames < 1) throw InputError("--step must be at least 1");
-  if (smoothness.yaw_axis < 0 || smoothness.yaw_axis > 2)
+  if (smoothness.yaw_axis < 0 || smoothness.yaw_axis > 2) {
     throw InputError("--yaw-axis must be x, y or z");
+  }
   if (!(smoothness.accel_limit_mps2 > 0) || !(smoothness.jerk_limit_mps3 > 0)) {
     throw InputError("--a-typ and --j-typ must be positive");
   }
@@ -252,8 +258,9 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     report.matching = "snippet file name";
     report.times = {"tum-stamps", "", 0.0};
     report.snippet_ate = SnippetAteSnippetsVsSnippets(gt, pred, options.max_time_diff_s);
-    for (const char* m : {"ape", "rpe", "kitti", "smoothness"})
+    for (const char* m : {"ape", "rpe", "kitti", "smoothness"}) {
       report.not_applicable[m] = snippet_only;
+    }
     return report;
   }
 
@@ -281,8 +288,9 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     report.pred.poses = pred.snippets.size();
     report.matching = "snippet first frame (file name) + line";
     report.snippet_ate = SnippetAteFromSnippets(gt, pred, options.window);
-    for (const char* m : {"ape", "rpe", "kitti", "smoothness"})
+    for (const char* m : {"ape", "rpe", "kitti", "smoothness"}) {
       report.not_applicable[m] = snippet_only;
+    }
     return report;
   }
 
@@ -393,8 +401,9 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
   if (report.ape) {
     TryMetric(&report, "rpe", [&] {
       report.rpe = ComputeRpe(pairs.gt, aligned, options.rpe);
-      if (report.ape_unaligned)
+      if (report.ape_unaligned) {
         report.rpe_unaligned = ComputeRpe(pairs.gt, pairs.pred, options.rpe);
+      }
     });
   } else {
     report.not_applicable["rpe"] = "needs the APE alignment";

@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "common/text_parse.h"
 #include "common/version.h"
+#include "evaluate/preset_table.h"
 
 namespace idvo::evaluate {
 namespace {
@@ -73,17 +74,7 @@ const std::vector<PosePreset>& PosePresets() {
 }
 
 void ApplyPosePreset(const std::string& name, PoseEvalOptions* options) {
-  std::string known;
-  for (const PosePreset& preset : PosePresets()) {
-    if (preset.name == name) {
-      ResetSettings(options);
-      preset.apply(options);
-      options->preset = name;
-      return;
-    }
-    known += (known.empty() ? "" : ", ") + preset.name;
-  }
-  throw InputError("unknown pose preset \"" + name + "\" (expected one of " + known + ")");
+  ApplyNamedPreset(PosePresets(), "pose", name, ResetSettings, options);
 }
 
 std::string PoseSettingsLine(const PoseEvalOptions& o) {
@@ -113,8 +104,9 @@ std::string PoseSettingsLine(const PoseEvalOptions& o) {
   if (im.relative) {
     const RelativeFormat& f = im.relative_format;
     line += " relative=" + RotationFormName(f.rotation);
-    if (f.rotation == RotationForm::kEuler)
+    if (f.rotation == RotationForm::kEuler) {
       line += ":" + f.euler_order + (f.degrees ? ":deg" : ":rad");
+    }
     if (f.rotation == RotationForm::kQuaternion) line += f.quaternion_wxyz ? ":wxyz" : ":xyzw";
     line += f.direction == RelativeDirection::kCurrentFromNext ? " relative_direction=i_from_next"
                                                                : " relative_direction=next_from_i";

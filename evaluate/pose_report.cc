@@ -67,8 +67,9 @@ json InputJson(const InputInfo& in) {
 json ApeJson(const ApeResult& ape) {
   const Similarity& t = ape.transform;
   json rotation = json::array();
-  for (int r = 0; r < 3; ++r)
+  for (int r = 0; r < 3; ++r) {
     rotation.push_back({t.rotation(r, 0), t.rotation(r, 1), t.rotation(r, 2)});
+  }
   return {{"protocol", ApeProtocol(ape)},
           {"alignment", AlignmentName(ape.alignment)},
           {"scale", t.scale},
@@ -106,8 +107,9 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
   if (s.rpe) out["rpe"] = RpeJson(*s.rpe);
   if (s.rpe_unaligned) out["rpe_unaligned"] = RpeJson(*s.rpe_unaligned);
   if (s.kitti) out["kitti"] = KittiJson(*s.kitti, options.kitti);
-  if (s.kitti_unaligned)
+  if (s.kitti_unaligned) {
     out["kitti_unaligned"] = KittiJson(*s.kitti_unaligned, Unaligned(options.kitti));
+  }
   if (s.smoothness) {
     const SmoothnessResult& m = *s.smoothness;
     out["smoothness"] = {{"protocol", SmoothnessProtocol(m.options)},
@@ -193,8 +195,9 @@ std::string NotApplicableLines(const PoseReport& report, const std::string& metr
   std::string out;
   for (const auto& s : report.sequences) {
     const auto it = s.not_applicable.find(metric);
-    if (it != s.not_applicable.end())
+    if (it != s.not_applicable.end()) {
       out += "- " + s.name + ": not computed (" + it->second + ")\n";
+    }
   }
   return out;
 }
@@ -203,8 +206,9 @@ std::string NotApplicableLines(const PoseReport& report, const std::string& metr
 
 std::string SafeName(const std::string& name) {
   std::string out;
-  for (char c : name)
+  for (char c : name) {
     out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  }
   return out.empty() ? "sequence" : out;
 }
 
