@@ -74,6 +74,12 @@ done
 "$idvo" -q evaluate depth --data raw --pred constant_depth.npy --json constant_depth.json \
   --csv constant_depth_images.csv --force > /dev/null
 
+step "evaluate batch: the three methods in one table (pose_table.md/.tex/.csv), leakage-checked"
+"$idvo" -q evaluate batch --gt 'odo/poses/{seq}.txt' --sequences 00,01 --preset sfmlearner-ate5 \
+  --method "trained=$run/pred/{seq}.txt" --method 'untrained=untrained/pred/{seq}.txt' \
+  --method 'mean-odometry=mean/pred/{seq}.txt' --train-store train.h5 \
+  --markdown pose_table.md --latex pose_table.tex --csv pose_table.csv --force > /dev/null
+
 step "report: report.html (trajectories, speed curves, error plots, depth images, loss curves)"
 "$idvo" -q report --title "idvo demo on generated drives" \
   --pose "trained=$run/pose_full.json" --pose untrained=untrained/pose_full.json \
@@ -111,3 +117,4 @@ for name, path in ((f"trained ({run})", f"{run}/depth.json"), ("constant depth",
 EOF
 echo
 echo "report: $(pwd)/report.html (open it in a browser; it needs no network)"
+echo "pose table of the three methods: $(pwd)/pose_table.md (.tex for LaTeX, .csv)"
