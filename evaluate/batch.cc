@@ -65,6 +65,66 @@ void RefuseUnknownKeys(const json& object, const std::set<std::string>& known,
 
 double Nan() { return std::nan(""); }
 
+bool BoolAt(const json& value, const std::string& source, const std::string& where) {
+  if (!value.is_boolean())
+    throw InputError(source, 0, where + ": expected true or false, found " + value.dump());
+  return value.get<bool>();
+}
+
+// A method's import keys (see batch.h), or nothing when it has none.
+std::optional<PredictionImport> ImportOf(const json& item, const std::string& source,
+                                         const std::string& where) {
+  static const char* kKeys[] = {"relative",         "euler_order",        "degrees",
+                                "quaternion_order", "relative_direction", "time_unit",
+                                "interpolate",      "extrinsic",          "extrinsic_side"};
+  bool any = false;
+  for (const char* key : kKeys) any = any || item.contains(key);
+  if (!any) return std::nullopt;
+  PredictionImport im;
+  const auto text = [&](const char* key) { return StringAt(item[key], source, where + "." + key); };
+  try {
+    if (item.contains("relative")) {
+      im.relative = true;
+      im.relative_format.rotation = ParseRotationFormName(text("relative"));
+    }
+    if (item.contains("euler_order")) im.relative_format.euler_order = text("euler_order");
+    if (item.contains("degrees"))
+      im.relative_format.degrees = BoolAt(item["degrees"], source, where + ".degrees");
+    if (item.contains("quaternion_order")) {
+      const std::string order = text("quaternion_order");
+      if (order != "xyzw" && order != "wxyz")
+        throw InputError("expected xyzw or wxyz, found \"" + order + "\"");
+      im.relative_format.quaternion_wxyz = order == "wxyz";
+    }
+    if (item.contains("relative_direction")) {
+      const std::string d = text("relative_direction");
+      if (d != "i-from-next" && d != "next-from-i")
+        throw InputError("expected i-from-next or next-from-i, found \"" + d + "\"");
+      im.relative_format.direction = d == "next-from-i" ? RelativeDirection::kNextFromCurrent
+                                                        : RelativeDirection::kCurrentFromNext;
+    }
+    if (item.contains("time_unit")) im.time_unit = ParseTimeUnitName(text("time_unit"));
+    if (item.contains("interpolate"))
+      im.interpolate = BoolAt(item["interpolate"], source, where + ".interpolate");
+    if (item.contains("extrinsic")) {
+      im.extrinsic = text("extrinsic");
+      // FILE:KEY: the file is relative to the manifest, like the patterns.
+      const size_t colon = im.extrinsic.rfind(':');
+      if (colon != std::string::npos && colon > 0 &&
+          im.extrinsic.find_first_not_of("0123456789+-.eE, \t") != std::string::npos) {
+        im.extrinsic = Resolve(im.extrinsic.substr(0, colon), source) + im.extrinsic.substr(colon);
+      }
+    }
+    if (item.contains("extrinsic_side"))
+      im.extrinsic_side = ParseExtrinsicSideName(text("extrinsic_side"));
+    if (im.relative) im.relative_format.Check();
+  } catch (const InputError& e) {
+    if (std::string(e.what()).rfind(source, 0) == 0) throw;
+    throw InputError(source, 0, where + ": " + e.what());
+  }
+  return im;
+}
+
 }  // namespace
 
 void Manifest::Check() const {
@@ -138,7 +198,11 @@ Manifest ManifestFromJson(const json& doc, const std::string& source) {
     if (!item.is_object()) {
       throw InputError(source, 0, where + ": expected {\"name\": ..., \"pattern\": ...}");
     }
-    RefuseUnknownKeys(item, {"name", "pattern", "format"}, source, where + ": ");
+    RefuseUnknownKeys(
+        item,
+        {"name", "pattern", "format", "relative", "euler_order", "degrees", "quaternion_order",
+         "relative_direction", "time_unit", "interpolate", "extrinsic", "extrinsic_side"},
+        source, where + ": ");
     ManifestMethod method;
     if (!item.contains("name") || !item.contains("pattern")) {
       throw InputError(source, 0, where + ": needs a name and a pattern");
@@ -152,6 +216,7 @@ Manifest ManifestFromJson(const json& doc, const std::string& source) {
         throw InputError(source, 0, where + ".format: " + e.what());
       }
     }
+    method.import = ImportOf(item, source, where);
     m.methods.push_back(method);
   }
   m.Check();
@@ -284,6 +349,7 @@ BatchResult RunBatch(const Manifest& manifest, const PoseEvalOptions& settings) 
       job.times_dir.clear();
       job.inputs.clear();
       job.pred_format = method.format;
+      if (method.import) job.import = *method.import;
       for (const std::string& seq : manifest.sequences) {
         PoseEvalOptions::SequencePaths paths;
         paths.name = seq;
@@ -425,6 +491,15 @@ std::string BatchMarkdown(const BatchResult& r) {
     if (s.rpe) md += "- RPE: " + RpeProtocol(*s.rpe) + "\n";
   }
   md += "- KITTI: " + KittiProtocol(r.options.kitti) + "\n";
+  for (const auto& method : m.methods) {
+    if (!method.import) continue;
+    PoseEvalOptions read = r.options;
+    read.import = *method.import;
+    const std::string line = PoseSettingsLine(read);
+    const size_t at = line.find(" time_unit=");
+    md += "- " + method.name + " read with its own import settings:" +
+          (at == std::string::npos ? std::string(" (none)") : line.substr(at)) + "\n";
+  }
   md += "- Best mean per column in bold.\n";
   std::vector<std::string> sequences = m.sequences;
   sequences.emplace_back(kPooled);
@@ -485,10 +560,15 @@ std::string BatchJson(const BatchResult& r) {
   auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   json methods = json::array();
   for (const auto& m : r.manifest.methods) {
-    methods.push_back({{"name", m.name},
-                       {"pattern", m.pattern},
-                       {"format", FormatName(m.format)},
-                       {"runs", MethodRuns(r.manifest, m)}});
+    json method = {{"name", m.name},
+                   {"pattern", m.pattern},
+                   {"format", FormatName(m.format)},
+                   {"runs", MethodRuns(r.manifest, m)}};
+    // How its files were read: its own keys, or the run's import settings.
+    PoseEvalOptions read = r.options;
+    if (m.import) read.import = *m.import;
+    method["import"] = json::parse(PoseSettingsJsonText(read))["import"];
+    methods.push_back(method);
   }
   json cells = json::array();
   for (const BatchCell& c : r.cells) {

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,12 +22,20 @@ namespace idvo::evaluate {
 //    "preset": "kitti-devkit",                    // optional
 //    "methods": [{"name": "ours", "pattern": "out/{run}/{seq}.txt", "format": "kitti"}]}
 //
+// A method may say how its files are read, as the import flags of `evaluate pose` do:
+// "relative" (matrix | euler | axis-angle | quaternion), "euler_order", "degrees",
+// "quaternion_order" (xyzw | wxyz), "relative_direction" (i-from-next | next-from-i),
+// "time_unit" (auto | s | ms | us | ns), "interpolate", "extrinsic" (12 numbers or
+// FILE:KEY, FILE relative to the manifest) and "extrinsic_side"; a method with none of these
+// keys is read with the command line's import flags.
+//
 // Relative paths are relative to the manifest's folder. TOML with the same keys is read by
 // the CLI and converted to this JSON form.
 struct ManifestMethod {
   std::string name;
   std::string pattern;
   TrajectoryFormat format = TrajectoryFormat::kAuto;
+  std::optional<PredictionImport> import;  // its own import keys; none: the run's settings
 };
 
 struct Manifest {

@@ -566,6 +566,71 @@ TEST_F(BatchOnRealFiles, LatexTableCompilesWhenTexIsInstalled) {
   EXPECT_TRUE(fs::exists(dir_.File("doc.pdf")));
 }
 
+TEST_F(BatchOnRealFiles, AMethodMayBringItsOwnImportSettings) {
+  // The noisy ground truth of each run once more, as relative motions with quaternions.
+  for (const std::string seq : {"09", "10"}) {
+    for (int run = 1; run <= 3; ++run) {
+      const std::string name = std::to_string(run) + "/" + seq + ".txt";
+      // Its absolute twin: orthonormal rotations, and chained from the identity as the
+      // relative file will be (the noise moved the first pose off the origin).
+      Trajectory t = ReadTrajectory(dir_.File("noisy_gt/" + name));
+      for (Pose& p : t.world_from_cam)
+        p.topLeftCorner<3, 3>() = NearestRotation(p.topLeftCorner<3, 3>());
+      const Pose first_inv = InverseRigid(t.world_from_cam.front());
+      for (Pose& p : t.world_from_cam) p = first_inv * p;
+      std::string rel;
+      for (size_t i = 0; i + 1 < t.size(); ++i) {
+        const Pose m = InverseRigid(t.world_from_cam[i]) * t.world_from_cam[i + 1];
+        const Eigen::Quaterniond q(NearestRotation(m.topLeftCorner<3, 3>()));
+        rel += Num(m(0, 3)) + "," + Num(m(1, 3)) + "," + Num(m(2, 3)) + "," + Num(q.w()) + "," +
+               Num(q.x()) + "," + Num(q.y()) + "," + Num(q.z()) + "\n";
+      }
+      dir_.Write("absolute/" + name, FormatKitti(t));
+      dir_.Write("relative/" + name, rel);
+    }
+  }
+  nlohmann::json m = manifest_;
+  m["methods"] = {{{"name", "absolute"}, {"pattern", "absolute/{run}/{seq}.txt"}},
+                  {{"name", "relative"},
+                   {"pattern", "relative/{run}/{seq}.txt"},
+                   {"relative", "quaternion"},
+                   {"quaternion_order", "wxyz"}}};
+  PoseEvalOptions settings;
+  ApplyPosePreset("kitti-devkit", &settings);
+  const BatchResult r = RunBatch(ReadManifestJson(dir_.Write("m.json", m.dump())), settings);
+  ASSERT_TRUE(r.manifest.methods[1].import.has_value());
+  EXPECT_FALSE(r.manifest.methods[0].import.has_value());
+  size_t compared = 0;
+  for (const BatchCell& c : r.cells) {
+    if (c.method != "absolute") continue;
+    const BatchCell* twin = r.Find("relative", c.sequence, c.metric);
+    ASSERT_NE(twin, nullptr) << c.sequence << " " << c.metric;
+    for (size_t k = 0; k < c.values.size(); ++k) {
+      EXPECT_NEAR(twin->values[k], c.values[k], 1e-7 * std::max(1.0, std::abs(c.values[k])))
+          << c.sequence << " " << c.metric;
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 12u);
+  EXPECT_NE(BatchMarkdown(r).find("relative read with its own import settings:"),
+            std::string::npos);
+  const nlohmann::json doc = nlohmann::json::parse(BatchJson(r));
+  EXPECT_TRUE(doc["manifest"]["methods"][0]["import"]["relative"].is_null());
+  EXPECT_FALSE(doc["manifest"]["methods"][1]["import"]["relative"].is_null());
+  // An extrinsic file is found beside the manifest, like the patterns; 12 numbers stay as given.
+  nlohmann::json x = m;
+  x["methods"][0]["extrinsic"] = "calib/00.txt:Tr";
+  x["methods"][1]["extrinsic"] = "1,0,0,0,0,1,0,0,0,0,1,0";
+  const Manifest read = ReadManifestJson(dir_.Write("x.json", x.dump()));
+  EXPECT_EQ(read.methods[0].import->extrinsic, dir_.File("calib/00.txt") + ":Tr");
+  EXPECT_EQ(read.methods[1].import->extrinsic, "1,0,0,0,0,1,0,0,0,0,1,0");
+  // A bad import key names the method.
+  m["methods"][1]["quaternion_order"] = "zyxw";
+  const std::string bad = dir_.Write("bad.json", m.dump());
+  testing::ExpectInputError([&] { ReadManifestJson(bad); }, bad,
+                            "methods[1]: expected xyzw or wxyz");
+}
+
 TEST(BatchManifest, BadManifestsAreRefusedWithTheEntry) {
   TempDir dir;
   auto refuse = [&](const std::string& text, const std::string& part) {
