@@ -66,8 +66,9 @@ void RefuseUnknownKeys(const json& object, const std::set<std::string>& known,
 double Nan() { return std::nan(""); }
 
 bool BoolAt(const json& value, const std::string& source, const std::string& where) {
-  if (!value.is_boolean())
+  if (!value.is_boolean()) {
     throw InputError(source, 0, where + ": expected true or false, found " + value.dump());
+  }
   return value.get<bool>();
 }
 
@@ -88,24 +89,28 @@ std::optional<PredictionImport> ImportOf(const json& item, const std::string& so
       im.relative_format.rotation = ParseRotationFormName(text("relative"));
     }
     if (item.contains("euler_order")) im.relative_format.euler_order = text("euler_order");
-    if (item.contains("degrees"))
+    if (item.contains("degrees")) {
       im.relative_format.degrees = BoolAt(item["degrees"], source, where + ".degrees");
+    }
     if (item.contains("quaternion_order")) {
       const std::string order = text("quaternion_order");
-      if (order != "xyzw" && order != "wxyz")
+      if (order != "xyzw" && order != "wxyz") {
         throw InputError("expected xyzw or wxyz, found \"" + order + "\"");
+      }
       im.relative_format.quaternion_wxyz = order == "wxyz";
     }
     if (item.contains("relative_direction")) {
       const std::string d = text("relative_direction");
-      if (d != "i-from-next" && d != "next-from-i")
+      if (d != "i-from-next" && d != "next-from-i") {
         throw InputError("expected i-from-next or next-from-i, found \"" + d + "\"");
+      }
       im.relative_format.direction = d == "next-from-i" ? RelativeDirection::kNextFromCurrent
                                                         : RelativeDirection::kCurrentFromNext;
     }
     if (item.contains("time_unit")) im.time_unit = ParseTimeUnitName(text("time_unit"));
-    if (item.contains("interpolate"))
+    if (item.contains("interpolate")) {
       im.interpolate = BoolAt(item["interpolate"], source, where + ".interpolate");
+    }
     if (item.contains("extrinsic")) {
       im.extrinsic = text("extrinsic");
       // FILE:KEY: the file is relative to the manifest, like the patterns.
@@ -115,8 +120,9 @@ std::optional<PredictionImport> ImportOf(const json& item, const std::string& so
         im.extrinsic = Resolve(im.extrinsic.substr(0, colon), source) + im.extrinsic.substr(colon);
       }
     }
-    if (item.contains("extrinsic_side"))
+    if (item.contains("extrinsic_side")) {
       im.extrinsic_side = ParseExtrinsicSideName(text("extrinsic_side"));
+    }
     if (im.relative) im.relative_format.Check();
   } catch (const InputError& e) {
     if (std::string(e.what()).rfind(source, 0) == 0) throw;
