@@ -42,7 +42,7 @@ evaluate::Manifest BuildManifest(const BatchFlags& b, evaluate::TrajectoryFormat
           "--method: expected NAME=PATTERN (with {seq}, and {run} for runs), found \"" + spec +
           "\"");
     }
-    m.methods.push_back({spec.substr(0, eq), spec.substr(eq + 1), format});
+    m.methods.push_back({spec.substr(0, eq), spec.substr(eq + 1), format, std::nullopt});
   }
   m.Check();
   return m;

@@ -169,18 +169,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
     select([flags, overlay, leakage](std::ostream& out) {
       evaluate::DepthEvalOptions options = flags->Effective(*overlay);
       options.Check();  // a wrong combination fails before --force is asked for
-      if (!leakage->train_store.empty()) {
-        std::string list = options.files;
-        if (list.empty() && !options.data_root.empty()) {
-          list = (fs::path(options.data_root) / "test_files_eigen.txt").string();
-        }
-        if (list.empty()) {
-          throw InputError("--train-store: give --files, the evaluated list, to check against");
-        }
-        options.leakage = CheckDepthLeakage(*leakage, list);
-      } else {
-        CheckDepthLeakage(*leakage, "");  // refuses --splits/--allow-overlap alone
-      }
+      options.leakage = CheckDepthLeakage(*leakage, options);
       for (const std::string* path : std::initializer_list<const std::string*>{
                &flags->json, &flags->csv, &options.export_gt, &flags->report}) {
         if (!path->empty()) CheckFileOutputPath(*path, flags->force);

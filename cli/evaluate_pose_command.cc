@@ -335,12 +335,7 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
     select([flags, overlay, leakage](std::ostream& out) {
       evaluate::PoseEvalOptions options = flags->Effective(*overlay);
       options.Check();
-      std::vector<std::string> sequences = options.sequences;
-      if (sequences.empty()) {
-        sequences.push_back(options.name.empty() ? fs::path(options.gt_path).stem().string()
-                                                 : options.name);
-      }
-      options.leakage = CheckOdometryLeakage(*leakage, sequences);
+      options.leakage = CheckOdometryLeakage(*leakage, evaluate::SequenceNames(options));
       return RunEvaluatePose(options, flags->outputs, out);
     });
   });

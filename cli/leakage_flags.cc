@@ -33,6 +33,16 @@ std::string Decide(const LeakageFlags& flags, const std::vector<dataset::Overlap
   return "flagged: " + line;
 }
 
+// False when no store is given (nothing to check); --splits or --allow-overlap alone are
+// refused.
+bool CheckCombination(const LeakageFlags& flags) {
+  if (!flags.train_store.empty()) return true;
+  if (!flags.splits.empty() || flags.allow_overlap) {
+    throw InputError("--splits and --allow-overlap need --train-store STORE");
+  }
+  return false;
+}
+
 }  // namespace
 
 void AddLeakageFlags(CLI::App* cmd, LeakageFlags* flags) {
@@ -52,27 +62,22 @@ void AddLeakageFlags(CLI::App* cmd, LeakageFlags* flags) {
 
 std::string CheckOdometryLeakage(const LeakageFlags& flags,
                                  const std::vector<std::string>& sequences) {
-  if (flags.train_store.empty()) {
-    if (!flags.splits.empty() || flags.allow_overlap) {
-      throw InputError("--splits and --allow-overlap need --train-store STORE");
-    }
-    return "";
-  }
+  if (!CheckCombination(flags)) return "";
   const dataset::OdometryToRaw map = ReadMap(flags);
   return Decide(flags, dataset::OdometryOverlaps(dataset::ReadStoreFrames(flags.train_store), map,
                                                  sequences));
 }
 
-std::string CheckDepthLeakage(const LeakageFlags& flags, const std::string& files_list) {
-  if (flags.train_store.empty()) {
-    if (!flags.splits.empty() || flags.allow_overlap) {
-      throw InputError("--splits and --allow-overlap need --train-store STORE");
-    }
-    return "";
+std::string CheckDepthLeakage(const LeakageFlags& flags,
+                              const evaluate::DepthEvalOptions& options) {
+  if (!CheckCombination(flags)) return "";
+  if (options.files.empty() && options.data_root.empty()) {
+    throw InputError("--train-store: give --files, the evaluated list, to check against");
   }
   const dataset::OdometryToRaw map = ReadMap(flags);
-  return Decide(flags, dataset::DepthOverlaps(dataset::ReadStoreFrames(flags.train_store),
-                                              dataset::ReadDriveList(files_list), map));
+  return Decide(
+      flags, dataset::DepthOverlaps(dataset::ReadStoreFrames(flags.train_store),
+                                    dataset::ReadDriveList(evaluate::DepthFileList(options)), map));
 }
 
 }  // namespace idvo::cli

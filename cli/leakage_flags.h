@@ -4,6 +4,8 @@
 // store a model was trained on; an evaluation on frames it holds is refused, or flagged with
 // `--allow-overlap` (dataset/leakage.h).
 
+#include "evaluate/depth_evaluation.h"
+
 #include <string>
 #include <vector>
 
@@ -25,7 +27,7 @@ void AddLeakageFlags(CLI::App* cmd, LeakageFlags* flags);
 // naming every overlap, or with --allow-overlap logs it and returns the line to record.
 std::string CheckOdometryLeakage(const LeakageFlags& flags,
                                  const std::vector<std::string>& sequences);
-// The drives of the evaluated list (test_files_eigen.txt style) against the store.
-std::string CheckDepthLeakage(const LeakageFlags& flags, const std::string& files_list);
+// The drives of the evaluated image list (evaluate::DepthFileList) against the store.
+std::string CheckDepthLeakage(const LeakageFlags& flags, const evaluate::DepthEvalOptions& options);
 
 }  // namespace idvo::cli

@@ -20,12 +20,11 @@ class SettingOverlay {
   using Copy = std::function<void(Options& to, const Options& from)>;
 
   // `field` maps an Options to the member the flag sets, e.g.
-  // `[](auto& o) -> auto& { return o.window; }`.
+  // `[](auto& o) -> auto& { return o.window; }` (generic, so it reads a const one too).
   template <typename Field>
   CLI::Option* Add(CLI::Option* option, Field field) {
-    entries_.emplace_back(option, [field](Options& to, const Options& from) {
-      field(to) = field(const_cast<Options&>(from));  // NOLINT: read through the same accessor
-    });
+    entries_.emplace_back(option,
+                          [field](Options& to, const Options& from) { field(to) = field(from); });
     return option;
   }
 

@@ -4,6 +4,7 @@
 #include "common/file_io.h"
 #include "common/text_parse.h"
 #include "dataset/store.h"
+#include "ingest/kitti_raw.h"
 
 #include <algorithm>
 #include <cctype>
@@ -16,19 +17,6 @@ bool AllDigits(std::string_view text) {
   return !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
     return std::isdigit(static_cast<unsigned char>(c)) != 0;
   });
-}
-
-// "2011_09_26_drive_0117", optionally with "_sync" or "_extract".
-bool IsDriveName(std::string_view text) {
-  constexpr std::string_view kDrive = "_drive_";
-  constexpr size_t kBase = 10 + kDrive.size() + 4;
-  if (text.size() < kBase || text[4] != '_' || text[7] != '_' || !AllDigits(text.substr(0, 4)) ||
-      !AllDigits(text.substr(5, 2)) || !AllDigits(text.substr(8, 2)) ||
-      text.substr(10, kDrive.size()) != kDrive || !AllDigits(text.substr(10 + kDrive.size(), 4))) {
-    return false;
-  }
-  const std::string_view suffix = text.substr(kBase);
-  return suffix.empty() || suffix == "_sync" || suffix == "_extract";
 }
 
 // Odometry sequences as two digits: "9" -> "09" (other names unchanged).
@@ -79,8 +67,9 @@ OdometryToRaw ReadOdometryToRaw(const std::string& path) {
     SplitFields(line.text, &fields);
     RawRange range;
     const bool ok = fields.size() == 4 && AllDigits(fields[0]) && fields[0].size() <= 2 &&
-                    IsDriveName(fields[1]) && AllDigits(fields[2]) && AllDigits(fields[3]) &&
-                    TryParseInt64(fields[2], &range.first) && TryParseInt64(fields[3], &range.last);
+                    ingest::IsDriveName(fields[1]) && AllDigits(fields[2]) &&
+                    AllDigits(fields[3]) && TryParseInt64(fields[2], &range.first) &&
+                    TryParseInt64(fields[3], &range.last);
     if (!ok) {
       throw InputError(path, line.number,
                        "expected `NN YYYY_MM_DD_drive_NNNN first last` (sequence, raw drive, "
@@ -119,7 +108,7 @@ std::set<std::string> ReadDriveList(const std::string& path) {
     while (!rest.empty()) {
       const size_t slash = rest.find('/');
       const std::string_view part = rest.substr(0, slash);
-      if (IsDriveName(part)) drive = part;
+      if (ingest::IsDriveName(part)) drive = part;
       rest = slash == std::string_view::npos ? std::string_view() : rest.substr(slash + 1);
     }
     if (drive.empty()) {

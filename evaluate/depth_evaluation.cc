@@ -358,6 +358,18 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
   return maps;
 }
 
+std::string DepthFileList(const DepthEvalOptions& options) {
+  if (!options.files.empty()) return options.files;
+  const std::string files = (fs::path(options.data_root) / "test_files_eigen.txt").string();
+  std::error_code ec;
+  if (!fs::is_regular_file(files, ec)) {
+    throw InputError(files, 0,
+                     "is missing: give --files (the Eigen list, e.g. "
+                     "shared/data/kitti/splits/test_files_eigen.txt)");
+  }
+  return files;
+}
+
 DepthReport EvaluateDepth(const DepthEvalOptions& options) {
   options.Check();
   DepthReport report;
@@ -374,17 +386,8 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options) {
     }
     gt = ReadDepthGroundTruth(options.gt_cache, names);
   } else {
-    std::string files = options.files;
-    if (files.empty()) {
-      files = (fs::path(options.data_root) / "test_files_eigen.txt").string();
-      std::error_code ec;
-      if (!fs::is_regular_file(files, ec)) {
-        throw InputError(files, 0,
-                         "is missing: give --files (the Eigen list, e.g. "
-                         "shared/data/kitti/splits/test_files_eigen.txt)");
-      }
-      report.options.files = files;
-    }
+    const std::string files = DepthFileList(options);
+    report.options.files = files;
     gt = BuildDepthGroundTruth(options.data_root, files, options.projection, options.skip_missing);
     if (!options.export_gt.empty()) WriteDepthGroundTruth(gt, options.export_gt);
   }

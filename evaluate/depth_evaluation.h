@@ -73,6 +73,10 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
                                           const std::vector<std::string>& names, bool disparity,
                                           bool keep_disparity);
 
+// The image list evaluated from the scans: `files`, or <data_root>/test_files_eigen.txt.
+// Throws InputError when that default is missing.
+std::string DepthFileList(const DepthEvalOptions& options);
+
 DepthReport EvaluateDepth(const DepthEvalOptions& options);
 
 // A prediction resized to the ground truth's size as the protocol does (bilinear on depth;

@@ -462,6 +462,12 @@ std::string Fingerprint(std::string_view bytes) {
   return hex;
 }
 
+std::vector<std::string> SequenceNames(const PoseEvalOptions& options) {
+  std::vector<std::string> names;
+  for (const SequenceInput& input : ResolveInputs(options)) names.push_back(input.name);
+  return names;
+}
+
 PoseReport EvaluatePose(const PoseEvalOptions& options) {
   options.Check();
   PoseReport report;

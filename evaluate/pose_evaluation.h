@@ -128,6 +128,11 @@ struct PoseReport {
   std::optional<KittiResult> pooled_kitti_unaligned;  // with `kitti.aligned`
 };
 
+// The names of the sequences `options` evaluates, as the report names them (the ground
+// truth's file stem for one pair without --name). Throws InputError as EvaluatePose would
+// for inputs it cannot resolve.
+std::vector<std::string> SequenceNames(const PoseEvalOptions& options);
+
 // Reads the inputs, pairs them and computes every metric family. Throws InputError for any
 // problem with the inputs (before anything is written).
 PoseReport EvaluatePose(const PoseEvalOptions& options);

@@ -108,17 +108,6 @@ bool IsDate(std::string_view text) {
          AllDigits(text.substr(8, 2));
 }
 
-// "2011_09_26_drive_0117", optionally with KITTI's "_sync" or "_extract" suffix.
-bool IsDriveName(std::string_view text) {
-  constexpr std::string_view kDrive = "_drive_";
-  if (text.size() < 10 + kDrive.size() + 4 || !IsDate(text.substr(0, 10)) ||
-      text.substr(10, kDrive.size()) != kDrive || !AllDigits(text.substr(10 + kDrive.size(), 4))) {
-    return false;
-  }
-  const std::string_view suffix = text.substr(10 + kDrive.size() + 4);
-  return suffix.empty() || suffix == "_sync" || suffix == "_extract";
-}
-
 bool ParseFrameNumber(std::string_view text, int64_t* frame) {
   return AllDigits(text) && text.size() <= 18 && TryParseInt64(text, frame);
 }
@@ -149,6 +138,16 @@ void ForEachDataLine(const std::string& path, Fn&& fn) {
 }
 
 }  // namespace
+
+bool IsDriveName(std::string_view text) {
+  constexpr std::string_view kDrive = "_drive_";
+  if (text.size() < 10 + kDrive.size() + 4 || !IsDate(text.substr(0, 10)) ||
+      text.substr(10, kDrive.size()) != kDrive || !AllDigits(text.substr(10 + kDrive.size(), 4))) {
+    return false;
+  }
+  const std::string_view suffix = text.substr(10 + kDrive.size() + 4);
+  return suffix.empty() || suffix == "_sync" || suffix == "_extract";
+}
 
 // ---- Timestamps
 

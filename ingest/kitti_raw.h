@@ -67,6 +67,9 @@ std::string FormatVelodyneScan(const std::vector<VelodynePoint>& points);
 
 // ---- Splits (SfMLearner / Eigen): shared/data/kitti/splits
 
+// "2011_09_26_drive_0117", optionally with KITTI's "_sync" or "_extract" suffix.
+bool IsDriveName(std::string_view text);
+
 // test_scenes_eigen.txt: drive names such as "2011_09_26_drive_0117".
 std::vector<std::string> ReadSceneList(const std::string& path);
 // test_files_eigen.txt: "2011_09_26/2011_09_26_drive_0002_sync/image_02/data/0000000069.png".
