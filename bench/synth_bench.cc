@@ -4,6 +4,7 @@
 #include "synth/motion.h"
 #include "synth/render.h"
 #include "synth/rig.h"
+#include "synth/screen_bins.h"
 #include "synth/world.h"
 
 #include <benchmark/benchmark.h>
@@ -41,6 +42,48 @@ void BM_RenderOneCamera(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(RenderView(s.world, s.cars, camera));
 }
 BENCHMARK(BM_RenderOneCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Ray casting alone (no shading): the share of RenderView spent finding the hits, through
+// the screen bins RenderView uses (building them included) and through the world's grid.
+void BM_CastOneCameraBinned(benchmark::State& state) {
+  const Scene& s = TheScene();
+  const Camera camera = s.CameraFor(2);
+  for (auto _ : state) {
+    const ScreenBins bins(s.world, s.cars, camera);
+    double sum = 0.0;
+    for (int v = 0; v < camera.height; ++v) {
+      for (int u = 0; u < camera.width; ++u) {
+        Hit hit;
+        if (bins.Intersect(bins.PixelRay(u, v), u / ScreenBins::kTile, v / ScreenBins::kTile,
+                           1e-4, 1e9, &hit)) {
+          sum += hit.t;
+        }
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+}
+BENCHMARK(BM_CastOneCameraBinned)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_CastOneCameraGrid(benchmark::State& state) {
+  const Scene& s = TheScene();
+  const Camera camera = s.CameraFor(2);
+  const Eigen::Matrix3d k_inv = camera.k.inverse();
+  const Eigen::Matrix3d rotation = camera.world_from_cam.topLeftCorner<3, 3>();
+  const Eigen::Vector3d origin = camera.world_from_cam.topRightCorner<3, 1>();
+  for (auto _ : state) {
+    double sum = 0.0;
+    for (int v = 0; v < camera.height; ++v) {
+      for (int u = 0; u < camera.width; ++u) {
+        Ray ray{origin, rotation * (k_inv * Eigen::Vector3d(u, v, 1.0))};
+        Hit hit;
+        if (s.world.Intersect(ray, 1e-4, 1e9, s.cars, &hit)) sum += hit.t;
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+}
+BENCHMARK(BM_CastOneCameraGrid)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_VelodyneScan(benchmark::State& state) {
   const Scene& s = TheScene();

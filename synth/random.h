@@ -60,22 +60,24 @@ inline float ValueNoise(double x, double y, uint32_t seed) {
 // resolution, as the learning notes ask).
 inline double BandLimitedNoise(double x, double y, double coarsest_m, int octaves,
                                double footprint_m, uint32_t seed) {
-  double sum = 0.0;
-  double amplitude = 1.0;
-  double norm = 0.0;
-  double wavelength = coarsest_m;
+  // Frequencies rather than wavelengths: a multiplication per octave instead of divisions.
+  double frequency = 1.0 / coarsest_m;
+  const double nyquist = 2.0 * footprint_m;
+  float sum = 0.0f;
+  float amplitude = 1.0f;
+  float norm = 0.0f;
   for (int o = 0; o < octaves; ++o) {
-    const double ratio = 2.0 * footprint_m / wavelength;  // 1 = Nyquist
+    const double ratio = nyquist * frequency;  // 1 = Nyquist
     if (ratio >= 1.0) break;
-    const double fade = ratio < 0.5 ? 1.0 : 2.0 * (1.0 - ratio);
-    sum +=
-        fade * amplitude *
-        (static_cast<double>(ValueNoise(x / wavelength, y / wavelength, seed + 7919U * o)) - 0.5);
+    const float fade = ratio < 0.5 ? 1.0f : static_cast<float>(2.0 * (1.0 - ratio));
+    sum += fade * amplitude *
+           (ValueNoise(x * frequency, y * frequency, seed + 7919U * static_cast<uint32_t>(o)) -
+            0.5f);
     norm += amplitude;
-    amplitude *= 0.6;
-    wavelength *= 0.5;
+    amplitude *= 0.6f;
+    frequency *= 2.0;
   }
-  return norm > 0.0 ? sum / norm * 1.6 : 0.0;
+  return norm > 0.0f ? static_cast<double>(sum / norm * 1.6f) : 0.0;
 }
 
 // The share of [x - w/2, x + w/2] inside [a, b]: a box-filtered edge, so stripes and

@@ -15,9 +15,7 @@ View RenderView(const World& world, const std::vector<Box>& cars, const Camera& 
   view.bgr.create(camera.height, camera.width, CV_8UC3);
   view.depth.create(camera.height, camera.width, CV_32F);
   view.moving.create(camera.height, camera.width, CV_8U);
-  const Eigen::Matrix3d k_inv = camera.k.inverse();
-  const Eigen::Matrix3d rotation = camera.world_from_cam.topLeftCorner<3, 3>();
-  const Eigen::Vector3d origin = camera.world_from_cam.topRightCorner<3, 1>();
+  const ScreenBins bins(world, cars, camera);
   const double pixel_angle = 1.0 / camera.k(0, 0);
   tbb::parallel_for(
       tbb::blocked_range<int>(0, camera.height), [&](const tbb::blocked_range<int>& rows) {
@@ -25,14 +23,14 @@ View RenderView(const World& world, const std::vector<Box>& cars, const Camera& 
           auto* bgr = view.bgr.ptr<uint8_t>(v);
           auto* depth = view.depth.ptr<float>(v);
           auto* moving = view.moving.ptr<uint8_t>(v);
+          const int tile_v = v / ScreenBins::kTile;
           for (int u = 0; u < camera.width; ++u) {
-            // x_cam = K^-1 (u, v, 1) has z = 1, so the ray parameter is the depth.
-            const Eigen::Vector3d d_cam = k_inv * Eigen::Vector3d(u, v, 1.0);
-            Ray ray{origin, rotation * d_cam};
+            // The ray parameter is the depth (the direction's camera z is 1).
+            const Ray ray = bins.PixelRay(u, v);
             Hit hit;
             Eigen::Vector3d rgb;
-            const double length = d_cam.norm();
-            if (world.Intersect(ray, 1e-4, 1e9, cars, &hit)) {
+            const double length = ray.direction.norm();
+            if (bins.Intersect(ray, u / ScreenBins::kTile, tile_v, 1e-4, 1e9, &hit)) {
               const double cosine = std::abs(hit.normal.dot(ray.direction)) / (length);
               const double footprint = hit.t * length * pixel_angle / std::max(cosine, 0.25);
               rgb = Shade(world, hit, footprint);

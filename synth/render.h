@@ -2,6 +2,7 @@
 
 #include "common/geometry.h"
 #include "ingest/kitti_raw.h"
+#include "synth/screen_bins.h"
 #include "synth/world.h"
 
 #include <opencv2/core.hpp>
@@ -10,15 +11,6 @@
 
 namespace idvo::synth {
 
-// A pinhole camera: pixel (u, v) with integer values at pixel centres (OpenCV's convention),
-// u ~ K * x_cam; world_from_cam as in common/geometry.h.
-struct Camera {
-  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
-  int width = 0;
-  int height = 0;
-  Pose world_from_cam = Pose::Identity();
-};
-
 struct View {
   cv::Mat bgr;     // CV_8UC3 (OpenCV channel order)
   cv::Mat depth;   // CV_32F, metres along the optical axis (z), 0 where nothing (sky)
@@ -26,7 +18,7 @@ struct View {
 };
 
 // Ray casts one image (rows in parallel with TBB; the result does not depend on the number
-// of threads). `cars` are the moving cars at the image's time.
+// of threads), the scene binned into screen tiles first (ScreenBins). `cars` are the moving cars at the image's time.
 View RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera);
 
 // The simulated HDL-64E: 64 beams from +2.0 deg down to -24.33 deg (upper block 1/3 deg,

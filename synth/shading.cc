@@ -10,7 +10,7 @@ namespace {
 
 using Rgb = Eigen::Vector3d;
 
-Rgb Mix(const Rgb& a, const Rgb& b, double t) { return a + (b - a) * std::clamp(t, 0.0, 1.0); }
+inline Rgb Mix(const Rgb& a, const Rgb& b, double t) { return a + (b - a) * std::clamp(t, 0.0, 1.0); }
 
 // A colour picked from a small palette by a hash.
 Rgb Palette(uint32_t seed, const Rgb* colours, int count) {

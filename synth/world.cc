@@ -348,6 +348,27 @@ void World::FinishGrid() {
   cell_items_.clear();
   cell_items_.reserve(cell_start_.back());
   for (auto& cell : staging_) cell_items_.insert(cell_items_.end(), cell.begin(), cell.end());
+  // The highest point of each cell's objects (and of the scene): a ray above it meets none.
+  cell_top_.assign(staging_.size(), -kInf);
+  ceiling_z_ = -kInf;
+  for (size_t c = 0; c < staging_.size(); ++c) {
+    for (const ObjectRef& ref : staging_[c]) {
+      double top = 0.0;
+      switch (ref.kind) {
+        case Kind::kBox:
+          top = boxes_[ref.index].center.z() + boxes_[ref.index].half.z();
+          break;
+        case Kind::kCylinder:
+          top = cylinders_[ref.index].z1;
+          break;
+        case Kind::kSphere:
+          top = spheres_[ref.index].center.z() + spheres_[ref.index].radius;
+          break;
+      }
+      cell_top_[c] = std::max(cell_top_[c], top);
+    }
+    ceiling_z_ = std::max(ceiling_z_, cell_top_[c]);
+  }
   staging_.clear();
   staging_.shrink_to_fit();
 }
@@ -361,6 +382,11 @@ bool World::IntersectObjects(const Ray& ray, double t_min, double t_max, Hit* hi
   int cx = static_cast<int>(std::floor(ox));
   int cy = static_cast<int>(std::floor(oy));
   if (cx < 0 || cy < 0 || cx >= grid_w_ || cy >= grid_h_) return false;  // cameras are inside
+  // Nothing stands above the ceiling: an upward ray ends there (sky rays would otherwise
+  // walk the whole grid).
+  const double oz = ray.origin.z(), dz = ray.direction.z();
+  if (dz > 0.0) t_max = std::min(t_max, (ceiling_z_ - oz) / dz);
+  if (t_max <= t_min) return false;
   const int step_x = dx > 0 ? 1 : -1;
   const int step_y = dy > 0 ? 1 : -1;
   const double t_delta_x = std::abs(dx) > 1e-15 ? 1.0 / std::abs(dx) : kInf;
@@ -376,7 +402,11 @@ bool World::IntersectObjects(const Ray& ray, double t_min, double t_max, Hit* hi
   while (t_cell < best) {
     const size_t cell =
         static_cast<size_t>(cy) * static_cast<size_t>(grid_w_) + static_cast<size_t>(cx);
-    for (uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+    // The ray's lowest point inside the cell: at entry going up, at exit going down.
+    const double t_exit = std::min(std::min(t_next_x, t_next_y), best);
+    const double z_low = oz + dz * (dz > 0.0 ? t_cell : t_exit);
+    const uint32_t first = z_low > cell_top_[cell] ? cell_start_[cell + 1] : cell_start_[cell];
+    for (uint32_t k = first; k < cell_start_[cell + 1]; ++k) {
       const ObjectRef& ref = cell_items_[k];
       const uint32_t key = (static_cast<uint32_t>(ref.kind) << 30) | ref.index;
       bool seen = false;
@@ -430,10 +460,7 @@ bool World::Intersect(const Ray& ray, double t_min, double t_max, const std::vec
     *hit = candidate;
     found = true;
   }
-  const double t_kerb_plane = ray.direction.z() < 0.0
-                                  ? (layout_.kerb_height_m - ray.origin.z()) / ray.direction.z()
-                                  : t_max;
-  if (t_kerb_plane < best && IntersectGround(ray, best, &candidate) && candidate.t > t_min) {
+  if (IntersectTerrain(ray, t_min, best, &candidate)) {
     best = candidate.t;
     *hit = candidate;
     found = true;
@@ -452,6 +479,18 @@ bool World::Intersect(const Ray& ray, double t_min, double t_max, const std::vec
     }
   }
   return found;
+}
+
+bool World::IntersectTerrain(const Ray& ray, double t_min, double t_max, Hit* hit) const {
+  // Nothing of the terrain stands above the kerb: rays that stay above it miss.
+  const double t_kerb_plane = ray.direction.z() < 0.0
+                                  ? (layout_.kerb_height_m - ray.origin.z()) / ray.direction.z()
+                                  : t_max;
+  if (t_kerb_plane >= t_max) return false;
+  Hit candidate;
+  if (!IntersectGround(ray, t_max, &candidate) || candidate.t <= t_min) return false;
+  *hit = candidate;
+  return true;
 }
 
 std::vector<Box> World::CarsAt(double time_s) const {

@@ -115,6 +115,9 @@ class World {
   bool Intersect(const Ray& ray, double t_min, double t_max, const std::vector<Box>& cars,
                  Hit* hit) const;
 
+  // The road, kerbs, pavements and lots alone (no objects), with the conventions of Intersect.
+  bool IntersectTerrain(const Ray& ray, double t_min, double t_max, Hit* hit) const;
+
   // The nearest point of the path to `xy`: arc length and signed lateral offset (m, left
   // positive). False when the path is farther than kPathQueryRadiusM.
   bool PathCoordinates(const Eigen::Vector2d& xy, double* s_m, double* lateral_m) const;
@@ -164,6 +167,8 @@ class World {
   std::vector<std::vector<ObjectRef>> staging_;  // during Build
   std::vector<uint32_t> cell_start_;
   std::vector<ObjectRef> cell_items_;
+  std::vector<double> cell_top_;  // highest object point per cell (-inf when empty)
+  double ceiling_z_ = 0.0;        // highest object point of the scene
 
   // Nearest-path acceleration: coarse path samples (every 2 m) per 4 m cell.
   Eigen::Vector2d path_origin_ = Eigen::Vector2d::Zero();

@@ -193,6 +193,52 @@ TEST(RenderView, SameInputsSameImage) {
   EXPECT_EQ(cv::norm(a.depth, b.depth, cv::NORM_INF), 0.0);
 }
 
+// The screen bins must be conservative: every primary ray finds exactly the hit the world's
+// grid finds (the same object, at the same parameter), at KITTI's resolution, with cars and
+// stops, in both cameras, on straight stretches and in bends, and on images larger than the
+// screen (a wide-angle camera sees the boxes that straddle the image plane).
+TEST(ScreenBins, FindTheHitsOfTheWorldGridForEveryPixel) {
+  const Fixture f(23, /*stops=*/true);
+  int compared = 0, objects_hit = 0, cars_hit = 0;
+  for (const double t : {2.0, 9.0, 17.5, 31.0}) {
+    const std::vector<Box> cars = f.world.CarsAt(t);
+    for (const int cam : {2, 3}) {
+      Camera camera = f.CameraAt(t, 1242, 375, cam);
+      if (t > 30.0) camera.k(0, 0) = camera.k(1, 1) = 150.0;  // about 150 degrees wide
+      const ScreenBins bins(f.world, cars, camera);
+      int mismatches = 0;
+      for (int v = 0; v < camera.height; ++v) {
+        for (int u = 0; u < camera.width; ++u) {
+          const Ray ray = bins.PixelRay(u, v);
+          Hit a, b;
+          const bool found_a = bins.Intersect(ray, u / ScreenBins::kTile, v / ScreenBins::kTile,
+                                              1e-4, 1e9, &a);
+          const bool found_b = f.world.Intersect(ray, 1e-4, 1e9, cars, &b);
+          const bool same = found_a == found_b &&
+                            (!found_a || (a.t == b.t && a.material == b.material &&
+                                          a.seed == b.seed && a.u == b.u && a.v == b.v));
+          if (!same && ++mismatches <= 3) {
+            ADD_FAILURE() << "t=" << t << " cam " << cam << " pixel (" << u << ", " << v
+                          << "): bins " << found_a << " t " << a.t << " material "
+                          << static_cast<int>(a.material) << ", grid " << found_b << " t " << b.t
+                          << " material " << static_cast<int>(b.material);
+          }
+          ++compared;
+          objects_hit += found_b && b.material != Material::kRoad &&
+                         b.material != Material::kPavement && b.material != Material::kLot &&
+                         b.material != Material::kKerb;
+          for (const Box& car : cars) cars_hit += found_b && car.seed == b.seed;
+        }
+      }
+      EXPECT_EQ(mismatches, 0) << "t=" << t << " cam " << cam;
+    }
+  }
+  EXPECT_EQ(compared, 8 * 1242 * 375);
+  // The comparison covered objects and moving cars, not only the terrain.
+  EXPECT_GT(objects_hit, compared / 5);
+  EXPECT_GT(cars_hit, 100);
+}
+
 TEST(ScanVelodyne, SixtyFourBeamsAtTheRealElevationsAndAzimuthStep) {
   const std::vector<double> elevations = VelodyneElevationsDeg();
   ASSERT_EQ(elevations.size(), 64u);

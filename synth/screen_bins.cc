@@ -1,0 +1,200 @@
+#include "synth/screen_bins.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace idvo::synth {
+namespace {
+
+// Points nearer the image plane than this are clipped away: no ray parameter that small is
+// asked for (RenderView casts from 1e-4).
+constexpr double kNearM = 1e-6;
+
+// The 12 edges of a box whose corners are numbered by bits (x, y, z).
+constexpr std::array<std::pair<int, int>, 12> kEdges = {{{0, 1},
+                                                         {2, 3},
+                                                         {4, 5},
+                                                         {6, 7},
+                                                         {0, 2},
+                                                         {1, 3},
+                                                         {4, 6},
+                                                         {5, 7},
+                                                         {0, 4},
+                                                         {1, 5},
+                                                         {2, 6},
+                                                         {3, 7}}};
+
+Eigen::Vector3d BoxExtent(const Box& box) {
+  const double c = std::abs(box.cos_yaw), s = std::abs(box.sin_yaw);
+  return {c * box.half.x() + s * box.half.y(), s * box.half.x() + c * box.half.y(), box.half.z()};
+}
+
+}  // namespace
+
+ScreenBins::ScreenBins(const World& world, const std::vector<Box>& cars, const Camera& camera)
+    : world_(world), cars_(cars), k_(camera.k), width_(camera.width), height_(camera.height) {
+  const Eigen::Matrix3d rotation = camera.world_from_cam.topLeftCorner<3, 3>();
+  origin_ = camera.world_from_cam.topRightCorner<3, 1>();
+  cam_from_world_ = rotation.transpose();
+  const Eigen::Matrix3d k_inv = camera.k.inverse();
+  du_ = rotation * k_inv.col(0);
+  dv_ = rotation * k_inv.col(1);
+  d0_ = rotation * k_inv.col(2);
+  tiles_u_ = (width_ + kTile - 1) / kTile;
+  tiles_v_ = (height_ + kTile - 1) / kTile;
+  staging_.resize(static_cast<size_t>(tiles_u_) * static_cast<size_t>(tiles_v_));
+
+  for (size_t i = 0; i < world.boxes().size(); ++i) {
+    const Box& box = world.boxes()[i];
+    const Eigen::Vector3d e = BoxExtent(box);
+    Add(Kind::kBox, static_cast<uint32_t>(i), box.center - e, box.center + e);
+  }
+  for (size_t i = 0; i < world.cylinders().size(); ++i) {
+    const Cylinder& c = world.cylinders()[i];
+    Add(Kind::kCylinder, static_cast<uint32_t>(i),
+        {c.xy.x() - c.radius, c.xy.y() - c.radius, c.z0},
+        {c.xy.x() + c.radius, c.xy.y() + c.radius, c.z1});
+  }
+  for (size_t i = 0; i < world.spheres().size(); ++i) {
+    const Sphere& s = world.spheres()[i];
+    const Eigen::Vector3d r = Eigen::Vector3d::Constant(s.radius);
+    Add(Kind::kSphere, static_cast<uint32_t>(i), s.center - r, s.center + r);
+  }
+  for (size_t i = 0; i < cars.size(); ++i) {
+    const Eigen::Vector3d e = BoxExtent(cars[i]);
+    Add(Kind::kCar, static_cast<uint32_t>(i), cars[i].center - e, cars[i].center + e);
+  }
+
+  // Nearest first; ties broken by identity so the order never depends on anything else.
+  tile_start_.assign(staging_.size() + 1, 0);
+  for (size_t t = 0; t < staging_.size(); ++t) {
+    auto& list = staging_[t];
+    std::sort(list.begin(), list.end(), [](const Candidate& a, const Candidate& b) {
+      if (a.z_min != b.z_min) return a.z_min < b.z_min;
+      if (a.kind != b.kind) return a.kind < b.kind;
+      return a.index < b.index;
+    });
+    tile_start_[t + 1] = tile_start_[t] + static_cast<uint32_t>(list.size());
+  }
+  items_.reserve(tile_start_.back());
+  for (const auto& list : staging_) items_.insert(items_.end(), list.begin(), list.end());
+  staging_.clear();
+  staging_.shrink_to_fit();
+}
+
+void ScreenBins::Add(Kind kind, uint32_t index, const Eigen::Vector3d& lo,
+                     const Eigen::Vector3d& hi) {
+  // A quick rejection first: the bounding sphere of the box against the view frustum, whose
+  // side planes pass through the pixel centres one pixel beyond the image.
+  const Eigen::Vector3d centre = cam_from_world_ * (0.5 * (lo + hi) - origin_);
+  const double radius = 0.5 * (hi - lo).norm();
+  if (centre.z() + radius <= kNearM) return;
+  const double u_lo = -1.0, u_hi = width_, v_lo = -1.0, v_hi = height_;
+  const Eigen::Vector3d planes[4] = {{k_(0, 0), k_(0, 1), k_(0, 2) - u_lo},
+                                     {-k_(0, 0), -k_(0, 1), u_hi - k_(0, 2)},
+                                     {0.0, k_(1, 1), k_(1, 2) - v_lo},
+                                     {0.0, -k_(1, 1), v_hi - k_(1, 2)}};
+  for (const Eigen::Vector3d& n : planes) {
+    if (n.dot(centre) < -radius * n.norm()) return;
+  }
+
+  // The corners in the camera frame, clipped at the near plane: the clipped box is the hull
+  // of the corners in front and of the edges' crossings, and so is its image.
+  Eigen::Vector3d corners[8];
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
+                            (c & 4) ? hi.z() : lo.z());
+    corners[c] = cam_from_world_ * (p - origin_);
+  }
+  double u_min = std::numeric_limits<double>::infinity(), u_max = -u_min;
+  double v_min = u_min, v_max = -u_min, z_min = u_min;
+  auto take = [&](const Eigen::Vector3d& p) {
+    const double u = (k_(0, 0) * p.x() + k_(0, 1) * p.y()) / p.z() + k_(0, 2);
+    const double v = k_(1, 1) * p.y() / p.z() + k_(1, 2);
+    u_min = std::min(u_min, u);
+    u_max = std::max(u_max, u);
+    v_min = std::min(v_min, v);
+    v_max = std::max(v_max, v);
+    z_min = std::min(z_min, p.z());
+  };
+  for (const Eigen::Vector3d& p : corners) {
+    if (p.z() > kNearM) take(p);
+  }
+  for (const auto& [a, b] : kEdges) {
+    const Eigen::Vector3d& p = corners[a];
+    const Eigen::Vector3d& q = corners[b];
+    if ((p.z() > kNearM) == (q.z() > kNearM)) continue;
+    const double f = (kNearM - p.z()) / (q.z() - p.z());
+    Eigen::Vector3d x = p + f * (q - p);
+    x.z() = kNearM;
+    take(x);
+  }
+  if (!(z_min < std::numeric_limits<double>::infinity())) return;
+  if (u_max < u_lo || u_min > u_hi || v_max < v_lo || v_min > v_hi) return;
+  // One pixel of margin for rounding; the clamps keep projections of near points finite.
+  auto tile_of = [](double x, int tiles) {
+    const double t = std::floor(std::clamp(x, -1.0, static_cast<double>(tiles) * kTile) / kTile);
+    return std::clamp(static_cast<int>(t), 0, tiles - 1);
+  };
+  const int tu0 = tile_of(u_min - 1.0, tiles_u_), tu1 = tile_of(u_max + 1.0, tiles_u_);
+  const int tv0 = tile_of(v_min - 1.0, tiles_v_), tv1 = tile_of(v_max + 1.0, tiles_v_);
+  // The depth bound, lowered by far more than the rounding of a ray parameter.
+  const Candidate candidate{z_min - 1e-9 * (1.0 + std::abs(z_min)), index, kind};
+  for (int tv = tv0; tv <= tv1; ++tv) {
+    for (int tu = tu0; tu <= tu1; ++tu) {
+      staging_[static_cast<size_t>(tv) * static_cast<size_t>(tiles_u_) + static_cast<size_t>(tu)]
+          .push_back(candidate);
+    }
+  }
+}
+
+size_t ScreenBins::CandidateCount(int tile_u, int tile_v) const {
+  const size_t t =
+      static_cast<size_t>(tile_v) * static_cast<size_t>(tiles_u_) + static_cast<size_t>(tile_u);
+  return tile_start_[t + 1] - tile_start_[t];
+}
+
+bool ScreenBins::Intersect(const Ray& ray, int tile_u, int tile_v, double t_min, double t_max,
+                           Hit* hit) const {
+  bool found = false;
+  Hit candidate;
+  // As World::Intersect: nothing counts beyond the road plane, the terrain comes last.
+  const double t_plane = ray.direction.z() < 0.0 ? -ray.origin.z() / ray.direction.z() : t_max;
+  double bound = std::min(t_max, t_plane + 1e-6);
+  const size_t t =
+      static_cast<size_t>(tile_v) * static_cast<size_t>(tiles_u_) + static_cast<size_t>(tile_u);
+  for (uint32_t k = tile_start_[t]; k < tile_start_[t + 1]; ++k) {
+    const Candidate& c = items_[k];
+    if (c.z_min >= bound) break;  // this one and all after it lie beyond the best hit
+    bool ok = false;
+    switch (c.kind) {
+      case Kind::kBox:
+        ok = IntersectBox(world_.boxes()[c.index], ray, t_min, bound, &candidate);
+        break;
+      case Kind::kCylinder:
+        ok = IntersectCylinder(world_.cylinders()[c.index], ray, t_min, bound, &candidate);
+        break;
+      case Kind::kSphere:
+        ok = IntersectSphere(world_.spheres()[c.index], ray, t_min, bound, &candidate);
+        break;
+      case Kind::kCar:
+        ok = IntersectBox(cars_[c.index], ray, t_min, bound, &candidate);
+        break;
+    }
+    if (ok) {
+      bound = candidate.t;
+      *hit = candidate;
+      found = true;
+    }
+  }
+  if (world_.IntersectTerrain(ray, t_min, found ? bound : t_max, &candidate)) {
+    *hit = candidate;
+    found = true;
+  }
+  return found;
+}
+
+}  // namespace idvo::synth
