@@ -28,11 +28,13 @@ View RenderView(const World& world, const std::vector<Box>& cars, const Camera& 
             // The ray parameter is the depth (the direction's camera z is 1).
             const Ray ray = bins.PixelRay(u, v);
             Hit hit;
-            Eigen::Vector3d rgb;
-            const double length = ray.direction.norm();
+            Rgb rgb;
             if (bins.Intersect(ray, u / ScreenBins::kTile, tile_v, 1e-4, 1e9, &hit)) {
-              const double cosine = std::abs(hit.normal.dot(ray.direction)) / (length);
-              const double footprint = hit.t * length * pixel_angle / std::max(cosine, 0.25);
+              // The footprint t |d| / f / max(cos, 1/4), with cos = |n . d| / |d|.
+              const double length2 = ray.direction.squaredNorm();
+              const double footprint =
+                  hit.t * length2 * pixel_angle /
+                  std::max(std::abs(hit.normal.dot(ray.direction)), 0.25 * std::sqrt(length2));
               rgb = Shade(world, hit, footprint);
               depth[u] = static_cast<float>(hit.t);
               moving[u] = 0;
@@ -44,9 +46,10 @@ View RenderView(const World& world, const std::vector<Box>& cars, const Camera& 
               depth[u] = 0.0f;
               moving[u] = 0;
             }
-            bgr[3 * u + 0] = static_cast<uint8_t>(255.0 * rgb.z() + 0.5);
-            bgr[3 * u + 1] = static_cast<uint8_t>(255.0 * rgb.y() + 0.5);
-            bgr[3 * u + 2] = static_cast<uint8_t>(255.0 * rgb.x() + 0.5);
+            const Eigen::Array4i byte = (rgb * 255.0f + 0.5f).cast<int>();  // rounds: >= 0
+            bgr[3 * u + 0] = static_cast<uint8_t>(byte[2]);
+            bgr[3 * u + 1] = static_cast<uint8_t>(byte[1]);
+            bgr[3 * u + 2] = static_cast<uint8_t>(byte[0]);
           }
         }
       });

@@ -32,8 +32,9 @@ bool IntersectBox(const Box& box, const Ray& ray, double t_min, double t_max, Hi
       if (o[k] < -box.half[k] || o[k] > box.half[k]) return false;
       continue;
     }
-    double t0 = (-box.half[k] - o[k]) / d[k];
-    double t1 = (box.half[k] - o[k]) / d[k];
+    const double inverse = 1.0 / d[k];
+    double t0 = (-box.half[k] - o[k]) * inverse;
+    double t1 = (box.half[k] - o[k]) * inverse;
     double face_sign = -1.0;
     if (t0 > t1) {
       std::swap(t0, t1);
