@@ -71,29 +71,38 @@ std::vector<ingest::VelodynePoint> ScanVelodyne(const World& world, const std::v
   for (size_t i = 0; i < all.size(); i += static_cast<size_t>(std::max(1, model.beam_step))) {
     elevations.push_back(all[i] * kDegToRad);
   }
+  std::vector<double> cos_elevation, sin_elevation;
+  for (double elevation : elevations) {
+    cos_elevation.push_back(std::cos(elevation));
+    sin_elevation.push_back(std::sin(elevation));
+  }
   const int columns = static_cast<int>(std::lround(360.0 / model.azimuth_step_deg));
   const Eigen::Matrix3d rotation = world_from_velo.topLeftCorner<3, 3>();
   const Eigen::Vector3d origin = world_from_velo.topRightCorner<3, 1>();
+  const ScanBins bins(world, cars, world_from_velo, columns, model.azimuth_step_deg * kDegToRad,
+                      model.max_range_m);
   std::vector<std::vector<ingest::VelodynePoint>> per_column(static_cast<size_t>(columns));
   tbb::parallel_for(tbb::blocked_range<int>(0, columns), [&](const tbb::blocked_range<int>& range) {
     for (int c = range.begin(); c < range.end(); ++c) {
       // Azimuth from +x (forward) counter-clockwise, scanning from behind like the sensor.
       const double azimuth = kPi - c * model.azimuth_step_deg * kDegToRad;
+      const double cos_azimuth = std::cos(azimuth), sin_azimuth = std::sin(azimuth);
       auto& out = per_column[static_cast<size_t>(c)];
       out.reserve(elevations.size());
-      for (double elevation : elevations) {
-        const Eigen::Vector3d d_velo(std::cos(elevation) * std::cos(azimuth),
-                                     std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      for (size_t b = 0; b < elevations.size(); ++b) {
+        const Eigen::Vector3d d_velo(cos_elevation[b] * cos_azimuth, cos_elevation[b] * sin_azimuth,
+                                     sin_elevation[b]);
         Ray ray{origin, rotation * d_velo};
         Hit hit;
-        if (!world.Intersect(ray, model.min_range_m, model.max_range_m, cars, &hit)) continue;
+        if (!bins.Intersect(ray, c, model.min_range_m, model.max_range_m, &hit)) continue;
         // The return is lost when too little light comes back: a dark or grazing surface far
         // away (the received power falls with the square of the range). This is why a real
         // HDL-64E scan of a street holds ~120k points, not one per beam and azimuth.
-        const float reflectance = Reflectance(hit);
         const double cosine = std::abs(hit.normal.dot(ray.direction));  // unit direction
-        const double power = (0.2 + reflectance) * cosine * (20.0 * 20.0) / (hit.t * hit.t);
-        if (power < model.min_return_power) continue;
+        const double geometry = cosine * (20.0 * 20.0) / (hit.t * hit.t);
+        if (1.2 * geometry < model.min_return_power) continue;  // lost even at reflectance 1
+        const float reflectance = Reflectance(hit);
+        if ((0.2 + reflectance) * geometry < model.min_return_power) continue;
         const Eigen::Vector3d p = hit.t * d_velo;
         out.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()),
                        static_cast<float>(p.z()), reflectance});

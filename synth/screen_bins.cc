@@ -32,6 +32,95 @@ Eigen::Vector3d BoxExtent(const Box& box) {
   return {c * box.half.x() + s * box.half.y(), s * box.half.x() + c * box.half.y(), box.half.z()};
 }
 
+// Nearest first; ties broken by identity so the order never depends on anything else. Moves
+// the per-bin lists into one array (CSR).
+void Finish(std::vector<std::vector<ScreenBins::Candidate>>* staging, std::vector<uint32_t>* start,
+            std::vector<ScreenBins::Candidate>* items) {
+  using Candidate = ScreenBins::Candidate;
+  start->assign(staging->size() + 1, 0);
+  for (size_t t = 0; t < staging->size(); ++t) {
+    auto& list = (*staging)[t];
+    std::sort(list.begin(), list.end(), [](const Candidate& a, const Candidate& b) {
+      if (a.near != b.near) return a.near < b.near;
+      if (a.kind != b.kind) return a.kind < b.kind;
+      return a.index < b.index;
+    });
+    (*start)[t + 1] = (*start)[t] + static_cast<uint32_t>(list.size());
+  }
+  items->clear();
+  items->reserve(start->back());
+  for (const auto& list : *staging) items->insert(items->end(), list.begin(), list.end());
+  staging->clear();
+  staging->shrink_to_fit();
+}
+
+// The closest hit among candidates sorted by `near`, then the terrain, as World::Intersect:
+// nothing counts beyond the road plane.
+bool IntersectCandidates(const World& world, const std::vector<Box>& cars,
+                         const ScreenBins::Candidate* begin, const ScreenBins::Candidate* end,
+                         const Ray& ray, double t_min, double t_max, Hit* hit) {
+  using Kind = ScreenBins::Kind;
+  bool found = false;
+  Hit candidate;
+  const double t_plane = ray.direction.z() < 0.0 ? -ray.origin.z() / ray.direction.z() : t_max;
+  double bound = std::min(t_max, t_plane + 1e-6);
+  for (const ScreenBins::Candidate* c = begin; c != end; ++c) {
+    if (c->near >= bound) break;  // this one and all after it lie beyond the best hit
+    bool ok = false;
+    switch (c->kind) {
+      case Kind::kBox:
+        ok = IntersectBox(world.boxes()[c->index], ray, t_min, bound, &candidate);
+        break;
+      case Kind::kCylinder:
+        ok = IntersectCylinder(world.cylinders()[c->index], ray, t_min, bound, &candidate);
+        break;
+      case Kind::kSphere:
+        ok = IntersectSphere(world.spheres()[c->index], ray, t_min, bound, &candidate);
+        break;
+      case Kind::kCar:
+        ok = IntersectBox(cars[c->index], ray, t_min, bound, &candidate);
+        break;
+    }
+    if (ok) {
+      bound = candidate.t;
+      *hit = candidate;
+      found = true;
+    }
+  }
+  if (world.IntersectTerrain(ray, t_min, found ? bound : t_max, &candidate)) {
+    *hit = candidate;
+    found = true;
+  }
+  return found;
+}
+
+// Adds every world object and car to a binning through `add(kind, index, lo, hi)`, with its
+// axis-aligned bounding box.
+template <typename AddFn>
+void ForEachBoundingBox(const World& world, const std::vector<Box>& cars, AddFn add) {
+  using Kind = ScreenBins::Kind;
+  for (size_t i = 0; i < world.boxes().size(); ++i) {
+    const Box& box = world.boxes()[i];
+    const Eigen::Vector3d e = BoxExtent(box);
+    add(Kind::kBox, static_cast<uint32_t>(i), box.center - e, box.center + e);
+  }
+  for (size_t i = 0; i < world.cylinders().size(); ++i) {
+    const Cylinder& c = world.cylinders()[i];
+    add(Kind::kCylinder, static_cast<uint32_t>(i),
+        Eigen::Vector3d(c.xy.x() - c.radius, c.xy.y() - c.radius, c.z0),
+        Eigen::Vector3d(c.xy.x() + c.radius, c.xy.y() + c.radius, c.z1));
+  }
+  for (size_t i = 0; i < world.spheres().size(); ++i) {
+    const Sphere& s = world.spheres()[i];
+    const Eigen::Vector3d r = Eigen::Vector3d::Constant(s.radius);
+    add(Kind::kSphere, static_cast<uint32_t>(i), s.center - r, s.center + r);
+  }
+  for (size_t i = 0; i < cars.size(); ++i) {
+    const Eigen::Vector3d e = BoxExtent(cars[i]);
+    add(Kind::kCar, static_cast<uint32_t>(i), cars[i].center - e, cars[i].center + e);
+  }
+}
+
 }  // namespace
 
 ScreenBins::ScreenBins(const World& world, const std::vector<Box>& cars, const Camera& camera)
@@ -47,42 +136,9 @@ ScreenBins::ScreenBins(const World& world, const std::vector<Box>& cars, const C
   tiles_v_ = (height_ + kTile - 1) / kTile;
   staging_.resize(static_cast<size_t>(tiles_u_) * static_cast<size_t>(tiles_v_));
 
-  for (size_t i = 0; i < world.boxes().size(); ++i) {
-    const Box& box = world.boxes()[i];
-    const Eigen::Vector3d e = BoxExtent(box);
-    Add(Kind::kBox, static_cast<uint32_t>(i), box.center - e, box.center + e);
-  }
-  for (size_t i = 0; i < world.cylinders().size(); ++i) {
-    const Cylinder& c = world.cylinders()[i];
-    Add(Kind::kCylinder, static_cast<uint32_t>(i),
-        {c.xy.x() - c.radius, c.xy.y() - c.radius, c.z0},
-        {c.xy.x() + c.radius, c.xy.y() + c.radius, c.z1});
-  }
-  for (size_t i = 0; i < world.spheres().size(); ++i) {
-    const Sphere& s = world.spheres()[i];
-    const Eigen::Vector3d r = Eigen::Vector3d::Constant(s.radius);
-    Add(Kind::kSphere, static_cast<uint32_t>(i), s.center - r, s.center + r);
-  }
-  for (size_t i = 0; i < cars.size(); ++i) {
-    const Eigen::Vector3d e = BoxExtent(cars[i]);
-    Add(Kind::kCar, static_cast<uint32_t>(i), cars[i].center - e, cars[i].center + e);
-  }
-
-  // Nearest first; ties broken by identity so the order never depends on anything else.
-  tile_start_.assign(staging_.size() + 1, 0);
-  for (size_t t = 0; t < staging_.size(); ++t) {
-    auto& list = staging_[t];
-    std::sort(list.begin(), list.end(), [](const Candidate& a, const Candidate& b) {
-      if (a.z_min != b.z_min) return a.z_min < b.z_min;
-      if (a.kind != b.kind) return a.kind < b.kind;
-      return a.index < b.index;
-    });
-    tile_start_[t + 1] = tile_start_[t] + static_cast<uint32_t>(list.size());
-  }
-  items_.reserve(tile_start_.back());
-  for (const auto& list : staging_) items_.insert(items_.end(), list.begin(), list.end());
-  staging_.clear();
-  staging_.shrink_to_fit();
+  ForEachBoundingBox(world, cars, [this](Kind kind, uint32_t index, const Eigen::Vector3d& lo,
+                                         const Eigen::Vector3d& hi) { Add(kind, index, lo, hi); });
+  Finish(&staging_, &tile_start_, &items_);
 }
 
 void ScreenBins::Add(Kind kind, uint32_t index, const Eigen::Vector3d& lo,
@@ -159,42 +215,91 @@ size_t ScreenBins::CandidateCount(int tile_u, int tile_v) const {
 
 bool ScreenBins::Intersect(const Ray& ray, int tile_u, int tile_v, double t_min, double t_max,
                            Hit* hit) const {
-  bool found = false;
-  Hit candidate;
-  // As World::Intersect: nothing counts beyond the road plane, the terrain comes last.
-  const double t_plane = ray.direction.z() < 0.0 ? -ray.origin.z() / ray.direction.z() : t_max;
-  double bound = std::min(t_max, t_plane + 1e-6);
   const size_t t =
       static_cast<size_t>(tile_v) * static_cast<size_t>(tiles_u_) + static_cast<size_t>(tile_u);
-  for (uint32_t k = tile_start_[t]; k < tile_start_[t + 1]; ++k) {
-    const Candidate& c = items_[k];
-    if (c.z_min >= bound) break;  // this one and all after it lie beyond the best hit
-    bool ok = false;
-    switch (c.kind) {
-      case Kind::kBox:
-        ok = IntersectBox(world_.boxes()[c.index], ray, t_min, bound, &candidate);
-        break;
-      case Kind::kCylinder:
-        ok = IntersectCylinder(world_.cylinders()[c.index], ray, t_min, bound, &candidate);
-        break;
-      case Kind::kSphere:
-        ok = IntersectSphere(world_.spheres()[c.index], ray, t_min, bound, &candidate);
-        break;
-      case Kind::kCar:
-        ok = IntersectBox(cars_[c.index], ray, t_min, bound, &candidate);
-        break;
-    }
-    if (ok) {
-      bound = candidate.t;
-      *hit = candidate;
-      found = true;
+  return IntersectCandidates(world_, cars_, items_.data() + tile_start_[t],
+                             items_.data() + tile_start_[t + 1], ray, t_min, t_max, hit);
+}
+
+// ---------------------------------------------------------------- lidar
+
+ScanBins::ScanBins(const World& world, const std::vector<Box>& cars, const Pose& world_from_sensor,
+                   int columns, double step_rad, double max_range_m)
+    : world_(world),
+      cars_(cars),
+      columns_(columns),
+      step_rad_(step_rad),
+      max_range_m_(max_range_m) {
+  sensor_from_world_ = world_from_sensor.topLeftCorner<3, 3>().transpose();
+  origin_ = world_from_sensor.topRightCorner<3, 1>();
+  bins_ = (columns_ + kColumnsPerBin - 1) / kColumnsPerBin;
+  staging_.resize(static_cast<size_t>(bins_));
+  ForEachBoundingBox(world, cars,
+                     [this](ScreenBins::Kind kind, uint32_t index, const Eigen::Vector3d& lo,
+                            const Eigen::Vector3d& hi) { Add(kind, index, lo, hi); });
+  Finish(&staging_, &bin_start_, &items_);
+}
+
+void ScanBins::Add(ScreenBins::Kind kind, uint32_t index, const Eigen::Vector3d& lo,
+                   const Eigen::Vector3d& hi) {
+  // The distance to the box bounds every hit's ray parameter (unit directions) from below.
+  const Eigen::Vector3d nearest = origin_.cwiseMax(lo).cwiseMin(hi);
+  const double distance = (nearest - origin_).norm();
+  if (distance > max_range_m_) return;
+  const Candidate candidate{distance - 1e-9 * (1.0 + distance), index, kind};
+  // The azimuths the box covers are those of its corners seen in the sensor's xy plane
+  // (the box projects to the hull of its corners): the complement of the widest gap between
+  // them. No gap of half a turn means the sensor's axis runs through the hull: every column.
+  double azimuths[8];
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
+                            (c & 4) ? hi.z() : lo.z());
+    const Eigen::Vector3d q = sensor_from_world_ * (p - origin_);
+    azimuths[c] = std::atan2(q.y(), q.x());
+  }
+  std::sort(azimuths, azimuths + 8);
+  double gap = azimuths[0] + 2.0 * kPi - azimuths[7];  // across +-pi
+  double gap_end = azimuths[0];                        // where the covered range starts
+  for (int c = 1; c < 8; ++c) {
+    if (azimuths[c] - azimuths[c - 1] > gap) {
+      gap = azimuths[c] - azimuths[c - 1];
+      gap_end = azimuths[c];
     }
   }
-  if (world_.IntersectTerrain(ray, t_min, found ? bound : t_max, &candidate)) {
-    *hit = candidate;
-    found = true;
+  int first = 0, count = columns_;
+  if (distance > 1e-6 && gap > kPi + 1e-6) {
+    // Covered: from gap_end counter-clockwise over 2 pi - gap. Column c looks along
+    // pi - c * step, so the columns run clockwise: start at the range's counter-clockwise end.
+    const double width = 2.0 * kPi - gap;
+    double scan_start = kPi - (gap_end + width);  // scan angle of the first covered column
+    scan_start -= 2.0 * kPi * std::floor(scan_start / (2.0 * kPi));
+    first = static_cast<int>(std::floor(scan_start / step_rad_)) - 1;  // a column of margin
+    count = std::min(columns_, static_cast<int>(std::ceil(width / step_rad_)) + 3);
   }
-  return found;
+  if (count >= columns_ - kColumnsPerBin) {  // (nearly) all around: every bin once
+    for (auto& bin : staging_) bin.push_back(candidate);
+    return;
+  }
+  int last_bin = -1;
+  for (int k = 0; k < count; ++k) {
+    const int column = ((first + k) % columns_ + columns_) % columns_;
+    const int bin = column / kColumnsPerBin;
+    if (bin == last_bin) continue;
+    staging_[static_cast<size_t>(bin)].push_back(candidate);
+    last_bin = bin;
+  }
+}
+
+size_t ScanBins::CandidateCount(int column) const {
+  const size_t b = static_cast<size_t>(column / kColumnsPerBin);
+  return bin_start_[b + 1] - bin_start_[b];
+}
+
+bool ScanBins::Intersect(const Ray& ray, int column, double t_min, double t_max, Hit* hit) const {
+  const size_t b = static_cast<size_t>(column / kColumnsPerBin);
+  return IntersectCandidates(world_, cars_, items_.data() + bin_start_[b],
+                             items_.data() + bin_start_[b + 1], ray, t_min,
+                             std::min(t_max, max_range_m_), hit);
 }
 
 }  // namespace idvo::synth

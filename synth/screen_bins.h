@@ -46,14 +46,15 @@ class ScreenBins {
   // Candidates in a tile (for tests and the benchmark).
   size_t CandidateCount(int tile_u, int tile_v) const;
 
- private:
+  // An object of a bin: the world's static boxes, cylinders and spheres, and the moving cars.
   enum class Kind : uint8_t { kBox, kCylinder, kSphere, kCar };
   struct Candidate {
-    double z_min;  // no point of the object is nearer the image plane
+    double near;  // a lower bound of the ray parameter of any hit on the object
     uint32_t index;
     Kind kind;
   };
 
+ private:
   void Add(Kind kind, uint32_t index, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
 
   const World& world_;
@@ -67,6 +68,42 @@ class ScreenBins {
   int tiles_u_ = 0, tiles_v_ = 0;
   std::vector<std::vector<Candidate>> staging_;  // per tile, while building
   std::vector<uint32_t> tile_start_;             // CSR layout of the sorted lists
+  std::vector<Candidate> items_;
+};
+
+// The same for a spinning lidar: objects and cars binned by the azimuth columns they can
+// cover (every beam of a column tests its bin's list), nearest first by their distance,
+// those beyond the maximum range left out. The hits are those of World::Intersect.
+class ScanBins {
+ public:
+  static constexpr int kColumnsPerBin = 8;
+
+  // Column c looks along azimuth pi - c * step (radians, in the sensor frame: x forward,
+  // y left), as ScanVelodyne scans; rays from the sensor's origin with unit directions.
+  ScanBins(const World& world, const std::vector<Box>& cars, const Pose& world_from_sensor,
+           int columns, double step_rad, double max_range_m);
+
+  // Closest hit of `ray` (a unit ray from the sensor in column `column`) in (t_min, t_max),
+  // t_max at most the maximum range.
+  bool Intersect(const Ray& ray, int column, double t_min, double t_max, Hit* hit) const;
+
+  size_t CandidateCount(int column) const;
+
+ private:
+  using Candidate = ScreenBins::Candidate;
+  void Add(ScreenBins::Kind kind, uint32_t index, const Eigen::Vector3d& lo,
+           const Eigen::Vector3d& hi);
+
+  const World& world_;
+  const std::vector<Box>& cars_;
+  Eigen::Matrix3d sensor_from_world_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  int columns_ = 0;
+  double step_rad_ = 0.0;
+  double max_range_m_ = 0.0;
+  int bins_ = 0;
+  std::vector<std::vector<Candidate>> staging_;
+  std::vector<uint32_t> bin_start_;
   std::vector<Candidate> items_;
 };
 

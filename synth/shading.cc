@@ -46,9 +46,9 @@ Rgb Pavement(const Hit& hit, double f) {
   const double s = hit.u, l = hit.v;
   constexpr double kTile = 0.4;
   // Per-tile brightness, faded out once a tile is smaller than ~2 pixels.
-  const double tile_weight = std::clamp(1.0 - (f - 0.05) / 0.15, 0.0, 1.0);
-  const double tile = CellValue(static_cast<int32_t>(std::floor(s / kTile)),
-                                static_cast<int32_t>(std::floor(l / kTile)), 21) -
+  const double tile_weight = std::clamp(1.0 - (f - 0.05) * (1.0 / 0.15), 0.0, 1.0);
+  const double tile = CellValue(static_cast<int32_t>(std::floor(s * (1.0 / kTile))),
+                                static_cast<int32_t>(std::floor(l * (1.0 / kTile))), 21) -
                       0.5;
   double g = 0.55 + 0.12 * tile_weight * tile + 0.08 * Noise(s, l, 1.6, 5, f, 22);
   const double joint = std::max(PeriodicCoverage(s + 0.01, 0.02, kTile, fp),
@@ -85,14 +85,14 @@ Rgb Facade(const Hit& hit, double f) {
   // Masonry courses (brick), rendered bands at every floor, or large stone blocks.
   const uint32_t style = Hash32(seed * 31U + 7U) % 3U;
   if (style == 0) {
-    const double course = std::floor(v / 0.075);
+    const double course = std::floor(v * (1.0 / 0.075));
     const double shift = (course - 2.0 * std::floor(0.5 * course)) * 0.125;  // odd courses
     const double mortar = std::max(PeriodicCoverage(v + 0.006, 0.012, 0.075, fp),
                                    PeriodicCoverage(u + shift + 0.006, 0.012, 0.25, fp));
-    const double brick = CellValue(static_cast<int32_t>(std::floor((u + shift) / 0.25)),
+    const double brick = CellValue(static_cast<int32_t>(std::floor((u + shift) * 4.0)),
                                    static_cast<int32_t>(course), seed) -
                          0.5;
-    const double brick_weight = std::clamp(1.0 - (f - 0.02) / 0.05, 0.0, 1.0);
+    const double brick_weight = std::clamp(1.0 - (f - 0.02) * 20.0, 0.0, 1.0);
     colour = Mix(colour * (1.0 + 0.3 * brick_weight * brick), C(0.82, 0.80, 0.76), 0.7 * mortar);
   } else if (style == 1) {
     colour = Mix(colour, colour * 0.72, PeriodicCoverage(v + 0.15, 0.3, 3.0, fp));
@@ -107,8 +107,8 @@ Rgb Facade(const Hit& hit, double f) {
   const double bay = std::floor(u / pitch);
   const double x = u - bay * pitch;
   if (u < 0.4 || u > hit.extra - 0.4) return colour;
-  const double fade = std::clamp(1.0 - (f - 0.25) / 0.5, 0.0, 1.0);  // windows average out far away
-  const double floor_index = std::floor(v / 3.0);
+  const double fade = std::clamp(1.0 - (f - 0.25) * 2.0, 0.0, 1.0);  // windows average out far away
+  const double floor_index = std::floor(v * (1.0 / 3.0));
   const double y = v - floor_index * 3.0;
   const Rgb frame = C(0.9, 0.9, 0.88);
   // Glass reflects the street (bright and dark smears), split by a mullion and a transom.
@@ -220,7 +220,7 @@ Rgb Shade(const World& world, const Hit& hit, double f) {
 Rgb SkyColor(const World& world, const Eigen::Vector3d& direction, double footprint_rad) {
   const Eigen::Vector3d d = direction.normalized();
   const double elevation = std::asin(std::clamp(d.z(), -1.0, 1.0));
-  Rgb colour = Mix(C(0.78, 0.84, 0.90), C(0.36, 0.56, 0.86), elevation / 0.9);
+  Rgb colour = Mix(C(0.78, 0.84, 0.90), C(0.36, 0.56, 0.86), elevation * (1.0 / 0.9));
   // Clouds on a plane 1 km up, seen through the direction; footprint grows with distance.
   if (d.z() > 0.02) {
     const double k = 1000.0 / d.z();

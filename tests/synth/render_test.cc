@@ -239,6 +239,54 @@ TEST(ScreenBins, FindTheHitsOfTheWorldGridForEveryPixel) {
   EXPECT_GT(cars_hit, 100);
 }
 
+// The lidar's azimuth bins likewise: every beam of every column finds the grid's hit, also
+// with the sensor right beside parked cars and trees (the bends of drive 23 pass close).
+TEST(ScanBins, FindTheHitsOfTheWorldGridForEveryBeam) {
+  const Fixture f(23, /*stops=*/true);
+  const ingest::RawCalibration calib = KittiLikeCalibration(1242, 375);
+  const VelodyneModel model;
+  const int columns = static_cast<int>(std::lround(360.0 / model.azimuth_step_deg));
+  std::vector<double> elevations = VelodyneElevationsDeg();
+  int compared = 0, hits = 0, cars_hit = 0;
+  for (const double t : {2.0, 9.0, 17.5, 31.0}) {
+    const std::vector<Box> cars = f.world.CarsAt(t);
+    const Pose world_from_velo = WorldFromVelodyne(calib, f.motion.At(t).WorldFromImu());
+    const ScanBins bins(f.world, cars, world_from_velo, columns,
+                        model.azimuth_step_deg * kDegToRad, model.max_range_m);
+    const Eigen::Matrix3d rotation = world_from_velo.topLeftCorner<3, 3>();
+    const Eigen::Vector3d origin = world_from_velo.topRightCorner<3, 1>();
+    int mismatches = 0;
+    for (int c = 0; c < columns; ++c) {
+      const double azimuth = kPi - c * model.azimuth_step_deg * kDegToRad;
+      for (const double elevation_deg : elevations) {
+        const double e = elevation_deg * kDegToRad;
+        const Ray ray{origin, rotation * Eigen::Vector3d(std::cos(e) * std::cos(azimuth),
+                                                         std::cos(e) * std::sin(azimuth),
+                                                         std::sin(e))};
+        Hit a, b;
+        const bool found_a = bins.Intersect(ray, c, model.min_range_m, model.max_range_m, &a);
+        const bool found_b =
+            f.world.Intersect(ray, model.min_range_m, model.max_range_m, cars, &b);
+        const bool same = found_a == found_b &&
+                          (!found_a || (a.t == b.t && a.material == b.material &&
+                                        a.seed == b.seed && a.u == b.u && a.v == b.v));
+        if (!same && ++mismatches <= 3) {
+          ADD_FAILURE() << "t=" << t << " column " << c << " elevation " << elevation_deg
+                        << ": bins " << found_a << " t " << a.t << ", grid " << found_b << " t "
+                        << b.t;
+        }
+        ++compared;
+        hits += found_b;
+        for (const Box& car : cars) cars_hit += found_b && car.seed == b.seed;
+      }
+    }
+    EXPECT_EQ(mismatches, 0) << "t=" << t;
+  }
+  EXPECT_EQ(compared, 4 * columns * 64);
+  EXPECT_GT(hits, compared / 2);
+  EXPECT_GT(cars_hit, 20);
+}
+
 TEST(ScanVelodyne, SixtyFourBeamsAtTheRealElevationsAndAzimuthStep) {
   const std::vector<double> elevations = VelodyneElevationsDeg();
   ASSERT_EQ(elevations.size(), 64u);
