@@ -58,57 +58,69 @@ struct NoiseLattice {
 };
 inline constexpr NoiseLattice kNoiseLattice{};
 
-// Smoothly interpolated lattice value noise in [0, 1), C1 continuous, its lattice shifted by
-// (offset_i, offset_j) cells. The lattice position is split in double (world coordinates
-// reach kilometres) and the interpolation runs in float, which is plenty for a texture.
-inline float ValueNoise(double x, double y, uint32_t offset_i, uint32_t offset_j) {
-  // floor without the libm call (coordinates stay far inside the int32 range).
-  int32_t i = static_cast<int32_t>(x);
-  int32_t j = static_cast<int32_t>(y);
-  i -= x < static_cast<double>(i);
-  j -= y < static_cast<double>(j);
-  float tx = static_cast<float>(x - static_cast<double>(i));
-  float ty = static_cast<float>(y - static_cast<double>(j));
-  tx = tx * tx * (3.0f - 2.0f * tx);
-  ty = ty * ty * (3.0f - 2.0f * ty);
+// One octave of lattice value noise in [0, 1), C1 continuous, at lattice position
+// (i + fx, j + fy) with fx, fy in [0, 1): smoothstep-interpolated values of the four
+// surrounding lattice points.
+inline float LatticeOctave(uint32_t i, uint32_t j, float fx, float fy) {
   constexpr uint32_t kMask = NoiseLattice::kMask;
-  const uint32_t ui = static_cast<uint32_t>(i) + offset_i;
-  const uint32_t uj = static_cast<uint32_t>(j) + offset_j;
-  const uint32_t p0 = kNoiseLattice.perm[ui & kMask] + uj;
-  const uint32_t p1 = kNoiseLattice.perm[(ui + 1) & kMask] + uj;
+  fx = fx * fx * (3.0f - 2.0f * fx);
+  fy = fy * fy * (3.0f - 2.0f * fy);
+  const uint32_t p0 = kNoiseLattice.perm[i & kMask] + j;
+  const uint32_t p1 = kNoiseLattice.perm[(i + 1) & kMask] + j;
   const float a = kNoiseLattice.value[p0 & kMask];
   const float b = kNoiseLattice.value[p1 & kMask];
   const float c = kNoiseLattice.value[(p0 + 1) & kMask];
   const float d = kNoiseLattice.value[(p1 + 1) & kMask];
-  const float ab = a + (b - a) * tx;
-  const float cd = c + (d - c) * tx;
-  return ab + (cd - ab) * ty;
+  const float ab = a + (b - a) * fx;
+  const float cd = c + (d - c) * fx;
+  return ab + (cd - ab) * fy;
 }
 
 // Band-limited fractal noise, zero mean, roughly in [-0.5, 0.5]: octaves from wavelength
-// `coarsest_m` down by halves; each octave fades out as its wavelength approaches twice the
-// pixel footprint `footprint_m`, so textures never alias (they are band-limited to the image
-// resolution, as the learning notes ask). Each octave's lattice is offset by the seed.
+// `coarsest_m` down by halves, amplitudes down by 0.6; each octave fades out as its
+// wavelength approaches twice the pixel footprint `footprint_m`, so textures never alias
+// (they are band-limited to the image resolution, as the learning notes ask). Each octave's
+// lattice is offset by the seed.
+//
+// The lattice position is split once, in double (world coordinates reach kilometres): at
+// (i0 + fx) for the coarsest octave, octave k sits at (i0 + fx) 2^k, whose integer part is
+// i0 2^k + floor(fx 2^k) and whose fraction is that of fx 2^k, both exact in float.
 inline double BandLimitedNoise(double x, double y, double coarsest_m, int octaves,
                                double footprint_m, uint32_t seed) {
-  double frequency = 1.0 / coarsest_m;  // frequencies: a multiplication per octave
-  const double nyquist = 2.0 * footprint_m;
+  const double frequency = 1.0 / coarsest_m;
+  // Octave k's ratio to the Nyquist frequency is ratio0 2^k: those below 1/2 count fully,
+  // at most one more fades (2 (1 - ratio)), the rest are cut.
+  const double ratio0 = 2.0 * footprint_m * frequency;
+  if (ratio0 >= 1.0 || octaves <= 0) return 0.0;
+  const double x0 = x * frequency, y0 = y * frequency;
+  int32_t i0 = static_cast<int32_t>(x0);  // floor without the libm call
+  int32_t j0 = static_cast<int32_t>(y0);
+  i0 -= x0 < static_cast<double>(i0);
+  j0 -= y0 < static_cast<double>(j0);
+  const float fx = static_cast<float>(x0 - static_cast<double>(i0));
+  const float fy = static_cast<float>(y0 - static_cast<double>(j0));
   uint32_t offset = Hash32(seed);
   float sum = 0.0f;
   float amplitude = 1.0f;
   float norm = 0.0f;
-  for (int o = 0; o < octaves; ++o) {
-    const double ratio = nyquist * frequency;  // 1 = Nyquist
-    if (ratio >= 1.0) break;
+  float scale = 1.0f;
+  double ratio = ratio0;
+  for (int o = 0; o < octaves && ratio < 1.0; ++o) {
+    const float sx = fx * scale, sy = fy * scale;  // >= 0: truncation is floor
+    const int32_t ix = static_cast<int32_t>(sx), iy = static_cast<int32_t>(sy);
+    const float value = LatticeOctave(
+        (static_cast<uint32_t>(i0) << o) + static_cast<uint32_t>(ix) + offset,
+        (static_cast<uint32_t>(j0) << o) + static_cast<uint32_t>(iy) + (offset >> 16),
+        sx - static_cast<float>(ix), sy - static_cast<float>(iy));
     const float fade = ratio < 0.5 ? 1.0f : static_cast<float>(2.0 * (1.0 - ratio));
-    sum += fade * amplitude *
-           (ValueNoise(x * frequency, y * frequency, offset, offset >> 16) - 0.5f);
+    sum += fade * amplitude * (value - 0.5f);
     norm += amplitude;
     amplitude *= 0.6f;
-    frequency *= 2.0;
+    scale *= 2.0f;
+    ratio *= 2.0;
     offset += 0x9e3779b9U;  // the next octave's lattice elsewhere
   }
-  return norm > 0.0f ? static_cast<double>(sum / norm * 1.6f) : 0.0;
+  return static_cast<double>(sum / norm * 1.6f);
 }
 
 // A pixel footprint w (metres) with its inverse: the box filters below divide by it many
