@@ -4,6 +4,7 @@
 #include "common/file_io.h"
 
 #include <png.h>
+#include <zlib.h>
 // jpeglib.h needs size_t and FILE declared first.
 #include <csetjmp>
 #include <cstddef>
@@ -117,7 +118,25 @@ void OnPngWriteError(png_structp png, png_const_charp what) {
   png_longjmp(png, 1);
 }
 
-bool WritePng(PngWriter* w, std::string* out, const cv::Mat& image, int compression,
+int PngFilterFlag(PngEncoding::Filter filter) {
+  switch (filter) {
+    case PngEncoding::Filter::kAdaptive:
+      return -1;
+    case PngEncoding::Filter::kNone:
+      return PNG_FILTER_NONE;
+    case PngEncoding::Filter::kSub:
+      return PNG_FILTER_SUB;
+    case PngEncoding::Filter::kUp:
+      return PNG_FILTER_UP;
+    case PngEncoding::Filter::kAverage:
+      return PNG_FILTER_AVG;
+    case PngEncoding::Filter::kPaeth:
+      return PNG_FILTER_PAETH;
+  }
+  return -1;
+}
+
+bool WritePng(PngWriter* w, std::string* out, const cv::Mat& image, const PngEncoding& encoding,
               png_bytep* rows) {
   if (setjmp(png_jmpbuf(w->png))) return false;
   png_set_write_fn(w->png, out, &WriteToString, &FlushNothing);
@@ -129,7 +148,15 @@ bool WritePng(PngWriter* w, std::string* out, const cv::Mat& image, int compress
   png_set_IHDR(w->png, w->info, static_cast<png_uint_32>(image.cols),
                static_cast<png_uint_32>(image.rows), bits, type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(w->png, compression);
+  png_set_compression_level(w->png, encoding.level);
+  if (const int filter = PngFilterFlag(encoding.filter); filter >= 0) {
+    png_set_filter(w->png, PNG_FILTER_TYPE_BASE, filter);
+  }
+  if (encoding.strategy == PngEncoding::Strategy::kHuffmanOnly) {
+    png_set_compression_strategy(w->png, Z_HUFFMAN_ONLY);
+  } else if (encoding.strategy == PngEncoding::Strategy::kRle) {
+    png_set_compression_strategy(w->png, Z_RLE);
+  }
   png_write_info(w->png, w->info);
   if (channels >= 3) png_set_bgr(w->png);
   if (bits == 16) png_set_swap(w->png);
@@ -217,6 +244,12 @@ cv::Mat ReadPngUnchanged(const std::string& path) {
 }
 
 std::string EncodePng(const cv::Mat& image, int compression) {
+  PngEncoding encoding;
+  encoding.level = compression;
+  return EncodePng(image, encoding);
+}
+
+std::string EncodePng(const cv::Mat& image, const PngEncoding& encoding) {
   const int channels = image.channels();
   if ((image.depth() != CV_8U && image.depth() != CV_16U) ||
       (channels != 1 && channels != 3 && channels != 4) || image.empty()) {
@@ -234,7 +267,7 @@ std::string EncodePng(const cv::Mat& image, int compression) {
   }
   std::string out;
   out.reserve(image.total() * image.elemSize() / 2);
-  if (!WritePng(&writer, &out, image, compression, rows.data())) {
+  if (!WritePng(&writer, &out, image, encoding, rows.data())) {
     throw std::runtime_error(std::string("libpng could not encode an image: ") + writer.message);
   }
   return out;

@@ -23,9 +23,21 @@ cv::Mat ReadPngUnchanged(const std::string& path);
 // The same from a buffer; `source` names it in messages.
 cv::Mat DecodePng(const std::string& bytes, bool color, const std::string& source);
 
+// How a PNG is compressed: the zlib level (0-9), the row filter (libpng's adaptive choice
+// by default, or one filter for every row) and zlib's strategy. Noisy photographs compress
+// best, and fastest, with Paeth rows and Huffman coding alone (LZ77 finds few repeats).
+struct PngEncoding {
+  enum class Filter { kAdaptive, kNone, kSub, kUp, kAverage, kPaeth };
+  enum class Strategy { kDefault, kHuffmanOnly, kRle };
+  int level = 1;
+  Filter filter = Filter::kAdaptive;
+  Strategy strategy = Strategy::kDefault;
+};
+
 // Encodes CV_8U or CV_16U images of 1, 3 (BGR) or 4 (BGRA) channels; `compression` 0-9
 // (zlib level). Throws std::invalid_argument for another type.
 std::string EncodePng(const cv::Mat& image, int compression = 1);
+std::string EncodePng(const cv::Mat& image, const PngEncoding& encoding);
 
 // Encodes CV_8UC1 or CV_8UC3 (BGR) images; `quality` 1-100.
 std::string EncodeJpeg(const cv::Mat& image, int quality = 90);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <map>
 #include <random>
 
 namespace idvo::image {
@@ -41,6 +42,43 @@ TEST(Png, RoundTripsAndMatchesOpenCvBothWays) {
     EXPECT_TRUE(Same(ReadPngUnchanged(path), cv::imread(path, cv::IMREAD_UNCHANGED))) << type;
     EXPECT_TRUE(Same(ReadPngColor(path), cv::imread(path, cv::IMREAD_COLOR))) << type;
   }
+}
+
+// Every filter and strategy is lossless, and OpenCV reads each; on a smooth gradient with
+// noise (a photograph's statistics), Paeth rows with Huffman coding alone beat no filter.
+TEST(Png, EveryFilterAndStrategyRoundTrips) {
+  using Filter = PngEncoding::Filter;
+  using Strategy = PngEncoding::Strategy;
+  cv::Mat photo(64, 96, CV_8UC3);
+  cv::RNG rng(3);
+  for (int r = 0; r < photo.rows; ++r) {
+    for (int c = 0; c < photo.cols; ++c) {
+      for (int k = 0; k < 3; ++k) {
+        photo.at<cv::Vec3b>(r, c)[k] =
+            cv::saturate_cast<uchar>(40 + r + c + 20 * k + rng.gaussian(3.0));
+      }
+    }
+  }
+  std::map<std::pair<int, int>, size_t> sizes;
+  for (const cv::Mat& m : {photo, Random(37, 53, CV_16UC1, 5), Random(20, 30, CV_8UC1, 6)}) {
+    for (Filter filter : {Filter::kAdaptive, Filter::kNone, Filter::kSub, Filter::kUp,
+                          Filter::kAverage, Filter::kPaeth}) {
+      for (Strategy strategy : {Strategy::kDefault, Strategy::kHuffmanOnly, Strategy::kRle}) {
+        PngEncoding encoding;
+        encoding.filter = filter;
+        encoding.strategy = strategy;
+        const std::string bytes = EncodePng(m, encoding);
+        EXPECT_TRUE(Same(DecodePng(bytes, false, "m"), m));
+        const std::vector<uchar> buffer(bytes.begin(), bytes.end());
+        EXPECT_TRUE(Same(cv::imdecode(buffer, cv::IMREAD_UNCHANGED), m));
+        if (m.data == photo.data) {
+          sizes[{static_cast<int>(filter), static_cast<int>(strategy)}] = bytes.size();
+        }
+      }
+    }
+  }
+  EXPECT_LT((sizes[{static_cast<int>(Filter::kPaeth), static_cast<int>(Strategy::kHuffmanOnly)}]),
+            (sizes[{static_cast<int>(Filter::kNone), static_cast<int>(Strategy::kHuffmanOnly)}]));
 }
 
 TEST(Png, ReadsTheRealKittiImage) {
