@@ -54,8 +54,7 @@ void BM_CastOneCameraBinned(benchmark::State& state) {
     for (int v = 0; v < camera.height; ++v) {
       for (int u = 0; u < camera.width; ++u) {
         Hit hit;
-        if (bins.Intersect(bins.PixelRay(u, v), u / ScreenBins::kTile, v / ScreenBins::kTile,
-                           1e-4, 1e9, &hit)) {
+        if (bins.Intersect(bins.PixelRay(u, v), u, v, 1e-4, 1e9, &hit)) {
           sum += hit.t;
         }
       }

@@ -23,18 +23,19 @@ View RenderView(const World& world, const std::vector<Box>& cars, const Camera& 
           auto* bgr = view.bgr.ptr<uint8_t>(v);
           auto* depth = view.depth.ptr<float>(v);
           auto* moving = view.moving.ptr<uint8_t>(v);
-          const int tile_v = v / ScreenBins::kTile;
           for (int u = 0; u < camera.width; ++u) {
             // The ray parameter is the depth (the direction's camera z is 1).
             const Ray ray = bins.PixelRay(u, v);
             Hit hit;
             Rgb rgb;
-            if (bins.Intersect(ray, u / ScreenBins::kTile, tile_v, 1e-4, 1e9, &hit)) {
-              // The footprint t |d| / f / max(cos, 1/4), with cos = |n . d| / |d|.
-              const double length2 = ray.direction.squaredNorm();
-              const double footprint =
-                  hit.t * length2 * pixel_angle /
-                  std::max(std::abs(hit.normal.dot(ray.direction)), 0.25 * std::sqrt(length2));
+            if (bins.Intersect(ray, u, v, 1e-4, 1e9, &hit)) {
+              // The footprint t |d| / f / max(cos, 1/4), with cos = |n . d| / |d| (in float:
+              // it only sets how far textures are band-limited).
+              const float length2 = static_cast<float>(ray.direction.squaredNorm());
+              const float cosine_length = static_cast<float>(std::abs(hit.normal.dot(ray.direction)));
+              const double footprint = static_cast<double>(
+                  static_cast<float>(hit.t * pixel_angle) * length2 /
+                  std::max(cosine_length, 0.25f * std::sqrt(length2)));
               rgb = Shade(world, hit, footprint);
               depth[u] = static_cast<float>(hit.t);
               moving[u] = 0;

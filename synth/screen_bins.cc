@@ -58,7 +58,7 @@ void Finish(std::vector<std::vector<ScreenBins::Candidate>>* staging, std::vecto
 // nothing counts beyond the road plane.
 bool IntersectCandidates(const World& world, const std::vector<Box>& cars,
                          const ScreenBins::Candidate* begin, const ScreenBins::Candidate* end,
-                         const Ray& ray, double t_min, double t_max, Hit* hit) {
+                         float a, float b, const Ray& ray, double t_min, double t_max, Hit* hit) {
   using Kind = ScreenBins::Kind;
   bool found = false;
   Hit candidate;
@@ -66,6 +66,7 @@ bool IntersectCandidates(const World& world, const std::vector<Box>& cars,
   double bound = std::min(t_max, t_plane + 1e-6);
   for (const ScreenBins::Candidate* c = begin; c != end; ++c) {
     if (c->near >= bound) break;  // this one and all after it lie beyond the best hit
+    if (a < c->a_min || a > c->a_max || b < c->b_min || b > c->b_max) continue;
     bool ok = false;
     switch (c->kind) {
       case Kind::kBox:
@@ -198,7 +199,16 @@ void ScreenBins::Add(Kind kind, uint32_t index, const Eigen::Vector3d& lo,
   const int tu0 = tile_of(u_min - 1.0, tiles_u_), tu1 = tile_of(u_max + 1.0, tiles_u_);
   const int tv0 = tile_of(v_min - 1.0, tiles_v_), tv1 = tile_of(v_max + 1.0, tiles_v_);
   // The depth bound, lowered by far more than the rounding of a ray parameter.
-  const Candidate candidate{z_min - 1e-9 * (1.0 + std::abs(z_min)), index, kind};
+  // Image bounds, widened by a pixel and rounded outwards to float.
+  auto lower = [](double x) { return std::nextafter(static_cast<float>(x - 1.0), -1e30f); };
+  auto upper = [](double x) { return std::nextafter(static_cast<float>(x + 1.0), 1e30f); };
+  const Candidate candidate{z_min - 1e-9 * (1.0 + std::abs(z_min)),
+                            lower(std::max(u_min, u_lo - 1.0)),
+                            upper(std::min(u_max, u_hi + 1.0)),
+                            lower(std::max(v_min, v_lo - 1.0)),
+                            upper(std::min(v_max, v_hi + 1.0)),
+                            index,
+                            kind};
   for (int tv = tv0; tv <= tv1; ++tv) {
     for (int tu = tu0; tu <= tu1; ++tu) {
       staging_[static_cast<size_t>(tv) * static_cast<size_t>(tiles_u_) + static_cast<size_t>(tu)]
@@ -213,12 +223,13 @@ size_t ScreenBins::CandidateCount(int tile_u, int tile_v) const {
   return tile_start_[t + 1] - tile_start_[t];
 }
 
-bool ScreenBins::Intersect(const Ray& ray, int tile_u, int tile_v, double t_min, double t_max,
+bool ScreenBins::Intersect(const Ray& ray, int u, int v, double t_min, double t_max,
                            Hit* hit) const {
-  const size_t t =
-      static_cast<size_t>(tile_v) * static_cast<size_t>(tiles_u_) + static_cast<size_t>(tile_u);
+  const size_t t = static_cast<size_t>(v / kTile) * static_cast<size_t>(tiles_u_) +
+                   static_cast<size_t>(u / kTile);
   return IntersectCandidates(world_, cars_, items_.data() + tile_start_[t],
-                             items_.data() + tile_start_[t + 1], ray, t_min, t_max, hit);
+                             items_.data() + tile_start_[t + 1], static_cast<float>(u),
+                             static_cast<float>(v), ray, t_min, t_max, hit);
 }
 
 // ---------------------------------------------------------------- lidar
@@ -246,7 +257,9 @@ void ScanBins::Add(ScreenBins::Kind kind, uint32_t index, const Eigen::Vector3d&
   const Eigen::Vector3d nearest = origin_.cwiseMax(lo).cwiseMin(hi);
   const double distance = (nearest - origin_).norm();
   if (distance > max_range_m_) return;
-  const Candidate candidate{distance - 1e-9 * (1.0 + distance), index, kind};
+  constexpr float kAll = std::numeric_limits<float>::infinity();
+  const Candidate candidate{distance - 1e-9 * (1.0 + distance), -kAll, kAll, -kAll, kAll,
+                            index, kind};
   // The azimuths the box covers are those of its corners seen in the sensor's xy plane
   // (the box projects to the hull of its corners): the complement of the widest gap between
   // them. No gap of half a turn means the sensor's axis runs through the hull: every column.
@@ -298,7 +311,7 @@ size_t ScanBins::CandidateCount(int column) const {
 bool ScanBins::Intersect(const Ray& ray, int column, double t_min, double t_max, Hit* hit) const {
   const size_t b = static_cast<size_t>(column / kColumnsPerBin);
   return IntersectCandidates(world_, cars_, items_.data() + bin_start_[b],
-                             items_.data() + bin_start_[b + 1], ray, t_min,
+                             items_.data() + bin_start_[b + 1], 0.0f, 0.0f, ray, t_min,
                              std::min(t_max, max_range_m_), hit);
 }
 

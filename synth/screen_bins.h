@@ -38,10 +38,9 @@ class ScreenBins {
     return Ray{origin_, (d0_ + static_cast<double>(v) * dv_) + static_cast<double>(u) * du_};
   }
 
-  // Closest hit of `ray`, the PixelRay of a pixel in tile (tile_u, tile_v), within
-  // (t_min, t_max): objects, cars and the terrain, as World::Intersect.
-  bool Intersect(const Ray& ray, int tile_u, int tile_v, double t_min, double t_max,
-                 Hit* hit) const;
+  // Closest hit of `ray`, the PixelRay of pixel (u, v), within (t_min, t_max): objects,
+  // cars and the terrain, as World::Intersect.
+  bool Intersect(const Ray& ray, int u, int v, double t_min, double t_max, Hit* hit) const;
 
   // Candidates in a tile (for tests and the benchmark).
   size_t CandidateCount(int tile_u, int tile_v) const;
@@ -50,6 +49,9 @@ class ScreenBins {
   enum class Kind : uint8_t { kBox, kCylinder, kSphere, kCar };
   struct Candidate {
     double near;  // a lower bound of the ray parameter of any hit on the object
+    // The object's image (with a pixel of margin) in the coordinates of the bins, when
+    // tighter than the bin: rays outside it miss.
+    float a_min, a_max, b_min, b_max;
     uint32_t index;
     Kind kind;
   };

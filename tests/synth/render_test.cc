@@ -211,8 +211,7 @@ TEST(ScreenBins, FindTheHitsOfTheWorldGridForEveryPixel) {
         for (int u = 0; u < camera.width; ++u) {
           const Ray ray = bins.PixelRay(u, v);
           Hit a, b;
-          const bool found_a = bins.Intersect(ray, u / ScreenBins::kTile, v / ScreenBins::kTile,
-                                              1e-4, 1e9, &a);
+          const bool found_a = bins.Intersect(ray, u, v, 1e-4, 1e9, &a);
           const bool found_b = f.world.Intersect(ray, 1e-4, 1e9, cars, &b);
           const bool same = found_a == found_b &&
                             (!found_a || (a.t == b.t && a.material == b.material &&
