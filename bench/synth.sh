@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Times `idvo synth` at KITTI's 1242x375 on this machine:
-#  1. per stage with Google Benchmark (one camera with depth, the Velodyne scan, PNG encoding,
-#     and a whole frame: two cameras, scan and depth rendered in parallel);
+#  1. per stage with Google Benchmark (one camera with depth, its ray casting through the screen
+#     bins and through the world grid, the Velodyne scan, the PNG encodings, and a whole
+#     frame: two cameras, scan and depth rendered in parallel, then also noised and encoded);
 #  2. end to end: one drive of 50 frames with every sensor, PNGs and files written
 #     (/usr/bin/time: wall per frame and peak memory).
 # Needs a build (scripts/build.sh).

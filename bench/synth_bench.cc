@@ -1,14 +1,16 @@
 // Google Benchmark of `idvo synth`'s per-frame work at KITTI's 1242x375: one camera image
-// (colour + depth), the Velodyne scan (64 beams x 2118 columns), PNG encoding, and the whole
-// frame as RunSynth does it (two cameras, scan and depth, rendered in parallel).
+// (colour + depth), its ray casting alone (through the screen bins and through the world's
+// grid, the same hits), the Velodyne scan (64 beams x 2118 columns), the PNG encodings, and
+// the whole frame as RunSynth does it (two cameras, scan and depth in parallel; then also
+// noised and encoded).
 #include "synth/motion.h"
 #include "synth/render.h"
 #include "synth/rig.h"
 #include "synth/screen_bins.h"
+#include "synth/synth.h"
 #include "synth/world.h"
 
 #include <benchmark/benchmark.h>
-#include <opencv2/imgcodecs.hpp>
 #include <tbb/parallel_invoke.h>
 
 namespace {
@@ -93,16 +95,22 @@ void BM_VelodyneScan(benchmark::State& state) {
 }
 BENCHMARK(BM_VelodyneScan)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_EncodePng(benchmark::State& state) {
+// The encodings idvo synth writes: the camera PNG (sensor noise added first) and the KITTI
+// depth PNG.
+void BM_EncodeCameraPng(benchmark::State& state) {
+  const Scene& s = TheScene();
+  View view = RenderView(s.world, s.cars, s.CameraFor(2));
+  AddSensorNoise(&view.bgr, 1.0, 3);
+  for (auto _ : state) benchmark::DoNotOptimize(EncodeCameraPng(view.bgr));
+}
+BENCHMARK(BM_EncodeCameraPng)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EncodeDepthPng(benchmark::State& state) {
   const Scene& s = TheScene();
   const View view = RenderView(s.world, s.cars, s.CameraFor(2));
-  for (auto _ : state) {
-    std::vector<uchar> buffer;
-    cv::imencode(".png", view.bgr, buffer, {cv::IMWRITE_PNG_COMPRESSION, 1});
-    benchmark::DoNotOptimize(buffer);
-  }
+  for (auto _ : state) benchmark::DoNotOptimize(EncodeDepthPng(view.depth));
 }
-BENCHMARK(BM_EncodePng)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EncodeDepthPng)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_StereoFrameWithScanAndDepth(benchmark::State& state) {
   const Scene& s = TheScene();
@@ -118,6 +126,30 @@ void BM_StereoFrameWithScanAndDepth(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_StereoFrameWithScanAndDepth)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Everything RunSynth computes for a frame before writing it: both cameras rendered, noised
+// and encoded with their depth PNGs, and the scan rendered and formatted.
+void BM_StereoFrameEncoded(benchmark::State& state) {
+  const Scene& s = TheScene();
+  VelodyneModel model;
+  for (auto _ : state) {
+    std::string png[2], depth[2], scan;
+    auto camera = [&](int c) {
+      View view = RenderView(s.world, s.cars, s.CameraFor(2 + c));
+      AddSensorNoise(&view.bgr, 1.0, static_cast<uint64_t>(c));
+      png[c] = EncodeCameraPng(view.bgr);
+      depth[c] = EncodeDepthPng(view.depth);
+    };
+    tbb::parallel_invoke([&] { camera(0); }, [&] { camera(1); },
+                         [&] {
+                           scan = idvo::ingest::FormatVelodyneScan(ScanVelodyne(
+                               s.world, s.cars, WorldFromVelodyne(s.calib, s.imu), model));
+                         });
+    benchmark::DoNotOptimize(png);
+    benchmark::DoNotOptimize(scan);
+  }
+}
+BENCHMARK(BM_StereoFrameEncoded)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -108,10 +108,10 @@ inline double BandLimitedNoise(double x, double y, double coarsest_m, int octave
   for (int o = 0; o < octaves && ratio < 1.0; ++o) {
     const float sx = fx * scale, sy = fy * scale;  // >= 0: truncation is floor
     const int32_t ix = static_cast<int32_t>(sx), iy = static_cast<int32_t>(sy);
-    const float value = LatticeOctave(
-        (static_cast<uint32_t>(i0) << o) + static_cast<uint32_t>(ix) + offset,
-        (static_cast<uint32_t>(j0) << o) + static_cast<uint32_t>(iy) + (offset >> 16),
-        sx - static_cast<float>(ix), sy - static_cast<float>(iy));
+    const float value =
+        LatticeOctave((static_cast<uint32_t>(i0) << o) + static_cast<uint32_t>(ix) + offset,
+                      (static_cast<uint32_t>(j0) << o) + static_cast<uint32_t>(iy) + (offset >> 16),
+                      sx - static_cast<float>(ix), sy - static_cast<float>(iy));
     const float fade = ratio < 0.5 ? 1.0f : static_cast<float>(2.0 * (1.0 - ratio));
     sum += fade * amplitude * (value - 0.5f);
     norm += amplitude;
@@ -142,7 +142,7 @@ inline double Coverage(double x, double a, double b, Footprint f) {
 // Box-filtered periodic stripe: the share of [x - w/2, x + w/2] inside the repeated
 // interval [0, on) of period `period` (exact integral of the square wave).
 inline double PeriodicCoverage(double x, double on, double period, Footprint f) {
-  const double inverse_period = 1.0 / period;  // a constant where the period is one
+  const double inverse_period = 1.0 / period;               // a constant where the period is one
   auto integral = [on, period, inverse_period](double t) {  // measure of [0, t) in the stripes
     const double k = std::floor(t * inverse_period);
     const double r = t - k * period;

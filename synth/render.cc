@@ -32,10 +32,11 @@ View RenderView(const World& world, const std::vector<Box>& cars, const Camera& 
               // The footprint t |d| / f / max(cos, 1/4), with cos = |n . d| / |d| (in float:
               // it only sets how far textures are band-limited).
               const float length2 = static_cast<float>(ray.direction.squaredNorm());
-              const float cosine_length = static_cast<float>(std::abs(hit.normal.dot(ray.direction)));
-              const double footprint = static_cast<double>(
-                  static_cast<float>(hit.t * pixel_angle) * length2 /
-                  std::max(cosine_length, 0.25f * std::sqrt(length2)));
+              const float cosine_length =
+                  static_cast<float>(std::abs(hit.normal.dot(ray.direction)));
+              const double footprint =
+                  static_cast<double>(static_cast<float>(hit.t * pixel_angle) * length2 /
+                                      std::max(cosine_length, 0.25f * std::sqrt(length2)));
               rgb = Shade(world, hit, footprint);
               depth[u] = static_cast<float>(hit.t);
               moving[u] = 0;

@@ -137,8 +137,9 @@ ScreenBins::ScreenBins(const World& world, const std::vector<Box>& cars, const C
   tiles_v_ = (height_ + kTile - 1) / kTile;
   staging_.resize(static_cast<size_t>(tiles_u_) * static_cast<size_t>(tiles_v_));
 
-  ForEachBoundingBox(world, cars, [this](Kind kind, uint32_t index, const Eigen::Vector3d& lo,
-                                         const Eigen::Vector3d& hi) { Add(kind, index, lo, hi); });
+  ForEachBoundingBox(world, cars,
+                     [this](Kind kind, uint32_t index, const Eigen::Vector3d& lo,
+                            const Eigen::Vector3d& hi) { Add(kind, index, lo, hi); });
   Finish(&staging_, &tile_start_, &items_);
 }
 
@@ -258,8 +259,8 @@ void ScanBins::Add(ScreenBins::Kind kind, uint32_t index, const Eigen::Vector3d&
   const double distance = (nearest - origin_).norm();
   if (distance > max_range_m_) return;
   constexpr float kAll = std::numeric_limits<float>::infinity();
-  const Candidate candidate{distance - 1e-9 * (1.0 + distance), -kAll, kAll, -kAll, kAll,
-                            index, kind};
+  const Candidate candidate{
+      distance - 1e-9 * (1.0 + distance), -kAll, kAll, -kAll, kAll, index, kind};
   // The azimuths the box covers are those of its corners seen in the sensor's xy plane
   // (the box projects to the hull of its corners): the complement of the widest gap between
   // them. No gap of half a turn means the sensor's axis runs through the hull: every column.

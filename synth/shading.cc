@@ -73,8 +73,8 @@ Rgb Kerb(const Hit& hit, double f) {
 Rgb Facade(const Hit& hit, double f) {
   const Footprint fp(f);
   constexpr double kWalls[][3] = {{0.78, 0.70, 0.56}, {0.62, 0.30, 0.22}, {0.70, 0.70, 0.68},
-                               {0.86, 0.84, 0.78}, {0.80, 0.62, 0.36}, {0.52, 0.55, 0.58},
-                               {0.68, 0.42, 0.30}, {0.74, 0.78, 0.70}};
+                                  {0.86, 0.84, 0.78}, {0.80, 0.62, 0.36}, {0.52, 0.55, 0.58},
+                                  {0.68, 0.42, 0.30}, {0.74, 0.78, 0.70}};
   const uint32_t seed = hit.seed;
   const Rgb wall = Palette(seed, kWalls, 8);
   const double u = hit.u, v = hit.v;
@@ -137,12 +137,12 @@ Rgb Facade(const Hit& hit, double f) {
     const double inner = Coverage(x, a0, a1, fp) * Coverage(y, b0, b1, fp);
     colour = Mix(colour, frame, fade * (outer - inner));
     if (inner <= 0.0) return colour;
-    const Rgb fill =
-        door ? C(0.35, 0.22, 0.14) * (1.0 + 0.3 * Noise(u, v * 3, 0.5, 3, f, seed + 3))
-             : glass_at();
+    const Rgb fill = door ? C(0.35, 0.22, 0.14) * (1.0 + 0.3 * Noise(u, v * 3, 0.5, 3, f, seed + 3))
+                          : glass_at();
     return Mix(colour, fill, fade * inner);
   }
-  const double outer = Coverage(x, a0 - 0.07, a1 + 0.07, fp) * Coverage(y, b0 - 0.07, b1 + 0.07, fp);
+  const double outer =
+      Coverage(x, a0 - 0.07, a1 + 0.07, fp) * Coverage(y, b0 - 0.07, b1 + 0.07, fp);
   const double inner = Coverage(x, a0, a1, fp) * Coverage(y, b0, b1, fp);
   // A sill under every window.
   const double sill = Coverage(x, a0 - 0.15, a1 + 0.15, fp) * Coverage(y, b0 - 0.2, b0 - 0.07, fp);
@@ -155,11 +155,11 @@ Rgb Facade(const Hit& hit, double f) {
 Rgb Car(const Hit& hit, double f) {
   const Footprint fp(f);
   constexpr double kPaints[][3] = {{0.65, 0.08, 0.07}, {0.10, 0.20, 0.55}, {0.70, 0.72, 0.74},
-                                {0.06, 0.06, 0.07}, {0.90, 0.90, 0.88}, {0.12, 0.35, 0.18},
-                                {0.80, 0.55, 0.10}, {0.35, 0.36, 0.40}};
+                                   {0.06, 0.06, 0.07}, {0.90, 0.90, 0.88}, {0.12, 0.35, 0.18},
+                                   {0.80, 0.55, 0.10}, {0.35, 0.36, 0.40}};
   // Additive grime and reflections, so that dark paints carry texture too.
-  const Rgb paint = Palette(hit.seed, kPaints, 8) +
-                    Grey(0.12 * Noise(hit.u, hit.v, 1.0, 5, f, hit.seed));
+  const Rgb paint =
+      Palette(hit.seed, kPaints, 8) + Grey(0.12 * Noise(hit.u, hit.v, 1.0, 5, f, hit.seed));
   if (hit.extra < 0.0) return paint;  // roof
   const double v = hit.v;
   const double tyres = Coverage(v, 0.0, 0.38, fp);
@@ -172,8 +172,7 @@ Rgb Car(const Hit& hit, double f) {
   colour = Mix(colour, C(0.75, 0.75, 0.75), 0.6 * trim);
   colour = Mix(colour, colour + Grey(0.25), highlight);
   colour = Mix(colour, C(0.05, 0.05, 0.05), tyres);
-  const Rgb glass =
-      C(0.14, 0.16, 0.2) + Grey(0.14 * Noise(hit.u, v, 0.8, 4, f, hit.seed + 5));
+  const Rgb glass = C(0.14, 0.16, 0.2) + Grey(0.14 * Noise(hit.u, v, 0.8, 4, f, hit.seed + 5));
   return Mix(colour, glass, windows);
 }
 

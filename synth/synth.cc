@@ -1,7 +1,5 @@
 #include "synth/synth.h"
 
-#include "image/image_io.h"
-
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -13,14 +11,17 @@
 #include "synth/rig.h"
 #include "synth/world.h"
 
+#include "image/image_io.h"
 #include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_pipeline.h>
 
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <cstdio>
+#include <memory>
 
 namespace idvo::synth {
 namespace {
@@ -43,52 +44,6 @@ std::string Format(const char* pattern, long long value) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), pattern, value);
   return buffer;
-}
-
-// Camera images: noisy textures, which Paeth rows with Huffman coding alone compress best and
-// fastest (a KITTI-sized frame: 600 KB, 1.6x faster than libpng's adaptive filters with
-// LZ77, which give 700 KB). Depth maps are smooth: Paeth rows with LZ77.
-std::string EncodeImagePng(const cv::Mat& image) {
-  image::PngEncoding encoding;
-  encoding.filter = image::PngEncoding::Filter::kPaeth;
-  encoding.strategy = image::PngEncoding::Strategy::kHuffmanOnly;
-  return image::EncodePng(image, encoding);
-}
-std::string EncodeDepthPng(const cv::Mat& depth_png) {
-  image::PngEncoding encoding;
-  encoding.filter = image::PngEncoding::Filter::kPaeth;
-  return image::EncodePng(depth_png, encoding);
-}
-
-// KITTI depth PNG: uint16, metres x 256, 0 = no depth (also beyond 255.99 m).
-cv::Mat DepthToPng(const cv::Mat& depth) {
-  cv::Mat out(depth.rows, depth.cols, CV_16U);
-  for (int v = 0; v < depth.rows; ++v) {
-    const float* in = depth.ptr<float>(v);
-    uint16_t* o = out.ptr<uint16_t>(v);
-    for (int u = 0; u < depth.cols; ++u) {
-      const double scaled = std::round(static_cast<double>(in[u]) * 256.0);
-      o[u] = (in[u] > 0.0f && scaled <= 65535.0) ? static_cast<uint16_t>(scaled) : 0;
-    }
-  }
-  return out;
-}
-
-// Camera sensor noise: zero-mean, Gaussian-like (sum of uniforms), independent per pixel,
-// channel and frame, deterministic for the seed. Static frames then differ as real ones do.
-void AddSensorNoise(cv::Mat* bgr, double sigma, uint64_t seed) {
-  for (int v = 0; v < bgr->rows; ++v) {
-    uint8_t* row = bgr->ptr<uint8_t>(v);
-    Rng rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<uint64_t>(v));
-    for (int i = 0; i < bgr->cols * 3; ++i) {
-      // Irwin-Hall with 4 uniforms: variance 4/12, scaled to sigma.
-      const uint64_t r = rng.Next();
-      const double u =
-          ((r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48)) / 65536.0 - 2.0;
-      const double value = row[i] + u * sigma * 1.7320508075688772;
-      row[i] = static_cast<uint8_t>(std::clamp(value, 0.0, 255.0) + 0.5);  // rounds, as lround
-    }
-  }
 }
 
 std::string FormatPoseLine(const Pose& pose, const char* format) {
@@ -207,6 +162,58 @@ struct DriveJob {
 };
 
 }  // namespace
+
+// KITTI depth PNG: uint16, metres x 256, 0 = no depth (also beyond 255.99 m).
+cv::Mat DepthToPng(const cv::Mat& depth) {
+  cv::Mat out(depth.rows, depth.cols, CV_16U);
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* in = depth.ptr<float>(v);
+    uint16_t* o = out.ptr<uint16_t>(v);
+    for (int u = 0; u < depth.cols; ++u) {
+      const double scaled = std::round(static_cast<double>(in[u]) * 256.0);
+      o[u] = (in[u] > 0.0f && scaled <= 65535.0) ? static_cast<uint16_t>(scaled) : 0;
+    }
+  }
+  return out;
+}
+
+// Camera sensor noise: zero-mean, Gaussian-like (sum of uniforms), independent per pixel,
+// channel and frame, deterministic for the seed. Static frames then differ as real ones do.
+void AddSensorNoise(cv::Mat* bgr, double sigma, uint64_t seed) {
+  // Rows in parallel: each row has its own generator, so the bytes do not depend on threads.
+  const int values = bgr->cols * bgr->channels();
+  const double scale = sigma * 1.7320508075688772 / 65536.0;
+  auto noise_rows = [&](const tbb::blocked_range<int>& rows) {
+    for (int v = rows.begin(); v < rows.end(); ++v) {
+      uint8_t* row = bgr->ptr<uint8_t>(v);
+      Rng rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<uint64_t>(v));
+      for (int i = 0; i < values; ++i) {
+        // Irwin-Hall with 4 uniforms: variance 4/12, scaled to sigma.
+        const uint64_t r = rng.Next();
+        const uint64_t sum = (r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48);
+        const double value = row[i] + (static_cast<double>(sum) - 131072.0) * scale;
+        // Rounds as lround: the value is not negative.
+        row[i] = static_cast<uint8_t>(std::clamp(value, 0.0, 255.0) + 0.5);  // NOLINT
+      }
+    }
+  };
+  tbb::parallel_for(tbb::blocked_range<int>(0, bgr->rows), noise_rows);
+}
+
+// Camera images: noisy textures, which Paeth rows with Huffman coding alone compress best and
+// fastest (a KITTI-sized frame: 600 KB, 1.6x faster than libpng's adaptive filters with
+// LZ77, which give 700 KB). Depth maps are smooth: Paeth rows with LZ77.
+std::string EncodeCameraPng(const cv::Mat& image) {
+  image::PngEncoding encoding;
+  encoding.filter = image::PngEncoding::Filter::kPaeth;
+  encoding.strategy = image::PngEncoding::Strategy::kHuffmanOnly;
+  return image::EncodePng(image, encoding);
+}
+std::string EncodeDepthPng(const cv::Mat& depth_m) {
+  image::PngEncoding encoding;
+  encoding.filter = image::PngEncoding::Filter::kPaeth;
+  return image::EncodePng(DepthToPng(depth_m), encoding);
+}
 
 void SynthOptions::Check() const {
   if (output_dir.empty()) throw InputError("--out is required");
@@ -356,7 +363,7 @@ SynthSummary RunSynth(const SynthOptions& options) {
             }) &
             tbb::make_filter<std::shared_ptr<Frame>, std::shared_ptr<Frame>>(
                 tbb::filter_mode::parallel,
-                [&](std::shared_ptr<Frame> frame) {
+                [&](const std::shared_ptr<Frame>& frame) {
                   const int k = frame->k;
                   const double t = times[static_cast<size_t>(k)];
                   const Pose world_from_imu = motion.At(t).WorldFromImu();
@@ -371,25 +378,25 @@ SynthSummary RunSynth(const SynthOptions& options) {
                         WorldFromCamera(calibration, world_from_imu, cam_index[c]);
                     View view = RenderView(world, cars, camera);
                     if (options.noise_sigma > 0) {
-                      AddSensorNoise(&view.bgr, options.noise_sigma,
-                                     job.seed ^ (static_cast<uint64_t>(k) * 4 +
-                                                 static_cast<uint64_t>(c)));
+                      AddSensorNoise(
+                          &view.bgr, options.noise_sigma,
+                          job.seed ^ (static_cast<uint64_t>(k) * 4 + static_cast<uint64_t>(c)));
                     }
-                    frame->png[c] = EncodeImagePng(view.bgr);
-                    if (options.depth) frame->depth_png[c] = EncodeDepthPng(DepthToPng(view.depth));
+                    frame->png[c] = EncodeCameraPng(view.bgr);
+                    if (options.depth) frame->depth_png[c] = EncodeDepthPng(view.depth);
                   };
-                  tbb::parallel_invoke([&] { render_camera(0); }, [&] { render_camera(1); },
-                                       [&] {
-                                         if (!options.velodyne) return;
-                                         frame->scan_bin = ingest::FormatVelodyneScan(ScanVelodyne(
-                                             world, cars,
-                                             WorldFromVelodyne(calibration, world_from_imu),
-                                             options.velodyne_model));
-                                       });
+                  tbb::parallel_invoke(
+                      [&] { render_camera(0); }, [&] { render_camera(1); },
+                      [&] {
+                        if (!options.velodyne) return;
+                        frame->scan_bin = ingest::FormatVelodyneScan(ScanVelodyne(
+                            world, cars, WorldFromVelodyne(calibration, world_from_imu),
+                            options.velodyne_model));
+                      });
                   return frame;
                 }) &
             tbb::make_filter<std::shared_ptr<Frame>, void>(
-                tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Frame> rendered) {
+                tbb::filter_mode::serial_in_order, [&](const std::shared_ptr<Frame>& rendered) {
                   const int k = rendered->k;
                   const double t = times[static_cast<size_t>(k)];
                   const VehicleState state = motion.At(t);
@@ -403,8 +410,9 @@ SynthSummary RunSynth(const SynthOptions& options) {
                     out.Write(base + cam_dir[c] + (raw ? "/data/" : "/") + frame + ".png",
                               rendered->png[c]);
                     if (options.depth) {
-                      out.Write(base + "proj_depth/groundtruth/" + cam_dir[c] + "/" + frame + ".png",
-                                rendered->depth_png[c]);
+                      out.Write(
+                          base + "proj_depth/groundtruth/" + cam_dir[c] + "/" + frame + ".png",
+                          rendered->depth_png[c]);
                     }
                   }
                   if (options.velodyne) {

@@ -55,6 +55,15 @@ struct SynthSummary {
 // InputError for bad options or an output that exists without `force`.
 SynthSummary RunSynth(const SynthOptions& options);
 
+// The per-frame steps of RunSynth after rendering (exposed for tests and the benchmark):
+// camera sensor noise (zero-mean, Gaussian-like, sigma in grey levels, deterministic for the
+// seed), the camera image's PNG, and the KITTI depth PNG of a depth map in metres (CV_32F;
+// uint16, metres x 256, 0 = none, also beyond 255.99 m).
+void AddSensorNoise(cv::Mat* bgr, double sigma, uint64_t seed);
+std::string EncodeCameraPng(const cv::Mat& bgr);
+cv::Mat DepthToPng(const cv::Mat& depth_m);
+std::string EncodeDepthPng(const cv::Mat& depth_m);
+
 // The drive names used for a given option set (raw: "<date>_drive_<NNNN>_sync"; test drives
 // take names of KITTI's Eigen test scenes), in generation order.
 std::vector<std::pair<std::string, std::string>> DriveNames(const SynthOptions& options);

@@ -213,9 +213,9 @@ TEST(ScreenBins, FindTheHitsOfTheWorldGridForEveryPixel) {
           Hit a, b;
           const bool found_a = bins.Intersect(ray, u, v, 1e-4, 1e9, &a);
           const bool found_b = f.world.Intersect(ray, 1e-4, 1e9, cars, &b);
-          const bool same = found_a == found_b &&
-                            (!found_a || (a.t == b.t && a.material == b.material &&
-                                          a.seed == b.seed && a.u == b.u && a.v == b.v));
+          const bool same =
+              found_a == found_b && (!found_a || (a.t == b.t && a.material == b.material &&
+                                                  a.seed == b.seed && a.u == b.u && a.v == b.v));
           if (!same && ++mismatches <= 3) {
             ADD_FAILURE() << "t=" << t << " cam " << cam << " pixel (" << u << ", " << v
                           << "): bins " << found_a << " t " << a.t << " material "
@@ -250,8 +250,8 @@ TEST(ScanBins, FindTheHitsOfTheWorldGridForEveryBeam) {
   for (const double t : {2.0, 9.0, 17.5, 31.0}) {
     const std::vector<Box> cars = f.world.CarsAt(t);
     const Pose world_from_velo = WorldFromVelodyne(calib, f.motion.At(t).WorldFromImu());
-    const ScanBins bins(f.world, cars, world_from_velo, columns,
-                        model.azimuth_step_deg * kDegToRad, model.max_range_m);
+    const ScanBins bins(f.world, cars, world_from_velo, columns, model.azimuth_step_deg * kDegToRad,
+                        model.max_range_m);
     const Eigen::Matrix3d rotation = world_from_velo.topLeftCorner<3, 3>();
     const Eigen::Vector3d origin = world_from_velo.topRightCorner<3, 1>();
     int mismatches = 0;
@@ -259,16 +259,15 @@ TEST(ScanBins, FindTheHitsOfTheWorldGridForEveryBeam) {
       const double azimuth = kPi - c * model.azimuth_step_deg * kDegToRad;
       for (const double elevation_deg : elevations) {
         const double e = elevation_deg * kDegToRad;
-        const Ray ray{origin, rotation * Eigen::Vector3d(std::cos(e) * std::cos(azimuth),
-                                                         std::cos(e) * std::sin(azimuth),
-                                                         std::sin(e))};
+        const Ray ray{origin,
+                      rotation * Eigen::Vector3d(std::cos(e) * std::cos(azimuth),
+                                                 std::cos(e) * std::sin(azimuth), std::sin(e))};
         Hit a, b;
         const bool found_a = bins.Intersect(ray, c, model.min_range_m, model.max_range_m, &a);
-        const bool found_b =
-            f.world.Intersect(ray, model.min_range_m, model.max_range_m, cars, &b);
-        const bool same = found_a == found_b &&
-                          (!found_a || (a.t == b.t && a.material == b.material &&
-                                        a.seed == b.seed && a.u == b.u && a.v == b.v));
+        const bool found_b = f.world.Intersect(ray, model.min_range_m, model.max_range_m, cars, &b);
+        const bool same =
+            found_a == found_b && (!found_a || (a.t == b.t && a.material == b.material &&
+                                                a.seed == b.seed && a.u == b.u && a.v == b.v));
         if (!same && ++mismatches <= 3) {
           ADD_FAILURE() << "t=" << t << " column " << c << " elevation " << elevation_deg
                         << ": bins " << found_a << " t " << a.t << ", grid " << found_b << " t "
