@@ -102,10 +102,11 @@ inline double BandLimitedNoise(double x, double y, double coarsest_m, int octave
   uint32_t offset = Hash32(seed);
   float sum = 0.0f;
   float amplitude = 1.0f;
-  float norm = 0.0f;
   float scale = 1.0f;
   double ratio = ratio0;
-  for (int o = 0; o < octaves && ratio < 1.0; ++o) {
+  const int count = std::min(octaves, 8);  // at most 8 octaves (2^-7 of the coarsest)
+  int o = 0;
+  for (; o < count && ratio < 1.0; ++o) {
     const float sx = fx * scale, sy = fy * scale;  // >= 0: truncation is floor
     const int32_t ix = static_cast<int32_t>(sx), iy = static_cast<int32_t>(sy);
     const float value =
@@ -114,13 +115,17 @@ inline double BandLimitedNoise(double x, double y, double coarsest_m, int octave
                       sx - static_cast<float>(ix), sy - static_cast<float>(iy));
     const float fade = ratio < 0.5 ? 1.0f : static_cast<float>(2.0 * (1.0 - ratio));
     sum += fade * amplitude * (value - 0.5f);
-    norm += amplitude;
     amplitude *= 0.6f;
     scale *= 2.0f;
     ratio *= 2.0;
     offset += 0x9e3779b9U;  // the next octave's lattice elsewhere
   }
-  return static_cast<double>(sum / norm * 1.6f);
+  // 1.6 over the sum of the amplitudes of the octaves taken (a multiplication, not a division
+  // at the end of the chain).
+  constexpr float kScale[] = {
+      0.0f,           1.6f / 1.0f,     1.6f / 1.6f,      1.6f / 1.96f,     1.6f / 2.176f,
+      1.6f / 2.3056f, 1.6f / 2.38336f, 1.6f / 2.430016f, 1.6f / 2.4580096f};
+  return static_cast<double>(sum * kScale[o]);
 }
 
 // A pixel footprint w (metres) with its inverse: the box filters below divide by it many
