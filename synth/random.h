@@ -32,7 +32,7 @@ inline double CellValue(int32_t i, int32_t j, uint32_t seed) {
 }
 
 // The lattice of value noise (Perlin's scheme): a permutation of the cells of one period
-// and a value in [0, 1) per cell; the value at lattice point (i, j) is
+// and a value in (0, 1) per cell; the value at lattice point (i, j) is
 // value[(perm[i mod P] + j) mod P]. Built at compile time from Hash32, the same in every
 // build. The period, 1024 cells, is 77 m at the finest road grain and kilometres at the
 // coarse octaves; the octaves' periods differ and their lattices are offset per seed, so the
@@ -44,15 +44,25 @@ struct NoiseLattice {
   float value[kPeriod] = {};
 
   constexpr NoiseLattice() {
+    // Two Fisher-Yates shuffles: the permutation, and the order of the values, which are
+    // the cell centres (k + 1/2) / P, so that they are exactly uniform (mean 1/2).
+    uint16_t order[kPeriod] = {};
     for (uint32_t k = 0; k < kPeriod; ++k) {
       perm[k] = static_cast<uint16_t>(k);
-      value[k] = static_cast<float>(Hash32(k * 2U + 1U) >> 8) * (1.0f / 16777216.0f);
+      order[k] = static_cast<uint16_t>(k);
     }
-    for (uint32_t k = kPeriod - 1; k > 0; --k) {  // Fisher-Yates
+    for (uint32_t k = kPeriod - 1; k > 0; --k) {
       const uint32_t r = Hash32(k ^ 0x5bd1e995U) % (k + 1);
       const uint16_t t = perm[k];
       perm[k] = perm[r];
       perm[r] = t;
+      const uint32_t q = Hash32(k * 0x27d4eb2dU + 1U) % (k + 1);
+      const uint16_t u = order[k];
+      order[k] = order[q];
+      order[q] = u;
+    }
+    for (uint32_t k = 0; k < kPeriod; ++k) {
+      value[k] = (static_cast<float>(order[k]) + 0.5f) / static_cast<float>(kPeriod);
     }
   }
 };

@@ -18,8 +18,8 @@ struct View {
 };
 
 // Ray casts one image (rows in parallel with TBB; the result does not depend on the number
-// of threads), the scene binned into screen tiles first (ScreenBins). `cars` are the moving cars at
-// the image's time.
+// of threads), the scene binned into screen tiles first (ScreenBins). `cars` are the moving
+// cars at the image's time.
 View RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera);
 
 // The simulated HDL-64E: 64 beams from +2.0 deg down to -24.33 deg (upper block 1/3 deg,

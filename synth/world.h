@@ -111,7 +111,9 @@ class World {
   static World Build(const DriveMotion& drive, const SceneOptions& options, uint64_t seed);
 
   // Closest ray intersection within (t_min, t_max); `cars` are the moving cars at the
-  // instant of the ray (CarsAt(time)).
+  // instant of the ray (CarsAt(time)). The reference: it walks the world's grid for any ray.
+  // RenderView and ScanVelodyne bin the scene per image and scan instead (ScreenBins,
+  // ScanBins), which find the same hits faster.
   bool Intersect(const Ray& ray, double t_min, double t_max, const std::vector<Box>& cars,
                  Hit* hit) const;
 

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <tbb/global_control.h>
 
 #include <filesystem>
 #include <map>
@@ -323,7 +324,9 @@ TEST_F(SynthRaw, SplitListsNameTheGeneratedTestDrive) {
   EXPECT_EQ(std::find(eigen.begin(), eigen.end(), train), eigen.end()) << train;
 }
 
-// Byte-identical output for the same seed, different output for another seed.
+// Byte-identical output for the same seed, different output for another seed; the second
+// run on a single thread, so neither the frame pipeline nor the parallel rows and scan
+// columns may make the bytes depend on scheduling.
 TEST(RunSynth, SameSeedGivesIdenticalBytes) {
   SetLogLevel(LogLevel::kQuiet);
   TempDir dir;
@@ -332,7 +335,10 @@ TEST(RunSynth, SameSeedGivesIdenticalBytes) {
   o.frames = 6;
   RunSynth(o);
   o.output_dir = dir.File("b");
-  RunSynth(o);
+  {
+    const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+    RunSynth(o);
+  }
   o.output_dir = dir.File("c");
   o.seed = 2;
   RunSynth(o);
