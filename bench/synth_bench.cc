@@ -41,7 +41,11 @@ const Scene& TheScene() {
 void BM_RenderOneCamera(benchmark::State& state) {
   const Scene& s = TheScene();
   const Camera camera = s.CameraFor(2);
-  for (auto _ : state) benchmark::DoNotOptimize(RenderView(s.world, s.cars, camera));
+  View view;  // reused, as idvo synth does
+  for (auto _ : state) {
+    RenderView(s.world, s.cars, camera, &view);
+    benchmark::DoNotOptimize(view.bgr.data);
+  }
 }
 BENCHMARK(BM_RenderOneCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -115,12 +119,12 @@ BENCHMARK(BM_EncodeDepthPng)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_StereoFrameWithScanAndDepth(benchmark::State& state) {
   const Scene& s = TheScene();
   VelodyneModel model;
+  View a, b;  // reused, as idvo synth does
   for (auto _ : state) {
-    View a, b;
     std::vector<idvo::ingest::VelodynePoint> scan;
     tbb::parallel_invoke(
-        [&] { a = RenderView(s.world, s.cars, s.CameraFor(2)); },
-        [&] { b = RenderView(s.world, s.cars, s.CameraFor(3)); },
+        [&] { RenderView(s.world, s.cars, s.CameraFor(2), &a); },
+        [&] { RenderView(s.world, s.cars, s.CameraFor(3), &b); },
         [&] { scan = ScanVelodyne(s.world, s.cars, WorldFromVelodyne(s.calib, s.imu), model); });
     benchmark::DoNotOptimize(scan);
   }

@@ -12,7 +12,13 @@ namespace idvo::synth {
 
 View RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera) {
   View view;
-  view.bgr.create(camera.height, camera.width, CV_8UC3);
+  RenderView(world, cars, camera, &view);
+  return view;
+}
+
+void RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera, View* out) {
+  View& view = *out;
+  view.bgr.create(camera.height, camera.width, CV_8UC3);  // no-ops when already that shape
   view.depth.create(camera.height, camera.width, CV_32F);
   view.moving.create(camera.height, camera.width, CV_8U);
   const ScreenBins bins(world, cars, camera);
@@ -55,7 +61,6 @@ View RenderView(const World& world, const std::vector<Box>& cars, const Camera& 
           }
         }
       });
-  return view;
 }
 
 std::vector<double> VelodyneElevationsDeg() {

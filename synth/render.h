@@ -21,6 +21,9 @@ struct View {
 // of threads), the scene binned into screen tiles first (ScreenBins). `cars` are the moving
 // cars at the image's time.
 View RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera);
+// The same into `view`, whose buffers are reused when they already have the image's shape (a
+// fresh 1242x375 view is ~900 pages for the kernel to fault in and zero, every frame).
+void RenderView(const World& world, const std::vector<Box>& cars, const Camera& camera, View* view);
 
 // The simulated HDL-64E: 64 beams from +2.0 deg down to -24.33 deg (upper block 1/3 deg,
 // lower block 1/2 deg apart), one revolution in `azimuth_step_deg` steps: 0.17 deg as the

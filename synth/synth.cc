@@ -14,6 +14,7 @@
 #include "image/image_io.h"
 #include <nlohmann/json.hpp>
 #include <tbb/blocked_range.h>
+#include <tbb/concurrent_queue.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_pipeline.h>
@@ -343,10 +344,14 @@ SynthSummary RunSynth(const SynthOptions& options) {
     // Frames flow through a pipeline: rendered, noised and encoded in parallel (both cameras
     // and the scan of a frame at once, and the next frame while this one is written), then
     // written and recorded in order. A few frames in flight keep both cores busy.
+    // Frames are recycled (at most as many as are in flight), so their image buffers are
+    // reused rather than faulted in afresh for every frame.
     struct Frame {
       int k = 0;
+      View views[2];
       std::string png[2], depth_png[2], scan_bin;
     };
+    tbb::concurrent_queue<std::shared_ptr<Frame>> spare_frames;
     int next_frame = 0;
     tbb::parallel_pipeline(
         /*max_number_of_live_tokens=*/3,
@@ -357,7 +362,8 @@ SynthSummary RunSynth(const SynthOptions& options) {
                 control.stop();
                 return nullptr;
               }
-              auto frame = std::make_shared<Frame>();
+              std::shared_ptr<Frame> frame;
+              if (!spare_frames.try_pop(frame)) frame = std::make_shared<Frame>();
               frame->k = next_frame++;
               return frame;
             }) &
@@ -376,7 +382,8 @@ SynthSummary RunSynth(const SynthOptions& options) {
                     camera.height = options.height;
                     camera.world_from_cam =
                         WorldFromCamera(calibration, world_from_imu, cam_index[c]);
-                    View view = RenderView(world, cars, camera);
+                    View& view = frame->views[c];
+                    RenderView(world, cars, camera, &view);
                     if (options.noise_sigma > 0) {
                       AddSensorNoise(
                           &view.bgr, options.noise_sigma,
@@ -454,6 +461,7 @@ SynthSummary RunSynth(const SynthOptions& options) {
                               ingest::FormatOxtsPacket(MakeOxts(state, origin, lat0, lon0, alt0)));
                   }
                   progress.Advance();
+                  spare_frames.push(rendered);
                 }));
     drive_summary.static_frames = static_cast<int>(static_list.size());
     drive_summary.length_m = motion.At(times.back()).s_m - motion.At(times.front()).s_m;
