@@ -27,11 +27,6 @@ constexpr std::array<std::pair<int, int>, 12> kEdges = {{{0, 1},
                                                          {2, 6},
                                                          {3, 7}}};
 
-Eigen::Vector3d BoxExtent(const Box& box) {
-  const double c = std::abs(box.cos_yaw), s = std::abs(box.sin_yaw);
-  return {c * box.half.x() + s * box.half.y(), s * box.half.x() + c * box.half.y(), box.half.z()};
-}
-
 // Nearest first; ties broken by identity so the order never depends on anything else. Moves
 // the per-bin lists into one array (CSR).
 void Finish(std::vector<std::vector<ScreenBins::Candidate>>* staging, std::vector<uint32_t>* start,
@@ -102,7 +97,7 @@ void ForEachBoundingBox(const World& world, const std::vector<Box>& cars, AddFn 
   using Kind = ScreenBins::Kind;
   for (size_t i = 0; i < world.boxes().size(); ++i) {
     const Box& box = world.boxes()[i];
-    const Eigen::Vector3d e = BoxExtent(box);
+    const Eigen::Vector3d e = box.BoundingHalfExtent();
     add(Kind::kBox, static_cast<uint32_t>(i), box.center - e, box.center + e);
   }
   for (size_t i = 0; i < world.cylinders().size(); ++i) {
@@ -117,7 +112,7 @@ void ForEachBoundingBox(const World& world, const std::vector<Box>& cars, AddFn 
     add(Kind::kSphere, static_cast<uint32_t>(i), s.center - r, s.center + r);
   }
   for (size_t i = 0; i < cars.size(); ++i) {
-    const Eigen::Vector3d e = BoxExtent(cars[i]);
+    const Eigen::Vector3d e = cars[i].BoundingHalfExtent();
     add(Kind::kCar, static_cast<uint32_t>(i), cars[i].center - e, cars[i].center + e);
   }
 }

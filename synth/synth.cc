@@ -348,6 +348,8 @@ SynthSummary RunSynth(const SynthOptions& options) {
     // reused rather than faulted in afresh for every frame.
     struct Frame {
       int k = 0;
+      VehicleState state;  // at the frame's time, for rendering and for the records
+      std::vector<Box> cars;
       View views[2];
       std::string png[2], depth_png[2], scan_bin;
     };
@@ -365,15 +367,17 @@ SynthSummary RunSynth(const SynthOptions& options) {
               std::shared_ptr<Frame> frame;
               if (!spare_frames.try_pop(frame)) frame = std::make_shared<Frame>();
               frame->k = next_frame++;
+              const double t = times[static_cast<size_t>(frame->k)];
+              frame->state = motion.At(t);
+              frame->cars = world.CarsAt(t);
               return frame;
             }) &
             tbb::make_filter<std::shared_ptr<Frame>, std::shared_ptr<Frame>>(
                 tbb::filter_mode::parallel,
                 [&](const std::shared_ptr<Frame>& frame) {
                   const int k = frame->k;
-                  const double t = times[static_cast<size_t>(k)];
-                  const Pose world_from_imu = motion.At(t).WorldFromImu();
-                  const std::vector<Box> cars = world.CarsAt(t);
+                  const Pose world_from_imu = frame->state.WorldFromImu();
+                  const std::vector<Box>& cars = frame->cars;
                   auto render_camera = [&](int c) {
                     if (!use_cam[c]) return;
                     Camera camera;
@@ -406,7 +410,7 @@ SynthSummary RunSynth(const SynthOptions& options) {
                 tbb::filter_mode::serial_in_order, [&](const std::shared_ptr<Frame>& rendered) {
                   const int k = rendered->k;
                   const double t = times[static_cast<size_t>(k)];
-                  const VehicleState state = motion.At(t);
+                  const VehicleState& state = rendered->state;
                   const Pose world_from_imu = state.WorldFromImu();
                   if (k == 0) origin = state.position;
                   drive_summary.max_speed_mps =

@@ -662,8 +662,7 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
           }
         }
         if (clear) {
-          const Eigen::Vector2d extent =
-              box.half.x() * ax.cwiseAbs() + box.half.y() * ay.cwiseAbs();
+          const Eigen::Vector2d extent = box.BoundingHalfExtent().head<2>();
           world.boxes_.push_back(box);
           world.AddToGrid({Kind::kBox, static_cast<uint32_t>(world.boxes_.size() - 1)}, xy - extent,
                           xy + extent);
@@ -700,8 +699,7 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
           }
         }
         if (inside) {
-          const Eigen::Vector2d extent =
-              car.half.x() * ax.cwiseAbs() + car.half.y() * ay.cwiseAbs();
+          const Eigen::Vector2d extent = car.BoundingHalfExtent().head<2>();
           world.boxes_.push_back(car);
           world.AddToGrid({Kind::kBox, static_cast<uint32_t>(world.boxes_.size() - 1)}, xy - extent,
                           xy + extent);

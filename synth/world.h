@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -72,6 +73,11 @@ struct Box {
   uint32_t seed = 0;
 
   void SetYaw(double angle);
+  // Half extents of the axis-aligned box around this one (its bounding box).
+  Eigen::Vector3d BoundingHalfExtent() const {
+    const double c = std::abs(cos_yaw), s = std::abs(sin_yaw);
+    return {c * half.x() + s * half.y(), s * half.x() + c * half.y(), half.z()};
+  }
 };
 
 struct Cylinder {  // vertical

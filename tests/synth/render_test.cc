@@ -193,6 +193,13 @@ TEST(RenderView, SameInputsSameImage) {
   EXPECT_EQ(cv::norm(a.depth, b.depth, cv::NORM_INF), 0.0);
 }
 
+// Two intersections agree: both miss, or both meet the same object at the same parameter and
+// surface coordinates.
+bool SameHit(bool found_a, const Hit& a, bool found_b, const Hit& b) {
+  return found_a == found_b && (!found_a || (a.t == b.t && a.material == b.material &&
+                                             a.seed == b.seed && a.u == b.u && a.v == b.v));
+}
+
 // The screen bins must be conservative: every primary ray finds exactly the hit the world's
 // grid finds (the same object, at the same parameter), at KITTI's resolution, with cars and
 // stops, in both cameras, on straight stretches and in bends, and on images larger than the
@@ -213,10 +220,7 @@ TEST(ScreenBins, FindTheHitsOfTheWorldGridForEveryPixel) {
           Hit a, b;
           const bool found_a = bins.Intersect(ray, u, v, 1e-4, 1e9, &a);
           const bool found_b = f.world.Intersect(ray, 1e-4, 1e9, cars, &b);
-          const bool same =
-              found_a == found_b && (!found_a || (a.t == b.t && a.material == b.material &&
-                                                  a.seed == b.seed && a.u == b.u && a.v == b.v));
-          if (!same && ++mismatches <= 3) {
+          if (!SameHit(found_a, a, found_b, b) && ++mismatches <= 3) {
             ADD_FAILURE() << "t=" << t << " cam " << cam << " pixel (" << u << ", " << v
                           << "): bins " << found_a << " t " << a.t << " material "
                           << static_cast<int>(a.material) << ", grid " << found_b << " t " << b.t
@@ -265,10 +269,7 @@ TEST(ScanBins, FindTheHitsOfTheWorldGridForEveryBeam) {
         Hit a, b;
         const bool found_a = bins.Intersect(ray, c, model.min_range_m, model.max_range_m, &a);
         const bool found_b = f.world.Intersect(ray, model.min_range_m, model.max_range_m, cars, &b);
-        const bool same =
-            found_a == found_b && (!found_a || (a.t == b.t && a.material == b.material &&
-                                                a.seed == b.seed && a.u == b.u && a.v == b.v));
-        if (!same && ++mismatches <= 3) {
+        if (!SameHit(found_a, a, found_b, b) && ++mismatches <= 3) {
           ADD_FAILURE() << "t=" << t << " column " << c << " elevation " << elevation_deg
                         << ": bins " << found_a << " t " << a.t << ", grid " << found_b << " t "
                         << b.t;
