@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <mutex>
 
 namespace idvo::dataset {
@@ -47,6 +48,75 @@ std::mutex& Hdf5Mutex() {
   return mutex;
 }
 
+// An extendible float32 depth stack [N, H, W], one chunk per frame, byte-shuffled then
+// deflate-compressed (shuffling groups the floats' exponent bytes: about half the size of
+// deflate alone on dense maps), with its source attribute. h5::FrameStack holds uint8 only.
+class DepthStack {
+ public:
+  DepthStack(hid_t parent, int height, int width, int deflate_level, const std::string& source,
+             const std::string& file)
+      : height_(height), width_(width), file_(file) {
+    const hsize_t dims[3] = {0, static_cast<hsize_t>(height), static_cast<hsize_t>(width)};
+    const hsize_t max_dims[3] = {H5S_UNLIMITED, dims[1], dims[2]};
+    const hsize_t chunk[3] = {1, dims[1], dims[2]};
+    h5::Handle space(H5Screate_simple(3, dims, max_dims), H5Sclose);
+    h5::Handle properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_chunk(properties.get(), 3, chunk);
+    if (deflate_level > 0) {
+      H5Pset_shuffle(properties.get());
+      H5Pset_deflate(properties.get(), static_cast<unsigned>(deflate_level));
+    }
+    dataset_ = h5::Handle(H5Dcreate2(parent, "depth", H5T_IEEE_F32LE, space.get(), H5P_DEFAULT,
+                                     properties.get(), H5P_DEFAULT),
+                          H5Dclose);
+    if (!dataset_) throw InputError(file, 0, "HDF5: cannot create dataset depth");
+    h5::WriteString(dataset_.get(), "source", source, file);
+  }
+  void Append(const cv::Mat& depth) {
+    const hsize_t dims[3] = {count_ + 1, static_cast<hsize_t>(height_),
+                             static_cast<hsize_t>(width_)};
+    if (H5Dset_extent(dataset_.get(), dims) < 0)
+      throw InputError(file_, 0, "HDF5: cannot extend dataset depth");
+    h5::Handle space(H5Dget_space(dataset_.get()), H5Sclose);
+    const hsize_t start[3] = {count_, 0, 0};
+    const hsize_t count[3] = {1, dims[1], dims[2]};
+    H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+    h5::Handle memory(H5Screate_simple(3, count, nullptr), H5Sclose);
+    if (H5Dwrite(dataset_.get(), H5T_NATIVE_FLOAT, memory.get(), space.get(), H5P_DEFAULT,
+                 depth.ptr<float>()) < 0)
+      throw InputError(file_, 0, "HDF5: cannot write a depth map");
+    ++count_;
+  }
+
+ private:
+  h5::Handle dataset_;
+  hsize_t count_ = 0;
+  int height_, width_;
+  std::string file_;
+};
+
+// Reads depth map `index` of a shot group's depth stack into `depth` (CV_32F, H x W).
+void ReadDepthMap(hid_t group, hsize_t index, cv::Mat* depth, const std::string& file) {
+  h5::Handle dataset(H5Dopen2(group, "depth", H5P_DEFAULT), H5Dclose);
+  if (!dataset) throw InputError(file, 0, "HDF5: cannot open dataset depth");
+  h5::Handle space(H5Dget_space(dataset.get()), H5Sclose);
+  hsize_t dims[3] = {0, 0, 0};
+  if (H5Sget_simple_extent_ndims(space.get()) != 3)
+    throw InputError(file, 0, "depth is not [N, H, W]");
+  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  if (index >= dims[0] || dims[1] != static_cast<hsize_t>(depth->rows) ||
+      dims[2] != static_cast<hsize_t>(depth->cols))
+    throw InputError(file, 0,
+                     "depth: map " + std::to_string(index) + " is out of range or of another size");
+  const hsize_t start[3] = {index, 0, 0};
+  const hsize_t count[3] = {1, dims[1], dims[2]};
+  H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+  h5::Handle memory(H5Screate_simple(3, count, nullptr), H5Sclose);
+  if (H5Dread(dataset.get(), H5T_NATIVE_FLOAT, memory.get(), space.get(), H5P_DEFAULT,
+              depth->ptr<float>()) < 0)
+    throw InputError(file, 0, "HDF5: cannot read a depth map");
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------ writer
@@ -61,13 +131,15 @@ struct StoreWriter::Impl {
   // The open shot.
   bool open = false;
   ShotMeta meta;
-  std::vector<cv::Mat> pending;  // frames not yet written (until the shot reaches `window`)
+  std::vector<cv::Mat> pending;        // frames not yet written (until the shot reaches `window`)
+  std::vector<cv::Mat> pending_depth;  // their depth maps, when the shot has depth
   std::vector<double> timestamps, flows;
   std::vector<int64_t> ids;
   std::vector<Pose> poses;
   bool has_poses = true;
   h5::Handle group;
   std::unique_ptr<h5::FrameStack> stack;
+  std::unique_ptr<DepthStack> depth_stack;
 
   void Materialise() {
     group = h5::CreateGroup(shots_group.get(), ShotName(shot_count), path);
@@ -75,6 +147,12 @@ struct StoreWriter::Impl {
         std::make_unique<h5::FrameStack>(group.get(), "frames", height, width, 3, deflate, path);
     for (const cv::Mat& frame : pending) stack->Append(frame.ptr<uint8_t>());
     pending.clear();
+    if (!meta.depth_source.empty()) {
+      depth_stack = std::make_unique<DepthStack>(group.get(), height, width, deflate,
+                                                 meta.depth_source, path);
+      for (const cv::Mat& depth : pending_depth) depth_stack->Append(depth);
+    }
+    pending_depth.clear();
   }
 };
 
@@ -99,6 +177,7 @@ void StoreWriter::BeginShot(const ShotMeta& meta) {
   s.open = true;
   s.meta = meta;
   s.pending.clear();
+  s.pending_depth.clear();
   s.timestamps.clear();
   s.flows.clear();
   s.ids.clear();
@@ -107,10 +186,13 @@ void StoreWriter::BeginShot(const ShotMeta& meta) {
 }
 
 void StoreWriter::AddFrame(const cv::Mat& rgb, double timestamp_s, int64_t frame_id, double flow_px,
-                           const Pose* world_from_cam) {
+                           const Pose* world_from_cam, const cv::Mat& depth) {
   Impl& s = *impl_;
   CV_Assert(s.open && rgb.type() == CV_8UC3 && rgb.rows == s.height && rgb.cols == s.width &&
             rgb.isContinuous());
+  CV_Assert(depth.empty() == s.meta.depth_source.empty());
+  CV_Assert(depth.empty() || (depth.type() == CV_32F && depth.rows == s.height &&
+                              depth.cols == s.width && depth.isContinuous()));
   std::lock_guard<std::mutex> lock(Hdf5Mutex());
   s.timestamps.push_back(timestamp_s);
   s.ids.push_back(frame_id);
@@ -122,9 +204,11 @@ void StoreWriter::AddFrame(const cv::Mat& rgb, double timestamp_s, int64_t frame
   }
   if (s.stack) {
     s.stack->Append(rgb.ptr<uint8_t>());
+    if (s.depth_stack) s.depth_stack->Append(depth);
     return;
   }
   s.pending.push_back(rgb.clone());
+  if (!depth.empty()) s.pending_depth.push_back(depth.clone());
   if (static_cast<int>(s.pending.size()) >= s.window) s.Materialise();
 }
 
@@ -135,6 +219,7 @@ bool StoreWriter::EndShot() {
   std::lock_guard<std::mutex> lock(Hdf5Mutex());
   if (!s.stack) {  // fewer frames than a window: nothing to train on
     s.pending.clear();
+    s.pending_depth.clear();
     return false;
   }
   const hsize_t n = s.ids.size();
@@ -157,6 +242,7 @@ bool StoreWriter::EndShot() {
   s.frame_count += n;
   ++s.shot_count;
   s.stack.reset();
+  s.depth_stack.reset();
   s.group.Reset();
   return true;
 }
@@ -248,6 +334,12 @@ SnippetStore::SnippetStore(const std::string& path) : impl_(std::make_unique<Imp
     info.timestamps_s = h5::ReadDoubles(group.get(), "timestamps_s", path);
     info.frame_ids = h5::ReadInts(group.get(), "frame_ids", path);
     info.flow_px = h5::ReadDoubles(group.get(), "flow_px", path);
+    if (h5::Exists(group.get(), "depth")) {
+      h5::Handle depth(H5Dopen2(group.get(), "depth", H5P_DEFAULT), H5Dclose);
+      if (!depth || !h5::HasAttribute(depth.get(), "source"))
+        throw InputError(path, 0, "shot " + info.name + ": depth has no source attribute");
+      info.meta.depth_source = h5::ReadString(depth.get(), "source", path);
+    }
     if (h5::Exists(group.get(), "poses")) {
       const std::vector<double> p = h5::ReadDoubles(group.get(), "poses", path);
       for (size_t f = 0; f + 16 <= p.size(); f += 16) {
@@ -295,6 +387,75 @@ cv::Mat SnippetStore::ReadFrame(size_t shot, size_t index) const {
   h5::Handle group = h5::OpenGroup(shots.get(), s.shots[shot].name, s.path);
   h5::ReadFrame(group.get(), "frames", index, frame.ptr<uint8_t>(), s.path);
   return frame;
+}
+
+bool SnippetStore::has_depth(size_t shot) const {
+  return shot < impl_->shots.size() && !impl_->shots[shot].meta.depth_source.empty();
+}
+
+cv::Mat SnippetStore::ReadDepth(size_t shot, size_t index) const {
+  const Impl& s = *impl_;
+  if (shot >= s.shots.size() || index >= s.shots[shot].size()) {
+    throw InputError(s.path, 0,
+                     "depth map " + std::to_string(index) + " of shot " + std::to_string(shot) +
+                         " is out of range");
+  }
+  if (!has_depth(shot))
+    throw InputError(s.path, 0, "shot " + s.shots[shot].name + " holds no depth");
+  cv::Mat depth(s.height, s.width, CV_32F);
+  std::lock_guard<std::mutex> lock(Hdf5Mutex());
+  h5::Handle shots = h5::OpenGroup(s.file.get(), "shots", s.path);
+  h5::Handle group = h5::OpenGroup(shots.get(), s.shots[shot].name, s.path);
+  ReadDepthMap(group.get(), index, &depth, s.path);
+  return depth;
+}
+
+// ------------------------------------------------------------------ depth resizing
+
+namespace {
+
+// Per output index along one axis, the source range [first, last) it takes its depth from.
+std::vector<std::pair<int, int>> DepthFootprints(int from, int to) {
+  std::vector<std::pair<int, int>> ranges(static_cast<size_t>(to));
+  const double step = static_cast<double>(from) / to;
+  for (int i = 0; i < to; ++i) {
+    // Source pixel j (centre j + 0.5) belongs to output i when i * step <= j + 0.5 < (i+1) step.
+    int first = static_cast<int>(std::ceil(i * step - 0.5));
+    int last = static_cast<int>(std::ceil((i + 1) * step - 0.5));
+    first = std::clamp(first, 0, from);
+    last = std::clamp(last, 0, from);
+    if (last <= first) {  // enlarging: the pixel under the output pixel's centre
+      first = std::clamp(static_cast<int>(std::floor((i + 0.5) * step)), 0, from - 1);
+      last = first + 1;
+    }
+    ranges[static_cast<size_t>(i)] = {first, last};
+  }
+  return ranges;
+}
+
+}  // namespace
+
+cv::Mat ResizeDepth(const cv::Mat& depth, const cv::Size& size) {
+  CV_Assert(depth.type() == CV_32F && !depth.empty() && size.width > 0 && size.height > 0);
+  const auto columns = DepthFootprints(depth.cols, size.width);
+  const auto rows = DepthFootprints(depth.rows, size.height);
+  cv::Mat out(size, CV_32F);
+  for (int y = 0; y < size.height; ++y) {
+    float* o = out.ptr<float>(y);
+    const auto [row_first, row_last] = rows[static_cast<size_t>(y)];
+    for (int x = 0; x < size.width; ++x) {
+      const auto [col_first, col_last] = columns[static_cast<size_t>(x)];
+      float nearest = std::numeric_limits<float>::infinity();
+      for (int v = row_first; v < row_last; ++v) {
+        const float* in = depth.ptr<float>(v);
+        for (int u = col_first; u < col_last; ++u) {
+          if (in[u] > 0.0f && in[u] < nearest) nearest = in[u];  // NaN and 0: no depth
+        }
+      }
+      o[x] = std::isfinite(nearest) ? nearest : 0.0f;
+    }
+  }
+  return out;
 }
 
 // ------------------------------------------------------------------ description and validation
@@ -366,7 +527,9 @@ nlohmann::json DescribeDataset(hid_t dataset) {
     unsigned config = 0;
     const H5Z_filter_t filter = H5Pget_filter2(properties.get(), static_cast<unsigned>(i), &flags,
                                                &values, nullptr, 0, nullptr, &config);
-    filters.push_back(filter == H5Z_FILTER_DEFLATE ? "deflate" : std::to_string(filter));
+    filters.push_back(filter == H5Z_FILTER_DEFLATE   ? "deflate"
+                      : filter == H5Z_FILTER_SHUFFLE ? "shuffle"
+                                                     : std::to_string(filter));
   }
   d["filters"] = filters;
   return d;
@@ -427,6 +590,12 @@ std::vector<std::string> ValidateStore(const std::string& path) {
     }
     if (ds.contains("poses") && ds["poses"]["shape"][0] != n)
       errors.push_back("/shots/" + name + "/poses: length differs from frames");
+    if (ds.contains("depth")) {
+      const auto& depth = ds["depth"]["shape"];
+      if (depth[0] != n) errors.push_back("/shots/" + name + "/depth: length differs from frames");
+      if (depth[1] != height || depth[2] != width)
+        errors.push_back("/shots/" + name + "/depth: size differs from the file's");
+    }
     if (shot["attributes"]["frame_count"]["value"] != n)
       errors.push_back("/shots/" + name + ": frame_count differs from frames");
     if (n < window) errors.push_back("/shots/" + name + ": shorter than a window");

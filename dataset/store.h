@@ -30,10 +30,19 @@ namespace idvo::dataset {
 //                          (at the stored size; NaN for a drive's first frame)
 //       poses              float64 [N, 4, 4] when ground truth is known: world_from_cam, the
 //                          world being the camera at the drive's first frame
+//       depth              float32 [N, H, W] when the drive has ground-truth depth: metres along
+//                          the optical axis at the stored size, 0 = no depth; one shuffled,
+//                          deflate-compressed chunk per frame; attr source ("synth_dense": the
+//                          drive's proj_depth/groundtruth PNGs | "velodyne": its projected scans)
 //   /snippets              int64 [M, 2]: (shot index, first frame) of every window of `window`
 //                          consecutive frames, in shot order; attr window
 inline constexpr int kStoreFormatVersion = 1;
 inline constexpr const char* kStoreFormat = "idvo.snippet_store";
+// The `source` attribute of a shot's depth dataset. The dataset is optional, so the layout stays
+// version 1: readers of the first layout (the trainer, h5py scripts) ignore it; only an older
+// idvo's ValidateStore, whose schema lists a shot's datasets, rejects a store that has it.
+inline constexpr const char* kDepthSynthDense = "synth_dense";
+inline constexpr const char* kDepthVelodyne = "velodyne";
 
 struct ShotMeta {
   std::string kind;   // "kitti_raw" | "kitti_odometry"
@@ -41,6 +50,7 @@ struct ShotMeta {
   std::string drive;  // raw drive name, or the odometry sequence
   int camera = 2;
   Eigen::Matrix3d intrinsics = Eigen::Matrix3d::Identity();
+  std::string depth_source;  // "" (no depth), kDepthSynthDense or kDepthVelodyne
 };
 
 // Writes a store frame by frame, shot by shot. Shots shorter than `window` frames are dropped
@@ -54,9 +64,11 @@ class StoreWriter {
   StoreWriter& operator=(const StoreWriter&) = delete;
 
   void BeginShot(const ShotMeta& meta);
-  // `rgb` is CV_8UC3 in RGB order at the store's size.
+  // `rgb` is CV_8UC3 in RGB order at the store's size. `depth` is CV_32F, metres at the store's
+  // size, 0 = none: given for every frame of a shot whose meta.depth_source is set, and for no
+  // frame of any other shot (asserted).
   void AddFrame(const cv::Mat& rgb, double timestamp_s, int64_t frame_id, double flow_px,
-                const Pose* world_from_cam);
+                const Pose* world_from_cam, const cv::Mat& depth = cv::Mat());
   // Returns false when the shot was too short and dropped.
   bool EndShot();
   // Writes the snippet index and the file attributes, and closes the file.
@@ -101,19 +113,30 @@ class SnippetStore {
   const std::string& tool_version() const;
   // Frame `index` of shot `shot`, CV_8UC3 RGB.
   cv::Mat ReadFrame(size_t shot, size_t index) const;
+  // Whether shot `shot` holds ground-truth depth (its meta.depth_source names the source).
+  bool has_depth(size_t shot) const;
+  // The depth of frame `index` of shot `shot`: CV_32F, metres, 0 = none. Throws InputError when
+  // out of range or when the shot has no depth.
+  cv::Mat ReadDepth(size_t shot, size_t index) const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
+// A depth map (CV_32F, metres, 0 = none) at another size without inventing values: an output
+// pixel takes the smallest valid depth among the source pixels whose centres fall inside it (the
+// nearest surface; a sparse scan keeps its points), or, where it covers no centre (enlarging),
+// the depth of the source pixel under its centre. Never averages depths, nor zeros into them.
+cv::Mat ResizeDepth(const cv::Mat& depth, const cv::Size& size);
+
 // A JSON description of any HDF5 file (groups, datasets with dtype, shape, chunks and
 // filters, attributes with values), the document schemas/snippet_store.schema.json checks.
 nlohmann::json DescribeHdf5(const std::string& path);
 
 // Every problem with a store: schema violations of its description, and what a schema cannot
-// say (N equal across a shot's datasets, the snippet index pointing inside shots, counts in
-// the attributes). Empty when valid.
+// say (N equal across a shot's datasets, depth at the frames' size, the snippet index pointing
+// inside shots, counts in the attributes). Empty when valid.
 std::vector<std::string> ValidateStore(const std::string& path);
 
 }  // namespace idvo::dataset

@@ -6,6 +6,7 @@
 #include "schemas/schemas.h"
 #include "tests/test_support.h"
 
+#include "h5/h5.h"
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -91,6 +92,138 @@ TEST(StoreWriter, RoundTripsFramesAndMetadataExactly) {
   EXPECT_THROW(store.ReadFrame(1, 4), InputError);
   const auto errors = ValidateStore(path);
   EXPECT_TRUE(errors.empty()) << errors.front();
+}
+
+// A depth map with exact zeros (no depth) among values of 0.5..80 m.
+cv::Mat RandomDepth(int height, int width, uint64_t seed) {
+  cv::Mat depth(height, width, CV_32F);
+  Rng rng(seed);
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u)
+      depth.at<float>(v, u) = rng.Chance(0.3) ? 0.0f : static_cast<float>(rng.Uniform(0.5, 80.0));
+  }
+  return depth;
+}
+
+TEST(StoreWriter, RoundTripsDepthExactly) {
+  TempDir dir;
+  const std::string path = dir.File("store.h5");
+  std::vector<cv::Mat> depths;
+  {
+    StoreWriter writer(path, 16, 24, 3, 3);
+    ShotMeta meta = Meta("2011_09_26_drive_0001_sync", 2);
+    meta.depth_source = kDepthVelodyne;
+    writer.BeginShot(meta);
+    for (int k = 0; k < 5; ++k) {  // the first frames wait in the buffer, the later do not
+      depths.push_back(RandomDepth(16, 24, static_cast<uint64_t>(k) + 7));
+      writer.AddFrame(RandomFrame(16, 24, static_cast<uint64_t>(k) + 1), 0.1 * k, k, 1.0, nullptr,
+                      depths.back());
+    }
+    EXPECT_TRUE(writer.EndShot());
+    writer.BeginShot(Meta("2011_09_26_drive_0001_sync", 3));  // no depth
+    for (int k = 0; k < 3; ++k) writer.AddFrame(RandomFrame(16, 24, 9), 0.1 * k, k, 1.0, nullptr);
+    writer.Finish(nlohmann::json::object(), nlohmann::json::array());
+  }
+  const SnippetStore store(path);
+  ASSERT_TRUE(store.has_depth(0));
+  EXPECT_FALSE(store.has_depth(1));
+  EXPECT_EQ(store.shots()[0].meta.depth_source, kDepthVelodyne);
+  EXPECT_EQ(store.shots()[1].meta.depth_source, "");
+  for (size_t k = 0; k < 5; ++k) {
+    const cv::Mat depth = store.ReadDepth(0, k);
+    ASSERT_EQ(depth.type(), CV_32F);
+    EXPECT_EQ(cv::norm(depth, depths[k], cv::NORM_INF), 0.0) << k;
+  }
+  EXPECT_THROW(store.ReadDepth(0, 5), InputError);
+  testing::ExpectInputError([&] { store.ReadDepth(1, 0); }, path + ":", "holds no depth");
+  const nlohmann::json d = DescribeHdf5(path);
+  const auto& depth = d["groups"]["shots"]["groups"]["000000"]["datasets"]["depth"];
+  EXPECT_EQ(depth["dtype"], "float32");
+  EXPECT_EQ(depth["shape"], nlohmann::json({5, 16, 24}));
+  EXPECT_EQ(depth["chunks"], nlohmann::json({1, 16, 24}));
+  EXPECT_EQ(depth["filters"], nlohmann::json({"shuffle", "deflate"}));
+  EXPECT_EQ(depth["attributes"]["source"]["value"], "velodyne");
+  EXPECT_FALSE(d["groups"]["shots"]["groups"]["000001"]["datasets"].contains("depth"));
+  const auto errors = ValidateStore(path);
+  EXPECT_TRUE(errors.empty()) << errors.front();
+}
+
+TEST(ValidateStore, RejectsDepthOfAnotherLengthOrWithoutSource) {
+  TempDir dir;
+  const std::string path = dir.File("s.h5");
+  {
+    StoreWriter writer(path, 8, 8, 2, 1);
+    for (int camera : {2, 3}) {
+      writer.BeginShot(Meta("2011_09_26_drive_0001_sync", camera));
+      for (int k = 0; k < 3; ++k) writer.AddFrame(RandomFrame(8, 8, 1), k, k, 1.0, nullptr);
+    }
+    writer.Finish(nlohmann::json::object(), nlohmann::json::array());
+  }
+  {  // shot 0: four depth maps for three frames; shot 1: maps of the right length, no source
+    h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    h5::Handle shot0 = h5::OpenGroup(file.get(), "shots/000000", path);
+    h5::WriteFloats(shot0.get(), "depth", {4, 8, 8}, std::vector<float>(4 * 64, 1.0f), {1, 8, 8}, 1,
+                    path);
+    h5::Handle depth(H5Dopen2(shot0.get(), "depth", H5P_DEFAULT), H5Dclose);
+    h5::WriteString(depth.get(), "source", kDepthSynthDense, path);
+  }
+  std::vector<std::string> errors = ValidateStore(path);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("/shots/000000/depth: length differs from frames"), std::string::npos)
+      << errors[0];
+  {
+    h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    h5::Handle shot1 = h5::OpenGroup(file.get(), "shots/000001", path);
+    h5::WriteFloats(shot1.get(), "depth", {3, 8, 8}, std::vector<float>(3 * 64, 1.0f), {1, 8, 8}, 1,
+                    path);
+  }
+  errors = ValidateStore(path);  // the schema requires the source attribute
+  EXPECT_FALSE(errors.empty());
+}
+
+TEST(ResizeDepth, TakesTheNearestValidDepthOfEachFootprint) {
+  cv::Mat depth = (cv::Mat_<float>(4, 4) << 5, 0, 0, 0,  //
+                   3, 7, 0, 0,                           //
+                   9, 9, 0, 2,                           //
+                   9, 8, 4, 0);
+  const cv::Mat half = ResizeDepth(depth, cv::Size(2, 2));
+  EXPECT_EQ(half.at<float>(0, 0), 3.0f);
+  EXPECT_EQ(half.at<float>(0, 1), 0.0f);  // no depth in the block: none, not an average
+  EXPECT_EQ(half.at<float>(1, 0), 8.0f);
+  EXPECT_EQ(half.at<float>(1, 1), 2.0f);
+  EXPECT_EQ(cv::norm(ResizeDepth(depth, depth.size()), depth, cv::NORM_INF), 0.0);
+  // Enlarging repeats the pixel under each output pixel's centre.
+  const cv::Mat twice = ResizeDepth(depth, cv::Size(8, 8));
+  for (int v = 0; v < 8; ++v) {
+    for (int u = 0; u < 8; ++u) EXPECT_EQ(twice.at<float>(v, u), depth.at<float>(v / 2, u / 2));
+  }
+}
+
+TEST(ResizeDepth, KeepsEverySparsePointsValueAtAnySize) {
+  Rng rng(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int width = 20 + static_cast<int>(rng.Next() % 200),
+              height = 10 + static_cast<int>(rng.Next() % 100);
+    cv::Mat depth = cv::Mat::zeros(height, width, CV_32F);
+    const int u = static_cast<int>(rng.Next() % static_cast<uint64_t>(width)),
+              v = static_cast<int>(rng.Next() % static_cast<uint64_t>(height));
+    depth.at<float>(v, u) = 12.5f;
+    const cv::Size size(8 + static_cast<int>(rng.Next() % 100),
+                        8 + static_cast<int>(rng.Next() % 60));
+    const cv::Mat out = ResizeDepth(depth, size);
+    if (size.width <= width && size.height <= height) {
+      // Reducing: the point lands in exactly one output pixel, the one whose box holds it.
+      EXPECT_EQ(cv::countNonZero(out), 1) << width << "x" << height << " -> " << size;
+      cv::Point at;
+      cv::minMaxLoc(out, nullptr, nullptr, nullptr, &at);
+      EXPECT_EQ(out.at<float>(at), 12.5f);
+      EXPECT_NEAR((at.x + 0.5) * width / size.width, u + 0.5, 0.5 * width / size.width + 1e-9);
+      EXPECT_NEAR((at.y + 0.5) * height / size.height, v + 0.5, 0.5 * height / size.height + 1e-9);
+    }
+    double largest = 0;
+    cv::minMaxLoc(out, nullptr, &largest);
+    EXPECT_TRUE(largest == 12.5 || largest == 0.0);  // never a new value
+  }
 }
 
 TEST(DescribeHdf5, ListsDatasetsWithTypesShapesAndFilters) {
