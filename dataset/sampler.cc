@@ -25,6 +25,13 @@ cv::Mat ScaleAndCrop(const cv::Mat& rgb, double scale, const cv::Point& offset,
   return scaled(cv::Rect(offset, size)).clone();
 }
 
+cv::Mat ScaleAndCropDepth(const cv::Mat& depth, double scale, const cv::Point& offset,
+                          const cv::Size& size) {
+  const int width = static_cast<int>(std::lround(depth.cols * scale));
+  const int height = static_cast<int>(std::lround(depth.rows * scale));
+  return ResizeDepth(depth, cv::Size(width, height))(cv::Rect(offset, size)).clone();
+}
+
 ShotSampler::ShotSampler(const SnippetStore& store, const SamplerOptions& options)
     : store_(store), options_(options), rng_(options.seed) {
   if (options_.window == 0) options_.window = store.window();
@@ -75,8 +82,14 @@ Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues) {
     brightness = rng_.Uniform(-a.brightness, a.brightness) * 255.0;
     contrast = 1.0 + rng_.Uniform(-a.contrast, a.contrast);
   }
+  const bool depth = store_.has_depth(shot);
   for (size_t i = 0; i < w; ++i) {
     cv::Mat frame = store_.ReadFrame(shot, start + i);
+    if (depth) {
+      cv::Mat map = store_.ReadDepth(shot, start + i);
+      if (a.enabled) map = ScaleAndCropDepth(map, scale, offset, size);
+      sample.depths.push_back(map);
+    }
     if (a.enabled) {
       Eigen::Matrix3d k = info.meta.intrinsics;
       frame = ScaleAndCrop(frame, scale, offset, size, &k);

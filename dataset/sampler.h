@@ -29,7 +29,8 @@ struct SamplerOptions {
 };
 
 // One training window: `window` consecutive frames of one shot, augmented consistently
-// (one scale, crop and colour change for the whole window, intrinsics updated).
+// (one scale, crop and colour change for the whole window, intrinsics updated; the depth maps
+// take the same scale and crop, nearest surface, and no colour change).
 struct Sample {
   uint32_t shot = 0;
   uint32_t start = 0;           // first frame within the shot
@@ -39,6 +40,9 @@ struct Sample {
   Eigen::Matrix3d intrinsics = Eigen::Matrix3d::Identity();
   std::vector<double> timestamps_s;
   std::vector<Pose> poses;  // when the store has ground truth
+  // CV_32F, metres at the frames' size, 0 = none, one per frame when the shot has depth
+  // (SnippetStore::has_depth); empty otherwise.
+  std::vector<cv::Mat> depths;
 };
 
 // Shot-level random selection (the paper's answer to file-level shuffling): shots are drawn
@@ -80,5 +84,9 @@ class ShotSampler {
 // sampler; exposed for tests).
 cv::Mat ScaleAndCrop(const cv::Mat& rgb, double scale, const cv::Point& offset,
                      const cv::Size& size, Eigen::Matrix3d* intrinsics);
+// The same scale and crop for a depth map (CV_32F, 0 = none), resized by ResizeDepth so that no
+// depth is interpolated; the result stays aligned with ScaleAndCrop's image.
+cv::Mat ScaleAndCropDepth(const cv::Mat& depth, double scale, const cv::Point& offset,
+                          const cv::Size& size);
 
 }  // namespace idvo::dataset

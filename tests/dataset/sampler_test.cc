@@ -1,9 +1,11 @@
 #include "dataset/sampler.h"
 
+#include "common/random.h"
 #include "tests/test_support.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 
 namespace idvo::dataset {
@@ -53,6 +55,7 @@ TEST(ShotSampler, NeverMixesShotsAndKeepsFrameOrder) {
         EXPECT_NEAR(s.timestamps_s[i], 0.1 * (s.start + i), 1e-12);
         EXPECT_EQ(s.poses[i](2, 3), s.start + i);
       }
+      EXPECT_TRUE(s.depths.empty());  // the store has no depth
       EXPECT_LE(s.start + 3, store.shots()[s.shot].size());
       ++visits[s.shot];
     }
@@ -129,6 +132,96 @@ TEST(ScaleAndCrop, IntrinsicsFollowTheImage) {
   EXPECT_NEAR(projected.y() / projected.z(), brightest.y, 1.0);
   EXPECT_NEAR(scaled(0, 0), 120.0, 1e-9);
   EXPECT_NEAR(scaled(0, 2), 48 * 1.5 - 10, 1e-9);
+}
+
+// Frames and depth maps that both encode their pixel's coordinates: channel 0 = 6 u, channel 1
+// = 10 v; depth = 1 + u + 100 v + 10000 k (k the frame), so alignment can be read back.
+constexpr int kH = 24, kW = 40;
+cv::Mat CoordinateFrame() {
+  cv::Mat frame(kH, kW, CV_8UC3);
+  for (int v = 0; v < kH; ++v) {
+    for (int u = 0; u < kW; ++u) frame.at<cv::Vec3b>(v, u) = cv::Vec3b(6 * u, 10 * v, 128);
+  }
+  return frame;
+}
+cv::Mat CoordinateDepth(int k) {
+  cv::Mat depth(kH, kW, CV_32F);
+  for (int v = 0; v < kH; ++v) {
+    for (int u = 0; u < kW; ++u) depth.at<float>(v, u) = 1.0f + u + 100.0f * v + 10000.0f * k;
+  }
+  return depth;
+}
+
+// The image (bilinear) and the depth (nearest) of one pixel name source points at most half a
+// pixel apart (plus the image's 8-bit rounding).
+void ExpectAligned(const cv::Mat& frame, const cv::Mat& depth, int k) {
+  for (int v = 0; v < frame.rows; ++v) {
+    for (int u = 0; u < frame.cols; ++u) {
+      const cv::Vec3b c = frame.at<cv::Vec3b>(v, u);
+      const int d = static_cast<int>(depth.at<float>(v, u)) - 1;
+      ASSERT_EQ(d / 10000, k);
+      EXPECT_NEAR(c[0] / 6.0, d % 100, 0.65) << u << "," << v;
+      EXPECT_NEAR(c[1] / 10.0, (d % 10000) / 100, 0.65) << u << "," << v;
+    }
+  }
+}
+
+TEST(ScaleAndCropDepth, StaysAlignedWithTheImage) {
+  Rng rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double scale = rng.Uniform(1.0, 1.3);
+    const int extra_x = static_cast<int>(std::lround(kW * scale)) - kW,
+              extra_y = static_cast<int>(std::lround(kH * scale)) - kH;
+    const cv::Point offset(static_cast<int>(rng.Next() % static_cast<uint64_t>(extra_x + 1)),
+                           static_cast<int>(rng.Next() % static_cast<uint64_t>(extra_y + 1)));
+    Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
+    const cv::Mat frame = ScaleAndCrop(CoordinateFrame(), scale, offset, cv::Size(kW, kH), &k);
+    const cv::Mat depth = ScaleAndCropDepth(CoordinateDepth(0), scale, offset, cv::Size(kW, kH));
+    ASSERT_EQ(depth.size(), frame.size());
+    ExpectAligned(frame, depth, 0);
+  }
+}
+
+TEST(ShotSampler, AugmentedDepthStaysAlignedWithTheFrames) {
+  TempDir dir;
+  const std::string path = dir.File("depth.h5");
+  {
+    StoreWriter writer(path, kH, kW, 3, 1);
+    ShotMeta meta;
+    meta.kind = "kitti_raw";
+    meta.date = "2011_09_26";
+    meta.drive = "2011_09_26_drive_0001_sync";
+    meta.intrinsics << 30, 0, 20, 0, 30, 12, 0, 0, 1;
+    meta.depth_source = kDepthSynthDense;
+    writer.BeginShot(meta);
+    for (int k = 0; k < 20; ++k)
+      writer.AddFrame(CoordinateFrame(), 0.1 * k, k, 1.0, nullptr, CoordinateDepth(k));
+    writer.Finish(nlohmann::json::object(), nlohmann::json::array());
+  }
+  const SnippetStore store(path);
+  SamplerOptions options;
+  options.batch = 2;
+  options.augment.max_scale = 1.3;
+  options.augment.brightness = 0;  // colour changes would hide the coordinates of the frames
+  options.augment.contrast = 0;
+  ShotSampler sampler(store, options);
+  bool scaled = false;
+  for (int step = 0; step < 10; ++step) {
+    for (const Sample& s : sampler.NextBatch()) {
+      ASSERT_EQ(s.depths.size(), 3u);
+      for (size_t i = 0; i < 3; ++i) {
+        ASSERT_EQ(s.depths[i].type(), CV_32F);
+        ExpectAligned(s.frames[i], s.depths[i], static_cast<int>(s.start + i));
+      }
+      scaled = scaled || s.intrinsics(0, 0) > 30.5;
+    }
+  }
+  EXPECT_TRUE(scaled);
+  options.augment.enabled = false;  // without augmentation: the stored maps, exactly
+  ShotSampler plain(store, options);
+  const Sample s = plain.NextBatch()[0];
+  EXPECT_EQ(cv::norm(s.depths[1], CoordinateDepth(static_cast<int>(s.start) + 1), cv::NORM_INF),
+            0.0);
 }
 
 TEST(ShotSampler, AugmentationIsConsistentAcrossAWindow) {
