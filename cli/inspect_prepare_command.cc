@@ -77,6 +77,11 @@ void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select) {
   cmd->add_option("--splits", o.splits_dir,
                   "Splits folder (odometry_to_raw.txt, test_scenes_eigen.txt): warn about and "
                   "record the odometry sequences and Eigen test drives the store holds");
+  cmd->add_option("--depth", o.depth,
+                  "Ground-truth depth maps: auto (stored when the drive has proj_depth PNGs or, "
+                  "raw, Velodyne scans) or none")
+      ->check(CLI::IsMember({"auto", "none"}))
+      ->capture_default_str();
   cmd->add_flag("--force", o.force, "Replace an existing store and report");
   cmd->callback([flags, select] {
     select([flags](std::ostream& out) {

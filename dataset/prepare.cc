@@ -8,6 +8,8 @@
 #include "common/version.h"
 #include "dataset/leakage.h"
 #include "dataset/store.h"
+#include "evaluate/depth_ground_truth.h"
+#include "ingest/kitti_calibration.h"
 #include "ingest/kitti_dataset.h"
 #include "ingest/kitti_raw.h"
 
@@ -20,11 +22,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <filesystem>
 #include <limits>
 #include <set>
 #include <tuple>
 
 namespace idvo::dataset {
+namespace fs = std::filesystem;
 
 void PrepareOptions::Check() const {
   if (raw_root.empty() == odometry_root.empty())
@@ -45,6 +50,8 @@ void PrepareOptions::Check() const {
       throw InputError("--cameras: the colour cameras are 2 and 3, found " + std::to_string(c));
   }
   if (batch_frames < 1) throw InputError("--batch must be at least 1");
+  if (depth != "auto" && depth != "none")
+    throw InputError("--depth must be auto or none, found \"" + depth + "\"");
 }
 
 namespace {
@@ -52,10 +59,74 @@ namespace {
 struct DecodedFrame {
   bool ok = false;
   std::string error;
-  cv::Mat rgb;   // working size
-  cv::Mat gray;  // working size
+  cv::Mat rgb;                     // working size
+  cv::Mat gray;                    // working size
+  cv::Mat depth;                   // working size, CV_32F, when the shot has depth
+  std::exception_ptr depth_error;  // an unreadable depth file (ok is false)
   double flow = std::numeric_limits<double>::quiet_NaN();
 };
+
+// Where a source's ground-truth depth comes from (source "" for none).
+struct DepthInput {
+  std::string source;
+  std::string png_dir;   // <drive>/proj_depth/groundtruth/<image folder>: KITTI depth PNGs
+  std::string scan_dir;  // <drive>/velodyne_points/data
+  ingest::RawCalibration calibration;
+  int camera = 2;
+};
+
+DepthInput FindDepth(const ingest::ShotSource& source, const std::string& mode) {
+  DepthInput input;
+  if (mode == "none" || source.frames.empty()) return input;
+  // raw: <drive>/image_0c/data/<frame>.png; odometry: <sequence>/image_c/<frame>.png.
+  fs::path folder = fs::path(source.frames.front().image_path).parent_path();
+  if (folder.filename() == "data") folder = folder.parent_path();
+  const fs::path drive = folder.parent_path();
+  const fs::path png_dir = drive / "proj_depth" / "groundtruth" / folder.filename();
+  const fs::path scan_dir = drive / "velodyne_points" / "data";
+  if (fs::is_directory(png_dir)) {
+    input.source = kDepthSynthDense;
+    input.png_dir = png_dir.string();
+  } else if (source.kind == "kitti_raw" && fs::is_directory(scan_dir)) {
+    input.source = kDepthVelodyne;
+    input.scan_dir = scan_dir.string();
+    input.calibration = ingest::ReadRawCalibration(drive.parent_path().string());
+    input.camera = source.camera;
+  }
+  return input;
+}
+
+// The depth of one frame at the image's size (CV_32F, metres, 0 = none), from the file of the
+// image's name. A missing file is a frame without depth (KITTI's depth maps skip the first and
+// last frames of a drive); an unreadable one throws InputError.
+cv::Mat ReadFullDepth(const DepthInput& input, const std::string& image_path,
+                      const cv::Size& size) {
+  const std::string stem = fs::path(image_path).stem().string();
+  if (input.source == kDepthSynthDense) {
+    const std::string path = input.png_dir + "/" + stem + ".png";
+    if (!fs::exists(path)) return cv::Mat::zeros(size, CV_32F);
+    const cv::Mat png = image::ReadPngUnchanged(path);
+    if (png.type() != CV_16UC1 || png.size() != size) {
+      throw InputError(path, 0,
+                       "is not a 16-bit depth PNG of the image's size " +
+                           std::to_string(size.width) + "x" + std::to_string(size.height));
+    }
+    cv::Mat depth;
+    png.convertTo(depth, CV_32F, 1.0 / 256.0);  // KITTI: metres x 256, 0 = none
+    return depth;
+  }
+  const std::string path = input.scan_dir + "/" + stem + ".bin";
+  if (!fs::exists(path)) return cv::Mat::zeros(size, CV_32F);
+  // The depth evaluation's projection, as geometry rather than as the benchmark's convention:
+  // z along the optical axis (the depth view synthesis uses) on the 0-based pixel grid K
+  // describes, the nearest point where several land.
+  evaluate::GroundTruthProjection projection;
+  projection.value = evaluate::DepthValue::kCameraZ;
+  projection.pixel_offset = 0;
+  projection.duplicates = evaluate::DuplicatePoints::kNearest;
+  return evaluate::SparseDepthMap(ingest::ReadVelodyneScan(path), input.calibration, input.camera,
+                                  size.width, size.height, projection);
+}
 
 std::string CsvField(const std::string& text) {
   return text.find_first_of(",\"") == std::string::npos ? text : "\"" + text + "\"";
@@ -78,7 +149,8 @@ nlohmann::json OptionsJson(const PrepareOptions& o) {
           {"remove_static", o.remove_static},
           {"flow_method", flow::FlowMethodName(o.static_options.method)},
           {"static_threshold_px", o.static_options.threshold_px},
-          {"skip_bad_frames", o.skip_bad_frames}};
+          {"skip_bad_frames", o.skip_bad_frames},
+          {"depth", o.depth}};
 }
 
 struct Splits {
@@ -169,6 +241,8 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
       meta.date = source.date;
       meta.drive = source.drive;
       meta.camera = source.camera;
+      const DepthInput depth_input = FindDepth(source, o.depth);
+      meta.depth_source = depth_input.source;
       bool shot_open = false;
       std::vector<std::string>
           shot_rows;  // report rows of the open shot (short shots relabel them)
@@ -207,6 +281,18 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
             d.error = "is too small for the crop";
             return;
           }
+          if (!depth_input.source.empty()) {
+            try {
+              const cv::Mat full =
+                  ReadFullDepth(depth_input, source.frames[k].image_path, image.size());
+              // The image's crop, then its resize (without interpolating depths).
+              d.depth = ResizeDepth(full.rowRange(o.crop_top, full.rows - o.crop_bottom),
+                                    cv::Size(o.width, o.height));
+            } catch (const InputError&) {
+              d.depth_error = std::current_exception();
+              return;
+            }
+          }
           cv::Mat cropped = image.rowRange(o.crop_top, image.rows - o.crop_bottom);
           cv::Mat resized;
           cv::resize(cropped, resized, cv::Size(o.width, o.height), 0, 0, cv::INTER_AREA);
@@ -234,6 +320,7 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
           // A frame missing from the source (dropped while listing) cuts the shot too.
           if (k > 0 && frame.frame_id != source.frames[k - 1].frame_id + 1) close_shot();
           if (!d.ok) {
+            if (!o.skip_bad_frames && d.depth_error) std::rethrow_exception(d.depth_error);
             if (!o.skip_bad_frames) throw InputError(frame.image_path, 0, d.error);
             decision = "bad";
             ++summary.bad_frames;
@@ -274,7 +361,7 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
                 shot_open = true;
               }
               writer.AddFrame(d.rgb, frame.timestamp_s, frame.frame_id, d.flow,
-                              frame.has_pose ? &frame.world_from_cam : nullptr);
+                              frame.has_pose ? &frame.world_from_cam : nullptr, d.depth);
               decision = "kept";
               ++kept_in_source;
             }

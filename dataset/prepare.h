@@ -34,6 +34,10 @@ struct PrepareOptions {
   // the store's `leakage` attribute, the odometry sequences 00-10 and Eigen test drives whose
   // frames the store holds (default "": not checked).
   std::string splits_dir;
+  // Ground-truth depth: "auto" stores a shot's depth maps when its drive has them (the
+  // proj_depth/groundtruth PNGs idvo synth writes, else, raw only, the Velodyne scans projected
+  // with the day's calibration); "none" never does.
+  std::string depth = "auto";
 
   void Check() const;  // throws InputError
 };

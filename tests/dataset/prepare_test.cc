@@ -15,6 +15,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -233,7 +235,7 @@ TEST_F(Prepare, KeepStaticAndOdometryLayout) {
   o.width = 414;
   o.height = 125;
   o.velodyne = false;
-  o.depth = false;
+  o.depth = true;  // the odometry layout's proj_depth/groundtruth/image_2
   synth::RunSynth(o);
   PrepareOptions p = Options("out_odo.h5");
   p.raw_root.clear();
@@ -250,7 +252,147 @@ TEST_F(Prepare, KeepStaticAndOdometryLayout) {
   EXPECT_EQ(store.shots()[0].meta.kind, "kitti_odometry");
   EXPECT_EQ(store.shots()[0].meta.drive, "00");
   EXPECT_EQ(store.shots()[0].poses.size(), 40u);
+  EXPECT_EQ(store.shots()[0].meta.depth_source, kDepthSynthDense);
+  EXPECT_GT(cv::countNonZero(store.ReadDepth(0, 10)), 0);
   EXPECT_TRUE(ValidateStore(p.output).empty());
+}
+
+TEST_F(Prepare, ADriveWithoutDepthGivesAStoreWithout) {
+  const SnippetStore store(dir_->File("store.h5"));
+  const nlohmann::json d = DescribeHdf5(dir_->File("store.h5"));
+  for (size_t i = 0; i < store.shots().size(); ++i) {
+    EXPECT_FALSE(store.has_depth(i));
+    EXPECT_FALSE(
+        d["groups"]["shots"]["groups"][store.shots()[i].name]["datasets"].contains("depth"));
+  }
+}
+
+// A short generated drive with dense depth PNGs and Velodyne scans.
+class PrepareDepth : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    SetLogLevel(LogLevel::kQuiet);
+    dir_ = new TempDir();
+    synth::SynthOptions o;
+    o.output_dir = dir_->File("raw");
+    o.drives = 1;
+    o.test_drives = 0;
+    o.frames = 8;
+    o.width = 414;
+    o.height = 125;
+    o.stop_interval_s = 0.0;
+    synth::RunSynth(o);
+    // The same drive with the Velodyne scans only.
+    fs::copy(dir_->File("raw"), dir_->File("velo"), fs::copy_options::recursive);
+    for (const auto& date : fs::directory_iterator(dir_->File("velo"))) {
+      if (!date.is_directory()) continue;
+      for (const auto& drive : fs::directory_iterator(date.path())) {
+        if (drive.is_directory()) fs::remove_all(drive.path() / "proj_depth");
+      }
+    }
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static PrepareOptions Options(const std::string& root, const std::string& out) {
+    PrepareOptions p;
+    p.raw_root = dir_->File(root);
+    p.output = dir_->File(out);
+    p.width = 208;
+    p.height = 64;
+    p.crop_top = 9;  // as for the images: crop rows, then resize
+    p.crop_bottom = 4;
+    p.remove_static = false;
+    return p;
+  }
+  static std::string DrivePath(const ShotInfo& shot) {
+    return dir_->File("raw/" + shot.meta.date + "/" + shot.meta.drive + "/");
+  }
+  static std::string FrameName(const ShotInfo& shot, size_t index) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%010lld.png", static_cast<long long>(shot.frame_ids[index]));
+    return name;
+  }
+  static TempDir* dir_;
+};
+TempDir* PrepareDepth::dir_ = nullptr;
+
+TEST_F(PrepareDepth, StoresTheDensePngsCroppedAndResized) {
+  const PrepareOptions p = Options("raw", "dense.h5");
+  RunPrepare(p);
+  const auto errors = ValidateStore(p.output);
+  EXPECT_TRUE(errors.empty()) << errors.front();
+  const SnippetStore store(p.output);
+  ASSERT_EQ(store.shots().size(), 2u);  // cameras 02 and 03
+  for (size_t s = 0; s < store.shots().size(); ++s) {
+    const ShotInfo& shot = store.shots()[s];
+    ASSERT_TRUE(store.has_depth(s));
+    EXPECT_EQ(shot.meta.depth_source, kDepthSynthDense);
+    for (size_t k : {size_t{0}, size_t{5}}) {
+      const cv::Mat png =
+          cv::imread(DrivePath(shot) + "proj_depth/groundtruth/image_0" +
+                         std::to_string(shot.meta.camera) + "/" + FrameName(shot, k),
+                     cv::IMREAD_UNCHANGED);
+      ASSERT_EQ(png.type(), CV_16U);
+      cv::Mat metres;
+      png.convertTo(metres, CV_32F, 1.0 / 256.0);
+      const cv::Mat cropped = metres.rowRange(9, metres.rows - 4);
+      const cv::Mat stored = store.ReadDepth(s, k);
+      EXPECT_EQ(cv::norm(stored, ResizeDepth(cropped, cv::Size(208, 64)), cv::NORM_INF), 0.0);
+      // At sample pixels: the nearest depth of the PNG pixels the stored pixel covers (the
+      // scale is 414 / 208 across and 112 / 64 down).
+      for (const cv::Point at : {cv::Point(0, 0), cv::Point(104, 32), cv::Point(207, 63),
+                                 cv::Point(50, 40), cv::Point(170, 12)}) {
+        const int u0 = static_cast<int>(std::ceil(at.x * 414.0 / 208 - 0.5)),
+                  u1 = static_cast<int>(std::ceil((at.x + 1) * 414.0 / 208 - 0.5));
+        const int v0 = static_cast<int>(std::ceil(at.y * 112.0 / 64 - 0.5)),
+                  v1 = static_cast<int>(std::ceil((at.y + 1) * 112.0 / 64 - 0.5));
+        float nearest = 0.0f;
+        for (int v = v0; v < std::min(v1, 112); ++v) {
+          for (int u = u0; u < std::min(u1, 414); ++u) {
+            const float d = cropped.at<float>(v, u);
+            if (d > 0 && (nearest == 0 || d < nearest)) nearest = d;
+          }
+        }
+        EXPECT_EQ(stored.at<float>(at), nearest) << at;
+      }
+      EXPECT_GT(cv::countNonZero(stored), 208 * 64 / 3);  // dense: below the horizon at least
+    }
+  }
+  // --depth none leaves it out.
+  PrepareOptions none = Options("raw", "none.h5");
+  none.depth = "none";
+  RunPrepare(none);
+  const SnippetStore without(none.output);
+  EXPECT_FALSE(without.has_depth(0));
+  EXPECT_EQ(without.options()["depth"], "none");
+}
+
+TEST_F(PrepareDepth, ProjectsTheVelodyneScanWithoutPngs) {
+  RunPrepare(Options("raw", "dense_for_velo.h5"));
+  const PrepareOptions p = Options("velo", "velo.h5");
+  RunPrepare(p);
+  EXPECT_TRUE(ValidateStore(p.output).empty());
+  const SnippetStore velo(p.output), dense(dir_->File("dense_for_velo.h5"));
+  ASSERT_EQ(velo.shots().size(), dense.shots().size());
+  for (size_t s = 0; s < velo.shots().size(); ++s) {
+    ASSERT_TRUE(velo.has_depth(s));
+    EXPECT_EQ(velo.shots()[s].meta.depth_source, kDepthVelodyne);
+    // The scan's points, projected (camera z, 0-based pixels), agree with the dense truth.
+    const cv::Mat sparse = velo.ReadDepth(s, 3), full = dense.ReadDepth(s, 3);
+    std::vector<double> errors;
+    for (int v = 0; v < sparse.rows; ++v) {
+      for (int u = 0; u < sparse.cols; ++u) {
+        const float a = sparse.at<float>(v, u), b = full.at<float>(v, u);
+        if (a > 0 && b > 0) errors.push_back(std::abs(a - b) / b);
+      }
+    }
+    ASSERT_GT(errors.size(), 200u) << "the scan should cover part of the image";
+    EXPECT_LT(errors.size(), static_cast<size_t>(cv::countNonZero(full)));  // sparse
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    EXPECT_LT(errors[errors.size() / 2], 0.02);
+    std::printf("camera %d: Velodyne depth on %.0f%% of the pixels, median relative error %.4f\n",
+                velo.shots()[s].meta.camera, 100.0 * cv::countNonZero(sparse) / sparse.total(),
+                errors[errors.size() / 2]);
+  }
 }
 
 TEST(PrepareOptions, CheckRejectsBadCombinations) {
@@ -266,6 +408,9 @@ TEST(PrepareOptions, CheckRejectsBadCombinations) {
   EXPECT_THROW(o.Check(), InputError);
   o.cameras = {2};
   o.window = 1;
+  EXPECT_THROW(o.Check(), InputError);
+  o.window = 3;
+  o.depth = "dense";
   EXPECT_THROW(o.Check(), InputError);
 }
 
