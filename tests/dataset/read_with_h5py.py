@@ -1,6 +1,8 @@
 """Reads an idvo training store with h5py alone (no idvo code) and checks what the schema
 promises: frames as uint8 [N, H, W, 3] RGB, per-frame metadata of matching length, a snippet
-index inside the shots. Prints "ok <shots> <frames>"; exits non-zero with a message otherwise."""
+index inside the shots, and the optional ground-truth depth as float32 [N, H, W] metres with its
+source. Prints "ok <shots> <frames> depth <shots with depth>"; exits non-zero with a message
+otherwise."""
 import json
 import sys
 
@@ -15,6 +17,7 @@ with h5py.File(path, "r") as f:
     json.loads(f.attrs["options"])
     frames = 0
     lengths = []
+    with_depth = 0
     for name in sorted(f["shots"]):
         shot = f["shots"][name]
         images = shot["frames"]
@@ -25,6 +28,14 @@ with h5py.File(path, "r") as f:
         assert shot["intrinsics"].shape == (3, 3)
         assert np.all(np.diff(shot["frame_ids"][:]) == 1), name  # consecutive frames only
         assert images[n // 2].mean() > 5  # real pixels, not an empty buffer
+        if "depth" in shot:
+            depth = shot["depth"]
+            assert depth.dtype == np.float32 and depth.shape == (n, height, width), depth.shape
+            source = depth.attrs["source"]
+            assert (source.decode() if isinstance(source, bytes) else source) in ("synth_dense", "velodyne")
+            values = depth[n // 2]
+            assert np.all(np.isfinite(values)) and values.min() >= 0 and values.max() > 0
+            with_depth += 1
         lengths.append(n)
         frames += n
     index = f["snippets"][:]
@@ -32,4 +43,4 @@ with h5py.File(path, "r") as f:
     for shot, start in index:
         assert start + window <= lengths[shot]
     assert frames == int(f.attrs["frame_count"])
-print("ok", len(lengths), frames)
+print("ok", len(lengths), frames, "depth", with_depth)
