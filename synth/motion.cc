@@ -11,16 +11,38 @@ namespace {
 
 constexpr double kDegToRadS = 3.14159265358979323846 / 180.0;
 
-// Appends samples with curvature k(s) for `length` metres; `curvature_at(u)` gets the
-// distance u into the piece.
+// `count` sinusoids whose sum has rms `rms`, wavelengths uniform in [min_m, max_m].
+std::vector<ArcWave> RandomWaves(int count, double rms, double min_m, double max_m, Rng* rng) {
+  std::vector<ArcWave> waves;
+  if (rms <= 0.0) return waves;
+  for (int i = 0; i < count; ++i) {
+    ArcWave w;
+    w.amplitude = rms * std::sqrt(2.0 / count);
+    w.wave_number = 2.0 * kPi / rng->Uniform(min_m, max_m);
+    w.phase = rng->Uniform(0.0, 2.0 * kPi);
+    waves.push_back(w);
+  }
+  return waves;
+}
+
+double WaveSum(const std::vector<ArcWave>& waves, double s) {
+  double sum = 0.0;
+  for (const ArcWave& w : waves) sum += w.amplitude * std::sin(w.wave_number * s + w.phase);
+  return sum;
+}
+
+// Appends samples with curvature k(u) + meander(s) for `length` metres; `curvature_at(u)`
+// gets the distance u into the piece.
 template <typename Fn>
-void Extend(std::vector<PathPoint>* points, std::vector<double>* cruise, double length,
-            double cruise_mps, Fn&& curvature_at) {
+void Extend(std::vector<PathPoint>* points, std::vector<double>* cruise,
+            const std::vector<ArcWave>& meander, double length, double cruise_mps,
+            Fn&& curvature_at) {
   const int steps = std::max(1, static_cast<int>(std::lround(length / kPathSpacingM)));
+  const double s0 = points->back().s_m;
   for (int i = 1; i <= steps; ++i) {
     const PathPoint& prev = points->back();
     const double u_mid = (i - 0.5) * kPathSpacingM;
-    const double k_mid = curvature_at(u_mid);
+    const double k_mid = curvature_at(u_mid) + WaveSum(meander, s0 + u_mid);
     PathPoint next;
     next.s_m = prev.s_m + kPathSpacingM;
     // Midpoint rule on the heading: exact for constant curvature to O(ds^3).
@@ -28,21 +50,22 @@ void Extend(std::vector<PathPoint>* points, std::vector<double>* cruise, double 
     next.heading_rad = prev.heading_rad + kPathSpacingM * k_mid;
     next.xy =
         prev.xy + kPathSpacingM * Eigen::Vector2d(std::cos(heading_mid), std::sin(heading_mid));
-    next.curvature = curvature_at(i * kPathSpacingM);
+    next.curvature = curvature_at(i * kPathSpacingM) + WaveSum(meander, next.s_m);
     points->push_back(next);
     cruise->push_back(cruise_mps);
   }
 }
 
 // A bend turning by `angle` (signed) at radius `radius`, with clothoid ramps of `ramp` m.
-void AddBend(std::vector<PathPoint>* points, std::vector<double>* cruise, double angle,
-             double radius, double ramp, double cruise_mps) {
+void AddBend(std::vector<PathPoint>* points, std::vector<double>* cruise,
+             const std::vector<ArcWave>& meander, double angle, double radius, double ramp,
+             double cruise_mps) {
   const double k = (angle > 0 ? 1.0 : -1.0) / radius;
   // Two ramps turn by k * ramp together; the arc does the rest.
   ramp = std::min(ramp, std::abs(angle) * radius);
   const double arc = std::abs(angle) * radius - ramp;
   const double total = 2.0 * ramp + arc;
-  Extend(points, cruise, total, cruise_mps, [=](double u) {
+  Extend(points, cruise, meander, total, cruise_mps, [=](double u) {
     if (u < ramp) return k * u / ramp;
     if (u > ramp + arc) return k * std::max(0.0, total - u) / ramp;
     return k;
@@ -52,28 +75,59 @@ void AddBend(std::vector<PathPoint>* points, std::vector<double>* cruise, double
 }  // namespace
 
 Path Path::Generate(double length_m, const PathOptions& options, Rng* rng) {
+  const PathOptions& o = options;
   Path path;
+  const std::vector<ArcWave> meander = RandomWaves(
+      3, o.meander_curvature, o.meander_wavelength_min_m, o.meander_wavelength_max_m, rng);
   path.points_.push_back(PathPoint{});
   path.points_.front().heading_rad = rng->Uniform(-3.14159, 3.14159);
-  double cruise = rng->Uniform(8.0, 15.0);
+  path.points_.front().curvature = WaveSum(meander, 0.0);
+  bool fast = false;
+  auto draw_cruise = [&] {
+    const double u = rng->Uniform();
+    fast = u < o.fast_share;
+    if (fast) return rng->Uniform(o.fast_cruise_min_mps, o.fast_cruise_max_mps);
+    if (u < o.fast_share + o.slow_share) {
+      return rng->Uniform(o.slow_cruise_min_mps, o.slow_cruise_max_mps);
+    }
+    return rng->Uniform(o.cruise_min_mps, o.cruise_max_mps);
+  };
+  double cruise = draw_cruise();
   path.cruise_.push_back(cruise);
   // A first straight long enough for the stretch behind the start (MotionOptions::start_s_m).
-  Extend(&path.points_, &path.cruise_, rng->Uniform(90.0, 180.0), cruise,
+  Extend(&path.points_, &path.cruise_, meander, rng->Uniform(62.0, 85.0), cruise,
          [](double) { return 0.0; });
+  // The bends turn either way, but the heading stays within `max_heading_change_deg` of the
+  // first one (a bend that would leave that range turns the other way), so that the path
+  // never winds back onto itself.
+  const double heading0 = path.points_.front().heading_rad;
+  const double max_turn = o.max_heading_change_deg * kDegToRadS;
   while (path.length_m() < length_m) {
-    const double sign = rng->Chance(0.5) ? 1.0 : -1.0;
-    if (rng->Chance(options.junction_share)) {
-      path.junction_starts_.push_back(path.length_m());
-      AddBend(&path.points_, &path.cruise_, sign * 90.0 * kDegToRadS,
-              rng->Uniform(options.junction_radius_min_m, options.junction_radius_max_m), 6.0,
-              cruise);
+    double sign = rng->Chance(0.5) ? 1.0 : -1.0;
+    double angle = 0.0, radius = 0.0, ramp = 0.0;
+    const bool junction = !fast && rng->Chance(o.junction_share);
+    if (fast) {  // an arterial road bends wide
+      angle = rng->Uniform(5.0, 30.0) * kDegToRadS;
+      radius = rng->Uniform(o.fast_curve_radius_min_m, o.fast_curve_radius_max_m);
+      ramp = 40.0;
+    } else if (junction) {
+      angle = 90.0 * kDegToRadS;
+      radius = rng->Uniform(o.junction_radius_min_m, o.junction_radius_max_m);
+      ramp = 6.0;
     } else {
-      AddBend(&path.points_, &path.cruise_, sign * rng->Uniform(15.0, 70.0) * kDegToRadS,
-              rng->Uniform(options.curve_radius_min_m, options.curve_radius_max_m), 20.0, cruise);
+      angle = rng->Uniform(o.curve_angle_min_deg, o.curve_angle_max_deg) * kDegToRadS;
+      radius =
+          std::exp(rng->Uniform(std::log(o.curve_radius_min_m), std::log(o.curve_radius_max_m)));
+      angle = std::min(angle, o.curve_arc_max_m / radius);
+      ramp = 20.0;
     }
-    cruise = rng->Uniform(8.0, 15.0);
-    Extend(&path.points_, &path.cruise_,
-           rng->Uniform(options.straight_min_m, options.straight_max_m), cruise,
+    const double heading = path.points_.back().heading_rad - heading0;
+    if (std::abs(heading + sign * angle) > max_turn) sign = -sign;
+    if (junction) path.junction_starts_.push_back(path.length_m());
+    AddBend(&path.points_, &path.cruise_, meander, sign * angle, radius, ramp, cruise);
+    cruise = draw_cruise();
+    const double straight = rng->Uniform(o.straight_min_m, o.straight_max_m);
+    Extend(&path.points_, &path.cruise_, meander, fast ? 3.0 * straight : straight, cruise,
            [](double) { return 0.0; });
   }
   return path;
@@ -83,7 +137,7 @@ Path Path::Straight(double length_m) {
   Path path;
   path.points_.push_back(PathPoint{});
   path.cruise_.push_back(12.0);
-  Extend(&path.points_, &path.cruise_, length_m, 12.0, [](double) { return 0.0; });
+  Extend(&path.points_, &path.cruise_, {}, length_m, 12.0, [](double) { return 0.0; });
   return path;
 }
 
@@ -133,23 +187,36 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
   drive.options_ = options;
   drive.duration_s_ = duration_s;
   Rng rng(seed);
+  {
+    Rng roughness = rng.Fork();
+    drive.pitch_waves_ =
+        RandomWaves(3, options.pitch_roughness_rad, options.roughness_wavelength_min_m,
+                    options.roughness_wavelength_max_m, &roughness);
+    drive.roll_waves_ =
+        RandomWaves(3, options.roll_roughness_rad, options.roughness_wavelength_min_m,
+                    options.roughness_wavelength_max_m, &roughness);
+  }
   const Path& p = drive.path_;
   const size_t n = p.points().size();
 
-  // Where to stop: before some junction turns, and elsewhere so that stops come about every
-  // `stop_interval_s` of driving (at ~9 m/s on average).
+  // Where to stop: about every `stop_interval_s` of driving (at ~9.5 m/s on average); a stop
+  // that falls shortly before a junction turn moves to its stop line, the others stand for
+  // traffic lights and crossings.
   std::vector<std::pair<double, double>> stops;  // (s, duration)
   if (options.stop_interval_s > 0) {
-    const double spacing_m = options.stop_interval_s * 9.0;
-    double next = options.start_s_m + rng.Uniform(0.3, 1.0) * spacing_m;
+    const double spacing_m = options.stop_interval_s * 9.5;
     std::vector<double> candidates;
-    for (double s : p.junction_starts()) {
-      if (rng.Chance(0.5)) candidates.push_back(s - 6.0);
+    for (double s = options.start_s_m + rng.Uniform(0.15, 1.0) * spacing_m;
+         s < p.length_m() - 300.0; s += spacing_m * rng.Uniform(0.6, 1.4)) {
+      double at = s;
+      for (double junction : p.junction_starts()) {
+        if (junction - 6.0 >= s && junction - 6.0 < s + 80.0) {
+          at = junction - 6.0;
+          break;
+        }
+      }
+      candidates.push_back(at);
     }
-    for (double s = next; s < p.length_m() - 300.0; s += spacing_m * rng.Uniform(0.6, 1.4)) {
-      candidates.push_back(s);
-    }
-    std::sort(candidates.begin(), candidates.end());
     double last = -1e9;
     for (double s : candidates) {
       if (s < options.start_s_m + 25.0 || s - last < 60.0) continue;
@@ -158,20 +225,42 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
     }
   }
 
-  // Speed limits along the path: cruise and curves (v^2 k <= a_lat, with a margin for the
-  // controller's lag); a backward pass makes the profile reachable with comfortable braking.
-  const double a_brake = 0.4 * options.accel_limit_mps2;
+  // Speed limits along the path: the stretch's cruise speed, wandering by
+  // `speed_fluctuation`, and curves (v^2 k <= a_lat, with a margin for the controller's lag);
+  // a backward pass makes the profile reachable with comfortable braking.
+  const std::vector<ArcWave> wander =
+      RandomWaves(2, options.speed_fluctuation, options.speed_wavelength_min_m,
+                  options.speed_wavelength_max_m, &rng);
+  const double a_brake = 0.6 * options.accel_limit_mps2;
   std::vector<double> limit(n);
   for (size_t i = 0; i < n; ++i) {
-    const double k = std::abs(p.points()[i].curvature);
+    const PathPoint& point = p.points()[i];
+    const double k = std::abs(point.curvature);
     const double curve = k > 1e-6 ? std::sqrt(0.8 * options.lateral_accel_limit_mps2 / k) : 1e9;
+    const double cruise =
+        p.CruiseSpeed(point.s_m) * std::max(0.3, 1.0 + WaveSum(wander, point.s_m));
     // 3 % below the maximum: the jerk-limited response may still overshoot a little.
-    limit[i] = std::min({0.97 * options.max_speed_mps, p.CruiseSpeed(p.points()[i].s_m), curve});
+    limit[i] = std::min({0.97 * options.max_speed_mps, cruise, curve});
   }
+  const std::vector<double> local_limit = limit;  // before the backward pass
   for (size_t i = n - 1; i-- > 0;) {
     limit[i] =
         std::min(limit[i], std::sqrt(limit[i + 1] * limit[i + 1] + 2.0 * a_brake * kPathSpacingM));
   }
+  // The deceleration needed now to be down to every local limit ahead by the time it is
+  // reached (v^2 - limit^2) / 2d, over the distance such a braking could take: a feed-forward
+  // term, so that the lagging, jerk-limited response still brakes in time for a bend.
+  auto braking_needed = [&](double s, double v) {
+    const size_t i0 = std::min(n - 1, static_cast<size_t>(std::max(0.0, s) / kPathSpacingM));
+    const double horizon = v * v / (2.0 * 0.5 * a_brake) + 5.0;
+    const size_t i1 = std::min(n - 1, i0 + static_cast<size_t>(horizon / kPathSpacingM));
+    double needed = 0.0;
+    for (size_t i = i0 + 1; i <= i1; i += 2) {
+      const double d = static_cast<double>(i - i0) * kPathSpacingM;
+      needed = std::max(needed, (v * v - local_limit[i] * local_limit[i]) / (2.0 * d));
+    }
+    return needed;
+  };
   // The lowest limit between here and `ahead` metres on: never speed up while a slower
   // stretch (the rest of a curve) is still ahead.
   auto limit_over = [&](double s, double ahead) {
@@ -185,10 +274,9 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
 
   const double dt = drive.dt_s_;
   const double omega = 2.2;  // rad/s: bandwidth of the acceleration response
-  const size_t start_index =
-      std::min(n - 1, static_cast<size_t>(options.start_s_m / kPathSpacingM));
-  // The drive starts at cruising speed (a recording starts with the car already moving).
-  double s = options.start_s_m, v = std::min(limit[start_index], rng.Uniform(7.0, 13.0));
+  // The drive starts at cruising speed (a recording starts with the car already moving), slow
+  // enough for a bend just ahead.
+  double s = options.start_s_m, v = limit_over(s, 60.0) * rng.Uniform(0.85, 1.0);
   double a = 0.0, j = 0.0;
   size_t next_stop = 0;
   double stopped_until = -1.0;
@@ -209,15 +297,22 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
       const double c4 = (-15 * r0 + 7 * r1 * T - r2 * T * T) / T4;
       const double c5 = (6 * r0 - 3 * r1 * T + 0.5 * r2 * T * T) / T5;
       double max_jerk = 0.0, max_accel = 0.0, min_speed = 1e9;
+      bool within_limits = true;  // never faster than a bend on the way allows
       for (int k = 0; k <= 100; ++k) {
         const double u = T * k / 100.0;
-        min_speed = std::min(min_speed, c1 + 2 * c2 * u + 3 * c3 * u * u + 4 * c4 * u * u * u +
-                                            5 * c5 * u * u * u * u);
+        const double speed =
+            c1 + 2 * c2 * u + 3 * c3 * u * u + 4 * c4 * u * u * u + 5 * c5 * u * u * u * u;
+        const double at =
+            s + c1 * u + c2 * u * u + c3 * u * u * u + c4 * u * u * u * u + c5 * u * u * u * u * u;
+        min_speed = std::min(min_speed, speed);
+        within_limits = within_limits && speed <= limit_over(at, 0.0) + 0.05;
         max_accel = std::max(max_accel,
                              std::abs(2 * c2 + 6 * c3 * u + 12 * c4 * u * u + 20 * c5 * u * u * u));
         max_jerk = std::max(max_jerk, std::abs(6 * c3 + 24 * c4 * u + 60 * c5 * u * u));
       }
-      if (min_speed < -1e-9 || max_accel > 0.9 * options.accel_limit_mps2) continue;
+      if (min_speed < -1e-9 || max_accel > 0.9 * options.accel_limit_mps2 || !within_limits) {
+        continue;
+      }
       if (max_jerk < best_jerk) {
         best_jerk = max_jerk;
         brake_duration = T;
@@ -284,8 +379,10 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
     // Aim with the speed the vehicle will have once its acceleration has been ramped to zero
     // at the jerk limit (v + a|a| / 2j), so that it does not overshoot the target.
     const double settled = v + a * std::abs(a) / (2.0 * options.jerk_limit_mps3);
-    const double desired =
-        std::clamp(0.9 * (target - settled), -options.accel_limit_mps2, options.accel_limit_mps2);
+    double desired = 0.9 * (target - settled);
+    const double needed = braking_needed(s, v);
+    if (needed > 0.5 * a_brake) desired = std::min(desired, -1.3 * needed);
+    desired = std::clamp(desired, -options.accel_limit_mps2, options.accel_limit_mps2);
     const double snap = omega * omega * (desired - a) - 2.0 * omega * j;
     j = std::clamp(j + snap * dt, -options.jerk_limit_mps3, options.jerk_limit_mps3);
     a = std::clamp(a + j * dt, -options.accel_limit_mps2, options.accel_limit_mps2);
@@ -340,8 +437,8 @@ VehicleState DriveMotion::Kinematics(double t_s) const {
   state.position = Eigen::Vector3d(point.xy.x(), point.xy.y(), options_.imu_height_m);
   state.yaw = point.heading_rad;
   const double lateral = state.speed_mps * state.speed_mps * point.curvature;
-  state.pitch = -options_.pitch_per_accel * state.accel_mps2;
-  state.roll = options_.roll_per_lateral_accel * lateral;
+  state.pitch = -options_.pitch_per_accel * state.accel_mps2 + WaveSum(pitch_waves_, state.s_m);
+  state.roll = options_.roll_per_lateral_accel * lateral + WaveSum(roll_waves_, state.s_m);
   const Eigen::Vector2d tangent(std::cos(point.heading_rad), std::sin(point.heading_rad));
   const Eigen::Vector2d normal(-tangent.y(), tangent.x());
   state.velocity_world << state.speed_mps * tangent, 0.0;

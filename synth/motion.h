@@ -11,9 +11,10 @@
 namespace idvo::synth {
 
 // The vehicle's path: a smooth plane curve built from straights, gentle curves and junction
-// turns joined by clothoid ramps (curvature continuous, so yaw rate is continuous), sampled
-// every `kPathSpacingM` of arc length. World frame: x east, y north, z up (a local tangent
-// plane); the path is the ground track of the OXTS/IMU point.
+// turns joined by clothoid ramps (curvature continuous, so yaw rate is continuous), with a
+// gentle meander (a few long sinusoids in curvature, as roads and lane keeping are never
+// quite straight), sampled every `kPathSpacingM` of arc length. World frame: x east, y north,
+// z up (a local tangent plane); the path is the ground track of the OXTS/IMU point.
 struct PathPoint {
   double s_m = 0.0;
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();
@@ -23,14 +24,44 @@ struct PathPoint {
 
 inline constexpr double kPathSpacingM = 0.1;
 
+// A sinusoid in arc length: amplitude * sin(wave_number * s + phase) (the road's meander, the
+// wandering speed, road roughness).
+struct ArcWave {
+  double amplitude = 0.0;
+  double wave_number = 0.0;  // rad/m
+  double phase = 0.0;
+};
+
+// Defaults fitted to KITTI odometry ground truth (sequences 00-10; bench/motion_stats.py):
+// mean speed ~9-10 m/s, a quarter of the frames turning faster than 5 deg/s.
 struct PathOptions {
-  double junction_share = 0.35;  // share of bends that are 90 deg junction turns
-  double junction_radius_min_m = 11.0;
-  double junction_radius_max_m = 16.0;
-  double curve_radius_min_m = 50.0;
+  double junction_share = 0.5;  // share of bends that are 90 deg junction turns
+  double junction_radius_min_m = 7.0;
+  double junction_radius_max_m = 14.0;
+  double curve_angle_min_deg = 10.0;  // the other bends
+  double curve_angle_max_deg = 90.0;
+  double curve_radius_min_m = 15.0;  // log-uniform
   double curve_radius_max_m = 250.0;
-  double straight_min_m = 40.0;
-  double straight_max_m = 200.0;
+  double curve_arc_max_m = 100.0;         // wide curves turn less: angle <= this / radius
+  double max_heading_change_deg = 100.0;  // from the first heading, either way
+  double straight_min_m = 25.0;
+  double straight_max_m = 65.0;
+  // Cruise speed of each stretch: urban, or (`fast_share` of the stretches) an arterial
+  // road, with a long straight and a wide bend.
+  double cruise_min_mps = 10.5;
+  double cruise_max_mps = 15.5;
+  double slow_share = 0.08;  // and `slow_share` a congested or narrow one
+  double slow_cruise_min_mps = 4.0;
+  double slow_cruise_max_mps = 7.0;
+  double fast_share = 0.07;
+  double fast_cruise_min_mps = 18.0;
+  double fast_cruise_max_mps = 25.0;
+  double fast_curve_radius_min_m = 300.0;
+  double fast_curve_radius_max_m = 900.0;
+  // The meander: rms curvature (1/m) of three sinusoids in arc length; 0 = none.
+  double meander_curvature = 0.002;
+  double meander_wavelength_min_m = 40.0;
+  double meander_wavelength_max_m = 200.0;
 };
 
 class Path {
@@ -56,19 +87,29 @@ class Path {
 };
 
 struct MotionOptions {
-  double max_speed_mps = 15.0;
-  double min_cruise_mps = 7.0;
+  double max_speed_mps = 25.0;
   double accel_limit_mps2 = 2.5;          // longitudinal, both signs
-  double lateral_accel_limit_mps2 = 2.0;  // in curves: v^2 * curvature
+  double lateral_accel_limit_mps2 = 3.0;  // in curves: v^2 * curvature
   double jerk_limit_mps3 = 1.5;
-  double stop_interval_s = 40.0;  // mean driving time between stops; 0 = no stops
-  double stop_min_s = 3.0;        // stop duration range (static frames)
-  double stop_max_s = 6.0;
+  // The speed wanders around each stretch's cruise speed: relative rms of two sinusoids in
+  // arc length with wavelengths in the range (city traffic never holds a speed for long).
+  double speed_fluctuation = 0.12;
+  double speed_wavelength_min_m = 30.0;
+  double speed_wavelength_max_m = 120.0;
+  double stop_interval_s = 300.0;  // mean driving time between stops; 0 = no stops
+  double stop_min_s = 2.0;         // stop duration range (static frames)
+  double stop_max_s = 7.0;
   double imu_height_m = 0.93;             // OXTS unit above the road (KITTI's rig)
   double start_s_m = 60.0;                // the path begins this far behind the start, so
                                           // that the scene exists behind the vehicle too
   double pitch_per_accel = 0.006;         // rad per m/s^2: the body dips forward when braking
   double roll_per_lateral_accel = 0.008;  // rad per m/s^2: the body rolls out of a turn
+  // Road roughness: body pitch and roll (rms, rad) as sinusoids in arc length with
+  // wavelengths of a few metres, so that they shake faster with speed and freeze at a stop.
+  double pitch_roughness_rad = 0.0012;
+  double roll_roughness_rad = 0.0008;
+  double roughness_wavelength_min_m = 3.0;
+  double roughness_wavelength_max_m = 12.0;
   PathOptions path;
 };
 
@@ -124,6 +165,7 @@ class DriveMotion {
   double dt_s_ = 0.01;
   std::vector<double> s_, v_, a_, j_;  // fine samples at dt
   std::vector<StopInterval> stops_;
+  std::vector<ArcWave> pitch_waves_, roll_waves_;  // road roughness
 };
 
 // Camera frame times at KITTI's ~10 Hz: a period of 0.1036 s with Gaussian jitter

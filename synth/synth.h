@@ -27,7 +27,7 @@ struct SynthOptions {
   VelodyneModel velodyne_model;
   int moving_cars = 4;
   double noise_sigma = 1.0;        // camera noise, grey levels (standard deviation); 0: none
-  double stop_interval_s = 40.0;   // mean driving time between stops; 0: no stops
+  double stop_interval_s = 300.0;  // mean driving time between stops (KITTI-like); 0: no stops
   int test_frames_per_drive = 25;  // frames of each test drive in test_files_eigen.txt
   bool force = false;              // replace an existing output folder
 
