@@ -17,7 +17,7 @@ namespace {
 struct Fixture {
   explicit Fixture(uint64_t seed, bool stops = false) {
     MotionOptions options;
-    if (!stops) options.stop_interval_s = 0;
+    options.stop_interval_s = stops ? 12.0 : 0.0;  // with stops: some within the 40 s
     motion = DriveMotion::Generate(40.0, seed, options);
     world = World::Build(motion, SceneOptions{}, seed + 100);
   }
@@ -205,7 +205,7 @@ bool SameHit(bool found_a, const Hit& a, bool found_b, const Hit& b) {
 // stops, in both cameras, on straight stretches and in bends, and on images larger than the
 // screen (a wide-angle camera sees the boxes that straddle the image plane).
 TEST(ScreenBins, FindTheHitsOfTheWorldGridForEveryPixel) {
-  const Fixture f(23, /*stops=*/true);
+  const Fixture f(26, /*stops=*/true);  // a stop, and moving cars in view at three instants
   int compared = 0, objects_hit = 0, cars_hit = 0;
   for (const double t : {2.0, 9.0, 17.5, 31.0}) {
     const std::vector<Box> cars = f.world.CarsAt(t);
@@ -300,20 +300,24 @@ TEST(ScanVelodyne, SixtyFourBeamsAtTheRealElevationsAndAzimuthStep) {
   // 900 columns x 64 beams; downward beams always return, upward ones only on buildings.
   EXPECT_GT(scan.size(), 900u * 40u);
   EXPECT_LE(scan.size(), 900u * 64u);
-  // The road is 0.93 m below the OXTS unit, whose frame is level up to the vehicle's small
-  // pitch and roll: look at the returns within 15 m.
-  const Pose imu_from_velo = InverseRigid(calib.velo_from_imu);
-  double lowest = 0;
+  // The road is the plane z = 0 of the world, 0.93 m below the OXTS unit (whose frame
+  // pitches and rolls with the body, by up to a degree in turns): the lowest of the returns
+  // within 15 m lie on it.
+  const Pose world_from_velo = WorldFromVelodyne(calib, f.motion.At(5.0).WorldFromImu());
+  double lowest = 1e9;
   for (const auto& p : scan) {
     const double range = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
     EXPECT_LE(range, 120.0 + 1e-3);
     EXPECT_GE(range, 0.9);
     EXPECT_GE(p.reflectance, 0.0f);
     EXPECT_LE(p.reflectance, 1.0f);
-    const Eigen::Vector3d q = (imu_from_velo * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>();
-    if (q.head<2>().norm() < 15.0) lowest = std::min(lowest, q.z());
+    if (std::hypot(p.x, p.y) < 15.0) {
+      const Eigen::Vector4d q = world_from_velo * Eigen::Vector4d(p.x, p.y, p.z, 1.0);
+      lowest = std::min(lowest, q.z());
+    }
   }
-  EXPECT_NEAR(lowest, -0.93, 0.1);
+  EXPECT_NEAR(lowest, 0.0, 1e-3);
+  EXPECT_NEAR(f.motion.At(5.0).position.z(), 0.93, 1e-12);
 }
 
 }  // namespace
