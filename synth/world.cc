@@ -769,7 +769,8 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
     if (k % 2 == 0) {
       car.direction = 1.0;
       car.lateral_m = 0.0;
-      car.speed_mps = rng.Uniform(16.5, 19.0);
+      // Faster than the ego vehicle can ever drive, so that it never runs into them.
+      car.speed_mps = drive.options().max_speed_mps + rng.Uniform(1.5, 4.0);
       car.s0_m = start + rng.Uniform(18.0, 70.0) + 30.0 * k;
     } else {
       car.direction = -1.0;
