@@ -76,14 +76,14 @@ int Step(int argc, char** argv) {
   }
   if (const char* trace = std::getenv("IDVO_TRACE")) {  // a Chrome trace of one step
     torch::autograd::profiler::RecordProfile guard(trace);
-    idvo::model::Objective obj = idvo::model::ComputeObjective(model, b, o.loss, false);
+    idvo::model::Objective obj = idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{});
     optimizer.zero_grad();
     obj.total.backward();
   }
   double total = 0;
   for (int i = 0; i <= iterations; ++i) {  // iteration 0 warms up
     const auto start = std::chrono::steady_clock::now();
-    idvo::model::Objective obj = idvo::model::ComputeObjective(model, b, o.loss, false);
+    idvo::model::Objective obj = idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{});
     optimizer.zero_grad();
     obj.total.backward();
     optimizer.step();

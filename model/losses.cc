@@ -32,30 +32,36 @@ Eigen::Matrix<double, N, N> ToEigen(const torch::Tensor& m) {
 
 }  // namespace
 
-InertiaTerms InertiaLoss(const torch::Tensor& poses, const torch::Tensor& dt_s,
-                         const LossOptions& o) {
-  const torch::Tensor v = Norm3(poses.slice(2, 0, 3)) / dt_s;    // [B, P] m/s
-  const torch::Tensor phi = Norm3(poses.slice(2, 3, 6)) / dt_s;  // [B, P] rad/s
-  const torch::Tensor start = torch::cumsum(dt_s, 1) - dt_s;
-  const torch::Tensor mid = start + 0.5 * dt_s;  // time of each velocity sample
+InertiaTerms InertiaLoss(const torch::Tensor& poses, const LossOptions& o) {
+  const torch::Tensor steps = Norm3(poses.slice(2, 0, 3));  // [B, P] network units per frame
+  // One scale for the batch: its mean step becomes inertia_step_m (the epsilon only guards an
+  // all-zero output).
+  const torch::Tensor v = steps * (o.inertia_step_m / (steps.mean() + 1e-12));
+  const torch::Tensor phi = Norm3(poses.slice(2, 3, 6));  // [B, P] rad per frame
   InertiaTerms out;
   const int64_t pairs = poses.size(1);
   torch::Tensor total = torch::zeros({poses.size(0)}, poses.options());
   if (pairs >= 2) {
-    const torch::Tensor step = mid.slice(1, 1) - mid.slice(1, 0, pairs - 1);
-    out.acceleration = ((v.slice(1, 1) - v.slice(1, 0, pairs - 1)) +
-                        o.chi * (phi.slice(1, 1) - phi.slice(1, 0, pairs - 1))) /
-                       step;
+    out.acceleration = (v.slice(1, 1) - v.slice(1, 0, pairs - 1)) +
+                       o.chi * (phi.slice(1, 1) - phi.slice(1, 0, pairs - 1));
     total = total + Hinge(out.acceleration, o.a_typ).sum(1);
     if (pairs >= 3) {
-      const torch::Tensor a_time = 0.5 * (mid.slice(1, 1) + mid.slice(1, 0, pairs - 1));
-      const torch::Tensor a_step = a_time.slice(1, 1) - a_time.slice(1, 0, pairs - 2);
-      out.jerk = (out.acceleration.slice(1, 1) - out.acceleration.slice(1, 0, pairs - 2)) / a_step;
+      out.jerk = out.acceleration.slice(1, 1) - out.acceleration.slice(1, 0, pairs - 2);
       total = total + Hinge(out.jerk, o.j_typ).sum(1);
     }
   }
   out.loss = total.mean();
   return out;
+}
+
+torch::Tensor EdgeAwareSmoothness(const torch::Tensor& disparity, const torch::Tensor& image) {
+  const torch::Tensor d = disparity / (disparity.mean({2, 3}, /*keepdim=*/true) + 1e-7);
+  auto dx = [](const torch::Tensor& t) { return t.slice(3, 1) - t.slice(3, 0, t.size(3) - 1); };
+  auto dy = [](const torch::Tensor& t) { return t.slice(2, 1) - t.slice(2, 0, t.size(2) - 1); };
+  // Images are in [-1, 1]: halved, their gradients are monodepth2's on [0, 1].
+  const torch::Tensor wx = torch::exp(-0.5 * dx(image).abs().mean(1, /*keepdim=*/true));
+  const torch::Tensor wy = torch::exp(-0.5 * dy(image).abs().mean(1, /*keepdim=*/true));
+  return (dx(d).abs() * wx).mean() + (dy(d).abs() * wy).mean();
 }
 
 torch::Tensor Ssim(const torch::Tensor& x_in, const torch::Tensor& y_in) {

@@ -14,18 +14,25 @@ namespace idvo::model {
 
 struct InertiaTerms {
   torch::Tensor loss;          // mean over the batch of sum_t (L_acce + L_jerk)
-  torch::Tensor acceleration;  // [B, P-1] the "acceleration" a_t, per second^2
+  torch::Tensor acceleration;  // [B, P-1] the "acceleration" a_t, per frame^2
   torch::Tensor jerk;          // [B, P-2]
 };
 
-// Inertia loss from the relative poses of consecutive pairs, `poses` [B, P, 6] (translation,
-// Euler angles) with their real time steps `dt_s` [B, P] seconds. v_t = |t_t| / dt_t and
-// phi_t = |angles_t| / dt_t (the norm of the change of position and of orientation per
-// second); a = dv/dt + chi dphi/dt and j = da/dt, each differentiated between the midpoints of
-// the samples it comes from; L = max(0, (|a| - a_typ) / |a|) summed over a and likewise for j
-// (the magnitude in the denominator, see protocols §5).
-InertiaTerms InertiaLoss(const torch::Tensor& poses, const torch::Tensor& dt_s,
-                         const LossOptions& options);
+// The paper's inertia loss (Eq. 1-5) from the relative poses of consecutive pairs, `poses`
+// [B, P, 6] (translation, Euler angles), in its per-frame units: v_t = |t_t| and
+// phi_t = |angles_t| per frame, a_t = (v_t - v_t-1) + chi (phi_t - phi_t-1), j_t = a_t - a_t-1,
+// L = sum_t max(0, (|a_t| - a_typ) / |a_t|) + the same for j (the magnitude in the
+// denominator, see protocols §5), averaged over the batch. Monocular translation has no metric
+// scale, so the translations are first scaled by one factor for the whole batch, making their
+// mean step `inertia_step_m`: the loss is invariant to the network's global scale (its value
+// and its gradient along the scale are zero-sum) and a_typ, j_typ keep the paper's meaning for
+// a vehicle at KITTI's speed.
+InertiaTerms InertiaLoss(const torch::Tensor& poses, const LossOptions& options);
+
+// Edge-aware smoothness (Godard et al., monodepth2) of a disparity map [N, 1, H, W] divided by
+// its mean per image, weighted by exp(-|image gradient|) of `image` [N, 3, H, W] in [-1, 1]:
+// mean |dx d*| e^-|dx I| + mean |dy d*| e^-|dy I|. Invariant to the scale of the disparity.
+torch::Tensor EdgeAwareSmoothness(const torch::Tensor& disparity, const torch::Tensor& image);
 
 // Per-pixel SSIM of two images [N, C, H, W] with values in [-1, 1], over 3x3 windows
 // (reflection-padded, constants of Wang et al. for a [0, 1] range): [N, C, H, W].

@@ -9,7 +9,13 @@ namespace F = torch::nn::functional;
 
 namespace {
 
-int Channels(int paper, int divisor) { return std::max(2, paper / divisor); }
+int Channels(int paper, int divisor, int minimum = 2) { return std::max(minimum, paper / divisor); }
+
+// Reduced widths keep at least this many channels in DispNet's decoder: with 4 (--size cpu) or
+// 2 (tiny) channels at the finest levels, their ReLUs die early and the finest disparities
+// stay flat while the coarse ones learn (measured: the full-size map 95 % within 25 % of its
+// mean after 400 iterations with the true poses).
+constexpr int kMinDecoderChannels = 16;
 
 torch::nn::Conv2d Conv(int in, int out, int kernel, int stride) {
   return torch::nn::Conv2d(
@@ -93,7 +99,7 @@ DispNetImpl::DispNetImpl(const NetworkOptions& o) {
   int u[7];
   for (int i = 0; i < 7; ++i) {
     c[i] = Channels(paper_conv[i], d);
-    u[i] = Channels(paper_up[i], d);
+    u[i] = Channels(paper_up[i], d, kMinDecoderChannels);
   }
   for (int i = 0; i < 7; ++i) {
     down_.push_back(register_module("conv" + std::to_string(i + 1),
@@ -184,6 +190,13 @@ PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), fra
             torch::nn::Conv2d(torch::nn::Conv2dOptions(o.lstm_hidden, o.lstm_hidden, 1)),
             torch::nn::ReLU(torch::nn::ReLUOptions().inplace(true))));
     head_ = register_module("pose_head", torch::nn::Linear(o.lstm_hidden, 6));
+  }
+  if (head_ && o.init_forward != 0.0) {
+    // Outputs are 0.01 x the head: its bias starts the pairs at prev_from_curr = forward
+    // motion (+z) of init_forward, and no rotation.
+    torch::NoGradGuard no_grad;
+    head_->bias.zero_();
+    head_->bias[2] = o.init_forward / 0.01;
   }
   if (o.explainability) {
     const int paper_up[5] = {256, 128, 64, 32, 16};

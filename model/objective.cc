@@ -66,20 +66,75 @@ const std::vector<std::string>& LossTermNames() {
   return names;
 }
 
-Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& o, bool warmup,
-                           const LstmState& state) {
+torch::Tensor NormaliseDepth(const torch::Tensor& depth, const std::string& depth_norm) {
+  if (depth_norm == "none") return depth;
+  const torch::Tensor valid = (depth > 0).to(depth.scalar_type());
+  const std::vector<int64_t> dims = {1, 2, 3, 4};
+  const torch::Tensor mean =
+      (depth * valid).sum(dims, /*keepdim=*/true) / valid.sum(dims, /*keepdim=*/true).clamp_min(1);
+  return depth / (mean + 1e-12);
+}
+
+namespace {
+
+// source_from_target [B, R, 4, 4] of every reconstruction from the ground truth, first_from_cam
+// [B, F, 4, 4]: inv(first_from_source) first_from_target.
+torch::Tensor TrueSourceFromTarget(const torch::Tensor& first_from_cam,
+                                   const std::vector<Reconstruction>& recs) {
+  std::vector<torch::Tensor> out;
+  for (const Reconstruction& r : recs) {
+    out.push_back(InverseRigid(first_from_cam.select(1, r.source))
+                      .matmul(first_from_cam.select(1, r.target)));
+  }
+  return torch::stack(out, 1);
+}
+
+// Ground-truth depth [B, F, 1, H, W] at a scale's size, nearest sample (0 stays "no depth").
+torch::Tensor TrueDepthAt(const torch::Tensor& depth, int64_t h, int64_t w) {
+  const int64_t b = depth.size(0), f = depth.size(1);
+  if (depth.size(3) == h && depth.size(4) == w) return depth;
+  return F::interpolate(
+             depth.flatten(0, 1),
+             F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kNearest))
+      .view({b, f, 1, h, w});
+}
+
+// The size of every scale of a DispNet at H x W (stride-2 convolutions round up).
+std::vector<std::pair<int64_t, int64_t>> ScaleSizes(int64_t height, int64_t width, int scales) {
+  std::vector<std::pair<int64_t, int64_t>> sizes;
+  for (int s = 0; s < scales; ++s) {
+    sizes.emplace_back(height, width);
+    height = (height + 1) / 2;
+    width = (width + 1) / 2;
+  }
+  return sizes;
+}
+
+}  // namespace
+
+Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& o,
+                           const ObjectiveMode& mode, const LstmState& state) {
   const std::string& net = model.options.pose_net;
   const int64_t b = batch.frames.size(0), f = batch.frames.size(1);
   const int64_t height = batch.frames.size(3), width = batch.frames.size(4);
   const auto options = batch.frames.options();
+  TORCH_CHECK(!mode.oracle_pose || batch.poses.defined(), "--oracle-pose needs ground-truth poses");
+  TORCH_CHECK(!mode.oracle_depth || batch.depth.defined(), "--oracle-depth needs ground-truth depth");
   Objective out;
 
-  const std::vector<torch::Tensor> disparities = model.depth->forward(batch.frames.flatten(0, 1));
-  out.pose = model.pose->forward(batch.frames, state);
+  std::vector<torch::Tensor> disparities;  // [B*F, 1, h, w] per scale, finest first
+  if (!mode.oracle_depth) disparities = model.depth->forward(batch.frames.flatten(0, 1));
+  if (mode.freeze_pose) {
+    torch::NoGradGuard no_grad;
+    out.pose = model.pose->forward(batch.frames, state);
+  } else {
+    out.pose = model.pose->forward(batch.frames, state);
+  }
   const std::vector<Reconstruction> recs = Reconstructions(net, static_cast<int>(f));
   const int64_t r = static_cast<int64_t>(recs.size());
   const torch::Tensor source_from_target =
-      SourceFromTarget(net, out.pose.poses, recs);  // [B,R,4,4]
+      mode.oracle_pose ? TrueSourceFromTarget(batch.poses.to(options.dtype()), recs)
+                       : SourceFromTarget(net, out.pose.poses, recs);  // [B,R,4,4]
   const torch::Tensor s_from_t = source_from_target.reshape({b * r, 4, 4});
 
   std::vector<int64_t> target_index, source_index, pair_recs;
@@ -92,19 +147,20 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   const torch::Tensor src = torch::tensor(source_index, torch::kLong).to(options.device());
   const torch::Tensor with_3d = torch::tensor(pair_recs, torch::kLong).to(options.device());
 
-  const bool use_dhem = o.dhem && !warmup;
+  const bool use_dhem = o.dhem && !mode.warmup;
   std::vector<DhemWidths> bands;  // per reconstruction, from the full-size median depth
   torch::Tensor zero = torch::zeros({}, options);
   torch::Tensor rec_loss = zero, ssim_loss = zero, loss_3d = zero, mask_loss = zero,
                 smooth_loss = zero;
-  const int scales = std::min<int>(o.scales, static_cast<int>(disparities.size()));
+  const int scales = mode.oracle_depth
+                         ? o.scales
+                         : std::min<int>(o.scales, static_cast<int>(disparities.size()));
+  const auto sizes = ScaleSizes(height, width, scales);
+  const double w_edge = mode.warmup ? o.w_edge_smooth : o.w_edge_smooth_after;
   double smooth_weight = 1.0;
   for (int s = 0; s < scales; ++s) {
-    const torch::Tensor& disp_flat = disparities[s];  // [B*F, 1, h, w]
-    const int64_t h = disp_flat.size(2), w = disp_flat.size(3);
-    const torch::Tensor disp = disp_flat.view({b, f, 1, h, w});
-    out.disparities.push_back(disp);
-    const torch::Tensor depth = 1.0 / disp;
+    const int64_t h = mode.oracle_depth ? sizes[s].first : disparities[s].size(2);
+    const int64_t w = mode.oracle_depth ? sizes[s].second : disparities[s].size(3);
     const torch::Tensor images =
         s == 0
             ? batch.frames
@@ -112,18 +168,40 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
                   batch.frames.flatten(0, 1),
                   F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kArea))
                   .view({b, f, 3, h, w});
+    // The depth the losses see, and the target pixels that have one.
+    torch::Tensor depth, target_has_depth;
+    if (mode.oracle_depth) {
+      const torch::Tensor truth = TrueDepthAt(batch.depth.to(options.dtype()), h, w);
+      const torch::Tensor known = truth > 0;
+      // Pixels without truth (sky, beyond the sensor) are put at the window's farthest depth
+      // for the warp, and left out of the losses as targets.
+      const torch::Tensor farthest = std::get<0>(truth.flatten(1).max(1)).view({b, 1, 1, 1, 1});
+      depth = NormaliseDepth(torch::where(known, truth, farthest.expand_as(truth)), o.depth_norm);
+      target_has_depth = known.to(options.dtype()).index_select(1, tgt).flatten(0, 1);
+    } else {
+      const torch::Tensor disp = disparities[s].view({b, f, 1, h, w});
+      out.disparities.push_back(disp);
+      depth = mode.oracle_pose ? torch::exp(mode.log_depth_scale) / disp
+                               : NormaliseDepth(1.0 / disp, o.depth_norm);
+    }
     const torch::Tensor k = ScaleIntrinsics(batch.intrinsics, static_cast<double>(w) / width,
                                             static_cast<double>(h) / height);
     const torch::Tensor k_rep = k.unsqueeze(1).expand({b, r, 3, 3}).reshape({b * r, 3, 3});
     const torch::Tensor targets = images.index_select(1, tgt).flatten(0, 1);
     const torch::Tensor sources = images.index_select(1, src).flatten(0, 1);
     const torch::Tensor target_depth = depth.index_select(1, tgt).flatten(0, 1);
-    if (use_dhem && s == 0) {
-      bands = DhemBands(s_from_t, k_rep, std::get<0>(target_depth.detach().flatten(1).median(1)),
-                        static_cast<int>(width), static_cast<int>(height), o);
+    if (s == 0) {
+      const torch::Tensor t = s_from_t.slice(1, 0, 3).select(2, 3).detach();
+      out.translation_over_depth =
+          (t.norm(2, 1).mean() / target_depth.detach().mean()).item<double>();
+      if (use_dhem) {
+        bands = DhemBands(s_from_t, k_rep, std::get<0>(target_depth.detach().flatten(1).median(1)),
+                          static_cast<int>(width), static_cast<int>(height), o);
+      }
     }
     const WarpResult warp = Warp(sources, target_depth, s_from_t, k_rep);
     torch::Tensor weight = warp.valid;
+    if (target_has_depth.defined()) weight = weight * target_has_depth;
     if (!out.pose.masks.empty()) {
       const torch::Tensor explain = out.pose.masks[s].reshape({b * r, 1, h, w});
       weight = weight * explain;
@@ -144,27 +222,36 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
       const torch::Tensor k3 = k.unsqueeze(1).expand({b, r3, 3, 3}).reshape({b * r3, 3, 3});
       const torch::Tensor t_idx = tgt.index_select(0, with_3d);
       const torch::Tensor s_idx = src.index_select(0, with_3d);
-      const torch::Tensor target_points =
-          BackProject(depth.index_select(1, t_idx).flatten(0, 1), k3);
+      const torch::Tensor target_d = depth.index_select(1, t_idx).flatten(0, 1);
+      const torch::Tensor target_points = BackProject(target_d, k3);
       const torch::Tensor source_points =
           BackProject(depth.index_select(1, s_idx).flatten(0, 1), k3);
       const torch::Tensor target_from_source =
           InverseRigid(source_from_target.index_select(1, with_3d).reshape({b * r3, 4, 4}));
+      // In units of the mean depth: the loss cannot shrink by shrinking the scene.
       loss_3d = loss_3d +
-                PointCloudAlignmentLoss(source_points, target_points, target_from_source, k3, o);
+                PointCloudAlignmentLoss(source_points, target_points, target_from_source, k3, o) /
+                    (target_d.mean() + 1e-12);
     }
-    if (o.w_smooth != 0.0) {
-      smooth_loss = smooth_loss + smooth_weight * SecondOrderSmoothness(disp_flat);
-      smooth_weight /= 2.3;  // SfMLearner's decay over scales
+    if (!mode.oracle_depth) {
+      const torch::Tensor& disp_flat = disparities[s];
+      if (o.w_smooth != 0.0) {
+        smooth_loss = smooth_loss + o.w_smooth * smooth_weight * SecondOrderSmoothness(disp_flat);
+        smooth_weight /= 2.3;  // SfMLearner's decay over scales
+      }
+      if (w_edge != 0.0) {  // monodepth2: divided by 2^scale
+        smooth_loss = smooth_loss + w_edge / static_cast<double>(1 << s) *
+                                        EdgeAwareSmoothness(disp_flat, images.flatten(0, 1));
+      }
     }
   }
 
   torch::Tensor inertia = zero;
-  if (o.inertia && !warmup && net != "sfmlearner") {
-    inertia = InertiaLoss(out.pose.poses, batch.dt_s, o).loss;
+  if (o.inertia && !mode.warmup && !mode.oracle_pose && net != "sfmlearner") {
+    inertia = InertiaLoss(out.pose.poses, o).loss;
   }
   out.terms = {o.w_inertia * inertia, o.w_rec * rec_loss,   o.w_ssim * ssim_loss,
-               o.w_3d * loss_3d,      o.w_mask * mask_loss, o.w_smooth * smooth_loss};
+               o.w_3d * loss_3d,      o.w_mask * mask_loss, smooth_loss};
   out.total = out.terms[0];
   for (size_t i = 1; i < out.terms.size(); ++i) out.total = out.total + out.terms[i];
   return out;

@@ -30,6 +30,8 @@ struct Batch {
   torch::Tensor frames;      // [B, F, 3, H, W] float, RGB in [-1, 1]
   torch::Tensor intrinsics;  // [B, 3, 3] K at H x W
   torch::Tensor dt_s;        // [B, F-1] time from each frame to the next, seconds
+  torch::Tensor poses;       // [B, F, 4, 4] first_from_cam ground truth (undefined: none)
+  torch::Tensor depth;       // [B, F, 1, H, W] ground-truth depth, m, 0 = none (undefined: none)
 };
 
 // One reconstruction: `target` synthesised from `source` (frame indices in the window).
@@ -55,11 +57,30 @@ struct Objective {
   std::vector<torch::Tensor> terms;  // LossTermNames() order, weighted as in the total
   PoseOutput pose;
   std::vector<torch::Tensor> disparities;  // [B, F, 1, h, w] per scale, finest first
+  double translation_over_depth = 0.0;  // mean |t| per frame / mean depth (diagnostic)
 };
 
-// Runs both networks on `batch` and sums the losses (protocols §5). `warmup` is the depth
-// pre-training of the paper (no inertia loss, no DHEM). `state` continues the LSTM.
+// What one evaluation of the objective uses besides the losses' options.
+struct ObjectiveMode {
+  bool warmup = false;  // the paper's depth pre-training: no inertia loss, no DHEM
+  // Ground truth from the batch replaces a network's output in every loss (the trainer's
+  // --oracle-pose / --oracle-depth). With the true, metric poses the depth is not
+  // mean-normalised but multiplied by exp(log_depth_scale), a learnt scalar that lets the
+  // network's depth reach metres quickly.
+  bool oracle_pose = false;
+  bool oracle_depth = false;
+  torch::Tensor log_depth_scale;
+  bool freeze_pose = false;  // the pose network runs without gradient (it does not learn)
+};
+
+// Runs both networks on `batch` and sums the losses (protocols §5). `state` continues the
+// LSTM.
 Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& options,
-                           bool warmup, const LstmState& state = {});
+                           const ObjectiveMode& mode, const LstmState& state = {});
+
+// The depth the losses use at one scale: `depth` [B, F, 1, h, w] divided by each window's mean
+// (LossOptions::depth_norm "mean"; pixels without depth, 0, are left out of the mean and stay
+// 0), or as it is ("none").
+torch::Tensor NormaliseDepth(const torch::Tensor& depth, const std::string& depth_norm);
 
 }  // namespace idvo::model
