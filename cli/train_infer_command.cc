@@ -18,8 +18,10 @@ namespace {
 // Flags that refine a preset: applied after it, only when given.
 struct Refinements {
   std::optional<int> width_divisor, lstm_hidden, lstm_layers, scales, icp_iterations, icp_points;
-  std::optional<double> w_inertia, w_rec, w_ssim, w_3d, w_mask, w_smooth, chi, a_typ, j_typ,
-      dhem_gain, dhem_max_fraction;
+  std::optional<double> w_inertia, w_rec, w_ssim, w_3d, w_mask, w_smooth, w_edge_smooth,
+      w_edge_smooth_after, chi, a_typ, j_typ, inertia_step, dhem_gain, dhem_max_fraction,
+      init_forward;
+  std::optional<std::string> depth_norm, warmup_pose;
   bool no_dhem = false, no_inertia = false, no_rcnn = false, no_explainability = false;
 
   void ApplyTo(model::TrainOptions* o) const {
@@ -38,6 +40,12 @@ struct Refinements {
     set(o->loss.w_3d, w_3d);
     set(o->loss.w_mask, w_mask);
     set(o->loss.w_smooth, w_smooth);
+    set(o->loss.w_edge_smooth, w_edge_smooth);
+    set(o->loss.w_edge_smooth_after, w_edge_smooth_after);
+    set(o->loss.depth_norm, depth_norm);
+    set(o->loss.inertia_step_m, inertia_step);
+    set(o->network.init_forward, init_forward);
+    set(o->warmup_pose, warmup_pose);
     set(o->loss.chi, chi);
     set(o->loss.a_typ, a_typ);
     set(o->loss.j_typ, j_typ);
@@ -52,12 +60,15 @@ struct Refinements {
 
 void PrintValidations(const model::TrainSummary& s, std::ostream& out) {
   if (s.validations.empty()) return;
-  out << "| iteration | val loss | snippet ATE | ± std | mean odometry ATE | windows |\n"
-      << "|---:|---:|---:|---:|---:|---:|\n";
+  out << "| iteration | val loss | snippet ATE carried | ± std | cold | mean odometry ATE | "
+         "windows | depth abs_rel | constant depth |\n"
+      << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& v : s.validations) {
     out << "| " << v.iteration << " | " << FormatNumber(v.loss, 4) << " | "
         << FormatNumber(v.ate, 4) << " | " << FormatNumber(v.ate_std, 4) << " | "
-        << FormatNumber(v.baseline_ate, 4) << " | " << v.windows << " |\n";
+        << FormatNumber(v.ate_cold, 4) << " | " << FormatNumber(v.baseline_ate, 4) << " | "
+        << v.windows << " | " << FormatNumber(v.abs_rel, 4) << " | "
+        << FormatNumber(v.abs_rel_constant, 4) << " |\n";
   }
 }
 
@@ -102,10 +113,25 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
                   "Depth pre-training: iterations without inertia loss and DHEM first")
       ->capture_default_str();
   cmd->add_option("--init-depth", o.init_depth, "Start the depth network from this checkpoint");
+  cmd->add_option("--warmup-pose", r.warmup_pose,
+                  "The pose network in the warm-up: frozen at its initialisation (idvo) or "
+                  "trained (sfmlearner)")
+      ->check(CLI::IsMember({"frozen", "trained"}));
   cmd->add_option("--validate-every", o.validate_every, "Iterations between validations (0: never)")
       ->capture_default_str();
-  cmd->add_option("--val-windows", o.validation_windows, "Validation windows scored each time")
+  cmd->add_option("--val-windows", o.validation_windows,
+                  "Validation windows whose loss is computed (0: all; the pose and depth metrics "
+                  "use every held-out window)")
       ->capture_default_str();
+  cmd->add_option("--cold-share", o.cold_share,
+                  "Share of continuing windows that still start from a zero LSTM state")
+      ->capture_default_str();
+  cmd->add_flag("--oracle-pose", o.oracle_pose,
+                "Upper bound: the store's true relative poses replace the pose network's in "
+                "every loss (depth learns alone)");
+  cmd->add_flag("--oracle-depth", o.oracle_depth,
+                "Upper bound: the store's true depth maps replace the depth network's in every "
+                "loss (pose learns alone; needs a store with depth)");
   cmd->add_option("--checkpoint-every", o.checkpoint_every, "Iterations between checkpoints")
       ->capture_default_str();
   cmd->add_option("--log-every", o.log_every, "Iterations between progress lines")
@@ -132,9 +158,25 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
   cmd->add_option("--w-3d", r.w_3d, "Weight w4 of the 3D point-cloud alignment");
   cmd->add_option("--w-mask", r.w_mask, "Weight w5 of the explainability mask BCE");
   cmd->add_option("--w-smooth", r.w_smooth, "Weight of the second-order disparity smoothness");
-  cmd->add_option("--chi", r.chi, "Angular weight of the inertia acceleration");
-  cmd->add_option("--a-typ", r.a_typ, "Typical acceleration, m/s^2");
-  cmd->add_option("--j-typ", r.j_typ, "Typical jerk, m/s^3");
+  cmd->add_option("--w-edge-smooth", r.w_edge_smooth,
+                  "Weight of the edge-aware smoothness of mean-normalised disparity in the "
+                  "warm-up (default 0.001)");
+  cmd->add_option("--w-edge-smooth-after", r.w_edge_smooth_after,
+                  "Its weight after the warm-up (default 0)");
+  cmd->add_option("--depth-norm", r.depth_norm,
+                  "mean: depth divided by each window's mean before warping (scale-free; "
+                  "default of idvo), none: metric (sfmlearner)")
+      ->check(CLI::IsMember({"mean", "none"}));
+  cmd->add_option("--init-forward", r.init_forward,
+                  "Initial forward translation per frame of the pose head (in mean depths; "
+                  "default 0.045, 0: LibTorch's initialisation)");
+  cmd->add_option("--chi", r.chi, "Angular weight of the inertia acceleration (m per rad)");
+  cmd->add_option("--a-typ", r.a_typ,
+                  "Typical acceleration, per frame^2 (the paper's units; default 2.0)");
+  cmd->add_option("--j-typ", r.j_typ, "Typical jerk, per frame^3 (default 0.5)");
+  cmd->add_option("--inertia-step", r.inertia_step,
+                  "The mean step (m per frame) the batch's translations are scaled to in the "
+                  "inertia loss (default 1.0: KITTI's 10 m/s at 10 Hz)");
   cmd->add_option("--dhem-gain", r.dhem_gain, "DHEM band = gain x outward border displacement");
   cmd->add_option("--dhem-max-fraction", r.dhem_max_fraction, "DHEM band cap, share of the size");
   cmd->add_option("--scales", r.scales, "Loss scales (1-4)");
@@ -197,6 +239,11 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select) {
   p->add_option("--sequences", pose->sequences, "Sequences")->delimiter(',')->capture_default_str();
   p->add_option("--out", pose->output_dir, "Output folder: NN.txt and snippets/NN/")->required();
   p->add_option("--snippet-window", pose->snippet_window, "Frames per snippet file")
+      ->capture_default_str();
+  p->add_option("--snippet-state", pose->snippet_state,
+                "carried: snippets cut from the full pass, LSTM state carried from the first "
+                "frame (as trained); cold: each snippet from a zero state")
+      ->check(CLI::IsMember({"carried", "cold"}))
       ->capture_default_str();
   p->add_option("--device", pose->device, "auto, cpu or cuda")->capture_default_str();
   p->add_option("--threads", pose->threads, "Intra-op threads (0: every core)");

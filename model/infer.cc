@@ -14,6 +14,7 @@
 #include "model/batch.h"
 #include "model/checkpoint.h"
 #include "model/odometry.h"
+#include "model/readout.h"
 
 #include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
@@ -89,13 +90,8 @@ void WriteSequence(StagedDirectory* out, const std::string& sequence,
   const size_t n = full.size();
   for (size_t f = 0; f + snippet_window <= n; ++f) {
     evaluate::Trajectory snippet;
-    if (!windows.empty()) {
-      snippet.world_from_cam = windows[f];
-    } else {
-      snippet.world_from_cam.push_back(Pose::Identity());
-      for (int k = 0; k + 1 < snippet_window; ++k)
-        snippet.world_from_cam.push_back(snippet.world_from_cam.back() * steps[f + k]);
-    }
+    snippet.world_from_cam =
+        windows.empty() ? SnippetFromSteps(steps, f, snippet_window) : windows[f];
     for (int k = 0; k < snippet_window; ++k) snippet.timestamps_s.push_back(times[f + k]);
     char name[32];
     std::snprintf(name, sizeof(name), "%06zu.txt", f);
@@ -211,35 +207,28 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
             InverseRigid(target_from(cached, centre, k)) * target_from(cached, centre, k + 1);
       }
     } else {
-      // The full trajectory: pairs in chunks of the training window, the LSTM state carried.
-      LstmState state;
-      for (size_t first = 0; first + 1 < n; first += static_cast<size_t>(frames - 1)) {
-        const size_t last = std::min(n - 1, first + static_cast<size_t>(frames - 1));
-        const torch::Tensor window =
-            all.slice(0, static_cast<int64_t>(first), static_cast<int64_t>(last) + 1)
-                .unsqueeze(0)
-                .to(device);
-        const PoseOutput p = model.pose->forward(window, state);
-        state = p.state;
-        const std::vector<PoseVector> rows = PoseRows(p.poses[0]);
-        for (size_t k = 0; k < rows.size(); ++k) steps[first + k] = PoseFromVector(rows[k]);
-      }
-      // Snippets: the RCNN on each window from a fresh state.
-      Progress snippets("snippets " + shot.drive, n - o.snippet_window + 1, "windows");
-      for (size_t f = 0; f + o.snippet_window <= n; ++f) {
-        const torch::Tensor window =
-            all.slice(0, static_cast<int64_t>(f), static_cast<int64_t>(f) + o.snippet_window)
-                .unsqueeze(0)
-                .to(device);
-        windows.push_back(WindowTrajectory(net, PoseRows(model.pose->forward(window).poses[0])));
-        snippets.Advance();
-      }
-      snippets.Finish();
+      // The full trajectory: the carried pass (model/readout.h); its snippets are cut from it
+      // unless --snippet-state cold asks for each snippet from a zero state.
+      steps = CarriedSteps(model, all, device);
+      if (o.snippet_state == "cold") windows = ColdSnippets(model, all, o.snippet_window, 16, device);
     }
     WriteSequence(&out, shot.drive, times, steps, windows, o.snippet_window);
     s.items += n;
     s.outputs.push_back((fs::path(o.output_dir) / (shot.drive + ".txt")).string());
   }
+  const std::string readout =
+      net == "sfmlearner"
+          ? "sfmlearner snippet network: every snippet from its own window (no state)"
+          : o.snippet_state == "cold"
+                ? "cold: each snippet from a zero LSTM state; NN.txt from the carried pass"
+                : "carried: NN.txt and its snippets from one pass, the LSTM state carried from "
+                  "the sequence's first frame (chunks of the training window, overlapping by "
+                  "one frame, as in training)";
+  const nlohmann::json provenance = {{"checkpoint", o.checkpoint},
+                                     {"snippet_window", o.snippet_window},
+                                     {"snippet_state", net == "sfmlearner" ? "none" : o.snippet_state},
+                                     {"readout", readout}};
+  out.Write("inference.json", provenance.dump(2) + "\n");
   out.Commit();
   s.seconds = Seconds(start);
   return s;

@@ -37,6 +37,8 @@ void NetworkOptions::Check() const {
   if (lstm_hidden < 1 || lstm_layers < 1)
     throw InputError("--lstm-hidden and --lstm-layers must be >= 1");
   if (pool_rows < 1 || pool_cols < 1) throw InputError("the LSTM input grid must be at least 1x1");
+  if (!std::isfinite(init_forward) || std::abs(init_forward) > 1.0)
+    throw InputError("--init-forward must be a finite number in [-1, 1]");
 }
 
 void LossOptions::Check() const {
@@ -46,7 +48,13 @@ void LossOptions::Check() const {
   RequireFiniteNonNegative(w_3d, "--w-3d");
   RequireFiniteNonNegative(w_mask, "--w-mask");
   RequireFiniteNonNegative(w_smooth, "--w-smooth");
+  RequireFiniteNonNegative(w_edge_smooth, "--w-edge-smooth");
+  RequireFiniteNonNegative(w_edge_smooth_after, "--w-edge-smooth-after");
   RequireFiniteNonNegative(chi, "--chi");
+  if (depth_norm != "mean" && depth_norm != "none")
+    throw InputError("--depth-norm must be mean or none (got \"" + depth_norm + "\")");
+  if (!(inertia_step_m > 0.0) || !std::isfinite(inertia_step_m))
+    throw InputError("--inertia-step must be a finite number > 0");
   RequireFiniteNonNegative(dhem_gain, "--dhem-gain");
   if (!(a_typ > 0.0) || !(j_typ > 0.0) || !std::isfinite(a_typ) || !std::isfinite(j_typ))
     throw InputError("--a-typ and --j-typ must be finite numbers > 0");
@@ -60,6 +68,8 @@ void LossOptions::Check() const {
 void TrainOptions::ApplyPresets() {
   if (preset == "idvo") {
     network.pose_net = "idvo";
+    network.init_forward = NetworkOptions{}.init_forward;
+    warmup_pose = "frozen";
     loss = LossOptions{};
   } else if (preset == "sfmlearner") {
     // SfMLearner (Zhou et al. 2017): its snippet pose network, L1 + smoothness +
@@ -74,6 +84,10 @@ void TrainOptions::ApplyPresets() {
     loss.w_3d = 0.0;
     loss.w_mask = 0.2;
     loss.w_smooth = 0.5;
+    loss.w_edge_smooth = 0.0;
+    loss.depth_norm = "none";
+    network.init_forward = 0.0;
+    warmup_pose = "trained";
   } else {
     throw InputError("--preset must be idvo or sfmlearner (got \"" + preset + "\")");
   }
@@ -111,9 +125,16 @@ void TrainOptions::Check() const {
   RequireDevice(device);
   if (threads < 0) throw InputError("--threads must be >= 0");
   if (warmup_iterations < 0) throw InputError("--warmup must be >= 0");
+  if (warmup_pose != "frozen" && warmup_pose != "trained")
+    throw InputError("--warmup-pose must be frozen or trained (got \"" + warmup_pose + "\")");
   if (validate_every < 0 || checkpoint_every < 0)
     throw InputError("--validate-every and --checkpoint-every must be >= 0");
-  if (validation_windows < 1) throw InputError("--val-windows must be >= 1");
+  if (validation_windows < 0) throw InputError("--val-windows must be >= 0 (0: all)");
+  if (!(cold_share >= 0.0 && cold_share <= 1.0)) throw InputError("--cold-share must be in [0, 1]");
+  if (oracle_pose && oracle_depth)
+    throw InputError("--oracle-pose and --oracle-depth exclude each other (nothing would learn)");
+  if (oracle_pose && network.pose_net != "idvo")
+    throw InputError("--oracle-pose needs the pairwise pose network (--preset idvo)");
   if (log_every < 1) throw InputError("--log-every must be >= 1");
 }
 
@@ -132,6 +153,8 @@ void InferPoseOptions::Check() const {
     throw InputError("infer pose needs --checkpoint, --odometry and --out");
   if (sequences.empty()) throw InputError("--sequences must name at least one sequence");
   if (snippet_window < 2) throw InputError("--snippet-window must be >= 2");
+  if (snippet_state != "carried" && snippet_state != "cold")
+    throw InputError("--snippet-state must be carried or cold (got \"" + snippet_state + "\")");
   RequireDevice(device);
   if (threads < 0) throw InputError("--threads must be >= 0");
 }
@@ -151,7 +174,8 @@ nlohmann::json ToJson(const NetworkOptions& o) {
           {"rcnn", o.rcnn},
           {"pool_rows", o.pool_rows},
           {"pool_cols", o.pool_cols},
-          {"explainability", o.explainability}};
+          {"explainability", o.explainability},
+          {"init_forward", o.init_forward}};
 }
 
 nlohmann::json ToJson(const LossOptions& o) {
@@ -161,6 +185,10 @@ nlohmann::json ToJson(const LossOptions& o) {
           {"w_3d", o.w_3d},
           {"w_mask", o.w_mask},
           {"w_smooth", o.w_smooth},
+          {"w_edge_smooth", o.w_edge_smooth},
+          {"w_edge_smooth_after", o.w_edge_smooth_after},
+          {"depth_norm", o.depth_norm},
+          {"inertia_step_m", o.inertia_step_m},
           {"chi", o.chi},
           {"a_typ", o.a_typ},
           {"j_typ", o.j_typ},
@@ -193,11 +221,15 @@ nlohmann::json ToJson(const TrainOptions& o) {
           {"threads", o.threads},
           {"warmup_iterations", o.warmup_iterations},
           {"init_depth", o.init_depth},
+          {"warmup_pose", o.warmup_pose},
           {"validate_every", o.validate_every},
           {"validation_windows", o.validation_windows},
           {"checkpoint_every", o.checkpoint_every},
           {"log_every", o.log_every},
           {"carry_state", o.carry_state},
+          {"cold_share", o.cold_share},
+          {"oracle_pose", o.oracle_pose},
+          {"oracle_depth", o.oracle_depth},
           {"augment", o.augment}};
 }
 
@@ -211,6 +243,9 @@ NetworkOptions NetworkOptionsFromJson(const nlohmann::json& j, const std::string
   Read(j, "pool_rows", &o.pool_rows, source);
   Read(j, "pool_cols", &o.pool_cols, source);
   Read(j, "explainability", &o.explainability, source);
+  // Checkpoints from before the initialisation existed were trained with the default one.
+  if (!j.contains("init_forward")) o.init_forward = 0.0;
+  Read(j, "init_forward", &o.init_forward, source);
   o.Check();
   return o;
 }
@@ -223,6 +258,13 @@ LossOptions LossOptionsFromJson(const nlohmann::json& j, const std::string& sour
   Read(j, "w_3d", &o.w_3d, source);
   Read(j, "w_mask", &o.w_mask, source);
   Read(j, "w_smooth", &o.w_smooth, source);
+  Read(j, "w_edge_smooth", &o.w_edge_smooth, source);
+  Read(j, "w_edge_smooth_after", &o.w_edge_smooth_after, source);
+  // Records from before these options were trained without them.
+  if (!j.contains("depth_norm")) o.depth_norm = "none";
+  if (!j.contains("w_edge_smooth")) o.w_edge_smooth = 0.0;
+  Read(j, "depth_norm", &o.depth_norm, source);
+  Read(j, "inertia_step_m", &o.inertia_step_m, source);
   Read(j, "chi", &o.chi, source);
   Read(j, "a_typ", &o.a_typ, source);
   Read(j, "j_typ", &o.j_typ, source);

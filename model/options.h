@@ -26,6 +26,11 @@ struct NetworkOptions {
   int pool_rows = 2;
   int pool_cols = 4;
   bool explainability = true;  // the mask decoder (multi-scale explainability masks)
+  // "idvo": the pose head's bias starts at this forward translation per frame (z, in units
+  // of the window's mean depth when depth is mean-normalised), so that translation and depth
+  // start near the ratio of real driving (KITTI ~0.05: 1 m per frame, ~20 m mean depth)
+  // instead of 1e-3; 0 keeps LibTorch's default initialisation.
+  double init_forward = 0.045;
 
   void Check() const;  // throws InputError
 };
@@ -38,9 +43,23 @@ struct LossOptions {
   double w_3d = 0.1;       // w4, Mahjourian et al.'s point-cloud alignment
   double w_mask = 0.15;    // w5, BCE of the explainability mask against 1
   double w_smooth = 0.0;   // second-order disparity smoothness (SfMLearner; not in iDVO)
-  double chi = 100.0;      // angular weight of the inertia "acceleration"
-  double a_typ = 2.0;      // typical acceleration, m/s^2 (with each frame's real time step)
-  double j_typ = 0.5;      // typical jerk, m/s^3
+  // Edge-aware first-order smoothness of the mean-normalised disparity (monodepth2), during
+  // the warm-up and after it.
+  double w_edge_smooth = 1e-3;
+  double w_edge_smooth_after = 0.0;
+  // "mean": every window's depth maps are divided by their mean before warping, so the
+  // photometric terms cannot change with the global scale of depth (monocular scale is free;
+  // translation is then in units of the window's mean depth). "none": metric depth as
+  // SfMLearner (the 3D loss is divided by the mean depth either way).
+  std::string depth_norm = "mean";
+  // The inertia loss in the paper's per-frame units (Eq. 1-3: v_t = |t_t| per frame,
+  // phi_t = |angles_t| per frame, a = dv + chi dphi, j = da), made scale-free: the batch's
+  // translations are scaled so that their mean step is `inertia_step_m` (KITTI: ~10 m/s at
+  // 10 Hz = 1 m per frame), whatever the network's scale.
+  double chi = 100.0;  // angular weight of the inertia "acceleration" (m per rad)
+  double a_typ = 2.0;  // typical "acceleration" per frame^2 (the paper's value)
+  double j_typ = 0.5;  // typical "jerk" per frame^3
+  double inertia_step_m = 1.0;
   bool inertia = true;     // false: --no-inertia
   bool dhem = true;        // false: --no-dhem
   double dhem_gain = 1.0;  // band width = gain x outward displacement of the border
@@ -73,11 +92,23 @@ struct TrainOptions {
   int64_t warmup_iterations = 0;    // depth pre-training: plain SfMLearner losses (no inertia,
                                     // no DHEM) for this many iterations first
   std::string init_depth;           // start the depth network from this checkpoint
+  // The pose network during the warm-up: "frozen" keeps it at its initialisation (a constant
+  // forward motion, NetworkOptions::init_forward) while depth finds its structure, as in the
+  // paper, whose RCNN starts after the depth pre-training; "trained" trains it from the start.
+  std::string warmup_pose = "frozen";
   int64_t validate_every = 1000;    // iterations between validations (0: never)
-  int validation_windows = 64;      // windows of the validation store scored each time
+  int validation_windows = 64;      // windows whose loss validation computes (0: all); the
+                                    // pose and depth metrics use every held-out window
   int64_t checkpoint_every = 1000;  // iterations between checkpoints
   int64_t log_every = 10;           // iterations between progress lines / CSV rows
   bool carry_state = true;          // carry the LSTM state across consecutive windows
+  double cold_share = 0.25;         // with carry_state: this share of continuing windows still
+                                    // starts from a zero state (so that a cold start works)
+  // Oracles (upper bounds that tell a pose problem from a depth problem): the store's
+  // ground-truth relative poses replace the pose network's output in every loss, or its
+  // ground-truth depth maps replace the depth network's.
+  bool oracle_pose = false;
+  bool oracle_depth = false;
   bool augment = true;
   bool resume = false;             // continue the run in run_dir where it stopped
   bool force = false;              // replace an existing run_dir
@@ -107,6 +138,10 @@ struct InferPoseOptions {
   std::vector<std::string> sequences = {"09", "10"};
   std::string output_dir;  // <out>/NN.txt (full KITTI trajectory) and <out>/snippets/NN/
   int snippet_window = 5;  // frames per SfMLearner snippet file
+  // How the RCNN's snippets are read out: "carried" cuts them from the full-trajectory pass,
+  // whose LSTM state runs on from the sequence's first frame (as in training); "cold" runs
+  // each snippet from a zero state.
+  std::string snippet_state = "carried";
   std::string device = "auto";
   int threads = 0;
   bool force = false;

@@ -12,6 +12,7 @@
 #include "model/checkpoint.h"
 #include "model/objective.h"
 #include "model/odometry.h"
+#include "model/readout.h"
 
 #include <torch/torch.h>
 
@@ -58,6 +59,15 @@ class StopSignals {
   void (*previous_term_)(int) = SIG_DFL;
 };
 
+// A uniform number in [0, 1) from (seed, iteration, lane): SplitMix64's finaliser.
+double UnitHash(uint64_t seed, uint64_t iteration, uint64_t lane) {
+  uint64_t z = seed * 0x9E3779B97F4A7C15ULL + iteration * 0xBF58476D1CE4E5B9ULL + lane + 1;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
 struct WindowRef {
   uint32_t shot = 0;
   uint32_t start = 0;
@@ -73,18 +83,17 @@ std::vector<uint32_t> SpreadShots(size_t count, size_t held) {
   return out;
 }
 
-// Every window of the validation shots (each frame starts one, as the snippet ATE of the
-// evaluation counts them), spread evenly when there are more than `limit`.
-std::vector<WindowRef> ValidationWindows(const dataset::SnippetStore& store,
-                                         const std::vector<uint32_t>& shots, int window,
-                                         int limit) {
+// Windows of the validation shots whose loss is computed (each frame starts one), spread
+// evenly when there are more than `limit` (0: all).
+std::vector<WindowRef> LossWindows(const dataset::SnippetStore& store,
+                                   const std::vector<uint32_t>& shots, int window, int limit) {
   std::vector<WindowRef> all;
   for (uint32_t s : shots) {
     const size_t n = store.shots()[s].size();
     for (size_t start = 0; start + window <= n; ++start)
       all.push_back({s, static_cast<uint32_t>(start)});
   }
-  if (all.size() <= static_cast<size_t>(limit)) return all;
+  if (limit == 0 || all.size() <= static_cast<size_t>(limit)) return all;
   std::vector<WindowRef> chosen;
   for (int i = 0; i < limit; ++i)
     chosen.push_back(all[(static_cast<size_t>(i) * all.size()) / limit]);
@@ -101,6 +110,7 @@ dataset::Sample LoadWindow(const dataset::SnippetStore& store, const WindowRef& 
     s.frames.push_back(store.ReadFrame(ref.shot, ref.start + i));
     s.timestamps_s.push_back(info.timestamps_s[ref.start + i]);
     if (!info.poses.empty()) s.poses.push_back(info.poses[ref.start + i]);
+    if (store.has_depth(ref.shot)) s.depths.push_back(store.ReadDepth(ref.shot, ref.start + i));
   }
   return s;
 }
@@ -123,30 +133,138 @@ void MeanStd(const std::vector<double>& v, double* mean, double* std_dev) {
   *std_dev = std::sqrt(sq / static_cast<double>(v.size()));
 }
 
+// Bins of disparity / its image's mean in disparity.csv (the last is open).
+const std::vector<double>& DisparityBinEdges() {
+  static const std::vector<double> edges = {0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 3.0};
+  return edges;
+}
+
+struct DisparityStats {
+  std::vector<double> saturated;            // per scale: count of disparity > 9.9 (depth < 0.1)
+  std::vector<std::vector<double>> counts;  // per scale and bin
+  std::vector<double> pixels;               // per scale
+  void Add(const std::vector<torch::Tensor>& disparities) {
+    const size_t bins = DisparityBinEdges().size();
+    for (size_t s = 0; s < disparities.size(); ++s) {
+      if (counts.size() <= s) {
+        counts.emplace_back(bins, 0.0);
+        saturated.push_back(0.0);
+        pixels.push_back(0.0);
+      }
+      const torch::Tensor d = disparities[s].detach().to(torch::kCPU, torch::kFloat).flatten(0, 1);
+      const torch::Tensor relative = d / d.mean({1, 2, 3}, /*keepdim=*/true);
+      saturated[s] += (d > 9.9).sum().item<double>();
+      pixels[s] += static_cast<double>(d.numel());
+      const std::vector<double>& edges = DisparityBinEdges();
+      for (size_t b = 0; b < bins; ++b) {
+        torch::Tensor in = relative >= edges[b];
+        if (b + 1 < bins) in = in.logical_and(relative < edges[b + 1]);
+        counts[s][b] += in.sum().item<double>();
+      }
+    }
+  }
+};
+
+// Median-scaled abs_rel of one depth map against the truth (both CV_32F at the same size),
+// and of a constant depth; false when the truth has no pixel in (1e-3, 80) m.
+bool DepthAbsRel(const cv::Mat& truth, const torch::Tensor& predicted, double* abs_rel,
+                 double* constant) {
+  std::vector<float> gt, pred;
+  const torch::Tensor p = predicted.to(torch::kCPU, torch::kFloat).contiguous();
+  const float* pd = p.data_ptr<float>();
+  for (int v = 0; v < truth.rows; ++v) {
+    const float* row = truth.ptr<float>(v);
+    for (int u = 0; u < truth.cols; ++u) {
+      if (row[u] > 1e-3f && row[u] < 80.0f) {
+        gt.push_back(row[u]);
+        pred.push_back(pd[v * truth.cols + u]);
+      }
+    }
+  }
+  if (gt.empty()) return false;
+  auto median = [](std::vector<float> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return static_cast<double>(v[v.size() / 2]);
+  };
+  const double gt_median = median(gt);
+  const double scale = gt_median / std::max(median(pred), 1e-12);
+  double sum = 0.0, sum_constant = 0.0;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    const double scaled = std::clamp(scale * pred[i], 1e-3, 80.0);
+    sum += std::abs(gt[i] - scaled) / gt[i];
+    sum_constant += std::abs(gt[i] - gt_median) / gt[i];
+  }
+  *abs_rel = sum / static_cast<double>(gt.size());
+  *constant = sum_constant / static_cast<double>(gt.size());
+  return true;
+}
+
 ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
-                          const std::vector<WindowRef>& windows, int window,
-                          const LossOptions& loss, int batch, const torch::Device& device,
-                          const Pose* mean_motion) {
+                          const std::vector<uint32_t>& shots,
+                          const std::vector<WindowRef>& loss_windows, int window,
+                          const LossOptions& loss, const ObjectiveMode& training_mode, int batch,
+                          const torch::Device& device, const Pose* mean_motion,
+                          DisparityStats* disparity) {
   ValidationRecord record;
   model.train(false);
   torch::NoGradGuard no_grad;
-  std::vector<double> ates, baseline;
-  double loss_sum = 0.0;
-  for (size_t first = 0; first < windows.size(); first += static_cast<size_t>(batch)) {
+  ObjectiveMode mode = training_mode;
+  mode.warmup = false;
+  double loss_sum = 0.0, ratio_sum = 0.0;
+  for (size_t first = 0; first < loss_windows.size(); first += static_cast<size_t>(batch)) {
     std::vector<dataset::Sample> samples;
-    for (size_t i = first; i < std::min(windows.size(), first + batch); ++i)
-      samples.push_back(LoadWindow(store, windows[i], window));
+    for (size_t i = first; i < std::min(loss_windows.size(), first + batch); ++i)
+      samples.push_back(LoadWindow(store, loss_windows[i], window));
     const Batch b = ToBatch(samples, device);
-    const Objective obj = ComputeObjective(model, b, loss, /*warmup=*/false);
+    const Objective obj = ComputeObjective(model, b, loss, mode);
     loss_sum += obj.total.item<double>() * static_cast<double>(samples.size());
-    for (size_t i = 0; i < samples.size(); ++i) {
-      const dataset::Sample& s = samples[i];
-      if (s.poses.empty()) continue;
+    ratio_sum += obj.translation_over_depth * static_cast<double>(samples.size());
+    if (disparity != nullptr) disparity->Add(obj.disparities);
+  }
+  record.loss_windows = loss_windows.size();
+  record.loss = loss_windows.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                     : loss_sum / static_cast<double>(loss_windows.size());
+  record.translation_over_depth = loss_windows.empty()
+                                      ? std::numeric_limits<double>::quiet_NaN()
+                                      : ratio_sum / static_cast<double>(loss_windows.size());
+
+  // The pose metrics on every window of every validation shot, read both ways.
+  const bool stateful = model.options.pose_net != "sfmlearner";
+  std::vector<double> carried, cold, baseline, abs_rel, abs_rel_constant;
+  for (uint32_t shot : shots) {
+    const dataset::ShotInfo& info = store.shots()[shot];
+    if (info.size() < static_cast<size_t>(window)) continue;
+    std::vector<torch::Tensor> images;
+    for (size_t i = 0; i < info.size(); ++i) images.push_back(ImageToTensor(store.ReadFrame(shot, i)));
+    const torch::Tensor frames = torch::stack(images);
+    // Depth of every frame against the truth, when the store has it.
+    if (store.has_depth(shot) && !training_mode.oracle_depth) {
+      for (int64_t first = 0; first < frames.size(0); first += 4 * batch) {
+        const torch::Tensor chunk =
+            frames.slice(0, first, std::min<int64_t>(frames.size(0), first + 4 * batch));
+        const torch::Tensor depth = 1.0 / model.depth->forward(chunk.to(device))[0];
+        for (int64_t i = 0; i < chunk.size(0); ++i) {
+          double value = 0.0, constant = 0.0;
+          if (DepthAbsRel(store.ReadDepth(shot, static_cast<size_t>(first + i)), depth[i][0],
+                          &value, &constant)) {
+            abs_rel.push_back(value);
+            abs_rel_constant.push_back(constant);
+          }
+        }
+      }
+    }
+    if (info.poses.empty()) continue;
+    const std::vector<std::vector<Pose>> cold_snippets =
+        ColdSnippets(model, frames, window, batch, device);
+    const std::vector<Pose> steps = stateful ? CarriedSteps(model, frames, device) : std::vector<Pose>{};
+    for (size_t f = 0; f < cold_snippets.size(); ++f) {
       std::vector<Pose> gt;
-      for (const Pose& p : s.poses) gt.push_back(InverseRigid(s.poses[0]) * p);
-      const std::vector<Pose> pred = WindowTrajectory(
-          model.options.pose_net, PoseRows(obj.pose.poses[static_cast<int64_t>(i)]));
-      ates.push_back(evaluate::SnippetAte(Positions(gt), Positions(pred)));
+      for (int k = 0; k < window; ++k) gt.push_back(InverseRigid(info.poses[f]) * info.poses[f + k]);
+      const double cold_ate = evaluate::SnippetAte(Positions(gt), Positions(cold_snippets[f]));
+      cold.push_back(cold_ate);
+      carried.push_back(stateful ? evaluate::SnippetAte(Positions(gt),
+                                                        Positions(SnippetFromSteps(steps, f, window)))
+                                 : cold_ate);
       if (mean_motion != nullptr) {
         std::vector<Pose> constant(1, Pose::Identity());
         for (int k = 1; k < window; ++k) constant.push_back(constant.back() * *mean_motion);
@@ -155,12 +273,14 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
     }
   }
   model.train(true);
-  record.windows = windows.size();
-  record.loss = windows.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                : loss_sum / static_cast<double>(windows.size());
+  record.windows = carried.size();
   double unused = 0;
-  MeanStd(ates, &record.ate, &record.ate_std);
+  MeanStd(carried, &record.ate, &record.ate_std);
+  MeanStd(cold, &record.ate_cold, &record.ate_cold_std);
   MeanStd(baseline, &record.baseline_ate, &unused);
+  record.depth_images = abs_rel.size();
+  MeanStd(abs_rel, &record.abs_rel, &unused);
+  MeanStd(abs_rel_constant, &record.abs_rel_constant, &unused);
   return record;
 }
 
@@ -201,9 +321,13 @@ TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOpti
     o.beta2 = saved.at("beta2").get<double>();
     o.seed = saved.at("seed").get<uint64_t>();
     o.warmup_iterations = saved.at("warmup_iterations").get<int64_t>();
+    o.warmup_pose = saved.value("warmup_pose", std::string("trained"));
     o.validate_every = saved.at("validate_every").get<int64_t>();
     o.validation_windows = saved.at("validation_windows").get<int>();
     o.carry_state = saved.at("carry_state").get<bool>();
+    o.cold_share = saved.value("cold_share", 0.0);
+    o.oracle_pose = saved.value("oracle_pose", false);
+    o.oracle_depth = saved.value("oracle_depth", false);
     o.augment = saved.at("augment").get<bool>();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(
@@ -276,18 +400,41 @@ TrainSummary RunTrain(const TrainOptions& requested) {
   }
   const dataset::SnippetStore& val_store = val_store_holder ? *val_store_holder : store;
   const std::vector<WindowRef> val_windows =
-      ValidationWindows(val_store, val_shots, window, o.validation_windows);
+      LossWindows(val_store, val_shots, window, o.validation_windows);
   bool has_truth = !store.shots().empty();
   for (uint32_t s : train_shots) has_truth = has_truth && !store.shots()[s].poses.empty();
   Pose mean_motion = Pose::Identity();
   if (has_truth) mean_motion = MeanRelativeMotion(store, train_shots);
+  if (o.oracle_pose && !has_truth)
+    throw InputError(o.store, 0, "--oracle-pose needs ground-truth poses in every training shot");
+  if (o.oracle_depth) {
+    for (uint32_t s : train_shots) {
+      if (!store.has_depth(s)) {
+        throw InputError(o.store, 0,
+                         "--oracle-depth needs ground-truth depth in every training shot (shot " +
+                             store.shots()[s].name +
+                             " has none: prepare the drives with depth PNGs or Velodyne scans)");
+      }
+    }
+  }
 
   Model model(o.network, window);
   if (!o.init_depth.empty() && !o.resume) LoadDepthInto(o.init_depth, &model, torch::kCPU);
   model.to(device);
   model.train(true);
-  torch::optim::Adam optimizer(
-      model.parameters(), torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2}));
+  // With --oracle-pose the depth is metric: a learnt global scale (log metres) takes it from
+  // the network's ~0.2 m at start-up to the scene's scale at once.
+  ObjectiveMode mode;
+  mode.oracle_pose = o.oracle_pose;
+  mode.oracle_depth = o.oracle_depth;
+  std::vector<torch::Tensor> parameters = model.parameters();
+  if (o.oracle_pose) {
+    mode.log_depth_scale = torch::full({}, std::log(50.0), torch::TensorOptions().device(device))
+                               .set_requires_grad(true);
+    parameters.push_back(mode.log_depth_scale);
+  }
+  torch::optim::Adam optimizer(parameters,
+                               torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2}));
   dataset::SamplerOptions sampler_options;
   sampler_options.batch = o.batch;
   sampler_options.window = window;
@@ -305,6 +452,10 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     iteration = resume_record.at("iteration").get<int64_t>();
     sampler.RestoreState(resume_record.at("sampler"), last_path);
     best = resume_record.value("best_metric", std::numeric_limits<double>::infinity());
+    if (mode.log_depth_scale.defined()) {
+      torch::NoGradGuard no_grad;
+      mode.log_depth_scale.fill_(resume_record.value("log_depth_scale", std::log(50.0)));
+    }
     summary.first_iteration = iteration;
     TruncateLog((run / "log.csv").string(), iteration);
     TruncateLog((run / "validation.csv").string(), iteration);
@@ -333,6 +484,7 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     r["sampler"] = sampler_state;
     r["input"] = input;
     if (std::isfinite(best)) r["best_metric"] = best;
+    if (mode.log_depth_scale.defined()) r["log_depth_scale"] = mode.log_depth_scale.item<double>();
     return r;
   };
 
@@ -344,11 +496,27 @@ TrainSummary RunTrain(const TrainOptions& requested) {
   if (new_log) {
     log << "iteration,elapsed_s,total";
     for (const auto& n : names) log << "," << n;
-    log << ",iterations_per_s\n";
+    log << ",t_over_depth,iterations_per_s\n";
   }
   const bool new_val = !fs::exists(val_path);
   std::ofstream val_log(val_path, std::ios::app);
-  if (new_val) val_log << "iteration,loss,snippet_ate,snippet_ate_std,mean_odometry_ate,windows\n";
+  if (new_val) {
+    val_log << "iteration,loss,snippet_ate,snippet_ate_std,mean_odometry_ate,windows,"
+               "snippet_ate_cold,snippet_ate_cold_std,loss_windows,abs_rel,abs_rel_constant,"
+               "depth_images,t_over_depth\n";
+  }
+  const std::string disparity_path = (run / "disparity.csv").string();
+  const bool new_disparity = !fs::exists(disparity_path);
+  std::ofstream disparity_log(disparity_path, std::ios::app);
+  if (new_disparity) {
+    disparity_log << "iteration,scale,pixels,saturated_share";
+    const std::vector<double>& edges = DisparityBinEdges();
+    for (size_t b = 0; b < edges.size(); ++b) {
+      disparity_log << ",share_rel_" << FormatNumber(edges[b], 3) << "_"
+                    << (b + 1 < edges.size() ? FormatNumber(edges[b + 1], 3) : std::string("inf"));
+    }
+    disparity_log << "\n";
+  }
 
   // The loader runs one batch ahead on its own thread; the sampler state saved with a
   // checkpoint is the one before that look-ahead.
@@ -361,6 +529,49 @@ TrainSummary RunTrain(const TrainOptions& requested) {
   nlohmann::json sampler_state = sampler.SaveState();
   std::future<std::pair<Batch, std::vector<bool>>> next = std::async(std::launch::async, fetch);
 
+  // One validation (model/readout.h's two readings, depth, disparity histograms); best.pt only
+  // once the warm-up is over, on the headline (carried) snippet ATE.
+  auto validate = [&]() {
+    DisparityStats disparity;
+    ValidationRecord v =
+        Validate(model, val_store, val_shots, val_windows, window, o.loss, mode, o.batch, device,
+                 has_truth ? &mean_motion : nullptr, o.oracle_depth ? nullptr : &disparity);
+    v.iteration = iteration;
+    summary.validations.push_back(v);
+    val_log << iteration << "," << CsvNumber(v.loss) << "," << CsvNumber(v.ate) << ","
+            << CsvNumber(v.ate_std) << "," << CsvNumber(v.baseline_ate) << "," << v.windows
+            << "," << CsvNumber(v.ate_cold) << "," << CsvNumber(v.ate_cold_std) << ","
+            << v.loss_windows << "," << CsvNumber(v.abs_rel) << ","
+            << CsvNumber(v.abs_rel_constant) << "," << v.depth_images << ","
+            << CsvNumber(v.translation_over_depth) << "\n";
+    val_log.flush();
+    for (size_t sc = 0; sc < disparity.counts.size(); ++sc) {
+      disparity_log << iteration << "," << sc << "," << disparity.pixels[sc] << ","
+                    << CsvNumber(disparity.saturated[sc] / disparity.pixels[sc]);
+      for (double c : disparity.counts[sc]) disparity_log << "," << CsvNumber(c / disparity.pixels[sc]);
+      disparity_log << "\n";
+    }
+    disparity_log.flush();
+    std::string line = "validation at " + std::to_string(iteration) + ": loss " +
+                       FormatNumber(v.loss, 4) + ", snippet ATE carried " +
+                       FormatNumber(v.ate, 4) + " / cold " + FormatNumber(v.ate_cold, 4) +
+                       " (mean odometry " + FormatNumber(v.baseline_ate, 4) + ") on " +
+                       std::to_string(v.windows) + " windows";
+    if (v.depth_images > 0) {
+      line += "; depth abs_rel " + FormatNumber(v.abs_rel, 4) + " (constant " +
+              FormatNumber(v.abs_rel_constant, 4) + ")";
+    }
+    LogInfo(line + "; t/depth " + FormatNumber(v.translation_over_depth, 3));
+    // best.pt: only once the warm-up is over, on the headline (carried) snippet ATE.
+    const double metric = std::isfinite(v.ate) ? v.ate : v.loss;
+    if (iteration > o.warmup_iterations && metric < best) {
+      best = metric;
+      SaveCheckpoint(best_path, model, nullptr, {}, record_for(iteration, sampler_state));
+      summary.best_checkpoint = best_path;
+    }
+  };
+  // The untrained reading first, so that every run shows where it started.
+  if (!o.resume && o.iterations > 0 && o.validate_every > 0 && !val_windows.empty()) validate();
   StopSignals signals;
   const auto start = std::chrono::steady_clock::now();
   const int64_t first = iteration;
@@ -374,15 +585,22 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     next = std::async(std::launch::async, fetch);
 
     const bool warmup = iteration < o.warmup_iterations;
+    mode.warmup = warmup;
+    mode.freeze_pose = warmup && o.warmup_pose == "frozen";
     LstmState state;
     if (o.carry_state && lanes.defined()) {
+      // A lane continues its state when its window follows the previous one, except for a
+      // share of cold starts (drawn from the seed, iteration and lane: nothing to save).
       std::vector<float> keep;
-      for (bool c : continues) keep.push_back(c ? 1.0f : 0.0f);
+      for (size_t lane = 0; lane < continues.size(); ++lane) {
+        const bool cold = UnitHash(o.seed, static_cast<uint64_t>(iteration), lane) < o.cold_share;
+        keep.push_back(continues[lane] && !cold ? 1.0f : 0.0f);
+      }
       const torch::Tensor mask = torch::tensor(keep).to(device).view({1, -1, 1});
       state.h = lanes.h.detach() * mask;
       state.c = lanes.c.detach() * mask;
     }
-    Objective obj = ComputeObjective(model, batch, o.loss, warmup, state);
+    Objective obj = ComputeObjective(model, batch, o.loss, mode, state);
     double total = obj.total.item<double>();
     if (iteration + 1 == o.fail_at_iteration) total = std::numeric_limits<double>::quiet_NaN();
     if (!std::isfinite(total)) {
@@ -409,7 +627,7 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     const double rate = static_cast<double>(iteration - first) / std::max(elapsed, 1e-9);
     log << iteration << "," << CsvNumber(elapsed) << "," << CsvNumber(total);
     for (const auto& t : obj.terms) log << "," << CsvNumber(t.item<double>());
-    log << "," << CsvNumber(rate) << "\n";
+    log << "," << CsvNumber(obj.translation_over_depth) << "," << CsvNumber(rate) << "\n";
     if (iteration % o.log_every == 0 || iteration == o.iterations) {
       log.flush();
       std::string line = "iter " + std::to_string(iteration) + "/" + std::to_string(o.iterations) +
@@ -424,23 +642,7 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     const bool stop = signals.requested();
     if (o.validate_every > 0 && !val_windows.empty() &&
         (iteration % o.validate_every == 0 || iteration == o.iterations)) {
-      ValidationRecord v = Validate(model, val_store, val_windows, window, o.loss, o.batch, device,
-                                    has_truth ? &mean_motion : nullptr);
-      v.iteration = iteration;
-      summary.validations.push_back(v);
-      val_log << iteration << "," << CsvNumber(v.loss) << "," << CsvNumber(v.ate) << ","
-              << CsvNumber(v.ate_std) << "," << CsvNumber(v.baseline_ate) << "," << v.windows
-              << "\n";
-      val_log.flush();
-      LogInfo("validation at " + std::to_string(iteration) + ": loss " + FormatNumber(v.loss, 4) +
-              ", snippet ATE " + FormatNumber(v.ate, 4) + " (mean odometry " +
-              FormatNumber(v.baseline_ate, 4) + ") on " + std::to_string(v.windows) + " windows");
-      const double metric = std::isfinite(v.ate) ? v.ate : v.loss;
-      if (metric < best) {
-        best = metric;
-        SaveCheckpoint(best_path, model, nullptr, {}, record_for(iteration, sampler_state));
-        summary.best_checkpoint = best_path;
-      }
+      validate();
     }
     if ((o.checkpoint_every > 0 && iteration % o.checkpoint_every == 0) ||
         iteration == o.iterations || stop) {

@@ -5,11 +5,16 @@
 // A run folder holds:
 //   options.json            the resolved options (presets applied, flags over config file)
 //   log.csv                 one row per iteration: every loss term, it/s
-//   validation.csv          one row per validation: loss and 5-frame snippet ATE on held-out
-//                           shots next to the mean-odometry baseline
+//   validation.csv          one row per validation: loss, 5-frame snippet ATE on every window
+//                           of the held-out shots (carried and cold LSTM state) next to the
+//                           mean-odometry baseline, depth abs_rel next to a constant depth
+//                           when the store has ground-truth depth
+//   disparity.csv           per validation and scale: the share of saturated disparities and
+//                           a histogram of disparity / its mean
 //   checkpoints/last.pt     written every --checkpoint-every iterations, at the end and on
 //                           SIGINT/SIGTERM (atomically; --resume continues from it)
-//   checkpoints/best.pt     the checkpoint of the best validation snippet ATE (or loss)
+//   checkpoints/best.pt     the checkpoint of the best carried snippet ATE (or loss), chosen
+//                           only after the warm-up
 
 #include "model/options.h"
 
@@ -21,11 +26,23 @@ namespace idvo::model {
 
 struct ValidationRecord {
   int64_t iteration = 0;
-  double loss = 0.0;  // the objective without augmentation, no DHEM/inertia change
-  double ate = 0.0;   // mean 5-frame (window) snippet ATE; NaN without ground truth
+  double loss = 0.0;  // the objective (no augmentation, DHEM and inertia on) on loss_windows
+  size_t loss_windows = 0;
+  // Mean 5-frame (window) snippet ATE over every window of the validation shots, NaN without
+  // ground truth: `ate` is the carried reading (model/readout.h, the headline and what
+  // best.pt is chosen on), `ate_cold` each window from a zero LSTM state.
+  double ate = 0.0;
   double ate_std = 0.0;
+  double ate_cold = 0.0;
+  double ate_cold_std = 0.0;
   double baseline_ate = 0.0;  // the mean-odometry prediction on the same windows
   size_t windows = 0;
+  // Depth of the validation frames against the store's ground truth (median scaling, depth in
+  // (1e-3, 80) m), and the constant-depth baseline; NaN when the store has no depth.
+  double abs_rel = 0.0;
+  double abs_rel_constant = 0.0;
+  size_t depth_images = 0;
+  double translation_over_depth = 0.0;  // mean |t| / mean depth in the loss windows
 };
 
 struct TrainSummary {
