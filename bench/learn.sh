@@ -1,17 +1,43 @@
 #!/usr/bin/env bash
-# Proof that it learns (issue: the iDVO model): the CPU demo preset trained on generated drives,
-# scored on held-out generated sequences against the mean-odometry baseline and the untrained
-# network (5-frame snippet ATE), depth against a constant-depth prediction, and the velocity
-# smoothness with and without the inertia loss. About 20 minutes on the 2-core machine.
-# Usage: bench/learn.sh [OUT_DIR]  (default build/bench-learn); IDVO_ITERATIONS etc. as in
-# scripts/pipeline.sh.
+# Does the trainer learn? (issue: the trainer learns.) The demo's data and CPU preset
+# (scripts/pipeline.sh: KITTI-like generated drives, 208x64, --size cpu, batch 4), trained in
+# several configurations and seeds, each scored on the two held-out generated sequences (5-frame
+# snippet ATE against mean odometry and the untrained network) and on the generated Eigen test
+# images (depth abs_rel against a constant depth):
+#   idvo            the paper's objective (inertia loss, DHEM, warm-up)
+#   no-inertia      the same without the inertia loss (speed roughness and ATE side by side)
+#   oracle-depth    the pose network trained with the store's true depth (an upper bound)
+#   oracle-pose     the depth network trained with the store's true poses (an upper bound)
+#   sfmlearner      the SfMLearner preset on the same drives (the paper's Table 1 baseline)
+# and prints mean ± std over seeds of every figure (bench/learn_summary.py).
+#
+# Usage: bench/learn.sh [OUT_DIR]  (default build/bench-learn)
+# Environment: LEARN_SEEDS (default "1 2 3"), LEARN_CONFIGS (default: all five above),
+# IDVO_ITERATIONS etc. as in scripts/pipeline.sh. One run of the default length takes the
+# demo's time (about 15 minutes here); the whole default set is 5 x 3 runs.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export IDVO="${IDVO:-$root/build/cli/idvo}"
-export IDVO_ITERATIONS="${IDVO_ITERATIONS:-450}"  # the figures in the README
 out="${1:-$root/build/bench-learn}"
-echo "##### with the inertia loss (the paper's iDVO)"
-IDVO_RUN=run bash "$root/scripts/pipeline.sh" "$out"
-echo
-echo "##### without the inertia loss (--no-inertia)"
-IDVO_RUN=run_no_inertia bash "$root/scripts/pipeline.sh" "$out" --no-inertia
+seeds="${LEARN_SEEDS:-1 2 3}"
+configs="${LEARN_CONFIGS:-idvo no-inertia oracle-depth oracle-pose sfmlearner}"
+mkdir -p "$out"
+for config in $configs; do
+  case "$config" in
+    idvo) flags=() ;;
+    no-inertia) flags=(--no-inertia) ;;
+    oracle-depth) flags=(--oracle-depth) ;;
+    oracle-pose) flags=(--oracle-pose) ;;
+    sfmlearner) flags=(--preset sfmlearner) ;;
+    *) echo "learn.sh: unknown configuration $config" >&2; exit 2 ;;
+  esac
+  for seed in $seeds; do
+    echo "##### $config, seed $seed"
+    start=$(date +%s)
+    IDVO_RUN="run_${config}_s${seed}" bash "$root/scripts/pipeline.sh" "$out" --seed "$seed" \
+      "${flags[@]}" > "$out/run_${config}_s${seed}.log" 2>&1
+    echo "$(( $(date +%s) - start )) s" > "$out/run_${config}_s${seed}.seconds"
+    tail -n 20 "$out/run_${config}_s${seed}.log"
+  done
+done
+/usr/bin/python3 "$root/bench/learn_summary.py" "$out"

@@ -19,7 +19,7 @@ namespace {
 struct Refinements {
   std::optional<int> width_divisor, lstm_hidden, lstm_layers, scales, icp_iterations, icp_points;
   std::optional<double> w_inertia, w_rec, w_ssim, w_3d, w_mask, w_smooth, w_edge_smooth,
-      w_edge_smooth_after, chi, a_typ, j_typ, inertia_step, dhem_gain, dhem_max_fraction,
+      w_edge_smooth_after, w_disparity_level, chi, a_typ, j_typ, inertia_step, dhem_gain, dhem_max_fraction,
       init_forward;
   std::optional<std::string> depth_norm, warmup_pose;
   bool no_dhem = false, no_inertia = false, no_rcnn = false, no_explainability = false;
@@ -42,6 +42,7 @@ struct Refinements {
     set(o->loss.w_smooth, w_smooth);
     set(o->loss.w_edge_smooth, w_edge_smooth);
     set(o->loss.w_edge_smooth_after, w_edge_smooth_after);
+    set(o->loss.w_disparity_level, w_disparity_level);
     set(o->loss.depth_norm, depth_norm);
     set(o->loss.inertia_step_m, inertia_step);
     set(o->network.init_forward, init_forward);
@@ -163,6 +164,9 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
                   "warm-up (default 0.001)");
   cmd->add_option("--w-edge-smooth-after", r.w_edge_smooth_after,
                   "Its weight after the warm-up (default 0)");
+  cmd->add_option("--w-disparity-level", r.w_disparity_level,
+                  "Weight keeping each disparity map's mean near 1 when nothing else fixes its "
+                  "level (mean-normalised depth, --oracle-pose; default 0.01)");
   cmd->add_option("--depth-norm", r.depth_norm,
                   "mean: depth divided by each window's mean before warping (scale-free; "
                   "default of idvo), none: metric (sfmlearner)")

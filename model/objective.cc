@@ -239,6 +239,10 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
         smooth_loss = smooth_loss + o.w_smooth * smooth_weight * SecondOrderSmoothness(disp_flat);
         smooth_weight /= 2.3;  // SfMLearner's decay over scales
       }
+      if (o.w_disparity_level != 0.0 && (o.depth_norm == "mean" || mode.oracle_pose)) {
+        const torch::Tensor level = torch::log(disp_flat.mean({1, 2, 3}));
+        smooth_loss = smooth_loss + o.w_disparity_level * level.pow(2).mean();
+      }
       if (w_edge != 0.0) {  // monodepth2: divided by 2^scale
         smooth_loss = smooth_loss + w_edge / static_cast<double>(1 << s) *
                                         EdgeAwareSmoothness(disp_flat, images.flatten(0, 1));

@@ -50,6 +50,7 @@ void LossOptions::Check() const {
   RequireFiniteNonNegative(w_smooth, "--w-smooth");
   RequireFiniteNonNegative(w_edge_smooth, "--w-edge-smooth");
   RequireFiniteNonNegative(w_edge_smooth_after, "--w-edge-smooth-after");
+  RequireFiniteNonNegative(w_disparity_level, "--w-disparity-level");
   RequireFiniteNonNegative(chi, "--chi");
   if (depth_norm != "mean" && depth_norm != "none")
     throw InputError("--depth-norm must be mean or none (got \"" + depth_norm + "\")");
@@ -188,6 +189,7 @@ nlohmann::json ToJson(const LossOptions& o) {
           {"w_edge_smooth", o.w_edge_smooth},
           {"w_edge_smooth_after", o.w_edge_smooth_after},
           {"depth_norm", o.depth_norm},
+          {"w_disparity_level", o.w_disparity_level},
           {"inertia_step_m", o.inertia_step_m},
           {"chi", o.chi},
           {"a_typ", o.a_typ},
@@ -264,6 +266,7 @@ LossOptions LossOptionsFromJson(const nlohmann::json& j, const std::string& sour
   if (!j.contains("depth_norm")) o.depth_norm = "none";
   if (!j.contains("w_edge_smooth")) o.w_edge_smooth = 0.0;
   Read(j, "depth_norm", &o.depth_norm, source);
+  Read(j, "w_disparity_level", &o.w_disparity_level, source);
   Read(j, "inertia_step_m", &o.inertia_step_m, source);
   Read(j, "chi", &o.chi, source);
   Read(j, "a_typ", &o.a_typ, source);

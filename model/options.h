@@ -52,6 +52,12 @@ struct LossOptions {
   // translation is then in units of the window's mean depth). "none": metric depth as
   // SfMLearner (the 3D loss is divided by the mean depth either way).
   std::string depth_norm = "mean";
+  // With depth_norm "mean" (or --oracle-pose) nothing else fixes the disparity's global level,
+  // which then drifts into the sigmoid's cap (measured: 36 % of the pixels above 9.9 after 200
+  // iterations) and loses its structure there. This weight keeps each map's mean disparity
+  // near 1 (log-squared), the level from which a 10x range either way stays off both bounds;
+  // it acts on the level alone, which no other term sees. Logged with "smooth".
+  double w_disparity_level = 0.01;
   // The inertia loss in the paper's per-frame units (Eq. 1-3: v_t = |t_t| per frame,
   // phi_t = |angles_t| per frame, a = dv + chi dphi, j = da), made scale-free: the batch's
   // translations are scaled so that their mean step is `inertia_step_m` (KITTI: ~10 m/s at

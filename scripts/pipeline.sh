@@ -7,9 +7,13 @@
 # constant-depth baselines.
 #
 # Usage: pipeline.sh OUT_DIR [extra idvo train flags...]
-# Environment: IDVO (the binary), IDVO_ITERATIONS (default 800: ~8 min here), IDVO_SIZE
-# (cpu), IDVO_BATCH (4), IDVO_RUN (run folder name, default "run"), IDVO_DRIVES (5),
-# IDVO_FRAMES (200). Generated data and the store are reused when present.
+# Environment: IDVO (the binary), IDVO_ITERATIONS (default 800: ~13 min here), IDVO_SIZE
+# (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_RUN (run folder name, default "run"),
+# IDVO_DRIVES (5), IDVO_FRAMES (200). Generated data and the store are reused when present.
+# The drives' motion is KITTI-like (bench/motion_stats.sh); the held-out sequences are seed 9,
+# whose mean-odometry snippet ATE (0.029 / 0.028) is within 30 % of KITTI 09 / 10's
+# (0.032 / 0.024), chosen for that before any training (seed 8's second sequence is a
+# near-straight drive at 0.012).
 set -euo pipefail
 idvo="${IDVO:?set IDVO to the idvo binary}"
 out="$1"
@@ -17,6 +21,7 @@ shift
 iterations="${IDVO_ITERATIONS:-800}"
 size="${IDVO_SIZE:-cpu}"
 batch="${IDVO_BATCH:-4}"
+lr="${IDVO_LR:-5e-4}"
 run="${IDVO_RUN:-run}"
 drives="${IDVO_DRIVES:-5}"
 frames="${IDVO_FRAMES:-200}"
@@ -33,19 +38,19 @@ fi
 if [ ! -f odo/synth.json ]; then
   step "synth: 2 held-out odometry sequences (KITTI odometry layout)"
   "$idvo" -q synth --out odo --layout odometry --drives 2 --frames "$frames" --width 416 \
-    --height 128 --sensors cam2 --stop-interval 12 --seed 8
+    --height 128 --sensors cam2 --seed 9
 fi
 if [ ! -f train.h5 ]; then
-  step "prepare: static frames removed by optical flow, 208x64, 5-frame windows"
+  step "prepare: static frames removed by optical flow, 208x64, 5-frame windows, true depth kept"
   "$idvo" prepare --raw raw --out train.h5 --width 208 --height 64 --window 5 \
     --static-truth raw/static_frames.txt
 fi
 
-step "train: $iterations iterations, size $size, batch $batch $*"
+step "train: $iterations iterations, size $size, batch $batch, lr $lr $*"
 warmup=$(( iterations * 3 / 10 ))
-"$idvo" train --store train.h5 --run "$run" --size "$size" --batch "$batch" \
-  --iterations "$iterations" --warmup "$warmup" --validate-every 50 --val-windows 64 --val-fraction 0.2 \
-  --checkpoint-every 100 --log-every 25 --force "$@"
+"$idvo" train --store train.h5 --run "$run" --size "$size" --batch "$batch" --lr "$lr" \
+  --iterations "$iterations" --warmup "$warmup" --validate-every 100 --val-windows 32 \
+  --val-fraction 0.2 --checkpoint-every 100 --log-every 50 --force "$@"
 if [ ! -f untrained/checkpoints/last.pt ]; then
   "$idvo" -q train --store train.h5 --run untrained --size "$size" --iterations 0 --force "$@"
 fi
@@ -54,6 +59,8 @@ step "infer: poses of the held-out sequences, depth of the Eigen test images"
 best="$run/checkpoints/best.pt"
 [ -f "$best" ] || best="$run/checkpoints/last.pt"
 "$idvo" -q infer pose --checkpoint "$best" --odometry odo --sequences 00,01 --out "$run/pred" --force
+"$idvo" -q infer pose --checkpoint "$best" --odometry odo --sequences 00,01 --out "$run/pred_cold" \
+  --snippet-state cold --force
 "$idvo" -q infer pose --checkpoint untrained/checkpoints/last.pt --odometry odo --sequences 00,01 \
   --out untrained/pred --force
 "$idvo" -q infer mean-odometry --store train.h5 --odometry odo --sequences 00,01 --out mean/pred --force
@@ -63,6 +70,8 @@ best="$run/checkpoints/best.pt"
   --out constant_depth.npy --constant 10 --force
 
 step "evaluate"
+"$idvo" -q evaluate pose --gt-dir odo/poses --pred-dir "$run/pred_cold/snippets" --sequences 00,01 \
+  --json "$run/pose_snippets_cold.json" --force > /dev/null
 for method in "$run" untrained mean; do
   "$idvo" -q evaluate pose --gt-dir odo/poses --pred-dir "$method/pred/snippets" --sequences 00,01 \
     --json "$method/pose_snippets.json" --force > /dev/null
@@ -98,8 +107,12 @@ def fmt(x):
 print("\n## Pose on the held-out generated sequences (5-frame snippet ATE, mean ± std)\n")
 print("| method | seq | snippet ATE | speed RMSE (m/s) | roughness pred (gt), m/s | share over a_typ pred (gt) | share over j_typ pred (gt) |")
 print("|---|---|---:|---:|---:|---:|---:|")
-for name, folder in ((f"trained ({run})", run), ("untrained network", "untrained"), ("mean odometry", "mean")):
-    snip = load(f"{folder}/pose_snippets.json")
+rows = ((f"trained ({run}), carried state", run, "pose_snippets.json"),
+        (f"trained ({run}), cold state", run, "pose_snippets_cold.json"),
+        ("untrained network", "untrained", "pose_snippets.json"),
+        ("mean odometry", "mean", "pose_snippets.json"))
+for name, folder, snippets in rows:
+    snip = load(f"{folder}/{snippets}")
     full = load(f"{folder}/pose_full.json")
     for s, f in zip(snip["sequences"], full["sequences"]):
         a = s["snippet_ate"]

@@ -1,5 +1,6 @@
 #include "model/losses.h"
 
+#include "model/objective.h"
 #include "model/warp.h"
 
 #include <gtest/gtest.h>
@@ -19,17 +20,13 @@ torch::Tensor Forward(std::vector<double> metres, std::vector<double> yaw = {}) 
   return poses;
 }
 
-torch::Tensor Steps(size_t n, double dt = 0.1) {
-  return torch::full({1, static_cast<int64_t>(n)}, dt, torch::kDouble);
-}
-
 TEST(InertiaLoss, IsZeroBelowTheTypicalValues) {
   LossOptions o;
-  // 10 m/s, then +0.1 m/s per 0.1 s: 1 m/s^2 < a_typ, and no jerk.
+  // A gentle speed-up: 1 % per frame, far below a_typ = 2 (per frame^2), no jerk.
   torch::Tensor poses = Forward({1.0, 1.01, 1.02}).requires_grad_(true);
-  const InertiaTerms t = InertiaLoss(poses, Steps(3), o);
-  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 1.0, 1e-6);
-  EXPECT_NEAR(t.jerk[0][0].item<double>(), 0.0, 1e-6);
+  const InertiaTerms t = InertiaLoss(poses, o);
+  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 0.01 / 1.01, 1e-9);
+  EXPECT_NEAR(t.jerk[0][0].item<double>(), 0.0, 1e-9);
   EXPECT_EQ(t.loss.item<double>(), 0.0);
   t.loss.backward();
   EXPECT_EQ(poses.grad().abs().max().item<double>(), 0.0);
@@ -37,34 +34,60 @@ TEST(InertiaLoss, IsZeroBelowTheTypicalValues) {
 
 TEST(InertiaLoss, HasTheHandComputedValueAboveThem) {
   LossOptions o;
-  // v = 10, 11, 13 m/s at 0.05, 0.15, 0.25 s: a = 10, 20 m/s^2; j = 100 m/s^3.
-  torch::Tensor poses = Forward({1.0, 1.1, 1.3}).requires_grad_(true);
-  const InertiaTerms t = InertiaLoss(poses, Steps(3), o);
-  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 10.0, 1e-6);
-  EXPECT_NEAR(t.acceleration[0][1].item<double>(), 20.0, 1e-6);
-  EXPECT_NEAR(t.jerk[0][0].item<double>(), 100.0, 1e-4);
-  const double expected = (10.0 - 2.0) / 10.0 + (20.0 - 2.0) / 20.0 + (100.0 - 0.5) / 100.0;
-  EXPECT_NEAR(t.loss.item<double>(), expected, 1e-7);
+  // Steps 0.5, 3.5, 2.0 (mean 2, scaled to the 1 m mean step: 0.25, 1.75, 1.0) with the yaw
+  // per frame 0, 0.03, 0.03 rad: a = 1.5 + 100 * 0.03 = 4.5 and -0.75, j = -5.25.
+  torch::Tensor poses = Forward({0.5, 3.5, 2.0}, {0.0, 0.03, 0.03}).requires_grad_(true);
+  const InertiaTerms t = InertiaLoss(poses, o);
+  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 4.5, 1e-9);
+  EXPECT_NEAR(t.acceleration[0][1].item<double>(), -0.75, 1e-9);
+  EXPECT_NEAR(t.jerk[0][0].item<double>(), -5.25, 1e-9);
+  const double expected = (4.5 - 2.0) / 4.5 + (5.25 - 0.5) / 5.25;
+  EXPECT_NEAR(t.loss.item<double>(), expected, 1e-9);
   t.loss.backward();
-  // The loss pulls the speeds together: the fastest pair is pushed back, the slowest forward.
-  EXPECT_GT(poses.grad()[0][2][2].item<double>(), 0.0);
-  EXPECT_LT(poses.grad()[0][0][2].item<double>(), 0.0);
-}
-
-TEST(InertiaLoss, UsesEachFramesRealTimeStep) {
-  LossOptions o;
-  // The same displacements over 0.1 s and then 0.11 s: a constant 10 m/s needs 1.1 m.
-  torch::Tensor dt = torch::tensor({{0.1, 0.11}}, torch::kDouble);
-  const InertiaTerms t = InertiaLoss(Forward({1.0, 1.1}), dt, o);
-  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 0.0, 1e-6);
-  EXPECT_EQ(t.loss.item<double>(), 0.0);
+  // The loss pulls the yaw change back (the second pair's yaw), the direction of smoothness.
+  EXPECT_GT(poses.grad()[0][1][4].item<double>(), 0.0);
 }
 
 TEST(InertiaLoss, WeighsTheAngularChangeByChi) {
   LossOptions o;
-  // Constant speed; yaw rate 0 then 0.1 rad/s over 0.1 s: a = chi * 1 rad/s^2 = 100.
-  const InertiaTerms t = InertiaLoss(Forward({1.0, 1.0}, {0.0, 0.01}), Steps(2), o);
-  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 100.0, 1e-3);
+  // Constant speed; yaw 0 then 0.01 rad per frame: a = chi * 0.01 = 1 (per frame^2).
+  const InertiaTerms t = InertiaLoss(Forward({1.0, 1.0}, {0.0, 0.01}), o);
+  EXPECT_NEAR(t.acceleration[0][0].item<double>(), 1.0, 1e-9);
+  o.chi = 300.0;
+  EXPECT_NEAR(InertiaLoss(Forward({1.0, 1.0}, {0.0, 0.01}), o).acceleration[0][0].item<double>(),
+              3.0, 1e-9);
+}
+
+TEST(InertiaLoss, IsInvariantToTheGlobalScaleOfTranslation) {
+  LossOptions o;
+  o.a_typ = 0.3;  // so that every term is active
+  o.j_typ = 0.1;
+  torch::manual_seed(5);
+  const torch::Tensor poses = torch::rand({3, 4, 6}, torch::kDouble) * 0.5;
+  const double reference = InertiaLoss(poses, o).loss.item<double>();
+  ASSERT_GT(reference, 0.1);
+  for (double scale : {0.01, 0.1, 1.0, 30.0}) {
+    torch::Tensor scaled = poses.clone();
+    scaled.slice(2, 0, 3).mul_(scale);
+    scaled.requires_grad_(true);
+    const torch::Tensor loss = InertiaLoss(scaled, o).loss;
+    EXPECT_NEAR(loss.item<double>(), reference, 1e-9 * reference) << "scale " << scale;
+    // No gradient along the scale: d/ds L(s t) = sum(grad . t) = 0.
+    loss.backward();
+    const double along = (scaled.grad().slice(2, 0, 3) * scaled.detach().slice(2, 0, 3)).sum().item<double>();
+    EXPECT_NEAR(along, 0.0, 1e-9) << "scale " << scale;
+  }
+}
+
+TEST(InertiaLoss, SawToothSpeedCostsMoreThanASmoothOneWithTheSameMean) {
+  LossOptions o;
+  const double saw = InertiaLoss(Forward({0.7, 1.3, 0.7, 1.3}), o).loss.item<double>();
+  const double smooth = InertiaLoss(Forward({0.85, 0.95, 1.05, 1.15}), o).loss.item<double>();
+  const double constant = InertiaLoss(Forward({1.0, 1.0, 1.0, 1.0}), o).loss.item<double>();
+  EXPECT_GT(saw, 0.5);  // each jerk of 1.2 > 0.5 costs (1.2 - 0.5) / 1.2
+  EXPECT_NEAR(saw, 2 * (1.2 - 0.5) / 1.2, 1e-9);
+  EXPECT_EQ(smooth, 0.0);
+  EXPECT_EQ(constant, 0.0);
 }
 
 // Central differences against autograd for every input entry.
@@ -90,10 +113,11 @@ void ExpectGradientsMatch(const std::function<torch::Tensor(const torch::Tensor&
 TEST(InertiaLoss, GradientMatchesNumericDifferences) {
   LossOptions o;
   torch::manual_seed(2);
+  o.a_typ = 0.2;  // every hinge active, none at its kink
+  o.j_typ = 0.05;
   const torch::Tensor poses = torch::rand({2, 4, 6}, torch::kDouble) * 0.3;
-  const torch::Tensor dt = 0.09 + 0.02 * torch::rand({2, 4}, torch::kDouble);
-  ExpectGradientsMatch([&](const torch::Tensor& p) { return InertiaLoss(p, dt, o).loss; }, poses,
-                       1e-7, 1e-5);
+  ExpectGradientsMatch([&](const torch::Tensor& p) { return InertiaLoss(p, o).loss; }, poses, 1e-7,
+                       1e-5);
 }
 
 TEST(Ssim, IsOneForIdenticalImagesAndGradientMatches) {
@@ -187,6 +211,59 @@ TEST(PointCloudAlignmentLoss, PullsTheMotionTowardsTheTruth) {
   // Descending the gradient reduces the translation error.
   EXPECT_GT(g[0][0].item<double>(), 0.0);
   EXPECT_GT(g[0][2].item<double>(), 0.0);
+}
+
+TEST(EdgeAwareSmoothness, IsZeroOnAConstantMapScaleFreeAndWeakerAtImageEdges) {
+  const torch::Tensor image = torch::zeros({1, 3, 8, 8}, torch::kDouble);
+  EXPECT_EQ(EdgeAwareSmoothness(torch::full({1, 1, 8, 8}, 3.0, torch::kDouble), image)
+                .item<double>(),
+            0.0);
+  torch::manual_seed(4);
+  const torch::Tensor d = 1.0 + torch::rand({1, 1, 8, 8}, torch::kDouble);
+  const double plain = EdgeAwareSmoothness(d, image).item<double>();
+  EXPECT_NEAR(EdgeAwareSmoothness(7.0 * d, image).item<double>(), plain, 1e-6 * plain);
+  // A textured image lowers the penalty of the same disparity.
+  const torch::Tensor textured = torch::rand({1, 3, 8, 8}, torch::kDouble) * 2.0 - 1.0;
+  EXPECT_LT(EdgeAwareSmoothness(d, textured).item<double>(), plain);
+}
+
+// The photometric and 3D terms see depth through NormaliseDepth: multiplying every depth map by
+// one factor changes none of them ("mean"), while metric depth ("none") does.
+TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
+  torch::manual_seed(6);
+  NetworkOptions n;
+  n.width_divisor = 16;
+  n.lstm_hidden = 16;
+  Model model(n, 3);
+  Batch batch;
+  const int64_t h = 32, w = 64;
+  batch.frames = torch::rand({2, 3, 3, h, w}) * 2.0 - 1.0;
+  batch.intrinsics =
+      torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}}).expand({2, 3, 3});
+  batch.dt_s = torch::full({2, 2}, 0.1f);
+  const torch::Tensor depth = 4.0 + 20.0 * torch::rand({2, 3, 1, h, w});
+  ObjectiveMode mode;
+  mode.oracle_depth = true;
+  LossOptions o;
+  o.dhem = false;
+  auto terms = [&](double scale, const std::string& norm) {
+    o.depth_norm = norm;
+    batch.depth = depth * scale;
+    torch::NoGradGuard no_grad;
+    const Objective obj = ComputeObjective(model, batch, o, mode);
+    return std::vector<double>{obj.terms[1].item<double>(), obj.terms[2].item<double>(),
+                               obj.terms[3].item<double>()};
+  };
+  const std::vector<double> reference = terms(1.0, "mean");
+  ASSERT_GT(reference[0], 0.0);
+  ASSERT_GT(reference[2], 0.0);
+  for (double scale : {0.01, 0.1, 10.0}) {
+    const std::vector<double> scaled = terms(scale, "mean");
+    for (size_t i = 0; i < 3; ++i)
+      EXPECT_NEAR(scaled[i], reference[i], 1e-4 * reference[i]) << "term " << i << " x" << scale;
+  }
+  const std::vector<double> metric = terms(1.0, "none"), metric_scaled = terms(0.1, "none");
+  EXPECT_GT(std::abs(metric_scaled[0] - metric[0]), 1e-3 * metric[0]);
 }
 
 }  // namespace

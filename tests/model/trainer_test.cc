@@ -2,6 +2,12 @@
 
 #include "common/error.h"
 #include "model/checkpoint.h"
+#include "dataset/store.h"
+#include "evaluate/trajectory_io.h"
+#include "model/batch.h"
+#include "model/losses.h"
+#include "model/objective.h"
+#include "model/odometry.h"
 #include "tests/cli_run.h"
 #include "tests/test_support.h"
 
@@ -172,15 +178,277 @@ TEST_F(Trainer, ValidationReportsSnippetAteAgainstMeanOdometryAndKeepsTheBest) {
   o.validate_every = 3;
   o.validation_windows = 4;
   const TrainSummary s = RunTrain(o);
-  ASSERT_EQ(s.validations.size(), 2u);
+  // Before the first iteration (the untrained reading), at 3 and at 6.
+  ASSERT_EQ(s.validations.size(), 3u);
+  EXPECT_EQ(s.validations[0].iteration, 0);
   for (const auto& v : s.validations) {
-    EXPECT_EQ(v.windows, 4u);
+    EXPECT_EQ(v.loss_windows, 4u);
+    EXPECT_GT(v.windows, 4u);  // the pose metrics use every held-out window
     EXPECT_TRUE(std::isfinite(v.ate));
+    EXPECT_TRUE(std::isfinite(v.ate_cold));
     EXPECT_GT(v.baseline_ate, 0.0);
     EXPECT_TRUE(std::isfinite(v.loss));
+    // The fixture's drives have dense depth: depth is scored against a constant.
+    EXPECT_GT(v.depth_images, 0u);
+    EXPECT_TRUE(std::isfinite(v.abs_rel));
+    EXPECT_GT(v.abs_rel_constant, 0.0);
   }
   EXPECT_TRUE(fs::exists(s.best_checkpoint));
-  EXPECT_EQ(ReadLog(File("validated/validation.csv")).size(), 2u);
+  EXPECT_EQ(ReadLog(File("validated/validation.csv")).size(), 3u);
+  // Disparity histograms: 4 scales per validation, shares summing to 1.
+  const auto disparity = ReadLog(File("validated/disparity.csv"));
+  ASSERT_EQ(disparity.size(), 12u);
+  double shares = 0.0;
+  for (size_t c = 4; c < disparity[0].size(); ++c) shares += disparity[0][c];
+  EXPECT_NEAR(shares, 1.0, 1e-6);
+}
+
+TEST_F(Trainer, BestCheckpointIsChosenOnlyAfterTheWarmUp) {
+  TrainOptions o = Tiny("warm");
+  o.validate_every = 3;
+  o.validation_windows = 2;
+  o.warmup_iterations = 6;
+  const TrainSummary s = RunTrain(o);
+  EXPECT_FALSE(fs::exists(File("warm/checkpoints/best.pt")));
+  o.run_dir = File("warm_then");
+  o.iterations = 9;
+  RunTrain(o);
+  EXPECT_EQ(ReadCheckpointRecord(File("warm_then/checkpoints/best.pt")).at("iteration"), 9);
+}
+
+// What validation reports is what the evaluator computes from `idvo infer pose`'s files, for
+// both readings of the LSTM state: a store of the odometry sequence (every frame kept) is the
+// validation store, and the checkpoint of that validation is read out on the same frames.
+TEST_F(Trainer, ValidationReadingsAgreeWithTheEvaluatorOnTheWrittenFiles) {
+  const CliRun prepare = Idvo({"-q", "prepare", "--odometry", File("odo"), "--sequences", "00",
+                               "--cameras", "2", "--out", File("odo.h5"), "--width", "208", "--height", "64",
+                               "--window", "5", "--keep-static"});
+  ASSERT_EQ(prepare.code, 0) << prepare.err;
+  TrainOptions o = Tiny("readout");
+  o.val_store = File("odo.h5");
+  o.iterations = 3;
+  o.validate_every = 3;
+  o.validation_windows = 2;
+  const TrainSummary s = RunTrain(o);
+  ASSERT_EQ(s.validations.size(), 2u);
+  const ValidationRecord& v = s.validations.back();
+  ASSERT_EQ(v.windows, 20u);  // 24 frames, 5-frame windows
+  const std::string ckpt = File("readout/checkpoints/best.pt");
+  ASSERT_EQ(ReadCheckpointRecord(ckpt).at("iteration"), 3);
+  for (const std::string state : {"carried", "cold"}) {
+    const std::string out = File("readout_" + state);
+    const CliRun infer = Idvo({"-q", "infer", "pose", "--checkpoint", ckpt, "--odometry",
+                               File("odo"), "--sequences", "00", "--out", out,
+                               "--snippet-state", state});
+    ASSERT_EQ(infer.code, 0) << infer.err;
+    const auto provenance = nlohmann::json::parse(testing::ReadAll(out + "/inference.json"));
+    EXPECT_EQ(provenance.at("snippet_state"), state);
+    const CliRun scored = Idvo({"-q", "evaluate", "pose", "--gt", File("odo/poses/00.txt"),
+                                "--pred", out + "/snippets/00", "--json", out + ".json"});
+    ASSERT_EQ(scored.code, 0) << scored.err;
+    const auto json = nlohmann::json::parse(testing::ReadAll(out + ".json"));
+    const double files = json.at("sequences")[0].at("snippet_ate").at("mean").get<double>();
+    const double validation = state == "carried" ? v.ate : v.ate_cold;
+    EXPECT_NEAR(files, validation, 1e-4 * validation) << state;  // snippet files: 9 digits
+  }
+  EXPECT_NE(v.ate, v.ate_cold);  // the two readings are different numbers
+}
+
+// Every 5-frame window (4 relative poses) of a trajectory as the inertia loss's input
+// [W, 4, 6], translations multiplied by `scale`.
+torch::Tensor WindowsOf(const std::vector<Pose>& world_from_cam, double scale) {
+  std::vector<torch::Tensor> windows;
+  for (size_t f = 0; f + 5 <= world_from_cam.size(); ++f) {
+    torch::Tensor w = torch::empty({4, 6}, torch::kDouble);
+    for (int k = 0; k < 4; ++k) {
+      const PoseVector v =
+          VectorFromPose(InverseRigid(world_from_cam[f + k]) * world_from_cam[f + k + 1]);
+      for (int c = 0; c < 6; ++c) w[k][c] = c < 3 ? scale * v[c] : v[c];
+    }
+    windows.push_back(w);
+  }
+  return torch::stack(windows);
+}
+
+// The inertia loss is right on true motion: on the ground truth of every KITTI odometry
+// sequence and of the generated drives, at global translation scales 0.01, 0.1 and 1, it is at
+// most 5 % of its value on the same motion with the saw-tooth speed the paper removes (every
+// other step 50 % longer, the others 50 % shorter). The untrained network's output is printed
+// beside it: it is a smooth, near-constant motion (its inertia loss is ~0, as for any constant
+// motion), so it cannot serve as the reference the loss must penalise.
+TEST_F(Trainer, InertiaLossIsNearlyFreeOnTrueMotion) {
+  IDVO_REQUIRE_SHARED_DATA(data);
+  const LossOptions loss;
+  const dataset::SnippetStore store(File("train.h5"));
+  torch::manual_seed(1);
+  TrainOptions o;
+  o.size = "cpu";
+  o.ApplyPresets();
+  Model model(o.network, 5);
+  model.train(false);
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> outputs;
+  std::vector<std::vector<Pose>> drives;
+  for (size_t shot = 0; shot < store.shots().size(); ++shot) {
+    const dataset::ShotInfo& info = store.shots()[shot];
+    std::vector<torch::Tensor> frames;
+    for (size_t i = 0; i < info.size(); ++i) frames.push_back(ImageToTensor(store.ReadFrame(shot, i)));
+    const torch::Tensor all = torch::stack(frames);
+    for (int64_t f = 0; f + 5 <= all.size(0); ++f)
+      outputs.push_back(model.pose->forward(all.slice(0, f, f + 5).unsqueeze(0)).poses[0]);
+    drives.push_back(info.poses);
+  }
+  std::printf("inertia loss of the untrained network's output: %.4f over %zu windows\n",
+              InertiaLoss(torch::stack(outputs).to(torch::kDouble), loss).loss.item<double>(),
+              outputs.size());
+  for (int seq = 0; seq <= 10; ++seq) {
+    char name[8];
+    std::snprintf(name, sizeof(name), "%02d", seq);
+    drives.push_back(
+        evaluate::ReadTrajectory(data + "/kitti/odometry/poses/" + name + ".txt").world_from_cam);
+  }
+  for (size_t d = 0; d < drives.size(); ++d) {
+    const torch::Tensor truth = WindowsOf(drives[d], 1.0);
+    torch::Tensor saw = truth.clone();
+    saw.slice(1, 0, 4, 2).slice(2, 0, 3).mul_(1.5);
+    saw.slice(1, 1, 4, 2).slice(2, 0, 3).mul_(0.5);
+    const double reference = InertiaLoss(saw, loss).loss.item<double>();
+    for (double scale : {0.01, 0.1, 1.0}) {
+      const double value = InertiaLoss(WindowsOf(drives[d], scale), loss).loss.item<double>();
+      if (scale == 1.0) std::printf("  trajectory %zu: %.5f (saw-tooth %.4f)\n", d, value, reference);
+      EXPECT_LE(value, 0.05 * reference) << "trajectory " << d << " at scale " << scale;
+    }
+  }
+}
+
+// Learning regressions (fixed seeds, no timing) on a store of one 5-frame window with dense
+// depth, which is also the validation store: a tiny network must learn what the oracles
+// leave it to learn there. Validation runs before the first iteration (the untrained reading)
+// and at the end; the margins are stated with what was measured.
+class Learning : public Trainer {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<TempDir>();  // its own data, not the Trainer suite's
+    ASSERT_EQ(Idvo({"-q", "synth", "--out", File("window"), "--drives", "1", "--test-drives",
+                    "0", "--frames", "5", "--width", "416", "--height", "128", "--sensors",
+                    "cam2,depth", "--seed", "5"})
+                  .code,
+              0);
+    ASSERT_EQ(Idvo({"-q", "prepare", "--raw", File("window"), "--cameras", "2", "--out",
+                    File("window.h5"), "--width", "208", "--height", "64", "--window", "5"})
+                  .code,
+              0);
+  }
+  static TrainOptions OneWindow(const std::string& run, int iterations) {
+    TrainOptions o = Tiny(run);
+    o.store = File("window.h5");
+    o.val_store = File("window.h5");
+    o.batch = 1;
+    o.iterations = iterations;
+    o.validate_every = iterations;
+    o.augment = false;
+    o.learning_rate = 1e-3;
+    o.threads = 0;
+    return o;
+  }
+};
+
+// The objective's geometry end to end (sampler, batch, reconstructions, warp): on the true
+// depth (metric) the true poses give a lower photometric loss than wrong ones, and on the true
+// poses the true depth a lower one than a flat or an inverted depth.
+TEST_F(Learning, TrueDepthAndPosesGiveTheLowestPhotometricLoss) {
+  const dataset::SnippetStore store(File("window.h5"));
+  dataset::SamplerOptions so;
+  so.batch = 1;
+  so.augment.enabled = false;
+  dataset::ShotSampler sampler(store, so);
+  const Batch truth = ToBatch(sampler.NextBatch(), torch::kCPU);
+  ASSERT_TRUE(truth.depth.defined());
+  ASSERT_TRUE(truth.poses.defined());
+  TrainOptions to;
+  to.size = "tiny";
+  to.ApplyPresets();
+  Model model(to.network, 5);
+  LossOptions o;
+  o.depth_norm = "none";
+  o.dhem = false;
+  o.scales = 1;
+  ObjectiveMode mode;
+  mode.oracle_pose = mode.oracle_depth = true;
+  torch::NoGradGuard no_grad;
+  auto rec = [&](const Batch& b) {
+    const Objective obj = ComputeObjective(model, b, o, mode);
+    return obj.terms[1].item<double>() / 0.5;  // the untrained mask is ~0.5 everywhere
+  };
+  const double at_truth = rec(truth);
+  Batch still = truth, backwards = truth, flat = truth, inverted = truth;
+  still.poses = torch::eye(4).expand_as(truth.poses).contiguous();
+  backwards.poses = truth.poses.clone();
+  backwards.poses.slice(2, 0, 3).select(3, 3).mul_(-1.0);
+  const torch::Tensor valid = truth.depth > 0;
+  const torch::Tensor mean = truth.depth.sum() / valid.sum();
+  flat.depth = torch::where(valid, mean.expand_as(truth.depth), truth.depth);
+  inverted.depth = torch::where(valid, mean * mean / truth.depth.clamp_min(1e-3), truth.depth);
+  std::printf("photometric L1: truth %.4f, no motion %.4f, backwards %.4f, flat depth %.4f, "
+              "inverted depth %.4f\n",
+              at_truth, rec(still), rec(backwards), rec(flat), rec(inverted));
+  EXPECT_LT(at_truth, 0.8 * rec(still));
+  EXPECT_LT(at_truth, 0.8 * rec(backwards));
+  EXPECT_LT(at_truth, 0.9 * rec(flat));
+  EXPECT_LT(at_truth, 0.9 * rec(inverted));
+}
+
+TEST_F(Learning, OraclePoseTeachesDepthToBeatAConstant) {
+  TrainOptions o = OneWindow("oracle_pose", 100);
+  o.oracle_pose = true;
+  const TrainSummary s = RunTrain(o);
+  ASSERT_EQ(s.validations.size(), 2u);
+  const ValidationRecord& v = s.validations.back();
+  std::printf("oracle pose: depth abs_rel %.4f (untrained %.4f, constant %.4f)\n", v.abs_rel,
+              s.validations.front().abs_rel, v.abs_rel_constant);
+  EXPECT_LT(v.abs_rel, 0.9 * v.abs_rel_constant);
+}
+
+TEST_F(Learning, OracleDepthTeachesThePoseNetworkToBeatItsUntrainedSelf) {
+  TrainOptions o = OneWindow("oracle_depth", 100);
+  o.oracle_depth = true;
+  const TrainSummary s = RunTrain(o);
+  ASSERT_EQ(s.validations.size(), 2u);
+  const ValidationRecord& untrained = s.validations.front();
+  const ValidationRecord& v = s.validations.back();
+  std::printf("oracle depth: snippet ATE %.4f (untrained %.4f, mean odometry %.4f)\n", v.ate,
+              untrained.ate, v.baseline_ate);
+  EXPECT_LT(v.ate, 0.8 * untrained.ate);
+}
+
+TEST_F(Learning, TheFullObjectiveLowersThePhotometricLoss) {
+  TrainOptions o = OneWindow("photometric", 100);
+  o.validate_every = 0;
+  o.warmup_iterations = 30;
+  o.network.explainability = false;  // the L1 then is the photometric error itself
+  RunTrain(o);
+  const auto rows = ReadLog(File("photometric/log.csv"));
+  ASSERT_EQ(rows.size(), 100u);
+  double first = 0, last = 0;
+  for (size_t i = 0; i < 10; ++i) first += rows[i][4] / 10.0;  // column 4: rec
+  for (size_t i = 90; i < 100; ++i) last += rows[i][4] / 10.0;
+  std::printf("photometric L1: first 10 %.4f, last 10 %.4f\n", first, last);
+  EXPECT_LT(last, 0.8 * first);
+}
+
+TEST_F(Trainer, OracleModesRefuseStoresWithoutTheirTruth) {
+  const CliRun prepare = Idvo({"-q", "prepare", "--raw", File("raw"), "--out", File("nodepth.h5"),
+                               "--width", "208", "--height", "64", "--window", "5", "--depth",
+                               "none"});
+  ASSERT_EQ(prepare.code, 0) << prepare.err;
+  TrainOptions o = Tiny("no_depth");
+  o.store = File("nodepth.h5");
+  o.oracle_depth = true;
+  testing::ExpectInputError([&] { RunTrain(o); }, File("nodepth.h5"), "--oracle-depth");
+  const CliRun both = Idvo({"train", "--store", File("train.h5"), "--run", File("both"),
+                            "--oracle-pose", "--oracle-depth"});
+  EXPECT_EQ(both.code, 1);
+  EXPECT_NE(both.err.find("exclude each other"), std::string::npos) << both.err;
 }
 
 TEST_F(Trainer, RefusesAnExistingRunFolderAndAMissingCheckpoint) {

@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Summary of bench/learn.sh: mean +- std over seeds of every configuration's figures.
+
+Reads OUT_DIR/run_<config>_s<seed>/{pose_snippets.json,pose_full.json,depth.json} and the
+baselines OUT_DIR/mean/pose_snippets.json, OUT_DIR/untrained/pose_snippets.json and
+OUT_DIR/constant_depth.json (all written by scripts/pipeline.sh), and prints one Markdown
+table per figure family with the ratios the issue names (ATE / mean odometry, abs_rel /
+constant depth). Standard library only.
+"""
+import json
+import math
+import os
+import re
+import sys
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def mean_std(values):
+    values = [v for v in values if v is not None and not math.isnan(v)]
+    if not values:
+        return float("nan"), float("nan")
+    m = sum(values) / len(values)
+    return m, math.sqrt(sum((v - m) ** 2 for v in values) / len(values))
+
+
+def fmt(pair, digits=4):
+    m, s = pair
+    if math.isnan(m):
+        return "n/a"
+    return f"{m:.{digits}f} ± {s:.{digits}f}"
+
+
+def snippet_ates(path):
+    return {s["name"]: s["snippet_ate"]["mean"] for s in load(path)["sequences"]}
+
+
+def main(out):
+    runs = {}
+    for name in sorted(os.listdir(out)):
+        m = re.fullmatch(r"run_(.+)_s(\d+)", name)
+        if m and os.path.isfile(os.path.join(out, name, "pose_snippets.json")):
+            runs.setdefault(m.group(1), []).append(os.path.join(out, name))
+    if not runs:
+        sys.exit(f"learn_summary: no finished run under {out}")
+    mean = snippet_ates(os.path.join(out, "mean", "pose_snippets.json"))
+    untrained = snippet_ates(os.path.join(out, "untrained", "pose_snippets.json"))
+    constant = load(os.path.join(out, "constant_depth.json"))["metrics"]["abs_rel"]
+    sequences = sorted(mean)
+
+    print("\n## Pose: 5-frame snippet ATE on the held-out sequences (mean ± std over seeds)\n")
+    header = "| configuration | seeds |"
+    for s in sequences:
+        header += f" ATE {s} | / mean odometry {s} |"
+    print(header + " roughness pred (gt), m/s |")
+    print("|---|---:|" + "---:|---:|" * len(sequences) + "---:|")
+    print("| mean odometry | |" + "".join(f" {mean[s]:.4f} | 1 |" for s in sequences) + " |")
+    print("| untrained network | |" +
+          "".join(f" {untrained[s]:.4f} | {untrained[s] / mean[s]:.2f} |" for s in sequences) + " |")
+    for config, dirs in runs.items():
+        row = f"| {config} | {len(dirs)} |"
+        for s in sequences:
+            ates = [snippet_ates(os.path.join(d, "pose_snippets.json"))[s] for d in dirs]
+            row += f" {fmt(mean_std(ates))} | {fmt(mean_std([a / mean[s] for a in ates]), 2)} |"
+        rough, rough_gt = [], []
+        for d in dirs:
+            for seq in load(os.path.join(d, "pose_full.json"))["sequences"]:
+                sm = seq.get("smoothness", {})
+                rough.append(sm.get("roughness_pred_mps"))
+                rough_gt.append(sm.get("roughness_gt_mps"))
+        print(row + f" {fmt(mean_std(rough), 3)} ({fmt(mean_std(rough_gt), 3)}) |")
+
+    print("\n## Depth: generated Eigen test images (median scaling, Garg crop, 80 m)\n")
+    print("| configuration | seeds | abs_rel | / constant depth | a1 |")
+    print("|---|---:|---:|---:|---:|")
+    print(f"| constant depth | | {constant:.4f} | 1 | |")
+    for config, dirs in runs.items():
+        metrics = [load(os.path.join(d, "depth.json"))["metrics"] for d in dirs]
+        abs_rel = [m["abs_rel"] for m in metrics]
+        print(f"| {config} | {len(dirs)} | {fmt(mean_std(abs_rel))} | "
+              f"{fmt(mean_std([a / constant for a in abs_rel]), 2)} | "
+              f"{fmt(mean_std([m['a1'] for m in metrics]), 3)} |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "build/bench-learn")
