@@ -19,8 +19,8 @@ namespace {
 struct Refinements {
   std::optional<int> width_divisor, lstm_hidden, lstm_layers, scales, icp_iterations, icp_points;
   std::optional<double> w_inertia, w_rec, w_ssim, w_3d, w_mask, w_smooth, w_edge_smooth,
-      w_edge_smooth_after, w_disparity_level, chi, a_typ, j_typ, inertia_step, dhem_gain, dhem_max_fraction,
-      init_forward;
+      w_edge_smooth_after, w_disparity_level, chi, a_typ, j_typ, inertia_step, dhem_gain,
+      dhem_max_fraction, init_forward;
   std::optional<std::string> depth_norm, warmup_pose;
   bool no_dhem = false, no_inertia = false, no_rcnn = false, no_explainability = false;
 

@@ -1,7 +1,5 @@
 #include "model/infer.h"
 
-#include "image/image_io.h"
-
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -16,6 +14,7 @@
 #include "model/odometry.h"
 #include "model/readout.h"
 
+#include "image/image_io.h"
 #include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
 
@@ -210,7 +209,8 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
       // The full trajectory: the carried pass (model/readout.h); its snippets are cut from it
       // unless --snippet-state cold asks for each snippet from a zero state.
       steps = CarriedSteps(model, all, device);
-      if (o.snippet_state == "cold") windows = ColdSnippets(model, all, o.snippet_window, 16, device);
+      if (o.snippet_state == "cold")
+        windows = ColdSnippets(model, all, o.snippet_window, 16, device);
     }
     WriteSequence(&out, shot.drive, times, steps, windows, o.snippet_window);
     s.items += n;
@@ -219,15 +219,16 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
   const std::string readout =
       net == "sfmlearner"
           ? "sfmlearner snippet network: every snippet from its own window (no state)"
-          : o.snippet_state == "cold"
-                ? "cold: each snippet from a zero LSTM state; NN.txt from the carried pass"
-                : "carried: NN.txt and its snippets from one pass, the LSTM state carried from "
-                  "the sequence's first frame (chunks of the training window, overlapping by "
-                  "one frame, as in training)";
-  const nlohmann::json provenance = {{"checkpoint", o.checkpoint},
-                                     {"snippet_window", o.snippet_window},
-                                     {"snippet_state", net == "sfmlearner" ? "none" : o.snippet_state},
-                                     {"readout", readout}};
+      : o.snippet_state == "cold"
+          ? "cold: each snippet from a zero LSTM state; NN.txt from the carried pass"
+          : "carried: NN.txt and its snippets from one pass, the LSTM state carried from "
+            "the sequence's first frame (chunks of the training window, overlapping by "
+            "one frame, as in training)";
+  const nlohmann::json provenance = {
+      {"checkpoint", o.checkpoint},
+      {"snippet_window", o.snippet_window},
+      {"snippet_state", net == "sfmlearner" ? "none" : o.snippet_state},
+      {"readout", readout}};
   out.Write("inference.json", provenance.dump(2) + "\n");
   out.Commit();
   s.seconds = Seconds(start);

@@ -119,7 +119,8 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   const int64_t height = batch.frames.size(3), width = batch.frames.size(4);
   const auto options = batch.frames.options();
   TORCH_CHECK(!mode.oracle_pose || batch.poses.defined(), "--oracle-pose needs ground-truth poses");
-  TORCH_CHECK(!mode.oracle_depth || batch.depth.defined(), "--oracle-depth needs ground-truth depth");
+  TORCH_CHECK(!mode.oracle_depth || batch.depth.defined(),
+              "--oracle-depth needs ground-truth depth");
   Objective out;
 
   std::vector<torch::Tensor> disparities;  // [B*F, 1, h, w] per scale, finest first
@@ -152,9 +153,8 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   torch::Tensor zero = torch::zeros({}, options);
   torch::Tensor rec_loss = zero, ssim_loss = zero, loss_3d = zero, mask_loss = zero,
                 smooth_loss = zero;
-  const int scales = mode.oracle_depth
-                         ? o.scales
-                         : std::min<int>(o.scales, static_cast<int>(disparities.size()));
+  const int scales =
+      mode.oracle_depth ? o.scales : std::min<int>(o.scales, static_cast<int>(disparities.size()));
   const auto sizes = ScaleSizes(height, width, scales);
   const double w_edge = mode.warmup ? o.w_edge_smooth : o.w_edge_smooth_after;
   double smooth_weight = 1.0;

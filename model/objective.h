@@ -57,7 +57,7 @@ struct Objective {
   std::vector<torch::Tensor> terms;  // LossTermNames() order, weighted as in the total
   PoseOutput pose;
   std::vector<torch::Tensor> disparities;  // [B, F, 1, h, w] per scale, finest first
-  double translation_over_depth = 0.0;  // mean |t| per frame / mean depth (diagnostic)
+  double translation_over_depth = 0.0;     // mean |t| per frame / mean depth (diagnostic)
 };
 
 // What one evaluation of the objective uses besides the losses' options.

@@ -66,9 +66,9 @@ struct LossOptions {
   double a_typ = 2.0;  // typical "acceleration" per frame^2 (the paper's value)
   double j_typ = 0.5;  // typical "jerk" per frame^3
   double inertia_step_m = 1.0;
-  bool inertia = true;     // false: --no-inertia
-  bool dhem = true;        // false: --no-dhem
-  double dhem_gain = 1.0;  // band width = gain x outward displacement of the border
+  bool inertia = true;              // false: --no-inertia
+  bool dhem = true;                 // false: --no-dhem
+  double dhem_gain = 1.0;           // band width = gain x outward displacement of the border
   double dhem_max_fraction = 0.25;  // band width cap, as a fraction of the image size
   int scales = 4;                   // 1/8, 1/4, 1/2, 1 (1-4)
   int icp_iterations = 3;           // ICP steps of the 3D loss per pair and scale
@@ -93,11 +93,11 @@ struct TrainOptions {
   double beta1 = 0.9;
   double beta2 = 0.999;
   uint64_t seed = 1;
-  std::string device = "auto";      // auto | cpu | cuda
-  int threads = 0;                  // intra-op threads on CPU; 0 = all cores
-  int64_t warmup_iterations = 0;    // depth pre-training: plain SfMLearner losses (no inertia,
-                                    // no DHEM) for this many iterations first
-  std::string init_depth;           // start the depth network from this checkpoint
+  std::string device = "auto";    // auto | cpu | cuda
+  int threads = 0;                // intra-op threads on CPU; 0 = all cores
+  int64_t warmup_iterations = 0;  // depth pre-training: plain SfMLearner losses (no inertia,
+                                  // no DHEM) for this many iterations first
+  std::string init_depth;         // start the depth network from this checkpoint
   // The pose network during the warm-up: "frozen" keeps it at its initialisation (a constant
   // forward motion, NetworkOptions::init_forward) while depth finds its structure, as in the
   // paper, whose RCNN starts after the depth pre-training; "trained" trains it from the start.

@@ -235,7 +235,8 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
     const dataset::ShotInfo& info = store.shots()[shot];
     if (info.size() < static_cast<size_t>(window)) continue;
     std::vector<torch::Tensor> images;
-    for (size_t i = 0; i < info.size(); ++i) images.push_back(ImageToTensor(store.ReadFrame(shot, i)));
+    for (size_t i = 0; i < info.size(); ++i)
+      images.push_back(ImageToTensor(store.ReadFrame(shot, i)));
     const torch::Tensor frames = torch::stack(images);
     // Depth of every frame against the truth, when the store has it.
     if (store.has_depth(shot) && !training_mode.oracle_depth) {
@@ -256,14 +257,16 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
     if (info.poses.empty()) continue;
     const std::vector<std::vector<Pose>> cold_snippets =
         ColdSnippets(model, frames, window, batch, device);
-    const std::vector<Pose> steps = stateful ? CarriedSteps(model, frames, device) : std::vector<Pose>{};
+    const std::vector<Pose> steps =
+        stateful ? CarriedSteps(model, frames, device) : std::vector<Pose>{};
     for (size_t f = 0; f < cold_snippets.size(); ++f) {
       std::vector<Pose> gt;
-      for (int k = 0; k < window; ++k) gt.push_back(InverseRigid(info.poses[f]) * info.poses[f + k]);
+      for (int k = 0; k < window; ++k)
+        gt.push_back(InverseRigid(info.poses[f]) * info.poses[f + k]);
       const double cold_ate = evaluate::SnippetAte(Positions(gt), Positions(cold_snippets[f]));
       cold.push_back(cold_ate);
-      carried.push_back(stateful ? evaluate::SnippetAte(Positions(gt),
-                                                        Positions(SnippetFromSteps(steps, f, window)))
+      carried.push_back(stateful ? evaluate::SnippetAte(
+                                       Positions(gt), Positions(SnippetFromSteps(steps, f, window)))
                                  : cold_ate);
       if (mean_motion != nullptr) {
         std::vector<Pose> constant(1, Pose::Identity());
@@ -433,8 +436,8 @@ TrainSummary RunTrain(const TrainOptions& requested) {
                                .set_requires_grad(true);
     parameters.push_back(mode.log_depth_scale);
   }
-  torch::optim::Adam optimizer(parameters,
-                               torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2}));
+  torch::optim::Adam optimizer(
+      parameters, torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2}));
   dataset::SamplerOptions sampler_options;
   sampler_options.batch = o.batch;
   sampler_options.window = window;
@@ -539,24 +542,24 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     v.iteration = iteration;
     summary.validations.push_back(v);
     val_log << iteration << "," << CsvNumber(v.loss) << "," << CsvNumber(v.ate) << ","
-            << CsvNumber(v.ate_std) << "," << CsvNumber(v.baseline_ate) << "," << v.windows
-            << "," << CsvNumber(v.ate_cold) << "," << CsvNumber(v.ate_cold_std) << ","
-            << v.loss_windows << "," << CsvNumber(v.abs_rel) << ","
-            << CsvNumber(v.abs_rel_constant) << "," << v.depth_images << ","
-            << CsvNumber(v.translation_over_depth) << "\n";
+            << CsvNumber(v.ate_std) << "," << CsvNumber(v.baseline_ate) << "," << v.windows << ","
+            << CsvNumber(v.ate_cold) << "," << CsvNumber(v.ate_cold_std) << "," << v.loss_windows
+            << "," << CsvNumber(v.abs_rel) << "," << CsvNumber(v.abs_rel_constant) << ","
+            << v.depth_images << "," << CsvNumber(v.translation_over_depth) << "\n";
     val_log.flush();
     for (size_t sc = 0; sc < disparity.counts.size(); ++sc) {
       disparity_log << iteration << "," << sc << "," << disparity.pixels[sc] << ","
                     << CsvNumber(disparity.saturated[sc] / disparity.pixels[sc]);
-      for (double c : disparity.counts[sc]) disparity_log << "," << CsvNumber(c / disparity.pixels[sc]);
+      for (double c : disparity.counts[sc])
+        disparity_log << "," << CsvNumber(c / disparity.pixels[sc]);
       disparity_log << "\n";
     }
     disparity_log.flush();
     std::string line = "validation at " + std::to_string(iteration) + ": loss " +
-                       FormatNumber(v.loss, 4) + ", snippet ATE carried " +
-                       FormatNumber(v.ate, 4) + " / cold " + FormatNumber(v.ate_cold, 4) +
-                       " (mean odometry " + FormatNumber(v.baseline_ate, 4) + ") on " +
-                       std::to_string(v.windows) + " windows";
+                       FormatNumber(v.loss, 4) + ", snippet ATE carried " + FormatNumber(v.ate, 4) +
+                       " / cold " + FormatNumber(v.ate_cold, 4) + " (mean odometry " +
+                       FormatNumber(v.baseline_ate, 4) + ") on " + std::to_string(v.windows) +
+                       " windows";
     if (v.depth_images > 0) {
       line += "; depth abs_rel " + FormatNumber(v.abs_rel, 4) + " (constant " +
               FormatNumber(v.abs_rel_constant, 4) + ")";

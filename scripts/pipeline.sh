@@ -7,7 +7,7 @@
 # constant-depth baselines.
 #
 # Usage: pipeline.sh OUT_DIR [extra idvo train flags...]
-# Environment: IDVO (the binary), IDVO_ITERATIONS (default 800: ~13 min here), IDVO_SIZE
+# Environment: IDVO (the binary), IDVO_ITERATIONS (default 600: ~15 min here), IDVO_SIZE
 # (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_RUN (run folder name, default "run"),
 # IDVO_DRIVES (5), IDVO_FRAMES (200). Generated data and the store are reused when present.
 # The drives' motion is KITTI-like (bench/motion_stats.sh); the held-out sequences are seed 9,
@@ -18,7 +18,7 @@ set -euo pipefail
 idvo="${IDVO:?set IDVO to the idvo binary}"
 out="$1"
 shift
-iterations="${IDVO_ITERATIONS:-800}"
+iterations="${IDVO_ITERATIONS:-600}"
 size="${IDVO_SIZE:-cpu}"
 batch="${IDVO_BATCH:-4}"
 lr="${IDVO_LR:-5e-4}"

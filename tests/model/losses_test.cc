@@ -74,7 +74,8 @@ TEST(InertiaLoss, IsInvariantToTheGlobalScaleOfTranslation) {
     EXPECT_NEAR(loss.item<double>(), reference, 1e-9 * reference) << "scale " << scale;
     // No gradient along the scale: d/ds L(s t) = sum(grad . t) = 0.
     loss.backward();
-    const double along = (scaled.grad().slice(2, 0, 3) * scaled.detach().slice(2, 0, 3)).sum().item<double>();
+    const double along =
+        (scaled.grad().slice(2, 0, 3) * scaled.detach().slice(2, 0, 3)).sum().item<double>();
     EXPECT_NEAR(along, 0.0, 1e-9) << "scale " << scale;
   }
 }
@@ -215,9 +216,9 @@ TEST(PointCloudAlignmentLoss, PullsTheMotionTowardsTheTruth) {
 
 TEST(EdgeAwareSmoothness, IsZeroOnAConstantMapScaleFreeAndWeakerAtImageEdges) {
   const torch::Tensor image = torch::zeros({1, 3, 8, 8}, torch::kDouble);
-  EXPECT_EQ(EdgeAwareSmoothness(torch::full({1, 1, 8, 8}, 3.0, torch::kDouble), image)
-                .item<double>(),
-            0.0);
+  EXPECT_EQ(
+      EdgeAwareSmoothness(torch::full({1, 1, 8, 8}, 3.0, torch::kDouble), image).item<double>(),
+      0.0);
   torch::manual_seed(4);
   const torch::Tensor d = 1.0 + torch::rand({1, 1, 8, 8}, torch::kDouble);
   const double plain = EdgeAwareSmoothness(d, image).item<double>();
@@ -238,8 +239,8 @@ TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
   Batch batch;
   const int64_t h = 32, w = 64;
   batch.frames = torch::rand({2, 3, 3, h, w}) * 2.0 - 1.0;
-  batch.intrinsics =
-      torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}}).expand({2, 3, 3});
+  batch.intrinsics = torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}})
+                         .expand({2, 3, 3});
   batch.dt_s = torch::full({2, 2}, 0.1f);
   const torch::Tensor depth = 4.0 + 20.0 * torch::rand({2, 3, 1, h, w});
   ObjectiveMode mode;
