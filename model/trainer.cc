@@ -7,6 +7,7 @@
 #include "common/version.h"
 #include "dataset/sampler.h"
 #include "dataset/store.h"
+#include "evaluate/depth_metrics.h"
 #include "evaluate/snippet_ate.h"
 #include "model/batch.h"
 #include "model/checkpoint.h"
@@ -165,38 +166,12 @@ struct DisparityStats {
   }
 };
 
-// Median-scaled abs_rel of one depth map against the truth (both CV_32F at the same size),
-// and of a constant depth; false when the truth has no pixel in (1e-3, 80) m.
-bool DepthAbsRel(const cv::Mat& truth, const torch::Tensor& predicted, double* abs_rel,
-                 double* constant) {
-  std::vector<float> gt, pred;
-  const torch::Tensor p = predicted.to(torch::kCPU, torch::kFloat).contiguous();
-  const float* pd = p.data_ptr<float>();
-  for (int v = 0; v < truth.rows; ++v) {
-    const float* row = truth.ptr<float>(v);
-    for (int u = 0; u < truth.cols; ++u) {
-      if (row[u] > 1e-3f && row[u] < 80.0f) {
-        gt.push_back(row[u]);
-        pred.push_back(pd[v * truth.cols + u]);
-      }
-    }
-  }
-  if (gt.empty()) return false;
-  auto median = [](std::vector<float> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return static_cast<double>(v[v.size() / 2]);
-  };
-  const double gt_median = median(gt);
-  const double scale = gt_median / std::max(median(pred), 1e-12);
-  double sum = 0.0, sum_constant = 0.0;
-  for (size_t i = 0; i < gt.size(); ++i) {
-    const double scaled = std::clamp(scale * pred[i], 1e-3, 80.0);
-    sum += std::abs(gt[i] - scaled) / gt[i];
-    sum_constant += std::abs(gt[i] - gt_median) / gt[i];
-  }
-  *abs_rel = sum / static_cast<double>(gt.size());
-  *constant = sum_constant / static_cast<double>(gt.size());
-  return true;
+// The depth protocol of validation: the evaluator's metrics (evaluate/depth_metrics.h) over the
+// whole image (the stored frames are already cropped), median scaling, 1e-3 to 80 m.
+evaluate::DepthMetricOptions ValidationDepthMetric() {
+  evaluate::DepthMetricOptions o;
+  o.crop = evaluate::DepthCrop::kNone;
+  return o;
 }
 
 ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
@@ -230,6 +205,11 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
 
   // The pose metrics on every window of every validation shot, read both ways.
   const bool stateful = model.options.pose_net != "sfmlearner";
+  const evaluate::DepthMetricOptions metric = ValidationDepthMetric();
+  std::vector<Pose> constant(1, Pose::Identity());  // the mean-odometry snippet
+  if (mean_motion != nullptr) {
+    for (int k = 1; k < window; ++k) constant.push_back(constant.back() * *mean_motion);
+  }
   std::vector<double> carried, cold, baseline, abs_rel, abs_rel_constant;
   for (uint32_t shot : shots) {
     const dataset::ShotInfo& info = store.shots()[shot];
@@ -243,14 +223,17 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
       for (int64_t first = 0; first < frames.size(0); first += 4 * batch) {
         const torch::Tensor chunk =
             frames.slice(0, first, std::min<int64_t>(frames.size(0), first + 4 * batch));
-        const torch::Tensor depth = 1.0 / model.depth->forward(chunk.to(device))[0];
+        const torch::Tensor depth =
+            (1.0 / model.depth->forward(chunk.to(device))[0]).to(torch::kCPU).contiguous();
         for (int64_t i = 0; i < chunk.size(0); ++i) {
-          double value = 0.0, constant = 0.0;
-          if (DepthAbsRel(store.ReadDepth(shot, static_cast<size_t>(first + i)), depth[i][0],
-                          &value, &constant)) {
-            abs_rel.push_back(value);
-            abs_rel_constant.push_back(constant);
-          }
+          const cv::Mat truth = store.ReadDepth(shot, static_cast<size_t>(first + i));
+          const cv::Mat predicted(truth.rows, truth.cols, CV_32F, depth[i][0].data_ptr<float>());
+          const evaluate::DepthErrors e = evaluate::ScoreDepth(predicted, truth, metric);
+          if (e.pixels == 0) continue;
+          abs_rel.push_back(e.abs_rel);
+          abs_rel_constant.push_back(
+              evaluate::ScoreDepth(cv::Mat(truth.size(), CV_32F, cv::Scalar(1.0f)), truth, metric)
+                  .abs_rel);
         }
       }
     }
@@ -268,11 +251,8 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
       carried.push_back(stateful ? evaluate::SnippetAte(
                                        Positions(gt), Positions(SnippetFromSteps(steps, f, window)))
                                  : cold_ate);
-      if (mean_motion != nullptr) {
-        std::vector<Pose> constant(1, Pose::Identity());
-        for (int k = 1; k < window; ++k) constant.push_back(constant.back() * *mean_motion);
+      if (mean_motion != nullptr)
         baseline.push_back(evaluate::SnippetAte(Positions(gt), Positions(constant)));
-      }
     }
   }
   model.train(true);
