@@ -1,0 +1,259 @@
+// Probes of the pose learning problem on a store that holds true poses and depth (idvo synth
+// --sensors ...,depth, then idvo prepare): what locates a failure before a 15-minute run does.
+// Each prints JSON lines.
+//
+//   idvo_bench_loss_landscape landscape --store S.h5 [--batches 8] [--scales 4]
+//     The photometric objective (L1 + SSIM, the untrained explainability mask) at the true
+//     depth and motion with the translation scaled by s and d rad of yaw added per frame: on a
+//     well-posed objective the minimum is at s = 1, d = 0.
+//   idvo_bench_loss_landscape gradient --store S.h5
+//     -dL/dpose at a constant motion (the batch's mean forward translation, no rotation),
+//     pair by pair, against the true motion: how good a "label" the photometric gradient is.
+//   idvo_bench_loss_landscape readout --store S.h5 --checkpoint C.pt
+//     A trained pose network's outputs (zero state) against the true motion of each pair:
+//     mean, spread, correlation and slope per component (a constant motion shows as a spread
+//     of ~0 and no correlation).
+//   idvo_bench_loss_landscape learn --store S.h5 [--target truth|photometric] [--iterations 400]
+//                                   [--lanes 0] [--lr 5e-4] [--depth-norm disparity]
+//     A fresh --size cpu pose network trained alone, on the true motion (MSE; translation / 20
+//     m) or on the photometric objective with the true depth, from the sampler with --lanes;
+//     every 50 iterations the yaw and forward correlation with the truth on held-out windows.
+//
+// Common flags: --batch 4, --batches 10 (windows of the held-out set: batches x batch),
+// --no-explainability, --no-rcnn.
+#include "dataset/sampler.h"
+#include "dataset/store.h"
+#include "model/batch.h"
+#include "model/checkpoint.h"
+#include "model/objective.h"
+#include "model/odometry.h"
+#include "model/options.h"
+#include "model/warp.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace model = idvo::model;
+
+std::string Arg(int argc, char** argv, const char* name, const char* fallback) {
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
+  return fallback;
+}
+
+bool Flag(int argc, char** argv, const char* name) {
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0) return true;
+  return false;
+}
+
+// first_from_cam [B, F, 4, 4] with every translation scaled by s and frame k turned by k*d
+// about the camera's y axis (yaw): the relative motions gain d of yaw each.
+torch::Tensor Perturb(const torch::Tensor& poses, double s, double d) {
+  torch::Tensor out = poses.clone();
+  out.slice(2, 0, 3).select(3, 3).mul_(s);
+  for (int64_t k = 1; k < poses.size(1); ++k) {
+    const double a = d * static_cast<double>(k);
+    const torch::Tensor ry =
+        torch::tensor({std::cos(a), 0.0, std::sin(a), 0.0, 0.0, 1.0, 0.0, 0.0, -std::sin(a), 0.0,
+                       std::cos(a), 0.0, 0.0, 0.0, 0.0, 1.0},
+                      poses.options())
+            .view({1, 4, 4});
+    out.select(1, k).copy_(out.select(1, k).matmul(ry));
+  }
+  return out;
+}
+
+// The true pair motions k_from_k+1 of a batch as pose-network vectors [B, F-1, 6].
+torch::Tensor TrueVectors(const torch::Tensor& first_from_cam) {
+  const torch::Tensor truth = first_from_cam.to(torch::kDouble);
+  const int64_t b = truth.size(0), f = truth.size(1);
+  torch::Tensor out = torch::zeros({b, f - 1, 6}, torch::kDouble);
+  for (int64_t i = 0; i < b; ++i) {
+    for (int64_t k = 0; k + 1 < f; ++k) {
+      const torch::Tensor rel = torch::linalg_inv(truth[i][k]).matmul(truth[i][k + 1]);
+      idvo::Pose pose;
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) pose(r, c) = rel[r][c].item<double>();
+      const model::PoseVector v = model::VectorFromPose(pose);
+      for (int j = 0; j < 6; ++j) out[i][k][j] = v[j];
+    }
+  }
+  return out;
+}
+
+// Mean, spread, correlation and least-squares slope of `pred` against `truth`.
+void Fit(const torch::Tensor& truth, const torch::Tensor& pred, const std::string& name) {
+  const torch::Tensor x = truth.flatten().to(torch::kDouble);
+  const torch::Tensor y = pred.flatten().to(torch::kDouble);
+  const torch::Tensor dx = x - x.mean(), dy = y - y.mean();
+  const double sxy = (dx * dy).sum().item<double>(), sxx = (dx * dx).sum().item<double>(),
+               syy = (dy * dy).sum().item<double>();
+  std::printf(
+      "{\"probe\": \"%s\", \"pairs\": %ld, \"truth_mean\": %.5f, \"truth_std\": %.5f, "
+      "\"pred_mean\": %.5f, \"pred_std\": %.5f, \"correlation\": %.3f, \"slope\": %.4f}\n",
+      name.c_str(), static_cast<long>(x.numel()), x.mean().item<double>(),
+      dx.pow(2).mean().sqrt().item<double>(), y.mean().item<double>(),
+      dy.pow(2).mean().sqrt().item<double>(), sxy / std::sqrt(sxx * syy + 1e-30),
+      sxy / (sxx + 1e-30));
+}
+
+const char* kComponents[6] = {"tx", "ty", "tz", "pitch", "yaw", "roll"};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string command = argc > 1 ? argv[1] : "";
+  const std::string store_path = Arg(argc, argv, "--store", "");
+  if (store_path.empty() || (command != "landscape" && command != "gradient" &&
+                             command != "readout" && command != "learn")) {
+    std::fprintf(stderr,
+                 "usage: idvo_bench_loss_landscape landscape|gradient|readout|learn --store S.h5 "
+                 "[flags] (see the header of bench/loss_landscape.cc)\n");
+    return 2;
+  }
+  const idvo::dataset::SnippetStore store(store_path);
+  idvo::dataset::SamplerOptions so;
+  so.batch = std::stoi(Arg(argc, argv, "--batch", "4"));
+  so.augment.enabled = false;
+  idvo::dataset::ShotSampler sampler(store, so);
+  std::vector<model::Batch> data;  // the held-out windows: the first batches of seed 1
+  for (int i = 0; i < std::stoi(Arg(argc, argv, "--batches", "10")); ++i)
+    data.push_back(model::ToBatch(sampler.NextBatch(), torch::kCPU));
+  if (!data.front().poses.defined() || !data.front().depth.defined()) {
+    std::fprintf(stderr, "%s: needs ground-truth poses and depth\n", store_path.c_str());
+    return 2;
+  }
+  std::vector<torch::Tensor> truth_vectors;
+  for (const auto& b : data) truth_vectors.push_back(TrueVectors(b.poses));
+  const torch::Tensor truth = torch::cat(truth_vectors);
+
+  model::TrainOptions to;
+  to.size = "cpu";
+  to.ApplyPresets();
+  if (Flag(argc, argv, "--no-explainability")) to.network.explainability = false;
+  if (Flag(argc, argv, "--no-rcnn")) to.network.rcnn = false;
+  torch::NoGradGuard no_grad;
+
+  if (command == "readout") {
+    model::Model trained = model::LoadModel(Arg(argc, argv, "--checkpoint", ""), torch::kCPU);
+    trained.train(false);
+    std::vector<torch::Tensor> preds;
+    for (const auto& b : data) preds.push_back(trained.pose->forward(b.frames).poses);
+    const torch::Tensor p = torch::cat(preds);
+    for (int j = 0; j < 6; ++j)
+      Fit(truth.select(2, j), p.select(2, j), std::string("network_") + kComponents[j]);
+    return 0;
+  }
+
+  // The objective at the true depth and (perturbed) true motion, metric.
+  model::Model untrained(to.network, store.window());
+  untrained.train(false);
+  model::LossOptions metric = to.loss;
+  metric.depth_norm = "none";  // true depth and true poses share the metric scale
+  metric.dhem = false;
+  metric.w_3d = 0.0;
+  metric.scales = std::stoi(Arg(argc, argv, "--scales", "4"));
+  model::ObjectiveMode both;
+  both.oracle_pose = both.oracle_depth = true;
+
+  if (command == "landscape") {
+    auto loss = [&](double s, double d) {
+      double total = 0;
+      for (const auto& b : data) {
+        model::Batch p = b;
+        p.poses = Perturb(b.poses, s, d);
+        const auto obj = model::ComputeObjective(untrained, p, metric, both);
+        total += (obj.terms[1] + obj.terms[2]).item<double>();
+      }
+      return total / static_cast<double>(data.size());
+    };
+    for (double s : {0.0, 0.25, 0.5, 0.75, 0.9, 1.0, 1.1, 1.25, 1.5, 2.0})
+      std::printf("{\"probe\": \"translation_scale\", \"s\": %.3f, \"loss\": %.6f}\n", s,
+                  loss(s, 0));
+    for (double d : {-0.02, -0.01, -0.005, -0.002, 0.0, 0.002, 0.005, 0.01, 0.02})
+      std::printf("{\"probe\": \"yaw_offset\", \"d\": %.4f, \"loss\": %.6f}\n", d, loss(1.0, d));
+    return 0;
+  }
+
+  if (command == "gradient") {
+    std::vector<torch::Tensor> gradients, offsets;
+    for (size_t i = 0; i < data.size(); ++i) {
+      const torch::Tensor t = truth_vectors[i].to(torch::kFloat);
+      torch::Tensor v = torch::zeros_like(t);
+      v.select(2, 2).fill_(t.select(2, 2).mean().item<double>());
+      v.set_requires_grad(true);
+      torch::AutoGradMode grad(true);
+      const int64_t b = t.size(0), pairs = t.size(1);
+      const torch::Tensor m = model::PoseVectorToMatrix(v.reshape({-1, 6})).view({b, pairs, 4, 4});
+      std::vector<torch::Tensor> chain = {torch::eye(4).expand({b, 4, 4})};
+      for (int64_t k = 0; k < pairs; ++k) chain.push_back(chain.back().matmul(m.select(1, k)));
+      model::Batch p = data[i];
+      p.poses = torch::stack(chain, 1);
+      const auto obj = model::ComputeObjective(untrained, p, metric, both);
+      (obj.terms[1] + obj.terms[2]).backward();
+      gradients.push_back(-v.grad());
+      offsets.push_back(t - v.detach());
+    }
+    const torch::Tensor g = torch::cat(gradients), off = torch::cat(offsets);
+    for (int j : {0, 2, 4})
+      Fit(off.select(2, j), g.select(2, j), std::string("minus_gradient_") + kComponents[j]);
+    return 0;
+  }
+
+  // learn
+  const std::string target = Arg(argc, argv, "--target", "truth");
+  const int iterations = std::stoi(Arg(argc, argv, "--iterations", "400"));
+  torch::manual_seed(1);
+  model::Model fresh(to.network, store.window());
+  fresh.train(true);
+  torch::optim::Adam adam(fresh.pose->parameters(),
+                          torch::optim::AdamOptions(std::stod(Arg(argc, argv, "--lr", "5e-4"))));
+  idvo::dataset::SamplerOptions train_options = so;
+  train_options.seed = 2;
+  train_options.augment.enabled = true;
+  train_options.lanes = std::stoi(Arg(argc, argv, "--lanes", "0"));
+  idvo::dataset::ShotSampler train_sampler(store, train_options);
+  const torch::Tensor scale = torch::tensor({0.05, 0.05, 0.05, 1.0, 1.0, 1.0}, torch::kDouble);
+  model::LossOptions photometric = to.loss;
+  photometric.depth_norm = Arg(argc, argv, "--depth-norm", "disparity");
+  photometric.w_3d = 0;
+  photometric.inertia = false;
+  model::ObjectiveMode true_depth;
+  true_depth.oracle_depth = true;
+  true_depth.warmup = true;  // no DHEM
+  double running = 0;
+  for (int it = 0; it <= iterations; ++it) {
+    if (it % 50 == 0) {
+      std::vector<torch::Tensor> preds;
+      for (const auto& b : data) preds.push_back(fresh.pose->forward(b.frames).poses);
+      const torch::Tensor p = torch::cat(preds);
+      std::printf("{\"iteration\": %d, \"train_loss\": %.5f}\n", it, it > 0 ? running / 50 : 0.0);
+      running = 0;
+      Fit(truth.select(2, 4), p.select(2, 4), "learnt_yaw");
+      Fit(truth.select(2, 2), p.select(2, 2), "learnt_forward");
+    }
+    if (it == iterations) break;
+    torch::AutoGradMode grad(true);
+    const model::Batch b = model::ToBatch(train_sampler.NextBatch(), torch::kCPU);
+    torch::Tensor loss;
+    if (target == "photometric") {
+      loss = model::ComputeObjective(fresh, b, photometric, true_depth).total;
+    } else {
+      const torch::Tensor t = (TrueVectors(b.poses) * scale).to(torch::kFloat);
+      loss = (fresh.pose->forward(b.frames).poses - t).pow(2).mean() / 1e-4;
+    }
+    running += loss.item<double>();
+    adam.zero_grad();
+    loss.backward();
+    adam.step();
+  }
+  return 0;
+}
