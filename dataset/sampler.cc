@@ -46,7 +46,11 @@ ShotSampler::ShotSampler(const SnippetStore& store, const SamplerOptions& option
     throw InputError(store.path(), 0,
                      "has no shot of at least " + std::to_string(options_.window) + " frames");
   }
-  lanes_.resize(static_cast<size_t>(options_.batch));
+  if (options_.lanes == 0) options_.lanes = options_.batch;
+  if (options_.lanes < options_.batch)
+    throw InputError("sampler: --lanes must be 0 or at least the batch (" +
+                     std::to_string(options_.batch) + ")");
+  lanes_.resize(static_cast<size_t>(options_.lanes));
   order_position_ = order_.size();  // shuffle on the first draw
 }
 
@@ -108,16 +112,30 @@ Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues) {
 std::vector<Sample> ShotSampler::NextBatch() {
   std::vector<Sample> batch;
   const uint32_t w = static_cast<uint32_t>(options_.window);
-  for (Lane& lane : lanes_) {
+  const bool spread = lanes_.size() > static_cast<size_t>(options_.batch);
+  std::vector<uint32_t> chosen(lanes_.size());
+  for (uint32_t i = 0; i < chosen.size(); ++i) chosen[i] = i;
+  if (spread) {  // a partial Fisher-Yates: `batch` distinct lanes, in random order
+    for (size_t i = 0; i < static_cast<size_t>(options_.batch); ++i)
+      std::swap(chosen[i], chosen[i + rng_.Next() % (chosen.size() - i)]);
+  }
+  chosen.resize(static_cast<size_t>(options_.batch));
+  for (uint32_t index : chosen) {
+    Lane& lane = lanes_[index];
     bool continues = lane.shot >= 0;
     if (lane.shot < 0 || lane.next + w > store_.shots()[static_cast<size_t>(lane.shot)].size()) {
       lane.shot = static_cast<int>(DrawShot());
-      // A random offset inside the first step, so windows do not always start at frame 0.
-      lane.next = static_cast<uint32_t>(rng_.Next() % std::max<uint32_t>(1, w - 1));
-      if (lane.next + w > store_.shots()[static_cast<size_t>(lane.shot)].size()) lane.next = 0;
+      const uint32_t size =
+          static_cast<uint32_t>(store_.shots()[static_cast<size_t>(lane.shot)].size());
+      // A random offset inside the first step, so windows do not always start at frame 0;
+      // with spread lanes anywhere in the shot, so lanes on one shot are at different places.
+      const uint32_t range = spread ? size - w + 1 : std::max<uint32_t>(1, w - 1);
+      lane.next = static_cast<uint32_t>(rng_.Next() % range);
+      if (lane.next + w > size) lane.next = 0;
       continues = false;
     }
     batch.push_back(Load(static_cast<uint32_t>(lane.shot), lane.next, continues));
+    batch.back().lane = index;
     lane.next += w - 1;  // the next window starts on this one's last frame
   }
   return batch;
@@ -146,8 +164,8 @@ void ShotSampler::RestoreState(const nlohmann::json& state, const std::string& s
     if (sorted_old != sorted_new || lanes.size() != lanes_.size() ||
         state.at("window").get<int>() != options_.window) {
       throw InputError(source, 0,
-                       "the sampler state does not fit this store and batch (other shots, "
-                       "lanes or window)");
+                       "the sampler state does not fit this store, batch and --lanes (other "
+                       "shots, lanes or window)");
     }
     order_ = order;
     order_position_ = state.at("order_position").get<size_t>();

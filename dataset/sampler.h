@@ -21,7 +21,17 @@ struct AugmentOptions {
 };
 
 struct SamplerOptions {
-  int batch = 4;      // parallel lanes
+  int batch = 4;  // windows per batch
+  // Lanes walking their shots (0: one per batch slot). With more lanes than the batch, each
+  // batch takes `batch` distinct lanes at random and advances only those, and a newly drawn
+  // shot starts at a random step anywhere in it: consecutive batches then come from other
+  // shots and places instead of the same lanes 4 frames on, while every lane still walks its
+  // shot in order (its LSTM state carried by the trainer). With one lane per slot, a pose
+  // network saw the same few shots batch after batch, tracked their mean motion with its
+  // output bias and learnt nothing that depends on the image, even trained on the true
+  // motion (bench/loss_landscape --supervised: yaw correlation 0.93 after 400 iterations on
+  // decorrelated batches, ~0 after 1000 on consecutive ones).
+  int lanes = 0;
   int window = 0;     // frames per sample; 0 = the store's window
   uint64_t seed = 1;  // same seed, same sequence of samples and augmentations
   AugmentOptions augment;
@@ -34,6 +44,7 @@ struct SamplerOptions {
 struct Sample {
   uint32_t shot = 0;
   uint32_t start = 0;           // first frame within the shot
+  uint32_t lane = 0;            // the lane that drew it (the trainer's LSTM state row)
   bool continues = false;       // this lane's previous sample was the window just before, in the
                                 // same shot (an LSTM may carry its state over)
   std::vector<cv::Mat> frames;  // CV_8UC3 RGB at the store's size

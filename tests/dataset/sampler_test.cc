@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -88,6 +89,67 @@ TEST(ShotSampler, ConsecutiveWindowsOfALaneContinueTheShot) {
     previous = std::move(batch);
   }
   EXPECT_GT(continued, 40);
+}
+
+// More lanes than the batch: every batch takes distinct lanes; each lane still walks its shot
+// window after window; consecutive batches are not the same lanes moved on (what made a pose
+// network learn only its output bias); and a lane's state can be saved and restored.
+TEST(ShotSampler, SpreadLanesWalkTheirShotsAndDecorrelateBatches) {
+  TempDir dir;
+  const SnippetStore store(MakeStore(dir, {60, 45, 50}, 5));
+  SamplerOptions options;
+  options.batch = 3;
+  options.lanes = 12;
+  options.augment.enabled = false;
+  ShotSampler sampler(store, options);
+  std::map<uint32_t, Sample> last;  // by lane
+  int continued = 0, repeated_lanes = 0, started_late = 0;
+  std::vector<uint32_t> previous_lanes;
+  for (int step = 0; step < 80; ++step) {
+    const std::vector<Sample> batch = sampler.NextBatch();
+    ASSERT_EQ(batch.size(), 3u);
+    std::vector<uint32_t> lanes;
+    for (const Sample& s : batch) {
+      ASSERT_LT(s.lane, 12u);
+      EXPECT_EQ(std::count(lanes.begin(), lanes.end(), s.lane), 0) << "a lane twice in a batch";
+      lanes.push_back(s.lane);
+      for (size_t i = 0; i < 5; ++i) EXPECT_EQ(s.frames[i].at<cv::Vec3b>(5, 5)[1], s.start + i);
+      const auto before = last.find(s.lane);
+      if (s.continues) {
+        ++continued;
+        ASSERT_NE(before, last.end());
+        EXPECT_EQ(s.shot, before->second.shot);
+        EXPECT_EQ(s.start, before->second.start + 4);
+      } else if (s.start >= 4) {
+        ++started_late;  // a newly drawn shot starts anywhere in it
+      }
+      last[s.lane] = s;
+    }
+    for (uint32_t lane : lanes)
+      repeated_lanes += std::count(previous_lanes.begin(), previous_lanes.end(), lane);
+    previous_lanes = lanes;
+  }
+  EXPECT_GT(continued, 150);
+  EXPECT_GT(started_late, 3);
+  // Uniformly drawn: 3 of 12 lanes again each step would be 0.75 per step; the old sampler 3 (240).
+  EXPECT_LT(repeated_lanes, 120);
+
+  ShotSampler resumed(store, options);
+  resumed.RestoreState(sampler.SaveState(), "state.json");
+  for (int step = 0; step < 5; ++step) {
+    const auto x = sampler.NextBatch(), y = resumed.NextBatch();
+    for (size_t i = 0; i < x.size(); ++i) {
+      EXPECT_EQ(x[i].lane, y[i].lane);
+      EXPECT_EQ(x[i].shot, y[i].shot);
+      EXPECT_EQ(x[i].start, y[i].start);
+    }
+  }
+  SamplerOptions fewer = options;
+  fewer.lanes = 6;
+  ShotSampler other(store, fewer);
+  EXPECT_THROW(other.RestoreState(sampler.SaveState(), "state.json"), InputError);
+  fewer.lanes = 2;  // fewer lanes than the batch
+  EXPECT_THROW(ShotSampler(store, fewer), InputError);
 }
 
 TEST(ShotSampler, SameSeedSameSamples) {
