@@ -124,6 +124,14 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
                   "Validation windows whose loss is computed (0: all; the pose and depth metrics "
                   "use every held-out window)")
       ->capture_default_str();
+  cmd->add_option("--lr-after-warmup", o.learning_rate_after_warmup,
+                  "Learning rate of the joint phase after the warm-up (0: --lr throughout)")
+      ->capture_default_str();
+  cmd->add_option("--lanes", o.lanes,
+                  "Lanes walking the training shots, each with its LSTM state; every batch takes "
+                  "--batch of them at random (0: 8 x the batch; --batch: consecutive batches "
+                  "continue the same windows)")
+      ->capture_default_str();
   cmd->add_option("--cold-share", o.cold_share,
                   "Share of continuing windows that still start from a zero LSTM state")
       ->capture_default_str();
@@ -168,9 +176,10 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
                   "Weight keeping each disparity map's mean near 1 when nothing else fixes its "
                   "level (mean-normalised depth, --oracle-pose; default 0.01)");
   cmd->add_option("--depth-norm", r.depth_norm,
-                  "mean: depth divided by each window's mean before warping (scale-free; "
-                  "default of idvo), none: metric (sfmlearner)")
-      ->check(CLI::IsMember({"mean", "none"}));
+                  "mean: depth divided by each window's mean before warping (scale-free; default "
+                  "of idvo), disparity: by its harmonic mean (the disparity by its mean; the CPU "
+                  "demo's), none: metric (sfmlearner)")
+      ->check(CLI::IsMember({"mean", "disparity", "none"}));
   cmd->add_option("--init-forward", r.init_forward,
                   "Initial forward translation per frame of the pose head (in mean depths; "
                   "default 0.045, 0: LibTorch's initialisation)");

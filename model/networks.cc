@@ -16,6 +16,23 @@ int Channels(int paper, int divisor, int minimum = 2) { return std::max(minimum,
 // stay flat while the coarse ones learn (measured: the full-size map 95 % within 25 % of its
 // mean after 400 iterations with the true poses).
 constexpr int kMinDecoderChannels = 16;
+// The pose encoder likewise: its first layers had 4 and 8 channels at --size cpu.
+constexpr int kMinPoseChannels = 16;
+
+// He initialisation (fan-in, ReLU gain) and zero biases for the pose encoder: the
+// activations of a ReLU stack keep their variance from layer to layer, where LibTorch's
+// default (kaiming-uniform, a = sqrt(5)) loses about a factor 6 per layer. (What kept the pose
+// network from learning motion was the sampler, see dataset::SamplerOptions::lanes; this
+// only keeps five layers from starting with a vanishing signal.)
+void HeInit(torch::nn::Module& module) {
+  torch::NoGradGuard no_grad;
+  for (auto& child : module.modules(/*include_self=*/true)) {
+    if (auto* conv = child->as<torch::nn::Conv2dImpl>()) {
+      torch::nn::init::kaiming_normal_(conv->weight, 0.0, torch::kFanIn, torch::kReLU);
+      if (conv->bias.defined()) conv->bias.zero_();
+    }
+  }
+}
 
 torch::nn::Conv2d Conv(int in, int out, int kernel, int stride) {
   return torch::nn::Conv2d(
@@ -163,14 +180,15 @@ PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), fra
   const int paper_conv[7] = {16, 32, 64, 128, 256, 256, 256};
   const int kernel[7] = {7, 5, 3, 3, 3, 3, 3};
   int c[7];
-  for (int i = 0; i < 7; ++i) c[i] = Channels(paper_conv[i], d);
+  for (int i = 0; i < 7; ++i) c[i] = Channels(paper_conv[i], d, kMinPoseChannels);
   const int input_channels = snippet ? 3 * frames : 6;
   const int convs = snippet ? 7 : 5;
   for (int i = 0; i < convs; ++i) {
+    const int cin = i == 0 ? input_channels : c[i - 1];
     conv_.push_back(
-        register_module("conv" + std::to_string(i + 1),
-                        ConvRelu(i == 0 ? input_channels : c[i - 1], c[i], kernel[i], 2)));
+        register_module("conv" + std::to_string(i + 1), ConvRelu(cin, c[i], kernel[i], 2)));
   }
+  for (auto& layer : conv_) HeInit(*layer);
   const int pairs = frames - 1;
   if (snippet) {
     pose_conv_ = register_module("pose_pred",

@@ -70,6 +70,13 @@ torch::Tensor NormaliseDepth(const torch::Tensor& depth, const std::string& dept
   if (depth_norm == "none") return depth;
   const torch::Tensor valid = (depth > 0).to(depth.scalar_type());
   const std::vector<int64_t> dims = {1, 2, 3, 4};
+  if (depth_norm == "disparity") {  // depth x mean disparity (1 / the harmonic mean depth)
+    const torch::Tensor disparity =
+        torch::where(depth > 0, 1.0 / depth.clamp_min(1e-12), torch::zeros_like(depth));
+    const torch::Tensor mean =
+        disparity.sum(dims, /*keepdim=*/true) / valid.sum(dims, /*keepdim=*/true).clamp_min(1);
+    return depth * mean;
+  }
   const torch::Tensor mean =
       (depth * valid).sum(dims, /*keepdim=*/true) / valid.sum(dims, /*keepdim=*/true).clamp_min(1);
   return depth / (mean + 1e-12);
@@ -239,7 +246,7 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
         smooth_loss = smooth_loss + o.w_smooth * smooth_weight * SecondOrderSmoothness(disp_flat);
         smooth_weight /= 2.3;  // SfMLearner's decay over scales
       }
-      if (o.w_disparity_level != 0.0 && (o.depth_norm == "mean" || mode.oracle_pose)) {
+      if (o.w_disparity_level != 0.0 && (o.depth_norm != "none" || mode.oracle_pose)) {
         const torch::Tensor level = torch::log(disp_flat.mean({1, 2, 3}));
         smooth_loss = smooth_loss + o.w_disparity_level * level.pow(2).mean();
       }

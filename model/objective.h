@@ -79,8 +79,9 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
                            const ObjectiveMode& mode, const LstmState& state = {});
 
 // The depth the losses use at one scale: `depth` [B, F, 1, h, w] divided by each window's mean
-// (LossOptions::depth_norm "mean"; pixels without depth, 0, are left out of the mean and stay
-// 0), or as it is ("none").
+// (LossOptions::depth_norm "mean") or by its harmonic mean ("disparity": the disparity divided
+// by its mean), pixels without depth (0) left out of the mean and kept at 0; or as it is
+// ("none").
 torch::Tensor NormaliseDepth(const torch::Tensor& depth, const std::string& depth_norm);
 
 }  // namespace idvo::model

@@ -52,8 +52,8 @@ void LossOptions::Check() const {
   RequireFiniteNonNegative(w_edge_smooth_after, "--w-edge-smooth-after");
   RequireFiniteNonNegative(w_disparity_level, "--w-disparity-level");
   RequireFiniteNonNegative(chi, "--chi");
-  if (depth_norm != "mean" && depth_norm != "none")
-    throw InputError("--depth-norm must be mean or none (got \"" + depth_norm + "\")");
+  if (depth_norm != "mean" && depth_norm != "disparity" && depth_norm != "none")
+    throw InputError("--depth-norm must be disparity, mean or none (got \"" + depth_norm + "\")");
   if (!(inertia_step_m > 0.0) || !std::isfinite(inertia_step_m))
     throw InputError("--inertia-step must be a finite number > 0");
   RequireFiniteNonNegative(dhem_gain, "--dhem-gain");
@@ -121,6 +121,8 @@ void TrainOptions::Check() const {
   if (batch < 1) throw InputError("--batch must be >= 1");
   if (!(learning_rate > 0.0) || !std::isfinite(learning_rate))
     throw InputError("--lr must be a finite number > 0");
+  if (!(learning_rate_after_warmup >= 0.0) || !std::isfinite(learning_rate_after_warmup))
+    throw InputError("--lr-after-warmup must be a finite number >= 0");
   if (!(beta1 >= 0.0 && beta1 < 1.0) || !(beta2 >= 0.0 && beta2 < 1.0))
     throw InputError("--beta1 and --beta2 must be in [0, 1)");
   RequireDevice(device);
@@ -131,6 +133,9 @@ void TrainOptions::Check() const {
   if (validate_every < 0 || checkpoint_every < 0)
     throw InputError("--validate-every and --checkpoint-every must be >= 0");
   if (validation_windows < 0) throw InputError("--val-windows must be >= 0 (0: all)");
+  if (lanes != 0 && lanes < batch)
+    throw InputError("--lanes must be 0 (8 x the batch) or at least --batch (" +
+                     std::to_string(batch) + ")");
   if (!(cold_share >= 0.0 && cold_share <= 1.0)) throw InputError("--cold-share must be in [0, 1]");
   if (oracle_pose && oracle_depth)
     throw InputError("--oracle-pose and --oracle-depth exclude each other (nothing would learn)");
@@ -222,12 +227,14 @@ nlohmann::json ToJson(const TrainOptions& o) {
           {"device", o.device},
           {"threads", o.threads},
           {"warmup_iterations", o.warmup_iterations},
+          {"learning_rate_after_warmup", o.learning_rate_after_warmup},
           {"init_depth", o.init_depth},
           {"warmup_pose", o.warmup_pose},
           {"validate_every", o.validate_every},
           {"validation_windows", o.validation_windows},
           {"checkpoint_every", o.checkpoint_every},
           {"log_every", o.log_every},
+          {"lanes", o.lanes},
           {"carry_state", o.carry_state},
           {"cold_share", o.cold_share},
           {"oracle_pose", o.oracle_pose},

@@ -50,13 +50,23 @@ struct LossOptions {
   // "mean": every window's depth maps are divided by their mean before warping, so the
   // photometric terms cannot change with the global scale of depth (monocular scale is free;
   // translation is then in units of the window's mean depth). "none": metric depth as
-  // SfMLearner (the 3D loss is divided by the mean depth either way).
+  // SfMLearner (the 3D loss is divided by the mean depth either way). "disparity" (the CPU
+  // demo's choice, scripts/pipeline.sh): divided by the harmonic mean instead (the disparity by its
+  // mean, Wang et al. 2018), which near surfaces dominate and the sky and far pixels hardly move,
+  // so translation is in units of a depth that follows the road rather than the share of sky in the
+  // frame. Measured (bench/loss_landscape learn --target photometric --no-explainability, true
+  // depth, 300 iterations): yaw correlation with the truth 0.73 against 0.1-0.3 with "mean",
+  // whose forward translation came out anti-correlated with the true speed (-0.7).
+  // It is not the default: its translation unit is the harmonic mean depth, which near surfaces
+  // make small, so a fast window's true step can be several times init_forward (on the
+  // one-window test store at 15 m/s: 0.175 against 0.045, and 100 oracle-depth iterations
+  // there ended at snippet ATE 0.29 against 0.032 with "mean").
   std::string depth_norm = "mean";
-  // With depth_norm "mean" (or --oracle-pose) nothing else fixes the disparity's global level,
-  // which then drifts into the sigmoid's cap (measured: 36 % of the pixels above 9.9 after 200
-  // iterations) and loses its structure there. This weight keeps each map's mean disparity
-  // near 1 (log-squared), the level from which a 10x range either way stays off both bounds;
-  // it acts on the level alone, which no other term sees. Logged with "smooth".
+  // With depth_norm "mean" or "disparity" (or --oracle-pose) nothing else fixes the disparity's
+  // global level, which then drifts into the sigmoid's cap (measured: 36 % of the pixels above 9.9
+  // after 200 iterations) and loses its structure there. This weight keeps each map's mean
+  // disparity near 1 (log-squared), the level from which a 10x range either way stays off both
+  // bounds; it acts on the level alone, which no other term sees. Logged with "smooth".
   double w_disparity_level = 0.01;
   // The inertia loss in the paper's per-frame units (Eq. 1-3: v_t = |t_t| per frame,
   // phi_t = |angles_t| per frame, a = dv + chi dphi, j = da), made scale-free: the batch's
@@ -90,6 +100,8 @@ struct TrainOptions {
   int64_t iterations = 200000;
   int batch = 16;
   double learning_rate = 2e-4;
+  // After the warm-up: this learning rate for the joint phase (0: --lr throughout).
+  double learning_rate_after_warmup = 0.0;
   double beta1 = 0.9;
   double beta2 = 0.999;
   uint64_t seed = 1;
@@ -107,9 +119,12 @@ struct TrainOptions {
                                     // pose and depth metrics use every held-out window
   int64_t checkpoint_every = 1000;  // iterations between checkpoints
   int64_t log_every = 10;           // iterations between progress lines / CSV rows
-  bool carry_state = true;          // carry the LSTM state across consecutive windows
-  double cold_share = 0.25;         // with carry_state: this share of continuing windows still
-                                    // starts from a zero state (so that a cold start works)
+  // Lanes walking the training shots (dataset::SamplerOptions::lanes); 0: 8 x the batch. Each
+  // batch draws `batch` of them at random; each keeps its own LSTM state.
+  int lanes = 0;
+  bool carry_state = true;   // carry the LSTM state across consecutive windows
+  double cold_share = 0.25;  // with carry_state: this share of continuing windows still
+                             // starts from a zero state (so that a cold start works)
   // Oracles (upper bounds that tell a pose problem from a depth problem): the store's
   // ground-truth relative poses replace the pose network's output in every loss, or its
   // ground-truth depth maps replace the depth network's.

@@ -300,6 +300,7 @@ TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOpti
     o.val_fraction = saved.at("val_fraction").get<double>();
     o.batch = saved.at("batch").get<int>();
     o.learning_rate = saved.at("learning_rate").get<double>();
+    o.learning_rate_after_warmup = saved.value("learning_rate_after_warmup", 0.0);
     o.beta1 = saved.at("beta1").get<double>();
     o.beta2 = saved.at("beta2").get<double>();
     o.seed = saved.at("seed").get<uint64_t>();
@@ -307,6 +308,7 @@ TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOpti
     o.warmup_pose = saved.value("warmup_pose", std::string("trained"));
     o.validate_every = saved.at("validate_every").get<int64_t>();
     o.validation_windows = saved.at("validation_windows").get<int>();
+    o.lanes = saved.value("lanes", o.batch);  // runs from before lanes: one per batch slot
     o.carry_state = saved.at("carry_state").get<bool>();
     o.cold_share = saved.value("cold_share", 0.0);
     o.oracle_pose = saved.value("oracle_pose", false);
@@ -420,6 +422,7 @@ TrainSummary RunTrain(const TrainOptions& requested) {
       parameters, torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2}));
   dataset::SamplerOptions sampler_options;
   sampler_options.batch = o.batch;
+  sampler_options.lanes = o.lanes == 0 ? 8 * o.batch : o.lanes;
   sampler_options.window = window;
   sampler_options.seed = o.seed;
   sampler_options.augment.enabled = o.augment;
@@ -434,6 +437,11 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     LoadCheckpointInto(last_path, &model, &optimizer, &lanes, device);
     iteration = resume_record.at("iteration").get<int64_t>();
     sampler.RestoreState(resume_record.at("sampler"), last_path);
+    if (lanes.defined() && lanes.h.size(1) != sampler_options.lanes) {
+      throw InputError(last_path, 0,
+                       "holds the LSTM state of " + std::to_string(lanes.h.size(1)) +
+                           " lanes, the run uses " + std::to_string(sampler_options.lanes));
+    }
     best = resume_record.value("best_metric", std::numeric_limits<double>::infinity());
     if (mode.log_depth_scale.defined()) {
       torch::NoGradGuard no_grad;
@@ -503,14 +511,23 @@ TrainSummary RunTrain(const TrainOptions& requested) {
 
   // The loader runs one batch ahead on its own thread; the sampler state saved with a
   // checkpoint is the one before that look-ahead.
+  struct Fetched {
+    Batch batch;
+    std::vector<bool> continues;
+    std::vector<int64_t> lanes;  // the sampler lane of each batch slot
+  };
   auto fetch = [&sampler, &device]() {
     std::vector<dataset::Sample> samples = sampler.NextBatch();
-    std::vector<bool> continues;
-    for (const auto& s : samples) continues.push_back(s.continues);
-    return std::make_pair(ToBatch(samples, device), continues);
+    Fetched f;
+    for (const auto& s : samples) {
+      f.continues.push_back(s.continues);
+      f.lanes.push_back(s.lane);
+    }
+    f.batch = ToBatch(samples, device);
+    return f;
   };
   nlohmann::json sampler_state = sampler.SaveState();
-  std::future<std::pair<Batch, std::vector<bool>>> next = std::async(std::launch::async, fetch);
+  std::future<Fetched> next = std::async(std::launch::async, fetch);
 
   // One validation (model/readout.h's two readings, depth, disparity histograms); best.pt only
   // once the warm-up is over, on the headline (carried) snippet ATE.
@@ -563,11 +580,18 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     summary.last_checkpoint = last_path;
   };
   while (iteration < o.iterations) {
-    auto [batch, continues] = next.get();
+    const Fetched fetched = next.get();
+    const Batch& batch = fetched.batch;
+    const std::vector<bool>& continues = fetched.continues;
+    const torch::Tensor lane_index = torch::tensor(fetched.lanes, torch::kLong).to(device);
     const nlohmann::json state_after_batch = sampler.SaveState();
     next = std::async(std::launch::async, fetch);
 
     const bool warmup = iteration < o.warmup_iterations;
+    const double lr = !warmup && o.learning_rate_after_warmup > 0.0 ? o.learning_rate_after_warmup
+                                                                    : o.learning_rate;
+    for (auto& group : optimizer.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     mode.warmup = warmup;
     mode.freeze_pose = warmup && o.warmup_pose == "frozen";
     LstmState state;
@@ -576,12 +600,14 @@ TrainSummary RunTrain(const TrainOptions& requested) {
       // share of cold starts (drawn from the seed, iteration and lane: nothing to save).
       std::vector<float> keep;
       for (size_t lane = 0; lane < continues.size(); ++lane) {
-        const bool cold = UnitHash(o.seed, static_cast<uint64_t>(iteration), lane) < o.cold_share;
+        const bool cold = UnitHash(o.seed, static_cast<uint64_t>(iteration),
+                                   static_cast<uint64_t>(fetched.lanes[lane])) < o.cold_share;
         keep.push_back(continues[lane] && !cold ? 1.0f : 0.0f);
       }
+      // `lanes` holds every sampler lane's state ([layers, lanes, hidden]); this batch's rows.
       const torch::Tensor mask = torch::tensor(keep).to(device).view({1, -1, 1});
-      state.h = lanes.h.detach() * mask;
-      state.c = lanes.c.detach() * mask;
+      state.h = lanes.h.index_select(1, lane_index) * mask;
+      state.c = lanes.c.index_select(1, lane_index) * mask;
     }
     Objective obj = ComputeObjective(model, batch, o.loss, mode, state);
     double total = obj.total.item<double>();
@@ -600,7 +626,16 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     optimizer.zero_grad();
     obj.total.backward();
     optimizer.step();
-    if (obj.pose.state.defined()) lanes = {obj.pose.state.h.detach(), obj.pose.state.c.detach()};
+    if (obj.pose.state.defined()) {
+      const torch::Tensor h = obj.pose.state.h.detach(), c = obj.pose.state.c.detach();
+      if (!lanes.defined()) {
+        const int64_t all = sampler_options.lanes;
+        lanes = {torch::zeros({h.size(0), all, h.size(2)}, h.options()),
+                 torch::zeros({c.size(0), all, c.size(2)}, c.options())};
+      }
+      lanes.h.index_copy_(1, lane_index, h);
+      lanes.c.index_copy_(1, lane_index, c);
+    }
     ++iteration;
     sampler_state = state_after_batch;
     summary.last_loss = total;

@@ -229,7 +229,7 @@ TEST(EdgeAwareSmoothness, IsZeroOnAConstantMapScaleFreeAndWeakerAtImageEdges) {
 }
 
 // The photometric and 3D terms see depth through NormaliseDepth: multiplying every depth map by
-// one factor changes none of them ("mean"), while metric depth ("none") does.
+// one factor changes none of them ("mean", "disparity"), while metric depth ("none") does.
 TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
   torch::manual_seed(6);
   NetworkOptions n;
@@ -255,16 +255,50 @@ TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
     return std::vector<double>{obj.terms[1].item<double>(), obj.terms[2].item<double>(),
                                obj.terms[3].item<double>()};
   };
-  const std::vector<double> reference = terms(1.0, "mean");
-  ASSERT_GT(reference[0], 0.0);
-  ASSERT_GT(reference[2], 0.0);
-  for (double scale : {0.01, 0.1, 10.0}) {
-    const std::vector<double> scaled = terms(scale, "mean");
-    for (size_t i = 0; i < 3; ++i)
-      EXPECT_NEAR(scaled[i], reference[i], 1e-4 * reference[i]) << "term " << i << " x" << scale;
+  for (const std::string norm : {"mean", "disparity"}) {
+    const std::vector<double> reference = terms(1.0, norm);
+    ASSERT_GT(reference[0], 0.0);
+    ASSERT_GT(reference[2], 0.0);
+    for (double scale : {0.01, 0.1, 10.0}) {
+      const std::vector<double> scaled = terms(scale, norm);
+      for (size_t i = 0; i < 3; ++i) {
+        EXPECT_NEAR(scaled[i], reference[i], 1e-4 * reference[i])
+            << norm << " term " << i << " x" << scale;
+      }
+    }
   }
   const std::vector<double> metric = terms(1.0, "none"), metric_scaled = terms(0.1, "none");
   EXPECT_GT(std::abs(metric_scaled[0] - metric[0]), 1e-3 * metric[0]);
+}
+
+// "mean" divides by the arithmetic mean, "disparity" by the harmonic one (the disparity by its
+// mean): far pixels (the sky at the sensor's range) move the first and hardly the second.
+// Pixels without depth (0) stay 0 and are left out of both means.
+TEST(NormaliseDepth, MeanAndHarmonicMeanLeaveOutMissingDepth) {
+  // One window of one frame: depths 2, 4, 100 and a missing pixel.
+  const torch::Tensor depth =
+      torch::tensor({2.0, 4.0, 100.0, 0.0}, torch::kDouble).view({1, 1, 1, 1, 4});
+  const torch::Tensor mean = NormaliseDepth(depth, "mean");
+  const torch::Tensor harmonic = NormaliseDepth(depth, "disparity");
+  const double arithmetic = (2.0 + 4.0 + 100.0) / 3.0;
+  const double inverse = (0.5 + 0.25 + 0.01) / 3.0;
+  for (int i = 0; i < 3; ++i) {
+    const double d = depth.flatten()[i].item<double>();
+    EXPECT_NEAR(mean.flatten()[i].item<double>(), d / arithmetic, 1e-12);
+    EXPECT_NEAR(harmonic.flatten()[i].item<double>(), d * inverse, 1e-12);
+  }
+  EXPECT_EQ(mean.flatten()[3].item<double>(), 0.0);
+  EXPECT_EQ(harmonic.flatten()[3].item<double>(), 0.0);
+  // The far pixel at 1000 m instead of 100 m: the near pixels' normalised depth changes by
+  // 9.5x under "mean", by 1.2 % under "disparity".
+  const torch::Tensor farther =
+      torch::tensor({2.0, 4.0, 1000.0, 0.0}, torch::kDouble).view({1, 1, 1, 1, 4});
+  const double mean_ratio = mean.flatten()[0].item<double>() /
+                            NormaliseDepth(farther, "mean").flatten()[0].item<double>();
+  const double harmonic_ratio = harmonic.flatten()[0].item<double>() /
+                                NormaliseDepth(farther, "disparity").flatten()[0].item<double>();
+  EXPECT_GT(mean_ratio, 8.0);
+  EXPECT_LT(std::abs(harmonic_ratio - 1.0), 0.02);
 }
 
 }  // namespace

@@ -478,6 +478,12 @@ TEST_F(Trainer, RefusesAnExistingRunFolderAndAMissingCheckpoint) {
   EXPECT_THROW(RunTrain(missing), InputError);
 }
 
+TEST_F(Trainer, RefusesFewerLanesThanTheBatch) {
+  TrainOptions o = Tiny("lanes");
+  o.lanes = 1;  // batch 2
+  testing::ExpectInputError([&] { RunTrain(o); }, "--lanes", "--batch");
+}
+
 // A tiny model over-fits one window: the photometric L1 falls by more than 20% in 100
 // iterations (measured: ~35% in 150; the true depth and pose would reach ~0.03).
 TEST_F(Trainer, TinyModelOverfitsOneWindow) {
