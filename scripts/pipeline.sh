@@ -8,7 +8,8 @@
 #
 # Usage: pipeline.sh OUT_DIR [extra idvo train flags...]
 # Environment: IDVO (the binary), IDVO_ITERATIONS (default 600: ~15 min here), IDVO_SIZE
-# (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_W3D (0), IDVO_RUN (run folder name, default "run"),
+# (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_LR_AFTER (2e-4: the joint phase after the
+# warm-up), IDVO_DEPTH_NORM (disparity), IDVO_W3D (0), IDVO_RUN (run folder name, default "run"),
 # IDVO_DRIVES (5), IDVO_FRAMES (200). Generated data and the store are reused when present.
 # The drives' motion is KITTI-like (bench/motion_stats.sh); the held-out sequences are seed 9,
 # whose mean-odometry snippet ATE (0.029 / 0.028) is within 30 % of KITTI 09 / 10's
@@ -22,6 +23,8 @@ iterations="${IDVO_ITERATIONS:-600}"
 size="${IDVO_SIZE:-cpu}"
 batch="${IDVO_BATCH:-4}"
 lr="${IDVO_LR:-5e-4}"
+lr_after="${IDVO_LR_AFTER:-2e-4}"
+depth_norm="${IDVO_DEPTH_NORM:-disparity}"
 w3d="${IDVO_W3D:-0}"
 run="${IDVO_RUN:-run}"
 drives="${IDVO_DRIVES:-5}"
@@ -51,9 +54,14 @@ fi
 # pulled translation and depth into a flat, motionless solution after the warm-up (t/depth
 # 0.045 -> 0.008, depth abs_rel 0.98 at 900 iterations); without it depth reached 0.76x a
 # constant on the Eigen test images (README, "Does it learn?"). IDVO_W3D=0.1 restores it.
-step "train: $iterations iterations, size $size, batch $batch, lr $lr, 3D loss weight $w3d $*"
+# Depth divided by its harmonic mean (--depth-norm disparity): the pose network's translation
+# then follows the road instead of the share of sky (README, "Does it learn?").
+# The joint phase at the lower rate: at 5e-4 throughout, depth went back to a constant's
+# abs_rel (0.62) by iteration 600 once the pose network trained; at 2e-4 it held 0.41-0.43.
+step "train: $iterations iterations, size $size, batch $batch, lr $lr then $lr_after, depth norm $depth_norm, 3D loss weight $w3d $*"
 warmup=$(( iterations * 3 / 10 ))
-"$idvo" train --store train.h5 --run "$run" --size "$size" --batch "$batch" --lr "$lr" --w-3d "$w3d" \
+"$idvo" train --store train.h5 --run "$run" --size "$size" --batch "$batch" --lr "$lr" \
+  --lr-after-warmup "$lr_after" --depth-norm "$depth_norm" --w-3d "$w3d" \
   --iterations "$iterations" --warmup "$warmup" --validate-every 100 --val-windows 32 \
   --val-fraction 0.2 --checkpoint-every 100 --log-every 50 --force "$@"
 if [ ! -f untrained/checkpoints/last.pt ]; then
