@@ -455,6 +455,7 @@ TrainSummary RunTrain(const TrainOptions& requested) {
   nlohmann::json resolved = ToJson(o);
   resolved["store_window"] = store.window();
   resolved["window_used"] = window;
+  resolved["lanes_used"] = sampler_options.lanes;
   resolved["train_shots"] = train_shots.size();
   resolved["val_shots"] = val_shots.size();
   resolved["device_used"] = device.str();
