@@ -29,8 +29,8 @@ struct SamplerOptions {
   // shot in order (its LSTM state carried by the trainer). With one lane per slot, a pose
   // network saw the same few shots batch after batch, tracked their mean motion with its
   // output bias and learnt nothing that depends on the image, even trained on the true
-  // motion (bench/loss_landscape --supervised: yaw correlation 0.93 after 400 iterations on
-  // decorrelated batches, ~0 after 1000 on consecutive ones).
+  // motion (bench/loss_landscape learn --target truth: yaw correlation 0.89 after 400
+  // iterations with 32 lanes, -0.01 after 1000 with one lane per slot).
   int lanes = 0;
   int window = 0;     // frames per sample; 0 = the store's window
   uint64_t seed = 1;  // same seed, same sequence of samples and augmentations

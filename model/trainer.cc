@@ -60,6 +60,9 @@ class StopSignals {
   void (*previous_term_)(int) = SIG_DFL;
 };
 
+// --lanes 0: this many lanes per batch slot (consecutive batches share ~1/8 of their lanes).
+constexpr int kLanesPerBatchSlot = 8;
+
 // A uniform number in [0, 1) from (seed, iteration, lane): SplitMix64's finaliser.
 double UnitHash(uint64_t seed, uint64_t iteration, uint64_t lane) {
   uint64_t z = seed * 0x9E3779B97F4A7C15ULL + iteration * 0xBF58476D1CE4E5B9ULL + lane + 1;
@@ -422,7 +425,7 @@ TrainSummary RunTrain(const TrainOptions& requested) {
       parameters, torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2}));
   dataset::SamplerOptions sampler_options;
   sampler_options.batch = o.batch;
-  sampler_options.lanes = o.lanes == 0 ? 8 * o.batch : o.lanes;
+  sampler_options.lanes = o.lanes == 0 ? kLanesPerBatchSlot * o.batch : o.lanes;
   sampler_options.window = window;
   sampler_options.seed = o.seed;
   sampler_options.augment.enabled = o.augment;
