@@ -12,12 +12,15 @@
 //   idvo_bench_loss_landscape readout --store S.h5 --checkpoint C.pt
 //     A trained pose network's outputs (zero state) against the true motion of each pair:
 //     mean, spread, correlation and slope per component (a constant motion shows as a spread
-//     of ~0 and no correlation).
+//     of ~0 and no correlation), and the mean direction of travel (ty / tz, tx / tz).
 //   idvo_bench_loss_landscape learn --store S.h5 [--target truth|photometric] [--iterations 400]
 //                                   [--lanes 0] [--lr 5e-4] [--depth-norm disparity]
 //     A fresh --size cpu pose network trained alone, on the true motion (MSE; translation / 20
 //     m) or on the photometric objective with the true depth, from the sampler with --lanes;
-//     every 50 iterations the yaw and forward correlation with the truth on held-out windows.
+//     every 50 iterations the yaw and forward correlation with the truth on held-out windows
+//     and the direction of travel. --ema D reads out an exponential moving average of the
+//     weights instead; --loss-scale K multiplies the loss (Adam is invariant to it but for its
+//     epsilon: 1 and 1e4 gave the same run, so tiny gradients are not the cause).
 //
 // Common flags: --batch 4, --batches 10 (windows of the held-out set: batches x batch),
 // --no-explainability, --no-rcnn.
@@ -107,6 +110,19 @@ void Fit(const torch::Tensor& truth, const torch::Tensor& pred, const std::strin
 
 const char* kComponents[6] = {"tx", "ty", "tz", "pitch", "yaw", "roll"};
 
+// The mean direction of travel in the camera, true and predicted ([N, pairs, 6] vectors): the
+// cameras are pitched ~1 degree on the car (KITTI 00-10 and the generated drives: ty / tz ~
+// -0.019), which a network that outputs "straight ahead" misses in every window.
+void Direction(const torch::Tensor& truth, const torch::Tensor& pred, const std::string& name) {
+  auto ratio = [](const torch::Tensor& v, int j) {
+    return v.select(2, j).mean().item<double>() / v.select(2, 2).mean().item<double>();
+  };
+  std::printf(
+      "{\"probe\": \"%s\", \"truth_ty_over_tz\": %.4f, \"pred_ty_over_tz\": %.4f, "
+      "\"truth_tx_over_tz\": %.4f, \"pred_tx_over_tz\": %.4f}\n",
+      name.c_str(), ratio(truth, 1), ratio(pred, 1), ratio(truth, 0), ratio(pred, 0));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -150,6 +166,7 @@ int main(int argc, char** argv) {
     const torch::Tensor p = torch::cat(preds);
     for (int j = 0; j < 6; ++j)
       Fit(truth.select(2, j), p.select(2, j), std::string("network_") + kComponents[j]);
+    Direction(truth, p, "network_direction");
     return 0;
   }
 
@@ -203,7 +220,7 @@ int main(int argc, char** argv) {
       offsets.push_back(t - v.detach());
     }
     const torch::Tensor g = torch::cat(gradients), off = torch::cat(offsets);
-    for (int j : {0, 2, 4})
+    for (int j = 0; j < 6; ++j)
       Fit(off.select(2, j), g.select(2, j), std::string("minus_gradient_") + kComponents[j]);
     return 0;
   }
@@ -229,16 +246,31 @@ int main(int argc, char** argv) {
   model::ObjectiveMode true_depth;
   true_depth.oracle_depth = true;
   true_depth.warmup = true;  // no DHEM
-  double running = 0;
+  const double loss_scale = std::stod(Arg(argc, argv, "--loss-scale", "1"));
+  // --ema D: the held-out readings use an exponential moving average of the weights (decay D).
+  const double ema_decay = std::stod(Arg(argc, argv, "--ema", "0"));
+  std::vector<torch::Tensor> ema;
+  for (const auto& p : fresh.pose->parameters()) ema.push_back(p.detach().clone());
+  double running = 0, grad_rms = 0;
   for (int it = 0; it <= iterations; ++it) {
     if (it % 50 == 0) {
-      std::vector<torch::Tensor> preds;
+      std::vector<torch::Tensor> preds, saved;
+      auto params = fresh.pose->parameters();
+      if (ema_decay > 0) {
+        for (size_t k = 0; k < params.size(); ++k) {
+          saved.push_back(params[k].detach().clone());
+          params[k].detach().copy_(ema[k]);
+        }
+      }
       for (const auto& b : data) preds.push_back(fresh.pose->forward(b.frames).poses);
+      for (size_t k = 0; k < saved.size(); ++k) params[k].detach().copy_(saved[k]);
       const torch::Tensor p = torch::cat(preds);
-      std::printf("{\"iteration\": %d, \"train_loss\": %.5f}\n", it, it > 0 ? running / 50 : 0.0);
-      running = 0;
+      std::printf("{\"iteration\": %d, \"train_loss\": %.5f, \"grad_rms\": %.3g}\n", it,
+                  it > 0 ? running / 50 : 0.0, it > 0 ? grad_rms / 50 : 0.0);
+      running = grad_rms = 0;
       Fit(truth.select(2, 4), p.select(2, 4), "learnt_yaw");
       Fit(truth.select(2, 2), p.select(2, 2), "learnt_forward");
+      Direction(truth, p, "learnt_direction");
     }
     if (it == iterations) break;
     torch::AutoGradMode grad(true);
@@ -252,8 +284,20 @@ int main(int argc, char** argv) {
     }
     running += loss.item<double>();
     adam.zero_grad();
-    loss.backward();
+    (loss * loss_scale).backward();
+    double sum = 0, count = 0;
+    for (const auto& p : fresh.pose->parameters()) {
+      if (!p.grad().defined()) continue;
+      sum += p.grad().pow(2).sum().item<double>();
+      count += static_cast<double>(p.numel());
+    }
+    grad_rms += std::sqrt(sum / count);
     adam.step();
+    if (ema_decay > 0) {
+      auto params = fresh.pose->parameters();
+      for (size_t k = 0; k < params.size(); ++k)
+        ema[k].mul_(ema_decay).add_(params[k].detach(), 1.0 - ema_decay);
+    }
   }
   return 0;
 }
