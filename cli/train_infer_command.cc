@@ -20,7 +20,7 @@ struct Refinements {
   std::optional<int> width_divisor, lstm_hidden, lstm_layers, scales, icp_iterations, icp_points;
   std::optional<double> w_inertia, w_rec, w_ssim, w_3d, w_mask, w_smooth, w_edge_smooth,
       w_edge_smooth_after, w_disparity_level, chi, a_typ, j_typ, inertia_step, dhem_gain,
-      dhem_max_fraction, init_forward;
+      dhem_max_fraction, init_forward, translation_scale, rotation_scale;
   std::optional<std::string> depth_norm, warmup_pose;
   bool no_dhem = false, no_inertia = false, no_rcnn = false, no_explainability = false;
 
@@ -46,6 +46,8 @@ struct Refinements {
     set(o->loss.depth_norm, depth_norm);
     set(o->loss.inertia_step_m, inertia_step);
     set(o->network.init_forward, init_forward);
+    set(o->network.translation_scale, translation_scale);
+    set(o->network.rotation_scale, rotation_scale);
     set(o->warmup_pose, warmup_pose);
     set(o->loss.chi, chi);
     set(o->loss.a_typ, a_typ);
@@ -115,9 +117,13 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
       ->capture_default_str();
   cmd->add_option("--init-depth", o.init_depth, "Start the depth network from this checkpoint");
   cmd->add_option("--warmup-pose", r.warmup_pose,
-                  "The pose network in the warm-up: frozen at its initialisation (idvo) or "
+                  "The pose network in the warm-up: frozen at its initialisation (idvo), "
+                  "constant (frozen but for the head's bias: a learnt constant motion) or "
                   "trained (sfmlearner)")
-      ->check(CLI::IsMember({"frozen", "trained"}));
+      ->check(CLI::IsMember({"frozen", "constant", "trained"}));
+  cmd->add_option("--warmup-motion-lr", o.warmup_motion_lr,
+                  "Adam rate of the pose head's bias in a --warmup-pose constant warm-up")
+      ->capture_default_str();
   cmd->add_option("--validate-every", o.validate_every, "Iterations between validations (0: never)")
       ->capture_default_str();
   cmd->add_option("--val-windows", o.validation_windows,
@@ -183,6 +189,11 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
   cmd->add_option("--init-forward", r.init_forward,
                   "Initial forward translation per frame of the pose head (in mean depths; "
                   "default 0.045, 0: LibTorch's initialisation)");
+  cmd->add_option("--pose-scale-translation", r.translation_scale,
+                  "Factor of the pose head's translation outputs (default 0.01, SfMLearner's)");
+  cmd->add_option("--pose-scale-rotation", r.rotation_scale,
+                  "Factor of the pose head's rotation outputs in rad (default 0.01, SfMLearner's; "
+                  "the CPU demo: 0.1)");
   cmd->add_option("--chi", r.chi, "Angular weight of the inertia acceleration (m per rad)");
   cmd->add_option("--a-typ", r.a_typ,
                   "Typical acceleration, per frame^2 (the paper's units; default 2.0)");

@@ -210,11 +210,11 @@ PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), fra
     head_ = register_module("pose_head", torch::nn::Linear(o.lstm_hidden, 6));
   }
   if (head_ && o.init_forward != 0.0) {
-    // Outputs are 0.01 x the head: its bias starts the pairs at prev_from_curr = forward
-    // motion (+z) of init_forward, and no rotation.
+    // Outputs are translation_scale x the head: its bias starts the pairs at prev_from_curr =
+    // forward motion (+z) of init_forward, and no rotation.
     torch::NoGradGuard no_grad;
     head_->bias.zero_();
-    head_->bias[2] = o.init_forward / 0.01;
+    head_->bias[2] = o.init_forward / o.translation_scale;
   }
   if (o.explainability) {
     const int paper_up[5] = {256, 128, 64, 32, 16};
@@ -275,7 +275,9 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
       if (i != target) parts.push_back(frames.select(1, i));
     input = torch::cat(parts, 1);
     const torch::Tensor features = Encode(input, &skips);
-    out.poses = 0.01 * pose_conv_->forward(features).mean({2, 3}).view({batch, pairs, 6});
+    const double t = options_.translation_scale, r = options_.rotation_scale;
+    out.poses = pose_conv_->forward(features).mean({2, 3}).view({batch, pairs, 6}) *
+                torch::tensor({t, t, t, r, r, r}, features.options().requires_grad(false));
   } else {
     // Every adjacent pair through the shared encoder at once: [B * P, 6, H, W].
     const torch::Tensor first = frames.slice(1, 0, pairs);
@@ -295,7 +297,9 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
     } else {
       hidden = pointwise_->forward(pooled).mean({2, 3}).view({batch, pairs, -1});
     }
-    out.poses = 0.01 * head_->forward(hidden);
+    const double t = options_.translation_scale, r = options_.rotation_scale;
+    out.poses = head_->forward(hidden) *
+                torch::tensor({t, t, t, r, r, r}, hidden.options().requires_grad(false));
   }
   if (options_.explainability) {
     for (torch::Tensor& m : DecodeMasks(skips, input)) {

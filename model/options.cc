@@ -39,6 +39,9 @@ void NetworkOptions::Check() const {
   if (pool_rows < 1 || pool_cols < 1) throw InputError("the LSTM input grid must be at least 1x1");
   if (!std::isfinite(init_forward) || std::abs(init_forward) > 1.0)
     throw InputError("--init-forward must be a finite number in [-1, 1]");
+  if (!(translation_scale > 0.0 && translation_scale <= 10.0) ||
+      !(rotation_scale > 0.0 && rotation_scale <= 10.0))
+    throw InputError("--pose-scale-translation and --pose-scale-rotation must be in (0, 10]");
 }
 
 void LossOptions::Check() const {
@@ -128,8 +131,13 @@ void TrainOptions::Check() const {
   RequireDevice(device);
   if (threads < 0) throw InputError("--threads must be >= 0");
   if (warmup_iterations < 0) throw InputError("--warmup must be >= 0");
-  if (warmup_pose != "frozen" && warmup_pose != "trained")
-    throw InputError("--warmup-pose must be frozen or trained (got \"" + warmup_pose + "\")");
+  if (warmup_pose != "frozen" && warmup_pose != "trained" && warmup_pose != "constant")
+    throw InputError("--warmup-pose must be frozen, constant or trained (got \"" + warmup_pose +
+                     "\")");
+  if (warmup_pose == "constant" && network.pose_net != "idvo")
+    throw InputError("--warmup-pose constant needs the pairwise pose network (--preset idvo)");
+  if (!(warmup_motion_lr > 0.0 && std::isfinite(warmup_motion_lr)))
+    throw InputError("--warmup-motion-lr must be a finite number > 0");
   if (validate_every < 0 || checkpoint_every < 0)
     throw InputError("--validate-every and --checkpoint-every must be >= 0");
   if (validation_windows < 0) throw InputError("--val-windows must be >= 0 (0: all)");
@@ -139,6 +147,11 @@ void TrainOptions::Check() const {
   if (!(cold_share >= 0.0 && cold_share <= 1.0)) throw InputError("--cold-share must be in [0, 1]");
   if (oracle_pose && oracle_depth)
     throw InputError("--oracle-pose and --oracle-depth exclude each other (nothing would learn)");
+  if (oracle_depth && warmup_iterations > 0 && warmup_pose == "frozen")
+    throw InputError(
+        "--oracle-depth with --warmup-pose frozen leaves nothing to learn in the warm-up (the "
+        "depth is the store's, the pose network frozen): use --warmup 0 or --warmup-pose "
+        "constant or trained");
   if (oracle_pose && network.pose_net != "idvo")
     throw InputError("--oracle-pose needs the pairwise pose network (--preset idvo)");
   if (log_every < 1) throw InputError("--log-every must be >= 1");
@@ -181,7 +194,9 @@ nlohmann::json ToJson(const NetworkOptions& o) {
           {"pool_rows", o.pool_rows},
           {"pool_cols", o.pool_cols},
           {"explainability", o.explainability},
-          {"init_forward", o.init_forward}};
+          {"init_forward", o.init_forward},
+          {"translation_scale", o.translation_scale},
+          {"rotation_scale", o.rotation_scale}};
 }
 
 nlohmann::json ToJson(const LossOptions& o) {
@@ -230,6 +245,7 @@ nlohmann::json ToJson(const TrainOptions& o) {
           {"learning_rate_after_warmup", o.learning_rate_after_warmup},
           {"init_depth", o.init_depth},
           {"warmup_pose", o.warmup_pose},
+          {"warmup_motion_lr", o.warmup_motion_lr},
           {"validate_every", o.validate_every},
           {"validation_windows", o.validation_windows},
           {"checkpoint_every", o.checkpoint_every},
@@ -255,6 +271,8 @@ NetworkOptions NetworkOptionsFromJson(const nlohmann::json& j, const std::string
   // Checkpoints from before the initialisation existed were trained with the default one.
   if (!j.contains("init_forward")) o.init_forward = 0.0;
   Read(j, "init_forward", &o.init_forward, source);
+  Read(j, "translation_scale", &o.translation_scale, source);  // older files: 0.01, the default
+  Read(j, "rotation_scale", &o.rotation_scale, source);
   o.Check();
   return o;
 }

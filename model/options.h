@@ -31,6 +31,12 @@ struct NetworkOptions {
   // start near the ratio of real driving (KITTI ~0.05: 1 m per frame, ~20 m mean depth)
   // instead of 1e-3; 0 keeps LibTorch's default initialisation.
   double init_forward = 0.045;
+  // The pose head's outputs are multiplied by these (translation, rotation in rad), so that
+  // the head works on values near 1: 0.01 both is SfMLearner's (Zhou et al. 2017). A larger
+  // rotation factor lets a per-frame yaw of ~0.016 rad (KITTI's spread) be reached in a few
+  // hundred Adam steps (the CPU demo, scripts/pipeline.sh: 0.1; README, "Does it learn?").
+  double translation_scale = 0.01;
+  double rotation_scale = 0.01;
 
   void Check() const;  // throws InputError
 };
@@ -113,7 +119,12 @@ struct TrainOptions {
   // The pose network during the warm-up: "frozen" keeps it at its initialisation (a constant
   // forward motion, NetworkOptions::init_forward) while depth finds its structure, as in the
   // paper, whose RCNN starts after the depth pre-training; "trained" trains it from the start.
+  // "constant": frozen too, except the pose head's bias (the constant motion the frozen
+  // network outputs), learnt at warmup_motion_lr: the direction of travel in the camera
+  // (KITTI's ty/tz ~ -0.019: the cameras are pitched ~1 degree) is then learnt with the depth
+  // instead of being baked into it as "straight ahead".
   std::string warmup_pose = "frozen";
+  double warmup_motion_lr = 5e-3;   // Adam rate of the head bias with warmup_pose "constant"
   int64_t validate_every = 1000;    // iterations between validations (0: never)
   int validation_windows = 64;      // windows whose loss validation computes (0: all); the
                                     // pose and depth metrics use every held-out window

@@ -309,6 +309,7 @@ TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOpti
     o.seed = saved.at("seed").get<uint64_t>();
     o.warmup_iterations = saved.at("warmup_iterations").get<int64_t>();
     o.warmup_pose = saved.value("warmup_pose", std::string("trained"));
+    o.warmup_motion_lr = saved.value("warmup_motion_lr", TrainOptions{}.warmup_motion_lr);
     o.validate_every = saved.at("validate_every").get<int64_t>();
     o.validation_windows = saved.at("validation_windows").get<int>();
     o.lanes = saved.value("lanes", o.batch);  // runs from before lanes: one per batch slot
@@ -415,14 +416,27 @@ TrainSummary RunTrain(const TrainOptions& requested) {
   ObjectiveMode mode;
   mode.oracle_pose = o.oracle_pose;
   mode.oracle_depth = o.oracle_depth;
-  std::vector<torch::Tensor> parameters = model.parameters();
+  // With --warmup-pose constant the pose head's bias (the constant motion of the frozen
+  // network) is a group of its own, at warmup_motion_lr during the warm-up.
+  const bool constant_warmup = o.warmup_pose == "constant";
+  torch::Tensor motion_bias;
+  if (constant_warmup) motion_bias = model.pose->named_parameters()["pose_head.bias"];
+  std::vector<torch::Tensor> parameters;
+  for (const torch::Tensor& p : model.parameters())
+    if (!motion_bias.defined() || !p.is_same(motion_bias)) parameters.push_back(p);
   if (o.oracle_pose) {
     mode.log_depth_scale = torch::full({}, std::log(50.0), torch::TensorOptions().device(device))
                                .set_requires_grad(true);
     parameters.push_back(mode.log_depth_scale);
   }
-  torch::optim::Adam optimizer(
-      parameters, torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2}));
+  const auto adam = torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2});
+  std::vector<torch::optim::OptimizerParamGroup> groups = {torch::optim::OptimizerParamGroup(
+      parameters, std::make_unique<torch::optim::AdamOptions>(adam))};
+  if (motion_bias.defined()) {
+    groups.emplace_back(std::vector<torch::Tensor>{motion_bias},
+                        std::make_unique<torch::optim::AdamOptions>(adam));
+  }
+  torch::optim::Adam optimizer(groups, adam);
   dataset::SamplerOptions sampler_options;
   sampler_options.batch = o.batch;
   sampler_options.lanes = o.lanes == 0 ? kLanesPerBatchSlot * o.batch : o.lanes;
@@ -594,10 +608,18 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     const bool warmup = iteration < o.warmup_iterations;
     const double lr = !warmup && o.learning_rate_after_warmup > 0.0 ? o.learning_rate_after_warmup
                                                                     : o.learning_rate;
-    for (auto& group : optimizer.param_groups())
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    auto& param_groups = optimizer.param_groups();
+    for (size_t g = 0; g < param_groups.size(); ++g) {
+      const double group_lr = g == 1 && warmup ? o.warmup_motion_lr : lr;  // 1: motion_bias
+      static_cast<torch::optim::AdamOptions&>(param_groups[g].options()).lr(group_lr);
+    }
     mode.warmup = warmup;
     mode.freeze_pose = warmup && o.warmup_pose == "frozen";
+    if (constant_warmup) {
+      // Only the bias learns in the warm-up: the rest of the pose network needs no gradient.
+      for (torch::Tensor& p : model.pose->parameters())
+        if (!p.is_same(motion_bias)) p.set_requires_grad(!warmup);
+    }
     LstmState state;
     if (o.carry_state && lanes.defined()) {
       // A lane continues its state when its window follows the previous one, except for a

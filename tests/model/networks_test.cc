@@ -1,5 +1,6 @@
 #include "model/networks.h"
 
+#include "common/error.h"
 #include "model/objective.h"
 
 #include <gtest/gtest.h>
@@ -103,6 +104,45 @@ TEST(PoseNet, NoRcnnAndSfmlearnerShapes) {
   EXPECT_EQ(out.poses.sizes(), (std::vector<int64_t>{2, 2, 6}));
   EXPECT_EQ(out.masks[0].sizes(), (std::vector<int64_t>{2, 2, 128, 192}));
   EXPECT_FALSE(out.state.defined());
+}
+
+// The head's outputs are multiplied by translation_scale and rotation_scale (SfMLearner: 0.01
+// both), the initial forward motion is init_forward whatever the scale, and checkpoints
+// written before the scales existed read as 0.01.
+TEST(PoseNet, OutputScalesMultiplyTheHeadsTranslationAndRotation) {
+  for (const std::string net : {"idvo", "sfmlearner"}) {
+    NetworkOptions base = Tiny(net);
+    base.init_forward = 0.0;
+    NetworkOptions scaled = base;
+    scaled.translation_scale = 0.02;
+    scaled.rotation_scale = 0.1;
+    torch::manual_seed(7);
+    PoseNet a(base, 3);
+    torch::manual_seed(7);
+    PoseNet b(scaled, 3);
+    const torch::Tensor x = torch::rand({2, 3, 3, 128, 192}) * 2 - 1;
+    torch::NoGradGuard no_grad;
+    const torch::Tensor pa = a->forward(x).poses, pb = b->forward(x).poses;
+    EXPECT_GT(pa.abs().max().item<double>(), 1e-6) << net;
+    EXPECT_TRUE(torch::allclose(pb.slice(2, 0, 3), 2.0 * pa.slice(2, 0, 3), 1e-5, 1e-9)) << net;
+    EXPECT_TRUE(torch::allclose(pb.slice(2, 3, 6), 10.0 * pa.slice(2, 3, 6), 1e-5, 1e-9)) << net;
+  }
+  NetworkOptions forward = Tiny();
+  forward.translation_scale = 0.1;
+  PoseNet net(forward, 3);
+  const torch::Tensor bias = net->named_parameters()["pose_head.bias"];
+  EXPECT_NEAR(bias[2].item<double>() * 0.1, forward.init_forward, 1e-7);
+  EXPECT_EQ(bias.abs().sum().item<double>(), bias[2].abs().item<double>());
+
+  nlohmann::json old = ToJson(forward);
+  EXPECT_EQ(NetworkOptionsFromJson(old, "test").translation_scale, 0.1);
+  old.erase("translation_scale");
+  old.erase("rotation_scale");
+  const NetworkOptions read = NetworkOptionsFromJson(old, "test");
+  EXPECT_EQ(read.translation_scale, 0.01);
+  EXPECT_EQ(read.rotation_scale, 0.01);
+  forward.rotation_scale = 0.0;
+  EXPECT_THROW(forward.Check(), InputError);
 }
 
 }  // namespace

@@ -218,6 +218,43 @@ TEST_F(Trainer, BestCheckpointIsChosenOnlyAfterTheWarmUp) {
   EXPECT_EQ(ReadCheckpointRecord(File("warm_then/checkpoints/best.pt")).at("iteration"), 3);
 }
 
+// --warmup-pose constant: in the warm-up the pose network stays at its initialisation except
+// the head's bias (the constant motion it outputs), which learns; after it, everything learns.
+TEST_F(Trainer, ConstantWarmUpLearnsOnlyThePoseHeadsBias) {
+  TrainOptions o = Tiny("constant_init");
+  o.warmup_pose = "constant";
+  o.warmup_iterations = 3;
+  o.iterations = 0;
+  RunTrain(o);
+  o.run_dir = File("constant_warm");
+  o.iterations = 3;
+  RunTrain(o);
+  o.run_dir = File("constant_after");
+  o.iterations = 4;
+  RunTrain(o);
+  const Model init = LoadModel(File("constant_init/checkpoints/last.pt"), torch::kCPU);
+  const Model warm = LoadModel(File("constant_warm/checkpoints/last.pt"), torch::kCPU);
+  const Model after = LoadModel(File("constant_after/checkpoints/last.pt"), torch::kCPU);
+  const auto p0 = init.pose->named_parameters(), p1 = warm.pose->named_parameters(),
+             p2 = after.pose->named_parameters();
+  size_t changed_after = 0;
+  for (const auto& item : p0) {
+    const double warm_change = (p1[item.key()] - item.value()).abs().max().item<double>();
+    if (item.key() == "pose_head.bias") {
+      // Adam's first steps move every component by about the rate (5e-3).
+      EXPECT_GT(warm_change, 1e-3) << item.key();
+    } else {
+      EXPECT_EQ(warm_change, 0.0) << item.key();
+    }
+    if ((p2[item.key()] - item.value()).abs().max().item<double>() > 0.0) ++changed_after;
+  }
+  EXPECT_GT(changed_after, p0.size() / 2);
+  EXPECT_GT((warm.depth->parameters()[0] - init.depth->parameters()[0]).abs().max().item<double>(),
+            0.0);
+  o.network.pose_net = "sfmlearner";
+  EXPECT_THROW(o.Check(), InputError);
+}
+
 // What validation reports is what the evaluator computes from `idvo infer pose`'s files, for
 // both readings of the LSTM state: a store of the odometry sequence (every frame kept) is the
 // validation store, and the checkpoint of that validation is read out on the same frames.
@@ -461,6 +498,13 @@ TEST_F(Trainer, OracleModesRefuseStoresWithoutTheirTruth) {
                             "--oracle-pose", "--oracle-depth"});
   EXPECT_EQ(both.code, 1);
   EXPECT_NE(both.err.find("exclude each other"), std::string::npos) << both.err;
+  // The true depth and a frozen pose network: nothing would learn in the warm-up (this was an
+  // internal error from autograd at the first step).
+  const CliRun frozen = Idvo({"train", "--store", File("train.h5"), "--run", File("frozen"),
+                              "--oracle-depth", "--warmup", "5", "--warmup-pose", "frozen"});
+  EXPECT_EQ(frozen.code, 1);
+  EXPECT_NE(frozen.err.find("nothing to learn in the warm-up"), std::string::npos) << frozen.err;
+  EXPECT_FALSE(fs::exists(File("frozen")));
 }
 
 TEST_F(Trainer, RefusesAnExistingRunFolderAndAMissingCheckpoint) {
