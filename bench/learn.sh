@@ -28,7 +28,7 @@ for config in $configs; do
     no-inertia) flags=(--no-inertia) ;;
     oracle-depth) flags=(--oracle-depth) ;;
     oracle-pose) flags=(--oracle-pose) ;;
-    sfmlearner) flags=(--preset sfmlearner) ;;
+    sfmlearner) flags=(--preset sfmlearner) ;;  # keeps its own pose settings (pipeline.sh)
     *) echo "learn.sh: unknown configuration $config" >&2; exit 2 ;;
   esac
   for seed in $seeds; do

@@ -9,7 +9,9 @@
 # Usage: pipeline.sh OUT_DIR [extra idvo train flags...]
 # Environment: IDVO (the binary), IDVO_ITERATIONS (default 600: ~15 min here), IDVO_SIZE
 # (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_LR_AFTER (2e-4: the joint phase after the
-# warm-up), IDVO_DEPTH_NORM (disparity), IDVO_W3D (0), IDVO_RUN (run folder name, default "run"),
+# warm-up), IDVO_DEPTH_NORM (disparity), IDVO_W3D (0), IDVO_ROT_SCALE (0.1: the pose head's rotation
+# factor), IDVO_WARMUP_POSE (constant), IDVO_MASK (0: no explainability mask; 1: the paper's),
+# IDVO_RUN (run folder name, default "run"),
 # IDVO_DRIVES (5), IDVO_FRAMES (200). Generated data and the store are reused when present.
 # The drives' motion is KITTI-like (bench/motion_stats.sh); the held-out sequences are seed 9,
 # whose mean-odometry snippet ATE (0.029 / 0.028) is within 30 % of KITTI 09 / 10's
@@ -26,6 +28,17 @@ lr="${IDVO_LR:-5e-4}"
 lr_after="${IDVO_LR_AFTER:-2e-4}"
 depth_norm="${IDVO_DEPTH_NORM:-disparity}"
 w3d="${IDVO_W3D:-0}"
+# The CPU demo's pose-network choices are for the idvo preset; --preset sfmlearner keeps its own
+# (trained from the start, the explainability mask, SfMLearner's 0.01 output factors).
+case " $* " in
+  *" --preset sfmlearner "* | *" --preset=sfmlearner "*) sfm=1 ;;
+  *) sfm=0 ;;
+esac
+if [ "$sfm" = 1 ]; then
+  rot_scale="${IDVO_ROT_SCALE:-0.01}" warmup_pose="${IDVO_WARMUP_POSE:-trained}" mask="${IDVO_MASK:-1}"
+else
+  rot_scale="${IDVO_ROT_SCALE:-0.1}" warmup_pose="${IDVO_WARMUP_POSE:-constant}" mask="${IDVO_MASK:-0}"
+fi
 run="${IDVO_RUN:-run}"
 drives="${IDVO_DRIVES:-5}"
 frames="${IDVO_FRAMES:-200}"
@@ -58,14 +71,24 @@ fi
 # then follows the road instead of the share of sky (README, "Does it learn?").
 # The joint phase at the lower rate: at 5e-4 throughout, depth went back to a constant's
 # abs_rel (0.62) by iteration 600 once the pose network trained; at 2e-4 it held 0.41-0.43.
-step "train: $iterations iterations, size $size, batch $batch, lr $lr then $lr_after, depth norm $depth_norm, 3D loss weight $w3d $*"
+# The pose network's rotation outputs at 0.1 x its head (SfMLearner's factor is 0.01): a yaw
+# spread of 0.016 rad then shows within the joint phase (yaw correlation 0.76 with the truth,
+# slope 0.48, against 0.00 / 0.00 at 0.01). No explainability mask: trained alone on the true
+# depth, the pose network's yaw slope stayed at 0.02 with it against 0.1-0.4 without (200
+# iterations, bench/loss_landscape.cc learn). A constant warm-up (the head's bias learns while
+# depth does) instead of a frozen one. README, "Does it learn?".
+net=(--pose-scale-rotation "$rot_scale")
+[ "$mask" = 1 ] || net+=(--no-explainability)
+step "train: $iterations iterations, size $size, batch $batch, lr $lr then $lr_after, depth norm $depth_norm, 3D loss weight $w3d, warm-up pose $warmup_pose ${net[*]} $*"
 warmup=$(( iterations * 3 / 10 ))
 "$idvo" train --store train.h5 --run "$run" --size "$size" --batch "$batch" --lr "$lr" \
   --lr-after-warmup "$lr_after" --depth-norm "$depth_norm" --w-3d "$w3d" \
+  --warmup-pose "$warmup_pose" "${net[@]}" \
   --iterations "$iterations" --warmup "$warmup" --validate-every 100 --val-windows 32 \
   --val-fraction 0.2 --checkpoint-every 100 --log-every 50 --force "$@"
 if [ ! -f untrained/checkpoints/last.pt ]; then
-  "$idvo" -q train --store train.h5 --run untrained --size "$size" --iterations 0 --force "$@"
+  "$idvo" -q train --store train.h5 --run untrained --size "$size" --iterations 0 "${net[@]}" \
+    --force "$@"
 fi
 
 step "infer: poses of the held-out sequences, depth of the Eigen test images"
