@@ -241,6 +241,12 @@ torch::Tensor PoseNetImpl::Encode(const torch::Tensor& input, std::vector<torch:
   return x;
 }
 
+torch::Tensor PoseNetImpl::ScaleOutputs(const torch::Tensor& raw) const {
+  const double t = options_.translation_scale, r = options_.rotation_scale;
+  if (t == r) return t * raw;  // SfMLearner's 0.01 for both
+  return raw * torch::tensor({t, t, t, r, r, r}, raw.options().requires_grad(false));
+}
+
 std::vector<torch::Tensor> PoseNetImpl::DecodeMasks(const std::vector<torch::Tensor>& skips,
                                                     const torch::Tensor& input) {
   // upconv5 from conv5, cropped like conv4; upconv4 like conv3 (1/8: mask4) ... upconv1
@@ -275,9 +281,7 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
       if (i != target) parts.push_back(frames.select(1, i));
     input = torch::cat(parts, 1);
     const torch::Tensor features = Encode(input, &skips);
-    const double t = options_.translation_scale, r = options_.rotation_scale;
-    out.poses = pose_conv_->forward(features).mean({2, 3}).view({batch, pairs, 6}) *
-                torch::tensor({t, t, t, r, r, r}, features.options().requires_grad(false));
+    out.poses = ScaleOutputs(pose_conv_->forward(features).mean({2, 3}).view({batch, pairs, 6}));
   } else {
     // Every adjacent pair through the shared encoder at once: [B * P, 6, H, W].
     const torch::Tensor first = frames.slice(1, 0, pairs);
@@ -297,9 +301,7 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
     } else {
       hidden = pointwise_->forward(pooled).mean({2, 3}).view({batch, pairs, -1});
     }
-    const double t = options_.translation_scale, r = options_.rotation_scale;
-    out.poses = head_->forward(hidden) *
-                torch::tensor({t, t, t, r, r, r}, hidden.options().requires_grad(false));
+    out.poses = ScaleOutputs(head_->forward(hidden));
   }
   if (options_.explainability) {
     for (torch::Tensor& m : DecodeMasks(skips, input)) {

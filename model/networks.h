@@ -77,6 +77,8 @@ class PoseNetImpl : public torch::nn::Module {
 
  private:
   torch::Tensor Encode(const torch::Tensor& input, std::vector<torch::Tensor>* skips);
+  // The head's [..., 6] outputs times translation_scale (x, y, z) and rotation_scale (angles).
+  torch::Tensor ScaleOutputs(const torch::Tensor& raw) const;
   std::vector<torch::Tensor> DecodeMasks(const std::vector<torch::Tensor>& skips,
                                          const torch::Tensor& input);
 

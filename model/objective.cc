@@ -132,12 +132,7 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
 
   std::vector<torch::Tensor> disparities;  // [B*F, 1, h, w] per scale, finest first
   if (!mode.oracle_depth) disparities = model.depth->forward(batch.frames.flatten(0, 1));
-  if (mode.freeze_pose) {
-    torch::NoGradGuard no_grad;
-    out.pose = model.pose->forward(batch.frames, state);
-  } else {
-    out.pose = model.pose->forward(batch.frames, state);
-  }
+  out.pose = model.pose->forward(batch.frames, state);
   const std::vector<Reconstruction> recs = Reconstructions(net, static_cast<int>(f));
   const int64_t r = static_cast<int64_t>(recs.size());
   const torch::Tensor source_from_target =

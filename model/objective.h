@@ -70,7 +70,6 @@ struct ObjectiveMode {
   bool oracle_pose = false;
   bool oracle_depth = false;
   torch::Tensor log_depth_scale;
-  bool freeze_pose = false;  // the pose network runs without gradient (it does not learn)
 };
 
 // Runs both networks on `batch` and sums the losses (protocols §5). `state` continues the

@@ -26,6 +26,7 @@
 #include <fstream>
 #include <future>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace idvo::model {
@@ -418,9 +419,18 @@ TrainSummary RunTrain(const TrainOptions& requested) {
   mode.oracle_depth = o.oracle_depth;
   // With --warmup-pose constant the pose head's bias (the constant motion of the frozen
   // network) is a group of its own, at warmup_motion_lr during the warm-up.
-  const bool constant_warmup = o.warmup_pose == "constant";
   torch::Tensor motion_bias;
-  if (constant_warmup) motion_bias = model.pose->named_parameters()["pose_head.bias"];
+  if (o.warmup_pose == "constant") motion_bias = model.pose->named_parameters()["pose_head.bias"];
+  // The pose weights that learn in this phase: in the warm-up none ("frozen"), the bias alone
+  // ("constant") or all ("trained"); after it, all. The others need no gradient.
+  std::optional<bool> pose_phase_is_warmup;
+  auto set_pose_learning = [&](bool warmup) {
+    if (pose_phase_is_warmup == warmup) return;
+    pose_phase_is_warmup = warmup;
+    const bool all = !warmup || o.warmup_pose == "trained";
+    for (torch::Tensor& p : model.pose->parameters())
+      p.set_requires_grad(all || (motion_bias.defined() && p.is_same(motion_bias)));
+  };
   std::vector<torch::Tensor> parameters;
   for (const torch::Tensor& p : model.parameters())
     if (!motion_bias.defined() || !p.is_same(motion_bias)) parameters.push_back(p);
@@ -614,12 +624,7 @@ TrainSummary RunTrain(const TrainOptions& requested) {
       static_cast<torch::optim::AdamOptions&>(param_groups[g].options()).lr(group_lr);
     }
     mode.warmup = warmup;
-    mode.freeze_pose = warmup && o.warmup_pose == "frozen";
-    if (constant_warmup) {
-      // Only the bias learns in the warm-up: the rest of the pose network needs no gradient.
-      for (torch::Tensor& p : model.pose->parameters())
-        if (!p.is_same(motion_bias)) p.set_requires_grad(!warmup);
-    }
+    set_pose_learning(warmup);
     LstmState state;
     if (o.carry_state && lanes.defined()) {
       // A lane continues its state when its window follows the previous one, except for a
