@@ -23,7 +23,8 @@
 //     epsilon: 1 and 1e4 gave the same run, so tiny gradients are not the cause).
 //
 // Common flags: --batch 4, --batches 10 (windows of the held-out set: batches x batch),
-// --no-explainability, --no-rcnn.
+// --no-explainability, --no-rcnn, and the network's --pose-scale-rotation (0.01),
+// --motion-model free|vehicle, --direction-x / --direction-y (0), --vehicle-lateral (1).
 #include "dataset/sampler.h"
 #include "dataset/store.h"
 #include "model/batch.h"
@@ -156,6 +157,11 @@ int main(int argc, char** argv) {
   to.ApplyPresets();
   if (Flag(argc, argv, "--no-explainability")) to.network.explainability = false;
   if (Flag(argc, argv, "--no-rcnn")) to.network.rcnn = false;
+  to.network.rotation_scale = std::stod(Arg(argc, argv, "--pose-scale-rotation", "0.01"));
+  to.network.motion_model = Arg(argc, argv, "--motion-model", "free");
+  to.network.direction_x = std::stod(Arg(argc, argv, "--direction-x", "0"));
+  to.network.direction_y = std::stod(Arg(argc, argv, "--direction-y", "0"));
+  to.network.vehicle_lateral = std::stod(Arg(argc, argv, "--vehicle-lateral", "1"));
   torch::NoGradGuard no_grad;
 
   if (command == "readout") {

@@ -20,8 +20,8 @@ struct Refinements {
   std::optional<int> width_divisor, lstm_hidden, lstm_layers, scales, icp_iterations, icp_points;
   std::optional<double> w_inertia, w_rec, w_ssim, w_3d, w_mask, w_smooth, w_edge_smooth,
       w_edge_smooth_after, w_disparity_level, chi, a_typ, j_typ, inertia_step, dhem_gain,
-      dhem_max_fraction, init_forward, translation_scale, rotation_scale;
-  std::optional<std::string> depth_norm, warmup_pose;
+      dhem_max_fraction, init_forward, translation_scale, rotation_scale, vehicle_lateral;
+  std::optional<std::string> depth_norm, warmup_pose, travel_direction, motion_model;
   bool no_dhem = false, no_inertia = false, no_rcnn = false, no_explainability = false;
 
   void ApplyTo(model::TrainOptions* o) const {
@@ -48,7 +48,10 @@ struct Refinements {
     set(o->network.init_forward, init_forward);
     set(o->network.translation_scale, translation_scale);
     set(o->network.rotation_scale, rotation_scale);
+    set(o->network.motion_model, motion_model);
+    set(o->network.vehicle_lateral, vehicle_lateral);
     set(o->warmup_pose, warmup_pose);
+    set(o->travel_direction, travel_direction);
     set(o->loss.chi, chi);
     set(o->loss.a_typ, a_typ);
     set(o->loss.j_typ, j_typ);
@@ -121,6 +124,14 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
                   "constant (frozen but for the head's bias: a learnt constant motion) or "
                   "trained (sfmlearner)")
       ->check(CLI::IsMember({"frozen", "constant", "trained"}));
+  cmd->add_option("--travel-direction", r.travel_direction,
+                  "Where the pose network's constant motion starts: images (the direction of "
+                  "travel in the camera estimated from the training images by the five-point "
+                  "algorithm; idvo) or straight (straight ahead; sfmlearner)")
+      ->check(CLI::IsMember({"images", "straight"}));
+  cmd->add_option("--travel-direction-pairs", o.travel_direction_pairs,
+                  "Consecutive image pairs the direction of travel is estimated from")
+      ->capture_default_str();
   cmd->add_option("--warmup-motion-lr", o.warmup_motion_lr,
                   "Adam rate of the pose head's bias in a --warmup-pose constant warm-up")
       ->capture_default_str();
@@ -194,6 +205,13 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
   cmd->add_option("--pose-scale-rotation", r.rotation_scale,
                   "Factor of the pose head's rotation outputs in rad (default 0.01, SfMLearner's; "
                   "the CPU demo: 0.1)");
+  cmd->add_option("--motion-model", r.motion_model,
+                  "free: the pose head's six outputs are the motion (the paper's); vehicle: the "
+                  "translation follows the car, tx = tz (direction_x + k yaw), ty = tz "
+                  "direction_y (the CPU demo's)")
+      ->check(CLI::IsMember({"free", "vehicle"}));
+  cmd->add_option("--vehicle-lateral", r.vehicle_lateral,
+                  "k of the vehicle model: tx / (tz yaw) (default 1.0)");
   cmd->add_option("--chi", r.chi, "Angular weight of the inertia acceleration (m per rad)");
   cmd->add_option("--a-typ", r.a_typ,
                   "Typical acceleration, per frame^2 (the paper's units; default 2.0)");

@@ -211,9 +211,12 @@ PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), fra
   }
   if (head_ && o.init_forward != 0.0) {
     // Outputs are translation_scale x the head: its bias starts the pairs at prev_from_curr =
-    // forward motion (+z) of init_forward, and no rotation.
+    // a forward motion of init_forward along (direction_x, direction_y, 1) (z
+    // forward), and no rotation.
     torch::NoGradGuard no_grad;
     head_->bias.zero_();
+    head_->bias[0] = o.init_forward * o.direction_x / o.translation_scale;
+    head_->bias[1] = o.init_forward * o.direction_y / o.translation_scale;
     head_->bias[2] = o.init_forward / o.translation_scale;
   }
   if (o.explainability) {
@@ -245,6 +248,13 @@ torch::Tensor PoseNetImpl::ScaleOutputs(const torch::Tensor& raw) const {
   const double t = options_.translation_scale, r = options_.rotation_scale;
   if (t == r) return t * raw;  // SfMLearner's 0.01 for both
   return raw * torch::tensor({t, t, t, r, r, r}, raw.options().requires_grad(false));
+}
+
+torch::Tensor PoseNetImpl::VehicleMotion(const torch::Tensor& p) const {
+  const torch::Tensor tz = p.select(-1, 2), yaw = p.select(-1, 4);
+  const torch::Tensor tx = tz * (options_.direction_x + options_.vehicle_lateral * yaw);
+  const torch::Tensor ty = tz * options_.direction_y;
+  return torch::stack({tx, ty, tz, p.select(-1, 3), yaw, p.select(-1, 5)}, -1);
 }
 
 std::vector<torch::Tensor> PoseNetImpl::DecodeMasks(const std::vector<torch::Tensor>& skips,
@@ -302,6 +312,7 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
       hidden = pointwise_->forward(pooled).mean({2, 3}).view({batch, pairs, -1});
     }
     out.poses = ScaleOutputs(head_->forward(hidden));
+    if (options_.motion_model == "vehicle") out.poses = VehicleMotion(out.poses);
   }
   if (options_.explainability) {
     for (torch::Tensor& m : DecodeMasks(skips, input)) {

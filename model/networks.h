@@ -79,6 +79,8 @@ class PoseNetImpl : public torch::nn::Module {
   torch::Tensor Encode(const torch::Tensor& input, std::vector<torch::Tensor>* skips);
   // The head's [..., 6] outputs times translation_scale (x, y, z) and rotation_scale (angles).
   torch::Tensor ScaleOutputs(const torch::Tensor& raw) const;
+  // motion_model "vehicle": [..., 6] motions with tx, ty replaced by the vehicle model's.
+  torch::Tensor VehicleMotion(const torch::Tensor& poses) const;
   std::vector<torch::Tensor> DecodeMasks(const std::vector<torch::Tensor>& skips,
                                          const torch::Tensor& input);
 

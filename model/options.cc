@@ -39,6 +39,15 @@ void NetworkOptions::Check() const {
   if (pool_rows < 1 || pool_cols < 1) throw InputError("the LSTM input grid must be at least 1x1");
   if (!std::isfinite(init_forward) || std::abs(init_forward) > 1.0)
     throw InputError("--init-forward must be a finite number in [-1, 1]");
+  if (!std::isfinite(direction_x) || std::abs(direction_x) > 1.0 || !std::isfinite(direction_y) ||
+      std::abs(direction_y) > 1.0)
+    throw InputError("the initial direction of travel (tx/tz, ty/tz) must be finite, in [-1, 1]");
+  if (motion_model != "free" && motion_model != "vehicle")
+    throw InputError("--motion-model must be free or vehicle (got \"" + motion_model + "\")");
+  if (motion_model == "vehicle" && pose_net != "idvo")
+    throw InputError("--motion-model vehicle needs the pairwise pose network (--preset idvo)");
+  if (!std::isfinite(vehicle_lateral) || std::abs(vehicle_lateral) > 10.0)
+    throw InputError("--vehicle-lateral must be a finite number in [-10, 10]");
   if (!(translation_scale > 0.0 && translation_scale <= 10.0) ||
       !(rotation_scale > 0.0 && rotation_scale <= 10.0))
     throw InputError("--pose-scale-translation and --pose-scale-rotation must be in (0, 10]");
@@ -73,12 +82,15 @@ void TrainOptions::ApplyPresets() {
   if (preset == "idvo") {
     network.pose_net = "idvo";
     network.init_forward = NetworkOptions{}.init_forward;
+    network.motion_model = NetworkOptions{}.motion_model;
     warmup_pose = "frozen";
+    travel_direction = TrainOptions{}.travel_direction;
     loss = LossOptions{};
   } else if (preset == "sfmlearner") {
     // SfMLearner (Zhou et al. 2017): its snippet pose network, L1 + smoothness +
     // explainability (the weights of its KITTI training), no SSIM, 3D, inertia or DHEM.
     network.pose_net = "sfmlearner";
+    network.motion_model = "free";
     window = 3;
     loss = LossOptions{};
     loss.w_inertia = 0.0;
@@ -92,6 +104,7 @@ void TrainOptions::ApplyPresets() {
     loss.depth_norm = "none";
     network.init_forward = 0.0;
     warmup_pose = "trained";
+    travel_direction = "straight";
   } else {
     throw InputError("--preset must be idvo or sfmlearner (got \"" + preset + "\")");
   }
@@ -136,6 +149,10 @@ void TrainOptions::Check() const {
                      "\")");
   if (warmup_pose == "constant" && network.pose_net != "idvo")
     throw InputError("--warmup-pose constant needs the pairwise pose network (--preset idvo)");
+  if (travel_direction != "images" && travel_direction != "straight")
+    throw InputError("--travel-direction must be images or straight (got \"" + travel_direction +
+                     "\")");
+  if (travel_direction_pairs < 1) throw InputError("--travel-direction-pairs must be >= 1");
   if (!(warmup_motion_lr > 0.0 && std::isfinite(warmup_motion_lr)))
     throw InputError("--warmup-motion-lr must be a finite number > 0");
   if (validate_every < 0 || checkpoint_every < 0)
@@ -195,6 +212,10 @@ nlohmann::json ToJson(const NetworkOptions& o) {
           {"pool_cols", o.pool_cols},
           {"explainability", o.explainability},
           {"init_forward", o.init_forward},
+          {"direction_x", o.direction_x},
+          {"direction_y", o.direction_y},
+          {"motion_model", o.motion_model},
+          {"vehicle_lateral", o.vehicle_lateral},
           {"translation_scale", o.translation_scale},
           {"rotation_scale", o.rotation_scale}};
 }
@@ -246,6 +267,8 @@ nlohmann::json ToJson(const TrainOptions& o) {
           {"init_depth", o.init_depth},
           {"warmup_pose", o.warmup_pose},
           {"warmup_motion_lr", o.warmup_motion_lr},
+          {"travel_direction", o.travel_direction},
+          {"travel_direction_pairs", o.travel_direction_pairs},
           {"validate_every", o.validate_every},
           {"validation_windows", o.validation_windows},
           {"checkpoint_every", o.checkpoint_every},
@@ -271,6 +294,10 @@ NetworkOptions NetworkOptionsFromJson(const nlohmann::json& j, const std::string
   // Checkpoints from before the initialisation existed were trained with the default one.
   if (!j.contains("init_forward")) o.init_forward = 0.0;
   Read(j, "init_forward", &o.init_forward, source);
+  Read(j, "direction_x", &o.direction_x, source);  // older files: straight ahead
+  Read(j, "direction_y", &o.direction_y, source);
+  Read(j, "motion_model", &o.motion_model, source);  // older files: free
+  Read(j, "vehicle_lateral", &o.vehicle_lateral, source);
   Read(j, "translation_scale", &o.translation_scale, source);  // older files: 0.01, the default
   Read(j, "rotation_scale", &o.rotation_scale, source);
   o.Check();

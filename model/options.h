@@ -31,6 +31,24 @@ struct NetworkOptions {
   // start near the ratio of real driving (KITTI ~0.05: 1 m per frame, ~20 m mean depth)
   // instead of 1e-3; 0 keeps LibTorch's default initialisation.
   double init_forward = 0.045;
+  // ... along (direction_x, direction_y, 1): the direction of travel in the camera as
+  // tx/tz and ty/tz (0, 0: straight ahead; the trainer's travel_direction "images" sets it).
+  double direction_x = 0.0;
+  double direction_y = 0.0;
+  // "free": the head's six outputs are the motion (the paper's). "vehicle" (the CPU demo's): a
+  // road vehicle's motion model, the translation tied to the car: its lateral and vertical parts
+  // follow from the forward one, tx = tz (direction_x + vehicle_lateral * yaw) and
+  // ty = tz direction_y (a car drives along its heading on an arc, the camera pitched on it:
+  // the non-holonomic constraint of Scaramuzza et al. 2009, "Real-time monocular visual
+  // odometry for on-road vehicles with 1-point RANSAC"); the head's x and y outputs are unused.
+  // On the true yaw and speed of KITTI 00-10 this model's snippet ATE is 0.010-0.023 (tx = 0:
+  // 0.010-0.027) against mean odometry's 0.024-0.032 on 09 / 10: the two components it fixes
+  // are the ones the photometric loss hardly constrains (README, "Does it learn?").
+  std::string motion_model = "free";
+  // tx / (tz yaw) of the vehicle model: 0.5 with the camera over the axle the car turns about,
+  // more when it sits ahead of it (fitted on the truth: KITTI 00-10 1.3-1.5, the generated rig
+  // 2.2); 1.0 keeps most of the gain on both (bench/ate_decomposition.py).
+  double vehicle_lateral = 1.0;
   // The pose head's outputs are multiplied by these (translation, rotation in rad), so that
   // the head works on values near 1: 0.01 both is SfMLearner's (Zhou et al. 2017). A larger
   // rotation factor lets a per-frame yaw of ~0.016 rad (KITTI's spread) be reached in a few
@@ -120,11 +138,20 @@ struct TrainOptions {
   // forward motion, NetworkOptions::init_forward) while depth finds its structure, as in the
   // paper, whose RCNN starts after the depth pre-training; "trained" trains it from the start.
   // "constant": frozen too, except the pose head's bias (the constant motion the frozen
-  // network outputs), learnt at warmup_motion_lr: the direction of travel in the camera
-  // (KITTI's ty/tz ~ -0.019: the cameras are pitched ~1 degree) is then learnt with the depth
-  // instead of being baked into it as "straight ahead".
+  // network outputs), learnt at warmup_motion_lr with the depth (the CPU demo's). It does not
+  // learn the direction of travel (started on the estimate, ty/tz went from -0.019 to 0 with
+  // the free motion model): travel_direction and the vehicle motion model supply it.
   std::string warmup_pose = "frozen";
-  double warmup_motion_lr = 5e-3;   // Adam rate of the head bias with warmup_pose "constant"
+  double warmup_motion_lr = 5e-3;  // Adam rate of the head bias with warmup_pose "constant"
+  // The direction of travel in the camera (NetworkOptions::direction_x/y), where the pose
+  // head's constant motion starts (free motion model) or what the translation follows
+  // (vehicle): "images" estimates it from the training shots' images alone when a run starts
+  // (flow/travel_direction.h: five-point algorithm, median over up to travel_direction_pairs
+  // consecutive pairs); "straight" keeps the network's (0, 0 unless set). The photometric loss
+  // hardly constrains it: the demo's trained networks ended at ty/tz ~ 0 against the truth's
+  // -0.019, also when started on the estimate.
+  std::string travel_direction = "images";
+  int travel_direction_pairs = 600;
   int64_t validate_every = 1000;    // iterations between validations (0: never)
   int validation_windows = 64;      // windows whose loss validation computes (0: all); the
                                     // pose and depth metrics use every held-out window

@@ -9,12 +9,14 @@
 #include "dataset/store.h"
 #include "evaluate/depth_metrics.h"
 #include "evaluate/snippet_ate.h"
+#include "flow/travel_direction.h"
 #include "model/batch.h"
 #include "model/checkpoint.h"
 #include "model/objective.h"
 #include "model/odometry.h"
 #include "model/readout.h"
 
+#include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -292,6 +294,42 @@ void TruncateLog(const std::string& path, int64_t iteration) {
   WriteFileAtomic(path, kept);
 }
 
+// The direction of travel in the camera from the images of `shots` (flow/travel_direction.h):
+// up to `max_pairs` consecutive pairs, evenly spread. With ground-truth poses in the store, the
+// truth's median over the same pairs goes into `truth` (for the log; the estimate never sees it).
+flow::TravelDirection EstimateTravelDirection(const dataset::SnippetStore& store,
+                                              const std::vector<uint32_t>& shots, int max_pairs,
+                                              std::optional<flow::TravelDirection>* truth) {
+  std::vector<std::pair<uint32_t, size_t>> pairs;
+  for (uint32_t s : shots)
+    for (size_t i = 0; i + 1 < store.shots()[s].size(); ++i) pairs.emplace_back(s, i);
+  const size_t stride = std::max<size_t>(
+      1, (pairs.size() + static_cast<size_t>(max_pairs) - 1) / static_cast<size_t>(max_pairs));
+  std::vector<std::array<double, 3>> found, true_directions;
+  bool all_truth = true;
+  for (size_t p = 0; p < pairs.size(); p += stride) {
+    const auto [s, i] = pairs[p];
+    const dataset::ShotInfo& info = store.shots()[s];
+    cv::Mat a, b;
+    cv::cvtColor(store.ReadFrame(s, i), a, cv::COLOR_RGB2GRAY);
+    cv::cvtColor(store.ReadFrame(s, i + 1), b, cv::COLOR_RGB2GRAY);
+    cv::Matx33d k;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) k(r, c) = info.meta.intrinsics(r, c);
+    const auto d = flow::PairTravelDirection(a, b, k, flow::TravelDirectionOptions{});
+    if (!d) continue;
+    found.push_back(*d);
+    if (info.poses.empty()) {
+      all_truth = false;
+    } else {
+      const Pose rel = InverseRigid(info.poses[i]) * info.poses[i + 1];
+      if (rel(2, 3) > 0) true_directions.push_back({rel(0, 3), rel(1, 3), rel(2, 3)});
+    }
+  }
+  if (all_truth && !true_directions.empty()) *truth = flow::MedianTravelDirection(true_directions);
+  return flow::MedianTravelDirection(found);
+}
+
 TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOptions& now,
                                     const std::string& source) {
   TrainOptions o = now;  // iterations, device, threads, logging and run folder from now
@@ -311,6 +349,10 @@ TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOpti
     o.warmup_iterations = saved.at("warmup_iterations").get<int64_t>();
     o.warmup_pose = saved.value("warmup_pose", std::string("trained"));
     o.warmup_motion_lr = saved.value("warmup_motion_lr", TrainOptions{}.warmup_motion_lr);
+    // Runs from before the estimate started straight ahead (recorded in their network options).
+    o.travel_direction = saved.value("travel_direction", std::string("straight"));
+    o.travel_direction_pairs =
+        saved.value("travel_direction_pairs", TrainOptions{}.travel_direction_pairs);
     o.validate_every = saved.at("validate_every").get<int64_t>();
     o.validation_windows = saved.at("validation_windows").get<int>();
     o.lanes = saved.value("lanes", o.batch);  // runs from before lanes: one per batch slot
@@ -408,6 +450,27 @@ TrainSummary RunTrain(const TrainOptions& requested) {
     }
   }
 
+  if (!o.resume && o.travel_direction == "images" && o.network.pose_net == "idvo" &&
+      (o.network.init_forward != 0.0 || o.network.motion_model == "vehicle") && !o.oracle_pose) {
+    std::optional<flow::TravelDirection> truth;
+    const flow::TravelDirection d =
+        EstimateTravelDirection(store, train_shots, o.travel_direction_pairs, &truth);
+    std::string line =
+        "direction of travel in the camera, from the training images (five-point, "
+        "median of " +
+        std::to_string(d.pairs) + " pairs): tx/tz " + FormatNumber(d.x_over_z, 3) + ", ty/tz " +
+        FormatNumber(d.y_over_z, 3);
+    if (truth)
+      line += " (the store's poses, same pairs: " + FormatNumber(truth->x_over_z, 3) + ", " +
+              FormatNumber(truth->y_over_z, 3) + ")";
+    if (d.pairs == 0) {
+      line = "no pair of training images gave a direction of travel: straight ahead";
+    } else {
+      o.network.direction_x = std::clamp(d.x_over_z, -1.0, 1.0);
+      o.network.direction_y = std::clamp(d.y_over_z, -1.0, 1.0);
+    }
+    LogInfo(line);
+  }
   Model model(o.network, window);
   if (!o.init_depth.empty() && !o.resume) LoadDepthInto(o.init_depth, &model, torch::kCPU);
   model.to(device);

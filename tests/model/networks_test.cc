@@ -145,5 +145,64 @@ TEST(PoseNet, OutputScalesMultiplyTheHeadsTranslationAndRotation) {
   EXPECT_THROW(forward.Check(), InputError);
 }
 
+// The head's bias starts the constant motion along the direction of travel.
+TEST(PoseNet, InitialMotionFollowsTheDirectionOfTravel) {
+  NetworkOptions o = Tiny();
+  o.direction_x = -0.01;
+  o.direction_y = -0.02;
+  PoseNet net(o, 3);
+  const torch::Tensor bias = net->named_parameters()["pose_head.bias"];
+  const double scale = o.translation_scale;
+  EXPECT_NEAR(bias[0].item<double>() * scale, -0.01 * o.init_forward, 1e-8);
+  EXPECT_NEAR(bias[1].item<double>() * scale, -0.02 * o.init_forward, 1e-8);
+  EXPECT_NEAR(bias[2].item<double>() * scale, o.init_forward, 1e-8);
+  EXPECT_EQ(bias.slice(0, 3, 6).abs().sum().item<double>(), 0.0);
+}
+
+// The vehicle motion model: the free network's forward translation and rotations unchanged,
+// tx = tz (direction_x + k yaw) and ty = tz direction_y; stored and read with the checkpoint.
+TEST(PoseNet, VehicleModelTiesTheTranslationToTheForwardMotionAndYaw) {
+  NetworkOptions free = Tiny();
+  free.init_forward = 0.0;
+  free.rotation_scale = 0.1;
+  NetworkOptions vehicle = free;
+  vehicle.motion_model = "vehicle";
+  vehicle.direction_x = 0.003;
+  vehicle.direction_y = -0.019;
+  vehicle.vehicle_lateral = 1.5;
+  torch::manual_seed(3);
+  PoseNet a(free, 3);
+  torch::manual_seed(3);
+  PoseNet b(vehicle, 3);
+  const torch::Tensor x = torch::rand({2, 3, 3, 128, 192}) * 2 - 1;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor pa = a->forward(x).poses.to(torch::kDouble);
+  const torch::Tensor pb = b->forward(x).poses.to(torch::kDouble);
+  ASSERT_EQ(pb.sizes(), pa.sizes());
+  EXPECT_TRUE(torch::allclose(pb.slice(2, 2, 6), pa.slice(2, 2, 6)));
+  const torch::Tensor tz = pa.select(2, 2), yaw = pa.select(2, 4);
+  EXPECT_GT(yaw.abs().max().item<double>(), 1e-6);
+  EXPECT_TRUE(torch::allclose(pb.select(2, 0), tz * (0.003 + 1.5 * yaw), 1e-5, 1e-9));
+  EXPECT_TRUE(torch::allclose(pb.select(2, 1), tz * -0.019, 1e-5, 1e-9));
+  EXPECT_FALSE(torch::allclose(pb.select(2, 0), pa.select(2, 0)));
+
+  const NetworkOptions read = NetworkOptionsFromJson(ToJson(vehicle), "test");
+  EXPECT_EQ(read.motion_model, "vehicle");
+  EXPECT_EQ(read.vehicle_lateral, 1.5);
+  EXPECT_EQ(read.direction_y, -0.019);
+  nlohmann::json old = ToJson(vehicle);
+  for (const char* key : {"motion_model", "vehicle_lateral", "direction_x", "direction_y"})
+    old.erase(key);
+  const NetworkOptions before = NetworkOptionsFromJson(old, "test");
+  EXPECT_EQ(before.motion_model, "free");
+  EXPECT_EQ(before.direction_x, 0.0);
+  EXPECT_EQ(before.direction_y, 0.0);
+  vehicle.pose_net = "sfmlearner";
+  EXPECT_THROW(vehicle.Check(), InputError);
+  NetworkOptions unknown = Tiny();
+  unknown.motion_model = "bicycle";
+  EXPECT_THROW(unknown.Check(), InputError);
+}
+
 }  // namespace
 }  // namespace idvo::model

@@ -113,6 +113,39 @@ class Trainer : public ::testing::Test {
 
 std::unique_ptr<TempDir> Trainer::dir_;
 
+// The direction of travel is estimated from the training images when a run starts, recorded
+// in the run's network options (so inference and a resume use the same), and "straight" keeps
+// straight ahead.
+TEST_F(Trainer, DirectionOfTravelIsEstimatedFromTheImagesAndRecorded) {
+  TrainOptions images = Tiny("direction_images");
+  images.iterations = 0;
+  images.network.motion_model = "vehicle";
+  RunTrain(images);
+  const auto recorded =
+      nlohmann::json::parse(testing::ReadAll(File("direction_images/options.json")));
+  const double dy = recorded.at("network").at("direction_y").get<double>();
+  const double dx = recorded.at("network").at("direction_x").get<double>();
+  // An estimate was made (its accuracy is tested in tests/flow on a longer drive: a few dozen
+  // pairs, as here, do not give its digits).
+  EXPECT_NE(dy, 0.0);
+  EXPECT_NE(dx, 0.0);
+  EXPECT_LT(std::abs(dy), 0.1);
+  EXPECT_LT(std::abs(dx), 0.1);
+  EXPECT_EQ(recorded.at("travel_direction").get<std::string>(), "images");
+  const Model model = LoadModel(File("direction_images/checkpoints/last.pt"), torch::kCPU);
+  EXPECT_EQ(model.options.direction_y, dy);
+  EXPECT_EQ(model.options.motion_model, "vehicle");
+
+  TrainOptions straight = Tiny("direction_straight");
+  straight.iterations = 0;
+  straight.travel_direction = "straight";
+  RunTrain(straight);
+  const auto kept =
+      nlohmann::json::parse(testing::ReadAll(File("direction_straight/options.json")));
+  EXPECT_EQ(kept.at("network").at("direction_y").get<double>(), 0.0);
+  EXPECT_EQ(kept.at("network").at("direction_x").get<double>(), 0.0);
+}
+
 TEST_F(Trainer, ResumeGivesTheSameNextLossesAsAnUninterruptedRun) {
   const TrainSummary straight = RunTrain(Tiny("straight"));
   EXPECT_EQ(straight.iterations, 6);
