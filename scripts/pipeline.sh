@@ -11,6 +11,7 @@
 # (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_LR_AFTER (2e-4: the joint phase after the
 # warm-up), IDVO_DEPTH_NORM (disparity), IDVO_W3D (0), IDVO_ROT_SCALE (0.1: the pose head's rotation
 # factor), IDVO_WARMUP_POSE (constant), IDVO_MASK (0: no explainability mask; 1: the paper's),
+# IDVO_MOTION (vehicle: the vehicle motion model; free: the paper's 6-DoF output),
 # IDVO_RUN (run folder name, default "run"),
 # IDVO_DRIVES (5), IDVO_FRAMES (200). Generated data and the store are reused when present.
 # The drives' motion is KITTI-like (bench/motion_stats.sh); the held-out sequences are seed 9,
@@ -36,8 +37,10 @@ case " $* " in
 esac
 if [ "$sfm" = 1 ]; then
   rot_scale="${IDVO_ROT_SCALE:-0.01}" warmup_pose="${IDVO_WARMUP_POSE:-trained}" mask="${IDVO_MASK:-1}"
+  motion="${IDVO_MOTION:-free}"
 else
   rot_scale="${IDVO_ROT_SCALE:-0.1}" warmup_pose="${IDVO_WARMUP_POSE:-constant}" mask="${IDVO_MASK:-0}"
+  motion="${IDVO_MOTION:-vehicle}"
 fi
 run="${IDVO_RUN:-run}"
 drives="${IDVO_DRIVES:-5}"
@@ -76,8 +79,12 @@ fi
 # slope 0.48, against 0.00 / 0.00 at 0.01). No explainability mask: trained alone on the true
 # depth, the pose network's yaw slope stayed at 0.02 with it against 0.1-0.4 without (200
 # iterations, bench/loss_landscape.cc learn). A constant warm-up (the head's bias learns while
-# depth does) instead of a frozen one. README, "Does it learn?".
-net=(--pose-scale-rotation "$rot_scale")
+# depth does) instead of a frozen one. The vehicle motion model (--motion-model vehicle): the
+# translation follows the forward motion along the direction of travel that idvo train estimates
+# from the training images (ty/tz ~ -0.019: every network trained with the free 6-DoF output
+# ended at ~0, which alone costs a third of the held-out ATE), its lateral part tied to the yaw.
+# README, "Does it learn?".
+net=(--pose-scale-rotation "$rot_scale" --motion-model "$motion")
 [ "$mask" = 1 ] || net+=(--no-explainability)
 step "train: $iterations iterations, size $size, batch $batch, lr $lr then $lr_after, depth norm $depth_norm, 3D loss weight $w3d, warm-up pose $warmup_pose ${net[*]} $*"
 warmup=$(( iterations * 3 / 10 ))
