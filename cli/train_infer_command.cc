@@ -149,6 +149,9 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
                   "--batch of them at random (0: 8 x the batch; --batch: consecutive batches "
                   "continue the same windows)")
       ->capture_default_str();
+  cmd->add_flag("--mirror-readout", o.mirror_readout,
+                "Validation, best.pt and infer pose read the pose network out as the mean of the "
+                "sequence and its mirror image (a bias towards turning one way cancels)");
   cmd->add_option("--cold-share", o.cold_share,
                   "Share of continuing windows that still start from a zero LSTM state")
       ->capture_default_str();
@@ -286,6 +289,11 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select) {
                 "carried: snippets cut from the full pass, LSTM state carried from the first "
                 "frame (as trained); cold: each snippet from a zero state")
       ->check(CLI::IsMember({"carried", "cold"}))
+      ->capture_default_str();
+  p->add_option("--mirror", pose->mirror,
+                "Mean of the sequence and its mirror image: auto (as the checkpoint was "
+                "validated, train --mirror-readout), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
       ->capture_default_str();
   p->add_option("--device", pose->device, "auto, cpu or cuda")->capture_default_str();
   p->add_option("--threads", pose->threads, "Intra-op threads (0: every core)");

@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 namespace idvo::model {
 
@@ -160,6 +161,9 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
   torch::NoGradGuard no_grad;
   const std::string& net = model.options.pose_net;
   const int frames = model.frames;
+  // The reading validation chose best.pt on (train --mirror-readout), unless overridden.
+  const bool mirror = o.mirror == "on" || (o.mirror == "auto" && record.contains("options") &&
+                                           record.at("options").value("mirror_readout", false));
   const std::vector<ingest::ShotSource> shots =
       ingest::ListOdometryShots(o.odometry_root, o.sequences, {2});
   StagedDirectory out(o.output_dir, o.force);
@@ -177,6 +181,13 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
     }
     progress.Finish();
     const torch::Tensor all = torch::stack(images);  // [N, 3, H, W]
+    // The principal point's column at the network's size (prepare's scaling: cx * w / W).
+    double mirror_cx = std::numeric_limits<double>::quiet_NaN();
+    if (mirror && net != "sfmlearner") {
+      const int full_width =
+          shot.width > 0 ? shot.width : image::ReadPngColor(shot.frames[0].image_path).cols;
+      mirror_cx = shot.intrinsics(0, 2) * g.width / full_width;
+    }
     std::vector<Pose> steps(n - 1);
     std::vector<std::vector<Pose>> windows;
     if (net == "sfmlearner") {
@@ -208,9 +219,9 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
     } else {
       // The full trajectory: the carried pass (model/readout.h); its snippets are cut from it
       // unless --snippet-state cold asks for each snippet from a zero state.
-      steps = CarriedSteps(model, all, device);
+      steps = CarriedSteps(model, all, device, mirror_cx);
       if (o.snippet_state == "cold")
-        windows = ColdSnippets(model, all, o.snippet_window, 16, device);
+        windows = ColdSnippets(model, all, o.snippet_window, 16, device, mirror_cx);
     }
     WriteSequence(&out, shot.drive, times, steps, windows, o.snippet_window);
     s.items += n;
@@ -228,6 +239,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
       {"checkpoint", o.checkpoint},
       {"snippet_window", o.snippet_window},
       {"snippet_state", net == "sfmlearner" ? "none" : o.snippet_state},
+      {"mirror", mirror && net != "sfmlearner"},
       {"readout", readout}};
   out.Write("inference.json", provenance.dump(2) + "\n");
   out.Commit();

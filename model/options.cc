@@ -169,6 +169,8 @@ void TrainOptions::Check() const {
         "--oracle-depth with --warmup-pose frozen leaves nothing to learn in the warm-up (the "
         "depth is the store's, the pose network frozen): use --warmup 0 or --warmup-pose "
         "constant or trained");
+  if (mirror_readout && network.pose_net != "idvo")
+    throw InputError("--mirror-readout needs the pairwise pose network (--preset idvo)");
   if (oracle_pose && network.pose_net != "idvo")
     throw InputError("--oracle-pose needs the pairwise pose network (--preset idvo)");
   if (log_every < 1) throw InputError("--log-every must be >= 1");
@@ -191,6 +193,8 @@ void InferPoseOptions::Check() const {
   if (snippet_window < 2) throw InputError("--snippet-window must be >= 2");
   if (snippet_state != "carried" && snippet_state != "cold")
     throw InputError("--snippet-state must be carried or cold (got \"" + snippet_state + "\")");
+  if (mirror != "auto" && mirror != "on" && mirror != "off")
+    throw InputError("--mirror must be auto, on or off (got \"" + mirror + "\")");
   RequireDevice(device);
   if (threads < 0) throw InputError("--threads must be >= 0");
 }
@@ -276,6 +280,7 @@ nlohmann::json ToJson(const TrainOptions& o) {
           {"lanes", o.lanes},
           {"carry_state", o.carry_state},
           {"cold_share", o.cold_share},
+          {"mirror_readout", o.mirror_readout},
           {"oracle_pose", o.oracle_pose},
           {"oracle_depth", o.oracle_depth},
           {"augment", o.augment}};

@@ -163,6 +163,11 @@ struct TrainOptions {
   bool carry_state = true;   // carry the LSTM state across consecutive windows
   double cold_share = 0.25;  // with carry_state: this share of continuing windows still
                              // starts from a zero state (so that a cold start works)
+  // Validation, best.pt and `idvo infer pose` (by default) read the pose network out as the
+  // mean of the sequence and its mirror image (model/readout.h): what the network outputs for
+  // every window alike towards one side cancels. The CPU demo's network turned left on straight
+  // roads (+0.005 rad per frame on the held-out sequences) and the mirror reading removed it.
+  bool mirror_readout = false;
   // Oracles (upper bounds that tell a pose problem from a depth problem): the store's
   // ground-truth relative poses replace the pose network's output in every loss, or its
   // ground-truth depth maps replace the depth network's.
@@ -201,6 +206,9 @@ struct InferPoseOptions {
   // whose LSTM state runs on from the sequence's first frame (as in training); "cold" runs
   // each snippet from a zero state.
   std::string snippet_state = "carried";
+  // "auto": mirror-averaged when the checkpoint was trained with mirror_readout (validation
+  // read it so); "on" / "off" override it.
+  std::string mirror = "auto";
   std::string device = "auto";
   int threads = 0;
   bool force = false;

@@ -11,19 +11,32 @@
 // "cold": every snippet runs through the network on its own, from a zero state (the reading of
 // a network that sees only the snippet; training keeps a share of such windows).
 // The snippet network of the sfmlearner preset has no state: both readings are its snippets.
+//
+// Either reading can be mirror-averaged (TrainOptions::mirror_readout; `mirror_cx` the
+// principal point's column at the network's size, NaN: off): the network also reads the
+// sequence mirrored about that column, a road scene seen in a mirror, whose motion is the
+// original's with tx, yaw and roll negated (R = Rx Ry Rz: S R S with S = diag(-1, 1, 1)), and
+// each pair's motion is the mean of the two readings with those signs undone. What the network
+// outputs for every window alike (a turn on a straight road) cancels, and a sequence and its
+// mirror read out as exact mirrors of each other. With the vehicle motion model the rotations
+// and the forward motion are averaged and tx, ty then follow from the model again (the
+// mirrored pass applies the unmirrored direction of travel).
 
 #include "common/geometry.h"
 #include "model/objective.h"
+#include "model/odometry.h"
 
 #include <torch/torch.h>
 
+#include <limits>
 #include <vector>
 
 namespace idvo::model {
 
 // The steps k_from_(k+1), k = 0 .. N-2, of the carried pass over `frames` [N, 3, H, W].
 std::vector<Pose> CarriedSteps(Model& model, const torch::Tensor& frames,
-                               const torch::Device& device);
+                               const torch::Device& device,
+                               double mirror_cx = std::numeric_limits<double>::quiet_NaN());
 
 // The snippet of `window` frames starting at `first`, cut from `steps` (first_from_cam, the
 // first pose the identity).
@@ -31,7 +44,17 @@ std::vector<Pose> SnippetFromSteps(const std::vector<Pose>& steps, size_t first,
 
 // Every snippet of `window` frames of `frames` [N, 3, H, W] read cold (first_from_cam each), in
 // batches of `batch` snippets.
-std::vector<std::vector<Pose>> ColdSnippets(Model& model, const torch::Tensor& frames, int window,
-                                            int batch, const torch::Device& device);
+std::vector<std::vector<Pose>> ColdSnippets(
+    Model& model, const torch::Tensor& frames, int window, int batch, const torch::Device& device,
+    double mirror_cx = std::numeric_limits<double>::quiet_NaN());
+
+// Images [..., 3, H, W] mirrored about column `cx` (pixels; (W - 1) / 2 is a plain flip):
+// output column u shows input column 2 cx - u, bilinear, the border column repeated.
+torch::Tensor MirrorFrames(const torch::Tensor& frames, double cx);
+
+// `rows` := the mean of `rows` and the mirrored reading `mirrored` with tx, yaw and roll
+// negated (the vehicle model's tx, ty recomputed from the mean).
+void AverageWithMirror(const NetworkOptions& network, std::vector<PoseVector>* rows,
+                       const std::vector<PoseVector>& mirrored);
 
 }  // namespace idvo::model

@@ -185,7 +185,7 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
                           const std::vector<WindowRef>& loss_windows, int window,
                           const LossOptions& loss, const ObjectiveMode& training_mode, int batch,
                           const torch::Device& device, const Pose* mean_motion,
-                          DisparityStats* disparity) {
+                          DisparityStats* disparity, bool mirror) {
   ValidationRecord record;
   model.train(false);
   torch::NoGradGuard no_grad;
@@ -244,10 +244,13 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
       }
     }
     if (info.poses.empty()) continue;
+    // The mirror about the principal point's column (the store's intrinsics are at its size).
+    const double cx =
+        mirror ? info.meta.intrinsics(0, 2) : std::numeric_limits<double>::quiet_NaN();
     const std::vector<std::vector<Pose>> cold_snippets =
-        ColdSnippets(model, frames, window, batch, device);
+        ColdSnippets(model, frames, window, batch, device, cx);
     const std::vector<Pose> steps =
-        stateful ? CarriedSteps(model, frames, device) : std::vector<Pose>{};
+        stateful ? CarriedSteps(model, frames, device, cx) : std::vector<Pose>{};
     for (size_t f = 0; f < cold_snippets.size(); ++f) {
       std::vector<Pose> gt;
       for (int k = 0; k < window; ++k)
@@ -358,6 +361,7 @@ TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOpti
     o.lanes = saved.value("lanes", o.batch);  // runs from before lanes: one per batch slot
     o.carry_state = saved.at("carry_state").get<bool>();
     o.cold_share = saved.value("cold_share", 0.0);
+    o.mirror_readout = saved.value("mirror_readout", false);
     o.oracle_pose = saved.value("oracle_pose", false);
     o.oracle_depth = saved.value("oracle_depth", false);
     o.augment = saved.at("augment").get<bool>();
@@ -624,9 +628,9 @@ TrainSummary RunTrain(const TrainOptions& requested) {
   // once the warm-up is over, on the headline (carried) snippet ATE.
   auto validate = [&]() {
     DisparityStats disparity;
-    ValidationRecord v =
-        Validate(model, val_store, val_shots, val_windows, window, o.loss, mode, o.batch, device,
-                 has_truth ? &mean_motion : nullptr, o.oracle_depth ? nullptr : &disparity);
+    ValidationRecord v = Validate(model, val_store, val_shots, val_windows, window, o.loss, mode,
+                                  o.batch, device, has_truth ? &mean_motion : nullptr,
+                                  o.oracle_depth ? nullptr : &disparity, o.mirror_readout);
     v.iteration = iteration;
     summary.validations.push_back(v);
     val_log << iteration << "," << CsvNumber(v.loss) << "," << CsvNumber(v.ate) << ","

@@ -8,6 +8,7 @@
 #include "model/losses.h"
 #include "model/objective.h"
 #include "model/odometry.h"
+#include "model/readout.h"
 #include "tests/cli_run.h"
 #include "tests/test_support.h"
 
@@ -16,9 +17,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -144,6 +147,74 @@ TEST_F(Trainer, DirectionOfTravelIsEstimatedFromTheImagesAndRecorded) {
       nlohmann::json::parse(testing::ReadAll(File("direction_straight/options.json")));
   EXPECT_EQ(kept.at("network").at("direction_y").get<double>(), 0.0);
   EXPECT_EQ(kept.at("network").at("direction_x").get<double>(), 0.0);
+}
+
+// The mirror reading (model/readout.h): a sequence and its mirror image read out as exact
+// mirrors of each other (tx, yaw, roll negated; the vehicle model's rotations), carried and
+// cold; the plain reading of the same untrained network is not (so the check can fail).
+TEST_F(Trainer, MirrorReadingOfAMirroredSequenceIsTheMirroredMotion) {
+  const dataset::SnippetStore store(File("train.h5"));
+  std::vector<torch::Tensor> images;
+  for (size_t i = 0; i < 9; ++i) images.push_back(ImageToTensor(store.ReadFrame(0, i)));
+  const torch::Tensor frames = torch::stack(images);
+  const double centre = (frames.size(3) - 1) / 2.0;
+  // About the centre column the mirror is a flip; about another column, a shifted flip.
+  EXPECT_TRUE(torch::allclose(MirrorFrames(frames, centre), frames.flip(3), 1e-5, 1e-5));
+  const torch::Tensor shifted = MirrorFrames(frames, centre - 2.0);
+  EXPECT_TRUE(torch::allclose(shifted.slice(3, 0, -4), frames.flip(3).slice(3, 4), 1e-5, 1e-5));
+  const torch::Tensor mirrored = MirrorFrames(frames, centre);
+  auto mirror_of = [](const Pose& p) {
+    PoseVector v = VectorFromPose(p);
+    v[0] = -v[0];
+    v[4] = -v[4];
+    v[5] = -v[5];
+    return v;
+  };
+  // Over components [first, 6): the vehicle model's translation is not mirror-symmetric (the
+  // mirrored pass keeps the camera's direction of travel, tx / tz = direction_x), its
+  // rotations are.
+  int first = 0;
+  auto max_difference = [&](const std::vector<Pose>& a, const std::vector<Pose>& b) {
+    double worst = 0;
+    for (size_t k = 0; k < a.size(); ++k) {
+      const PoseVector va = mirror_of(a[k]), vb = VectorFromPose(b[k]);
+      for (int j = first; j < 6; ++j) worst = std::max(worst, std::abs(va[j] - vb[j]));
+    }
+    return worst;
+  };
+  for (const std::string motion : {"free", "vehicle"}) {
+    first = motion == "vehicle" ? 3 : 0;
+    TrainOptions o = Tiny("unused");
+    o.network.motion_model = motion;
+    o.network.direction_x = 0.01;
+    o.network.direction_y = -0.02;
+    o.network.rotation_scale = 0.1;
+    o.network.init_forward = 0.0;  // LibTorch's initialisation: outputs far from symmetric
+    torch::manual_seed(5);
+    Model model(o.network, 5);
+    model.train(false);
+    torch::NoGradGuard no_grad;
+    const auto nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<Pose> plain = CarriedSteps(model, frames, torch::kCPU, nan);
+    const std::vector<Pose> plain_m = CarriedSteps(model, mirrored, torch::kCPU, nan);
+    const std::vector<Pose> a = CarriedSteps(model, frames, torch::kCPU, centre);
+    const std::vector<Pose> b = CarriedSteps(model, mirrored, torch::kCPU, centre);
+    ASSERT_EQ(a.size(), 8u);
+    EXPECT_LT(max_difference(a, b), 1e-6) << motion;
+    EXPECT_GT(max_difference(plain, plain_m), 1e-4) << motion;
+    if (motion == "vehicle") {  // the model's tx, ty from the averaged yaw and forward motion
+      for (const Pose& p : a) {
+        const PoseVector v = VectorFromPose(p);
+        EXPECT_NEAR(v[1], -0.02 * v[2], 1e-9);
+        EXPECT_NEAR(v[0], v[2] * (0.01 + 1.0 * v[4]), 1e-9);
+      }
+    }
+    const auto cold_a = ColdSnippets(model, frames, 5, 3, torch::kCPU, centre);
+    const auto cold_b = ColdSnippets(model, mirrored, 5, 3, torch::kCPU, centre);
+    ASSERT_EQ(cold_a.size(), 5u);
+    for (size_t w = 0; w < cold_a.size(); ++w)
+      EXPECT_LT(max_difference(cold_a[w], cold_b[w]), 1e-6) << motion << " window " << w;
+  }
 }
 
 TEST_F(Trainer, ResumeGivesTheSameNextLossesAsAnUninterruptedRun) {
@@ -291,12 +362,19 @@ TEST_F(Trainer, ConstantWarmUpLearnsOnlyThePoseHeadsBias) {
 // What validation reports is what the evaluator computes from `idvo infer pose`'s files, for
 // both readings of the LSTM state: a store of the odometry sequence (every frame kept) is the
 // validation store, and the checkpoint of that validation is read out on the same frames.
-TEST_F(Trainer, ValidationReadingsAgreeWithTheEvaluatorOnTheWrittenFiles) {
-  const CliRun prepare = Idvo({"-q", "prepare", "--odometry", File("odo"), "--sequences", "00",
-                               "--cameras", "2", "--out", File("odo.h5"), "--width", "208",
-                               "--height", "64", "--window", "5", "--keep-static"});
-  ASSERT_EQ(prepare.code, 0) << prepare.err;
-  TrainOptions o = Tiny("readout");
+class TrainerReadout : public Trainer, public ::testing::WithParamInterface<bool> {};
+
+TEST_P(TrainerReadout, ValidationReadingsAgreeWithTheEvaluatorOnTheWrittenFiles) {
+  const bool mirror = GetParam();
+  if (!std::filesystem::exists(File("odo.h5"))) {
+    const CliRun prepare = Idvo({"-q", "prepare", "--odometry", File("odo"), "--sequences", "00",
+                                 "--cameras", "2", "--out", File("odo.h5"), "--width", "208",
+                                 "--height", "64", "--window", "5", "--keep-static"});
+    ASSERT_EQ(prepare.code, 0) << prepare.err;
+  }
+  const std::string run = mirror ? "readout_mirror" : "readout";
+  TrainOptions o = Tiny(run);
+  o.mirror_readout = mirror;
   o.val_store = File("odo.h5");
   o.iterations = 3;
   o.validate_every = 3;
@@ -305,16 +383,17 @@ TEST_F(Trainer, ValidationReadingsAgreeWithTheEvaluatorOnTheWrittenFiles) {
   ASSERT_EQ(s.validations.size(), 2u);
   const ValidationRecord& v = s.validations.back();
   ASSERT_EQ(v.windows, 20u);  // 24 frames, 5-frame windows
-  const std::string ckpt = File("readout/checkpoints/best.pt");
+  const std::string ckpt = File(run + "/checkpoints/best.pt");
   ASSERT_EQ(ReadCheckpointRecord(ckpt).at("iteration"), 3);
   for (const std::string state : {"carried", "cold"}) {
-    const std::string out = File("readout_" + state);
+    const std::string out = File(run + "_" + state);
     const CliRun infer =
         Idvo({"-q", "infer", "pose", "--checkpoint", ckpt, "--odometry", File("odo"), "--sequences",
               "00", "--out", out, "--snippet-state", state});
     ASSERT_EQ(infer.code, 0) << infer.err;
     const auto provenance = nlohmann::json::parse(testing::ReadAll(out + "/inference.json"));
     EXPECT_EQ(provenance.at("snippet_state"), state);
+    EXPECT_EQ(provenance.at("mirror"), mirror);  // --mirror auto: as validated
     const CliRun scored = Idvo({"-q", "evaluate", "pose", "--gt", File("odo/poses/00.txt"),
                                 "--pred", out + "/snippets/00", "--json", out + ".json"});
     ASSERT_EQ(scored.code, 0) << scored.err;
@@ -326,6 +405,8 @@ TEST_F(Trainer, ValidationReadingsAgreeWithTheEvaluatorOnTheWrittenFiles) {
   }
   EXPECT_NE(v.ate, v.ate_cold);  // the two readings are different numbers
 }
+
+INSTANTIATE_TEST_SUITE_P(PlainAndMirror, TrainerReadout, ::testing::Bool());
 
 // Every 5-frame window (4 relative poses) of a trajectory as the inertia loss's input
 // [W, 4, 6], translations multiplied by `scale`.
