@@ -7,11 +7,12 @@
 # constant-depth baselines.
 #
 # Usage: pipeline.sh OUT_DIR [extra idvo train flags...]
-# Environment: IDVO (the binary), IDVO_ITERATIONS (default 600: ~15 min here), IDVO_SIZE
-# (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_LR_AFTER (2e-4: the joint phase after the
+# Environment: IDVO (the binary), IDVO_ITERATIONS (default 600: 5-10 min here), IDVO_SIZE
+# (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_LR_AFTER (5e-4: the joint phase after the
 # warm-up), IDVO_DEPTH_NORM (disparity), IDVO_W3D (0), IDVO_ROT_SCALE (0.1: the pose head's rotation
 # factor), IDVO_WARMUP_POSE (constant), IDVO_MASK (0: no explainability mask; 1: the paper's),
-# IDVO_MOTION (vehicle: the vehicle motion model; free: the paper's 6-DoF output),
+# IDVO_MOTION (vehicle: the vehicle motion model; free: the paper's 6-DoF output), IDVO_MIRROR
+# (1: validation and inference read the pose network out mirror-averaged; 0: plainly),
 # IDVO_RUN (run folder name, default "run"),
 # IDVO_DRIVES (5), IDVO_FRAMES (200). Generated data and the store are reused when present.
 # The drives' motion is KITTI-like (bench/motion_stats.sh); the held-out sequences are seed 9,
@@ -26,7 +27,7 @@ iterations="${IDVO_ITERATIONS:-600}"
 size="${IDVO_SIZE:-cpu}"
 batch="${IDVO_BATCH:-4}"
 lr="${IDVO_LR:-5e-4}"
-lr_after="${IDVO_LR_AFTER:-2e-4}"
+lr_after="${IDVO_LR_AFTER:-5e-4}"
 depth_norm="${IDVO_DEPTH_NORM:-disparity}"
 w3d="${IDVO_W3D:-0}"
 # The CPU demo's pose-network choices are for the idvo preset; --preset sfmlearner keeps its own
@@ -37,10 +38,10 @@ case " $* " in
 esac
 if [ "$sfm" = 1 ]; then
   rot_scale="${IDVO_ROT_SCALE:-0.01}" warmup_pose="${IDVO_WARMUP_POSE:-trained}" mask="${IDVO_MASK:-1}"
-  motion="${IDVO_MOTION:-free}"
+  motion="${IDVO_MOTION:-free}" mirror="${IDVO_MIRROR:-0}"
 else
   rot_scale="${IDVO_ROT_SCALE:-0.1}" warmup_pose="${IDVO_WARMUP_POSE:-constant}" mask="${IDVO_MASK:-0}"
-  motion="${IDVO_MOTION:-vehicle}"
+  motion="${IDVO_MOTION:-vehicle}" mirror="${IDVO_MIRROR:-1}"
 fi
 run="${IDVO_RUN:-run}"
 drives="${IDVO_DRIVES:-5}"
@@ -72,8 +73,9 @@ fi
 # constant on the Eigen test images (README, "Does it learn?"). IDVO_W3D=0.1 restores it.
 # Depth divided by its harmonic mean (--depth-norm disparity): the pose network's translation
 # then follows the road instead of the share of sky (README, "Does it learn?").
-# The joint phase at the lower rate: at 5e-4 throughout, depth went back to a constant's
-# abs_rel (0.62) by iteration 600 once the pose network trained; at 2e-4 it held 0.41-0.43.
+# The joint phase at 5e-4 too: with the vehicle motion model the pose network then learns the
+# yaw (held-out yaw correlation 0.88 / 0.69 against 0.06 / 0.48 at 2e-4) and depth holds
+# (0.71x a constant); with the free model it had sent depth back to a constant's (0.62).
 # The pose network's rotation outputs at 0.1 x its head (SfMLearner's factor is 0.01): a yaw
 # spread of 0.016 rad then shows within the joint phase (yaw correlation 0.76 with the truth,
 # slope 0.48, against 0.00 / 0.00 at 0.01). No explainability mask: trained alone on the true
@@ -83,8 +85,11 @@ fi
 # translation follows the forward motion along the direction of travel that idvo train estimates
 # from the training images (ty/tz ~ -0.019: every network trained with the free 6-DoF output
 # ended at ~0, which alone costs a third of the held-out ATE), its lateral part tied to the yaw.
-# README, "Does it learn?".
+# The mirror reading (--mirror-readout): the network turned left on straight roads (+0.005 rad
+# per frame on the held-out sequences); the mean with its reading of the mirrored sequence
+# cancels that. README, "Does it learn?".
 net=(--pose-scale-rotation "$rot_scale" --motion-model "$motion")
+[ "$mirror" = 1 ] && net+=(--mirror-readout)
 [ "$mask" = 1 ] || net+=(--no-explainability)
 step "train: $iterations iterations, size $size, batch $batch, lr $lr then $lr_after, depth norm $depth_norm, 3D loss weight $w3d, warm-up pose $warmup_pose ${net[*]} $*"
 warmup=$(( iterations * 3 / 10 ))
