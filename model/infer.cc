@@ -162,8 +162,10 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
   const std::string& net = model.options.pose_net;
   const int frames = model.frames;
   // The reading validation chose best.pt on (train --mirror-readout), unless overridden.
-  const bool mirror = o.mirror == "on" || (o.mirror == "auto" && record.contains("options") &&
-                                           record.at("options").value("mirror_readout", false));
+  // (The snippet network of the sfmlearner preset has no mirror reading.)
+  const bool mirror = net != "sfmlearner" &&
+                      (o.mirror == "on" || (o.mirror == "auto" && record.contains("options") &&
+                                            record.at("options").value("mirror_readout", false)));
   const std::vector<ingest::ShotSource> shots =
       ingest::ListOdometryShots(o.odometry_root, o.sequences, {2});
   StagedDirectory out(o.output_dir, o.force);
@@ -183,7 +185,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
     const torch::Tensor all = torch::stack(images);  // [N, 3, H, W]
     // The principal point's column at the network's size (prepare's scaling: cx * w / W).
     double mirror_cx = std::numeric_limits<double>::quiet_NaN();
-    if (mirror && net != "sfmlearner") {
+    if (mirror) {
       const int full_width =
           shot.width > 0 ? shot.width : image::ReadPngColor(shot.frames[0].image_path).cols;
       mirror_cx = shot.intrinsics(0, 2) * g.width / full_width;
@@ -239,7 +241,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
       {"checkpoint", o.checkpoint},
       {"snippet_window", o.snippet_window},
       {"snippet_state", net == "sfmlearner" ? "none" : o.snippet_state},
-      {"mirror", mirror && net != "sfmlearner"},
+      {"mirror", mirror},
       {"readout", readout}};
   out.Write("inference.json", provenance.dump(2) + "\n");
   out.Commit();

@@ -250,10 +250,11 @@ torch::Tensor PoseNetImpl::ScaleOutputs(const torch::Tensor& raw) const {
   return raw * torch::tensor({t, t, t, r, r, r}, raw.options().requires_grad(false));
 }
 
-torch::Tensor PoseNetImpl::VehicleMotion(const torch::Tensor& p) const {
+torch::Tensor ApplyMotionModel(const NetworkOptions& network, const torch::Tensor& p) {
+  if (network.motion_model != "vehicle") return p;
   const torch::Tensor tz = p.select(-1, 2), yaw = p.select(-1, 4);
-  const torch::Tensor tx = tz * (options_.direction_x + options_.vehicle_lateral * yaw);
-  const torch::Tensor ty = tz * options_.direction_y;
+  const torch::Tensor tx = tz * (network.direction_x + network.vehicle_lateral * yaw);
+  const torch::Tensor ty = tz * network.direction_y;
   return torch::stack({tx, ty, tz, p.select(-1, 3), yaw, p.select(-1, 5)}, -1);
 }
 
@@ -311,8 +312,7 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
     } else {
       hidden = pointwise_->forward(pooled).mean({2, 3}).view({batch, pairs, -1});
     }
-    out.poses = ScaleOutputs(head_->forward(hidden));
-    if (options_.motion_model == "vehicle") out.poses = VehicleMotion(out.poses);
+    out.poses = ApplyMotionModel(options_, ScaleOutputs(head_->forward(hidden)));
   }
   if (options_.explainability) {
     for (torch::Tensor& m : DecodeMasks(skips, input)) {

@@ -67,6 +67,11 @@ struct PoseOutput {
   LstmState state;  // "idvo" with rcnn: the state after the last pair
 };
 
+// The pose head's scaled outputs [..., 6] (tx ty tz, Rx Ry Rz angles) as motions under
+// network.motion_model: "free" returns them unchanged; "vehicle" replaces tx and ty by the
+// vehicle model's, tx = tz (direction_x + vehicle_lateral yaw), ty = tz direction_y.
+torch::Tensor ApplyMotionModel(const NetworkOptions& network, const torch::Tensor& poses);
+
 class PoseNetImpl : public torch::nn::Module {
  public:
   PoseNetImpl(const NetworkOptions& options, int frames);
@@ -79,8 +84,6 @@ class PoseNetImpl : public torch::nn::Module {
   torch::Tensor Encode(const torch::Tensor& input, std::vector<torch::Tensor>* skips);
   // The head's [..., 6] outputs times translation_scale (x, y, z) and rotation_scale (angles).
   torch::Tensor ScaleOutputs(const torch::Tensor& raw) const;
-  // motion_model "vehicle": [..., 6] motions with tx, ty replaced by the vehicle model's.
-  torch::Tensor VehicleMotion(const torch::Tensor& poses) const;
   std::vector<torch::Tensor> DecodeMasks(const std::vector<torch::Tensor>& skips,
                                          const torch::Tensor& input);
 

@@ -10,12 +10,11 @@ namespace idvo::model {
 
 namespace {
 
-// The carried pass's pair motions (network vectors).
-std::vector<PoseVector> CarriedRows(Model& model, const torch::Tensor& frames,
-                                    const torch::Device& device) {
+// The carried pass's pair motions [N-1, 6].
+torch::Tensor CarriedPoses(Model& model, const torch::Tensor& frames, const torch::Device& device) {
   const auto n = static_cast<size_t>(frames.size(0));
   const int chunk = model.frames;
-  std::vector<PoseVector> steps(n > 0 ? n - 1 : 0);
+  std::vector<torch::Tensor> chunks;
   LstmState state;
   for (size_t first = 0; first + 1 < n; first += static_cast<size_t>(chunk - 1)) {
     const size_t last = std::min(n - 1, first + static_cast<size_t>(chunk - 1));
@@ -25,10 +24,9 @@ std::vector<PoseVector> CarriedRows(Model& model, const torch::Tensor& frames,
             .to(device);
     const PoseOutput p = model.pose->forward(window, state);
     state = p.state;
-    const std::vector<PoseVector> rows = PoseRows(p.poses[0]);
-    for (size_t k = 0; k < rows.size(); ++k) steps[first + k] = rows[k];
+    chunks.push_back(p.poses[0]);
   }
-  return steps;
+  return chunks.empty() ? torch::zeros({0, 6}) : torch::cat(chunks);
 }
 
 }  // namespace
@@ -50,28 +48,21 @@ torch::Tensor MirrorFrames(const torch::Tensor& frames, double cx) {
       .view(frames.sizes());
 }
 
-void AverageWithMirror(const NetworkOptions& network, std::vector<PoseVector>* rows,
-                       const std::vector<PoseVector>& mirrored) {
-  static constexpr double kSign[6] = {-1, 1, 1, 1, -1, -1};  // tx ty tz pitch yaw roll
-  for (size_t k = 0; k < rows->size(); ++k) {
-    PoseVector& r = (*rows)[k];
-    for (int j = 0; j < 6; ++j) r[j] = 0.5 * (r[j] + kSign[j] * mirrored.at(k)[j]);
-    if (network.motion_model == "vehicle") {
-      r[0] = r[2] * (network.direction_x + network.vehicle_lateral * r[4]);
-      r[1] = r[2] * network.direction_y;
-    }
-  }
+torch::Tensor AverageWithMirror(const NetworkOptions& network, const torch::Tensor& poses,
+                                const torch::Tensor& mirrored) {
+  const auto f64 = poses.options().dtype(torch::kDouble);
+  const torch::Tensor sign = torch::tensor({-1.0, 1.0, 1.0, 1.0, -1.0, -1.0}, f64);  // tx..roll
+  return ApplyMotionModel(network, 0.5 * (poses.to(f64) + sign * mirrored.to(f64)));
 }
 
 std::vector<Pose> CarriedSteps(Model& model, const torch::Tensor& frames,
                                const torch::Device& device, double mirror_cx) {
-  std::vector<PoseVector> rows = CarriedRows(model, frames, device);
+  torch::Tensor poses = CarriedPoses(model, frames, device);
   if (std::isfinite(mirror_cx))
-    AverageWithMirror(model.options, &rows,
-                      CarriedRows(model, MirrorFrames(frames, mirror_cx), device));
+    poses = AverageWithMirror(model.options, poses,
+                              CarriedPoses(model, MirrorFrames(frames, mirror_cx), device));
   std::vector<Pose> steps;
-  steps.reserve(rows.size());
-  for (const PoseVector& r : rows) steps.push_back(PoseFromVector(r));
+  for (const PoseVector& r : PoseRows(poses)) steps.push_back(PoseFromVector(r));
   return steps;
 }
 
@@ -92,14 +83,12 @@ std::vector<std::vector<Pose>> ColdSnippets(Model& model, const torch::Tensor& f
     for (int64_t f = first; f < std::min<int64_t>(first + batch, n - window + 1); ++f)
       windows.push_back(frames.slice(0, f, f + window));
     const torch::Tensor stacked = torch::stack(windows).to(device);
-    const torch::Tensor poses = model.pose->forward(stacked).poses;
-    const torch::Tensor mirrored =
-        mirror ? model.pose->forward(MirrorFrames(stacked, mirror_cx)).poses : torch::Tensor();
-    for (int64_t i = 0; i < poses.size(0); ++i) {
-      std::vector<PoseVector> rows = PoseRows(poses[i]);
-      if (mirror) AverageWithMirror(model.options, &rows, PoseRows(mirrored[i]));
-      out.push_back(WindowTrajectory(model.options.pose_net, rows));
-    }
+    torch::Tensor poses = model.pose->forward(stacked).poses;
+    if (mirror)
+      poses = AverageWithMirror(model.options, poses,
+                                model.pose->forward(MirrorFrames(stacked, mirror_cx)).poses);
+    for (int64_t i = 0; i < poses.size(0); ++i)
+      out.push_back(WindowTrajectory(model.options.pose_net, PoseRows(poses[i])));
   }
   return out;
 }

@@ -24,7 +24,6 @@
 
 #include "common/geometry.h"
 #include "model/objective.h"
-#include "model/odometry.h"
 
 #include <torch/torch.h>
 
@@ -52,9 +51,9 @@ std::vector<std::vector<Pose>> ColdSnippets(
 // output column u shows input column 2 cx - u, bilinear, the border column repeated.
 torch::Tensor MirrorFrames(const torch::Tensor& frames, double cx);
 
-// `rows` := the mean of `rows` and the mirrored reading `mirrored` with tx, yaw and roll
-// negated (the vehicle model's tx, ty recomputed from the mean).
-void AverageWithMirror(const NetworkOptions& network, std::vector<PoseVector>* rows,
-                       const std::vector<PoseVector>& mirrored);
+// The mean of pair motions `poses` [..., 6] and the mirrored reading `mirrored` with tx, yaw and
+// roll negated, in float64 (the vehicle model's tx, ty recomputed from the mean).
+torch::Tensor AverageWithMirror(const NetworkOptions& network, const torch::Tensor& poses,
+                                const torch::Tensor& mirrored);
 
 }  // namespace idvo::model
