@@ -153,12 +153,13 @@ int main(int argc, char** argv) {
   const torch::Tensor truth = torch::cat(truth_vectors);
 
   model::TrainOptions to;
-  to.size = "cpu";
+  to.size = model::ModelSize::kCpu;
   to.ApplyPresets();
   if (Flag(argc, argv, "--no-explainability")) to.network.explainability = false;
   if (Flag(argc, argv, "--no-rcnn")) to.network.rcnn = false;
   to.network.rotation_scale = std::stod(Arg(argc, argv, "--pose-scale-rotation", "0.01"));
-  to.network.motion_model = Arg(argc, argv, "--motion-model", "free");
+  to.network.motion_model = idvo::ParseEnum<model::MotionModel>(
+      Arg(argc, argv, "--motion-model", "free"), "--motion-model");
   to.network.direction_x = std::stod(Arg(argc, argv, "--direction-x", "0"));
   to.network.direction_y = std::stod(Arg(argc, argv, "--direction-y", "0"));
   to.network.vehicle_lateral = std::stod(Arg(argc, argv, "--vehicle-lateral", "1"));
@@ -180,7 +181,7 @@ int main(int argc, char** argv) {
   model::Model untrained(to.network, store.window());
   untrained.train(false);
   model::LossOptions metric = to.loss;
-  metric.depth_norm = "none";  // true depth and true poses share the metric scale
+  metric.depth_norm = model::DepthNorm::kNone;  // true depth and true poses share the metric scale
   metric.dhem = false;
   metric.w_3d = 0.0;
   metric.scales = std::stoi(Arg(argc, argv, "--scales", "4"));
@@ -246,7 +247,8 @@ int main(int argc, char** argv) {
   idvo::dataset::ShotSampler train_sampler(store, train_options);
   const torch::Tensor scale = torch::tensor({0.05, 0.05, 0.05, 1.0, 1.0, 1.0}, torch::kDouble);
   model::LossOptions photometric = to.loss;
-  photometric.depth_norm = Arg(argc, argv, "--depth-norm", "disparity");
+  photometric.depth_norm = idvo::ParseEnum<model::DepthNorm>(
+      Arg(argc, argv, "--depth-norm", "disparity"), "--depth-norm");
   photometric.w_3d = 0;
   photometric.inertia = false;
   model::ObjectiveMode true_depth;

@@ -38,13 +38,15 @@ std::string Arg(int argc, char** argv, const char* name, const char* fallback) {
 
 int Step(int argc, char** argv) {
   idvo::model::TrainOptions o;
-  o.preset = Arg(argc, argv, "--preset", "idvo");
-  o.size = Arg(argc, argv, "--size", "full");
+  o.preset =
+      idvo::ParseEnum<idvo::model::TrainPreset>(Arg(argc, argv, "--preset", "idvo"), "--preset");
+  o.size = idvo::ParseEnum<idvo::model::ModelSize>(Arg(argc, argv, "--size", "full"), "--size");
   o.ApplyPresets();
   const int batch = std::stoi(Arg(argc, argv, "--batch", "4"));
   const int width = std::stoi(Arg(argc, argv, "--width", "416"));
   const int height = std::stoi(Arg(argc, argv, "--height", "128"));
-  const int frames = std::stoi(Arg(argc, argv, "--frames", o.preset == "sfmlearner" ? "3" : "5"));
+  const int frames = std::stoi(
+      Arg(argc, argv, "--frames", o.preset == idvo::model::TrainPreset::kSfmLearner ? "3" : "5"));
   const int iterations = std::stoi(Arg(argc, argv, "--iterations", "3"));
   torch::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
   torch::manual_seed(1);
@@ -76,14 +78,16 @@ int Step(int argc, char** argv) {
   }
   if (const char* trace = std::getenv("IDVO_TRACE")) {  // a Chrome trace of one step
     torch::autograd::profiler::RecordProfile guard(trace);
-    idvo::model::Objective obj = idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{});
+    idvo::model::Objective obj =
+        idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{});
     optimizer.zero_grad();
     obj.total.backward();
   }
   double total = 0;
   for (int i = 0; i <= iterations; ++i) {  // iteration 0 warms up
     const auto start = std::chrono::steady_clock::now();
-    idvo::model::Objective obj = idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{});
+    idvo::model::Objective obj =
+        idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{});
     optimizer.zero_grad();
     obj.total.backward();
     optimizer.step();
@@ -96,7 +100,8 @@ int Step(int argc, char** argv) {
       "\"frames\": %d, "
       "\"width\": %d, \"height\": %d, \"parameters_m\": %.2f, \"seconds_per_iteration\": %.3f, "
       "\"depth_net_seconds\": %.3f, \"threads\": %d, \"peak_rss_mb\": %.0f}\n",
-      o.preset.c_str(), o.size.c_str(), batch, frames, width, height,
+      idvo::EnumName(o.preset).c_str(), idvo::EnumName(o.size).c_str(), batch, frames, width,
+      height,
       (idvo::model::CountParameters(*model.depth) + idvo::model::CountParameters(*model.pose)) /
           1e6,
       total / iterations, depth_total / iterations, torch::get_num_threads(), PeakRssMb());

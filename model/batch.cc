@@ -75,11 +75,11 @@ std::vector<PoseVector> PoseRows(const torch::Tensor& poses) {
   return rows;
 }
 
-torch::Device ResolveDevice(const std::string& device, int threads) {
+torch::Device ResolveDevice(DeviceChoice device, int threads) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   torch::set_num_threads(threads > 0 ? threads : cores);
-  if (device == "cpu") return torch::kCPU;
-  if (device == "cuda") {
+  if (device == DeviceChoice::kCpu) return torch::kCPU;
+  if (device == DeviceChoice::kCuda) {
     if (!torch::cuda::is_available())
       throw InputError("--device cuda: no CUDA device is available to this LibTorch build");
     return torch::kCUDA;

@@ -29,6 +29,6 @@ std::vector<PoseVector> PoseRows(const torch::Tensor& poses);
 
 // "auto" (CUDA when this LibTorch build sees a GPU, else CPU), "cpu" or "cuda" (InputError
 // when unavailable); sets LibTorch's intra-op threads (0: every core).
-torch::Device ResolveDevice(const std::string& device, int threads);
+torch::Device ResolveDevice(DeviceChoice device, int threads);
 
 }  // namespace idvo::model

@@ -159,13 +159,14 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
   const InputGeometry g = GeometryOf(record, o.checkpoint);
   model.train(false);
   torch::NoGradGuard no_grad;
-  const std::string& net = model.options.pose_net;
+  const PoseNetMode net = model.options.pose_net;
   const int frames = model.frames;
   // The reading validation chose best.pt on (train --mirror-readout), unless overridden.
   // (The snippet network of the sfmlearner preset has no mirror reading.)
-  const bool mirror = net != "sfmlearner" &&
-                      (o.mirror == "on" || (o.mirror == "auto" && record.contains("options") &&
-                                            record.at("options").value("mirror_readout", false)));
+  const bool mirror = net != PoseNetMode::kSfmLearner &&
+                      (o.mirror == MirrorMode::kOn ||
+                       (o.mirror == MirrorMode::kAuto && record.contains("options") &&
+                        record.at("options").value("mirror_readout", false)));
   const std::vector<ingest::ShotSource> shots =
       ingest::ListOdometryShots(o.odometry_root, o.sequences, {2});
   StagedDirectory out(o.output_dir, o.force);
@@ -192,7 +193,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
     }
     std::vector<Pose> steps(n - 1);
     std::vector<std::vector<Pose>> windows;
-    if (net == "sfmlearner") {
+    if (net == PoseNetMode::kSfmLearner) {
       // Each step k_from_(k+1) from the window centred nearest to k+1 that holds both frames:
       // its outputs are source_from_target, so target_from_i = inv(out[i]) (identity for the
       // target) and k_from_(k+1) = inv(target_from_k) target_from_(k+1).
@@ -222,7 +223,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
       // The full trajectory: the carried pass (model/readout.h); its snippets are cut from it
       // unless --snippet-state cold asks for each snippet from a zero state.
       steps = CarriedSteps(model, all, device, mirror_cx);
-      if (o.snippet_state == "cold")
+      if (o.snippet_state == SnippetState::kCold)
         windows = ColdSnippets(model, all, o.snippet_window, 16, device, mirror_cx);
     }
     WriteSequence(&out, shot.drive, times, steps, windows, o.snippet_window);
@@ -230,9 +231,9 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
     s.outputs.push_back((fs::path(o.output_dir) / (shot.drive + ".txt")).string());
   }
   const std::string readout =
-      net == "sfmlearner"
+      net == PoseNetMode::kSfmLearner
           ? "sfmlearner snippet network: every snippet from its own window (no state)"
-      : o.snippet_state == "cold"
+      : o.snippet_state == SnippetState::kCold
           ? "cold: each snippet from a zero LSTM state; NN.txt from the carried pass"
           : "carried: NN.txt and its snippets from one pass, the LSTM state carried from "
             "the sequence's first frame (chunks of the training window, overlapping by "
@@ -240,7 +241,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
   const nlohmann::json provenance = {
       {"checkpoint", o.checkpoint},
       {"snippet_window", o.snippet_window},
-      {"snippet_state", net == "sfmlearner" ? "none" : o.snippet_state},
+      {"snippet_state", net == PoseNetMode::kSfmLearner ? "none" : EnumName(o.snippet_state)},
       {"mirror", mirror},
       {"readout", readout}};
   out.Write("inference.json", provenance.dump(2) + "\n");

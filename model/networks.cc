@@ -176,7 +176,7 @@ std::vector<torch::Tensor> DispNetImpl::forward(const torch::Tensor& input) {
 
 PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), frames_(frames) {
   const int d = o.width_divisor;
-  const bool snippet = o.pose_net == "sfmlearner";
+  const bool snippet = o.pose_net == PoseNetMode::kSfmLearner;
   const int paper_conv[7] = {16, 32, 64, 128, 256, 256, 256};
   const int kernel[7] = {7, 5, 3, 3, 3, 3, 3};
   int c[7];
@@ -251,7 +251,7 @@ torch::Tensor PoseNetImpl::ScaleOutputs(const torch::Tensor& raw) const {
 }
 
 torch::Tensor ApplyMotionModel(const NetworkOptions& network, const torch::Tensor& p) {
-  if (network.motion_model != "vehicle") return p;
+  if (network.motion_model != MotionModel::kVehicle) return p;
   const torch::Tensor tz = p.select(-1, 2), yaw = p.select(-1, 4);
   const torch::Tensor tx = tz * (network.direction_x + network.vehicle_lateral * yaw);
   const torch::Tensor ty = tz * network.direction_y;
@@ -278,13 +278,13 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
   const int64_t count = frames.size(1);
   // The RCNN takes any number of pairs (inference runs whole sequences in chunks); the
   // snippet network's first convolution fixes its frame count.
-  TORCH_CHECK(count >= 2 && (options_.pose_net != "sfmlearner" || count == frames_),
+  TORCH_CHECK(count >= 2 && (options_.pose_net != PoseNetMode::kSfmLearner || count == frames_),
               "pose network built for ", frames_, " frames, given ", count);
   const int64_t pairs = count - 1;
   PoseOutput out;
   std::vector<torch::Tensor> skips;
   torch::Tensor input;
-  if (options_.pose_net == "sfmlearner") {
+  if (options_.pose_net == PoseNetMode::kSfmLearner) {
     // The target (middle frame) first, then the sources in order, stacked on channels.
     const int64_t target = count / 2;
     std::vector<torch::Tensor> parts = {frames.select(1, target)};

@@ -30,9 +30,9 @@ void Model::train(bool on) {
   pose->train(on);
 }
 
-std::vector<Reconstruction> Reconstructions(const std::string& pose_net, int frames) {
+std::vector<Reconstruction> Reconstructions(PoseNetMode pose_net, int frames) {
   std::vector<Reconstruction> out;
-  if (pose_net == "sfmlearner") {
+  if (pose_net == PoseNetMode::kSfmLearner) {
     const int target = frames / 2;
     for (int s = 0; s < frames; ++s)
       if (s != target) out.push_back({target, s, true});
@@ -45,11 +45,12 @@ std::vector<Reconstruction> Reconstructions(const std::string& pose_net, int fra
   return out;
 }
 
-torch::Tensor SourceFromTarget(const std::string& pose_net, const torch::Tensor& poses,
+torch::Tensor SourceFromTarget(PoseNetMode pose_net, const torch::Tensor& poses,
                                const std::vector<Reconstruction>& recs) {
   const int64_t batch = poses.size(0), pairs = poses.size(1);
   const torch::Tensor matrices = PoseVectorToMatrix(poses.reshape({batch * pairs, 6}));
-  if (pose_net == "sfmlearner") return matrices.view({batch, pairs, 4, 4});  // already s_from_t
+  if (pose_net == PoseNetMode::kSfmLearner)
+    return matrices.view({batch, pairs, 4, 4});  // already s_from_t
   // Pair k gives prev_from_curr = k_from_(k+1): the source k+1 of target k needs its inverse.
   const torch::Tensor k_from_next = matrices.view({batch, pairs, 4, 4});
   const torch::Tensor next_from_k = InverseRigid(matrices).view({batch, pairs, 4, 4});
@@ -66,11 +67,12 @@ const std::vector<std::string>& LossTermNames() {
   return names;
 }
 
-torch::Tensor NormaliseDepth(const torch::Tensor& depth, const std::string& depth_norm) {
-  if (depth_norm == "none") return depth;
+torch::Tensor NormaliseDepth(const torch::Tensor& depth, DepthNorm depth_norm) {
+  if (depth_norm == DepthNorm::kNone) return depth;
   const torch::Tensor valid = (depth > 0).to(depth.scalar_type());
   const std::vector<int64_t> dims = {1, 2, 3, 4};
-  if (depth_norm == "disparity") {  // depth x mean disparity (1 / the harmonic mean depth)
+  if (depth_norm ==
+      DepthNorm::kDisparity) {  // depth x mean disparity (1 / the harmonic mean depth)
     const torch::Tensor disparity =
         torch::where(depth > 0, 1.0 / depth.clamp_min(1e-12), torch::zeros_like(depth));
     const torch::Tensor mean =
@@ -121,7 +123,7 @@ std::vector<std::pair<int64_t, int64_t>> ScaleSizes(int64_t height, int64_t widt
 
 Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& o,
                            const ObjectiveMode& mode, const LstmState& state) {
-  const std::string& net = model.options.pose_net;
+  const PoseNetMode net = model.options.pose_net;
   const int64_t b = batch.frames.size(0), f = batch.frames.size(1);
   const int64_t height = batch.frames.size(3), width = batch.frames.size(4);
   const auto options = batch.frames.options();
@@ -241,7 +243,7 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
         smooth_loss = smooth_loss + o.w_smooth * smooth_weight * SecondOrderSmoothness(disp_flat);
         smooth_weight /= 2.3;  // SfMLearner's decay over scales
       }
-      if (o.w_disparity_level != 0.0 && (o.depth_norm != "none" || mode.oracle_pose)) {
+      if (o.w_disparity_level != 0.0 && (o.depth_norm != DepthNorm::kNone || mode.oracle_pose)) {
         const torch::Tensor level = torch::log(disp_flat.mean({1, 2, 3}));
         smooth_loss = smooth_loss + o.w_disparity_level * level.pow(2).mean();
       }
@@ -253,7 +255,7 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   }
 
   torch::Tensor inertia = zero;
-  if (o.inertia && !mode.warmup && !mode.oracle_pose && net != "sfmlearner") {
+  if (o.inertia && !mode.warmup && !mode.oracle_pose && net != PoseNetMode::kSfmLearner) {
     inertia = InertiaLoss(out.pose.poses, o).loss;
   }
   out.terms = {o.w_inertia * inertia, o.w_rec * rec_loss,   o.w_ssim * ssim_loss,

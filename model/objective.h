@@ -43,10 +43,10 @@ struct Reconstruction {
 
 // The reconstructions of a window: "idvo" both directions of every adjacent pair (2k:
 // frame k from k+1, 2k+1: k+1 from k); "sfmlearner" the middle frame from every other.
-std::vector<Reconstruction> Reconstructions(const std::string& pose_net, int frames);
+std::vector<Reconstruction> Reconstructions(PoseNetMode pose_net, int frames);
 
 // source_from_target [B, R, 4, 4] for every reconstruction from the pose network's output.
-torch::Tensor SourceFromTarget(const std::string& pose_net, const torch::Tensor& poses,
+torch::Tensor SourceFromTarget(PoseNetMode pose_net, const torch::Tensor& poses,
                                const std::vector<Reconstruction>& reconstructions);
 
 // Names of the logged loss terms, in CSV order.
@@ -81,6 +81,6 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
 // (LossOptions::depth_norm "mean") or by its harmonic mean ("disparity": the disparity divided
 // by its mean), pixels without depth (0) left out of the mean and kept at 0; or as it is
 // ("none").
-torch::Tensor NormaliseDepth(const torch::Tensor& depth, const std::string& depth_norm);
+torch::Tensor NormaliseDepth(const torch::Tensor& depth, DepthNorm depth_norm);
 
 }  // namespace idvo::model

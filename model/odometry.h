@@ -4,6 +4,7 @@
 
 #include "common/geometry.h"
 #include "dataset/store.h"
+#include "model/options.h"
 
 #include <array>
 #include <string>
@@ -22,8 +23,7 @@ PoseVector VectorFromPose(const Pose& pose);
 // the network's outputs: "idvo" gives prev_from_curr of each adjacent pair (chained);
 // "sfmlearner" gives source_from_target for every frame but the middle one (inverted and
 // re-expressed in frame 0).
-std::vector<Pose> WindowTrajectory(const std::string& pose_net,
-                                   const std::vector<PoseVector>& outputs);
+std::vector<Pose> WindowTrajectory(PoseNetMode pose_net, const std::vector<PoseVector>& outputs);
 
 // The mean motion between consecutive frames of the given shots' ground truth
 // (cam_k_from_cam_k+1): mean translation and the rotation of the mean rotation vector. The

@@ -3,6 +3,9 @@
 // Options of the model, its losses, the trainer and inference. This header is free of
 // LibTorch so the CLI can bind flags to it without paying for <torch/torch.h>.
 
+#include "common/enum_names.h"
+#include "common/fields.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -11,11 +14,31 @@
 
 namespace idvo::model {
 
+// "idvo": the pose RCNN over each adjacent pair, LSTM state carried along a shot;
+// "sfmlearner": SfMLearner's pose network over the whole snippet, poses target -> sources.
+IDVO_ENUM(PoseNetMode, (kIdvo, "idvo"), (kSfmLearner, "sfmlearner"));
+// NetworkOptions::motion_model.
+IDVO_ENUM(MotionModel, (kFree, "free"), (kVehicle, "vehicle"));
+// LossOptions::depth_norm.
+IDVO_ENUM(DepthNorm, (kMean, "mean"), (kDisparity, "disparity"), (kNone, "none"));
+// TrainOptions::preset: the paper's objective or the SfMLearner baseline.
+IDVO_ENUM(TrainPreset, (kIdvo, "idvo"), (kSfmLearner, "sfmlearner"));
+// TrainOptions::size: the network's width for the machine at hand.
+IDVO_ENUM(ModelSize, (kFull, "full"), (kCpu, "cpu"), (kTiny, "tiny"));
+// Where the networks run: "auto" is CUDA when this LibTorch has a device, else the CPU.
+IDVO_ENUM(DeviceChoice, (kAuto, "auto"), (kCpu, "cpu"), (kCuda, "cuda"));
+// TrainOptions::warmup_pose.
+IDVO_ENUM(WarmupPose, (kFrozen, "frozen"), (kConstant, "constant"), (kTrained, "trained"));
+// TrainOptions::travel_direction.
+IDVO_ENUM(TravelDirectionSource, (kImages, "images"), (kStraight, "straight"));
+// InferPoseOptions::snippet_state.
+IDVO_ENUM(SnippetState, (kCarried, "carried"), (kCold, "cold"));
+// InferPoseOptions::mirror.
+IDVO_ENUM(MirrorMode, (kAuto, "auto"), (kOn, "on"), (kOff, "off"));
+
 // The networks (protocols §5). Channel counts are the paper's divided by `width_divisor`.
 struct NetworkOptions {
-  // "idvo": the pose RCNN over each adjacent pair, LSTM state carried along a shot;
-  // "sfmlearner": SfMLearner's pose network over the whole snippet, poses target -> sources.
-  std::string pose_net = "idvo";
+  PoseNetMode pose_net = PoseNetMode::kIdvo;
   int width_divisor = 1;   // 1 = the paper's channels (DispNet ~31.6 M parameters)
   int lstm_hidden = 1000;  // units in each LSTM layer
   int lstm_layers = 2;
@@ -44,7 +67,7 @@ struct NetworkOptions {
   // On the true yaw and speed of KITTI 00-10 this model's snippet ATE is 0.010-0.023 (tx = 0:
   // 0.010-0.027) against mean odometry's 0.024-0.032 on 09 / 10: the two components it fixes
   // are the ones the photometric loss hardly constrains (README, "Does it learn?").
-  std::string motion_model = "free";
+  MotionModel motion_model = MotionModel::kFree;
   // tx / (tz yaw) of the vehicle model: 0.5 with the camera over the axle the car turns about,
   // more when it sits ahead of it (fitted on the truth: KITTI 00-10 1.3-1.5, the generated rig
   // 2.2); 1.0 keeps most of the gain on both (bench/ate_decomposition.py).
@@ -55,6 +78,55 @@ struct NetworkOptions {
   // hundred Adam steps (the CPU demo, scripts/pipeline.sh: 0.1; README, "Does it learn?").
   double translation_scale = 0.01;
   double rotation_scale = 0.01;
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = NetworkOptions;
+    v(IDVO_FIELD(S, pose_net).NoFlag());  // set by --preset
+    v(IDVO_FIELD(S, width_divisor).AtLeast(1).Help("Divide every network's channels by this"));
+    v(IDVO_FIELD(S, lstm_hidden).AtLeast(1).Help("Units per LSTM layer"));
+    v(IDVO_FIELD(S, lstm_layers).AtLeast(1).Help("LSTM layers"));
+    v(IDVO_FIELD(S, rcnn)
+          .Flag("--no-rcnn")
+          .Negated()
+          .Help("Ablation: the LSTM replaced by kernel-1 convolutions"));
+    v(IDVO_FIELD(S, pool_rows).NoFlag().AtLeast(1));
+    v(IDVO_FIELD(S, pool_cols).NoFlag().AtLeast(1));
+    v(IDVO_FIELD(S, explainability)
+          .Flag("--no-explainability")
+          .Negated()
+          .Help("No explainability mask decoder"));
+    // Checkpoints from before the initialisation existed were trained with the default one.
+    v(IDVO_FIELD(S, init_forward)
+          .Range(-1.0, 1.0)
+          .Legacy(0.0)
+          .Help("Initial forward translation per frame of the pose head (in mean depths; 0: "
+                "LibTorch's "
+                "initialisation)"));
+    // Set by the trainer's travel_direction (older files: straight ahead).
+    v(IDVO_FIELD(S, direction_x).NoFlag().Range(-1.0, 1.0));
+    v(IDVO_FIELD(S, direction_y).NoFlag().Range(-1.0, 1.0));
+    v(IDVO_FIELD(S, motion_model)
+          .Help("free: the pose head's six outputs are the motion (the paper's); vehicle: the "
+                "translation follows the car, tx = tz (direction_x + k yaw), ty = tz direction_y "
+                "(the "
+                "CPU demo's)"));
+    v(IDVO_FIELD(S, vehicle_lateral)
+          .Range(-10.0, 10.0)
+          .Help("k of the vehicle model: tx / (tz yaw)"));
+    v(IDVO_FIELD(S, translation_scale)
+          .Flag("--pose-scale-translation")
+          .Above(0.0)
+          .AtMost(10.0)
+          .Help("Factor of the pose head's translation outputs (0.01: SfMLearner's)"));
+    v(IDVO_FIELD(S, rotation_scale)
+          .Flag("--pose-scale-rotation")
+          .Above(0.0)
+          .AtMost(10.0)
+          .Unit("rad")
+          .Help("Factor of the pose head's rotation outputs (0.01: SfMLearner's; the CPU demo: "
+                "0.1)"));
+  }
 
   void Check() const;  // throws InputError
 };
@@ -85,7 +157,7 @@ struct LossOptions {
   // make small, so a fast window's true step can be several times init_forward (on the
   // one-window test store at 15 m/s: 0.175 against 0.045, and 100 oracle-depth iterations
   // there ended at snippet ATE 0.29 against 0.032 with "mean").
-  std::string depth_norm = "mean";
+  DepthNorm depth_norm = DepthNorm::kMean;
   // With depth_norm "mean" or "disparity" (or --oracle-pose) nothing else fixes the disparity's
   // global level, which then drifts into the sigmoid's cap (measured: 36 % of the pixels above 9.9
   // after 200 iterations) and loses its structure there. This weight keeps each map's mean
@@ -108,6 +180,58 @@ struct LossOptions {
   int icp_iterations = 3;           // ICP steps of the 3D loss per pair and scale
   int icp_max_points = 1024;        // points of the 3D loss per pair and scale (subsampled)
 
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = LossOptions;
+    v(IDVO_FIELD(S, w_inertia).AtLeast(0.0).Help("Weight w1 of the inertia loss"));
+    v(IDVO_FIELD(S, w_rec).AtLeast(0.0).Help("Weight w2 of the masked L1 reconstruction"));
+    v(IDVO_FIELD(S, w_ssim).AtLeast(0.0).Help("Weight w3 of SSIM"));
+    v(IDVO_FIELD(S, w_3d).AtLeast(0.0).Help("Weight w4 of the 3D point-cloud alignment"));
+    v(IDVO_FIELD(S, w_mask).AtLeast(0.0).Help("Weight w5 of the explainability mask BCE"));
+    v(IDVO_FIELD(S, w_smooth).AtLeast(0.0).Help("Weight of the second-order disparity smoothness"));
+    // Records from before these options were trained without them.
+    v(IDVO_FIELD(S, w_edge_smooth)
+          .AtLeast(0.0)
+          .Legacy(0.0)
+          .Help("Weight of the edge-aware smoothness of mean-normalised disparity in the warm-up"));
+    v(IDVO_FIELD(S, w_edge_smooth_after).AtLeast(0.0).Help("Its weight after the warm-up"));
+    v(IDVO_FIELD(S, depth_norm)
+          .Legacy(DepthNorm::kNone)
+          .Help(
+              "mean: depth divided by each window's mean before warping (scale-free; idvo), "
+              "disparity: by its harmonic mean (the disparity by its mean; the CPU demo's), none: "
+              "metric (sfmlearner)"));
+    v(IDVO_FIELD(S, w_disparity_level)
+          .AtLeast(0.0)
+          .Help("Weight keeping each disparity map's mean near 1 when nothing else fixes its level "
+                "(mean-normalised depth, --oracle-pose)"));
+    v(IDVO_FIELD(S, inertia_step_m)
+          .Flag("--inertia-step")
+          .Above(0.0)
+          .Unit("m per frame")
+          .Help("The mean step the batch's translations are scaled to in the inertia loss (1: "
+                "KITTI's 10 m/s at 10 Hz)"));
+    v(IDVO_FIELD(S, chi)
+          .AtLeast(0.0)
+          .Unit("m per rad")
+          .Help("Angular weight of the inertia acceleration"));
+    v(IDVO_FIELD(S, a_typ)
+          .Above(0.0)
+          .Unit("per frame^2")
+          .Help("Typical acceleration (the paper's units)"));
+    v(IDVO_FIELD(S, j_typ).Above(0.0).Unit("per frame^3").Help("Typical jerk"));
+    v(IDVO_FIELD(S, inertia).Flag("--no-inertia").Negated().Help("Ablation: no inertia loss"));
+    v(IDVO_FIELD(S, dhem).Flag("--no-dhem").Negated().Help("Ablation: no dynamic hard-edge mask"));
+    v(IDVO_FIELD(S, dhem_gain).AtLeast(0.0).Help("DHEM band = gain x outward border displacement"));
+    v(IDVO_FIELD(S, dhem_max_fraction).Range(0.0, 0.5).Help("DHEM band cap, share of the size"));
+    v(IDVO_FIELD(S, scales).Range(1, 4).Help("Loss scales"));
+    v(IDVO_FIELD(S, icp_iterations).AtLeast(0).Help("ICP steps of the 3D loss"));
+    v(IDVO_FIELD(S, icp_max_points)
+          .Flag("--icp-points")
+          .AtLeast(6)
+          .Help("Points per pair and scale in the 3D loss"));
+  }
+
   void Check() const;
 };
 
@@ -115,8 +239,8 @@ struct TrainOptions {
   std::string store;      // the HDF5 training store (idvo prepare)
   std::string val_store;  // held-out shots for validation (optional)
   std::string run_dir;    // checkpoints, logs, options (must not exist unless --force/--resume)
-  std::string preset = "idvo";  // idvo | sfmlearner (fixes network + losses; flags refine)
-  std::string size = "full";    // full | cpu | tiny: network width for the machine at hand
+  TrainPreset preset = TrainPreset::kIdvo;  // fixes network + losses; flags refine
+  ModelSize size = ModelSize::kFull;        // network width for the machine at hand
   NetworkOptions network;
   LossOptions loss;
   int window = 0;             // frames per training window (0: the store's; sfmlearner: 3)
@@ -129,7 +253,7 @@ struct TrainOptions {
   double beta1 = 0.9;
   double beta2 = 0.999;
   uint64_t seed = 1;
-  std::string device = "auto";    // auto | cpu | cuda
+  DeviceChoice device = DeviceChoice::kAuto;
   int threads = 0;                // intra-op threads on CPU; 0 = all cores
   int64_t warmup_iterations = 0;  // depth pre-training: plain SfMLearner losses (no inertia,
                                   // no DHEM) for this many iterations first
@@ -141,7 +265,7 @@ struct TrainOptions {
   // network outputs), learnt at warmup_motion_lr with the depth (the CPU demo's). It does not
   // learn the direction of travel (started on the estimate, ty/tz went from -0.019 to 0 with
   // the free motion model): travel_direction and the vehicle motion model supply it.
-  std::string warmup_pose = "frozen";
+  WarmupPose warmup_pose = WarmupPose::kFrozen;
   double warmup_motion_lr = 5e-3;  // Adam rate of the head bias with warmup_pose "constant"
   // The direction of travel in the camera (NetworkOptions::direction_x/y), where the pose
   // head's constant motion starts (free motion model) or what the translation follows
@@ -150,7 +274,7 @@ struct TrainOptions {
   // consecutive pairs); "straight" keeps the network's (0, 0 unless set). The photometric loss
   // hardly constrains it: the demo's trained networks ended at ty/tz ~ 0 against the truth's
   // -0.019, also when started on the estimate.
-  std::string travel_direction = "images";
+  TravelDirectionSource travel_direction = TravelDirectionSource::kImages;
   int travel_direction_pairs = 600;
   int64_t validate_every = 1000;    // iterations between validations (0: never)
   int validation_windows = 64;      // windows whose loss validation computes (0: all); the
@@ -178,6 +302,118 @@ struct TrainOptions {
   bool force = false;              // replace an existing run_dir
   int64_t fail_at_iteration = -1;  // tests only: the loss of this iteration is made NaN
 
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = TrainOptions;
+    v(IDVO_FIELD(S, store).Required().Help("Training store (.h5)"));
+    v(IDVO_FIELD(S, run_dir)
+          .Flag("--run")
+          .Required()
+          .PerInvocation()
+          .Help("Run folder: checkpoints, log.csv, validation.csv"));
+    v(IDVO_FIELD(S, val_store).Help("Store of held-out shots for validation"));
+    v(IDVO_FIELD(S, val_fraction)
+          .AtLeast(0.0)
+          .Below(1.0)
+          .Help("Without --val-store: share of the store's shots held out for validation"));
+    v(IDVO_FIELD(S, preset).Help("idvo (the paper) or sfmlearner (the baseline)"));
+    v(IDVO_FIELD(S, size).Help(
+        "Network width: full (the paper), cpu (1/4 channels, LSTM 256), tiny (tests)"));
+    v(IDVO_FIELD(S, network));
+    v(IDVO_FIELD(S, loss));
+    v(IDVO_FIELD(S, iterations)
+          .AtLeast(0)
+          .PerInvocation()
+          .Help("Training iterations (0: save the initial weights)"));
+    v(IDVO_FIELD(S, batch).AtLeast(1).Help("Windows per iteration"));
+    v(IDVO_FIELD(S, window).AtLeast(0).Help("Frames per window (0: the store's; sfmlearner: 3)"));
+    v(IDVO_FIELD(S, learning_rate).Flag("--lr").Above(0.0).Help("Adam learning rate"));
+    v(IDVO_FIELD(S, learning_rate_after_warmup)
+          .Flag("--lr-after-warmup")
+          .AtLeast(0.0)
+          .Legacy(0.0)
+          .Help("Learning rate of the joint phase after the warm-up (0: --lr throughout)"));
+    v(IDVO_FIELD(S, beta1).AtLeast(0.0).Below(1.0).Help("Adam beta1"));
+    v(IDVO_FIELD(S, beta2).AtLeast(0.0).Below(1.0).Help("Adam beta2"));
+    v(IDVO_FIELD(S, seed).Help("Seed of the weights, sampler and augmentation"));
+    v(IDVO_FIELD(S, device).PerInvocation().Help("Where the networks run"));
+    v(IDVO_FIELD(S, threads)
+          .AtLeast(0)
+          .PerInvocation()
+          .Help("Intra-op threads on CPU (0: every core)"));
+    v(IDVO_FIELD(S, warmup_iterations)
+          .Flag("--warmup")
+          .AtLeast(0)
+          .Help("Depth pre-training: iterations without inertia loss and DHEM first"));
+    v(IDVO_FIELD(S, init_depth)
+          .PerInvocation()
+          .Help("Start the depth network from this checkpoint"));
+    // Runs from before the warm-up modes trained the pose network in it.
+    v(IDVO_FIELD(S, warmup_pose)
+          .Legacy(WarmupPose::kTrained)
+          .Help("The pose network in the warm-up: frozen at its initialisation (idvo), constant "
+                "(frozen but for the head's bias: a learnt constant motion) or trained "
+                "(sfmlearner)"));
+    v(IDVO_FIELD(S, warmup_motion_lr)
+          .Above(0.0)
+          .Help("Adam rate of the pose head's bias in a --warmup-pose constant warm-up"));
+    // Runs from before the estimate started straight ahead (recorded in their network options).
+    v(IDVO_FIELD(S, travel_direction)
+          .Legacy(TravelDirectionSource::kStraight)
+          .Help(
+              "Where the pose network's constant motion starts: images (the direction of travel in "
+              "the camera estimated from the training images by the five-point algorithm; idvo) or "
+              "straight (straight ahead; sfmlearner)"));
+    v(IDVO_FIELD(S, travel_direction_pairs)
+          .AtLeast(1)
+          .Help("Consecutive image pairs the direction of travel is estimated from"));
+    v(IDVO_FIELD(S, validate_every).AtLeast(0).Help("Iterations between validations (0: never)"));
+    v(IDVO_FIELD(S, validation_windows)
+          .Flag("--val-windows")
+          .AtLeast(0)
+          .Help("Validation windows whose loss is computed (0: all; the pose and depth metrics use "
+                "every held-out window)"));
+    v(IDVO_FIELD(S, checkpoint_every)
+          .AtLeast(0)
+          .PerInvocation()
+          .Help("Iterations between checkpoints"));
+    v(IDVO_FIELD(S, log_every)
+          .AtLeast(1)
+          .PerInvocation()
+          .Help("Iterations between progress lines"));
+    v(IDVO_FIELD(S, lanes).AtLeast(0).Help(
+        "Lanes walking the training shots, each with its LSTM state; every batch takes --batch "
+        "of them at random (0: 8 x the batch; --batch: consecutive batches continue the same "
+        "windows)"));
+    v(IDVO_FIELD(S, carry_state)
+          .Flag("--no-carry-state")
+          .Negated()
+          .Help("Start the LSTM from zeros in every window"));
+    v(IDVO_FIELD(S, cold_share)
+          .Range(0.0, 1.0)
+          .Legacy(0.0)
+          .Help("Share of continuing windows that still start from a zero LSTM state"));
+    v(IDVO_FIELD(S, mirror_readout)
+          .Help("Validation, best.pt and infer pose read the pose network out as the mean of the "
+                "sequence and its mirror image (a bias towards turning one way cancels)"));
+    v(IDVO_FIELD(S, oracle_pose)
+          .Help("Upper bound: the store's true relative poses replace the pose network's in every "
+                "loss "
+                "(depth learns alone)"));
+    v(IDVO_FIELD(S, oracle_depth)
+          .Help(
+              "Upper bound: the store's true depth maps replace the depth network's in every loss "
+              "(pose learns alone; needs a store with depth)"));
+    v(IDVO_FIELD(S, augment)
+          .Flag("--no-augment")
+          .Negated()
+          .Help("No scale/crop/brightness augmentation"));
+    v(IDVO_FIELD(S, resume).NotRecorded().PerInvocation().Help(
+        "Continue the run folder from checkpoints/last.pt"));
+    v(IDVO_FIELD(S, force).NotRecorded().PerInvocation().Help("Replace an existing run folder"));
+    v(IDVO_FIELD(S, fail_at_iteration).NotRecorded().PerInvocation().Hidden());
+  }
+
   // Applies `preset` and `size` to network/loss (call before flags refine them).
   void ApplyPresets();
   void Check() const;
@@ -189,9 +425,28 @@ struct InferDepthOptions {
   std::string files;        // Eigen-style list (test_files_eigen.txt lines)
   std::string output;       // .npy, N x H x W float32 depth at the network's size
   double constant_m = 0.0;  // > 0: the constant-depth baseline (every pixel at this depth)
-  std::string device = "auto";
+  DeviceChoice device = DeviceChoice::kAuto;
   int threads = 0;
   int batch = 8;
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = InferDepthOptions;
+    v(IDVO_FIELD(S, checkpoint).Required().Help("A checkpoint of idvo train"));
+    v(IDVO_FIELD(S, data_root).Flag("--data").Required().Help("KITTI raw root the list refers to"));
+    v(IDVO_FIELD(S, files).Required().Help("Image list (test_files_eigen.txt format)"));
+    v(IDVO_FIELD(S, output).Flag("--out").Required().Help(
+        "The .npy to write (N x H x W float32 depth)"));
+    v(IDVO_FIELD(S, constant_m)
+          .Flag("--constant")
+          .AtLeast(0.0)
+          .Unit("m")
+          .Help("Baseline: every pixel at this depth instead of the network's prediction (0: the "
+                "network)"));
+    v(IDVO_FIELD(S, device).Help("Where the network runs"));
+    v(IDVO_FIELD(S, threads).AtLeast(0).Help("Intra-op threads (0: every core)"));
+    v(IDVO_FIELD(S, batch).AtLeast(1).Help("Images per forward pass"));
+    v(IDVO_FIELD(S, force).Help("Replace an existing output"));
+  }
   bool force = false;
   void Check() const;
 };
@@ -205,12 +460,37 @@ struct InferPoseOptions {
   // How the RCNN's snippets are read out: "carried" cuts them from the full-trajectory pass,
   // whose LSTM state runs on from the sequence's first frame (as in training); "cold" runs
   // each snippet from a zero state.
-  std::string snippet_state = "carried";
+  SnippetState snippet_state = SnippetState::kCarried;
   // "auto": mirror-averaged when the checkpoint was trained with mirror_readout (validation
   // read it so); "on" / "off" override it.
-  std::string mirror = "auto";
-  std::string device = "auto";
+  MirrorMode mirror = MirrorMode::kAuto;
+  DeviceChoice device = DeviceChoice::kAuto;
   int threads = 0;
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = InferPoseOptions;
+    v(IDVO_FIELD(S, checkpoint).Required().Help("A checkpoint of idvo train"));
+    v(IDVO_FIELD(S, odometry_root)
+          .Flag("--odometry")
+          .Required()
+          .Help("KITTI odometry root (sequences/NN/image_2)"));
+    v(IDVO_FIELD(S, sequences).Help("Sequences"));
+    v(IDVO_FIELD(S, output_dir)
+          .Flag("--out")
+          .Required()
+          .Help("Output folder: NN.txt and snippets/NN/"));
+    v(IDVO_FIELD(S, snippet_window).AtLeast(2).Help("Frames per snippet file"));
+    v(IDVO_FIELD(S, snippet_state)
+          .Help("carried: snippets cut from the full pass, LSTM state carried from the first frame "
+                "(as "
+                "trained); cold: each snippet from a zero state"));
+    v(IDVO_FIELD(S, mirror).Help(
+        "Mean of the sequence and its mirror image: auto (as the checkpoint was validated, "
+        "train --mirror-readout), on, off"));
+    v(IDVO_FIELD(S, device).Help("Where the network runs"));
+    v(IDVO_FIELD(S, threads).AtLeast(0).Help("Intra-op threads (0: every core)"));
+    v(IDVO_FIELD(S, force).Help("Replace an existing output folder"));
+  }
   bool force = false;
   void Check() const;
 };
@@ -221,15 +501,37 @@ struct MeanOdometryOptions {
   std::vector<std::string> sequences = {"09", "10"};
   std::string output_dir;
   int snippet_window = 5;
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = MeanOdometryOptions;
+    v(IDVO_FIELD(S, store).Required().Help("Training store with ground-truth poses"));
+    v(IDVO_FIELD(S, odometry_root)
+          .Flag("--odometry")
+          .Required()
+          .Help("KITTI odometry root of the sequences"));
+    v(IDVO_FIELD(S, sequences).Help("Sequences"));
+    v(IDVO_FIELD(S, output_dir)
+          .Flag("--out")
+          .Required()
+          .Help("Output folder: NN.txt and snippets/NN/"));
+    v(IDVO_FIELD(S, snippet_window).AtLeast(2).Help("Frames per snippet file"));
+    v(IDVO_FIELD(S, force).Help("Replace an existing output folder"));
+  }
   bool force = false;
   void Check() const;
 };
 
-nlohmann::json ToJson(const NetworkOptions& o);
-nlohmann::json ToJson(const LossOptions& o);
-nlohmann::json ToJson(const TrainOptions& o);
-// Reads what ToJson wrote (a checkpoint's options); throws InputError naming `source`.
+// The recorded options (common/fields.h), as options.json and the checkpoints hold them.
+inline nlohmann::json ToJson(const NetworkOptions& o) { return FieldsToJson(o); }
+inline nlohmann::json ToJson(const LossOptions& o) { return FieldsToJson(o); }
+inline nlohmann::json ToJson(const TrainOptions& o) { return FieldsToJson(o); }
+// Reads what ToJson wrote (a checkpoint's options; fields a record lacks take the value runs
+// from before them were trained with) and checks it; throws InputError naming `source`.
 NetworkOptions NetworkOptionsFromJson(const nlohmann::json& j, const std::string& source);
 LossOptions LossOptionsFromJson(const nlohmann::json& j, const std::string& source);
+// The recorded options of a run (its options.json or a checkpoint's) with the per-invocation
+// settings (iterations, device, threads, logging, run folder) of `now`.
+TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOptions& now,
+                                    const std::string& source);
 
 }  // namespace idvo::model

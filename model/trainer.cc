@@ -180,12 +180,12 @@ evaluate::DepthMetricOptions ValidationDepthMetric() {
   return o;
 }
 
-ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
-                          const std::vector<uint32_t>& shots,
-                          const std::vector<WindowRef>& loss_windows, int window,
-                          const LossOptions& loss, const ObjectiveMode& training_mode, int batch,
-                          const torch::Device& device, const Pose* mean_motion,
-                          DisparityStats* disparity, bool mirror) {
+ValidationRecord ValidateModel(Model& model, const dataset::SnippetStore& store,
+                               const std::vector<uint32_t>& shots,
+                               const std::vector<WindowRef>& loss_windows, int window,
+                               const LossOptions& loss, const ObjectiveMode& training_mode,
+                               int batch, const torch::Device& device, const Pose* mean_motion,
+                               DisparityStats* disparity, bool mirror) {
   ValidationRecord record;
   model.train(false);
   torch::NoGradGuard no_grad;
@@ -210,7 +210,7 @@ ValidationRecord Validate(Model& model, const dataset::SnippetStore& store,
                                       : ratio_sum / static_cast<double>(loss_windows.size());
 
   // The pose metrics on every window of every validation shot, read both ways.
-  const bool stateful = model.options.pose_net != "sfmlearner";
+  const bool stateful = model.options.pose_net != PoseNetMode::kSfmLearner;
   const evaluate::DepthMetricOptions metric = ValidationDepthMetric();
   std::vector<Pose> constant(1, Pose::Identity());  // the mean-odometry snippet
   if (mean_motion != nullptr) {
@@ -333,47 +333,6 @@ flow::TravelDirection EstimateTravelDirection(const dataset::SnippetStore& store
   return flow::MedianTravelDirection(found);
 }
 
-TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOptions& now,
-                                    const std::string& source) {
-  TrainOptions o = now;  // iterations, device, threads, logging and run folder from now
-  try {
-    o.store = saved.at("store").get<std::string>();
-    o.val_store = saved.at("val_store").get<std::string>();
-    o.preset = saved.at("preset").get<std::string>();
-    o.size = saved.at("size").get<std::string>();
-    o.window = saved.at("window").get<int>();
-    o.val_fraction = saved.at("val_fraction").get<double>();
-    o.batch = saved.at("batch").get<int>();
-    o.learning_rate = saved.at("learning_rate").get<double>();
-    o.learning_rate_after_warmup = saved.value("learning_rate_after_warmup", 0.0);
-    o.beta1 = saved.at("beta1").get<double>();
-    o.beta2 = saved.at("beta2").get<double>();
-    o.seed = saved.at("seed").get<uint64_t>();
-    o.warmup_iterations = saved.at("warmup_iterations").get<int64_t>();
-    o.warmup_pose = saved.value("warmup_pose", std::string("trained"));
-    o.warmup_motion_lr = saved.value("warmup_motion_lr", TrainOptions{}.warmup_motion_lr);
-    // Runs from before the estimate started straight ahead (recorded in their network options).
-    o.travel_direction = saved.value("travel_direction", std::string("straight"));
-    o.travel_direction_pairs =
-        saved.value("travel_direction_pairs", TrainOptions{}.travel_direction_pairs);
-    o.validate_every = saved.at("validate_every").get<int64_t>();
-    o.validation_windows = saved.at("validation_windows").get<int>();
-    o.lanes = saved.value("lanes", o.batch);  // runs from before lanes: one per batch slot
-    o.carry_state = saved.at("carry_state").get<bool>();
-    o.cold_share = saved.value("cold_share", 0.0);
-    o.mirror_readout = saved.value("mirror_readout", false);
-    o.oracle_pose = saved.value("oracle_pose", false);
-    o.oracle_depth = saved.value("oracle_depth", false);
-    o.augment = saved.at("augment").get<bool>();
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(
-        source, 0, std::string("the recorded training options are incomplete (") + e.what() + ")");
-  }
-  o.network = NetworkOptionsFromJson(saved.at("network"), source);
-  o.loss = LossOptionsFromJson(saved.at("loss"), source);
-  return o;
-}
-
 std::string FormatDuration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
   const auto s = static_cast<int64_t>(std::lround(seconds));
@@ -384,404 +343,545 @@ std::string FormatDuration(double seconds) {
   return out.str();
 }
 
-}  // namespace
+// The run's three CSV files (trainer.h), appended to (a resumed run first truncates them to
+// its checkpoint's iteration).
+class TrainLogs {
+ public:
+  explicit TrainLogs(const fs::path& run)
+      : log_(Open((run / "log.csv").string(), LogHeader())),
+        validation_(Open((run / "validation.csv").string(),
+                         "iteration,loss,snippet_ate,snippet_ate_std,mean_odometry_ate,windows,"
+                         "snippet_ate_cold,snippet_ate_cold_std,loss_windows,abs_rel,"
+                         "abs_rel_constant,depth_images,t_over_depth\n")),
+        disparity_(Open((run / "disparity.csv").string(), DisparityHeader())) {}
 
-TrainSummary RunTrain(const TrainOptions& requested) {
-  requested.Check();
-  const fs::path run(requested.run_dir);
-  const std::string last_path = (run / "checkpoints" / "last.pt").string();
-  const std::string best_path = (run / "checkpoints" / "best.pt").string();
-  TrainOptions o = requested;
-  nlohmann::json resume_record;
-  if (requested.resume) {
-    if (!fs::exists(last_path))
-      throw InputError(last_path, 0, "no checkpoint to resume from (--resume needs a run folder)");
-    resume_record = ReadCheckpointRecord(last_path);
-    o = TrainOptionsFromRecord(resume_record.at("options"), requested, last_path);
-    o.resume = true;
-    LogInfo("resuming " + run.string() + " at iteration " +
-            std::to_string(resume_record.at("iteration").get<int64_t>()) +
-            " with its recorded options (only --iterations, --device, --threads and logging "
-            "flags apply)");
-  } else {
-    if (fs::exists(run) && !requested.force) {
-      throw InputError(run.string(), 0,
-                       "already exists (use --resume to continue it, or --force to replace it)");
+  void Iteration(int64_t iteration, double elapsed_s, double total,
+                 const std::vector<double>& terms, double t_over_depth, double rate) {
+    log_ << iteration << "," << CsvNumber(elapsed_s) << "," << CsvNumber(total);
+    for (double t : terms) log_ << "," << CsvNumber(t);
+    log_ << "," << CsvNumber(t_over_depth) << "," << CsvNumber(rate) << "\n";
+  }
+  void Flush() { log_.flush(); }
+
+  void Validation(const ValidationRecord& v, const DisparityStats& disparity) {
+    validation_ << v.iteration << "," << CsvNumber(v.loss) << "," << CsvNumber(v.ate) << ","
+                << CsvNumber(v.ate_std) << "," << CsvNumber(v.baseline_ate) << "," << v.windows
+                << "," << CsvNumber(v.ate_cold) << "," << CsvNumber(v.ate_cold_std) << ","
+                << v.loss_windows << "," << CsvNumber(v.abs_rel) << ","
+                << CsvNumber(v.abs_rel_constant) << "," << v.depth_images << ","
+                << CsvNumber(v.translation_over_depth) << "\n";
+    validation_.flush();
+    for (size_t sc = 0; sc < disparity.counts.size(); ++sc) {
+      disparity_ << v.iteration << "," << sc << "," << disparity.pixels[sc] << ","
+                 << CsvNumber(disparity.saturated[sc] / disparity.pixels[sc]);
+      for (double c : disparity.counts[sc])
+        disparity_ << "," << CsvNumber(c / disparity.pixels[sc]);
+      disparity_ << "\n";
     }
-    if (fs::exists(run)) fs::remove_all(run);
+    disparity_.flush();
   }
 
-  dataset::SnippetStore store(o.store);
-  const int window = o.window > 0 ? o.window : store.window();
-  const torch::Device device = ResolveDevice(o.device, o.threads);
-  torch::manual_seed(o.seed);
-
-  // Shots for training and for validation.
-  std::vector<uint32_t> train_shots, val_shots;
-  std::unique_ptr<dataset::SnippetStore> val_store_holder;
-  for (uint32_t i = 0; i < store.shots().size(); ++i) train_shots.push_back(i);
-  if (o.val_store.empty() && o.val_fraction > 0.0 && train_shots.size() >= 2) {
-    const size_t held = std::max<size_t>(
-        1,
-        static_cast<size_t>(std::lround(o.val_fraction * static_cast<double>(train_shots.size()))));
-    val_shots = SpreadShots(train_shots.size(), std::min(held, train_shots.size() - 1));
-    std::vector<uint32_t> rest;
-    for (uint32_t s : train_shots)
-      if (std::find(val_shots.begin(), val_shots.end(), s) == val_shots.end()) rest.push_back(s);
-    train_shots = rest;
+ private:
+  static std::ofstream Open(const std::string& path, const std::string& header) {
+    const bool fresh = !fs::exists(path);
+    std::ofstream out(path, std::ios::app);
+    if (fresh) out << header;
+    return out;
   }
-  if (!o.val_store.empty()) {
-    val_store_holder = std::make_unique<dataset::SnippetStore>(o.val_store);
-    for (uint32_t i = 0; i < val_store_holder->shots().size(); ++i) val_shots.push_back(i);
+  static std::string LogHeader() {
+    std::string h = "iteration,elapsed_s,total";
+    for (const auto& n : LossTermNames()) h += "," + n;
+    return h + ",t_over_depth,iterations_per_s\n";
   }
-  const dataset::SnippetStore& val_store = val_store_holder ? *val_store_holder : store;
-  const std::vector<WindowRef> val_windows =
-      LossWindows(val_store, val_shots, window, o.validation_windows);
-  bool has_truth = !store.shots().empty();
-  for (uint32_t s : train_shots) has_truth = has_truth && !store.shots()[s].poses.empty();
-  Pose mean_motion = Pose::Identity();
-  if (has_truth) mean_motion = MeanRelativeMotion(store, train_shots);
-  if (o.oracle_pose && !has_truth)
-    throw InputError(o.store, 0, "--oracle-pose needs ground-truth poses in every training shot");
-  if (o.oracle_depth) {
-    for (uint32_t s : train_shots) {
-      if (!store.has_depth(s)) {
-        throw InputError(o.store, 0,
-                         "--oracle-depth needs ground-truth depth in every training shot (shot " +
-                             store.shots()[s].name +
-                             " has none: prepare the drives with depth PNGs or Velodyne scans)");
-      }
-    }
-  }
-
-  if (!o.resume && o.travel_direction == "images" && o.network.pose_net == "idvo" &&
-      (o.network.init_forward != 0.0 || o.network.motion_model == "vehicle") && !o.oracle_pose) {
-    std::optional<flow::TravelDirection> truth;
-    const flow::TravelDirection d =
-        EstimateTravelDirection(store, train_shots, o.travel_direction_pairs, &truth);
-    std::string line =
-        "direction of travel in the camera, from the training images (five-point, "
-        "median of " +
-        std::to_string(d.pairs) + " pairs): tx/tz " + FormatNumber(d.x_over_z, 3) + ", ty/tz " +
-        FormatNumber(d.y_over_z, 3);
-    if (truth)
-      line += " (the store's poses, same pairs: " + FormatNumber(truth->x_over_z, 3) + ", " +
-              FormatNumber(truth->y_over_z, 3) + ")";
-    if (d.pairs == 0) {
-      line = "no pair of training images gave a direction of travel: straight ahead";
-    } else {
-      o.network.direction_x = std::clamp(d.x_over_z, -1.0, 1.0);
-      o.network.direction_y = std::clamp(d.y_over_z, -1.0, 1.0);
-    }
-    LogInfo(line);
-  }
-  Model model(o.network, window);
-  if (!o.init_depth.empty() && !o.resume) LoadDepthInto(o.init_depth, &model, torch::kCPU);
-  model.to(device);
-  model.train(true);
-  // With --oracle-pose the depth is metric: a learnt global scale (log metres) takes it from
-  // the network's ~0.2 m at start-up to the scene's scale at once.
-  ObjectiveMode mode;
-  mode.oracle_pose = o.oracle_pose;
-  mode.oracle_depth = o.oracle_depth;
-  // With --warmup-pose constant the pose head's bias (the constant motion of the frozen
-  // network) is a group of its own, at warmup_motion_lr during the warm-up.
-  torch::Tensor motion_bias;
-  if (o.warmup_pose == "constant") motion_bias = model.pose->named_parameters()["pose_head.bias"];
-  // The pose weights that learn in this phase: in the warm-up none ("frozen"), the bias alone
-  // ("constant") or all ("trained"); after it, all. The others need no gradient.
-  std::optional<bool> pose_phase_is_warmup;
-  auto set_pose_learning = [&](bool warmup) {
-    if (pose_phase_is_warmup == warmup) return;
-    pose_phase_is_warmup = warmup;
-    const bool all = !warmup || o.warmup_pose == "trained";
-    for (torch::Tensor& p : model.pose->parameters())
-      p.set_requires_grad(all || (motion_bias.defined() && p.is_same(motion_bias)));
-  };
-  std::vector<torch::Tensor> parameters;
-  for (const torch::Tensor& p : model.parameters())
-    if (!motion_bias.defined() || !p.is_same(motion_bias)) parameters.push_back(p);
-  if (o.oracle_pose) {
-    mode.log_depth_scale = torch::full({}, std::log(50.0), torch::TensorOptions().device(device))
-                               .set_requires_grad(true);
-    parameters.push_back(mode.log_depth_scale);
-  }
-  const auto adam = torch::optim::AdamOptions(o.learning_rate).betas({o.beta1, o.beta2});
-  std::vector<torch::optim::OptimizerParamGroup> groups = {torch::optim::OptimizerParamGroup(
-      parameters, std::make_unique<torch::optim::AdamOptions>(adam))};
-  if (motion_bias.defined()) {
-    groups.emplace_back(std::vector<torch::Tensor>{motion_bias},
-                        std::make_unique<torch::optim::AdamOptions>(adam));
-  }
-  torch::optim::Adam optimizer(groups, adam);
-  dataset::SamplerOptions sampler_options;
-  sampler_options.batch = o.batch;
-  sampler_options.lanes = o.lanes == 0 ? kLanesPerBatchSlot * o.batch : o.lanes;
-  sampler_options.window = window;
-  sampler_options.seed = o.seed;
-  sampler_options.augment.enabled = o.augment;
-  sampler_options.shots = train_shots;
-  dataset::ShotSampler sampler(store, sampler_options);
-
-  TrainSummary summary;
-  int64_t iteration = 0;
-  LstmState lanes;
-  double best = std::numeric_limits<double>::infinity();
-  if (o.resume) {
-    LoadCheckpointInto(last_path, &model, &optimizer, &lanes, device);
-    iteration = resume_record.at("iteration").get<int64_t>();
-    sampler.RestoreState(resume_record.at("sampler"), last_path);
-    if (lanes.defined() && lanes.h.size(1) != sampler_options.lanes) {
-      throw InputError(last_path, 0,
-                       "holds the LSTM state of " + std::to_string(lanes.h.size(1)) +
-                           " lanes, the run uses " + std::to_string(sampler_options.lanes));
-    }
-    best = resume_record.value("best_metric", std::numeric_limits<double>::infinity());
-    if (mode.log_depth_scale.defined()) {
-      torch::NoGradGuard no_grad;
-      mode.log_depth_scale.fill_(resume_record.value("log_depth_scale", std::log(50.0)));
-    }
-    summary.first_iteration = iteration;
-    TruncateLog((run / "log.csv").string(), iteration);
-    TruncateLog((run / "validation.csv").string(), iteration);
-  }
-  fs::create_directories(run / "checkpoints");
-  nlohmann::json resolved = ToJson(o);
-  resolved["store_window"] = store.window();
-  resolved["window_used"] = window;
-  resolved["lanes_used"] = sampler_options.lanes;
-  resolved["train_shots"] = train_shots.size();
-  resolved["val_shots"] = val_shots.size();
-  resolved["device_used"] = device.str();
-  resolved["threads_used"] = torch::get_num_threads();
-  resolved["tool_version"] = kVersion;
-  WriteFileAtomic((run / "options.json").string(), resolved.dump(2) + "\n");
-
-  const nlohmann::json& store_options = store.options();
-  const nlohmann::json input = {{"width", store.width()},
-                                {"height", store.height()},
-                                {"crop_top", store_options.value("crop_top", 0)},
-                                {"crop_bottom", store_options.value("crop_bottom", 0)},
-                                {"store", o.store}};
-  auto record_for = [&](int64_t at, const nlohmann::json& sampler_state) {
-    nlohmann::json r;
-    r["iteration"] = at;
-    r["options"] = ToJson(o);
-    r["sampler"] = sampler_state;
-    r["input"] = input;
-    if (std::isfinite(best)) r["best_metric"] = best;
-    if (mode.log_depth_scale.defined()) r["log_depth_scale"] = mode.log_depth_scale.item<double>();
-    return r;
-  };
-
-  const std::vector<std::string>& names = LossTermNames();
-  const std::string log_path = (run / "log.csv").string();
-  const std::string val_path = (run / "validation.csv").string();
-  const bool new_log = !fs::exists(log_path);
-  std::ofstream log(log_path, std::ios::app);
-  if (new_log) {
-    log << "iteration,elapsed_s,total";
-    for (const auto& n : names) log << "," << n;
-    log << ",t_over_depth,iterations_per_s\n";
-  }
-  const bool new_val = !fs::exists(val_path);
-  std::ofstream val_log(val_path, std::ios::app);
-  if (new_val) {
-    val_log << "iteration,loss,snippet_ate,snippet_ate_std,mean_odometry_ate,windows,"
-               "snippet_ate_cold,snippet_ate_cold_std,loss_windows,abs_rel,abs_rel_constant,"
-               "depth_images,t_over_depth\n";
-  }
-  const std::string disparity_path = (run / "disparity.csv").string();
-  const bool new_disparity = !fs::exists(disparity_path);
-  std::ofstream disparity_log(disparity_path, std::ios::app);
-  if (new_disparity) {
-    disparity_log << "iteration,scale,pixels,saturated_share";
+  static std::string DisparityHeader() {
+    std::string h = "iteration,scale,pixels,saturated_share";
     const std::vector<double>& edges = DisparityBinEdges();
     for (size_t b = 0; b < edges.size(); ++b) {
-      disparity_log << ",share_rel_" << FormatNumber(edges[b], 3) << "_"
-                    << (b + 1 < edges.size() ? FormatNumber(edges[b + 1], 3) : std::string("inf"));
+      h += ",share_rel_" + FormatNumber(edges[b], 3) + "_" +
+           (b + 1 < edges.size() ? FormatNumber(edges[b + 1], 3) : std::string("inf"));
     }
-    disparity_log << "\n";
+    return h + "\n";
   }
 
+  std::ofstream log_, validation_, disparity_;
+};
+
+// A batch of the sampler with what the trainer needs besides the tensors.
+struct FetchedBatch {
+  Batch batch;
+  std::vector<bool> continues;
+  std::vector<int64_t> lanes;  // the sampler lane of each batch slot
+};
+
+// What one step leaves for the log.
+struct StepResult {
+  double total = 0.0;
+  std::vector<double> terms;  // LossTermNames() order
+  double translation_over_depth = 0.0;
+  bool warmup = false;
+};
+
+// `idvo train`, as the paper's algorithm reads: set up (run folder, data, model, optimiser,
+// resume), then for each iteration a step (a batch, the phase's learning rates, the LSTM lanes'
+// states, the objective, one Adam update) and the periodic actions (log, validation,
+// checkpoint).
+class Trainer {
+ public:
+  explicit Trainer(const TrainOptions& requested);
+  TrainSummary Run();
+
+ private:
+  // Setup, in this order (the seed is set before the model is built).
+  void OpenRunFolder(const TrainOptions& requested);
+  void SplitShots();
+  void CheckOracleTruth() const;
+  void EstimateDirection();
+  void BuildModelAndOptimizer();
+  void RestoreCheckpoint();
+  void WriteResolvedOptions() const;
+  nlohmann::json CheckpointRecord() const;
+
+  // The loop.
+  FetchedBatch Fetch();
+  void SetPhase(bool warmup);
+  LstmState LaneStates(const FetchedBatch& fetched, const torch::Tensor& lane_index) const;
+  StepResult Step(const FetchedBatch& fetched);
+  void LogStep(const StepResult& step);
+  void Validate();
+  void SaveLast();
+  [[noreturn]] void Diverged(const Objective& obj, double total);
+  TrainSummary Finish();
+
+  TrainOptions o_;
+  fs::path run_;
+  std::string last_path_, best_path_;
+  nlohmann::json resume_record_;
+
+  std::unique_ptr<dataset::SnippetStore> store_, val_store_holder_;
+  const dataset::SnippetStore* val_store_ = nullptr;
+  int window_ = 0;
+  torch::Device device_ = torch::kCPU;
+  std::vector<uint32_t> train_shots_, val_shots_;
+  std::vector<WindowRef> val_windows_;
+  bool has_truth_ = false;
+  Pose mean_motion_ = Pose::Identity();
+
+  std::unique_ptr<Model> model_;
+  ObjectiveMode mode_;
+  // With --warmup-pose constant the pose head's bias (the constant motion of the frozen
+  // network) is a parameter group of its own, at warmup_motion_lr during the warm-up.
+  torch::Tensor motion_bias_;
+  std::optional<bool> pose_phase_is_warmup_;
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  dataset::SamplerOptions sampler_options_;
+  std::unique_ptr<dataset::ShotSampler> sampler_;
   // The loader runs one batch ahead on its own thread; the sampler state saved with a
   // checkpoint is the one before that look-ahead.
-  struct Fetched {
-    Batch batch;
-    std::vector<bool> continues;
-    std::vector<int64_t> lanes;  // the sampler lane of each batch slot
-  };
-  auto fetch = [&sampler, &device]() {
-    std::vector<dataset::Sample> samples = sampler.NextBatch();
-    Fetched f;
-    for (const auto& s : samples) {
-      f.continues.push_back(s.continues);
-      f.lanes.push_back(s.lane);
-    }
-    f.batch = ToBatch(samples, device);
-    return f;
-  };
-  nlohmann::json sampler_state = sampler.SaveState();
-  std::future<Fetched> next = std::async(std::launch::async, fetch);
+  std::future<FetchedBatch> next_;
+  nlohmann::json sampler_state_;
+  nlohmann::json input_;  // the store's geometry, recorded with every checkpoint
 
-  // One validation (model/readout.h's two readings, depth, disparity histograms); best.pt only
-  // once the warm-up is over, on the headline (carried) snippet ATE.
-  auto validate = [&]() {
-    DisparityStats disparity;
-    ValidationRecord v = Validate(model, val_store, val_shots, val_windows, window, o.loss, mode,
-                                  o.batch, device, has_truth ? &mean_motion : nullptr,
-                                  o.oracle_depth ? nullptr : &disparity, o.mirror_readout);
-    v.iteration = iteration;
-    summary.validations.push_back(v);
-    val_log << iteration << "," << CsvNumber(v.loss) << "," << CsvNumber(v.ate) << ","
-            << CsvNumber(v.ate_std) << "," << CsvNumber(v.baseline_ate) << "," << v.windows << ","
-            << CsvNumber(v.ate_cold) << "," << CsvNumber(v.ate_cold_std) << "," << v.loss_windows
-            << "," << CsvNumber(v.abs_rel) << "," << CsvNumber(v.abs_rel_constant) << ","
-            << v.depth_images << "," << CsvNumber(v.translation_over_depth) << "\n";
-    val_log.flush();
-    for (size_t sc = 0; sc < disparity.counts.size(); ++sc) {
-      disparity_log << iteration << "," << sc << "," << disparity.pixels[sc] << ","
-                    << CsvNumber(disparity.saturated[sc] / disparity.pixels[sc]);
-      for (double c : disparity.counts[sc])
-        disparity_log << "," << CsvNumber(c / disparity.pixels[sc]);
-      disparity_log << "\n";
+  int64_t iteration_ = 0;
+  int64_t first_iteration_ = 0;
+  LstmState lanes_;  // every sampler lane's LSTM state, [layers, lanes, hidden]
+  double best_ = std::numeric_limits<double>::infinity();
+  std::unique_ptr<TrainLogs> logs_;
+  std::chrono::steady_clock::time_point start_;
+  TrainSummary summary_;
+};
+
+Trainer::Trainer(const TrainOptions& requested) {
+  requested.Check();
+  OpenRunFolder(requested);
+  store_ = std::make_unique<dataset::SnippetStore>(o_.store);
+  window_ = o_.window > 0 ? o_.window : store_->window();
+  device_ = ResolveDevice(o_.device, o_.threads);
+  torch::manual_seed(o_.seed);
+  SplitShots();
+  CheckOracleTruth();
+  EstimateDirection();
+  BuildModelAndOptimizer();
+  sampler_options_.batch = o_.batch;
+  sampler_options_.lanes = o_.lanes == 0 ? kLanesPerBatchSlot * o_.batch : o_.lanes;
+  sampler_options_.window = window_;
+  sampler_options_.seed = o_.seed;
+  sampler_options_.augment.enabled = o_.augment;
+  sampler_options_.shots = train_shots_;
+  sampler_ = std::make_unique<dataset::ShotSampler>(*store_, sampler_options_);
+  if (o_.resume) RestoreCheckpoint();
+  fs::create_directories(run_ / "checkpoints");
+  WriteResolvedOptions();
+  const nlohmann::json& store_options = store_->options();
+  input_ = {{"width", store_->width()},
+            {"height", store_->height()},
+            {"crop_top", store_options.value("crop_top", 0)},
+            {"crop_bottom", store_options.value("crop_bottom", 0)},
+            {"store", o_.store}};
+  logs_ = std::make_unique<TrainLogs>(run_);
+  sampler_state_ = sampler_->SaveState();
+  next_ = std::async(std::launch::async, [this] { return Fetch(); });
+}
+
+// A resume takes the recorded options (and the command's per-invocation settings); a fresh
+// run needs the folder not to exist, or --force.
+void Trainer::OpenRunFolder(const TrainOptions& requested) {
+  run_ = requested.run_dir;
+  last_path_ = (run_ / "checkpoints" / "last.pt").string();
+  best_path_ = (run_ / "checkpoints" / "best.pt").string();
+  o_ = requested;
+  if (requested.resume) {
+    if (!fs::exists(last_path_))
+      throw InputError(last_path_, 0, "no checkpoint to resume from (--resume needs a run folder)");
+    resume_record_ = ReadCheckpointRecord(last_path_);
+    o_ = TrainOptionsFromRecord(resume_record_.at("options"), requested, last_path_);
+    o_.resume = true;
+    LogInfo("resuming " + run_.string() + " at iteration " +
+            std::to_string(resume_record_.at("iteration").get<int64_t>()) +
+            " with its recorded options (only --iterations, --device, --threads and logging "
+            "flags apply)");
+    return;
+  }
+  if (fs::exists(run_) && !requested.force) {
+    throw InputError(run_.string(), 0,
+                     "already exists (use --resume to continue it, or --force to replace it)");
+  }
+  if (fs::exists(run_)) fs::remove_all(run_);
+}
+
+// The training shots and the validation shots: those of --val-store, or a share of the
+// store's spread evenly over it.
+void Trainer::SplitShots() {
+  for (uint32_t i = 0; i < store_->shots().size(); ++i) train_shots_.push_back(i);
+  if (o_.val_store.empty() && o_.val_fraction > 0.0 && train_shots_.size() >= 2) {
+    const size_t held = std::max<size_t>(
+        1, static_cast<size_t>(
+               std::lround(o_.val_fraction * static_cast<double>(train_shots_.size()))));
+    val_shots_ = SpreadShots(train_shots_.size(), std::min(held, train_shots_.size() - 1));
+    std::vector<uint32_t> rest;
+    for (uint32_t s : train_shots_)
+      if (std::find(val_shots_.begin(), val_shots_.end(), s) == val_shots_.end()) rest.push_back(s);
+    train_shots_ = rest;
+  }
+  if (!o_.val_store.empty()) {
+    val_store_holder_ = std::make_unique<dataset::SnippetStore>(o_.val_store);
+    for (uint32_t i = 0; i < val_store_holder_->shots().size(); ++i) val_shots_.push_back(i);
+  }
+  val_store_ = val_store_holder_ ? val_store_holder_.get() : store_.get();
+  val_windows_ = LossWindows(*val_store_, val_shots_, window_, o_.validation_windows);
+  has_truth_ = !store_->shots().empty();
+  for (uint32_t s : train_shots_) has_truth_ = has_truth_ && !store_->shots()[s].poses.empty();
+  if (has_truth_) mean_motion_ = MeanRelativeMotion(*store_, train_shots_);
+}
+
+void Trainer::CheckOracleTruth() const {
+  if (o_.oracle_pose && !has_truth_)
+    throw InputError(o_.store, 0, "--oracle-pose needs ground-truth poses in every training shot");
+  if (!o_.oracle_depth) return;
+  for (uint32_t s : train_shots_) {
+    if (!store_->has_depth(s)) {
+      throw InputError(o_.store, 0,
+                       "--oracle-depth needs ground-truth depth in every training shot (shot " +
+                           store_->shots()[s].name +
+                           " has none: prepare the drives with depth PNGs or Velodyne scans)");
     }
-    disparity_log.flush();
-    std::string line = "validation at " + std::to_string(iteration) + ": loss " +
-                       FormatNumber(v.loss, 4) + ", snippet ATE carried " + FormatNumber(v.ate, 4) +
-                       " / cold " + FormatNumber(v.ate_cold, 4) + " (mean odometry " +
-                       FormatNumber(v.baseline_ate, 4) + ") on " + std::to_string(v.windows) +
-                       " windows";
-    if (v.depth_images > 0) {
-      line += "; depth abs_rel " + FormatNumber(v.abs_rel, 4) + " (constant " +
-              FormatNumber(v.abs_rel_constant, 4) + ")";
+  }
+}
+
+// --travel-direction images: the direction of travel from the training images, where the
+// pose head's constant motion starts (or what the vehicle model's translation follows).
+void Trainer::EstimateDirection() {
+  const bool used =
+      o_.network.init_forward != 0.0 || o_.network.motion_model == MotionModel::kVehicle;
+  if (o_.resume || o_.travel_direction != TravelDirectionSource::kImages ||
+      o_.network.pose_net != PoseNetMode::kIdvo || !used || o_.oracle_pose)
+    return;
+  std::optional<flow::TravelDirection> truth;
+  const flow::TravelDirection d =
+      EstimateTravelDirection(*store_, train_shots_, o_.travel_direction_pairs, &truth);
+  std::string line =
+      "direction of travel in the camera, from the training images (five-point, median of " +
+      std::to_string(d.pairs) + " pairs): tx/tz " + FormatNumber(d.x_over_z, 3) + ", ty/tz " +
+      FormatNumber(d.y_over_z, 3);
+  if (truth)
+    line += " (the store's poses, same pairs: " + FormatNumber(truth->x_over_z, 3) + ", " +
+            FormatNumber(truth->y_over_z, 3) + ")";
+  if (d.pairs == 0) {
+    line = "no pair of training images gave a direction of travel: straight ahead";
+  } else {
+    o_.network.direction_x = std::clamp(d.x_over_z, -1.0, 1.0);
+    o_.network.direction_y = std::clamp(d.y_over_z, -1.0, 1.0);
+  }
+  LogInfo(line);
+}
+
+void Trainer::BuildModelAndOptimizer() {
+  model_ = std::make_unique<Model>(o_.network, window_);
+  if (!o_.init_depth.empty() && !o_.resume) LoadDepthInto(o_.init_depth, model_.get(), torch::kCPU);
+  model_->to(device_);
+  model_->train(true);
+  mode_.oracle_pose = o_.oracle_pose;
+  mode_.oracle_depth = o_.oracle_depth;
+  if (o_.warmup_pose == WarmupPose::kConstant)
+    motion_bias_ = model_->pose->named_parameters()["pose_head.bias"];
+  std::vector<torch::Tensor> parameters;
+  for (const torch::Tensor& p : model_->parameters())
+    if (!motion_bias_.defined() || !p.is_same(motion_bias_)) parameters.push_back(p);
+  // With --oracle-pose the depth is metric: a learnt global scale (log metres) takes it from
+  // the network's ~0.2 m at start-up to the scene's scale at once.
+  if (o_.oracle_pose) {
+    mode_.log_depth_scale = torch::full({}, std::log(50.0), torch::TensorOptions().device(device_))
+                                .set_requires_grad(true);
+    parameters.push_back(mode_.log_depth_scale);
+  }
+  const auto adam = torch::optim::AdamOptions(o_.learning_rate).betas({o_.beta1, o_.beta2});
+  std::vector<torch::optim::OptimizerParamGroup> groups = {torch::optim::OptimizerParamGroup(
+      parameters, std::make_unique<torch::optim::AdamOptions>(adam))};
+  if (motion_bias_.defined()) {
+    groups.emplace_back(std::vector<torch::Tensor>{motion_bias_},
+                        std::make_unique<torch::optim::AdamOptions>(adam));
+  }
+  optimizer_ = std::make_unique<torch::optim::Adam>(groups, adam);
+}
+
+// --resume: weights, Adam's moments, the lanes' LSTM states, the sampler, the best metric and
+// the depth scale of last.pt; the logs lose the rows after it.
+void Trainer::RestoreCheckpoint() {
+  LoadCheckpointInto(last_path_, model_.get(), optimizer_.get(), &lanes_, device_);
+  iteration_ = resume_record_.at("iteration").get<int64_t>();
+  sampler_->RestoreState(resume_record_.at("sampler"), last_path_);
+  if (lanes_.defined() && lanes_.h.size(1) != sampler_options_.lanes) {
+    throw InputError(last_path_, 0,
+                     "holds the LSTM state of " + std::to_string(lanes_.h.size(1)) +
+                         " lanes, the run uses " + std::to_string(sampler_options_.lanes));
+  }
+  best_ = resume_record_.value("best_metric", std::numeric_limits<double>::infinity());
+  if (mode_.log_depth_scale.defined()) {
+    torch::NoGradGuard no_grad;
+    mode_.log_depth_scale.fill_(resume_record_.value("log_depth_scale", std::log(50.0)));
+  }
+  summary_.first_iteration = iteration_;
+  TruncateLog((run_ / "log.csv").string(), iteration_);
+  TruncateLog((run_ / "validation.csv").string(), iteration_);
+}
+
+void Trainer::WriteResolvedOptions() const {
+  nlohmann::json resolved = ToJson(o_);
+  resolved["store_window"] = store_->window();
+  resolved["window_used"] = window_;
+  resolved["lanes_used"] = sampler_options_.lanes;
+  resolved["train_shots"] = train_shots_.size();
+  resolved["val_shots"] = val_shots_.size();
+  resolved["device_used"] = device_.str();
+  resolved["threads_used"] = torch::get_num_threads();
+  resolved["tool_version"] = kVersion;
+  WriteFileAtomic((run_ / "options.json").string(), resolved.dump(2) + "\n");
+}
+
+nlohmann::json Trainer::CheckpointRecord() const {
+  nlohmann::json r;
+  r["iteration"] = iteration_;
+  r["options"] = ToJson(o_);
+  r["sampler"] = sampler_state_;
+  r["input"] = input_;
+  if (std::isfinite(best_)) r["best_metric"] = best_;
+  if (mode_.log_depth_scale.defined()) r["log_depth_scale"] = mode_.log_depth_scale.item<double>();
+  return r;
+}
+
+FetchedBatch Trainer::Fetch() {
+  std::vector<dataset::Sample> samples = sampler_->NextBatch();
+  FetchedBatch f;
+  for (const auto& s : samples) {
+    f.continues.push_back(s.continues);
+    f.lanes.push_back(s.lane);
+  }
+  f.batch = ToBatch(samples, device_);
+  return f;
+}
+
+// The learning rates and the pose weights that learn in this phase: in the warm-up none
+// ("frozen"), the head's bias alone ("constant", at warmup_motion_lr) or all ("trained"); after
+// it, all, at --lr-after-warmup when given. The others need no gradient.
+void Trainer::SetPhase(bool warmup) {
+  const double lr = !warmup && o_.learning_rate_after_warmup > 0.0 ? o_.learning_rate_after_warmup
+                                                                   : o_.learning_rate;
+  auto& param_groups = optimizer_->param_groups();
+  for (size_t g = 0; g < param_groups.size(); ++g) {
+    const double group_lr = g == 1 && warmup ? o_.warmup_motion_lr : lr;  // 1: motion_bias
+    static_cast<torch::optim::AdamOptions&>(param_groups[g].options()).lr(group_lr);
+  }
+  mode_.warmup = warmup;
+  if (pose_phase_is_warmup_ == warmup) return;
+  pose_phase_is_warmup_ = warmup;
+  const bool all = !warmup || o_.warmup_pose == WarmupPose::kTrained;
+  for (torch::Tensor& p : model_->pose->parameters())
+    p.set_requires_grad(all || (motion_bias_.defined() && p.is_same(motion_bias_)));
+}
+
+// The LSTM state each batch slot starts from: its lane's when its window follows the previous
+// one, except for a share of cold starts (drawn from the seed, iteration and lane: nothing to
+// save); zeros otherwise.
+LstmState Trainer::LaneStates(const FetchedBatch& fetched, const torch::Tensor& lane_index) const {
+  LstmState state;
+  if (!o_.carry_state || !lanes_.defined()) return state;
+  std::vector<float> keep;
+  for (size_t slot = 0; slot < fetched.continues.size(); ++slot) {
+    const bool cold = UnitHash(o_.seed, static_cast<uint64_t>(iteration_),
+                               static_cast<uint64_t>(fetched.lanes[slot])) < o_.cold_share;
+    keep.push_back(fetched.continues[slot] && !cold ? 1.0f : 0.0f);
+  }
+  const torch::Tensor mask = torch::tensor(keep).to(device_).view({1, -1, 1});
+  state.h = lanes_.h.index_select(1, lane_index) * mask;
+  state.c = lanes_.c.index_select(1, lane_index) * mask;
+  return state;
+}
+
+StepResult Trainer::Step(const FetchedBatch& fetched) {
+  StepResult result;
+  result.warmup = iteration_ < o_.warmup_iterations;
+  SetPhase(result.warmup);
+  const torch::Tensor lane_index = torch::tensor(fetched.lanes, torch::kLong).to(device_);
+  Objective obj =
+      ComputeObjective(*model_, fetched.batch, o_.loss, mode_, LaneStates(fetched, lane_index));
+  result.total = obj.total.item<double>();
+  if (iteration_ + 1 == o_.fail_at_iteration)
+    result.total = std::numeric_limits<double>::quiet_NaN();
+  if (!std::isfinite(result.total)) Diverged(obj, result.total);
+  optimizer_->zero_grad();
+  obj.total.backward();
+  optimizer_->step();
+  if (obj.pose.state.defined()) {
+    const torch::Tensor h = obj.pose.state.h.detach(), c = obj.pose.state.c.detach();
+    if (!lanes_.defined()) {
+      const int64_t all = sampler_options_.lanes;
+      lanes_ = {torch::zeros({h.size(0), all, h.size(2)}, h.options()),
+                torch::zeros({c.size(0), all, c.size(2)}, c.options())};
     }
-    LogInfo(line + "; t/depth " + FormatNumber(v.translation_over_depth, 3));
-    // best.pt: only once the warm-up is over, on the headline (carried) snippet ATE.
-    const double metric = std::isfinite(v.ate) ? v.ate : v.loss;
-    if (iteration > o.warmup_iterations && metric < best) {
-      best = metric;
-      SaveCheckpoint(best_path, model, nullptr, {}, record_for(iteration, sampler_state));
-      summary.best_checkpoint = best_path;
-    }
-  };
+    lanes_.h.index_copy_(1, lane_index, h);
+    lanes_.c.index_copy_(1, lane_index, c);
+  }
+  for (const torch::Tensor& t : obj.terms) result.terms.push_back(t.item<double>());
+  result.translation_over_depth = obj.translation_over_depth;
+  return result;
+}
+
+void Trainer::Diverged(const Objective& obj, double total) {
+  const std::vector<std::string>& names = LossTermNames();
+  std::string terms;
+  for (size_t i = 0; i < names.size(); ++i)
+    terms += " " + names[i] + "=" + FormatNumber(obj.terms[i].item<double>(), 4);
+  next_.wait();
+  throw InputError(
+      "training diverged at iteration " + std::to_string(iteration_ + 1) + ": the loss is " +
+      FormatNumber(total) + " (" + terms.substr(1) + "); stopped, the last good checkpoint " +
+      (fs::exists(last_path_) ? "is " + last_path_ : std::string("was never written")) +
+      " (lower --lr, or --resume from it)");
+}
+
+// A row of log.csv for every iteration; a progress line every --log-every.
+void Trainer::LogStep(const StepResult& step) {
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double rate = static_cast<double>(iteration_ - first_iteration_) / std::max(elapsed, 1e-9);
+  logs_->Iteration(iteration_, elapsed, step.total, step.terms, step.translation_over_depth, rate);
+  if (iteration_ % o_.log_every != 0 && iteration_ != o_.iterations) return;
+  logs_->Flush();
+  const std::vector<std::string>& names = LossTermNames();
+  std::string line = "iter " + std::to_string(iteration_) + "/" + std::to_string(o_.iterations) +
+                     (step.warmup ? " (warm-up)" : "") + "  loss " + FormatNumber(step.total, 4);
+  for (size_t i = 0; i < names.size(); ++i)
+    line += "  " + names[i] + " " + FormatNumber(step.terms[i], 3);
+  line += "  " + FormatNumber(rate, 3) + " it/s  ETA " +
+          FormatDuration(static_cast<double>(o_.iterations - iteration_) / rate);
+  LogInfo(line);
+}
+
+// One validation (model/readout.h's two readings, depth, disparity histograms); best.pt only
+// once the warm-up is over, on the headline (carried) snippet ATE.
+void Trainer::Validate() {
+  DisparityStats disparity;
+  ValidationRecord v =
+      ValidateModel(*model_, *val_store_, val_shots_, val_windows_, window_, o_.loss, mode_,
+                    o_.batch, device_, has_truth_ ? &mean_motion_ : nullptr,
+                    o_.oracle_depth ? nullptr : &disparity, o_.mirror_readout);
+  v.iteration = iteration_;
+  summary_.validations.push_back(v);
+  logs_->Validation(v, disparity);
+  std::string line = "validation at " + std::to_string(iteration_) + ": loss " +
+                     FormatNumber(v.loss, 4) + ", snippet ATE carried " + FormatNumber(v.ate, 4) +
+                     " / cold " + FormatNumber(v.ate_cold, 4) + " (mean odometry " +
+                     FormatNumber(v.baseline_ate, 4) + ") on " + std::to_string(v.windows) +
+                     " windows";
+  if (v.depth_images > 0) {
+    line += "; depth abs_rel " + FormatNumber(v.abs_rel, 4) + " (constant " +
+            FormatNumber(v.abs_rel_constant, 4) + ")";
+  }
+  LogInfo(line + "; t/depth " + FormatNumber(v.translation_over_depth, 3));
+  const double metric = std::isfinite(v.ate) ? v.ate : v.loss;
+  if (iteration_ > o_.warmup_iterations && metric < best_) {
+    best_ = metric;
+    SaveCheckpoint(best_path_, *model_, nullptr, {}, CheckpointRecord());
+    summary_.best_checkpoint = best_path_;
+  }
+}
+
+void Trainer::SaveLast() {
+  SaveCheckpoint(last_path_, *model_, optimizer_.get(), lanes_, CheckpointRecord());
+  summary_.last_checkpoint = last_path_;
+}
+
+TrainSummary Trainer::Run() {
+  const bool validating = o_.validate_every > 0 && !val_windows_.empty();
   // The untrained reading first, so that every run shows where it started.
-  if (!o.resume && o.iterations > 0 && o.validate_every > 0 && !val_windows.empty()) validate();
+  if (!o_.resume && o_.iterations > 0 && validating) Validate();
   StopSignals signals;
-  const auto start = std::chrono::steady_clock::now();
-  const int64_t first = iteration;
-  auto save_last = [&]() {
-    SaveCheckpoint(last_path, model, &optimizer, lanes, record_for(iteration, sampler_state));
-    summary.last_checkpoint = last_path;
-  };
-  while (iteration < o.iterations) {
-    const Fetched fetched = next.get();
-    const Batch& batch = fetched.batch;
-    const std::vector<bool>& continues = fetched.continues;
-    const torch::Tensor lane_index = torch::tensor(fetched.lanes, torch::kLong).to(device);
-    const nlohmann::json state_after_batch = sampler.SaveState();
-    next = std::async(std::launch::async, fetch);
-
-    const bool warmup = iteration < o.warmup_iterations;
-    const double lr = !warmup && o.learning_rate_after_warmup > 0.0 ? o.learning_rate_after_warmup
-                                                                    : o.learning_rate;
-    auto& param_groups = optimizer.param_groups();
-    for (size_t g = 0; g < param_groups.size(); ++g) {
-      const double group_lr = g == 1 && warmup ? o.warmup_motion_lr : lr;  // 1: motion_bias
-      static_cast<torch::optim::AdamOptions&>(param_groups[g].options()).lr(group_lr);
-    }
-    mode.warmup = warmup;
-    set_pose_learning(warmup);
-    LstmState state;
-    if (o.carry_state && lanes.defined()) {
-      // A lane continues its state when its window follows the previous one, except for a
-      // share of cold starts (drawn from the seed, iteration and lane: nothing to save).
-      std::vector<float> keep;
-      for (size_t lane = 0; lane < continues.size(); ++lane) {
-        const bool cold = UnitHash(o.seed, static_cast<uint64_t>(iteration),
-                                   static_cast<uint64_t>(fetched.lanes[lane])) < o.cold_share;
-        keep.push_back(continues[lane] && !cold ? 1.0f : 0.0f);
-      }
-      // `lanes` holds every sampler lane's state ([layers, lanes, hidden]); this batch's rows.
-      const torch::Tensor mask = torch::tensor(keep).to(device).view({1, -1, 1});
-      state.h = lanes.h.index_select(1, lane_index) * mask;
-      state.c = lanes.c.index_select(1, lane_index) * mask;
-    }
-    Objective obj = ComputeObjective(model, batch, o.loss, mode, state);
-    double total = obj.total.item<double>();
-    if (iteration + 1 == o.fail_at_iteration) total = std::numeric_limits<double>::quiet_NaN();
-    if (!std::isfinite(total)) {
-      std::string terms;
-      for (size_t i = 0; i < names.size(); ++i)
-        terms += " " + names[i] + "=" + FormatNumber(obj.terms[i].item<double>(), 4);
-      next.wait();
-      throw InputError(
-          "training diverged at iteration " + std::to_string(iteration + 1) + ": the loss is " +
-          FormatNumber(total) + " (" + terms.substr(1) + "); stopped, the last good checkpoint " +
-          (fs::exists(last_path) ? "is " + last_path : std::string("was never written")) +
-          " (lower --lr, or --resume from it)");
-    }
-    optimizer.zero_grad();
-    obj.total.backward();
-    optimizer.step();
-    if (obj.pose.state.defined()) {
-      const torch::Tensor h = obj.pose.state.h.detach(), c = obj.pose.state.c.detach();
-      if (!lanes.defined()) {
-        const int64_t all = sampler_options.lanes;
-        lanes = {torch::zeros({h.size(0), all, h.size(2)}, h.options()),
-                 torch::zeros({c.size(0), all, c.size(2)}, c.options())};
-      }
-      lanes.h.index_copy_(1, lane_index, h);
-      lanes.c.index_copy_(1, lane_index, c);
-    }
-    ++iteration;
-    sampler_state = state_after_batch;
-    summary.last_loss = total;
-
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double rate = static_cast<double>(iteration - first) / std::max(elapsed, 1e-9);
-    log << iteration << "," << CsvNumber(elapsed) << "," << CsvNumber(total);
-    for (const auto& t : obj.terms) log << "," << CsvNumber(t.item<double>());
-    log << "," << CsvNumber(obj.translation_over_depth) << "," << CsvNumber(rate) << "\n";
-    if (iteration % o.log_every == 0 || iteration == o.iterations) {
-      log.flush();
-      std::string line = "iter " + std::to_string(iteration) + "/" + std::to_string(o.iterations) +
-                         (warmup ? " (warm-up)" : "") + "  loss " + FormatNumber(total, 4);
-      for (size_t i = 0; i < names.size(); ++i)
-        line += "  " + names[i] + " " + FormatNumber(obj.terms[i].item<double>(), 3);
-      line += "  " + FormatNumber(rate, 3) + " it/s  ETA " +
-              FormatDuration(static_cast<double>(o.iterations - iteration) / rate);
-      LogInfo(line);
-    }
+  start_ = std::chrono::steady_clock::now();
+  first_iteration_ = iteration_;
+  while (iteration_ < o_.iterations) {
+    const FetchedBatch fetched = next_.get();
+    const nlohmann::json state_after_batch = sampler_->SaveState();
+    next_ = std::async(std::launch::async, [this] { return Fetch(); });
+    const StepResult step = Step(fetched);
+    ++iteration_;
+    sampler_state_ = state_after_batch;
+    summary_.last_loss = step.total;
+    LogStep(step);
 
     const bool stop = signals.requested();
-    if (o.validate_every > 0 && !val_windows.empty() &&
-        (iteration % o.validate_every == 0 || iteration == o.iterations)) {
-      validate();
-    }
-    if ((o.checkpoint_every > 0 && iteration % o.checkpoint_every == 0) ||
-        iteration == o.iterations || stop) {
-      save_last();
+    if (validating && (iteration_ % o_.validate_every == 0 || iteration_ == o_.iterations))
+      Validate();
+    if ((o_.checkpoint_every > 0 && iteration_ % o_.checkpoint_every == 0) ||
+        iteration_ == o_.iterations || stop) {
+      SaveLast();
     }
     if (stop) {
-      summary.interrupted = true;
+      summary_.interrupted = true;
       LogInfo("stopped by signal " + std::to_string(g_stop_signal.load()) + " at iteration " +
-              std::to_string(iteration) + "; checkpoint " + last_path +
+              std::to_string(iteration_) + "; checkpoint " + last_path_ +
               " (continue with --resume)");
       break;
     }
   }
-  next.wait();
-  if (o.iterations == 0 && !o.resume) save_last();  // the untrained network, for baselines
-  log.flush();
-  summary.iterations = iteration;
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  summary.iterations_per_s =
-      static_cast<double>(iteration - first) / std::max(summary.seconds, 1e-9);
-  if (summary.last_checkpoint.empty() && fs::exists(last_path)) summary.last_checkpoint = last_path;
-  if (fs::exists(best_path)) summary.best_checkpoint = best_path;
-  return summary;
+  return Finish();
 }
+
+TrainSummary Trainer::Finish() {
+  next_.wait();
+  if (o_.iterations == 0 && !o_.resume) SaveLast();  // the untrained network, for baselines
+  logs_->Flush();
+  summary_.iterations = iteration_;
+  summary_.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  summary_.iterations_per_s =
+      static_cast<double>(iteration_ - first_iteration_) / std::max(summary_.seconds, 1e-9);
+  if (summary_.last_checkpoint.empty() && fs::exists(last_path_))
+    summary_.last_checkpoint = last_path_;
+  if (fs::exists(best_path_)) summary_.best_checkpoint = best_path_;
+  return summary_;
+}
+
+}  // namespace
+
+TrainSummary RunTrain(const TrainOptions& options) { return Trainer(options).Run(); }
 
 }  // namespace idvo::model

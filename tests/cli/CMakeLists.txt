@@ -1,5 +1,5 @@
-idvo_add_test(cli SRCS evaluate_batch_cli_test.cc evaluate_pose_cli_test.cc
-  LINK_LIBS idvo::cli idvo::schemas idvo::dataset opencv_core)
+idvo_add_test(cli SRCS evaluate_batch_cli_test.cc evaluate_pose_cli_test.cc field_flags_test.cc
+  LINK_LIBS idvo::cli idvo::schemas idvo::dataset opencv_core CLI11::CLI11)
 
 # The installed binary itself: exit statuses as a shell sees them.
 add_test(NAME cli.binary_version COMMAND idvo version)

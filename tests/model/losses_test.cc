@@ -247,7 +247,7 @@ TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
   mode.oracle_depth = true;
   LossOptions o;
   o.dhem = false;
-  auto terms = [&](double scale, const std::string& norm) {
+  auto terms = [&](double scale, DepthNorm norm) {
     o.depth_norm = norm;
     batch.depth = depth * scale;
     torch::NoGradGuard no_grad;
@@ -255,7 +255,7 @@ TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
     return std::vector<double>{obj.terms[1].item<double>(), obj.terms[2].item<double>(),
                                obj.terms[3].item<double>()};
   };
-  for (const std::string norm : {"mean", "disparity"}) {
+  for (const DepthNorm norm : {DepthNorm::kMean, DepthNorm::kDisparity}) {
     const std::vector<double> reference = terms(1.0, norm);
     ASSERT_GT(reference[0], 0.0);
     ASSERT_GT(reference[2], 0.0);
@@ -263,11 +263,12 @@ TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
       const std::vector<double> scaled = terms(scale, norm);
       for (size_t i = 0; i < 3; ++i) {
         EXPECT_NEAR(scaled[i], reference[i], 1e-4 * reference[i])
-            << norm << " term " << i << " x" << scale;
+            << EnumName(norm) << " term " << i << " x" << scale;
       }
     }
   }
-  const std::vector<double> metric = terms(1.0, "none"), metric_scaled = terms(0.1, "none");
+  const std::vector<double> metric = terms(1.0, DepthNorm::kNone),
+                            metric_scaled = terms(0.1, DepthNorm::kNone);
   EXPECT_GT(std::abs(metric_scaled[0] - metric[0]), 1e-3 * metric[0]);
 }
 
@@ -278,8 +279,8 @@ TEST(NormaliseDepth, MeanAndHarmonicMeanLeaveOutMissingDepth) {
   // One window of one frame: depths 2, 4, 100 and a missing pixel.
   const torch::Tensor depth =
       torch::tensor({2.0, 4.0, 100.0, 0.0}, torch::kDouble).view({1, 1, 1, 1, 4});
-  const torch::Tensor mean = NormaliseDepth(depth, "mean");
-  const torch::Tensor harmonic = NormaliseDepth(depth, "disparity");
+  const torch::Tensor mean = NormaliseDepth(depth, DepthNorm::kMean);
+  const torch::Tensor harmonic = NormaliseDepth(depth, DepthNorm::kDisparity);
   const double arithmetic = (2.0 + 4.0 + 100.0) / 3.0;
   const double inverse = (0.5 + 0.25 + 0.01) / 3.0;
   for (int i = 0; i < 3; ++i) {
@@ -294,9 +295,10 @@ TEST(NormaliseDepth, MeanAndHarmonicMeanLeaveOutMissingDepth) {
   const torch::Tensor farther =
       torch::tensor({2.0, 4.0, 1000.0, 0.0}, torch::kDouble).view({1, 1, 1, 1, 4});
   const double mean_ratio = mean.flatten()[0].item<double>() /
-                            NormaliseDepth(farther, "mean").flatten()[0].item<double>();
-  const double harmonic_ratio = harmonic.flatten()[0].item<double>() /
-                                NormaliseDepth(farther, "disparity").flatten()[0].item<double>();
+                            NormaliseDepth(farther, DepthNorm::kMean).flatten()[0].item<double>();
+  const double harmonic_ratio =
+      harmonic.flatten()[0].item<double>() /
+      NormaliseDepth(farther, DepthNorm::kDisparity).flatten()[0].item<double>();
   EXPECT_GT(mean_ratio, 8.0);
   EXPECT_LT(std::abs(harmonic_ratio - 1.0), 0.02);
 }

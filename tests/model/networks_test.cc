@@ -2,13 +2,14 @@
 
 #include "common/error.h"
 #include "model/objective.h"
+#include "tests/test_support.h"
 
 #include <gtest/gtest.h>
 
 namespace idvo::model {
 namespace {
 
-NetworkOptions Tiny(const std::string& pose_net = "idvo") {
+NetworkOptions Tiny(PoseNetMode pose_net = PoseNetMode::kIdvo) {
   NetworkOptions o;
   o.pose_net = pose_net;
   o.width_divisor = 16;
@@ -99,7 +100,7 @@ TEST(PoseNet, NoRcnnAndSfmlearnerShapes) {
   PoseNet pointwise(conv, 5);
   EXPECT_EQ(pointwise->forward(torch::rand({2, 5, 3, 64, 96})).poses.sizes(),
             (std::vector<int64_t>{2, 4, 6}));
-  PoseNet snippet(Tiny("sfmlearner"), 3);
+  PoseNet snippet(Tiny(PoseNetMode::kSfmLearner), 3);
   const PoseOutput out = snippet->forward(torch::rand({2, 3, 3, 128, 192}));
   EXPECT_EQ(out.poses.sizes(), (std::vector<int64_t>{2, 2, 6}));
   EXPECT_EQ(out.masks[0].sizes(), (std::vector<int64_t>{2, 2, 128, 192}));
@@ -110,7 +111,7 @@ TEST(PoseNet, NoRcnnAndSfmlearnerShapes) {
 // both), the initial forward motion is init_forward whatever the scale, and checkpoints
 // written before the scales existed read as 0.01.
 TEST(PoseNet, OutputScalesMultiplyTheHeadsTranslationAndRotation) {
-  for (const std::string net : {"idvo", "sfmlearner"}) {
+  for (const PoseNetMode net : {PoseNetMode::kIdvo, PoseNetMode::kSfmLearner}) {
     NetworkOptions base = Tiny(net);
     base.init_forward = 0.0;
     NetworkOptions scaled = base;
@@ -166,7 +167,7 @@ TEST(PoseNet, VehicleModelTiesTheTranslationToTheForwardMotionAndYaw) {
   free.init_forward = 0.0;
   free.rotation_scale = 0.1;
   NetworkOptions vehicle = free;
-  vehicle.motion_model = "vehicle";
+  vehicle.motion_model = MotionModel::kVehicle;
   vehicle.direction_x = 0.003;
   vehicle.direction_y = -0.019;
   vehicle.vehicle_lateral = 1.5;
@@ -187,21 +188,23 @@ TEST(PoseNet, VehicleModelTiesTheTranslationToTheForwardMotionAndYaw) {
   EXPECT_FALSE(torch::allclose(pb.select(2, 0), pa.select(2, 0)));
 
   const NetworkOptions read = NetworkOptionsFromJson(ToJson(vehicle), "test");
-  EXPECT_EQ(read.motion_model, "vehicle");
+  EXPECT_EQ(read.motion_model, MotionModel::kVehicle);
   EXPECT_EQ(read.vehicle_lateral, 1.5);
   EXPECT_EQ(read.direction_y, -0.019);
   nlohmann::json old = ToJson(vehicle);
   for (const char* key : {"motion_model", "vehicle_lateral", "direction_x", "direction_y"})
     old.erase(key);
   const NetworkOptions before = NetworkOptionsFromJson(old, "test");
-  EXPECT_EQ(before.motion_model, "free");
+  EXPECT_EQ(before.motion_model, MotionModel::kFree);
   EXPECT_EQ(before.direction_x, 0.0);
   EXPECT_EQ(before.direction_y, 0.0);
-  vehicle.pose_net = "sfmlearner";
+  vehicle.pose_net = PoseNetMode::kSfmLearner;
   EXPECT_THROW(vehicle.Check(), InputError);
-  NetworkOptions unknown = Tiny();
-  unknown.motion_model = "bicycle";
-  EXPECT_THROW(unknown.Check(), InputError);
+  // An unknown name cannot be set; in a record it is refused with the valid ones.
+  nlohmann::json unknown = ToJson(Tiny());
+  unknown["motion_model"] = "bicycle";
+  testing::ExpectInputError([&] { NetworkOptionsFromJson(unknown, "ckpt.pt"); }, "ckpt.pt",
+                            "free or vehicle");
 }
 
 }  // namespace

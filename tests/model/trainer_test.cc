@@ -100,7 +100,7 @@ class Trainer : public ::testing::Test {
     TrainOptions o;
     o.store = File("train.h5");
     o.run_dir = File(run);
-    o.size = "tiny";
+    o.size = ModelSize::kTiny;
     o.ApplyPresets();
     o.batch = 2;
     o.iterations = 6;
@@ -122,7 +122,7 @@ std::unique_ptr<TempDir> Trainer::dir_;
 TEST_F(Trainer, DirectionOfTravelIsEstimatedFromTheImagesAndRecorded) {
   TrainOptions images = Tiny("direction_images");
   images.iterations = 0;
-  images.network.motion_model = "vehicle";
+  images.network.motion_model = MotionModel::kVehicle;
   RunTrain(images);
   const auto recorded =
       nlohmann::json::parse(testing::ReadAll(File("direction_images/options.json")));
@@ -137,11 +137,11 @@ TEST_F(Trainer, DirectionOfTravelIsEstimatedFromTheImagesAndRecorded) {
   EXPECT_EQ(recorded.at("travel_direction").get<std::string>(), "images");
   const Model model = LoadModel(File("direction_images/checkpoints/last.pt"), torch::kCPU);
   EXPECT_EQ(model.options.direction_y, dy);
-  EXPECT_EQ(model.options.motion_model, "vehicle");
+  EXPECT_EQ(model.options.motion_model, MotionModel::kVehicle);
 
   TrainOptions straight = Tiny("direction_straight");
   straight.iterations = 0;
-  straight.travel_direction = "straight";
+  straight.travel_direction = TravelDirectionSource::kStraight;
   RunTrain(straight);
   const auto kept =
       nlohmann::json::parse(testing::ReadAll(File("direction_straight/options.json")));
@@ -182,8 +182,8 @@ TEST_F(Trainer, MirrorReadingOfAMirroredSequenceIsTheMirroredMotion) {
     }
     return worst;
   };
-  for (const std::string motion : {"free", "vehicle"}) {
-    first = motion == "vehicle" ? 3 : 0;
+  for (const MotionModel motion : {MotionModel::kFree, MotionModel::kVehicle}) {
+    first = motion == MotionModel::kVehicle ? 3 : 0;
     TrainOptions o = Tiny("unused");
     o.network.motion_model = motion;
     o.network.direction_x = 0.01;
@@ -200,9 +200,10 @@ TEST_F(Trainer, MirrorReadingOfAMirroredSequenceIsTheMirroredMotion) {
     const std::vector<Pose> a = CarriedSteps(model, frames, torch::kCPU, centre);
     const std::vector<Pose> b = CarriedSteps(model, mirrored, torch::kCPU, centre);
     ASSERT_EQ(a.size(), 8u);
-    EXPECT_LT(max_difference(a, b), 1e-6) << motion;
-    EXPECT_GT(max_difference(plain, plain_m), 1e-4) << motion;
-    if (motion == "vehicle") {  // the model's tx, ty from the averaged yaw and forward motion
+    EXPECT_LT(max_difference(a, b), 1e-6) << EnumName(motion);
+    EXPECT_GT(max_difference(plain, plain_m), 1e-4) << EnumName(motion);
+    if (motion ==
+        MotionModel::kVehicle) {  // the model's tx, ty from the averaged yaw and forward motion
       for (const Pose& p : a) {
         const PoseVector v = VectorFromPose(p);
         EXPECT_NEAR(v[1], -0.02 * v[2], 1e-9);
@@ -213,7 +214,7 @@ TEST_F(Trainer, MirrorReadingOfAMirroredSequenceIsTheMirroredMotion) {
     const auto cold_b = ColdSnippets(model, mirrored, 5, 3, torch::kCPU, centre);
     ASSERT_EQ(cold_a.size(), 5u);
     for (size_t w = 0; w < cold_a.size(); ++w)
-      EXPECT_LT(max_difference(cold_a[w], cold_b[w]), 1e-6) << motion << " window " << w;
+      EXPECT_LT(max_difference(cold_a[w], cold_b[w]), 1e-6) << EnumName(motion) << " window " << w;
   }
 }
 
@@ -326,7 +327,7 @@ TEST_F(Trainer, BestCheckpointIsChosenOnlyAfterTheWarmUp) {
 // the head's bias (the constant motion it outputs), which learns; after it, everything learns.
 TEST_F(Trainer, ConstantWarmUpLearnsOnlyThePoseHeadsBias) {
   TrainOptions o = Tiny("constant_init");
-  o.warmup_pose = "constant";
+  o.warmup_pose = WarmupPose::kConstant;
   o.warmup_iterations = 3;
   o.iterations = 0;
   RunTrain(o);
@@ -355,7 +356,7 @@ TEST_F(Trainer, ConstantWarmUpLearnsOnlyThePoseHeadsBias) {
   EXPECT_GT(changed_after, p0.size() / 2);
   EXPECT_GT((warm.depth->parameters()[0] - init.depth->parameters()[0]).abs().max().item<double>(),
             0.0);
-  o.network.pose_net = "sfmlearner";
+  o.network.pose_net = PoseNetMode::kSfmLearner;
   EXPECT_THROW(o.Check(), InputError);
 }
 
@@ -438,7 +439,7 @@ TEST_F(Trainer, InertiaLossIsNearlyFreeOnTrueMotion) {
   const dataset::SnippetStore store(File("train.h5"));
   torch::manual_seed(1);
   TrainOptions o;
-  o.size = "tiny";
+  o.size = ModelSize::kTiny;
   o.ApplyPresets();
   Model model(o.network, 5);
   model.train(false);
@@ -525,11 +526,11 @@ TEST_F(Learning, TrueDepthAndPosesGiveTheLowestPhotometricLoss) {
   ASSERT_TRUE(truth.depth.defined());
   ASSERT_TRUE(truth.poses.defined());
   TrainOptions to;
-  to.size = "tiny";
+  to.size = ModelSize::kTiny;
   to.ApplyPresets();
   Model model(to.network, 5);
   LossOptions o;
-  o.depth_norm = "none";
+  o.depth_norm = DepthNorm::kNone;
   o.dhem = false;
   o.scales = 1;
   ObjectiveMode mode;
