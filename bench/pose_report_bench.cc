@@ -75,7 +75,8 @@ BENCHMARK(BM_Rpe)->Unit(benchmark::kMillisecond);
 
 void BM_KittiDevkit(benchmark::State& state) {
   KittiOptions options;
-  options.float32 = state.range(0) == 1;
+  options.precision = state.range(0) == 1 ? idvo::evaluate::KittiPrecision::kFloat32
+                                          : idvo::evaluate::KittiPrecision::kFloat64;
   for (auto _ : state) {
     size_t skipped = 0;
     benchmark::DoNotOptimize(

@@ -78,7 +78,7 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       ->group(kInputs);
   cmd->add_option("--format", flags->pred_format,
                   "Prediction format of the --method patterns (auto: detected)")
-      ->check(CLI::IsMember({"auto", "kitti", "kitti13", "tum", "snippets"}))
+      ->check(CLI::IsMember(EnumNames<evaluate::TrajectoryFormat>()))
       ->capture_default_str()
       ->group(kInputs);
   cmd->add_option("--dt", flags->options.default_frame_period_s,

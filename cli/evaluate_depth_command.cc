@@ -48,9 +48,9 @@ struct Flags {
     Flags effective = *this;
     evaluate::ApplyDepthPreset(preset, &effective.options);
     const evaluate::DepthEvalOptions& p = effective.options;
-    effective.crop = evaluate::DepthCropName(p.metrics.crop);
-    effective.gt_value = evaluate::DepthValueName(p.projection.value);
-    effective.gt_duplicates = evaluate::DuplicatePointsName(p.projection.duplicates);
+    effective.crop = EnumName(p.metrics.crop);
+    effective.gt_value = EnumName(p.projection.value);
+    effective.gt_duplicates = EnumName(p.projection.duplicates);
     effective.no_matlab_offset = p.projection.pixel_offset == 0;
     effective.scaling = evaluate::DepthScalingText(p.metrics);
     overlay.Apply(*this, &effective);
@@ -100,16 +100,17 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       ->group(kProtocol);
   const char* kSettings = "Settings";
   setting(
-      cmd->add_flag("--resize-disparity", o.resize_disparity,
-                    "Resize the disparity, then invert (monodepth2) instead of resizing depth "
-                    "(the protocol)")
+      cmd->add_flag_callback(
+             "--resize-disparity", [&o] { o.resize = evaluate::DepthResize::kDisparity; },
+             "Resize the disparity, then invert (monodepth2) instead of resizing depth (the "
+             "protocol)")
           ->group(kSettings),
-      [](auto& f) -> auto& { return f.options.resize_disparity; });
+      [](auto& f) -> auto& { return f.options.resize; });
   setting(
       cmd->add_option("--gt-value", flags->gt_value,
                       "Ground-truth value: velo-x (the published tables, SfMLearner and "
                       "monodepth2) or cam-z (depth along the camera axis)")
-          ->check(CLI::IsMember({"velo-x", "cam-z"}))
+          ->check(CLI::IsMember(EnumNames<evaluate::DepthValue>()))
           ->capture_default_str()
           ->group(kSettings),
       [](auto& f) -> auto& { return f.gt_value; });
@@ -123,7 +124,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
                       "Several points on one pixel: nearest (the protocol) or sfmlearner (its "
                       "sub2ind code, bit-exact gt_depths.npz; differs in columns 0 and W-1 "
                       "only)")
-          ->check(CLI::IsMember({"nearest", "sfmlearner"}))
+          ->check(CLI::IsMember(EnumNames<evaluate::DuplicatePoints>()))
           ->capture_default_str()
           ->group(kSettings),
       [](auto& f) -> auto& { return f.gt_duplicates; });
@@ -133,7 +134,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
                   "Write the ground truth to this cache (.h5; also .npy if sizes agree)");
   setting(
       cmd->add_option("--crop", flags->crop, "garg, eigen or none")
-          ->check(CLI::IsMember({"garg", "eigen", "none"}))
+          ->check(CLI::IsMember(EnumNames<evaluate::DepthCrop>()))
           ->capture_default_str()
           ->group(kSettings),
       [](auto& f) -> auto& { return f.crop; });

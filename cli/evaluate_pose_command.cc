@@ -78,6 +78,13 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
 
 namespace {
 
+// Other spellings an enum's parser accepts, then its names.
+std::vector<std::string> WithAliases(const std::vector<std::string>& names,
+                                     std::vector<std::string> aliases) {
+  aliases.insert(aliases.end(), names.begin(), names.end());
+  return aliases;
+}
+
 std::vector<std::string> PosePresetList() {
   std::vector<std::string> names;
   for (const auto& preset : evaluate::PosePresets()) names.push_back(preset.name);
@@ -107,7 +114,8 @@ void AddPoseSettingFlags(CLI::App* cmd, PoseFlags* flags, SettingOverlay<PoseFla
   setting(
       cmd->add_option("--association", flags->association,
                       "evo: nearest stamp of the longer file; tum: greedy, closest first")
-          ->check(CLI::IsMember({"evo", "tum", "evo-nearest", "tum-greedy"}))
+          ->check(
+              CLI::IsMember(WithAliases(EnumNames<evaluate::AssociationMethod>(), {"evo", "tum"})))
           ->capture_default_str()
           ->group(kMatch),
       [](auto& f) -> auto& { return f.association; });
@@ -132,7 +140,7 @@ void AddPoseSettingFlags(CLI::App* cmd, PoseFlags* flags, SettingOverlay<PoseFla
       cmd->add_option("--align", flags->alignment,
                       "Alignment for APE/RPE/smoothness: none, se3, sim3, scale, or 4dof (yaw "
                       "about --up-axis + translation); the unaligned figures are shown beside")
-          ->check(CLI::IsMember({"none", "se3", "sim3", "scale", "4dof"}))
+          ->check(CLI::IsMember(EnumNames<evaluate::Alignment>()))
           ->capture_default_str()
           ->group(kMetrics),
       [](auto& f) -> auto& { return f.alignment; });
@@ -146,7 +154,7 @@ void AddPoseSettingFlags(CLI::App* cmd, PoseFlags* flags, SettingOverlay<PoseFla
   setting(
       cmd->add_option("--up-axis", flags->up_axis,
                       "The world's vertical axis for --align 4dof (KITTI: y; TUM, ENU: z)")
-          ->check(CLI::IsMember({"x", "y", "z"}))
+          ->check(CLI::IsMember(EnumNames<Axis>()))
           ->capture_default_str()
           ->group(kMetrics),
       [](auto& f) -> auto& { return f.up_axis; });
@@ -155,7 +163,7 @@ void AddPoseSettingFlags(CLI::App* cmd, PoseFlags* flags, SettingOverlay<PoseFla
       [](auto& f) -> auto& { return f.options.rpe.delta; });
   setting(
       cmd->add_option("--delta-unit", flags->delta_unit, "RPE delta unit: frames or m")
-          ->check(CLI::IsMember({"frames", "m"}))
+          ->check(CLI::IsMember(EnumNames<evaluate::DeltaUnit>()))
           ->capture_default_str()
           ->group(kMetrics),
       [](auto& f) -> auto& { return f.delta_unit; });
@@ -167,7 +175,7 @@ void AddPoseSettingFlags(CLI::App* cmd, PoseFlags* flags, SettingOverlay<PoseFla
   setting(
       cmd->add_option("--rpe-pairs-from", flags->rpe_pairs_from,
                       "Path walked for --delta-unit m: estimate (evo) or reference")
-          ->check(CLI::IsMember({"estimate", "reference"}))
+          ->check(CLI::IsMember(EnumNames<evaluate::RpePath>()))
           ->capture_default_str()
           ->group(kMetrics),
       [](auto& f) -> auto& { return f.rpe_pairs_from; });
@@ -185,7 +193,7 @@ void AddPoseSettingFlags(CLI::App* cmd, PoseFlags* flags, SettingOverlay<PoseFla
   setting(
       cmd->add_option("--kitti-precision", flags->kitti_precision,
                       "float64, or float32 to reproduce the official devkit's arithmetic")
-          ->check(CLI::IsMember({"float32", "float64"}))
+          ->check(CLI::IsMember(EnumNames<evaluate::KittiPrecision>()))
           ->capture_default_str()
           ->group(kMetrics),
       [](auto& f) -> auto& { return f.kitti_precision; });
@@ -211,7 +219,7 @@ void AddPoseSettingFlags(CLI::App* cmd, PoseFlags* flags, SettingOverlay<PoseFla
       [](auto& f) -> auto& { return f.options.smoothness.jerk_limit_mps3; });
   setting(
       cmd->add_option("--yaw-axis", flags->yaw_axis, "Camera axis of the yaw rate (KITTI: y)")
-          ->check(CLI::IsMember({"x", "y", "z"}))
+          ->check(CLI::IsMember(EnumNames<Axis>()))
           ->capture_default_str()
           ->group(kMetrics),
       [](auto& f) -> auto& { return f.yaw_axis; });
@@ -224,7 +232,7 @@ void AddPoseImportFlags(CLI::App* cmd, PoseFlags* flags) {
                   "The prediction's lines are relative motions i -> i+1, chained from the "
                   "identity: matrix (12 numbers), euler (tx ty tz + 3 angles), axis-angle "
                   "(tx ty tz rx ry rz) or quaternion (tx ty tz + 4)")
-      ->check(CLI::IsMember({"matrix", "euler", "axis-angle", "quaternion"}))
+      ->check(CLI::IsMember(EnumNames<evaluate::RotationForm>()))
       ->group(kImport);
   cmd->add_option("--euler-order", im.relative_format.euler_order,
                   "Euler order as SciPy's from_euler: lowercase extrinsic (xyz), uppercase "
@@ -245,7 +253,7 @@ void AddPoseImportFlags(CLI::App* cmd, PoseFlags* flags) {
   cmd->add_option("--time-unit", flags->time_unit,
                   "Unit of the prediction's TUM stamps (auto: detected against the ground "
                   "truth's and reported)")
-      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
+      ->check(CLI::IsMember(EnumNames<evaluate::TimeUnit>()))
       ->capture_default_str()
       ->group(kImport);
   cmd->add_flag("--interpolate", im.interpolate,
@@ -259,7 +267,7 @@ void AddPoseImportFlags(CLI::App* cmd, PoseFlags* flags) {
   cmd->add_option("--extrinsic-side", flags->extrinsic_side,
                   "conjugate: E P inv(E) (KITTI Tr: camera poses from LiDAR poses); right: P E "
                   "(body_from_cam); left: E P")
-      ->check(CLI::IsMember({"conjugate", "right", "left"}))
+      ->check(CLI::IsMember(EnumNames<evaluate::ExtrinsicSide>()))
       ->capture_default_str()
       ->group(kImport);
 }
@@ -291,11 +299,11 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
       ->delimiter(',')
       ->group(kInputs);
   cmd->add_option("--gt-format", flags->gt_format, "Ground-truth format")
-      ->check(CLI::IsMember({"auto", "kitti", "kitti13", "tum", "snippets"}))
+      ->check(CLI::IsMember(EnumNames<evaluate::TrajectoryFormat>()))
       ->capture_default_str()
       ->group(kInputs);
   cmd->add_option("--format", flags->pred_format, "Prediction format (auto: detected from content)")
-      ->check(CLI::IsMember({"auto", "kitti", "kitti13", "tum", "snippets"}))
+      ->check(CLI::IsMember(EnumNames<evaluate::TrajectoryFormat>()))
       ->capture_default_str()
       ->group(kInputs);
   cmd->add_option("--times", o.times_path,

@@ -60,7 +60,7 @@ void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select) {
   cmd->add_option("--deflate", o.deflate_level, "Deflate level of the stored frames (0-9)")
       ->capture_default_str();
   cmd->add_option("--flow", flags->method, "Optical flow: dis or farneback")
-      ->check(CLI::IsMember({"dis", "farneback"}))
+      ->check(CLI::IsMember(EnumNames<flow::FlowMethod>()))
       ->capture_default_str();
   cmd->add_option("--static-threshold", o.static_options.threshold_px,
                   "Median flow below which a frame is static, px per 416 px of image width")

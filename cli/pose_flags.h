@@ -52,15 +52,14 @@ struct PoseFlags {
   }
 
   void SetStringsFrom(const evaluate::PoseEvalOptions& o) {
-    static const char* kAxes[] = {"x", "y", "z"};
-    association = evaluate::AssociationName(o.association);
-    alignment = evaluate::AlignmentName(o.alignment);
-    delta_unit = evaluate::DeltaUnitName(o.rpe.unit);
-    rpe_pairs_from = o.rpe.pairs_from_reference ? "reference" : "estimate";
-    kitti_precision = o.kitti.float32 ? "float32" : "float64";
+    association = EnumName(o.association);
+    alignment = EnumName(o.alignment);
+    delta_unit = EnumName(o.rpe.unit);
+    rpe_pairs_from = EnumName(o.rpe.path);
+    kitti_precision = EnumName(o.kitti.precision);
     kitti_align = o.kitti.aligned ? "yes" : "no";
-    yaw_axis = kAxes[o.smoothness.yaw_axis];
-    up_axis = kAxes[o.align.up_axis];
+    yaw_axis = EnumName(o.smoothness.yaw_axis);
+    up_axis = EnumName(o.align.up_axis);
   }
 
   evaluate::PoseEvalOptions Resolve() const {
@@ -70,10 +69,10 @@ struct PoseFlags {
     o.association = evaluate::ParseAssociationName(association);
     o.alignment = evaluate::ParseAlignmentName(alignment);
     o.rpe.unit = evaluate::ParseDeltaUnitName(delta_unit);
-    o.rpe.pairs_from_reference = rpe_pairs_from == "reference";
-    o.kitti.float32 = kitti_precision == "float32";
-    o.smoothness.yaw_axis = yaw_axis == "x" ? 0 : yaw_axis == "y" ? 1 : 2;
-    o.align.up_axis = up_axis == "x" ? 0 : up_axis == "y" ? 1 : 2;
+    o.rpe.path = ParseEnum<evaluate::RpePath>(rpe_pairs_from, "--rpe-pairs-from");
+    o.kitti.precision = ParseEnum<evaluate::KittiPrecision>(kitti_precision, "--kitti-precision");
+    o.smoothness.yaw_axis = ParseEnum<Axis>(yaw_axis, "--yaw-axis");
+    o.align.up_axis = ParseEnum<Axis>(up_axis, "--up-axis");
     o.kitti.aligned = kitti_align == "yes";
     o.import.relative = !relative.empty();
     if (o.import.relative) {

@@ -1,9 +1,14 @@
 #pragma once
 
+#include "common/enum_names.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 namespace idvo {
+
+// A coordinate axis (of the world or of a camera).
+IDVO_ENUM(Axis, (kX, "x"), (kY, "y"), (kZ, "z"));
 
 // Pose convention (used everywhere in idvo).
 //

@@ -4,6 +4,7 @@
 #include "common/file_io.h"
 #include "common/text_parse.h"
 #include "dataset/store.h"
+#include "ingest/kitti_dataset.h"
 #include "ingest/kitti_raw.h"
 
 #include <algorithm>
@@ -129,15 +130,14 @@ StoreFrames ReadStoreFrames(const std::string& store_path) {
   frames.path = store_path;
   for (const ShotInfo& shot : store.shots()) {
     std::vector<int64_t>* ids = nullptr;
-    if (shot.meta.kind == "kitti_raw") {
+    if (shot.meta.kind == EnumName(ingest::ShotKind::kKittiRaw)) {
       ids = &frames.raw[DriveWithoutSuffix(shot.meta.drive)];
-    } else if (shot.meta.kind == "kitti_odometry") {
+    } else if (shot.meta.kind == EnumName(ingest::ShotKind::kKittiOdometry)) {
       ids = &frames.odometry[SequenceName(shot.meta.drive)];
     } else {
       throw InputError(store_path, 0,
-                       "shot " + shot.name +
-                           ": expected kind \"kitti_raw\" or \"kitti_odometry\", found " +
-                           Quoted(shot.meta.kind));
+                       "shot " + shot.name + ": expected kind " + EnumNameList<ingest::ShotKind>() +
+                           ", found " + Quoted(shot.meta.kind));
     }
     ids->insert(ids->end(), shot.frame_ids.begin(), shot.frame_ids.end());
   }

@@ -87,7 +87,7 @@ DepthInput FindDepth(const ingest::ShotSource& source, const std::string& mode) 
   if (fs::is_directory(png_dir)) {
     input.source = kDepthSynthDense;
     input.png_dir = png_dir.string();
-  } else if (source.kind == "kitti_raw" && fs::is_directory(scan_dir)) {
+  } else if (source.kind == EnumName(ingest::ShotKind::kKittiRaw) && fs::is_directory(scan_dir)) {
     input.source = kDepthVelodyne;
     input.scan_dir = scan_dir.string();
     input.calibration = ingest::ReadRawCalibration(drive.parent_path().string());
@@ -147,7 +147,7 @@ nlohmann::json OptionsJson(const PrepareOptions& o) {
           {"window", o.window},
           {"deflate_level", o.deflate_level},
           {"remove_static", o.remove_static},
-          {"flow_method", flow::FlowMethodName(o.static_options.method)},
+          {"flow_method", EnumName(o.static_options.method)},
           {"static_threshold_px", o.static_options.threshold_px},
           {"skip_bad_frames", o.skip_bad_frames},
           {"depth", o.depth}};
@@ -453,7 +453,7 @@ PrepareSummary ScoreStaticDecisions(const std::string& report_csv, const std::st
           "expected 9 fields: kind,date,drive,camera,frame,timestamp_s,flow_px,decision,shot");
     }
     Row row;
-    row.date = fields[0] == "kitti_odometry" ? "sequences" : fields[1];
+    row.date = fields[0] == EnumName(ingest::ShotKind::kKittiOdometry) ? "sequences" : fields[1];
     row.drive = fields[2];
     row.frame = ParseInt64(fields[4], report_csv, line.number, "frame");
     row.removed = fields[7] == "static";

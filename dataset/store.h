@@ -41,11 +41,12 @@ inline constexpr const char* kStoreFormat = "idvo.snippet_store";
 // The `source` attribute of a shot's depth dataset. The dataset is optional, so the layout stays
 // version 1: readers of the first layout (the trainer, h5py scripts) ignore it; only an older
 // idvo's ValidateStore, whose schema lists a shot's datasets, rejects a store that has it.
-inline constexpr const char* kDepthSynthDense = "synth_dense";
-inline constexpr const char* kDepthVelodyne = "velodyne";
+IDVO_ENUM(DepthSource, (kSynthDense, "synth_dense"), (kVelodyne, "velodyne"));
+inline const std::string kDepthSynthDense = EnumName(DepthSource::kSynthDense);
+inline const std::string kDepthVelodyne = EnumName(DepthSource::kVelodyne);
 
 struct ShotMeta {
-  std::string kind;   // "kitti_raw" | "kitti_odometry"
+  std::string kind;   // an ingest::ShotKind's name: "kitti_raw" | "kitti_odometry"
   std::string date;   // raw only
   std::string drive;  // raw drive name, or the odometry sequence
   int camera = 2;

@@ -9,29 +9,8 @@
 
 namespace idvo::evaluate {
 
-std::string AlignmentName(Alignment alignment) {
-  switch (alignment) {
-    case Alignment::kNone:
-      return "none";
-    case Alignment::kSe3:
-      return "se3";
-    case Alignment::kSim3:
-      return "sim3";
-    case Alignment::kScale:
-      return "scale";
-    case Alignment::kYaw:
-      return "4dof";
-  }
-  return "?";
-}
-
 Alignment ParseAlignmentName(const std::string& name) {
-  if (name == "none") return Alignment::kNone;
-  if (name == "se3") return Alignment::kSe3;
-  if (name == "sim3") return Alignment::kSim3;
-  if (name == "scale") return Alignment::kScale;
-  if (name == "4dof" || name == "posyaw") return Alignment::kYaw;
-  throw InputError("unknown alignment \"" + name + "\" (expected none, se3, sim3 or scale)");
+  return ParseEnumName<Alignment>(name, "alignment", {{Alignment::kYaw, "posyaw"}});
 }
 
 Similarity Umeyama(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
@@ -94,9 +73,9 @@ Similarity YawAlignment(const std::vector<Eigen::Vector3d>& src,
 }
 
 std::string AlignOptionsText(Alignment alignment, const AlignOptions& options) {
-  static const char* kAxes[] = {"x", "y", "z"};
-  std::string text = AlignmentName(alignment);
-  if (alignment == Alignment::kYaw) text += std::string(" (about ") + kAxes[options.up_axis] + ")";
+  std::string text = EnumName(alignment);
+  if (alignment == Alignment::kYaw)
+    text += std::string(" (about ") + EnumName(options.up_axis) + ")";
   if (alignment != Alignment::kNone && options.first_n > 0)
     text += " fitted on the first " + std::to_string(options.first_n) + " pairs";
   return text;
@@ -118,7 +97,7 @@ Similarity FitAlignment(const std::vector<Pose>& ref, const std::vector<Pose>& e
     dst[i] = ref[i].topRightCorner<3, 1>();
   }
   if (alignment == Alignment::kYaw) {
-    return YawAlignment(src, dst, Eigen::Vector3d::Unit(options.up_axis));
+    return YawAlignment(src, dst, Eigen::Vector3d::Unit(static_cast<int>(options.up_axis)));
   }
   Similarity fit = Umeyama(src, dst, alignment != Alignment::kSe3);
   if (alignment == Alignment::kScale) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/enum_names.h"
 #include "common/geometry.h"
 
 #include <string>
@@ -8,25 +9,22 @@
 namespace idvo::evaluate {
 
 // How an estimate is aligned to the reference before APE and RPE (evo semantics).
-enum class Alignment {
-  kNone,   // as given
-  kSe3,    // Umeyama rotation + translation (evo -a)
-  kSim3,   // Umeyama rotation + translation + scale (evo -as)
-  kScale,  // the Sim(3) Umeyama scale alone, applied about the origin (evo -s)
-  kYaw,    // 4-DoF: rotation about the world's vertical axis + translation, no scale (the
-           // unobservable directions of visual-inertial odometry; rpg_trajectory_evaluation's
-           // "posyaw")
-};
+IDVO_ENUM(Alignment, (kNone, "none"),  // as given
+          (kSe3, "se3"),               // Umeyama rotation + translation (evo -a)
+          (kSim3, "sim3"),             // Umeyama rotation + translation + scale (evo -as)
+          (kScale, "scale"),  // the Sim(3) Umeyama scale alone, applied about the origin (evo -s)
+          (kYaw, "4dof")  // 4-DoF: rotation about the world's vertical axis + translation, no scale
+                          // (the unobservable directions of visual-inertial odometry;
+                          // rpg_trajectory_evaluation's "posyaw")
+);
 
 // Refinements of an alignment.
 struct AlignOptions {
-  size_t first_n = 0;  // fit on the first n pairs only (0: all of them), as evo --n_to_align
-  int up_axis = 1;     // the world's vertical axis for kYaw: 0 x, 1 y (KITTI), 2 z (TUM, ENU)
+  size_t first_n = 0;       // fit on the first n pairs only (0: all of them), as evo --n_to_align
+  Axis up_axis = Axis::kY;  // the world's vertical axis for kYaw: y (KITTI), z (TUM, ENU)
 };
 std::string AlignOptionsText(Alignment alignment, const AlignOptions& options);  // for protocols
 
-// "none" | "se3" | "sim3" | "scale" | "4dof"
-std::string AlignmentName(Alignment alignment);
 Alignment ParseAlignmentName(const std::string& name);  // throws InputError
 
 // y = scale * rotation * x + translation.

@@ -30,12 +30,10 @@ ApeResult ComputeApe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
   return result;
 }
 
-std::string DeltaUnitName(DeltaUnit unit) { return unit == DeltaUnit::kFrames ? "frames" : "m"; }
-
 DeltaUnit ParseDeltaUnitName(const std::string& name) {
-  if (name == "frames" || name == "f") return DeltaUnit::kFrames;
-  if (name == "m" || name == "meters" || name == "metres") return DeltaUnit::kMeters;
-  throw InputError("unknown delta unit \"" + name + "\" (expected frames or m)");
+  return ParseEnumName<DeltaUnit>(
+      name, "delta unit",
+      {{DeltaUnit::kFrames, "f"}, {DeltaUnit::kMeters, "meters"}, {DeltaUnit::kMeters, "metres"}});
 }
 
 std::vector<std::pair<size_t, size_t>> RpePairs(const std::vector<Pose>& poses,
@@ -69,11 +67,11 @@ RpeResult ComputeRpe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
   assert(ref.size() == est.size());
   RpeResult result;
   result.options = options;
-  result.pairs = RpePairs(options.pairs_from_reference ? ref : est, options);
+  result.pairs = RpePairs(options.path == RpePath::kReference ? ref : est, options);
   if (result.pairs.empty()) {
-    throw InputError("RPE: delta " + FormatNumber(options.delta) + " " +
-                     DeltaUnitName(options.unit) + " produced no pose pair among " +
-                     std::to_string(ref.size()) + " poses (try a smaller --delta)");
+    throw InputError("RPE: delta " + FormatNumber(options.delta) + " " + EnumName(options.unit) +
+                     " produced no pose pair among " + std::to_string(ref.size()) +
+                     " poses (try a smaller --delta)");
   }
   result.translation_m.reserve(result.pairs.size());
   result.rotation_deg.reserve(result.pairs.size());

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/enum_names.h"
 #include "evaluate/alignment.h"
 #include "evaluate/error_stats.h"
 
@@ -24,15 +25,18 @@ struct ApeResult {
 ApeResult ComputeApe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
                      Alignment alignment, const AlignOptions& options = {});
 
-enum class DeltaUnit { kFrames, kMeters };
-std::string DeltaUnitName(DeltaUnit unit);              // "frames" | "m"
+IDVO_ENUM(DeltaUnit, (kFrames, "frames"), (kMeters, "m"));
+
 DeltaUnit ParseDeltaUnitName(const std::string& name);  // accepts "frames", "m", "meters"
+
+// The path whose length picks the pairs of an RPE in metres.
+IDVO_ENUM(RpePath, (kEstimate, "estimate"), (kReference, "reference"));
 
 struct RpeOptions {
   double delta = 1.0;  // frames (integer) or metres
   DeltaUnit unit = DeltaUnit::kFrames;
   bool all_pairs = false;             // frames only: every (i, i + delta), as evo --all_pairs
-  bool pairs_from_reference = false;  // metres: walk the reference path instead of the estimate's
+  RpePath path = RpePath::kEstimate;  // metres: the path walked (evo: the estimate's)
 };
 
 // Relative pose error (evo `evo_rpe` semantics): E = inv(inv(Q_i) Q_j) * inv(P_i) P_j for the

@@ -9,16 +9,11 @@
 
 namespace idvo::evaluate {
 
-std::string AssociationName(AssociationMethod method) {
-  return method == AssociationMethod::kEvoNearest ? "evo-nearest" : "tum-greedy";
-}
-
 AssociationMethod ParseAssociationName(const std::string& name) {
-  if (name == "evo" || name == "evo-nearest") return AssociationMethod::kEvoNearest;
-  if (name == "tum" || name == "tum-greedy" || name == "sfmlearner") {
-    return AssociationMethod::kTumGreedy;
-  }
-  throw InputError("unknown association \"" + name + "\" (expected evo or tum)");
+  return ParseEnumName<AssociationMethod>(name, "association",
+                                          {{AssociationMethod::kEvoNearest, "evo"},
+                                           {AssociationMethod::kTumGreedy, "tum"},
+                                           {AssociationMethod::kTumGreedy, "sfmlearner"}});
 }
 
 namespace {
@@ -142,7 +137,7 @@ PosePairs MatchByTime(const Trajectory& gt, const Trajectory& pred, AssociationM
     throw InputError(pred.path, 0, message);
   }
   PosePairs pairs;
-  pairs.method = AssociationName(method);
+  pairs.method = EnumName(method);
   for (const IndexPair& p : index_pairs) {
     pairs.gt.push_back(gt.world_from_cam[p.ref]);
     pairs.pred.push_back(pred.world_from_cam[p.est]);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/enum_names.h"
 #include "evaluate/trajectory.h"
 
 #include <string>
@@ -9,17 +10,15 @@ namespace idvo::evaluate {
 
 // How two timestamped trajectories are paired (protocols §1). On the TUM fr1_xyz pair both
 // give the same 785 pairs; they can differ on irregular stamps.
-enum class AssociationMethod {
-  // evo `associate_trajectories`: every stamp of the shorter trajectory (the estimate when
-  // both are equally long) takes the nearest stamp of the longer one when |dt| <= max_diff;
-  // a stamp of the longer one may be used twice.
-  kEvoNearest,
-  // TUM `associate.py` (and SfMLearner): all pairs with |dt| < max_diff, taken greedily
-  // closest first, each stamp used once.
-  kTumGreedy,
-};
+IDVO_ENUM(AssociationMethod,
+          // evo `associate_trajectories`: every stamp of the shorter trajectory (the estimate when
+          // both are equally long) takes the nearest stamp of the longer one when |dt| <= max_diff;
+          // a stamp of the longer one may be used twice.
+          (kEvoNearest, "evo-nearest"),
+          // TUM `associate.py` (and SfMLearner): all pairs with |dt| < max_diff, taken greedily
+          // closest first, each stamp used once.
+          (kTumGreedy, "tum-greedy"));
 
-std::string AssociationName(AssociationMethod method);            // "evo-nearest" | "tum-greedy"
 AssociationMethod ParseAssociationName(const std::string& name);  // also "evo" and "tum"
 
 struct IndexPair {

@@ -568,7 +568,7 @@ std::string BatchJson(const BatchResult& r) {
   for (const auto& m : r.manifest.methods) {
     json method = {{"name", m.name},
                    {"pattern", m.pattern},
-                   {"format", FormatName(m.format)},
+                   {"format", EnumName(m.format)},
                    {"runs", MethodRuns(r.manifest, m)}};
     // How its files were read: its own keys, or the run's import settings.
     PoseEvalOptions read = r.options;

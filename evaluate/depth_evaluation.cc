@@ -38,7 +38,7 @@ void DepthEvalOptions::Check() const {
   }
   if (metrics.scaling == DepthScaling::kFixed && !(metrics.fixed_scale > 0))
     throw InputError("--scaling fixed needs a positive factor");
-  if (resize_disparity && !disparity) {
+  if (resize == DepthResize::kDisparity && !disparity) {
     throw InputError(preset.empty() ? "--resize-disparity needs --disparity predictions"
                                     : "--preset " + preset +
                                           " resizes disparities, then inverts them: give "
@@ -52,17 +52,17 @@ std::string DepthProtocol(const DepthEvalOptions& o) {
                             ? "fixed scale " + FormatNumber(o.metrics.fixed_scale)
                             : "no scaling";
   return "eigen-split (SfMLearner eval_depth): ground truth from the Velodyne scan (" +
-         DepthValueName(o.projection.value) + ", round-half-even" +
+         EnumName(o.projection.value) + ", round-half-even" +
          (o.projection.pixel_offset == 1 ? std::string(" - 1 (MATLAB)")
                                          : std::string(", no offset")) +
          " pixels, " +
          (o.projection.duplicates == DuplicatePoints::kNearest
               ? std::string("nearest point wins")
               : std::string("duplicates as SfMLearner's sub2ind code")) +
-         "), " + (o.resize_disparity ? "disparity" : "depth") +
-         " resized bilinearly to the ground truth, " + DepthCropName(o.metrics.crop) + " crop, " +
-         FormatNumber(o.metrics.min_depth_m) + " < gt < " + FormatNumber(o.metrics.max_depth_m) +
-         " m, " + scaling + ", prediction clamped to the caps; mean over images";
+         "), " + EnumName(o.resize) + " resized bilinearly to the ground truth, " +
+         EnumName(o.metrics.crop) + " crop, " + FormatNumber(o.metrics.min_depth_m) + " < gt < " +
+         FormatNumber(o.metrics.max_depth_m) + " m, " + scaling +
+         ", prediction clamped to the caps; mean over images";
 }
 
 namespace {
@@ -188,10 +188,9 @@ void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) 
     h5::WriteString(file.get(), "format", "idvo.depth_ground_truth", temporary);
     h5::WriteInt(file.get(), "format_version", 1, temporary);
     h5::WriteString(file.get(), "tool_version", kVersion, temporary);
-    h5::WriteString(file.get(), "value", DepthValueName(gt.projection.value), temporary);
+    h5::WriteString(file.get(), "value", EnumName(gt.projection.value), temporary);
     h5::WriteInt(file.get(), "pixel_offset", gt.projection.pixel_offset, temporary);
-    h5::WriteString(file.get(), "duplicates", DuplicatePointsName(gt.projection.duplicates),
-                    temporary);
+    h5::WriteString(file.get(), "duplicates", EnumName(gt.projection.duplicates), temporary);
     h5::WriteString(file.get(), "files", nlohmann::json(gt.names).dump(), temporary);
     h5::WriteString(file.get(), "missing", nlohmann::json(gt.missing).dump(), temporary);
   }
@@ -394,7 +393,7 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options) {
   report.options.projection = gt.projection;
   const auto t1 = std::chrono::steady_clock::now();
   std::vector<cv::Mat> predictions = ReadDepthPredictions(
-      options.predictions, gt.names, options.disparity, options.resize_disparity);
+      options.predictions, gt.names, options.disparity, options.resize == DepthResize::kDisparity);
   report.listed = gt.names.size();
   std::vector<DepthImageResult> results(gt.names.size());
   std::vector<bool> scored(gt.names.size(), false);
@@ -404,7 +403,7 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options) {
     // faulted in anew each time (that, not the arithmetic, dominated the run).
     thread_local cv::Mat resized;
     ResizePrediction(predictions[i], cv::Size(gt.maps[i].width, gt.maps[i].height),
-                     options.resize_disparity, &resized);
+                     options.resize == DepthResize::kDisparity, &resized);
     results[i].index = i;
     results[i].name = gt.names[i];
     results[i].errors = ScoreDepth(resized, gt.maps[i], options.metrics);
@@ -506,14 +505,12 @@ std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
         {"predictions", o.predictions},
         {"gt_cache", o.gt_cache},
         {"disparity", o.disparity},
-        {"resize", o.resize_disparity ? "disparity" : "depth"},
-        {"gt_value", DepthValueName(o.projection.value)},
+        {"resize", EnumName(o.resize)},
+        {"gt_value", EnumName(o.projection.value)},
         {"pixel_offset", o.projection.pixel_offset},
-        {"gt_duplicates", DuplicatePointsName(o.projection.duplicates)},
-        {"crop", DepthCropName(o.metrics.crop)},
-        {"scaling", o.metrics.scaling == DepthScaling::kMedian  ? "median"
-                    : o.metrics.scaling == DepthScaling::kFixed ? "fixed"
-                                                                : "none"},
+        {"gt_duplicates", EnumName(o.projection.duplicates)},
+        {"crop", EnumName(o.metrics.crop)},
+        {"scaling", EnumName(o.metrics.scaling)},
         {"fixed_scale", o.metrics.fixed_scale},
         {"min_depth_m", o.metrics.min_depth_m},
         {"max_depth_m", o.metrics.max_depth_m},

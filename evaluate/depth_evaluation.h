@@ -10,6 +10,8 @@
 namespace idvo::evaluate {
 
 // Everything `idvo evaluate depth` needs; the CLI binds flags to these fields.
+IDVO_ENUM(DepthResize, (kDepth, "depth"), (kDisparity, "disparity"));
+
 struct DepthEvalOptions {
   std::string preset;     // the protocol preset the settings started from (empty: none)
   std::string leakage;    // "flagged: ..." when evaluated despite training-store overlap
@@ -17,9 +19,10 @@ struct DepthEvalOptions {
   std::string files;      // Eigen-style list; default <data_root>/test_files_eigen.txt
   std::string
       predictions;  // .npy N x H x W, .h5 (dataset "depth" or "disparity"), or a folder of PNGs
-  bool disparity = false;            // the predictions are disparities (depth = 1 / disparity)
-  bool resize_disparity = false;     // resize disparity then invert (monodepth2) instead of the
-                                     // protocol's depth resize
+  bool disparity = false;  // the predictions are disparities (depth = 1 / disparity)
+  // What is resized to the ground truth's size: depth (the protocol) or disparity, then
+  // inverted (monodepth2).
+  DepthResize resize = DepthResize::kDepth;
   GroundTruthProjection projection;  // velo-x, the MATLAB offset, the nearest point
   std::string gt_cache;   // read the ground truth from this cache (.h5 written by --export-gt)
   std::string export_gt;  // write the ground truth to this cache (.h5 sparse, or .npy dense)

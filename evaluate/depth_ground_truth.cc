@@ -12,25 +12,14 @@
 
 namespace idvo::evaluate {
 
-std::string DepthValueName(DepthValue value) {
-  return value == DepthValue::kVelodyneX ? "velo-x" : "cam-z";
-}
-
 DepthValue ParseDepthValueName(const std::string& name) {
-  if (name == "velo-x" || name == "velodyne-x") return DepthValue::kVelodyneX;
-  if (name == "cam-z" || name == "camera-z") return DepthValue::kCameraZ;
-  throw InputError("unknown ground-truth depth value \"" + name + "\" (expected velo-x or cam-z)");
-}
-
-std::string DuplicatePointsName(DuplicatePoints rule) {
-  return rule == DuplicatePoints::kNearest ? "nearest" : "sfmlearner";
+  return ParseEnumName<DepthValue>(
+      name, "ground-truth depth value",
+      {{DepthValue::kVelodyneX, "velodyne-x"}, {DepthValue::kCameraZ, "camera-z"}});
 }
 
 DuplicatePoints ParseDuplicatePointsName(const std::string& name) {
-  if (name == "nearest") return DuplicatePoints::kNearest;
-  if (name == "sfmlearner") return DuplicatePoints::kSfmLearner;
-  throw InputError("unknown duplicate-point rule \"" + name +
-                   "\" (expected nearest or sfmlearner)");
+  return ParseEnumName<DuplicatePoints>(name, "duplicate-point rule");
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/enum_names.h"
 #include "evaluate/depth_metrics.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_raw.h"
@@ -12,26 +13,27 @@
 namespace idvo::evaluate {
 
 // Which number a ground-truth pixel holds (protocols §3).
-enum class DepthValue {
-  kVelodyneX,  // the point's forward distance in the Velodyne frame: the published tables'
-               // variant (SfMLearner, Zhou et al.; "vel_depth=True")
-  kCameraZ,    // the projective depth w of P_rect_02 (z in camera 02's rectified frame), as
-               // monodepth2's generate_depth_map
-};
-std::string DepthValueName(DepthValue value);  // "velo-x" | "cam-z"
+IDVO_ENUM(DepthValue,
+          (kVelodyneX,
+           "velo-x"),  // the point's forward distance in the Velodyne frame: the published tables'
+                       // variant (SfMLearner, Zhou et al.; "vel_depth=True")
+          (kCameraZ, "cam-z")  // the projective depth w of P_rect_02 (z in camera 02's rectified
+                               // frame), as monodepth2's generate_depth_map
+);
+
 DepthValue ParseDepthValueName(const std::string& name);
 
 // What happens where several scan points land on one pixel.
-enum class DuplicatePoints {
-  kNearest,     // the protocol: the smallest value wins
-  kSfmLearner,  // SfMLearner's (and monodepth's, monodepth2's) code as written: its sub2ind
-                // is row * (W - 1) + col - 1, so pixel (r, W-1) shares an index with
-                // (r+1, 0); every pixel keeps its last point in scan order, then each index hit
-                // more than once gets the smallest value of its points at the pixel of its first
-                // point. Differs from kNearest only in columns 0 and W-1, outside both crops:
-                // for a bit-exact gt_depths.npz.
-};
-std::string DuplicatePointsName(DuplicatePoints rule);  // "nearest" | "sfmlearner"
+IDVO_ENUM(DuplicatePoints, (kNearest, "nearest"),  // the protocol: the smallest value wins
+          (kSfmLearner,
+           "sfmlearner")  // SfMLearner's (and monodepth's, monodepth2's) code as written: its
+                          // sub2ind is row * (W - 1) + col - 1, so pixel (r, W-1) shares an index
+                          // with (r+1, 0); every pixel keeps its last point in scan order, then
+                          // each index hit more than once gets the smallest value of its points at
+                          // the pixel of its first point. Differs from kNearest only in columns 0
+                          // and W-1, outside both crops: for a bit-exact gt_depths.npz.
+);
+
 DuplicatePoints ParseDuplicatePointsName(const std::string& name);
 
 // How a scan becomes a ground-truth map.

@@ -7,23 +7,8 @@
 
 namespace idvo::evaluate {
 
-std::string DepthCropName(DepthCrop crop) {
-  switch (crop) {
-    case DepthCrop::kGarg:
-      return "garg";
-    case DepthCrop::kEigen:
-      return "eigen";
-    case DepthCrop::kNone:
-      return "none";
-  }
-  return "?";
-}
-
 DepthCrop ParseDepthCropName(const std::string& name) {
-  if (name == "garg") return DepthCrop::kGarg;
-  if (name == "eigen") return DepthCrop::kEigen;
-  if (name == "none") return DepthCrop::kNone;
-  throw InputError("unknown crop \"" + name + "\" (expected garg, eigen or none)");
+  return ParseEnumName<DepthCrop>(name, "crop");
 }
 
 template <typename T>

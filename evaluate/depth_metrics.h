@@ -1,5 +1,7 @@
 #pragma once
 
+#include "common/enum_names.h"
+
 #include <opencv2/core.hpp>
 
 #include <cstdint>
@@ -8,21 +10,18 @@
 
 namespace idvo::evaluate {
 
-enum class DepthCrop {
-  kGarg,   // rows [0.40810811 H, 0.99189189 H), cols [0.03594771 W, 0.96405229 W) (protocols §3)
-  kEigen,  // rows [0.3324324 H, 0.91351351 H), cols [0.0359477 W, 0.96405229 W)
-  kNone,
-};
-std::string DepthCropName(DepthCrop crop);  // "garg" | "eigen" | "none"
+IDVO_ENUM(DepthCrop, (kGarg, "garg"),  // rows [0.40810811 H, 0.99189189 H), cols [0.03594771 W,
+                                       // 0.96405229 W) (protocols §3)
+          (kEigen, "eigen"),  // rows [0.3324324 H, 0.91351351 H), cols [0.0359477 W, 0.96405229 W)
+          (kNone, "none"));
+
 DepthCrop ParseDepthCropName(const std::string& name);
 // The pixels a crop keeps in an image of `size` (the protocol's int() truncation).
 cv::Rect CropRect(DepthCrop crop, cv::Size size);
 
-enum class DepthScaling {
-  kMedian,  // per image: median(gt[mask]) / median(pred[mask])
-  kFixed,   // one given factor for every image
-  kNone,
-};
+IDVO_ENUM(DepthScaling, (kMedian, "median"),  // per image: median(gt[mask]) / median(pred[mask])
+          (kFixed, "fixed"),                  // one given factor for every image
+          (kNone, "none"));
 
 struct DepthMetricOptions {
   DepthCrop crop = DepthCrop::kGarg;

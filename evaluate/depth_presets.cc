@@ -10,7 +10,7 @@ namespace {
 
 void ResetSettings(DepthEvalOptions* o) {
   const DepthEvalOptions defaults;
-  o->resize_disparity = defaults.resize_disparity;
+  o->resize = defaults.resize;
   o->projection = defaults.projection;
   o->metrics = defaults.metrics;
 }
@@ -24,7 +24,7 @@ void Monodepth2(DepthEvalOptions* o) {
   // export_gt_depths.py: generate_depth_map(..., vel_depth=True) with the same sub2ind
   // duplicate handling as SfMLearner; evaluate_depth.py resizes the disparity, then inverts.
   o->projection.duplicates = DuplicatePoints::kSfmLearner;
-  o->resize_disparity = true;
+  o->resize = DepthResize::kDisparity;
 }
 
 void Monodepth2Stereo(DepthEvalOptions* o) {
@@ -66,38 +66,31 @@ void ApplyDepthPreset(const std::string& name, DepthEvalOptions* options) {
   ApplyNamedPreset(DepthPresets(), "depth", name, ResetSettings, options);
 }
 
+// "median", "none" or "fixed:S" (the fixed scaling carries its factor).
 std::string DepthScalingText(const DepthMetricOptions& m) {
-  switch (m.scaling) {
-    case DepthScaling::kMedian:
-      return "median";
-    case DepthScaling::kNone:
-      return "none";
-    case DepthScaling::kFixed:
-      return "fixed:" + FormatNumber(m.fixed_scale);
-  }
-  return "?";
+  const std::string name = EnumName(m.scaling);
+  return m.scaling == DepthScaling::kFixed ? name + ":" + FormatNumber(m.fixed_scale) : name;
 }
 
 void ParseDepthScaling(const std::string& text, DepthMetricOptions* m) {
-  if (text == "median") {
-    m->scaling = DepthScaling::kMedian;
-  } else if (text == "none") {
-    m->scaling = DepthScaling::kNone;
-  } else if (text.rfind("fixed:", 0) == 0 && TryParseDouble(text.substr(6), &m->fixed_scale)) {
+  const std::string fixed = EnumName(DepthScaling::kFixed) + ":";
+  if (text.rfind(fixed, 0) == 0 && TryParseDouble(text.substr(fixed.size()), &m->fixed_scale)) {
     m->scaling = DepthScaling::kFixed;
-  } else {
-    throw InputError("--scaling: expected median, none or fixed:S, found \"" + text + "\"");
+    return;
   }
+  const std::optional<DepthScaling> plain = EnumFromName<DepthScaling>(text);
+  if (!plain || *plain == DepthScaling::kFixed)
+    throw InputError("--scaling: expected median, none or fixed:S, found \"" + text + "\"");
+  m->scaling = *plain;
 }
 
 std::string DepthSettingsLine(const DepthEvalOptions& o) {
   return std::string("idvo ") + kVersion + " preset=" + (o.preset.empty() ? "none" : o.preset) +
-         " gt_value=" + DepthValueName(o.projection.value) +
+         " gt_value=" + EnumName(o.projection.value) +
          " pixel_offset=" + std::to_string(o.projection.pixel_offset) +
-         " gt_duplicates=" + DuplicatePointsName(o.projection.duplicates) +
-         " input=" + (o.disparity ? "disparity" : "depth") +
-         " resize=" + (o.resize_disparity ? "disparity" : "depth") +
-         " crop=" + DepthCropName(o.metrics.crop) +
+         " gt_duplicates=" + EnumName(o.projection.duplicates) +
+         " input=" + (o.disparity ? "disparity" : "depth") + " resize=" + EnumName(o.resize) +
+         " crop=" + EnumName(o.metrics.crop) +
          " min_depth_m=" + FormatNumber(o.metrics.min_depth_m) +
          " max_depth_m=" + FormatNumber(o.metrics.max_depth_m) +
          " scaling=" + DepthScalingText(o.metrics) + (o.leakage.empty() ? "" : " leakage=flagged");

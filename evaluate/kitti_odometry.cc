@@ -147,14 +147,16 @@ KittiResult Summarize(std::vector<KittiSegment> segments, size_t skipped,
 
 std::vector<KittiSegment> KittiSegments(const std::vector<Pose>& gt, const PosePairs& pairs,
                                         const KittiOptions& options, size_t* skipped) {
-  return options.float32 ? Segments<float>(gt, pairs, options, skipped)
-                         : Segments<double>(gt, pairs, options, skipped);
+  return options.precision == KittiPrecision::kFloat32
+             ? Segments<float>(gt, pairs, options, skipped)
+             : Segments<double>(gt, pairs, options, skipped);
 }
 
 KittiResult SummarizeKitti(std::vector<KittiSegment> segments, size_t skipped,
                            const KittiOptions& options) {
-  return options.float32 ? Summarize<float>(std::move(segments), skipped, options)
-                         : Summarize<double>(std::move(segments), skipped, options);
+  return options.precision == KittiPrecision::kFloat32
+             ? Summarize<float>(std::move(segments), skipped, options)
+             : Summarize<double>(std::move(segments), skipped, options);
 }
 
 }  // namespace idvo::evaluate

@@ -10,11 +10,15 @@ namespace idvo::evaluate {
 
 // The KITTI odometry devkit's relative errors t_rel / r_rel (protocols §2;
 // `evaluate_odometry.cpp`).
+// The arithmetic of the devkit's segment errors.
+IDVO_ENUM(KittiPrecision, (kFloat32, "float32"), (kFloat64, "float64"));
+
 struct KittiOptions {
   std::vector<double> lengths_m = {100, 200, 300, 400, 500, 600, 700, 800};  // segment lengths
   int step_frames = 10;         // start frames 0, step, 2 step, ...
   double frame_period_s = 0.1;  // the devkit's fixed frame time, for segment speeds only
-  bool float32 = false;         // replicate the devkit's float accumulation exactly
+  // float32 replicates the devkit's float accumulation exactly.
+  KittiPrecision precision = KittiPrecision::kFloat64;
   // Score the estimate aligned as for the APE (kitti-odom-eval --align) instead of as given;
   // the unaligned devkit figures are reported beside it.
   bool aligned = false;

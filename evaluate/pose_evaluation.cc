@@ -49,7 +49,7 @@ void PoseEvalOptions::CheckSettings() const {
     import.relative_format.Check();
     if (pred_format != TrajectoryFormat::kAuto && pred_format != TrajectoryFormat::kKitti) {
       throw InputError("--relative reads lines of relative motion; --format " +
-                       FormatName(pred_format) + " does not apply");
+                       EnumName(pred_format) + " does not apply");
     }
     if (import.interpolate) {
       throw InputError("--interpolate needs timestamped (TUM) predictions, not --relative");
@@ -73,9 +73,6 @@ void PoseEvalOptions::CheckSettings() const {
     }
   }
   if (kitti.step_frames < 1) throw InputError("--step must be at least 1");
-  if (smoothness.yaw_axis < 0 || smoothness.yaw_axis > 2) {
-    throw InputError("--yaw-axis must be x, y or z");
-  }
   if (!(smoothness.accel_limit_mps2 > 0) || !(smoothness.jerk_limit_mps3 > 0)) {
     throw InputError("--a-typ and --j-typ must be positive");
   }
@@ -88,13 +85,13 @@ std::string SnippetAteProtocol(const SnippetAteResult& result) {
                      "least-squares scale over all " +
                      w + " positions, sqrt(sum |e|^2)/" + w +
                      "; mean and std (ddof 0) over windows; ";
-  if (result.source == "snippets-vs-snippets") {
+  if (result.source == SnippetAteSource::kSnippetsVsSnippets) {
     text =
         "sfmlearner-ate (eval_pose.py): snippet files paired by name, lines associated by "
         "stamp (tum-greedy, < max diff), offset to the first position, one scale, "
         "sqrt(sum |e|^2)/matches; mean and std (ddof 0); ";
   }
-  return text + "source " + result.source;
+  return text + "source " + EnumName(result.source);
 }
 
 std::string ApeProtocol(const ApeResult& result) {
@@ -108,12 +105,12 @@ std::string ApeProtocol(const ApeResult& result) {
 std::string RpeProtocol(const RpeResult& result) {
   const RpeOptions& o = result.options;
   std::string text = "evo-rpe: E = inv(inv(G_i) G_j) inv(P_i) P_j, delta " + FormatNumber(o.delta) +
-                     " " + DeltaUnitName(o.unit) + ", ";
+                     " " + EnumName(o.unit) + ", ";
   if (o.unit == DeltaUnit::kFrames) {
     text += o.all_pairs ? "all pairs (i, i+d)" : "consecutive pairs (0,d), (d,2d), ...";
   } else {
-    text += std::string("pairs from the path of the ") +
-            (o.pairs_from_reference ? "reference" : "estimate") + " (evo default: estimate)";
+    text +=
+        std::string("pairs from the path of the ") + EnumName(o.path) + " (evo default: estimate)";
   }
   return text + "; estimate aligned as for APE";
 }
@@ -127,15 +124,14 @@ std::string KittiProtocol(const KittiOptions& options) {
          (options.aligned ? "estimate aligned as for the APE first (kitti-odom-eval --align)"
                           : "no alignment") +
          ", segments pooled; " +
-         (options.float32 ? "float32 as the official C++ code"
-                          : "float64 (the official code "
-                            "uses float32: ~5th-6th digit)");
+         (options.precision == KittiPrecision::kFloat32 ? "float32 as the official C++ code"
+                                                        : "float64 (the official code "
+                                                          "uses float32: ~5th-6th digit)");
 }
 
 std::string SmoothnessProtocol(const SmoothnessOptions& options) {
-  static const char* kAxes = "xyz";
   return std::string("idvo-smoothness-1: speed |dp|/dt and yaw rate (camera ") +
-         kAxes[options.yaw_axis] +
+         EnumName(options.yaw_axis) +
          " axis) per frame from real time steps, prediction scaled by the APE alignment scale; "
          "roughness = RMS of the second difference of speed; shares of |a| > " +
          FormatNumber(options.accel_limit_mps2) + " m/s^2 and |j| > " +
@@ -256,7 +252,7 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     report.gt.poses = gt.snippets.size();
     report.pred.poses = pred.snippets.size();
     report.matching = "snippet file name";
-    report.times = {"tum-stamps", "", 0.0};
+    report.times = {TimeStepSource::kTumStamps, "", 0.0};
     report.snippet_ate = SnippetAteSnippetsVsSnippets(gt, pred, options.max_time_diff_s);
     for (const char* m : {"ape", "rpe", "kitti", "smoothness"}) {
       report.not_applicable[m] = snippet_only;
@@ -268,7 +264,7 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
   report.gt.poses = gt.size();
   report.gt.fingerprint = Fingerprint(ReadTextFile(input.gt_path));
   if (gt_format == TrajectoryFormat::kTum) {
-    report.times = {"tum-stamps", "", 0.0};
+    report.times = {TimeStepSource::kTumStamps, "", 0.0};
   } else if (!input.times_path.empty()) {
     std::vector<double> times = ReadTimes(input.times_path);
     if (times.size() != gt.size()) {
@@ -278,9 +274,9 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
                            " poses (expected one time per pose)");
     }
     gt.timestamps_s = std::move(times);
-    report.times = {"times.txt", input.times_path, 0.0};
+    report.times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
   } else {
-    report.times = {"fixed-period", "", options.default_frame_period_s};
+    report.times = {TimeStepSource::kFixedPeriod, "", options.default_frame_period_s};
   }
 
   if (pred_format == TrajectoryFormat::kSnippets) {
@@ -306,7 +302,7 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
   if (!import.extrinsic.empty()) {
     ApplyExtrinsic(&pred, ParseExtrinsic(import.extrinsic), import.extrinsic_side);
     report.import_notes.push_back("extrinsic " + import.extrinsic + " applied (" +
-                                  ExtrinsicSideName(import.extrinsic_side) + ")");
+                                  EnumName(import.extrinsic_side) + ")");
   }
   PosePairs pairs;
   if (pred_format == TrajectoryFormat::kTum) {
@@ -317,12 +313,12 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
                                   : DetectTimeUnit(pred.timestamps_s, gt.timestamps_s);
       unit = choice.unit;
       if (unit != TimeUnit::kSeconds) {
-        report.import_notes.push_back("stamps in " + TimeUnitName(unit) + ": " + choice.reason);
-        LogInfo(report.name + ": prediction stamps in " + TimeUnitName(unit) + " (" +
-                choice.reason + ")");
+        report.import_notes.push_back("stamps in " + EnumName(unit) + ": " + choice.reason);
+        LogInfo(report.name + ": prediction stamps in " + EnumName(unit) + " (" + choice.reason +
+                ")");
       }
     }
-    report.pred_time_unit = TimeUnitName(unit);
+    report.pred_time_unit = EnumName(unit);
     ConvertStamps(&pred, unit);
     if (import.interpolate) {
       if (gt.timestamps_s.empty()) {
@@ -485,7 +481,7 @@ PoseReport EvaluatePose(const PoseEvalOptions& options) {
         pooled_ate.window = seq.snippet_ate->window;
         pooled_ate.source = seq.snippet_ate->source;
       } else if (pooled_ate.source != seq.snippet_ate->source) {
-        pooled_ate.source = "mixed";
+        pooled_ate.source = SnippetAteSource::kMixed;
       }
       any_ate = true;
       pooled_ate.windows.insert(pooled_ate.windows.end(), seq.snippet_ate->windows.begin(),

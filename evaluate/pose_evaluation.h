@@ -84,8 +84,12 @@ struct InputInfo {
 // FNV-1a 64 of `bytes` as 16 hex digits: tells two ground-truth files apart in reports.
 std::string Fingerprint(std::string_view bytes);
 
+// Where the time steps of the smoothness curves come from.
+IDVO_ENUM(TimeStepSource, (kTimesTxt, "times.txt"), (kTumStamps, "tum-stamps"),
+          (kFixedPeriod, "fixed-period"));
+
 struct TimeInfo {
-  std::string source;     // "times.txt", "tum-stamps" or "fixed-period"
+  TimeStepSource source = TimeStepSource::kFixedPeriod;
   std::string path;       // the times.txt used, if any
   double period_s = 0.1;  // only for fixed-period
 };

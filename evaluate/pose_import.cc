@@ -255,7 +255,7 @@ UnitDetection Detect(const std::vector<double>& est_raw, const std::vector<doubl
     result.unit = unit;
     result.by_overlap = true;
     result.reason =
-        "detected " + TimeUnitName(unit) + ": stamps" +
+        "detected " + EnumName(unit) + ": stamps" +
         (unit == TimeUnit::kSeconds ? std::string() : std::string(" / ") + Divisor(unit)) +
         " overlap the ground truth's " + ref_range +
         Printf(" (%.0f%% of the estimate's range inside, %.0f%% of the ground truth's covered",
@@ -276,10 +276,10 @@ UnitDetection Detect(const std::vector<double>& est_raw, const std::vector<doubl
   if (est_step_raw > 0 && ref_step > 0) {
     const TimeUnit unit = kUnits[best_step];
     result.unit = unit;
-    result.reason = "guessed " + TimeUnitName(unit) + " from the median step (" +
+    result.reason = "guessed " + EnumName(unit) + " from the median step (" +
                     FormatNumber(est_step_raw * SecondsPerUnit(unit), 3) + " s read as " +
-                    TimeUnitName(unit) + ", ground truth " + FormatNumber(ref_step, 3) +
-                    " s), since " + why;
+                    EnumName(unit) + ", ground truth " + FormatNumber(ref_step, 3) + " s), since " +
+                    why;
     return result;
   }
   result.reason = "assuming s: " + why + " and there are too few stamps to compare steps";
@@ -367,27 +367,8 @@ std::string RelativeFormatText(const RelativeFormat& format) {
   return text;
 }
 
-std::string RotationFormName(RotationForm form) {
-  switch (form) {
-    case RotationForm::kMatrix:
-      return "matrix";
-    case RotationForm::kEuler:
-      return "euler";
-    case RotationForm::kAxisAngle:
-      return "axis-angle";
-    case RotationForm::kQuaternion:
-      return "quaternion";
-  }
-  return "unknown";
-}
-
 RotationForm ParseRotationFormName(const std::string& name) {
-  if (name == "matrix") return RotationForm::kMatrix;
-  if (name == "euler") return RotationForm::kEuler;
-  if (name == "axis-angle") return RotationForm::kAxisAngle;
-  if (name == "quaternion") return RotationForm::kQuaternion;
-  throw InputError("unknown rotation form \"" + name +
-                   "\" (expected matrix, euler, axis-angle or quaternion)");
+  return ParseEnumName<RotationForm>(name, "rotation form");
 }
 
 Eigen::Matrix3d RotationFromEuler(const std::string& order, const Eigen::Vector3d& angles_rad) {
@@ -439,29 +420,8 @@ Trajectory ReadRelativeTrajectory(const std::string& path, const RelativeFormat&
 
 // ---- Timestamp units --------------------------------------------------------------------
 
-std::string TimeUnitName(TimeUnit unit) {
-  switch (unit) {
-    case TimeUnit::kAuto:
-      return "auto";
-    case TimeUnit::kSeconds:
-      return "s";
-    case TimeUnit::kMilliseconds:
-      return "ms";
-    case TimeUnit::kMicroseconds:
-      return "us";
-    case TimeUnit::kNanoseconds:
-      return "ns";
-  }
-  return "unknown";
-}
-
 TimeUnit ParseTimeUnitName(const std::string& name) {
-  if (name == "auto") return TimeUnit::kAuto;
-  if (name == "s") return TimeUnit::kSeconds;
-  if (name == "ms") return TimeUnit::kMilliseconds;
-  if (name == "us") return TimeUnit::kMicroseconds;
-  if (name == "ns") return TimeUnit::kNanoseconds;
-  throw InputError("unknown time unit \"" + name + "\" (expected auto, s, ms, us or ns)");
+  return ParseEnumName<TimeUnit>(name, "time unit");
 }
 
 double SecondsPerUnit(TimeUnit unit) {
@@ -510,7 +470,7 @@ std::string DiagnoseNoMatch(const std::vector<double>& ref_s, const std::vector<
 
   const UnitDetection unit = Detect(est, ref);
   if (unit.by_overlap && unit.unit != TimeUnit::kSeconds) {
-    const std::string name = TimeUnitName(unit.unit);
+    const std::string name = EnumName(unit.unit);
     return "the estimate's stamps look like " + name + " (they are " + Divisor(unit.unit) +
            " times the ground truth's range: estimate " + Range(est_lo, est_hi) + after_offset +
            ", ground truth " + Range(ref_lo, ref_hi) + "): pass --time-unit " + name;
@@ -628,22 +588,8 @@ Trajectory InterpolateAt(const Trajectory& est, const std::vector<double>& ref_s
 
 // ---- A fixed extrinsic ------------------------------------------------------------------
 
-std::string ExtrinsicSideName(ExtrinsicSide side) {
-  switch (side) {
-    case ExtrinsicSide::kConjugate:
-      return "conjugate";
-    case ExtrinsicSide::kRight:
-      return "right";
-    case ExtrinsicSide::kLeft:
-      return "left";
-  }
-  return "unknown";
-}
-
 ExtrinsicSide ParseExtrinsicSideName(const std::string& name) {
-  if (name == "conjugate") return ExtrinsicSide::kConjugate;
-  if (name == "right") return ExtrinsicSide::kRight;
-  if (name == "left") return ExtrinsicSide::kLeft;
+  if (const std::optional<ExtrinsicSide> side = EnumFromName<ExtrinsicSide>(name)) return *side;
   throw InputError("unknown extrinsic side \"" + name +
                    "\" (expected conjugate: E P E^-1, right: P E, or left: E P)");
 }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/enum_names.h"
 #include "evaluate/trajectory.h"
 
 #include <cstdint>
@@ -14,12 +15,17 @@ namespace idvo::evaluate {
 // ---- Relative-pose files ----------------------------------------------------------------
 
 // How the rotation of one relative-pose line is written.
-enum class RotationForm {
-  kMatrix,      // 12 numbers: row-major 3x4 [R|t]; R orthonormal to kMaxOrthonormalityError
-  kEuler,       // tx ty tz a b c: Euler angles in RelativeFormat::euler_order (SciPy from_euler)
-  kAxisAngle,   // tx ty tz rx ry rz: rotation vector, axis * angle (angle = its norm, radians)
-  kQuaternion,  // tx ty tz qx qy qz qw (or tx ty tz qw qx qy qz); unit norm to 1e-2
-};
+IDVO_ENUM(
+    RotationForm,
+    (kMatrix,
+     "matrix"),  // 12 numbers: row-major 3x4 [R|t]; R orthonormal to kMaxOrthonormalityError
+    (kEuler,
+     "euler"),  // tx ty tz a b c: Euler angles in RelativeFormat::euler_order (SciPy from_euler)
+    (kAxisAngle,
+     "axis-angle"),  // tx ty tz rx ry rz: rotation vector, axis * angle (angle = its norm, radians)
+    (kQuaternion,
+     "quaternion")  // tx ty tz qx qy qz qw (or tx ty tz qw qx qy qz); unit norm to 1e-2
+);
 
 // Which motion a line holds.
 enum class RelativeDirection {
@@ -48,8 +54,7 @@ struct RelativeFormat {
 std::string RelativeFormatText(const RelativeFormat& format);
 
 // "matrix", "euler", "axis-angle", "quaternion" and back; unknown names throw InputError
-// listing the choices.
-std::string RotationFormName(RotationForm form);
+
 RotationForm ParseRotationFormName(const std::string& name);
 
 // The rotation of SciPy's `Rotation.from_euler(order, angles_rad).as_matrix()`: `order` is
@@ -69,10 +74,9 @@ Trajectory ReadRelativeTrajectory(const std::string& path, const RelativeFormat&
 
 // ---- Timestamp units --------------------------------------------------------------------
 
-enum class TimeUnit { kAuto, kSeconds, kMilliseconds, kMicroseconds, kNanoseconds };
+IDVO_ENUM(TimeUnit, (kAuto, "auto"), (kSeconds, "s"), (kMilliseconds, "ms"), (kMicroseconds, "us"),
+          (kNanoseconds, "ns"));
 
-// "auto", "s", "ms", "us", "ns" and back; unknown names throw InputError listing the choices.
-std::string TimeUnitName(TimeUnit unit);
 TimeUnit ParseTimeUnitName(const std::string& name);
 
 // 1, 1e-3, 1e-6, 1e-9. `unit` must not be kAuto (resolve it with DetectTimeUnit first).
@@ -131,22 +135,19 @@ Trajectory InterpolateAt(const Trajectory& est, const std::vector<double>& ref_s
 // ---- A fixed extrinsic ------------------------------------------------------------------
 
 // How a fixed transform E changes every estimate pose P.
-enum class ExtrinsicSide {
-  // P' = E P E^-1: the same change of frame at both ends, for poses of another sensor
-  // rigidly mounted on the vehicle. KITTI odometry: the devkit's ground truth holds camera-0
-  // poses, a LiDAR odometry gives velodyne poses P_v (world = velodyne at frame 0), and the
-  // camera poses are Tr * P_v * inv(Tr) with Tr = cam0_from_velo, the `Tr:` line of the
-  // sequence's calib.txt.
-  kConjugate,
-  // P' = P E with E = body_from_cam: world_from_cam = world_from_body * body_from_cam,
-  // keeping the estimate's world frame.
-  kRight,
-  // P' = E P with E = new_world_from_world: re-expresses the poses in another world frame.
-  kLeft,
-};
+IDVO_ENUM(ExtrinsicSide,
+          // P' = E P E^-1: the same change of frame at both ends, for poses of another sensor
+          // rigidly mounted on the vehicle. KITTI odometry: the devkit's ground truth holds
+          // camera-0 poses, a LiDAR odometry gives velodyne poses P_v (world = velodyne at frame
+          // 0), and the camera poses are Tr * P_v * inv(Tr) with Tr = cam0_from_velo, the `Tr:`
+          // line of the sequence's calib.txt.
+          (kConjugate, "conjugate"),
+          // P' = P E with E = body_from_cam: world_from_cam = world_from_body * body_from_cam,
+          // keeping the estimate's world frame.
+          (kRight, "right"),
+          // P' = E P with E = new_world_from_world: re-expresses the poses in another world frame.
+          (kLeft, "left"));
 
-// "conjugate", "right", "left" and back; unknown names throw InputError listing the choices.
-std::string ExtrinsicSideName(ExtrinsicSide side);
 ExtrinsicSide ParseExtrinsicSideName(const std::string& name);
 
 // Parses an extrinsic given on the command line: 12 numbers separated by commas or spaces

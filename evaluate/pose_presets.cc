@@ -23,7 +23,7 @@ void ResetSettings(PoseEvalOptions* o) {
 }
 
 void KittiDevkit(PoseEvalOptions* o) {
-  o->kitti.float32 = true;  // the official C++ code's arithmetic
+  o->kitti.precision = KittiPrecision::kFloat32;  // the official C++ code's arithmetic
   o->kitti.aligned = false;
   o->alignment = Alignment::kNone;  // the devkit aligns nothing; APE and RPE follow it
 }
@@ -78,32 +78,29 @@ void ApplyPosePreset(const std::string& name, PoseEvalOptions* options) {
 }
 
 std::string PoseSettingsLine(const PoseEvalOptions& o) {
-  static const char* kAxes = "xyz";
   std::string lengths;
   for (double l : o.kitti.lengths_m) lengths += (lengths.empty() ? "" : ",") + FormatNumber(l);
   std::string line =
       std::string("idvo ") + kVersion + " preset=" + (o.preset.empty() ? "none" : o.preset) +
-      " window=" + std::to_string(o.window) + " align=" + AlignmentName(o.alignment) +
-      " align_first=" + std::to_string(o.align.first_n) + " up_axis=" + kAxes[o.align.up_axis] +
-      " association=" + AssociationName(o.association) +
+      " window=" + std::to_string(o.window) + " align=" + EnumName(o.alignment) +
+      " align_first=" + std::to_string(o.align.first_n) + " up_axis=" + EnumName(o.align.up_axis) +
+      " association=" + EnumName(o.association) +
       " max_time_diff_s=" + FormatNumber(o.max_time_diff_s) +
       " time_offset_s=" + FormatNumber(o.time_offset_s) +
-      " rpe_delta=" + FormatNumber(o.rpe.delta) + DeltaUnitName(o.rpe.unit) +
+      " rpe_delta=" + FormatNumber(o.rpe.delta) + EnumName(o.rpe.unit) +
       (o.rpe.all_pairs ? " rpe_all_pairs" : "") +
-      (o.rpe.unit == DeltaUnit::kMeters
-           ? std::string(" rpe_path=") + (o.rpe.pairs_from_reference ? "reference" : "estimate")
-           : std::string()) +
+      (o.rpe.unit == DeltaUnit::kMeters ? std::string(" rpe_path=") + EnumName(o.rpe.path)
+                                        : std::string()) +
       " kitti_lengths_m=" + lengths + " kitti_step=" + std::to_string(o.kitti.step_frames) +
-      " kitti_precision=" + (o.kitti.float32 ? "float32" : "float64") +
+      " kitti_precision=" + EnumName(o.kitti.precision) +
       " kitti_aligned=" + (o.kitti.aligned ? "yes" : "no") +
       " a_typ=" + FormatNumber(o.smoothness.accel_limit_mps2) +
       " j_typ=" + FormatNumber(o.smoothness.jerk_limit_mps3) +
-      " yaw_axis=" + kAxes[o.smoothness.yaw_axis] +
-      " time_unit=" + TimeUnitName(o.import.time_unit);
+      " yaw_axis=" + EnumName(o.smoothness.yaw_axis) + " time_unit=" + EnumName(o.import.time_unit);
   const PredictionImport& im = o.import;
   if (im.relative) {
     const RelativeFormat& f = im.relative_format;
-    line += " relative=" + RotationFormName(f.rotation);
+    line += " relative=" + EnumName(f.rotation);
     if (f.rotation == RotationForm::kEuler) {
       line += ":" + f.euler_order + (f.degrees ? ":deg" : ":rad");
     }
@@ -115,7 +112,7 @@ std::string PoseSettingsLine(const PoseEvalOptions& o) {
   if (!im.extrinsic.empty()) {
     std::string spec = im.extrinsic;  // one token: spaces of a 12-number spec become commas
     for (char& c : spec) c = c == ' ' ? ',' : c;
-    line += " extrinsic=" + spec + " extrinsic_side=" + ExtrinsicSideName(im.extrinsic_side);
+    line += " extrinsic=" + spec + " extrinsic_side=" + EnumName(im.extrinsic_side);
   }
   if (!o.leakage.empty()) line += " leakage=flagged";
   return line;

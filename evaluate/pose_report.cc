@@ -26,7 +26,7 @@ json StatsJson(const ErrorStats& s) {
 json SnippetJson(const SnippetAteResult& r) {
   return {{"protocol", SnippetAteProtocol(r)},
           {"window", r.window},
-          {"source", r.source},
+          {"source", EnumName(r.source)},
           {"mean", Number(r.mean)},
           {"std", Number(r.std)},
           {"windows", r.windows.size()},
@@ -59,7 +59,7 @@ json KittiJson(const KittiResult& r, const KittiOptions& options) {
 }
 
 json InputJson(const InputInfo& in) {
-  json out = {{"path", in.path}, {"format", FormatName(in.format)}, {"poses", in.poses}};
+  json out = {{"path", in.path}, {"format", EnumName(in.format)}, {"poses", in.poses}};
   if (!in.fingerprint.empty()) out["fnv1a64"] = in.fingerprint;
   return out;
 }
@@ -71,7 +71,7 @@ json ApeJson(const ApeResult& ape) {
     rotation.push_back({t.rotation(r, 0), t.rotation(r, 1), t.rotation(r, 2)});
   }
   return {{"protocol", ApeProtocol(ape)},
-          {"alignment", AlignmentName(ape.alignment)},
+          {"alignment", EnumName(ape.alignment)},
           {"scale", t.scale},
           {"rotation", rotation},
           {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}},
@@ -82,7 +82,7 @@ json ApeJson(const ApeResult& ape) {
 json RpeJson(const RpeResult& rpe) {
   return {{"protocol", RpeProtocol(rpe)},
           {"delta", rpe.options.delta},
-          {"delta_unit", DeltaUnitName(rpe.options.unit)},
+          {"delta_unit", EnumName(rpe.options.unit)},
           {"pairs", rpe.pairs.size()},
           {"translation_m", StatsJson(rpe.translation_stats)},
           {"rotation_deg", StatsJson(rpe.rotation_stats)}};
@@ -98,9 +98,10 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
               {"ground_truth", InputJson(s.gt)},
               {"prediction", InputJson(s.pred)},
               {"matching", {{"method", s.matching}, {"pairs", s.pair_frame_ids.size()}}},
-              {"time_steps", {{"source", s.times.source}}}};
+              {"time_steps", {{"source", EnumName(s.times.source)}}}};
   if (!s.times.path.empty()) out["time_steps"]["path"] = s.times.path;
-  if (s.times.source == "fixed-period") out["time_steps"]["period_s"] = s.times.period_s;
+  if (s.times.source == TimeStepSource::kFixedPeriod)
+    out["time_steps"]["period_s"] = s.times.period_s;
   if (s.snippet_ate) out["snippet_ate"] = SnippetJson(*s.snippet_ate);
   if (s.ape) out["ape"] = ApeJson(*s.ape);
   if (s.ape_unaligned) out["ape_unaligned"] = ApeJson(*s.ape_unaligned);
@@ -138,41 +139,40 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
 }
 
 json SettingsJson(const PoseEvalOptions& o) {
-  static const char* kAxes[] = {"x", "y", "z"};
   return {{"preset", o.preset.empty() ? json(nullptr) : json(o.preset)},
           {"leakage", o.leakage.empty() ? json(nullptr) : json(o.leakage)},
-          {"alignment", AlignmentName(o.alignment)},
+          {"alignment", EnumName(o.alignment)},
           {"align_first", o.align.first_n},
-          {"up_axis", kAxes[o.align.up_axis]},
+          {"up_axis", EnumName(o.align.up_axis)},
           {"window", o.window},
-          {"association", AssociationName(o.association)},
+          {"association", EnumName(o.association)},
           {"max_time_diff_s", o.max_time_diff_s},
           {"time_offset_s", o.time_offset_s},
           {"default_frame_period_s", o.default_frame_period_s},
-          {"gt_format", FormatName(o.gt_format)},
-          {"pred_format", FormatName(o.pred_format)},
+          {"gt_format", EnumName(o.gt_format)},
+          {"pred_format", EnumName(o.pred_format)},
           {"rpe",
            {{"delta", o.rpe.delta},
-            {"delta_unit", DeltaUnitName(o.rpe.unit)},
+            {"delta_unit", EnumName(o.rpe.unit)},
             {"all_pairs", o.rpe.all_pairs},
-            {"pairs_from", o.rpe.pairs_from_reference ? "reference" : "estimate"}}},
+            {"pairs_from", EnumName(o.rpe.path)}}},
           {"kitti",
            {{"lengths_m", o.kitti.lengths_m},
             {"step_frames", o.kitti.step_frames},
             {"frame_period_s", o.kitti.frame_period_s},
-            {"precision", o.kitti.float32 ? "float32" : "float64"},
+            {"precision", EnumName(o.kitti.precision)},
             {"aligned", o.kitti.aligned}}},
           {"import",
            {{"relative", o.import.relative ? json(RelativeFormatText(o.import.relative_format))
                                            : json(nullptr)},
-            {"time_unit", TimeUnitName(o.import.time_unit)},
+            {"time_unit", EnumName(o.import.time_unit)},
             {"interpolate", o.import.interpolate},
             {"extrinsic", o.import.extrinsic.empty() ? json(nullptr) : json(o.import.extrinsic)},
-            {"extrinsic_side", ExtrinsicSideName(o.import.extrinsic_side)}}},
+            {"extrinsic_side", EnumName(o.import.extrinsic_side)}}},
           {"smoothness",
            {{"accel_limit_mps2", o.smoothness.accel_limit_mps2},
             {"jerk_limit_mps3", o.smoothness.jerk_limit_mps3},
-            {"yaw_axis", kAxes[o.smoothness.yaw_axis]}}}};
+            {"yaw_axis", EnumName(o.smoothness.yaw_axis)}}}};
 }
 
 // ---- Markdown ----
@@ -256,14 +256,16 @@ std::string PoseReportMarkdown(const PoseReport& report) {
   if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
   if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
   for (const auto& s : report.sequences) {
-    md += "- **" + s.name + "**: ground truth `" + s.gt.path + "` (" + FormatName(s.gt.format) +
+    md += "- **" + s.name + "**: ground truth `" + s.gt.path + "` (" + EnumName(s.gt.format) +
           ", " + std::to_string(s.gt.poses) + "), prediction `" + s.pred.path + "` (" +
-          FormatName(s.pred.format) + ", " + std::to_string(s.pred.poses) + "), paired by " +
+          EnumName(s.pred.format) + ", " + std::to_string(s.pred.poses) + "), paired by " +
           s.matching +
           (s.pair_frame_ids.empty() ? ""
                                     : " (" + std::to_string(s.pair_frame_ids.size()) + " pairs)") +
-          ", time steps: " + s.times.source +
-          (s.times.source == "fixed-period" ? " " + FormatNumber(s.times.period_s) + " s" : "") +
+          ", time steps: " + EnumName(s.times.source) +
+          (s.times.source == TimeStepSource::kFixedPeriod
+               ? " " + FormatNumber(s.times.period_s) + " s"
+               : "") +
           "\n";
     for (const std::string& note : s.import_notes) md += "  - prediction: " + note + "\n";
   }
@@ -290,8 +292,8 @@ std::string PoseReportMarkdown(const PoseReport& report) {
   bool any_ape = false;
   for (const auto& s : report.sequences) any_ape = any_ape || s.ape.has_value();
   if (any_ape) {
-    md += "\n## APE (alignment " + AlignmentName(o.alignment) + ")\n\n";
-    md += "Protocol: evo-ape: Umeyama " + AlignmentName(o.alignment) +
+    md += "\n## APE (alignment " + EnumName(o.alignment) + ")\n\n";
+    md += "Protocol: evo-ape: Umeyama " + EnumName(o.alignment) +
           " alignment on positions; translation |p_est - p_ref| in m, rotation angle of "
           "R_ref^T R_est in deg; std ddof 0.\n\n";
     const bool side = o.alignment != Alignment::kNone;
@@ -332,8 +334,7 @@ std::string PoseReportMarkdown(const PoseReport& report) {
   bool any_rpe = false;
   for (const auto& s : report.sequences) any_rpe = any_rpe || s.rpe.has_value();
   if (any_rpe) {
-    md +=
-        "\n## RPE (delta " + FormatNumber(o.rpe.delta) + " " + DeltaUnitName(o.rpe.unit) + ")\n\n";
+    md += "\n## RPE (delta " + FormatNumber(o.rpe.delta) + " " + EnumName(o.rpe.unit) + ")\n\n";
     for (const auto& s : report.sequences) {
       if (s.rpe) {
         md += "Protocol: " + RpeProtocol(*s.rpe) + ".\n\n";

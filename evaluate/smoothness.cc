@@ -23,9 +23,8 @@ double RmsDifference(const std::vector<double>& a, const std::vector<double>& b)
 }  // namespace
 
 MotionCurves ComputeMotionCurves(const std::vector<Pose>& poses, const std::vector<double>& times_s,
-                                 double position_scale, int yaw_axis) {
+                                 double position_scale, Axis yaw_axis) {
   assert(poses.size() == times_s.size());
-  assert(yaw_axis >= 0 && yaw_axis < 3);
   const size_t n = poses.size();
   MotionCurves curves;
   curves.speed_mps.assign(n, kNaN);
@@ -39,7 +38,7 @@ MotionCurves ComputeMotionCurves(const std::vector<Pose>& poses, const std::vect
     curves.speed_mps[k] = position_scale * step.norm() / dt;
     const Eigen::Matrix3d relative =
         poses[k - 1].topLeftCorner<3, 3>().transpose() * poses[k].topLeftCorner<3, 3>();
-    curves.yaw_rate_dps[k] = RotationLog(relative)[yaw_axis] * kRadToDeg / dt;
+    curves.yaw_rate_dps[k] = RotationLog(relative)[static_cast<int>(yaw_axis)] * kRadToDeg / dt;
   }
   for (size_t k = 1; k + 1 < n; ++k) {
     const double span = 0.5 * (times_s[k + 1] - times_s[k - 1]);

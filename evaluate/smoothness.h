@@ -31,7 +31,7 @@ struct MotionCurves {
 
 // Preconditions: poses.size() == times_s.size(), times strictly increasing.
 MotionCurves ComputeMotionCurves(const std::vector<Pose>& poses, const std::vector<double>& times_s,
-                                 double position_scale, int yaw_axis);
+                                 double position_scale, Axis yaw_axis);
 
 // RMS of the second difference of the defined speeds (NaN with fewer than 3).
 double SpeedRoughness(const std::vector<double>& speed_mps);
@@ -42,7 +42,7 @@ double ShareAbove(const std::vector<double>& values, double limit);
 struct SmoothnessOptions {
   double accel_limit_mps2 = 2.0;  // the paper's a_typ
   double jerk_limit_mps3 = 0.5;   // the paper's j_typ
-  int yaw_axis = 1;               // camera axis of the yaw (0 x, 1 y, 2 z); KITTI: y
+  Axis yaw_axis = Axis::kY;       // camera axis of the yaw; KITTI: y
 };
 
 struct SmoothnessResult {

@@ -65,7 +65,7 @@ SnippetAteResult SnippetAteFromPairs(const PosePairs& pairs,
                                      const std::vector<int64_t>& gt_frame_ids, int window) {
   SnippetAteResult result;
   result.window = window;
-  result.source = "full-trajectory";
+  result.source = SnippetAteSource::kFullTrajectory;
   const size_t w = static_cast<size_t>(window);
   // Pair index by frame id (the first pair when an association used a frame twice).
   std::unordered_map<int64_t, size_t> pair_of_frame;
@@ -105,7 +105,7 @@ SnippetAteResult SnippetAteFromPairs(const PosePairs& pairs,
 SnippetAteResult SnippetAteFromSnippets(const Trajectory& gt, const SnippetSet& pred, int window) {
   SnippetAteResult result;
   result.window = window;
-  result.source = "snippets-vs-trajectory";
+  result.source = SnippetAteSource::kSnippetsVsTrajectory;
   std::unordered_map<int64_t, size_t> gt_of_frame;
   for (size_t i = 0; i < gt.size(); ++i) gt_of_frame.emplace(gt.frame_ids[i], i);
   const size_t w = static_cast<size_t>(window);
@@ -139,7 +139,7 @@ SnippetAteResult SnippetAteFromSnippets(const Trajectory& gt, const SnippetSet& 
 SnippetAteResult SnippetAteSnippetsVsSnippets(const SnippetSet& gt, const SnippetSet& pred,
                                               double max_diff_s) {
   SnippetAteResult result;
-  result.source = "snippets-vs-snippets";
+  result.source = SnippetAteSource::kSnippetsVsSnippets;
   result.window =
       pred.snippets.empty() ? 0 : static_cast<int>(pred.snippets.front().first_from_cam.size());
   std::map<int64_t, const Snippet*> gt_by_frame;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/enum_names.h"
 #include "evaluate/association.h"
 #include "evaluate/trajectory.h"
 
@@ -18,6 +19,13 @@ namespace idvo::evaluate {
 double SnippetAte(const std::vector<Eigen::Vector3d>& gt, const std::vector<Eigen::Vector3d>& pred,
                   double* scale = nullptr);
 
+// What the windows of a snippet ATE were cut from: both full trajectories, snippet files
+// against the ground truth's trajectory, or snippets on both sides; "mixed" when pooled
+// sequences differ.
+IDVO_ENUM(SnippetAteSource, (kFullTrajectory, "full-trajectory"),
+          (kSnippetsVsTrajectory, "snippets-vs-trajectory"),
+          (kSnippetsVsSnippets, "snippets-vs-snippets"), (kMixed, "mixed"));
+
 struct SnippetWindow {
   int64_t first_frame = 0;
   double ate = 0.0;
@@ -30,8 +38,7 @@ struct SnippetAteResult {
   size_t skipped = 0;                  // windows with a frame missing (or unmatched snippets)
   double mean = 0.0;                   // NaN when no window
   double std = 0.0;                    // population standard deviation (ddof 0)
-  std::string source;                  // "full-trajectory", "snippets-vs-trajectory",
-                                       // "snippets-vs-snippets"
+  SnippetAteSource source = SnippetAteSource::kFullTrajectory;
 };
 
 // Fills mean and std from `windows`.

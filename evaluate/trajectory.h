@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/enum_names.h"
 #include "common/geometry.h"
 
 #include <cstdint>
@@ -9,16 +10,14 @@
 namespace idvo::evaluate {
 
 // File formats of trajectories (protocols §1).
-enum class TrajectoryFormat {
-  kAuto,          // detect from content (and from a folder: snippets)
-  kKitti,         // 12 numbers a line, row-major 3x4 [R|t], line i = frame i
-  kKittiIndexed,  // 13 numbers: frame index, then the 12; frames may be missing
-  kTum,           // timestamp tx ty tz qx qy qz qw; `#` comments; spaces, tabs or commas
-  kSnippets,      // SfMLearner: a folder of TUM files %06d.txt, one per window
-};
+IDVO_ENUM(TrajectoryFormat, (kAuto, "auto"),  // detect from content (and from a folder: snippets)
+          (kKitti, "kitti"),  // 12 numbers a line, row-major 3x4 [R|t], line i = frame i
+          (kKittiIndexed,
+           "kitti13"),    // 13 numbers: frame index, then the 12; frames may be missing
+          (kTum, "tum"),  // timestamp tx ty tz qx qy qz qw; `#` comments; spaces, tabs or commas
+          (kSnippets, "snippets")  // SfMLearner: a folder of TUM files %06d.txt, one per window
+);
 
-// "auto", "kitti", "kitti13", "tum", "snippets".
-std::string FormatName(TrajectoryFormat format);
 // Inverse of FormatName; also accepts "kitti12". Throws InputError on unknown names.
 TrajectoryFormat ParseFormatName(const std::string& name);
 

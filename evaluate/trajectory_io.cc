@@ -13,30 +13,10 @@ namespace fs = std::filesystem;
 
 namespace idvo::evaluate {
 
-std::string FormatName(TrajectoryFormat format) {
-  switch (format) {
-    case TrajectoryFormat::kAuto:
-      return "auto";
-    case TrajectoryFormat::kKitti:
-      return "kitti";
-    case TrajectoryFormat::kKittiIndexed:
-      return "kitti13";
-    case TrajectoryFormat::kTum:
-      return "tum";
-    case TrajectoryFormat::kSnippets:
-      return "snippets";
-  }
-  return "unknown";
-}
-
 TrajectoryFormat ParseFormatName(const std::string& name) {
-  if (name == "auto") return TrajectoryFormat::kAuto;
-  if (name == "kitti" || name == "kitti12") return TrajectoryFormat::kKitti;
-  if (name == "kitti13") return TrajectoryFormat::kKittiIndexed;
-  if (name == "tum") return TrajectoryFormat::kTum;
-  if (name == "snippets" || name == "sfmlearner") return TrajectoryFormat::kSnippets;
-  throw InputError("unknown trajectory format \"" + name +
-                   "\" (expected auto, kitti, kitti13, tum or snippets)");
+  return ParseEnumName<TrajectoryFormat>(
+      name, "trajectory format",
+      {{TrajectoryFormat::kKitti, "kitti12"}, {TrajectoryFormat::kSnippets, "sfmlearner"}});
 }
 
 namespace {

@@ -10,14 +10,8 @@
 
 namespace idvo::flow {
 
-std::string FlowMethodName(FlowMethod method) {
-  return method == FlowMethod::kDis ? "dis" : "farneback";
-}
-
 FlowMethod ParseFlowMethodName(const std::string& name) {
-  if (name == "dis") return FlowMethod::kDis;
-  if (name == "farneback") return FlowMethod::kFarneback;
-  throw InputError("unknown flow method \"" + name + "\" (expected dis or farneback)");
+  return ParseEnumName<FlowMethod>(name, "flow method");
 }
 
 double MedianFlowMagnitude(const cv::Mat& previous_gray, const cv::Mat& next_gray,

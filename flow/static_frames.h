@@ -1,5 +1,7 @@
 #pragma once
 
+#include "common/enum_names.h"
+
 #include <opencv2/core.hpp>
 
 #include <string>
@@ -8,12 +10,10 @@ namespace idvo::flow {
 
 // Dense optical flow methods of OpenCV, compared in bench/prepare.sh for speed and for how
 // well their static-frame decisions match the truth.
-enum class FlowMethod {
-  kDis,        // DIS (Kroeger et al. 2016), OpenCV's FAST preset
-  kFarneback,  // Farneback 2003, pyramid of 3 levels
-};
+IDVO_ENUM(FlowMethod, (kDis, "dis"),  // DIS (Kroeger et al. 2016), OpenCV's FAST preset
+          (kFarneback, "farneback")   // Farneback 2003, pyramid of 3 levels
+);
 
-std::string FlowMethodName(FlowMethod method);            // "dis" | "farneback"
 FlowMethod ParseFlowMethodName(const std::string& name);  // throws InputError
 
 // The robust flow magnitude between two consecutive frames (8-bit grey, same size): the

@@ -173,7 +173,7 @@ std::vector<ShotSource> ListRawShots(const std::string& root, const RawListOptio
             imu_poses.push_back(has_oxts[k] ? relative[j++] : Pose::Identity());
         }
         ShotSource shot;
-        shot.kind = "kitti_raw";
+        shot.kind = EnumName(ShotKind::kKittiRaw);
         shot.date = date;
         shot.drive = drive;
         shot.camera = camera;
@@ -235,7 +235,7 @@ std::vector<ShotSource> ListOdometryShots(const std::string& root,
                              " times (expected one per image)");
       }
       ShotSource shot;
-      shot.kind = "kitti_odometry";
+      shot.kind = EnumName(ShotKind::kKittiOdometry);
       shot.drive = seq;
       shot.camera = camera;
       shot.intrinsics = calib.Intrinsics(camera);

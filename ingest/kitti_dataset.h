@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/enum_names.h"
 #include "common/geometry.h"
 
 #include <Eigen/Core>
@@ -12,6 +13,9 @@
 namespace idvo::ingest {
 
 // One frame of a shot, before decoding.
+// Where a shot comes from (the store's `kind` attribute).
+IDVO_ENUM(ShotKind, (kKittiRaw, "kitti_raw"), (kKittiOdometry, "kitti_odometry"));
+
 struct FrameSource {
   std::string image_path;
   int64_t frame_id = 0;                    // the frame's number in its drive or sequence
@@ -23,7 +27,7 @@ struct FrameSource {
 // A shot: the ordered frames of one camera of one drive (KITTI raw) or sequence (odometry),
 // what the training store packs. The two colour cameras of a drive are two monocular shots.
 struct ShotSource {
-  std::string kind;   // "kitti_raw" or "kitti_odometry"
+  std::string kind;   // a ShotKind's name
   std::string date;   // raw: 2011_09_26
   std::string drive;  // raw: 2011_09_26_drive_0002_sync; odometry: the sequence "09"
   int camera = 2;     // 2 or 3

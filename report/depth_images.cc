@@ -140,7 +140,9 @@ std::vector<DepthSample> DrawDepthSamples(
     gt = evaluate::BuildDepthGroundTruth(data_root, files, projection, true, wanted);
   }
   const bool disparity = settings["disparity"].get<bool>();
-  const bool resize_disparity = settings["resize"].get<std::string>() == "disparity";
+  const bool resize_disparity =
+      ParseEnumName<evaluate::DepthResize>(settings["resize"].get<std::string>(), "resize") ==
+      evaluate::DepthResize::kDisparity;
   const std::vector<cv::Mat> maps =
       evaluate::ReadDepthPredictions(predictions, names, disparity, resize_disparity);
 

@@ -138,7 +138,7 @@ TEST(YawAlignment, LeavesATiltThatSe3Removes) {
       Eigen::AngleAxisd(-1.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const std::vector<Pose> turned = Moved(gt, about_z);
   AlignOptions z;
-  z.up_axis = 2;
+  z.up_axis = Axis::kZ;
   EXPECT_LT(MeanError(gt, turned, FitAlignment(gt, turned, Alignment::kYaw, z), 0, 400), 1e-9);
   EXPECT_GT(MeanError(gt, turned, FitAlignment(gt, turned, Alignment::kYaw), 0, 400), 1.0);
 }
@@ -152,16 +152,15 @@ TEST(FitAlignment, OnTheFirstNPairsOnly) {
   AlignOptions first;
   first.first_n = 100;
   for (Alignment a : {Alignment::kSe3, Alignment::kSim3, Alignment::kYaw}) {
-    EXPECT_LT(MeanError(gt, est, FitAlignment(gt, est, a, first), 0, 100), 1e-9)
-        << AlignmentName(a);
-    EXPECT_GT(MeanError(gt, est, FitAlignment(gt, est, a), 0, 100), 0.1) << AlignmentName(a);
+    EXPECT_LT(MeanError(gt, est, FitAlignment(gt, est, a, first), 0, 100), 1e-9) << EnumName(a);
+    EXPECT_GT(MeanError(gt, est, FitAlignment(gt, est, a), 0, 100), 0.1) << EnumName(a);
   }
   first.first_n = 2;
   testing::ExpectInputError([&] { FitAlignment(gt, est, Alignment::kSe3, first); },
                             "alignment se3 fitted on the first 2 pairs needs at least 3",
                             "found 2");
   EXPECT_EQ(ParseAlignmentName("4dof"), Alignment::kYaw);
-  EXPECT_EQ(AlignOptionsText(Alignment::kYaw, {50, 2}),
+  EXPECT_EQ(AlignOptionsText(Alignment::kYaw, {50, Axis::kZ}),
             "4dof (about z) fitted on the first 50 pairs");
 }
 

@@ -23,8 +23,8 @@ TEST(ComputeApe, GroundTruthAgainstItselfIsZero) {
   const auto gt = testing::CarTrajectory(200, 1);
   for (Alignment a : {Alignment::kNone, Alignment::kSe3, Alignment::kSim3, Alignment::kScale}) {
     const ApeResult r = ComputeApe(gt, gt, a);
-    EXPECT_LT(r.translation_stats.max, 1e-9) << AlignmentName(a);
-    EXPECT_LT(r.rotation_stats.max, 1e-6) << AlignmentName(a);
+    EXPECT_LT(r.translation_stats.max, 1e-9) << EnumName(a);
+    EXPECT_LT(r.rotation_stats.max, 1e-6) << EnumName(a);
     EXPECT_NEAR(r.transform.scale, 1.0, 1e-12);
   }
 }

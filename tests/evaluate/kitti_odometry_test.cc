@@ -127,7 +127,7 @@ TEST(KittiOdometry, Float32AgreesWithFloat64ToFiveDigits) {
   for (size_t i = 0; i < pred.size(); ++i) pred[i](0, 3) += 0.002 * static_cast<double>(i % 17);
   KittiOptions o64;
   KittiOptions o32;
-  o32.float32 = true;
+  o32.precision = KittiPrecision::kFloat32;
   const KittiResult r64 = Evaluate(gt, pred, o64);
   const KittiResult r32 = Evaluate(gt, pred, o32);
   ASSERT_EQ(r64.segments.size(), r32.segments.size());

@@ -56,7 +56,7 @@ TEST(EvaluatePose, GroundTruthAgainstItselfIsZeroEverywhere) {
   ASSERT_EQ(r.sequences.size(), 1u);
   const SequenceReport& s = r.sequences[0];
   EXPECT_EQ(s.name, "05");
-  EXPECT_EQ(s.times.source, "fixed-period");
+  EXPECT_EQ(s.times.source, TimeStepSource::kFixedPeriod);
   EXPECT_LT(s.snippet_ate->mean, 1e-12);
   EXPECT_LT(s.ape->translation_stats.max, 1e-9);
   EXPECT_LT(s.rpe->translation_stats.max, 1e-9);
@@ -77,7 +77,7 @@ TEST(EvaluatePose, TimesAreFoundInTheKittiLayout) {
   o.name = "07-my-method";  // the display name does not change where times are found
   const PoseReport r = EvaluatePose(o);
   EXPECT_EQ(r.sequences[0].name, "07-my-method");
-  EXPECT_EQ(r.sequences[0].times.source, "times.txt");
+  EXPECT_EQ(r.sequences[0].times.source, TimeStepSource::kTimesTxt);
   EXPECT_NEAR(r.sequences[0].pair_times_s[10], 2.0, 1e-12);
 }
 

@@ -299,19 +299,19 @@ TEST(ReadRelativeTrajectory, FormatTextStatesTheConvention) {
 TEST(PoseImportNames, RoundTripAndListTheChoices) {
   for (RotationForm f : {RotationForm::kMatrix, RotationForm::kEuler, RotationForm::kAxisAngle,
                          RotationForm::kQuaternion}) {
-    EXPECT_EQ(ParseRotationFormName(RotationFormName(f)), f);
+    EXPECT_EQ(ParseRotationFormName(EnumName(f)), f);
   }
   EXPECT_EQ(ParseRotationFormName("axis-angle"), RotationForm::kAxisAngle);
   ExpectInputError([] { ParseRotationFormName("rotvec"); }, "unknown rotation form \"rotvec\"",
                    "matrix, euler, axis-angle or quaternion");
   for (TimeUnit u : {TimeUnit::kAuto, TimeUnit::kSeconds, TimeUnit::kMilliseconds,
                      TimeUnit::kMicroseconds, TimeUnit::kNanoseconds}) {
-    EXPECT_EQ(ParseTimeUnitName(TimeUnitName(u)), u);
+    EXPECT_EQ(ParseTimeUnitName(EnumName(u)), u);
   }
-  EXPECT_EQ(TimeUnitName(TimeUnit::kMicroseconds), "us");
+  EXPECT_EQ(EnumName(TimeUnit::kMicroseconds), "us");
   ExpectInputError([] { ParseTimeUnitName("sec"); }, "unknown time unit", "auto, s, ms, us or ns");
   for (ExtrinsicSide s : {ExtrinsicSide::kConjugate, ExtrinsicSide::kRight, ExtrinsicSide::kLeft}) {
-    EXPECT_EQ(ParseExtrinsicSideName(ExtrinsicSideName(s)), s);
+    EXPECT_EQ(ParseExtrinsicSideName(EnumName(s)), s);
   }
   ExpectInputError([] { ParseExtrinsicSideName("both"); }, "unknown extrinsic side", "conjugate");
   EXPECT_EQ(SecondsPerUnit(TimeUnit::kSeconds), 1.0);

@@ -52,7 +52,7 @@ TEST(PosePresets, EachReproducesItsPlainFlagsExactly) {
   std::map<std::string, PoseEvalOptions> plain;
   PoseEvalOptions o = Pair(gt, pred);
   o.alignment = Alignment::kNone;
-  o.kitti.float32 = true;
+  o.kitti.precision = KittiPrecision::kFloat32;
   plain["kitti-devkit"] = o;  // --align none --kitti-precision float32
   o = Pair(gt, pred);
   o.alignment = Alignment::kSim3;
@@ -106,7 +106,7 @@ TEST(PosePresets, DevkitPresetReproducesTheOfficialFloat32Numbers) {
   EXPECT_FALSE(s.ape_unaligned.has_value());
   EXPECT_FALSE(s.kitti_unaligned.has_value());
   EXPECT_DOUBLE_EQ(s.ape->transform.scale, 1.0);
-  EXPECT_TRUE(r.options.kitti.float32);
+  EXPECT_EQ(r.options.kitti.precision, KittiPrecision::kFloat32);
 }
 
 TEST(AlignedAndUnaligned, AreReportedSideBySide) {

@@ -27,7 +27,7 @@ TEST(RealData, Kitti00GroundTruthAgainstItselfIsZero) {
   const PoseReport r = EvaluatePose(Single(gt, gt));
   const SequenceReport& s = r.sequences[0];
   EXPECT_EQ(s.gt.poses, 4541u);
-  EXPECT_EQ(s.times.source, "times.txt");  // found in the KITTI layout of ../shared/data
+  EXPECT_EQ(s.times.source, TimeStepSource::kTimesTxt);  // found in the KITTI layout of ../shared/data
   EXPECT_EQ(s.snippet_ate->windows.size(), 4537u);
   EXPECT_LT(s.snippet_ate->mean, 1e-12);
   EXPECT_LT(s.ape->translation_stats.max, 1e-9);
@@ -156,7 +156,7 @@ TEST(RealData, TumPairAssociatesThe785PairsWithBothMethods) {
   o.window = 5;
   const PoseReport r = EvaluatePose(o);
   EXPECT_EQ(r.sequences[0].pair_frame_ids.size(), 785u);
-  EXPECT_EQ(r.sequences[0].times.source, "tum-stamps");
+  EXPECT_EQ(r.sequences[0].times.source, TimeStepSource::kTumStamps);
   // RGB-D SLAM on fr1_xyz: centimetre-level APE.
   EXPECT_LT(r.sequences[0].ape->translation_stats.rmse, 0.1);
   EXPECT_GT(r.sequences[0].ape->translation_stats.rmse, 0.001);

@@ -31,7 +31,7 @@ std::vector<double> Times(size_t n, double dt) {
 
 TEST(MotionCurves, ConstantSpeedHasNoAccelerationOrJerk) {
   const auto poses = FromSteps(std::vector<double>(20, 1.0));
-  const MotionCurves c = ComputeMotionCurves(poses, Times(poses.size(), 0.1), 1.0, 1);
+  const MotionCurves c = ComputeMotionCurves(poses, Times(poses.size(), 0.1), 1.0, Axis::kY);
   EXPECT_TRUE(std::isnan(c.speed_mps[0]));
   EXPECT_NEAR(c.speed_mps[1], 10.0, 1e-12);
   EXPECT_NEAR(c.speed_mps.back(), 10.0, 1e-9);
@@ -46,7 +46,7 @@ TEST(MotionCurves, UsesTheRealTimeSteps) {
   // Steps of 1 m over 0.1 s then 1 m over 0.2 s: speeds 10 and 5 m/s; the acceleration
   // between them spans (t2 - t0) / 2 = 0.15 s: (5 - 10) / 0.15.
   const auto poses = FromSteps({1.0, 1.0});
-  const MotionCurves c = ComputeMotionCurves(poses, {0.0, 0.1, 0.3}, 1.0, 1);
+  const MotionCurves c = ComputeMotionCurves(poses, {0.0, 0.1, 0.3}, 1.0, Axis::kY);
   EXPECT_NEAR(c.speed_mps[1], 10.0, 1e-12);
   EXPECT_NEAR(c.speed_mps[2], 5.0, 1e-12);
   EXPECT_NEAR(c.accel_mps2[1], -5.0 / 0.15, 1e-9);
@@ -54,15 +54,15 @@ TEST(MotionCurves, UsesTheRealTimeSteps) {
 
 TEST(MotionCurves, ScaleMultipliesSpeed) {
   const auto poses = FromSteps(std::vector<double>(5, 0.5));
-  EXPECT_NEAR(ComputeMotionCurves(poses, Times(6, 0.1), 2.0, 1).speed_mps[3], 10.0, 1e-12);
+  EXPECT_NEAR(ComputeMotionCurves(poses, Times(6, 0.1), 2.0, Axis::kY).speed_mps[3], 10.0, 1e-12);
 }
 
 TEST(MotionCurves, YawRateAboutTheCameraYAxis) {
   // 0.01 rad per 0.1 s frame about +y (KITTI: y down, a turn to the right): 0.1 rad/s.
   const auto poses = FromSteps(std::vector<double>(10, 1.0), 0.01);
-  const MotionCurves c = ComputeMotionCurves(poses, Times(11, 0.1), 1.0, 1);
+  const MotionCurves c = ComputeMotionCurves(poses, Times(11, 0.1), 1.0, Axis::kY);
   EXPECT_NEAR(c.yaw_rate_dps[4], 0.1 * 180.0 / kPi, 1e-9);
-  const MotionCurves x = ComputeMotionCurves(poses, Times(11, 0.1), 1.0, 0);
+  const MotionCurves x = ComputeMotionCurves(poses, Times(11, 0.1), 1.0, Axis::kX);
   EXPECT_NEAR(x.yaw_rate_dps[4], 0.0, 1e-12);
 }
 
@@ -72,7 +72,7 @@ TEST(SpeedRoughness, SawToothGivesFourTimesTheAmplitude) {
   std::vector<double> steps;
   for (int i = 0; i < 40; ++i) steps.push_back(0.1 * (i % 2 == 0 ? v + a : v - a));
   const auto poses = FromSteps(steps);
-  const MotionCurves c = ComputeMotionCurves(poses, Times(poses.size(), 0.1), 1.0, 1);
+  const MotionCurves c = ComputeMotionCurves(poses, Times(poses.size(), 0.1), 1.0, Axis::kY);
   EXPECT_NEAR(SpeedRoughness(c.speed_mps), 4.0 * a, 1e-9);
   // And the acceleration alternates +-2a / 0.1 s = +-6 m/s^2: every frame exceeds 2 m/s^2.
   EXPECT_NEAR(std::abs(c.accel_mps2[5]), 2.0 * a / 0.1, 1e-8);

@@ -158,7 +158,7 @@ TEST(SparseDepthMap, SfmLearnerDuplicateRuleReproducesItsSharedIndex) {
   EXPECT_EQ(s.at<float>(11, 0), 8.f);
   n = SparseDepthMap(points, calib, 2, 100, 80, nearest);
   EXPECT_EQ(n.at<float>(10, 99), 16.f);
-  EXPECT_EQ(DuplicatePointsName(ParseDuplicatePointsName("sfmlearner")), "sfmlearner");
+  EXPECT_EQ(EnumName(ParseDuplicatePointsName("sfmlearner")), "sfmlearner");
   EXPECT_THROW(ParseDuplicatePointsName("max"), InputError);
 }
 

@@ -44,8 +44,7 @@ TEST_P(MedianFlow, SensorNoiseStaysBelowTheStaticThreshold) {
 TEST_P(MedianFlow, MeasuresAKnownShift) {
   for (double shift : {0.5, 1.5, 3.0}) {
     const double measured = MedianFlowMagnitude(Texture(0, 0), Texture(shift, 0), GetParam());
-    EXPECT_NEAR(measured, shift, 0.15 * shift + 0.05)
-        << FlowMethodName(GetParam()) << " shift " << shift;
+    EXPECT_NEAR(measured, shift, 0.15 * shift + 0.05) << EnumName(GetParam()) << " shift " << shift;
   }
   EXPECT_NEAR(MedianFlowMagnitude(Texture(0, 0), Texture(0.0, 2.0), GetParam()), 2.0, 0.35);
 }
@@ -60,10 +59,10 @@ TEST_P(MedianFlow, IsRobustToAMovingObject) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, MedianFlow,
                          ::testing::Values(FlowMethod::kDis, FlowMethod::kFarneback),
-                         [](const auto& info) { return FlowMethodName(info.param); });
+                         [](const auto& info) { return EnumName(info.param); });
 
 TEST(FlowMethodName, RoundTripsAndRejectsUnknown) {
-  EXPECT_EQ(ParseFlowMethodName(FlowMethodName(FlowMethod::kDis)), FlowMethod::kDis);
+  EXPECT_EQ(ParseFlowMethodName(EnumName(FlowMethod::kDis)), FlowMethod::kDis);
   EXPECT_EQ(ParseFlowMethodName("farneback"), FlowMethod::kFarneback);
   EXPECT_THROW(ParseFlowMethodName("lucas-kanade"), InputError);
 }

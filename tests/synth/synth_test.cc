@@ -407,7 +407,7 @@ TEST(RunSynth, OdometryLayoutReadsBackWithTheEvaluationReaders) {
     evaluate::PoseEvalOptions eval;
     eval.gt_path = eval.pred_path = poses;
     const auto report = evaluate::EvaluatePose(eval);
-    EXPECT_EQ(report.sequences[0].times.source, "times.txt");
+    EXPECT_EQ(report.sequences[0].times.source, evaluate::TimeStepSource::kTimesTxt);
     EXPECT_LT(report.sequences[0].snippet_ate->mean, 1e-12);
   }
 }
