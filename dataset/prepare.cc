@@ -9,12 +9,12 @@
 #include "dataset/leakage.h"
 #include "dataset/store.h"
 #include "evaluate/depth_ground_truth.h"
+#include "h5/h5.h"
+#include "image/image_io.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_dataset.h"
 #include "ingest/kitti_raw.h"
 
-#include "h5/h5.h"
-#include "image/image_io.h"
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>

@@ -3,9 +3,8 @@
 #include "common/error.h"
 #include "common/json_schema.h"
 #include "common/version.h"
-#include "schemas/schemas.h"
-
 #include "h5/h5.h"
+#include "schemas/schemas.h"
 
 #include <algorithm>
 #include <cmath>

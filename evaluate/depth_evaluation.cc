@@ -6,10 +6,10 @@
 #include "common/version.h"
 #include "evaluate/depth_presets.h"
 #include "evaluate/npy.h"
-#include "ingest/kitti_calibration.h"
-
 #include "h5/h5.h"
 #include "image/image_io.h"
+#include "ingest/kitti_calibration.h"
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>

@@ -7,6 +7,7 @@
 #include "dataset/store.h"
 #include "evaluate/npy.h"
 #include "evaluate/trajectory_io.h"
+#include "image/image_io.h"
 #include "ingest/kitti_dataset.h"
 #include "ingest/kitti_raw.h"
 #include "model/batch.h"
@@ -14,7 +15,6 @@
 #include "model/odometry.h"
 #include "model/readout.h"
 
-#include "image/image_io.h"
 #include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
 

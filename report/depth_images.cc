@@ -2,9 +2,9 @@
 
 #include "common/error.h"
 #include "evaluate/depth_evaluation.h"
+#include "image/image_io.h"
 #include "ingest/kitti_raw.h"
 
-#include "image/image_io.h"
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>

@@ -7,11 +7,10 @@
 #include "common/version.h"
 #include "evaluate/pose_presets.h"
 #include "evaluate/pose_report.h"
+#include "image/image_io.h"
 #include "report/depth_images.h"
 #include "report/figures.h"
 #include "report/raster.h"
-
-#include "image/image_io.h"
 
 #include <algorithm>
 #include <cctype>

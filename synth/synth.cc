@@ -5,13 +5,13 @@
 #include "common/log.h"
 #include "common/progress.h"
 #include "common/version.h"
+#include "image/image_io.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_raw.h"
 #include "synth/motion.h"
 #include "synth/rig.h"
 #include "synth/world.h"
 
-#include "image/image_io.h"
 #include <nlohmann/json.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/concurrent_queue.h>

@@ -6,10 +6,10 @@
 #include "common/log.h"
 #include "dataset/prepare.h"
 #include "dataset/store.h"
+#include "h5/h5.h"
 #include "synth/synth.h"
 #include "tests/test_support.h"
 
-#include "h5/h5.h"
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>

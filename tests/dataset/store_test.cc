@@ -3,10 +3,10 @@
 #include "common/error.h"
 #include "common/json_schema.h"
 #include "common/random.h"
+#include "h5/h5.h"
 #include "schemas/schemas.h"
 #include "tests/test_support.h"
 
-#include "h5/h5.h"
 #include <gtest/gtest.h>
 
 #include <filesystem>

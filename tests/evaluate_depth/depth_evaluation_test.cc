@@ -6,12 +6,12 @@
 #include "common/log.h"
 #include "evaluate/depth_presets.h"
 #include "evaluate/npy.h"
+#include "h5/h5.h"
 #include "ingest/kitti_raw.h"
 #include "schemas/schemas.h"
 #include "synth/synth.h"
 #include "tests/test_support.h"
 
-#include "h5/h5.h"
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
