@@ -3,7 +3,6 @@
 #include "common/error.h"
 
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include <cassert>
 
@@ -16,35 +15,19 @@ Alignment ParseAlignmentName(const std::string& name) {
 Similarity Umeyama(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
                    bool with_scale) {
   assert(src.size() == dst.size() && src.size() >= 2);
-  const double n = static_cast<double>(src.size());
-  Eigen::Vector3d mean_src = Eigen::Vector3d::Zero();
-  Eigen::Vector3d mean_dst = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < src.size(); ++i) {
-    mean_src += src[i];
-    mean_dst += dst[i];
+  const auto n = static_cast<Eigen::Index>(src.size());
+  Eigen::Matrix3Xd from(3, n), to(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    from.col(i) = src[static_cast<size_t>(i)];
+    to.col(i) = dst[static_cast<size_t>(i)];
   }
-  mean_src /= n;
-  mean_dst /= n;
-  double var_src = 0.0;
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (size_t i = 0; i < src.size(); ++i) {
-    const Eigen::Vector3d a = src[i] - mean_src;
-    const Eigen::Vector3d b = dst[i] - mean_dst;
-    var_src += a.squaredNorm();
-    covariance += b * a.transpose();
-  }
-  var_src /= n;
-  covariance /= n;
-
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d s = Eigen::Matrix3d::Identity();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) s(2, 2) = -1.0;
-
+  // Eigen's Umeyama (1991), as evo's; a scale needs source points that are not all one.
+  const bool scaled = with_scale && (from.colwise() - from.rowwise().mean()).squaredNorm() > 0.0;
+  const Eigen::Matrix4d fit = Eigen::umeyama(from, to, scaled);
   Similarity result;
-  result.rotation = svd.matrixU() * s * svd.matrixV().transpose();
-  result.scale =
-      with_scale && var_src > 0.0 ? (svd.singularValues().asDiagonal() * s).trace() / var_src : 1.0;
-  result.translation = mean_dst - result.scale * result.rotation * mean_src;
+  result.scale = scaled ? fit.topLeftCorner<3, 3>().col(0).norm() : 1.0;
+  result.rotation = fit.topLeftCorner<3, 3>() / result.scale;
+  result.translation = fit.topRightCorner<3, 1>();
   return result;
 }
 
