@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/pose_text.h"
 #include "common/text_parse.h"
 #include "evaluate/trajectory_io.h"
 
@@ -35,19 +36,6 @@ std::string Range(double lo, double hi) { return Seconds(lo) + "-" + Seconds(hi)
 // A flag value: rounded to microseconds, no trailing zeros ("-1000", "1317384506.123").
 std::string FlagNumber(double value) {
   return Printf("%.15g", std::round(value * 1e6) / 1e6 + 0.0);
-}
-
-void CheckRotation(const Eigen::Matrix3d& rotation, const std::string& path, int line) {
-  const double error = OrthonormalityError(rotation);
-  if (!(error <= kMaxOrthonormalityError)) {
-    throw InputError(path, line,
-                     Printf("rotation is not orthonormal (max |R^T R - I| = %.3g, expected "
-                            "below %.0e)",
-                            error, kMaxOrthonormalityError));
-  }
-  if (rotation.determinant() <= 0) {
-    throw InputError(path, line, "rotation has determinant <= 0 (a reflection, not a rotation)");
-  }
 }
 
 bool IsValidEulerOrder(const std::string& order) {
@@ -310,13 +298,7 @@ Pose ReadCalibKey(const std::string& path, const std::string& key) {
                        key + ": expected 12 numbers (row-major 3x4 [R|t]), found " +
                            std::to_string(fields.size()));
     }
-    Pose pose = Pose::Identity();
-    for (int k = 0; k < 12; ++k) {
-      pose(k / 4, k % 4) = ParseDouble(fields[static_cast<size_t>(k)], path, line.number,
-                                       key + " number " + std::to_string(k + 1));
-    }
-    CheckRotation(pose.topLeftCorner<3, 3>(), path, line.number);
-    return pose;
+    return ParseKittiPose(fields, 0, path, line.number, key);
   }
   std::string listed;
   for (const std::string& k : keys) listed += (listed.empty() ? "" : ", ") + k;
@@ -621,14 +603,7 @@ Pose ParseExtrinsic(const std::string& spec) {
                        ": expected a finite number, found \"" + std::string(fields[k]) + "\"");
     }
   }
-  const Eigen::Matrix3d rotation = pose.topLeftCorner<3, 3>();
-  const double error = OrthonormalityError(rotation);
-  if (!(error <= kMaxOrthonormalityError) || rotation.determinant() <= 0) {
-    throw InputError(
-        Printf("extrinsic: the rotation part is not a rotation (max |R^T R - I| = "
-               "%.3g, expected below %.0e; determinant %.3g, expected +1)",
-               error, kMaxOrthonormalityError, rotation.determinant()));
-  }
+  CheckRotation(pose.topLeftCorner<3, 3>(), "extrinsic", 0, "the rotation part");
   return pose;
 }
 

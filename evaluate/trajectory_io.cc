@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/pose_text.h"
 #include "common/text_parse.h"
 
 #include <algorithm>
@@ -59,20 +60,6 @@ TrajectoryFormat FormatFromColumns(size_t columns, const std::string& path, int 
                    std::string(kColumnsExpected) + ", found " + std::to_string(columns));
 }
 
-void CheckRotation(const Eigen::Matrix3d& rotation, const std::string& path, int line) {
-  const double error = OrthonormalityError(rotation);
-  if (!(error <= kMaxOrthonormalityError)) {
-    char message[160];
-    std::snprintf(message, sizeof(message),
-                  "rotation is not orthonormal (max |R^T R - I| = %.3g, expected below %.0e)",
-                  error, kMaxOrthonormalityError);
-    throw InputError(path, line, message);
-  }
-  if (rotation.determinant() <= 0) {
-    throw InputError(path, line, "rotation has determinant <= 0 (a reflection, not a rotation)");
-  }
-}
-
 // Parses a TUM line `t tx ty tz qx qy qz qw` (fields already split).
 Pose ParseTumPose(const std::vector<std::string_view>& fields, const std::string& path, int line,
                   double* timestamp) {
@@ -89,22 +76,6 @@ Pose ParseTumPose(const std::vector<std::string_view>& fields, const std::string
   *timestamp = v[0];
   return MakePose(RotationFromQuaternion(v[4], v[5], v[6], v[7]),
                   Eigen::Vector3d(v[1], v[2], v[3]));
-}
-
-Pose ParseKittiPose(const std::vector<std::string_view>& fields, size_t offset,
-                    const std::string& path, int line) {
-  Pose pose = Pose::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) {
-      const size_t k = offset + static_cast<size_t>(r * 4 + c);
-      // The message is built only on failure: this loop runs 12 times per line.
-      if (!TryParseDouble(fields[k], &pose(r, c))) {
-        ParseDouble(fields[k], path, line, "column " + std::to_string(k + 1));
-      }
-    }
-  }
-  CheckRotation(pose.topLeftCorner<3, 3>(), path, line);
-  return pose;
 }
 
 int64_t ParseFrameIndex(std::string_view token, const std::string& path, int line) {

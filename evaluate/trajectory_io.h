@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/pose_text.h"
 #include "evaluate/trajectory.h"
 
 #include <string>
@@ -29,8 +30,5 @@ std::vector<double> ReadTimes(const std::string& path);
 // or as TUM lines (needs timestamps). Used by tests and by later stages' writers.
 std::string FormatKitti(const Trajectory& trajectory, bool with_index = false);
 std::string FormatTum(const Trajectory& trajectory);
-
-// The largest deviation from orthonormality a rotation read from a file may have.
-inline constexpr double kMaxOrthonormalityError = 1e-3;
 
 }  // namespace idvo::evaluate

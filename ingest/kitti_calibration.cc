@@ -1,6 +1,7 @@
 #include "ingest/kitti_calibration.h"
 
 #include "common/error.h"
+#include "common/pose_text.h"
 #include "ingest/kitti_text.h"
 
 #include <Eigen/LU>
@@ -15,7 +16,6 @@ namespace {
 
 // Rotations in the calibration files are printed with 7 digits (orthonormal to ~1e-6); a
 // larger error means the numbers are not a rotation at all (as evaluate/ checks poses).
-constexpr double kMaxOrthonormalityError = 1e-3;
 
 size_t Index(int cam) {
   assert(cam >= 0 && cam < 4 && "KITTI has cameras 0..3");
@@ -48,19 +48,6 @@ std::vector<double> RowMajor(const Eigen::MatrixBase<Derived>& m) {
     for (Eigen::Index c = 0; c < m.cols(); ++c) values.push_back(m(r, c));
   }
   return values;
-}
-
-void CheckRotation(const Eigen::Matrix3d& rotation, const std::string& path, int line,
-                   const std::string& what) {
-  const double error = OrthonormalityError(rotation);
-  if (!(error <= kMaxOrthonormalityError) || rotation.determinant() <= 0) {
-    char message[160];
-    std::snprintf(
-        message, sizeof(message),
-        ": not a rotation (max |R^T R - I| = %.3g, expected below %.0e; determinant %.3g)", error,
-        kMaxOrthonormalityError, rotation.determinant());
-    throw InputError(path, line, what + message);
-  }
 }
 
 Eigen::Matrix3d ReadRotation(const KeyValueFile& file, const std::string& key) {

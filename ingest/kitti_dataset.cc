@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
+#include "common/pose_text.h"
 #include "common/text_parse.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_raw.h"
@@ -83,12 +84,7 @@ std::vector<Pose> ReadOdometryPoses(const std::string& path) {
           path, line.number,
           "expected 12 numbers (a KITTI pose), found " + std::to_string(fields.size()));
     }
-    Pose pose = Pose::Identity();
-    for (int k = 0; k < 12; ++k)
-      pose(k / 4, k % 4) = ParseDouble(fields[static_cast<size_t>(k)], path, line.number, "pose");
-    if (OrthonormalityError(pose.topLeftCorner<3, 3>()) > 1e-3)
-      throw InputError(path, line.number, "rotation is not orthonormal");
-    poses.push_back(pose);
+    poses.push_back(ParseKittiPose(fields, 0, path, line.number));
   }
   if (poses.empty()) throw InputError(path, 0, "contains no poses");
   return poses;

@@ -8,6 +8,7 @@
 #include "dataset/sampler.h"
 #include "dataset/store.h"
 #include "evaluate/depth_metrics.h"
+#include "evaluate/error_stats.h"
 #include "evaluate/snippet_ate.h"
 #include "flow/travel_direction.h"
 #include "model/batch.h"
@@ -126,18 +127,6 @@ std::vector<Eigen::Vector3d> Positions(const std::vector<Pose>& first_from_cam) 
   std::vector<Eigen::Vector3d> out;
   for (const Pose& p : first_from_cam) out.push_back(p.topRightCorner<3, 1>());
   return out;
-}
-
-void MeanStd(const std::vector<double>& v, double* mean, double* std_dev) {
-  if (v.empty()) {
-    *mean = *std_dev = std::numeric_limits<double>::quiet_NaN();
-    return;
-  }
-  double sum = 0, sq = 0;
-  for (double x : v) sum += x;
-  *mean = sum / static_cast<double>(v.size());
-  for (double x : v) sq += (x - *mean) * (x - *mean);
-  *std_dev = std::sqrt(sq / static_cast<double>(v.size()));
 }
 
 // Bins of disparity / its image's mean in disparity.csv (the last is open).
@@ -267,12 +256,12 @@ ValidationRecord ValidateModel(Model& model, const dataset::SnippetStore& store,
   model.train(true);
   record.windows = carried.size();
   double unused = 0;
-  MeanStd(carried, &record.ate, &record.ate_std);
-  MeanStd(cold, &record.ate_cold, &record.ate_cold_std);
-  MeanStd(baseline, &record.baseline_ate, &unused);
+  evaluate::MeanAndStd(carried, &record.ate, &record.ate_std);
+  evaluate::MeanAndStd(cold, &record.ate_cold, &record.ate_cold_std);
+  evaluate::MeanAndStd(baseline, &record.baseline_ate, &unused);
   record.depth_images = abs_rel.size();
-  MeanStd(abs_rel, &record.abs_rel, &unused);
-  MeanStd(abs_rel_constant, &record.abs_rel_constant, &unused);
+  evaluate::MeanAndStd(abs_rel, &record.abs_rel, &unused);
+  evaluate::MeanAndStd(abs_rel_constant, &record.abs_rel_constant, &unused);
   return record;
 }
 

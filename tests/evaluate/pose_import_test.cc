@@ -254,7 +254,7 @@ TEST(ReadRelativeTrajectory, BadValuesNameFileAndLine) {
 
   const std::string bad_rotation = dir.Write("r.txt", "1 0.2 0 0 0 1 0 0 0 0 1 0\n");
   ExpectInputError([&] { ReadRelativeTrajectory(bad_rotation, RelativeFormat()); },
-                   bad_rotation + ":1:", "rotation is not orthonormal");
+                   bad_rotation + ":1:", "is not a rotation: not orthonormal");
 
   const std::string bad_quaternion = dir.Write("q.txt", "0 0 0 0.5 0 0 0\n");
   RelativeFormat wxyz;
@@ -601,7 +601,7 @@ TEST(ParseExtrinsic, RejectsBadNumbers) {
   ExpectInputError([] { ParseExtrinsic("1 0 0 0 0 1 0 0 0 0 1 x"); }, "extrinsic: number 12",
                    "found \"x\"");
   ExpectInputError([] { ParseExtrinsic("2 0 0 0 0 1 0 0 0 0 1 0"); },
-                   "extrinsic:", "not a rotation");
+                   "extrinsic:", "the rotation part is not a rotation");
 }
 
 TEST(ParseExtrinsic, KeyOfAKittiCalibFile) {
@@ -612,7 +612,7 @@ TEST(ParseExtrinsic, KeyOfAKittiCalibFile) {
                    "has no line \"Tr_imu_velo: <12 numbers>\" (its keys are P0, P1, P2, P3, Tr)");
   // A projection matrix is no rigid transform.
   ExpectInputError([&] { ParseExtrinsic(calib + ":P0"); },
-                   calib + ":1:", "rotation is not orthonormal");
+                   calib + ":1:", "is not a rotation: not orthonormal");
 }
 
 TEST(ParseExtrinsic, BadCalibLinesNameFileAndLine) {

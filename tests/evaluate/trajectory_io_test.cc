@@ -107,7 +107,7 @@ TEST(ReadTrajectory, RotationFarFromOrthonormal) {
   TempDir dir;
   const std::string path =
       dir.Write("a.txt", std::string(kIdentity12) + "1 0.2 0 0 0 1 0 0 0 0 1 0\n");
-  ExpectInputError([&] { ReadTrajectory(path); }, path + ":2:", "rotation is not orthonormal");
+  ExpectInputError([&] { ReadTrajectory(path); }, path + ":2:", "is not a rotation: not orthonormal");
 }
 
 TEST(ReadTrajectory, ReflectionIsRejected) {

@@ -178,11 +178,11 @@ TEST(ReadRawCalibration, RejectsRotationThatIsNotOne) {
   CopyDay(data, dir, "calib_velo_to_cam.txt",
           [](const std::string& s) { return ReplaceLine(s, "R:", "R: 1 0 0 0 1 0 0 0 -1\n"); });
   ExpectInputError([&] { ReadRawCalibration(dir.path()); },
-                   dir.File("calib_velo_to_cam.txt") + ":2: ", "R: not a rotation");
+                   dir.File("calib_velo_to_cam.txt") + ":2: ", "R is not a rotation");
   CopyDay(data, dir, "calib_velo_to_cam.txt",
           [](const std::string& s) { return ReplaceLine(s, "R:", "R: 2 0 0 0 1 0 0 0 1\n"); });
   ExpectInputError([&] { ReadRawCalibration(dir.path()); },
-                   dir.File("calib_velo_to_cam.txt") + ":2: ", "R: not a rotation");
+                   dir.File("calib_velo_to_cam.txt") + ":2: ", "R is not a rotation");
 }
 
 TEST(RawCalibrationRealData, GeometryHelpersChainTheFrames) {
