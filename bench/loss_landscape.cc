@@ -195,7 +195,8 @@ int main(int argc, char** argv) {
         model::Batch p = b;
         p.poses = Perturb(b.poses, s, d);
         const auto obj = model::ComputeObjective(untrained, p, metric, both);
-        total += (obj.terms[1] + obj.terms[2]).item<double>();
+        total +=
+            (obj.term(model::LossTerm::kRec) + obj.term(model::LossTerm::kSsim)).item<double>();
       }
       return total / static_cast<double>(data.size());
     };
@@ -222,7 +223,7 @@ int main(int argc, char** argv) {
       model::Batch p = data[i];
       p.poses = torch::stack(chain, 1);
       const auto obj = model::ComputeObjective(untrained, p, metric, both);
-      (obj.terms[1] + obj.terms[2]).backward();
+      (obj.term(model::LossTerm::kRec) + obj.term(model::LossTerm::kSsim)).backward();
       gradients.push_back(-v.grad());
       offsets.push_back(t - v.detach());
     }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/fields.h"
 #include "common/geometry.h"
 #include "common/random.h"
 #include "dataset/store.h"
@@ -18,6 +19,14 @@ struct AugmentOptions {
   double max_scale = 1.15;   // zoom in by up to this factor, then crop back to the store's size
   double brightness = 0.15;  // +- fraction of the full range added to every pixel
   double contrast = 0.15;    // +- fraction of contrast around mid-grey
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    v(IDVO_FIELD(AugmentOptions, enabled).NoFlag());
+    v(IDVO_FIELD(AugmentOptions, max_scale).NoFlag().Range(1.0, 2.0));
+    v(IDVO_FIELD(AugmentOptions, brightness).NoFlag().Range(0.0, 1.0));
+    v(IDVO_FIELD(AugmentOptions, contrast).NoFlag().Range(0.0, 1.0));
+  }
 };
 
 struct SamplerOptions {

@@ -12,6 +12,14 @@ namespace F = torch::nn::functional;
 
 namespace {
 
+// The smallest depth the DHEM band and the ICP gate are computed from (the network's depth is
+// >= 1 / 10.01, kMinDisparity in networks.cc; a true depth map may hold smaller values).
+constexpr double kMinDepth = 1e-3;
+// The ICP of the 3D loss pairs a point with its projective neighbour only within this share of
+// the target's median depth. Mahjourian et al. 2018 do not publish a threshold; this value is
+// this project's choice (not tuned; protocols.md §5 names the loss, not the gate).
+constexpr double kIcpGate = 0.1;
+
 // max(0, (|x| - typical) / |x|): zero below the typical value, approaching 1 far above it.
 torch::Tensor Hinge(const torch::Tensor& x, double typical) {
   const torch::Tensor magnitude = x.abs();
@@ -72,6 +80,8 @@ torch::Tensor Ssim(const torch::Tensor& x_in, const torch::Tensor& y_in) {
   auto pool = [](const torch::Tensor& t) {
     return F::avg_pool2d(t, F::AvgPool2dFuncOptions(3).stride(1));
   };
+  // SSIM's stabilisers for a dynamic range of 1 (Wang et al. 2004: K1 = 0.01, K2 = 0.03; as
+  // monodepth2's layers.SSIM).
   constexpr double kC1 = 0.01 * 0.01;
   constexpr double kC2 = 0.03 * 0.03;
   const torch::Tensor mu_x = pool(x);
@@ -109,8 +119,8 @@ std::vector<DhemWidths> DhemBands(const torch::Tensor& source_from_target,
   for (int64_t i = 0; i < n; ++i) {
     const Eigen::Matrix3d k = Eigen::Map<const Matrix3r>(ks.data_ptr<double>() + 9 * i);
     const Pose pose = Eigen::Map<const Matrix4r>(poses.data_ptr<double>() + 16 * i);
-    bands.push_back(ComputeDhemWidths(k, pose, std::max(depth.data_ptr<double>()[i], 1e-3), width,
-                                      height, o.dhem_gain, o.dhem_max_fraction));
+    bands.push_back(ComputeDhemWidths(k, pose, std::max(depth.data_ptr<double>()[i], kMinDepth),
+                                      width, height, o.dhem_gain, o.dhem_max_fraction));
   }
   return bands;
 }
@@ -171,7 +181,7 @@ torch::Tensor PointCloudAlignmentLoss(const torch::Tensor& source_points,
       depths[k] = t[2 * count + k];
     }
     std::nth_element(depths.begin(), depths.begin() + count / 2, depths.end());
-    const double max_distance = 0.1 * std::max(depths[count / 2], 1e-3);
+    const double max_distance = kIcpGate * std::max(depths[count / 2], kMinDepth);
     std::vector<Eigen::Vector3d> cloud(keep);
     const double* s = moved_cpu[i].data_ptr<double>();
     for (int64_t k = 0; k < keep; ++k)

@@ -16,6 +16,11 @@ int Channels(int paper, int divisor, int minimum = 2) { return std::max(minimum,
 // stay flat while the coarse ones learn (measured: the full-size map 95 % within 25 % of its
 // mean after 400 iterations with the true poses).
 constexpr int kMinDecoderChannels = 16;
+// DispNet's disparity head: kMaxDisparity * sigmoid + kMinDisparity, as SfMLearner's DispNetS
+// (models/DispNetS.py: `self.alpha * sigmoid(x) + self.beta`, alpha = 10, beta = 0.01), so
+// depth stays in [1/10.01, 100] in the network's units.
+constexpr double kMaxDisparity = 10.0;
+constexpr double kMinDisparity = 0.01;
 // The pose encoder likewise: its first layers had 4 and 8 channels at --size cpu.
 constexpr int kMinPoseChannels = 16;
 
@@ -150,7 +155,7 @@ std::vector<torch::Tensor> DispNetImpl::forward(const torch::Tensor& input) {
     conv.push_back(x);
   }
   auto disparity = [&](int index, const torch::Tensor& features) {
-    return 10.0 * torch::sigmoid(predict_[index]->forward(features)) + 0.01;
+    return kMaxDisparity * torch::sigmoid(predict_[index]->forward(features)) + kMinDisparity;
   };
   std::vector<torch::Tensor> disparities;  // coarsest first while building
   torch::Tensor previous = conv[6];

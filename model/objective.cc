@@ -63,7 +63,7 @@ torch::Tensor SourceFromTarget(PoseNetMode pose_net, const torch::Tensor& poses,
 }
 
 const std::vector<std::string>& LossTermNames() {
-  static const std::vector<std::string> names = {"inertia", "rec", "ssim", "3d", "mask", "smooth"};
+  static const std::vector<std::string> names = EnumNames<LossTerm>();
   return names;
 }
 
@@ -258,8 +258,16 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   if (o.inertia && !mode.warmup && !mode.oracle_pose && net != PoseNetMode::kSfmLearner) {
     inertia = InertiaLoss(out.pose.poses, o).loss;
   }
-  out.terms = {o.w_inertia * inertia, o.w_rec * rec_loss,   o.w_ssim * ssim_loss,
-               o.w_3d * loss_3d,      o.w_mask * mask_loss, smooth_loss};
+  out.terms.assign(EnumEntries<LossTerm>().size(), zero);
+  auto set = [&out](LossTerm t, const torch::Tensor& value) {
+    out.terms[static_cast<size_t>(t)] = value;
+  };
+  set(LossTerm::kInertia, o.w_inertia * inertia);
+  set(LossTerm::kRec, o.w_rec * rec_loss);
+  set(LossTerm::kSsim, o.w_ssim * ssim_loss);
+  set(LossTerm::k3d, o.w_3d * loss_3d);
+  set(LossTerm::kMask, o.w_mask * mask_loss);
+  set(LossTerm::kSmooth, smooth_loss);
   out.total = out.terms[0];
   for (size_t i = 1; i < out.terms.size(); ++i) out.total = out.total + out.terms[i];
   return out;

@@ -49,12 +49,19 @@ std::vector<Reconstruction> Reconstructions(PoseNetMode pose_net, int frames);
 torch::Tensor SourceFromTarget(PoseNetMode pose_net, const torch::Tensor& poses,
                                const std::vector<Reconstruction>& reconstructions);
 
-// Names of the logged loss terms, in CSV order.
+// The loss terms, in the order of Objective::terms and of log.csv's columns: the paper's w1-w5
+// terms and the smoothness ("smooth" also holds the edge-aware smoothness and the disparity
+// level term).
+IDVO_ENUM(LossTerm, (kInertia, "inertia"), (kRec, "rec"), (kSsim, "ssim"), (k3d, "3d"),
+          (kMask, "mask"), (kSmooth, "smooth"));
+
+// Names of the logged loss terms, in CSV order (EnumNames<LossTerm>()).
 const std::vector<std::string>& LossTermNames();
 
 struct Objective {
   torch::Tensor total;
-  std::vector<torch::Tensor> terms;  // LossTermNames() order, weighted as in the total
+  std::vector<torch::Tensor> terms;  // one per LossTerm, in its order, weighted as in the total
+  const torch::Tensor& term(LossTerm t) const { return terms[static_cast<size_t>(t)]; }
   PoseOutput pose;
   std::vector<torch::Tensor> disparities;  // [B, F, 1, h, w] per scale, finest first
   double translation_over_depth = 0.0;     // mean |t| per frame / mean depth (diagnostic)

@@ -658,6 +658,7 @@ void Trainer::WriteResolvedOptions() const {
   resolved["store_window"] = store_->window();
   resolved["window_used"] = window_;
   resolved["lanes_used"] = sampler_options_.lanes;
+  resolved["augmentation"] = FieldsToJson(sampler_options_.augment);
   resolved["train_shots"] = train_shots_.size();
   resolved["val_shots"] = val_shots_.size();
   resolved["device_used"] = device_.str();

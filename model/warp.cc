@@ -2,6 +2,10 @@
 
 namespace idvo::model {
 
+namespace {
+constexpr double kMinProjectionDepth = 1e-3;
+}  // namespace
+
 namespace F = torch::nn::functional;
 
 torch::Tensor EulerToRotation(const torch::Tensor& angles) {
@@ -73,8 +77,10 @@ WarpResult Warp(const torch::Tensor& source, const torch::Tensor& target_depth,
   const torch::Tensor camera = rotation.matmul(points) + translation;  // [N, 3, HW]
   const torch::Tensor projected = intrinsics.matmul(camera);
   const torch::Tensor z = projected.select(1, 2);
-  const torch::Tensor in_front = z > 1e-3;
-  const torch::Tensor safe_z = z.clamp_min(1e-3);
+  // A point projects only when it is in front of the camera (kMinProjectionDepth, in the
+  // network's depth units); the clamp keeps the division finite for the others.
+  const torch::Tensor in_front = z > kMinProjectionDepth;
+  const torch::Tensor safe_z = z.clamp_min(kMinProjectionDepth);
   const torch::Tensor u = projected.select(1, 0) / safe_z;
   const torch::Tensor v = projected.select(1, 1) / safe_z;
   const torch::Tensor gx = 2.0 * u / static_cast<double>(std::max<int64_t>(w - 1, 1)) - 1.0;

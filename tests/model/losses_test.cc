@@ -252,8 +252,9 @@ TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
     batch.depth = depth * scale;
     torch::NoGradGuard no_grad;
     const Objective obj = ComputeObjective(model, batch, o, mode);
-    return std::vector<double>{obj.terms[1].item<double>(), obj.terms[2].item<double>(),
-                               obj.terms[3].item<double>()};
+    return std::vector<double>{obj.term(LossTerm::kRec).item<double>(),
+                               obj.term(LossTerm::kSsim).item<double>(),
+                               obj.term(LossTerm::k3d).item<double>()};
   };
   for (const DepthNorm norm : {DepthNorm::kMean, DepthNorm::kDisparity}) {
     const std::vector<double> reference = terms(1.0, norm);

@@ -538,7 +538,7 @@ TEST_F(Learning, TrueDepthAndPosesGiveTheLowestPhotometricLoss) {
   torch::NoGradGuard no_grad;
   auto rec = [&](const Batch& b) {
     const Objective obj = ComputeObjective(model, b, o, mode);
-    return obj.terms[1].item<double>() / 0.5;  // the untrained mask is ~0.5 everywhere
+    return obj.term(LossTerm::kRec).item<double>() / 0.5;  // the untrained mask is ~0.5 everywhere
   };
   const double at_truth = rec(truth);
   Batch still = truth, backwards = truth, flat = truth, inverted = truth;
@@ -686,6 +686,7 @@ TEST_F(Trainer, EndToEndThroughTheCommandLine) {
   const auto options = nlohmann::json::parse(testing::ReadAll(File("e2e/options.json")));
   EXPECT_EQ(options.at("batch"), 2);
   EXPECT_EQ(options.at("size"), "tiny");
+  EXPECT_EQ(options.at("augmentation").at("max_scale"), 1.15);  // what the sampler was given
   const std::string ckpt = File("e2e/checkpoints/last.pt");
 
   const CliRun pose = Idvo({"-q", "infer", "pose", "--checkpoint", ckpt, "--odometry", File("odo"),
