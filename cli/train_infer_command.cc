@@ -43,6 +43,9 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
   CLI::App* cmd = app->add_subcommand(
       "train", "Train iDVO (or the sfmlearner baseline) on an HDF5 store from idvo prepare");
   AddFieldFlags(cmd, &flags->options, &flags->overlay);
+  cmd->footer(
+      "Defaults shown are the idvo preset's; --preset and --size apply first, then every flag "
+      "given (or set in the --config file's [train] section) refines them.");
   cmd->callback([flags, select] {
     select([flags](std::ostream& out) {
       model::TrainOptions options = flags->options;

@@ -58,7 +58,8 @@ namespace {
 
 struct DecodedFrame {
   bool ok = false;
-  std::string error;
+  std::string error;               // why not ok
+  cv::Size size;                   // the image's size as read (when ok)
   cv::Mat rgb;                     // working size
   cv::Mat gray;                    // working size
   cv::Mat depth;                   // working size, CV_32F, when the shot has depth
@@ -193,17 +194,11 @@ void RecordLeakage(const std::string& file, const std::string& output, const std
 
 }  // namespace
 
-PrepareSummary RunPrepare(const PrepareOptions& o) {
-  o.Check();
-  const auto start = std::chrono::steady_clock::now();
-  const std::string report_path = o.report_csv.empty() ? o.output + ".frames.csv" : o.report_csv;
-  CheckOutputPath(o.output, o.force);
-  CheckOutputPath(report_path, o.force);
-  const Splits splits = o.splits_dir.empty() ? Splits() : ReadSplits(o.splits_dir);
+namespace {
 
-  PrepareSummary summary;
+// The shots of --raw (without the Eigen test scenes unless asked for) or of --odometry.
+std::vector<ingest::ShotSource> ListSources(const PrepareOptions& o, size_t* listed_bad) {
   std::vector<ingest::ShotSource> sources;
-  size_t listed_bad = 0;
   if (!o.raw_root.empty()) {
     ingest::RawListOptions list;
     list.cameras = o.cameras;
@@ -214,7 +209,7 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
                                 ? ingest::EigenTestScenes()
                                 : ingest::ReadSceneList(o.exclude_scenes_file);
     }
-    sources = ingest::ListRawShots(o.raw_root, list, &listed_bad);
+    sources = ingest::ListRawShots(o.raw_root, list, listed_bad);
   } else {
     sources = ingest::ListOdometryShots(o.odometry_root, o.sequences, o.cameras);
   }
@@ -222,6 +217,212 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
     throw InputError(o.raw_root.empty() ? o.odometry_root : o.raw_root, 0,
                      "holds no drive to prepare (after leaving out the Eigen test scenes)");
   }
+  return sources;
+}
+
+// Frame k of `source`: read, cropped and resized to the working size (RGB and grey), with its
+// depth when the source has some. Failures are recorded in the frame, not thrown.
+void DecodeFrame(const ingest::ShotSource& source, const DepthInput& depth_input,
+                 const PrepareOptions& o, size_t k, DecodedFrame* d) {
+  cv::Mat image;
+  try {
+    image = image::ReadPngColor(source.frames[k].image_path);
+  } catch (const InputError&) {
+  }
+  if (image.empty()) {
+    d->error = "cannot read the image (missing, truncated or not a PNG)";
+    return;
+  }
+  if (image.rows <= o.crop_top + o.crop_bottom + 1) {
+    d->error = "is too small for the crop";
+    return;
+  }
+  if (!depth_input.source.empty()) {
+    try {
+      const cv::Mat full = ReadFullDepth(depth_input, source.frames[k].image_path, image.size());
+      // The image's crop, then its resize (without interpolating depths).
+      d->depth = ResizeDepth(full.rowRange(o.crop_top, full.rows - o.crop_bottom),
+                             cv::Size(o.width, o.height));
+    } catch (const InputError&) {
+      d->depth_error = std::current_exception();
+      return;
+    }
+  }
+  cv::Mat cropped = image.rowRange(o.crop_top, image.rows - o.crop_bottom);
+  cv::Mat resized;
+  cv::resize(cropped, resized, cv::Size(o.width, o.height), 0, 0, cv::INTER_AREA);
+  cv::cvtColor(resized, d->rgb, cv::COLOR_BGR2RGB);
+  cv::cvtColor(resized, d->gray, cv::COLOR_BGR2GRAY);
+  d->ok = true;
+  d->size = image.size();
+}
+
+// Frames [begin, end) of `source` decoded in parallel, then the flow of each against the input
+// frame before it, in parallel too (the first of the batch against `previous_gray`, the last
+// frame of the previous batch).
+std::vector<DecodedFrame> DecodeBatch(const ingest::ShotSource& source,
+                                      const DepthInput& depth_input, const PrepareOptions& o,
+                                      size_t begin, size_t end, const cv::Mat& previous_gray) {
+  std::vector<DecodedFrame> decoded(end - begin);
+  tbb::parallel_for(begin, end,
+                    [&](size_t k) { DecodeFrame(source, depth_input, o, k, &decoded[k - begin]); });
+  tbb::parallel_for(begin, end, [&](size_t k) {
+    DecodedFrame& d = decoded[k - begin];
+    const cv::Mat& previous = k == begin ? previous_gray : decoded[k - begin - 1].gray;
+    const bool adjacent = k > 0 && source.frames[k].frame_id == source.frames[k - 1].frame_id + 1;
+    if (d.ok && adjacent && !previous.empty() && (k == begin || decoded[k - begin - 1].ok)) {
+      d.flow = flow::MedianFlowMagnitude(previous, d.gray, o.static_options.method);
+    }
+  });
+  return decoded;
+}
+
+std::string SizeText(cv::Size size) {
+  return std::to_string(size.width) + "x" + std::to_string(size.height);
+}
+
+// One source's frames, in order, into shots of the store: each frame kept, removed as static or
+// bad (a gap, a static or bad frame ends the open shot), and its row of the frames report.
+class SourceShots {
+ public:
+  SourceShots(const PrepareOptions& o, const ingest::ShotSource& source, StoreWriter* writer,
+              PrepareSummary* summary, std::string* report)
+      : o_(o),
+        source_(source),
+        depth_input_(FindDepth(source, o.depth)),
+        writer_(writer),
+        summary_(summary),
+        report_(report) {
+    meta_.kind = source.kind;
+    meta_.date = source.date;
+    meta_.drive = source.drive;
+    meta_.camera = source.camera;
+    meta_.depth_source = depth_input_.source;
+  }
+
+  const DepthInput& depth_input() const { return depth_input_; }
+  size_t kept() const { return kept_; }
+
+  void Add(size_t k, const DecodedFrame& d) {
+    const ingest::FrameSource& frame = source_.frames[k];
+    std::string decision;
+    // A frame missing from the source (dropped while listing) cuts the shot too.
+    if (k > 0 && frame.frame_id != source_.frames[k - 1].frame_id + 1) CloseShot();
+    if (!d.ok) {
+      if (!o_.skip_bad_frames && d.depth_error) std::rethrow_exception(d.depth_error);
+      if (!o_.skip_bad_frames) throw InputError(frame.image_path, 0, d.error);
+      decision = "bad";
+      ++summary_->bad_frames;
+      CloseShot();  // never a silent gap inside a shot
+    } else {
+      CheckSize(frame, d.size);
+      const double threshold = o_.static_options.threshold_px * o_.width / 416.0;
+      if (o_.remove_static && std::isfinite(d.flow) && d.flow < threshold) {
+        decision = "static";
+        ++summary_->static_removed;
+        CloseShot();
+      } else {
+        if (!shot_open_) {
+          writer_->BeginShot(meta_);
+          shot_open_ = true;
+        }
+        writer_->AddFrame(d.rgb, frame.timestamp_s, frame.frame_id, d.flow,
+                          frame.has_pose ? &frame.world_from_cam : nullptr, d.depth);
+        decision = "kept";
+        ++kept_;
+      }
+    }
+    std::string row = ReportRow(frame, d.flow, decision);
+    if (decision == "kept") {
+      shot_rows_.push_back(std::move(row));
+    } else {
+      *report_ += row;
+    }
+    ++summary_->frames_in;
+  }
+
+  // Ends the open shot; a shot too short for a window is not written and its frames are
+  // reported as "short_shot".
+  void CloseShot() {
+    if (!shot_open_) return;
+    shot_open_ = false;
+    const bool written = writer_->EndShot();
+    for (std::string& row : shot_rows_) {
+      if (!written) {
+        const size_t at = row.rfind(",kept,");
+        if (at != std::string::npos) row.replace(at, 6, ",short_shot,");
+        summary_->short_shot_frames += 1;
+      }
+      *report_ += row;
+    }
+    shot_rows_.clear();
+  }
+
+ private:
+  // Every image of a source has the size of its first, which the calibration's S_rect gives when
+  // it has one; the first sets the intrinsics at the working size (crop rows, then scale, as
+  // SfMLearner: fx, cx *= w / W).
+  void CheckSize(const ingest::FrameSource& frame, cv::Size size) {
+    if (first_size_.width == 0) {
+      first_size_ = size;
+      if (source_.width > 0 && (source_.width != size.width || source_.height != size.height)) {
+        throw InputError(frame.image_path, 0,
+                         "is " + SizeText(size) + " but the calibration says " +
+                             SizeText(cv::Size(source_.width, source_.height)) + " (S_rect)");
+      }
+      Eigen::Matrix3d k_scaled = source_.intrinsics;
+      k_scaled(1, 2) -= o_.crop_top;
+      const double sx = static_cast<double>(o_.width) / size.width;
+      const double sy =
+          static_cast<double>(o_.height) / (size.height - o_.crop_top - o_.crop_bottom);
+      k_scaled.row(0) *= sx;
+      k_scaled.row(1) *= sy;
+      meta_.intrinsics = k_scaled;
+    } else if (size != first_size_) {
+      throw InputError(
+          frame.image_path, 0,
+          "is " + SizeText(size) + " but the shot's first image is " + SizeText(first_size_));
+    }
+  }
+
+  std::string ReportRow(const ingest::FrameSource& frame, double flow,
+                        const std::string& decision) const {
+    char flow_text[32] = "";
+    if (std::isfinite(flow)) std::snprintf(flow_text, sizeof(flow_text), "%.4f", flow);
+    char stamp[32];
+    std::snprintf(stamp, sizeof(stamp), "%.9f", frame.timestamp_s);
+    return source_.kind + "," + CsvField(source_.date) + "," + CsvField(source_.drive) + "," +
+           std::to_string(source_.camera) + "," + std::to_string(frame.frame_id) + "," + stamp +
+           "," + flow_text + "," + decision + "," +
+           (decision == "kept" ? std::to_string(writer_->shots_written()) : std::string()) + "\n";
+  }
+
+  const PrepareOptions& o_;
+  const ingest::ShotSource& source_;
+  const DepthInput depth_input_;
+  StoreWriter* writer_;
+  PrepareSummary* summary_;
+  std::string* report_;
+  ShotMeta meta_;
+  bool shot_open_ = false;
+  std::vector<std::string> shot_rows_;  // report rows of the open shot (short shots relabel them)
+  size_t kept_ = 0;
+  cv::Size first_size_;
+};
+
+}  // namespace
+
+PrepareSummary RunPrepare(const PrepareOptions& o) {
+  o.Check();
+  const auto start = std::chrono::steady_clock::now();
+  const std::string report_path = o.report_csv.empty() ? o.output + ".frames.csv" : o.report_csv;
+  CheckOutputPath(o.output, o.force);
+  CheckOutputPath(report_path, o.force);
+  const Splits splits = o.splits_dir.empty() ? Splits() : ReadSplits(o.splits_dir);
+
+  PrepareSummary summary;
+  size_t listed_bad = 0;
+  const std::vector<ingest::ShotSource> sources = ListSources(o, &listed_bad);
   summary.sources = sources.size();
   summary.bad_frames = listed_bad;
 
@@ -234,165 +435,27 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
     for (const auto& s : sources) total += s.frames.size();
     Progress progress("prepare", total);
     for (const ingest::ShotSource& source : sources) {
-      // Intrinsics at the working size: crop rows, then scale (SfMLearner: fx, cx *= w / W).
-      int width0 = 0, height0 = 0;
-      ShotMeta meta;
-      meta.kind = source.kind;
-      meta.date = source.date;
-      meta.drive = source.drive;
-      meta.camera = source.camera;
-      const DepthInput depth_input = FindDepth(source, o.depth);
-      meta.depth_source = depth_input.source;
-      bool shot_open = false;
-      std::vector<std::string>
-          shot_rows;  // report rows of the open shot (short shots relabel them)
-      size_t kept_in_source = 0;
-      auto close_shot = [&] {
-        if (!shot_open) return;
-        shot_open = false;
-        const bool written = writer.EndShot();
-        for (std::string& row : shot_rows) {
-          if (!written) {
-            const size_t at = row.rfind(",kept,");
-            if (at != std::string::npos) row.replace(at, 6, ",short_shot,");
-            summary.short_shot_frames += 1;
-          }
-          report += row;
-        }
-        shot_rows.clear();
-      };
+      SourceShots shots(o, source, &writer, &summary, &report);
       cv::Mat previous_gray;  // the previous input frame (kept or not), at the working size
       const size_t n = source.frames.size();
       for (size_t begin = 0; begin < n; begin += static_cast<size_t>(o.batch_frames)) {
         const size_t end = std::min(n, begin + static_cast<size_t>(o.batch_frames));
-        std::vector<DecodedFrame> decoded(end - begin);
-        tbb::parallel_for(begin, end, [&](size_t k) {
-          DecodedFrame& d = decoded[k - begin];
-          cv::Mat image;
-          try {
-            image = image::ReadPngColor(source.frames[k].image_path);
-          } catch (const InputError&) {
-          }
-          if (image.empty()) {
-            d.error = "cannot read the image (missing, truncated or not a PNG)";
-            return;
-          }
-          if (image.rows <= o.crop_top + o.crop_bottom + 1) {
-            d.error = "is too small for the crop";
-            return;
-          }
-          if (!depth_input.source.empty()) {
-            try {
-              const cv::Mat full =
-                  ReadFullDepth(depth_input, source.frames[k].image_path, image.size());
-              // The image's crop, then its resize (without interpolating depths).
-              d.depth = ResizeDepth(full.rowRange(o.crop_top, full.rows - o.crop_bottom),
-                                    cv::Size(o.width, o.height));
-            } catch (const InputError&) {
-              d.depth_error = std::current_exception();
-              return;
-            }
-          }
-          cv::Mat cropped = image.rowRange(o.crop_top, image.rows - o.crop_bottom);
-          cv::Mat resized;
-          cv::resize(cropped, resized, cv::Size(o.width, o.height), 0, 0, cv::INTER_AREA);
-          cv::cvtColor(resized, d.rgb, cv::COLOR_BGR2RGB);
-          cv::cvtColor(resized, d.gray, cv::COLOR_BGR2GRAY);
-          d.ok = true;
-          d.error = std::to_string(image.cols) + "x" +
-                    std::to_string(image.rows);  // its size, for the check
-        });
-        // Flow against the previous input frame, in parallel (the first of the batch uses the
-        // last frame of the previous batch).
-        tbb::parallel_for(begin, end, [&](size_t k) {
-          DecodedFrame& d = decoded[k - begin];
-          const cv::Mat& previous = k == begin ? previous_gray : decoded[k - begin - 1].gray;
-          const bool adjacent =
-              k > 0 && source.frames[k].frame_id == source.frames[k - 1].frame_id + 1;
-          if (d.ok && adjacent && !previous.empty() && (k == begin || decoded[k - begin - 1].ok)) {
-            d.flow = flow::MedianFlowMagnitude(previous, d.gray, o.static_options.method);
-          }
-        });
+        const std::vector<DecodedFrame> decoded =
+            DecodeBatch(source, shots.depth_input(), o, begin, end, previous_gray);
         for (size_t k = begin; k < end; ++k) {
-          const ingest::FrameSource& frame = source.frames[k];
-          DecodedFrame& d = decoded[k - begin];
-          std::string decision;
-          // A frame missing from the source (dropped while listing) cuts the shot too.
-          if (k > 0 && frame.frame_id != source.frames[k - 1].frame_id + 1) close_shot();
-          if (!d.ok) {
-            if (!o.skip_bad_frames && d.depth_error) std::rethrow_exception(d.depth_error);
-            if (!o.skip_bad_frames) throw InputError(frame.image_path, 0, d.error);
-            decision = "bad";
-            ++summary.bad_frames;
-            close_shot();  // never a silent gap inside a shot
-          } else {
-            int w = 0, h = 0;
-            std::sscanf(d.error.c_str(), "%dx%d", &w, &h);
-            if (width0 == 0) {
-              width0 = w;
-              height0 = h;
-              if (source.width > 0 && (source.width != w || source.height != h)) {
-                throw InputError(frame.image_path, 0,
-                                 "is " + d.error + " but the calibration says " +
-                                     std::to_string(source.width) + "x" +
-                                     std::to_string(source.height) + " (S_rect)");
-              }
-              Eigen::Matrix3d k_scaled = source.intrinsics;
-              k_scaled(1, 2) -= o.crop_top;
-              const double sx = static_cast<double>(o.width) / w;
-              const double sy = static_cast<double>(o.height) / (h - o.crop_top - o.crop_bottom);
-              k_scaled.row(0) *= sx;
-              k_scaled.row(1) *= sy;
-              meta.intrinsics = k_scaled;
-            } else if (w != width0 || h != height0) {
-              throw InputError(frame.image_path, 0,
-                               "is " + d.error + " but the shot's first image is " +
-                                   std::to_string(width0) + "x" + std::to_string(height0));
-            }
-            const double threshold = o.static_options.threshold_px * o.width / 416.0;
-            const bool is_static = o.remove_static && std::isfinite(d.flow) && d.flow < threshold;
-            if (is_static) {
-              decision = "static";
-              ++summary.static_removed;
-              close_shot();
-            } else {
-              if (!shot_open) {
-                writer.BeginShot(meta);
-                shot_open = true;
-              }
-              writer.AddFrame(d.rgb, frame.timestamp_s, frame.frame_id, d.flow,
-                              frame.has_pose ? &frame.world_from_cam : nullptr, d.depth);
-              decision = "kept";
-              ++kept_in_source;
-            }
-          }
-          char flow_text[32] = "";
-          if (std::isfinite(d.flow)) std::snprintf(flow_text, sizeof(flow_text), "%.4f", d.flow);
-          char stamp[32];
-          std::snprintf(stamp, sizeof(stamp), "%.9f", frame.timestamp_s);
-          std::string row =
-              source.kind + "," + CsvField(source.date) + "," + CsvField(source.drive) + "," +
-              std::to_string(source.camera) + "," + std::to_string(frame.frame_id) + "," + stamp +
-              "," + flow_text + "," + decision + "," +
-              (decision == "kept" ? std::to_string(writer.shots_written()) : std::string()) + "\n";
-          if (decision == "kept") {
-            shot_rows.push_back(std::move(row));
-          } else {
-            report += row;
-          }
-          ++summary.frames_in;
+          shots.Add(k, decoded[k - begin]);
           progress.Advance();
         }
         // The last input frame of the batch is the "previous" of the next batch's first.
         previous_gray = decoded.back().ok ? decoded.back().gray : cv::Mat();
       }
-      close_shot();
+      shots.CloseShot();
       drives.push_back({{"kind", source.kind},
                         {"date", source.date},
                         {"drive", source.drive},
                         {"camera", source.camera},
                         {"frames_in", n},
-                        {"frames_kept", kept_in_source}});
+                        {"frames_kept", shots.kept()}});
     }
     progress.Finish();
     nlohmann::json options = OptionsJson(o);

@@ -428,6 +428,8 @@ struct InferDepthOptions {
   DeviceChoice device = DeviceChoice::kAuto;
   int threads = 0;
   int batch = 8;
+  bool force = false;
+
   template <typename Visit>
   static void Fields(Visit&& v) {
     using S = InferDepthOptions;
@@ -447,7 +449,6 @@ struct InferDepthOptions {
     v(IDVO_FIELD(S, batch).AtLeast(1).Help("Images per forward pass"));
     v(IDVO_FIELD(S, force).Help("Replace an existing output"));
   }
-  bool force = false;
   void Check() const;
 };
 
@@ -466,6 +467,8 @@ struct InferPoseOptions {
   MirrorMode mirror = MirrorMode::kAuto;
   DeviceChoice device = DeviceChoice::kAuto;
   int threads = 0;
+  bool force = false;
+
   template <typename Visit>
   static void Fields(Visit&& v) {
     using S = InferPoseOptions;
@@ -481,9 +484,8 @@ struct InferPoseOptions {
           .Help("Output folder: NN.txt and snippets/NN/"));
     v(IDVO_FIELD(S, snippet_window).AtLeast(2).Help("Frames per snippet file"));
     v(IDVO_FIELD(S, snippet_state)
-          .Help("carried: snippets cut from the full pass, LSTM state carried from the first frame "
-                "(as "
-                "trained); cold: each snippet from a zero state"));
+          .Help("carried: snippets cut from the full pass, LSTM state carried from the first "
+                "frame (as trained); cold: each snippet from a zero state"));
     v(IDVO_FIELD(S, mirror).Help(
         "Mean of the sequence and its mirror image: auto (as the checkpoint was validated, "
         "train --mirror-readout), on, off"));
@@ -491,7 +493,6 @@ struct InferPoseOptions {
     v(IDVO_FIELD(S, threads).AtLeast(0).Help("Intra-op threads (0: every core)"));
     v(IDVO_FIELD(S, force).Help("Replace an existing output folder"));
   }
-  bool force = false;
   void Check() const;
 };
 
@@ -501,6 +502,8 @@ struct MeanOdometryOptions {
   std::vector<std::string> sequences = {"09", "10"};
   std::string output_dir;
   int snippet_window = 5;
+  bool force = false;
+
   template <typename Visit>
   static void Fields(Visit&& v) {
     using S = MeanOdometryOptions;
@@ -517,7 +520,6 @@ struct MeanOdometryOptions {
     v(IDVO_FIELD(S, snippet_window).AtLeast(2).Help("Frames per snippet file"));
     v(IDVO_FIELD(S, force).Help("Replace an existing output folder"));
   }
-  bool force = false;
   void Check() const;
 };
 

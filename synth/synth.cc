@@ -264,14 +264,10 @@ std::vector<std::pair<std::string, std::string>> DriveNames(const SynthOptions& 
   return names;
 }
 
-SynthSummary RunSynth(const SynthOptions& options) {
-  options.Check();
-  CheckOutputPath(options.output_dir, options.force);
-  const auto start = std::chrono::steady_clock::now();
-  StagedDirectory out(options.output_dir, options.force);
-  const ingest::RawCalibration calibration = KittiLikeCalibration(options.width, options.height);
-  const bool raw = options.layout == Layout::kRaw;
+namespace {
 
+// The drives to write, with their seeds (the first --test-drives are test scenes).
+std::vector<DriveJob> PlanDrives(const SynthOptions& options, bool raw) {
   std::vector<DriveJob> jobs;
   int index = 0;
   for (const auto& [date, name] : DriveNames(options)) {
@@ -283,230 +279,329 @@ SynthSummary RunSynth(const SynthOptions& options) {
     jobs.push_back(job);
     ++index;
   }
-  if (raw) {
-    std::vector<std::string> dates;
-    for (const auto& job : jobs) {
-      if (std::find(dates.begin(), dates.end(), job.date) == dates.end()) dates.push_back(job.date);
+  return jobs;
+}
+
+// One calibration per date folder (raw layout).
+void WriteDayCalibrations(const std::vector<DriveJob>& jobs,
+                          const ingest::RawCalibration& calibration, StagedDirectory* out) {
+  std::vector<std::string> dates;
+  for (const auto& job : jobs) {
+    if (std::find(dates.begin(), dates.end(), job.date) == dates.end()) dates.push_back(job.date);
+  }
+  for (const auto& date : dates) {
+    out->Write(date + "/calib_cam_to_cam.txt", ingest::FormatCamToCam(calibration));
+    out->Write(date + "/calib_velo_to_cam.txt", ingest::FormatVeloToCam(calibration));
+    out->Write(date + "/calib_imu_to_velo.txt", ingest::FormatImuToVelo(calibration));
+  }
+}
+
+MotionOptions MotionOptionsOf(const SynthOptions& options) {
+  MotionOptions o;
+  o.stop_interval_s = options.stop_interval_s;
+  return o;
+}
+
+SceneOptions SceneOptionsOf(const SynthOptions& options) {
+  SceneOptions o;
+  o.moving_cars = options.moving_cars;
+  return o;
+}
+
+// What every frame of one drive shares: its motion, world, file layout and clock. Built in
+// place and never moved: the world refers to the motion's path.
+struct Drive {
+  Drive(const SynthOptions& o, const ingest::RawCalibration& c, const DriveJob& j, bool raw_layout)
+      : options(o),
+        calibration(c),
+        job(j),
+        raw(raw_layout),
+        rng(j.seed),
+        motion_seed(rng.Next()),
+        world_seed(rng.Next()),
+        time_seed(rng.Next()),
+        times(FrameTimes(static_cast<size_t>(o.frames), time_seed)),
+        motion(DriveMotion::Generate(times.back() + 1.0, motion_seed, MotionOptionsOf(o))),
+        world(World::Build(motion, SceneOptionsOf(o), world_seed)),
+        base(raw ? j.date + "/" + j.name + "/" : "sequences/" + j.name + "/"),
+        frame_pattern(raw ? "%010lld" : "%06lld"),
+        cam_dir{raw ? "image_02" : "image_2", raw ? "image_03" : "image_3"},
+        use_cam{o.camera_02, o.camera_03} {
+    // The start of the drive: its date at a plausible time of day.
+    int year = 2011, month = 9, day = 26;
+    if (raw) std::sscanf(j.date.c_str(), "%d_%d_%d", &year, &month, &day);
+    t0_ns = DaysFromCivil(year, month, day) * 86400LL * 1000000000LL +
+            static_cast<int64_t>(rng.Uniform(10.0, 17.0) * 3600.0 * 1e9);
+    lat0 = rng.Uniform(48.9, 49.1);
+    lon0 = rng.Uniform(8.3, 8.5);
+    alt0 = rng.Uniform(110.0, 120.0);
+  }
+  Drive(const Drive&) = delete;
+  Drive& operator=(const Drive&) = delete;
+
+  const SynthOptions& options;
+  const ingest::RawCalibration& calibration;
+  const DriveJob& job;
+  bool raw;
+  Rng rng;  // the drive's: its seeds, then its start
+  uint64_t motion_seed, world_seed, time_seed;
+  std::vector<double> times;
+  DriveMotion motion;
+  World world;
+  std::string base;           // the drive's folder
+  const char* frame_pattern;  // file names of frame k
+  std::string cam_dir[2];     // image_02 / image_03 (raw) or image_2 / image_3
+  bool use_cam[2];
+  int cam_index[2] = {2, 3};
+  ingest::TimestampNs t0_ns = 0;
+  double lat0 = 0, lon0 = 0, alt0 = 0;
+};
+
+// One frame in flight through the pipeline.
+struct Frame {
+  int k = 0;
+  VehicleState state;  // at the frame's time, for rendering and for the records
+  std::vector<Box> cars;
+  View views[2];
+  std::string png[2], depth_png[2], scan_bin;
+};
+
+// The parallel stage: both cameras and the scan of a frame, rendered, noised and encoded.
+void RenderFrame(const Drive& d, Frame* frame) {
+  const SynthOptions& options = d.options;
+  const Pose world_from_imu = frame->state.WorldFromImu();
+  auto render_camera = [&](int c) {
+    if (!d.use_cam[c]) return;
+    Camera camera;
+    camera.k = d.calibration.Intrinsics(d.cam_index[c]);
+    camera.width = options.width;
+    camera.height = options.height;
+    camera.world_from_cam = WorldFromCamera(d.calibration, world_from_imu, d.cam_index[c]);
+    View& view = frame->views[c];
+    RenderView(d.world, frame->cars, camera, &view);
+    if (options.noise_sigma > 0) {
+      AddSensorNoise(&view.bgr, options.noise_sigma,
+                     d.job.seed ^ (static_cast<uint64_t>(frame->k) * 4 + static_cast<uint64_t>(c)));
     }
-    for (const auto& date : dates) {
-      out.Write(date + "/calib_cam_to_cam.txt", ingest::FormatCamToCam(calibration));
-      out.Write(date + "/calib_velo_to_cam.txt", ingest::FormatVeloToCam(calibration));
-      out.Write(date + "/calib_imu_to_velo.txt", ingest::FormatImuToVelo(calibration));
+    frame->png[c] = EncodeCameraPng(view.bgr);
+    if (options.depth) frame->depth_png[c] = EncodeDepthPng(view.depth);
+  };
+  tbb::parallel_invoke([&] { render_camera(0); }, [&] { render_camera(1); },
+                       [&] {
+                         if (!options.velodyne) return;
+                         frame->scan_bin = ingest::FormatVelodyneScan(ScanVelodyne(
+                             d.world, frame->cars, WorldFromVelodyne(d.calibration, world_from_imu),
+                             options.velodyne_model));
+                       });
+}
+
+// What a drive's frames add up to, in frame order: timestamps, poses, static frames.
+struct DriveRecords {
+  std::string cam_stamps, velo_stamps, velo_start, velo_end, oxts_stamps, times_txt;
+  std::string poses_cam[2];
+  std::string poses_cam0;
+  Pose first_cam[2] = {Pose::Identity(), Pose::Identity()};
+  Pose first_cam0 = Pose::Identity();
+  Pose previous_imu = Pose::Identity();
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  std::vector<int> static_list;
+  std::string static_frames;  // static_frames.txt lines
+};
+
+// The serial stage: a rendered frame's files written and its records added, in order.
+void RecordFrame(const Drive& d, const Frame& rendered, DriveRecords* r, DriveSummary* summary,
+                 StagedDirectory* out) {
+  const SynthOptions& options = d.options;
+  const int k = rendered.k;
+  const double t = d.times[static_cast<size_t>(k)];
+  const VehicleState& state = rendered.state;
+  const Pose world_from_imu = state.WorldFromImu();
+  if (k == 0) r->origin = state.position;
+  summary->max_speed_mps = std::max(summary->max_speed_mps, state.speed_mps);
+  const std::string frame = Format(d.frame_pattern, k);
+  for (int c = 0; c < 2; ++c) {
+    if (!d.use_cam[c]) continue;
+    out->Write(d.base + d.cam_dir[c] + (d.raw ? "/data/" : "/") + frame + ".png", rendered.png[c]);
+    if (options.depth) {
+      out->Write(d.base + "proj_depth/groundtruth/" + d.cam_dir[c] + "/" + frame + ".png",
+                 rendered.depth_png[c]);
     }
   }
+  if (options.velodyne) {
+    out->Write(d.base + (d.raw ? "velodyne_points/data/" : "velodyne/") + frame + ".bin",
+               rendered.scan_bin);
+  }
+  // Poses of each camera in its own first frame, and camera 0 for the odometry layout.
+  for (int c = 0; c < 2; ++c) {
+    const Pose world_from_cam = WorldFromCamera(d.calibration, world_from_imu, d.cam_index[c]);
+    if (k == 0) r->first_cam[c] = world_from_cam;
+    r->poses_cam[c] += FormatPoseLine(InverseRigid(r->first_cam[c]) * world_from_cam, "%.12e");
+  }
+  const Pose world_from_cam0 = WorldFromCamera(d.calibration, world_from_imu, 0);
+  if (k == 0) r->first_cam0 = world_from_cam0;
+  r->poses_cam0 += FormatPoseLine(InverseRigid(r->first_cam0) * world_from_cam0, "%e");
+  // Static: the vehicle has not moved since the previous frame.
+  if (k > 0 && (world_from_imu - r->previous_imu).cwiseAbs().maxCoeff() < 1e-9) {
+    r->static_list.push_back(k);
+    r->static_frames +=
+        (d.raw ? d.job.date + " " + d.job.name : "sequences " + d.job.name) + " " + frame + "\n";
+  }
+  r->previous_imu = world_from_imu;
 
-  MotionOptions motion_options;
-  motion_options.stop_interval_s = options.stop_interval_s;
-  SceneOptions scene_options;
-  scene_options.moving_cars = options.moving_cars;
+  const ingest::TimestampNs stamp = d.t0_ns + static_cast<int64_t>(std::llround(t * 1e9));
+  r->cam_stamps += ingest::FormatKittiTimestamp(stamp) + "\n";
+  r->velo_stamps += ingest::FormatKittiTimestamp(stamp) + "\n";
+  r->velo_start += ingest::FormatKittiTimestamp(stamp - 51800000) + "\n";
+  r->velo_end += ingest::FormatKittiTimestamp(stamp + 51800000) + "\n";
+  r->oxts_stamps += ingest::FormatKittiTimestamp(stamp) + "\n";
+  char seconds[32];
+  std::snprintf(seconds, sizeof(seconds), "%e\n", t - d.times.front());
+  r->times_txt += seconds;
+  if (d.raw) {
+    out->Write(d.base + "oxts/data/" + frame + ".txt",
+               ingest::FormatOxtsPacket(MakeOxts(state, r->origin, d.lat0, d.lon0, d.alt0)));
+  }
+}
+
+// Every frame of the drive through a pipeline: rendered in parallel (both cameras and the scan
+// of a frame at once, and the next frame while this one is written), then written and recorded
+// in order. A few frames in flight keep both cores busy; frames are recycled, so their image
+// buffers are reused rather than faulted in afresh for every frame.
+void RenderDrive(const Drive& d, DriveRecords* records, DriveSummary* summary, StagedDirectory* out,
+                 Progress* progress) {
+  tbb::concurrent_queue<std::shared_ptr<Frame>> spare_frames;
+  int next_frame = 0;
+  tbb::parallel_pipeline(
+      /*max_number_of_live_tokens=*/3,
+      tbb::make_filter<void, std::shared_ptr<Frame>>(
+          tbb::filter_mode::serial_in_order,
+          [&](tbb::flow_control& control) -> std::shared_ptr<Frame> {
+            if (next_frame == d.options.frames) {
+              control.stop();
+              return nullptr;
+            }
+            std::shared_ptr<Frame> frame;
+            if (!spare_frames.try_pop(frame)) frame = std::make_shared<Frame>();
+            frame->k = next_frame++;
+            const double t = d.times[static_cast<size_t>(frame->k)];
+            frame->state = d.motion.At(t);
+            frame->cars = d.world.CarsAt(t);
+            return frame;
+          }) &
+          tbb::make_filter<std::shared_ptr<Frame>, std::shared_ptr<Frame>>(
+              tbb::filter_mode::parallel,
+              [&](const std::shared_ptr<Frame>& frame) {
+                RenderFrame(d, frame.get());
+                return frame;
+              }) &
+          tbb::make_filter<std::shared_ptr<Frame>, void>(
+              tbb::filter_mode::serial_in_order, [&](const std::shared_ptr<Frame>& rendered) {
+                RecordFrame(d, *rendered, records, summary, out);
+                progress->Advance();
+                spare_frames.push(rendered);
+              }));
+}
+
+// The drive's per-drive files (timestamps, poses, calibration of the odometry layout) and its
+// lines of the Eigen test lists.
+void WriteDriveFiles(const Drive& d, const DriveRecords& r, StagedDirectory* out,
+                     std::string* test_files, std::string* test_scenes) {
+  const SynthOptions& options = d.options;
+  if (!d.raw) {
+    out->Write(d.base + "calib.txt",
+               ingest::FormatOdometryCalibration(OdometryCalibrationOf(d.calibration)));
+    out->Write(d.base + "times.txt", r.times_txt);
+    out->Write("poses/" + d.job.name + ".txt", r.poses_cam0);
+    return;
+  }
+  for (int c = 0; c < 2; ++c) {
+    if (d.use_cam[c]) out->Write(d.base + d.cam_dir[c] + "/timestamps.txt", r.cam_stamps);
+    out->Write(d.base + "poses/" + d.cam_dir[c] + ".txt", r.poses_cam[c]);
+  }
+  if (options.velodyne) {
+    out->Write(d.base + "velodyne_points/timestamps.txt", r.velo_stamps);
+    out->Write(d.base + "velodyne_points/timestamps_start.txt", r.velo_start);
+    out->Write(d.base + "velodyne_points/timestamps_end.txt", r.velo_end);
+  }
+  out->Write(d.base + "oxts/timestamps.txt", r.oxts_stamps);
+  out->Write(d.base + "oxts/dataformat.txt", kOxtsDataFormat);
+  if (!d.job.test) return;
+  *test_scenes += d.job.name.substr(0, d.job.name.size() - 5) + "\n";
+  const int n = std::min(options.test_frames_per_drive, options.frames);
+  for (int i = 0; i < n; ++i) {
+    const long long frame = static_cast<long long>((2 * i + 1) * options.frames / (2 * n));
+    *test_files +=
+        d.job.date + "/" + d.job.name + "/image_02/data/" + Format("%010lld", frame) + ".png\n";
+  }
+}
+
+// synth.json: the options and, per drive, what was generated.
+nlohmann::json SynthProvenance(const SynthOptions& options, bool raw,
+                               const nlohmann::json& drives) {
+  return {{"tool", {{"name", "idvo"}, {"version", kVersion}, {"command", "synth"}}},
+          {"options",
+           {{"layout", raw ? "raw" : "odometry"},
+            {"seed", options.seed},
+            {"drives", options.drives},
+            {"test_drives", options.test_drives},
+            {"frames", options.frames},
+            {"width", options.width},
+            {"height", options.height},
+            {"camera_02", options.camera_02},
+            {"camera_03", options.camera_03},
+            {"velodyne", options.velodyne},
+            {"depth", options.depth},
+            {"velodyne_azimuth_step_deg", options.velodyne_model.azimuth_step_deg},
+            {"velodyne_beam_step", options.velodyne_model.beam_step},
+            {"moving_cars", options.moving_cars},
+            {"noise_sigma", options.noise_sigma},
+            {"stop_interval_s", options.stop_interval_s},
+            {"test_frames_per_drive", options.test_frames_per_drive}}},
+          {"drives", drives}};
+}
+
+}  // namespace
+
+SynthSummary RunSynth(const SynthOptions& options) {
+  options.Check();
+  CheckOutputPath(options.output_dir, options.force);
+  const auto start = std::chrono::steady_clock::now();
+  StagedDirectory out(options.output_dir, options.force);
+  const ingest::RawCalibration calibration = KittiLikeCalibration(options.width, options.height);
+  const bool raw = options.layout == Layout::kRaw;
+  const std::vector<DriveJob> jobs = PlanDrives(options, raw);
+  if (raw) WriteDayCalibrations(jobs, calibration, &out);
 
   SynthSummary summary;
-  std::string static_frames;
-  std::string test_files;
-  std::string test_scenes;
+  std::string static_frames, test_files, test_scenes;
   nlohmann::json drives_json = nlohmann::json::array();
   Progress progress("synth", static_cast<size_t>(options.frames) * jobs.size());
   for (const DriveJob& job : jobs) {
-    Rng rng(job.seed);
-    const uint64_t motion_seed = rng.Next(), world_seed = rng.Next(), time_seed = rng.Next();
-    const std::vector<double> times = FrameTimes(static_cast<size_t>(options.frames), time_seed);
-    const DriveMotion motion =
-        DriveMotion::Generate(times.back() + 1.0, motion_seed, motion_options);
-    const World world = World::Build(motion, scene_options, world_seed);
-
-    const std::string base = raw ? job.date + "/" + job.name + "/" : "sequences/" + job.name + "/";
-    const char* frame_pattern = raw ? "%010lld" : "%06lld";
-    const std::string cam_dir[2] = {raw ? "image_02" : "image_2", raw ? "image_03" : "image_3"};
-    const bool use_cam[2] = {options.camera_02, options.camera_03};
-    const int cam_index[2] = {2, 3};
-    // Start of the drive: its date at a plausible time of day.
-    int year = 2011, month = 9, day = 26;
-    if (raw) std::sscanf(job.date.c_str(), "%d_%d_%d", &year, &month, &day);
-    const ingest::TimestampNs t0_ns = DaysFromCivil(year, month, day) * 86400LL * 1000000000LL +
-                                      static_cast<int64_t>(rng.Uniform(10.0, 17.0) * 3600.0 * 1e9);
-    const double lat0 = rng.Uniform(48.9, 49.1), lon0 = rng.Uniform(8.3, 8.5),
-                 alt0 = rng.Uniform(110.0, 120.0);
-
-    std::string cam_stamps, velo_stamps, velo_start, velo_end, oxts_stamps, times_txt;
-    std::string poses_cam[2];
-    std::string poses_cam0;
-    Pose first_cam[2] = {Pose::Identity(), Pose::Identity()};
-    Pose first_cam0 = Pose::Identity();
-    Pose previous_imu = Pose::Identity();
-    Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+    const Drive drive(options, calibration, job, raw);
     DriveSummary drive_summary;
     drive_summary.name = job.name;
     drive_summary.date = job.date;
     drive_summary.test_drive = job.test;
     drive_summary.frames = options.frames;
-    drive_summary.stops = static_cast<int>(motion.stops().size());
-    std::vector<int> static_list;
-    // Frames flow through a pipeline: rendered, noised and encoded in parallel (both cameras
-    // and the scan of a frame at once, and the next frame while this one is written), then
-    // written and recorded in order. A few frames in flight keep both cores busy.
-    // Frames are recycled (at most as many as are in flight), so their image buffers are
-    // reused rather than faulted in afresh for every frame.
-    struct Frame {
-      int k = 0;
-      VehicleState state;  // at the frame's time, for rendering and for the records
-      std::vector<Box> cars;
-      View views[2];
-      std::string png[2], depth_png[2], scan_bin;
-    };
-    tbb::concurrent_queue<std::shared_ptr<Frame>> spare_frames;
-    int next_frame = 0;
-    tbb::parallel_pipeline(
-        /*max_number_of_live_tokens=*/3,
-        tbb::make_filter<void, std::shared_ptr<Frame>>(
-            tbb::filter_mode::serial_in_order,
-            [&](tbb::flow_control& control) -> std::shared_ptr<Frame> {
-              if (next_frame == options.frames) {
-                control.stop();
-                return nullptr;
-              }
-              std::shared_ptr<Frame> frame;
-              if (!spare_frames.try_pop(frame)) frame = std::make_shared<Frame>();
-              frame->k = next_frame++;
-              const double t = times[static_cast<size_t>(frame->k)];
-              frame->state = motion.At(t);
-              frame->cars = world.CarsAt(t);
-              return frame;
-            }) &
-            tbb::make_filter<std::shared_ptr<Frame>, std::shared_ptr<Frame>>(
-                tbb::filter_mode::parallel,
-                [&](const std::shared_ptr<Frame>& frame) {
-                  const int k = frame->k;
-                  const Pose world_from_imu = frame->state.WorldFromImu();
-                  const std::vector<Box>& cars = frame->cars;
-                  auto render_camera = [&](int c) {
-                    if (!use_cam[c]) return;
-                    Camera camera;
-                    camera.k = calibration.Intrinsics(cam_index[c]);
-                    camera.width = options.width;
-                    camera.height = options.height;
-                    camera.world_from_cam =
-                        WorldFromCamera(calibration, world_from_imu, cam_index[c]);
-                    View& view = frame->views[c];
-                    RenderView(world, cars, camera, &view);
-                    if (options.noise_sigma > 0) {
-                      AddSensorNoise(
-                          &view.bgr, options.noise_sigma,
-                          job.seed ^ (static_cast<uint64_t>(k) * 4 + static_cast<uint64_t>(c)));
-                    }
-                    frame->png[c] = EncodeCameraPng(view.bgr);
-                    if (options.depth) frame->depth_png[c] = EncodeDepthPng(view.depth);
-                  };
-                  tbb::parallel_invoke(
-                      [&] { render_camera(0); }, [&] { render_camera(1); },
-                      [&] {
-                        if (!options.velodyne) return;
-                        frame->scan_bin = ingest::FormatVelodyneScan(ScanVelodyne(
-                            world, cars, WorldFromVelodyne(calibration, world_from_imu),
-                            options.velodyne_model));
-                      });
-                  return frame;
-                }) &
-            tbb::make_filter<std::shared_ptr<Frame>, void>(
-                tbb::filter_mode::serial_in_order, [&](const std::shared_ptr<Frame>& rendered) {
-                  const int k = rendered->k;
-                  const double t = times[static_cast<size_t>(k)];
-                  const VehicleState& state = rendered->state;
-                  const Pose world_from_imu = state.WorldFromImu();
-                  if (k == 0) origin = state.position;
-                  drive_summary.max_speed_mps =
-                      std::max(drive_summary.max_speed_mps, state.speed_mps);
-                  const std::string frame = Format(frame_pattern, k);
-                  for (int c = 0; c < 2; ++c) {
-                    if (!use_cam[c]) continue;
-                    out.Write(base + cam_dir[c] + (raw ? "/data/" : "/") + frame + ".png",
-                              rendered->png[c]);
-                    if (options.depth) {
-                      out.Write(
-                          base + "proj_depth/groundtruth/" + cam_dir[c] + "/" + frame + ".png",
-                          rendered->depth_png[c]);
-                    }
-                  }
-                  if (options.velodyne) {
-                    out.Write(base + (raw ? "velodyne_points/data/" : "velodyne/") + frame + ".bin",
-                              rendered->scan_bin);
-                  }
-                  // Poses of each camera in its own first frame, and camera 0 for the odometry
-                  // layout.
-                  for (int c = 0; c < 2; ++c) {
-                    const Pose world_from_cam =
-                        WorldFromCamera(calibration, world_from_imu, cam_index[c]);
-                    if (k == 0) first_cam[c] = world_from_cam;
-                    poses_cam[c] +=
-                        FormatPoseLine(InverseRigid(first_cam[c]) * world_from_cam, "%.12e");
-                  }
-                  const Pose world_from_cam0 = WorldFromCamera(calibration, world_from_imu, 0);
-                  if (k == 0) first_cam0 = world_from_cam0;
-                  poses_cam0 += FormatPoseLine(InverseRigid(first_cam0) * world_from_cam0, "%e");
-                  // Static: the vehicle has not moved since the previous frame.
-                  if (k > 0 && (world_from_imu - previous_imu).cwiseAbs().maxCoeff() < 1e-9) {
-                    static_list.push_back(k);
-                    static_frames += (raw ? job.date + " " + job.name : "sequences " + job.name) +
-                                     " " + frame + "\n";
-                  }
-                  previous_imu = world_from_imu;
-
-                  const ingest::TimestampNs stamp =
-                      t0_ns + static_cast<int64_t>(std::llround(t * 1e9));
-                  cam_stamps += ingest::FormatKittiTimestamp(stamp) + "\n";
-                  velo_stamps += ingest::FormatKittiTimestamp(stamp) + "\n";
-                  velo_start += ingest::FormatKittiTimestamp(stamp - 51800000) + "\n";
-                  velo_end += ingest::FormatKittiTimestamp(stamp + 51800000) + "\n";
-                  oxts_stamps += ingest::FormatKittiTimestamp(stamp) + "\n";
-                  char seconds[32];
-                  std::snprintf(seconds, sizeof(seconds), "%e\n", t - times.front());
-                  times_txt += seconds;
-                  if (raw) {
-                    out.Write(base + "oxts/data/" + frame + ".txt",
-                              ingest::FormatOxtsPacket(MakeOxts(state, origin, lat0, lon0, alt0)));
-                  }
-                  progress.Advance();
-                  spare_frames.push(rendered);
-                }));
-    drive_summary.static_frames = static_cast<int>(static_list.size());
-    drive_summary.length_m = motion.At(times.back()).s_m - motion.At(times.front()).s_m;
-
-    if (raw) {
-      for (int c = 0; c < 2; ++c) {
-        if (use_cam[c]) out.Write(base + cam_dir[c] + "/timestamps.txt", cam_stamps);
-        out.Write(base + "poses/" + cam_dir[c] + ".txt", poses_cam[c]);
-      }
-      if (options.velodyne) {
-        out.Write(base + "velodyne_points/timestamps.txt", velo_stamps);
-        out.Write(base + "velodyne_points/timestamps_start.txt", velo_start);
-        out.Write(base + "velodyne_points/timestamps_end.txt", velo_end);
-      }
-      out.Write(base + "oxts/timestamps.txt", oxts_stamps);
-      out.Write(base + "oxts/dataformat.txt", kOxtsDataFormat);
-      if (job.test) {
-        test_scenes += job.name.substr(0, job.name.size() - 5) + "\n";
-        const int n = std::min(options.test_frames_per_drive, options.frames);
-        for (int i = 0; i < n; ++i) {
-          const long long frame = static_cast<long long>((2 * i + 1) * options.frames / (2 * n));
-          test_files +=
-              job.date + "/" + job.name + "/image_02/data/" + Format("%010lld", frame) + ".png\n";
-        }
-      }
-    } else {
-      out.Write(base + "calib.txt",
-                ingest::FormatOdometryCalibration(OdometryCalibrationOf(calibration)));
-      out.Write(base + "times.txt", times_txt);
-      out.Write("poses/" + job.name + ".txt", poses_cam0);
-    }
+    drive_summary.stops = static_cast<int>(drive.motion.stops().size());
+    DriveRecords records;
+    RenderDrive(drive, &records, &drive_summary, &out, &progress);
+    drive_summary.static_frames = static_cast<int>(records.static_list.size());
+    drive_summary.length_m =
+        drive.motion.At(drive.times.back()).s_m - drive.motion.At(drive.times.front()).s_m;
+    static_frames += records.static_frames;
+    WriteDriveFiles(drive, records, &out, &test_files, &test_scenes);
     nlohmann::json stops = nlohmann::json::array();
-    for (const StopInterval& stop : motion.stops()) stops.push_back({stop.begin_s, stop.end_s});
+    for (const StopInterval& stop : drive.motion.stops())
+      stops.push_back({stop.begin_s, stop.end_s});
     drives_json.push_back({{"name", job.name},
                            {"date", job.date},
                            {"test_drive", job.test},
                            {"frames", options.frames},
-                           {"static_frames", static_list},
+                           {"static_frames", records.static_list},
                            {"stops_s", stops},
                            {"length_m", drive_summary.length_m},
-                           {"objects", world.object_count()}});
+                           {"objects", drive.world.object_count()}});
     summary.drives.push_back(drive_summary);
   }
   progress.Finish();
@@ -515,28 +610,7 @@ SynthSummary RunSynth(const SynthOptions& options) {
     out.Write("test_files_eigen.txt", test_files);
     out.Write("test_scenes_eigen.txt", test_scenes);
   }
-  const nlohmann::json provenance = {
-      {"tool", {{"name", "idvo"}, {"version", kVersion}, {"command", "synth"}}},
-      {"options",
-       {{"layout", raw ? "raw" : "odometry"},
-        {"seed", options.seed},
-        {"drives", options.drives},
-        {"test_drives", options.test_drives},
-        {"frames", options.frames},
-        {"width", options.width},
-        {"height", options.height},
-        {"camera_02", options.camera_02},
-        {"camera_03", options.camera_03},
-        {"velodyne", options.velodyne},
-        {"depth", options.depth},
-        {"velodyne_azimuth_step_deg", options.velodyne_model.azimuth_step_deg},
-        {"velodyne_beam_step", options.velodyne_model.beam_step},
-        {"moving_cars", options.moving_cars},
-        {"noise_sigma", options.noise_sigma},
-        {"stop_interval_s", options.stop_interval_s},
-        {"test_frames_per_drive", options.test_frames_per_drive}}},
-      {"drives", drives_json}};
-  out.Write("synth.json", provenance.dump(2) + "\n");
+  out.Write("synth.json", SynthProvenance(options, raw, drives_json).dump(2) + "\n");
   out.Commit();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
