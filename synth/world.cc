@@ -535,85 +535,7 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
     lo = lo.cwiseMin(p.xy);
     hi = hi.cwiseMax(p.xy);
   }
-  // Nearest-path cells: each coarse sample registers in every cell within the query radius
-  // plus the coarse spacing and the cell's half diagonal.
-  {
-    const double reach =
-        kPathQueryRadiusM + 0.5 * kCoarseStride * kPathSpacingM + world.path_cell_m_ * 0.7072 + 0.5;
-    world.path_origin_ = lo - Eigen::Vector2d::Constant(reach + world.path_cell_m_);
-    const Eigen::Vector2d extent =
-        hi - lo + Eigen::Vector2d::Constant(2 * (reach + world.path_cell_m_));
-    world.path_w_ = static_cast<int>(std::ceil(extent.x() / world.path_cell_m_));
-    world.path_h_ = static_cast<int>(std::ceil(extent.y() / world.path_cell_m_));
-    std::vector<std::vector<uint32_t>> cells(static_cast<size_t>(world.path_w_) * world.path_h_);
-    const int r = static_cast<int>(std::ceil(reach / world.path_cell_m_));
-    for (size_t i = 0; i < points.size(); i += kCoarseStride) {
-      const Eigen::Vector2d q = (points[i].xy - world.path_origin_) / world.path_cell_m_;
-      const int qx = static_cast<int>(q.x()), qy = static_cast<int>(q.y());
-      for (int y = std::max(0, qy - r); y <= std::min(world.path_h_ - 1, qy + r); ++y) {
-        for (int x = std::max(0, qx - r); x <= std::min(world.path_w_ - 1, qx + r); ++x) {
-          const Eigen::Vector2d centre =
-              world.path_origin_ + world.path_cell_m_ * Eigen::Vector2d(x + 0.5, y + 0.5);
-          if ((centre - points[i].xy).norm() <= reach)
-            cells[static_cast<size_t>(y) * world.path_w_ + x].push_back(static_cast<uint32_t>(i));
-        }
-      }
-    }
-    // Prune: a sample can be the nearest to some point of the cell only if its distance to
-    // the cell is at most the smallest farthest-corner distance over all samples (the
-    // classic bound); on a straight road this leaves a handful of candidates per cell.
-    const double half = 0.5 * world.path_cell_m_;
-    for (size_t c = 0; c < cells.size(); ++c) {
-      if (cells[c].size() < 2) continue;
-      const int x = static_cast<int>(c % static_cast<size_t>(world.path_w_));
-      const int y = static_cast<int>(c / static_cast<size_t>(world.path_w_));
-      const Eigen::Vector2d centre =
-          world.path_origin_ + world.path_cell_m_ * Eigen::Vector2d(x + 0.5, y + 0.5);
-      double bound = kInf;
-      for (uint32_t i : cells[c]) {
-        const Eigen::Vector2d d =
-            (points[i].xy - centre).cwiseAbs() + Eigen::Vector2d::Constant(half);
-        bound = std::min(bound, d.norm());
-      }
-      std::vector<uint32_t> kept;
-      for (uint32_t i : cells[c]) {
-        const Eigen::Vector2d d =
-            ((points[i].xy - centre).cwiseAbs() - Eigen::Vector2d::Constant(half)).cwiseMax(0.0);
-        // Keep the chord neighbours' margin: the exact nearest point may lie up to half a
-        // coarse spacing away from its nearest coarse sample.
-        if (d.norm() <= bound + 0.5 * kCoarseStride * kPathSpacingM) kept.push_back(i);
-      }
-      cells[c] = std::move(kept);
-    }
-    // Straight cells: every candidate (with a coarse step either side) on zero curvature.
-    world.path_cell_straight_.assign(cells.size(), -1);
-    for (size_t c = 0; c < cells.size(); ++c) {
-      if (cells[c].empty()) continue;
-      const size_t lo_i =
-          cells[c].front() >= 2 * kCoarseStride ? cells[c].front() - 2 * kCoarseStride : 0;
-      const size_t hi_i =
-          std::min(points.size() - 1, static_cast<size_t>(cells[c].back()) + 2 * kCoarseStride);
-      if (lo_i == 0 || hi_i == points.size() - 1) continue;
-      bool straight = true;
-      for (size_t i = lo_i; i <= hi_i && straight; ++i) straight = points[i].curvature == 0.0;
-      if (!straight) continue;
-      StraightCell cell;
-      cell.origin = points[lo_i].xy;
-      cell.tangent = (points[hi_i].xy - points[lo_i].xy).normalized();
-      cell.s0 = points[lo_i].s_m;
-      cell.s_min = points[lo_i].s_m + kCoarseStride * kPathSpacingM;
-      cell.s_max = points[hi_i].s_m - kCoarseStride * kPathSpacingM;
-      world.path_cell_straight_[c] = static_cast<int32_t>(world.straight_.size());
-      world.straight_.push_back(cell);
-    }
-    world.path_cell_start_.assign(cells.size() + 1, 0);
-    for (size_t c = 0; c < cells.size(); ++c) {
-      world.path_cell_start_[c + 1] =
-          world.path_cell_start_[c] + static_cast<uint32_t>(cells[c].size());
-    }
-    for (auto& cell : cells)
-      world.path_cell_items_.insert(world.path_cell_items_.end(), cell.begin(), cell.end());
-  }
+  world.IndexPath(lo, hi);
 
   // The object grid covers the path and everything placed beside it.
   world.grid_origin_ = lo - Eigen::Vector2d::Constant(80.0);
@@ -621,14 +543,97 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
   world.grid_h_ = static_cast<int>(std::ceil((hi.y() - lo.y() + 160.0) / world.cell_m_));
   world.staging_.assign(static_cast<size_t>(world.grid_w_) * world.grid_h_, {});
 
-  const RoadLayout& L = world.layout_;
-  auto place = [&](double s, double lateral) {
-    const PathPoint p = world.path_->At(s);
-    return Eigen::Vector2d(p.xy + lateral * Normal(p.heading_rad));
-  };
-  const double length = world.path_->length_m();
+  world.PlaceBuildings(options, &rng);
+  world.PlaceParkedCars(options, &rng);
+  world.PlaceLampsAndTrees(&rng);
+  world.AddMovingCars(drive, options, &rng);
+  world.FinishGrid();
+  return world;
+}
 
-  // Buildings on both sides, fronts beyond the pavement at a per-building set-back.
+// Nearest-path cells: each coarse sample registers in every cell within the query radius plus
+// the coarse spacing and the cell's half diagonal.
+void World::IndexPath(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  const auto& points = path_->points();
+  const double reach =
+      kPathQueryRadiusM + 0.5 * kCoarseStride * kPathSpacingM + path_cell_m_ * 0.7072 + 0.5;
+  path_origin_ = lo - Eigen::Vector2d::Constant(reach + path_cell_m_);
+  const Eigen::Vector2d extent = hi - lo + Eigen::Vector2d::Constant(2 * (reach + path_cell_m_));
+  path_w_ = static_cast<int>(std::ceil(extent.x() / path_cell_m_));
+  path_h_ = static_cast<int>(std::ceil(extent.y() / path_cell_m_));
+  std::vector<std::vector<uint32_t>> cells(static_cast<size_t>(path_w_) * path_h_);
+  const int r = static_cast<int>(std::ceil(reach / path_cell_m_));
+  for (size_t i = 0; i < points.size(); i += kCoarseStride) {
+    const Eigen::Vector2d q = (points[i].xy - path_origin_) / path_cell_m_;
+    const int qx = static_cast<int>(q.x()), qy = static_cast<int>(q.y());
+    for (int y = std::max(0, qy - r); y <= std::min(path_h_ - 1, qy + r); ++y) {
+      for (int x = std::max(0, qx - r); x <= std::min(path_w_ - 1, qx + r); ++x) {
+        const Eigen::Vector2d centre =
+            path_origin_ + path_cell_m_ * Eigen::Vector2d(x + 0.5, y + 0.5);
+        if ((centre - points[i].xy).norm() <= reach)
+          cells[static_cast<size_t>(y) * path_w_ + x].push_back(static_cast<uint32_t>(i));
+      }
+    }
+  }
+  // Prune: a sample can be the nearest to some point of the cell only if its distance to
+  // the cell is at most the smallest farthest-corner distance over all samples (the
+  // classic bound); on a straight road this leaves a handful of candidates per cell.
+  const double half = 0.5 * path_cell_m_;
+  for (size_t c = 0; c < cells.size(); ++c) {
+    if (cells[c].size() < 2) continue;
+    const int x = static_cast<int>(c % static_cast<size_t>(path_w_));
+    const int y = static_cast<int>(c / static_cast<size_t>(path_w_));
+    const Eigen::Vector2d centre = path_origin_ + path_cell_m_ * Eigen::Vector2d(x + 0.5, y + 0.5);
+    double bound = kInf;
+    for (uint32_t i : cells[c]) {
+      const Eigen::Vector2d d =
+          (points[i].xy - centre).cwiseAbs() + Eigen::Vector2d::Constant(half);
+      bound = std::min(bound, d.norm());
+    }
+    std::vector<uint32_t> kept;
+    for (uint32_t i : cells[c]) {
+      const Eigen::Vector2d d =
+          ((points[i].xy - centre).cwiseAbs() - Eigen::Vector2d::Constant(half)).cwiseMax(0.0);
+      // Keep the chord neighbours' margin: the exact nearest point may lie up to half a
+      // coarse spacing away from its nearest coarse sample.
+      if (d.norm() <= bound + 0.5 * kCoarseStride * kPathSpacingM) kept.push_back(i);
+    }
+    cells[c] = std::move(kept);
+  }
+  // Straight cells: every candidate (with a coarse step either side) on zero curvature.
+  path_cell_straight_.assign(cells.size(), -1);
+  for (size_t c = 0; c < cells.size(); ++c) {
+    if (cells[c].empty()) continue;
+    const size_t lo_i =
+        cells[c].front() >= 2 * kCoarseStride ? cells[c].front() - 2 * kCoarseStride : 0;
+    const size_t hi_i =
+        std::min(points.size() - 1, static_cast<size_t>(cells[c].back()) + 2 * kCoarseStride);
+    if (lo_i == 0 || hi_i == points.size() - 1) continue;
+    bool straight = true;
+    for (size_t i = lo_i; i <= hi_i && straight; ++i) straight = points[i].curvature == 0.0;
+    if (!straight) continue;
+    StraightCell cell;
+    cell.origin = points[lo_i].xy;
+    cell.tangent = (points[hi_i].xy - points[lo_i].xy).normalized();
+    cell.s0 = points[lo_i].s_m;
+    cell.s_min = points[lo_i].s_m + kCoarseStride * kPathSpacingM;
+    cell.s_max = points[hi_i].s_m - kCoarseStride * kPathSpacingM;
+    path_cell_straight_[c] = static_cast<int32_t>(straight_.size());
+    straight_.push_back(cell);
+  }
+  path_cell_start_.assign(cells.size() + 1, 0);
+  for (size_t c = 0; c < cells.size(); ++c) {
+    path_cell_start_[c + 1] = path_cell_start_[c] + static_cast<uint32_t>(cells[c].size());
+  }
+  for (auto& cell : cells)
+    path_cell_items_.insert(path_cell_items_.end(), cell.begin(), cell.end());
+}
+
+// Buildings on both sides, fronts beyond the pavement at a per-building set-back.
+void World::PlaceBuildings(const SceneOptions& options, Rng* rng_ptr) {
+  Rng& rng = *rng_ptr;
+  const RoadLayout& L = layout_;
+  const double length = path_->length_m();
   for (double side : {-1.0, 1.0}) {
     const double front =
         side > 0 ? L.left_kerb_l + L.left_pavement_m : L.right_kerb_l - L.right_pavement_m;
@@ -641,7 +646,7 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
       const uint32_t box_seed = static_cast<uint32_t>(rng.Next());
       const double s_mid = s + 0.5 * width;
       if (s_mid < length) {
-        const PathPoint p = world.path_->At(s_mid);
+        const PathPoint p = path_->At(s_mid);
         const double l_centre = front + side * (setback + 0.5 * depth);
         Box box;
         const Eigen::Vector2d xy = p.xy + l_centre * Normal(p.heading_rad);
@@ -657,29 +662,35 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
         for (double fx : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
           for (double fy : {-1.0, 1.0}) {
             const Eigen::Vector2d q = xy + fx * box.half.x() * ax + fy * box.half.y() * ay;
-            clear = clear && world.ClearOfRoad(q, side > 0 ? L.left_pavement_m - 0.05
-                                                           : L.right_pavement_m - 0.05);
+            clear = clear &&
+                    ClearOfRoad(q, side > 0 ? L.left_pavement_m - 0.05 : L.right_pavement_m - 0.05);
           }
         }
         if (clear) {
           const Eigen::Vector2d extent = box.BoundingHalfExtent().head<2>();
-          world.boxes_.push_back(box);
-          world.AddToGrid({Kind::kBox, static_cast<uint32_t>(world.boxes_.size() - 1)}, xy - extent,
-                          xy + extent);
+          boxes_.push_back(box);
+          AddToGrid({Kind::kBox, static_cast<uint32_t>(boxes_.size() - 1)}, xy - extent,
+                    xy + extent);
         }
       }
       s += width +
            (rng.Chance(options.building_gap_share) ? rng.Uniform(2.0, 9.0) : rng.Uniform(0.1, 0.6));
     }
   }
-  // Parked cars on the parking strip (right of the ego lane).
+}
+
+// Parked cars on the parking strip (right of the ego lane).
+void World::PlaceParkedCars(const SceneOptions& options, Rng* rng_ptr) {
+  Rng& rng = *rng_ptr;
+  const RoadLayout& L = layout_;
+  const double length = path_->length_m();
   {
     const double lateral = 0.5 * (L.right_kerb_l + L.right_line_l);
     double s = rng.Uniform(0.0, 8.0);
     while (s < length) {
       const double car_length = rng.Uniform(4.0, 4.9);
       if (rng.Chance(options.parked_car_share)) {
-        const PathPoint p = world.path_->At(s + 0.5 * car_length);
+        const PathPoint p = path_->At(s + 0.5 * car_length);
         Box car;
         const Eigen::Vector2d xy = p.xy + lateral * Normal(p.heading_rad);
         car.half =
@@ -694,15 +705,15 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
           for (double fy : {-1.0, 1.0}) {
             double qs = 0, ql = 0;
             const Eigen::Vector2d q = xy + fx * car.half.x() * ax + fy * car.half.y() * ay;
-            inside = inside && world.PathCoordinates(q, &qs, &ql) && ql > L.right_kerb_l + 0.05 &&
+            inside = inside && PathCoordinates(q, &qs, &ql) && ql > L.right_kerb_l + 0.05 &&
                      ql < L.right_line_l + 0.2;
           }
         }
         if (inside) {
           const Eigen::Vector2d extent = car.BoundingHalfExtent().head<2>();
-          world.boxes_.push_back(car);
-          world.AddToGrid({Kind::kBox, static_cast<uint32_t>(world.boxes_.size() - 1)}, xy - extent,
-                          xy + extent);
+          boxes_.push_back(car);
+          AddToGrid({Kind::kBox, static_cast<uint32_t>(boxes_.size() - 1)}, xy - extent,
+                    xy + extent);
         }
         s += car_length + rng.Uniform(0.8, 3.0);
       } else {
@@ -710,14 +721,23 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
       }
     }
   }
+}
 
-  // Street lamps at the kerbs and trees on wide pavements.
+// Street lamps at the kerbs and trees on wide pavements.
+void World::PlaceLampsAndTrees(Rng* rng_ptr) {
+  Rng& rng = *rng_ptr;
+  const RoadLayout& L = layout_;
+  auto place = [&](double s, double lateral) {
+    const PathPoint p = path_->At(s);
+    return Eigen::Vector2d(p.xy + lateral * Normal(p.heading_rad));
+  };
+  const double length = path_->length_m();
   for (double side : {-1.0, 1.0}) {
     const double kerb = side > 0 ? L.left_kerb_l : L.right_kerb_l;
     const double pavement = side > 0 ? L.left_pavement_m : L.right_pavement_m;
     for (double s = rng.Uniform(0.0, 20.0); s < length; s += rng.Uniform(22.0, 36.0)) {
       const Eigen::Vector2d xy = place(s, kerb + side * 0.5);
-      if (!world.ClearOfRoad(xy, 0.3)) continue;
+      if (!ClearOfRoad(xy, 0.3)) continue;
       Cylinder pole;
       pole.xy = xy;
       pole.radius = 0.09;
@@ -725,14 +745,14 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
       pole.z1 = rng.Uniform(5.5, 7.5);
       pole.material = Material::kPole;
       pole.seed = static_cast<uint32_t>(rng.Next());
-      world.cylinders_.push_back(pole);
-      world.AddToGrid({Kind::kCylinder, static_cast<uint32_t>(world.cylinders_.size() - 1)},
-                      xy - Eigen::Vector2d::Constant(0.1), xy + Eigen::Vector2d::Constant(0.1));
+      cylinders_.push_back(pole);
+      AddToGrid({Kind::kCylinder, static_cast<uint32_t>(cylinders_.size() - 1)},
+                xy - Eigen::Vector2d::Constant(0.1), xy + Eigen::Vector2d::Constant(0.1));
     }
     if (pavement < 2.6) continue;
     for (double s = rng.Uniform(0.0, 15.0); s < length; s += rng.Uniform(9.0, 26.0)) {
       const Eigen::Vector2d xy = place(s, kerb + side * (pavement - 0.9));
-      if (!world.ClearOfRoad(xy, 0.5)) continue;
+      if (!ClearOfRoad(xy, 0.5)) continue;
       Cylinder trunk;
       trunk.xy = xy;
       trunk.radius = rng.Uniform(0.12, 0.2);
@@ -745,18 +765,22 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
       crown.center = Eigen::Vector3d(xy.x(), xy.y(), trunk.z1 + 0.6 * crown.radius);
       crown.material = Material::kCrown;
       crown.seed = static_cast<uint32_t>(rng.Next());
-      world.cylinders_.push_back(trunk);
-      world.spheres_.push_back(crown);
-      world.AddToGrid({Kind::kCylinder, static_cast<uint32_t>(world.cylinders_.size() - 1)},
-                      xy - Eigen::Vector2d::Constant(0.2), xy + Eigen::Vector2d::Constant(0.2));
-      world.AddToGrid({Kind::kSphere, static_cast<uint32_t>(world.spheres_.size() - 1)},
-                      xy - Eigen::Vector2d::Constant(crown.radius),
-                      xy + Eigen::Vector2d::Constant(crown.radius));
+      cylinders_.push_back(trunk);
+      spheres_.push_back(crown);
+      AddToGrid({Kind::kCylinder, static_cast<uint32_t>(cylinders_.size() - 1)},
+                xy - Eigen::Vector2d::Constant(0.2), xy + Eigen::Vector2d::Constant(0.2));
+      AddToGrid({Kind::kSphere, static_cast<uint32_t>(spheres_.size() - 1)},
+                xy - Eigen::Vector2d::Constant(crown.radius),
+                xy + Eigen::Vector2d::Constant(crown.radius));
     }
   }
+}
 
-  // Moving cars: faster ones in the ego lane ahead (they pull away), oncoming ones in the
-  // other lane.
+// Moving cars: faster ones in the ego lane ahead (they pull away), oncoming ones in the other
+// lane.
+void World::AddMovingCars(const DriveMotion& drive, const SceneOptions& options, Rng* rng_ptr) {
+  Rng& rng = *rng_ptr;
+  const RoadLayout& L = layout_;
   for (int k = 0; k < options.moving_cars; ++k) {
     MovingCar car;
     car.seed = static_cast<uint32_t>(rng.Next());
@@ -778,10 +802,7 @@ World World::Build(const DriveMotion& drive, const SceneOptions& options, uint64
       car.speed_mps = rng.Uniform(8.0, 14.0);
       car.s0_m = start + rng.Uniform(60.0, 400.0) + 150.0 * k;
     }
-    world.moving_.push_back(car);
+    moving_.push_back(car);
   }
-  world.FinishGrid();
-  return world;
 }
-
 }  // namespace idvo::synth

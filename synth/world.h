@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/random.h"
 #include "synth/motion.h"
 
 #include <Eigen/Core>
@@ -153,6 +154,12 @@ class World {
   bool IsRaised(const Eigen::Vector2d& xy) const;
   bool IntersectGround(const Ray& ray, double t_max, Hit* hit) const;
   bool IntersectObjects(const Ray& ray, double t_min, double t_max, Hit* hit) const;
+  // The steps of Build, in its order (each draws from `rng` in turn).
+  void IndexPath(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
+  void PlaceBuildings(const SceneOptions& options, Rng* rng);
+  void PlaceParkedCars(const SceneOptions& options, Rng* rng);
+  void PlaceLampsAndTrees(Rng* rng);
+  void AddMovingCars(const DriveMotion& drive, const SceneOptions& options, Rng* rng);
   void AddToGrid(const ObjectRef& ref, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
   void FinishGrid();
   // True when a footprint point is clear of the road (beyond the kerb plus `margin_m`).
