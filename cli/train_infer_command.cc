@@ -89,8 +89,8 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select) {
   p->callback([pose, select] {
     select([pose](std::ostream& out) {
       const model::InferSummary s = model::RunInferPose(*pose);
-      out << "wrote " << pose->output_dir << ": " << s.outputs.size() << " sequences, " << s.items
-          << " frames in " << FormatNumber(s.seconds, 3) << " s\n";
+      out << "wrote " << pose->out.output_dir << ": " << s.outputs.size() << " sequences, "
+          << s.items << " frames in " << FormatNumber(s.seconds, 3) << " s\n";
       return 0;
     });
   });
@@ -102,8 +102,8 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select) {
   m->callback([mean, select] {
     select([mean](std::ostream& out) {
       const model::InferSummary s = model::RunMeanOdometry(*mean);
-      out << "wrote " << mean->output_dir << ": " << s.outputs.size() << " sequences, " << s.items
-          << " frames\n";
+      out << "wrote " << mean->out.output_dir << ": " << s.outputs.size() << " sequences, "
+          << s.items << " frames\n";
       return 0;
     });
   });

@@ -273,6 +273,7 @@ void ReadFields(const nlohmann::json& j, S* o, const std::string& source) {
       const bool ok = std::is_same_v<T, bool>             ? v.is_boolean()
                       : std::is_same_v<T, std::string>    ? v.is_string()
                       : std::is_floating_point_v<T>       ? v.is_number()
+                      : std::is_unsigned_v<T>             ? v.is_number_unsigned()
                       : std::is_integral_v<T>             ? v.is_number_integer()
                       : fields_detail::IsVector<T>::value ? v.is_array()
                                                           : true;

@@ -151,7 +151,7 @@ InferSummary RunInferDepth(const InferDepthOptions& o) {
 
 InferSummary RunInferPose(const InferPoseOptions& o) {
   o.Check();
-  CheckOutputPath(o.output_dir, o.force);
+  CheckOutputPath(o.out.output_dir, o.out.force);
   const auto start = std::chrono::steady_clock::now();
   const torch::Device device = ResolveDevice(o.device, o.threads);
   nlohmann::json record;
@@ -168,12 +168,12 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
                        (o.mirror == MirrorMode::kAuto && record.contains("options") &&
                         record.at("options").value("mirror_readout", false)));
   const std::vector<ingest::ShotSource> shots =
-      ingest::ListOdometryShots(o.odometry_root, o.sequences, {2});
-  StagedDirectory out(o.output_dir, o.force);
+      ingest::ListOdometryShots(o.out.odometry_root, o.out.sequences, {2});
+  StagedDirectory out(o.out.output_dir, o.out.force);
   InferSummary s;
   for (const ingest::ShotSource& shot : shots) {
     const size_t n = shot.frames.size();
-    CheckSequenceLength(o.odometry_root, shot, std::max(frames, o.snippet_window));
+    CheckSequenceLength(o.out.odometry_root, shot, std::max(frames, o.out.snippet_window));
     std::vector<torch::Tensor> images;
     std::vector<double> times;
     Progress progress("infer pose " + shot.drive, n, "frames");
@@ -224,11 +224,11 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
       // unless --snippet-state cold asks for each snippet from a zero state.
       steps = CarriedSteps(model, all, device, mirror_cx);
       if (o.snippet_state == SnippetState::kCold)
-        windows = ColdSnippets(model, all, o.snippet_window, 16, device, mirror_cx);
+        windows = ColdSnippets(model, all, o.out.snippet_window, 16, device, mirror_cx);
     }
-    WriteSequence(&out, shot.drive, times, steps, windows, o.snippet_window);
+    WriteSequence(&out, shot.drive, times, steps, windows, o.out.snippet_window);
     s.items += n;
-    s.outputs.push_back((fs::path(o.output_dir) / (shot.drive + ".txt")).string());
+    s.outputs.push_back((fs::path(o.out.output_dir) / (shot.drive + ".txt")).string());
   }
   const std::string readout =
       net == PoseNetMode::kSfmLearner
@@ -240,7 +240,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
             "one frame, as in training)";
   const nlohmann::json provenance = {
       {"checkpoint", o.checkpoint},
-      {"snippet_window", o.snippet_window},
+      {"snippet_window", o.out.snippet_window},
       {"snippet_state", net == PoseNetMode::kSfmLearner ? "none" : EnumName(o.snippet_state)},
       {"mirror", mirror},
       {"readout", readout}};
@@ -252,24 +252,25 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
 
 InferSummary RunMeanOdometry(const MeanOdometryOptions& o) {
   o.Check();
-  CheckOutputPath(o.output_dir, o.force);
+  CheckOutputPath(o.out.output_dir, o.out.force);
   const auto start = std::chrono::steady_clock::now();
   const dataset::SnippetStore store(o.store);
   std::vector<uint32_t> shots;
   for (uint32_t i = 0; i < store.shots().size(); ++i) shots.push_back(i);
   const Pose mean = MeanRelativeMotion(store, shots);
   const std::vector<ingest::ShotSource> sequences =
-      ingest::ListOdometryShots(o.odometry_root, o.sequences, {2});
-  StagedDirectory out(o.output_dir, o.force);
+      ingest::ListOdometryShots(o.out.odometry_root, o.out.sequences, {2});
+  StagedDirectory out(o.out.output_dir, o.out.force);
   InferSummary s;
   for (const ingest::ShotSource& shot : sequences) {
     const size_t n = shot.frames.size();
-    CheckSequenceLength(o.odometry_root, shot, o.snippet_window);
+    CheckSequenceLength(o.out.odometry_root, shot, o.out.snippet_window);
     std::vector<double> times;
     for (const auto& f : shot.frames) times.push_back(f.timestamp_s);
-    WriteSequence(&out, shot.drive, times, std::vector<Pose>(n - 1, mean), {}, o.snippet_window);
+    WriteSequence(&out, shot.drive, times, std::vector<Pose>(n - 1, mean), {},
+                  o.out.snippet_window);
     s.items += n;
-    s.outputs.push_back((fs::path(o.output_dir) / (shot.drive + ".txt")).string());
+    s.outputs.push_back((fs::path(o.out.output_dir) / (shot.drive + ".txt")).string());
   }
   out.Commit();
   s.seconds = Seconds(start);

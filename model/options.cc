@@ -87,16 +87,20 @@ void TrainOptions::Check() const {
 
 void InferDepthOptions::Check() const { CheckFields(*this); }
 
-void InferPoseOptions::Check() const {
+void SequenceOutputs::Check() const {
   CheckFields(*this);
   if (sequences.empty()) throw InputError("--sequences must name at least one sequence");
+}
+
+void InferPoseOptions::Check() const {
+  CheckFields(*this);
+  out.Check();
 }
 
 void MeanOdometryOptions::Check() const {
   CheckFields(*this);
-  if (sequences.empty()) throw InputError("--sequences must name at least one sequence");
+  out.Check();
 }
-
 NetworkOptions NetworkOptionsFromJson(const nlohmann::json& j, const std::string& source) {
   NetworkOptions o;
   ReadFields(j, &o, source);

@@ -452,12 +452,36 @@ struct InferDepthOptions {
   void Check() const;
 };
 
+// Where `infer pose` and `infer mean-odometry` write: for each sequence of a KITTI odometry
+// root, <out>/NN.txt (the full trajectory) and <out>/snippets/NN/ (SfMLearner snippet files).
+struct SequenceOutputs {
+  std::string odometry_root;  // <root>/sequences/NN/image_2 and times.txt
+  std::vector<std::string> sequences = {"09", "10"};
+  std::string output_dir;
+  int snippet_window = 5;  // frames per snippet file
+  bool force = false;
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = SequenceOutputs;
+    v(IDVO_FIELD(S, odometry_root)
+          .Flag("--odometry")
+          .Required()
+          .Help("KITTI odometry root (sequences/NN/image_2, times.txt)"));
+    v(IDVO_FIELD(S, sequences).Help("Sequences"));
+    v(IDVO_FIELD(S, output_dir)
+          .Flag("--out")
+          .Required()
+          .Help("Output folder: NN.txt and snippets/NN/"));
+    v(IDVO_FIELD(S, snippet_window).AtLeast(2).Help("Frames per snippet file"));
+    v(IDVO_FIELD(S, force).Help("Replace an existing output folder"));
+  }
+  void Check() const;
+};
+
 struct InferPoseOptions {
   std::string checkpoint;
-  std::string odometry_root;  // <root>/sequences/NN/image_2
-  std::vector<std::string> sequences = {"09", "10"};
-  std::string output_dir;  // <out>/NN.txt (full KITTI trajectory) and <out>/snippets/NN/
-  int snippet_window = 5;  // frames per SfMLearner snippet file
+  SequenceOutputs out;
   // How the RCNN's snippets are read out: "carried" cuts them from the full-trajectory pass,
   // whose LSTM state runs on from the sequence's first frame (as in training); "cold" runs
   // each snippet from a zero state.
@@ -467,22 +491,12 @@ struct InferPoseOptions {
   MirrorMode mirror = MirrorMode::kAuto;
   DeviceChoice device = DeviceChoice::kAuto;
   int threads = 0;
-  bool force = false;
 
   template <typename Visit>
   static void Fields(Visit&& v) {
     using S = InferPoseOptions;
     v(IDVO_FIELD(S, checkpoint).Required().Help("A checkpoint of idvo train"));
-    v(IDVO_FIELD(S, odometry_root)
-          .Flag("--odometry")
-          .Required()
-          .Help("KITTI odometry root (sequences/NN/image_2)"));
-    v(IDVO_FIELD(S, sequences).Help("Sequences"));
-    v(IDVO_FIELD(S, output_dir)
-          .Flag("--out")
-          .Required()
-          .Help("Output folder: NN.txt and snippets/NN/"));
-    v(IDVO_FIELD(S, snippet_window).AtLeast(2).Help("Frames per snippet file"));
+    v(IDVO_FIELD(S, out));
     v(IDVO_FIELD(S, snippet_state)
           .Help("carried: snippets cut from the full pass, LSTM state carried from the first "
                 "frame (as trained); cold: each snippet from a zero state"));
@@ -491,34 +505,20 @@ struct InferPoseOptions {
         "train --mirror-readout), on, off"));
     v(IDVO_FIELD(S, device).Help("Where the network runs"));
     v(IDVO_FIELD(S, threads).AtLeast(0).Help("Intra-op threads (0: every core)"));
-    v(IDVO_FIELD(S, force).Help("Replace an existing output folder"));
   }
   void Check() const;
 };
 
 struct MeanOdometryOptions {
-  std::string store;          // training store with ground-truth poses
-  std::string odometry_root;  // sequences to predict (for frame counts and times)
-  std::vector<std::string> sequences = {"09", "10"};
-  std::string output_dir;
-  int snippet_window = 5;
-  bool force = false;
+  std::string store;  // training store with ground-truth poses
+  SequenceOutputs out;
 
   template <typename Visit>
   static void Fields(Visit&& v) {
-    using S = MeanOdometryOptions;
-    v(IDVO_FIELD(S, store).Required().Help("Training store with ground-truth poses"));
-    v(IDVO_FIELD(S, odometry_root)
-          .Flag("--odometry")
+    v(IDVO_FIELD(MeanOdometryOptions, store)
           .Required()
-          .Help("KITTI odometry root of the sequences"));
-    v(IDVO_FIELD(S, sequences).Help("Sequences"));
-    v(IDVO_FIELD(S, output_dir)
-          .Flag("--out")
-          .Required()
-          .Help("Output folder: NN.txt and snippets/NN/"));
-    v(IDVO_FIELD(S, snippet_window).AtLeast(2).Help("Frames per snippet file"));
-    v(IDVO_FIELD(S, force).Help("Replace an existing output folder"));
+          .Help("Training store with ground-truth poses"));
+    v(IDVO_FIELD(MeanOdometryOptions, out));
   }
   void Check() const;
 };

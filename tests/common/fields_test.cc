@@ -121,6 +121,12 @@ TEST(Fields, ReadingFillsMissingFieldsAndRefusesWrongTypesWithTheFile) {
       "r.json:", "\"steps\" has the wrong type");
   testing::ExpectInputError(
       [&] {
+        ReadFields(nlohmann::json{{"input", "a"}, {"seed", -1}}, &d, "r.json");
+      },
+      "r.json:",
+      "\"seed\" has the wrong type");  // unsigned: no wrap-around
+  testing::ExpectInputError(
+      [&] {
         ReadFields(nlohmann::json{{"input", "a"}, {"inner", {{"align", "se(3)"}}}}, &d, "r.json");
       },
       "r.json:", "\"align\" must be none, se3, sim3 or 4dof");
