@@ -19,11 +19,6 @@ namespace idvo::cli {
 
 namespace field_flags_detail {
 
-template <typename T>
-struct IsVector : std::false_type {};
-template <typename T>
-struct IsVector<std::vector<T>> : std::true_type {};
-
 // Binds the fields of the struct `S` that `access(root)` reaches.
 template <typename S, typename Root, typename Access>
 void Bind(CLI::App* cmd, Root* root, SettingOverlay<Root>* overlay, Access access) {
@@ -53,7 +48,7 @@ void Bind(CLI::App* cmd, Root* root, SettingOverlay<Root>* overlay, Access acces
                         help)
                      ->check(CLI::IsMember(EnumNames<T>()))
                      ->default_str(EnumName(field));
-      } else if constexpr (IsVector<T>::value) {
+      } else if constexpr (kIsVectorField<T>) {
         option = cmd->add_option(flag, field, help)->delimiter(',')->capture_default_str();
       } else {
         option = cmd->add_option(flag, field, help)->capture_default_str();

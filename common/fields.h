@@ -160,6 +160,11 @@ struct IsVector : std::false_type {};
 template <typename T>
 struct IsVector<std::vector<T>> : std::true_type {};
 
+template <typename T, typename = void>
+struct HasCheck : std::false_type {};
+template <typename T>
+struct HasCheck<T, std::void_t<decltype(std::declval<const T&>().Check())>> : std::true_type {};
+
 template <typename T>
 std::string Show(const T& v) {
   std::ostringstream out;
@@ -198,16 +203,23 @@ void CheckValue(const Field<S, T>& f, const T& value) {
 
 template <typename T>
 inline constexpr bool kHasFields = fields_detail::HasFields<T>::value;
+template <typename T>
+inline constexpr bool kIsVectorField = fields_detail::IsVector<T>::value;
 
-// Throws InputError naming the flag of the first field outside its declared range (nested
-// structs included).
+// Throws InputError naming the flag of the first field outside its declared range. A nested
+// struct is checked by its own Check() when it has one (its ranges and the checks between its
+// fields), by CheckFields otherwise.
 template <typename S>
 void CheckFields(const S& o) {
   S::Fields([&](const auto& f) {
     const auto& value = o.*(f.member);
     using T = std::decay_t<decltype(value)>;
     if constexpr (kHasFields<T>) {
-      CheckFields(value);
+      if constexpr (fields_detail::HasCheck<T>::value) {
+        value.Check();
+      } else {
+        CheckFields(value);
+      }
     } else {
       fields_detail::CheckValue(f, value);
     }

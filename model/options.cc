@@ -60,8 +60,7 @@ void TrainOptions::ApplyPresets() {
 }
 
 void TrainOptions::Check() const {
-  CheckFields(*this);
-  network.Check();
+  CheckFields(*this);  // network and loss through their Check()
   if (resume && force) throw InputError("--resume and --force exclude each other");
   const bool pairwise = network.pose_net == PoseNetMode::kIdvo;
   if (!pairwise && loss.inertia && loss.w_inertia > 0.0)
@@ -92,15 +91,9 @@ void SequenceOutputs::Check() const {
   if (sequences.empty()) throw InputError("--sequences must name at least one sequence");
 }
 
-void InferPoseOptions::Check() const {
-  CheckFields(*this);
-  out.Check();
-}
+void InferPoseOptions::Check() const { CheckFields(*this); }  // `out` through its Check()
 
-void MeanOdometryOptions::Check() const {
-  CheckFields(*this);
-  out.Check();
-}
+void MeanOdometryOptions::Check() const { CheckFields(*this); }
 NetworkOptions NetworkOptionsFromJson(const nlohmann::json& j, const std::string& source) {
   NetworkOptions o;
   ReadFields(j, &o, source);
@@ -117,14 +110,13 @@ LossOptions LossOptionsFromJson(const nlohmann::json& j, const std::string& sour
 
 TrainOptions TrainOptionsFromRecord(const nlohmann::json& saved, const TrainOptions& now,
                                     const std::string& source) {
-  TrainOptions o;
-  ReadFields(saved, &o, source);
-  if (!saved.contains("lanes")) o.lanes = o.batch;  // runs from before lanes: one per slot
   if (!saved.contains("network") || !saved.contains("loss"))
     throw InputError(source, 0, "the recorded training options lack the network or the losses");
-  // Each from its own defaults and legacy values, checked.
-  o.network = NetworkOptionsFromJson(saved.at("network"), source);
-  o.loss = LossOptionsFromJson(saved.at("loss"), source);
+  TrainOptions o;  // the defaults, under what the record holds (and legacy values)
+  ReadFields(saved, &o, source);
+  if (!saved.contains("lanes")) o.lanes = o.batch;  // runs from before lanes: one per slot
+  o.network.Check();
+  o.loss.Check();
   CopyPerInvocationFields(now, &o);
   return o;
 }
