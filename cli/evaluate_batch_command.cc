@@ -6,6 +6,7 @@
 #include "common/file_io.h"
 #include "common/log.h"
 #include "evaluate/batch.h"
+#include "evaluate/outputs.h"
 #include "evaluate/trajectory_io.h"
 #include "report/report.h"
 
@@ -76,19 +77,7 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
                   "NAME=PATTERN of one method's predictions, {seq} and {run} replaced "
                   "(repeatable)")
       ->group(kInputs);
-  cmd->add_option("--format", flags->pred_format,
-                  "Prediction format of the --method patterns (auto: detected)")
-      ->check(CLI::IsMember(EnumNames<evaluate::TrajectoryFormat>()))
-      ->capture_default_str()
-      ->group(kInputs);
-  cmd->add_option("--dt", flags->options.default_frame_period_s,
-                  "Frame period in s when no times are known")
-      ->capture_default_str()
-      ->group(kInputs);
-
-  auto overlay = std::make_shared<SettingOverlay<PoseFlags>>();
-  AddPoseSettingFlags(cmd, flags.get(), overlay.get());
-  AddPoseImportFlags(cmd, flags.get());
+  AddPoseFlags(cmd, flags.get(), PoseInputFlags::kFormatDt);
 
   const char* kOutputs = "Outputs (the Markdown tables are also printed)";
   cmd->add_option("--markdown", batch->markdown, "Write the Markdown tables")->group(kOutputs);
@@ -115,27 +104,23 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
   auto leakage = std::make_shared<LeakageFlags>();
   AddLeakageFlags(cmd, leakage.get());
 
-  cmd->callback([cmd, flags, overlay, batch, leakage, select] {
-    overlay->CheckCovers(*cmd, PoseSettingGroups());
-    select([flags, overlay, batch, leakage](std::ostream& out) {
-      const evaluate::Manifest manifest =
-          BuildManifest(*batch, evaluate::ParseFormatName(flags->pred_format));
+  cmd->callback([flags, batch, leakage, select] {
+    select([flags, batch, leakage](std::ostream& out) {
+      const evaluate::Manifest manifest = BuildManifest(*batch, flags->options.pred_format);
       PoseFlags effective = *flags;
       if (effective.preset.empty()) effective.preset = manifest.preset;
       if (!flags->preset.empty() && !manifest.preset.empty() && flags->preset != manifest.preset) {
         LogWarning("--preset " + flags->preset + " replaces the manifest's preset " +
                    manifest.preset);
       }
-      evaluate::PoseEvalOptions options = effective.Effective(*overlay);
+      evaluate::PoseEvalOptions options = effective.Effective();
       options.leakage = CheckOdometryLeakage(*leakage, manifest.sequences);
-      for (const std::string* path : std::initializer_list<const std::string*>{
-               &batch->markdown, &batch->csv, &batch->json, &batch->latex, &batch->report}) {
-        if (!path->empty()) CheckFileOutputPath(*path, batch->force);
-      }
+      const evaluate::BatchOutputPaths paths{batch->markdown, batch->csv,           batch->json,
+                                             batch->latex,    batch->latex_metrics, batch->force};
+      evaluate::CheckBatchOutputs(paths);
+      if (!batch->report.empty()) CheckFileOutputPath(batch->report, batch->force);
       const evaluate::BatchResult result = evaluate::RunBatch(manifest, options);
       const std::string markdown = evaluate::BatchMarkdown(result);
-      const std::string latex =
-          batch->latex.empty() ? std::string() : evaluate::BatchLatex(result, batch->latex_metrics);
       std::string html;
       if (!batch->report.empty()) {
         report::ReportSettings settings;
@@ -143,10 +128,7 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
                          " methods x " + std::to_string(manifest.sequences.size()) + " sequences";
         html = report::BuildReport(report::BatchReportInputs(result), settings, false).html;
       }
-      if (!batch->markdown.empty()) WriteFileAtomic(batch->markdown, markdown);
-      if (!batch->csv.empty()) WriteFileAtomic(batch->csv, evaluate::BatchCsv(result));
-      if (!batch->json.empty()) WriteFileAtomic(batch->json, evaluate::BatchJson(result));
-      if (!batch->latex.empty()) WriteFileAtomic(batch->latex, latex);
+      evaluate::WriteBatchFiles(result, paths);
       if (!batch->report.empty()) WriteFileAtomic(batch->report, html);
       out << markdown;
       return 0;

@@ -171,14 +171,11 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       evaluate::DepthEvalOptions options = flags->Effective(*overlay);
       options.Check();  // a wrong combination fails before --force is asked for
       options.leakage = CheckDepthLeakage(*leakage, options);
-      for (const std::string* path : std::initializer_list<const std::string*>{
-               &flags->json, &flags->csv, &options.export_gt, &flags->report}) {
-        if (!path->empty()) CheckFileOutputPath(*path, flags->force);
-      }
+      const evaluate::DepthOutputPaths paths{flags->json, flags->csv, flags->force};
+      evaluate::CheckDepthOutputs(paths, options);
+      if (!flags->report.empty()) CheckFileOutputPath(flags->report, flags->force);
       const evaluate::DepthReport report = evaluate::EvaluateDepth(options);
-      const std::string csv = evaluate::DepthReportCsv(report);
-      const std::string json =
-          evaluate::DepthReportJson(report, PathRelativeToFile(flags->csv, flags->json));
+      const evaluate::DepthFiles files = evaluate::RenderDepthFiles(report, paths);
       std::string html;
       if (!flags->report.empty()) {
         // Built before anything is written, so a failure leaves no output.
@@ -189,15 +186,14 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
         if (method.empty()) method = "prediction";
         report::ReportInputs inputs;
         inputs.depth.push_back(
-            report::DepthInputFromMemory(method, json, csv, "idvo evaluate depth"));
+            report::DepthInputFromMemory(method, files.json, files.csv, "idvo evaluate depth"));
         report::ReportSettings settings;
         settings.title = "Depth evaluation: " + method;
         html = report::BuildReport(inputs, settings, false).html;
       }
-      if (!flags->csv.empty()) WriteFileAtomic(flags->csv, csv);
-      if (!flags->json.empty()) WriteFileAtomic(flags->json, json);
+      evaluate::WriteDepthFiles(files, paths);
       if (!flags->report.empty()) WriteFileAtomic(flags->report, html);
-      out << evaluate::DepthReportMarkdown(report);
+      out << files.markdown;
       LogInfo("ground truth " + FormatNumber(report.seconds_ground_truth, 3) +
               " s, predictions and metrics " + FormatNumber(report.seconds_metrics, 3) + " s");
       return 0;

@@ -13,7 +13,6 @@
 
 #include "common/error.h"
 
-#include <initializer_list>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -37,9 +36,29 @@ template <typename E>
 struct Described<E, std::void_t<decltype(EnumEntriesOf(E{}))>> : std::true_type {};
 }  // namespace enum_detail
 
+namespace enum_detail {
+template <typename E, typename = void>
+struct HasAliases : std::false_type {};
+// IDVO_ENUM_ALIASES defines `EnumAliasesOf(E)` beside the enum.
+template <typename E>
+struct HasAliases<E, std::void_t<decltype(EnumAliasesOf(E{}))>> : std::true_type {};
+}  // namespace enum_detail
+
 // True for the enums IDVO_ENUM declared.
 template <typename E>
 inline constexpr bool kIsDescribedEnum = enum_detail::Described<E>::value;
+
+// Other spellings of values that are accepted on input and never written (IDVO_ENUM_ALIASES),
+// e.g. "evo" for "evo-nearest"; empty for an enum without any.
+template <typename E>
+const std::vector<EnumEntry<E>>& EnumAliases() {
+  if constexpr (enum_detail::HasAliases<E>::value) {
+    return EnumAliasesOf(E{});
+  } else {
+    static const std::vector<EnumEntry<E>> none;
+    return none;
+  }
+}
 
 // Every value with its name, in declaration order.
 template <typename E>
@@ -62,9 +81,20 @@ std::vector<std::string> EnumNames() {
   return out;
 }
 
+// The names, then the aliases: every spelling a name is accepted in (CLI::IsMember).
+template <typename E>
+std::vector<std::string> EnumSpellings() {
+  std::vector<std::string> out = EnumNames<E>();
+  for (const auto& e : EnumAliases<E>()) out.emplace_back(e.name);
+  return out;
+}
+
+// The value of a name or of one of its aliases.
 template <typename E>
 std::optional<E> EnumFromName(std::string_view name) {
   for (const auto& e : EnumEntries<E>())
+    if (name == e.name) return e.value;
+  for (const auto& e : EnumAliases<E>())
     if (name == e.name) return e.value;
   return std::nullopt;
 }
@@ -88,15 +118,11 @@ E ParseEnum(std::string_view name, const std::string& what) {
   throw InputError(what + " must be " + EnumNameList<E>() + " (got \"" + std::string(name) + "\")");
 }
 
-// As ParseEnum, for names read from files and command lines that may also be spelt as one of
-// `aliases` (accepted on input, never written): InputError `unknown <what> "<name>" (expected
-// a, b or c)` otherwise.
+// As ParseEnum, for names read from files: InputError `unknown <what> "<name>" (expected a, b or
+// c)` otherwise (the aliases are accepted and not listed).
 template <typename E>
-E ParseEnumName(std::string_view name, const std::string& what,
-                std::initializer_list<EnumEntry<E>> aliases = {}) {
+E ParseEnumName(std::string_view name, const std::string& what) {
   if (const std::optional<E> value = EnumFromName<E>(name)) return *value;
-  for (const auto& a : aliases)
-    if (name == a.name) return a.value;
   throw InputError("unknown " + what + " \"" + std::string(name) + "\" (expected " +
                    EnumNameList<E>() + ")");
 }
@@ -150,4 +176,14 @@ E ParseEnumName(std::string_view name, const std::string& what,
     return out << ::idvo::EnumName(value);                                      \
   }                                                                             \
   static_assert(true, "IDVO_ENUM ends with a semicolon")
+
+// Other spellings of an IDVO_ENUM's values, accepted wherever a name is read and never written:
+// `IDVO_ENUM_ALIASES(Align, (kYaw, "posyaw"));` beside the enum.
+#define IDVO_ENUM_ALIASES(Name, ...)                                       \
+  inline const std::vector<::idvo::EnumEntry<Name>>& EnumAliasesOf(Name) { \
+    static const std::vector<::idvo::EnumEntry<Name>> aliases = {          \
+        IDVO_ENUM_FOR_EACH_(IDVO_ENUM_ENTRY_, Name, __VA_ARGS__)};         \
+    return aliases;                                                        \
+  }                                                                        \
+  static_assert(true, "IDVO_ENUM_ALIASES ends with a semicolon")
 // NOLINTEND(bugprone-macro-parentheses)

@@ -14,9 +14,10 @@
 // and everything else is derived from that list: the range checks (CheckFields), JSON in and
 // out (FieldsToJson / ReadFields: options.json, checkpoints), the command-line flags and the
 // TOML config keys (cli/field_flags.h; the flag is "--" + the key with dashes unless Flag()
-// names another). A nested struct with its own `Fields` is a JSON object of its own and its
-// flags join the parent's. Enums are IDVO_ENUM's (common/enum_names.h), read and written by
-// name. Checks between fields stay in the struct's hand-written Check(), after CheckFields.
+// names another). A nested struct with its own `Fields` is a JSON object of its own (with
+// Inline(), its fields are recorded in the parent's object) and its flags join the parent's. Enums
+// are IDVO_ENUM's (common/enum_names.h), read and written by name. Checks between fields stay in
+// the struct's hand-written Check(), after CheckFields.
 //
 // Why our own and not a library: Boost.Describe or visit_struct would give the member list
 // but not the help, range and flag, which are most of what is declared here; this is one
@@ -48,12 +49,16 @@ struct FieldSpec {
   std::string unit;
   std::optional<double> min, max;  // the valid range of a number (inclusive unless *_open)
   bool min_open = false, max_open = false;
-  bool required = false;        // a string that must be given (and a required flag)
-  bool negated = false;         // a bool whose flag sets it false ("--no-dhem")
-  bool hidden = false;          // a flag left out of --help (tests only)
-  bool recorded = true;         // written to / read from JSON (options.json, checkpoints)
-  bool per_invocation = false;  // a setting of this command, not of the run: a resume takes it
-                                // from the command line, not from the record
+  bool required = false;         // a string that must be given (and a required flag)
+  bool negated = false;          // a bool whose flag sets it false ("--no-dhem")
+  bool hidden = false;           // a flag left out of --help (tests only)
+  bool recorded = true;          // written to / read from JSON (options.json, checkpoints)
+  bool per_invocation = false;   // a setting of this command, not of the run: a resume takes it
+                                 // from the command line, not from the record
+  bool null_when_empty = false;  // a string recorded as null when empty ("none given")
+  bool inline_fields = false;    // a nested struct whose fields are recorded in the parent's object
+  bool yes_no = false;           // a bool whose flag takes a value, yes or no
+  std::string group;             // the flag's group in --help (a nested struct's: its fields')
 };
 
 template <typename S, typename T>
@@ -116,6 +121,27 @@ struct Field {
   }
   Field& PerInvocation() {
     spec.per_invocation = true;
+    return *this;
+  }
+  // The key in JSON (and of the default flag) when it is not the member's name.
+  Field& Key(const char* json_key) {
+    key = json_key;
+    return *this;
+  }
+  Field& NullWhenEmpty() {
+    spec.null_when_empty = true;
+    return *this;
+  }
+  Field& Inline() {
+    spec.inline_fields = true;
+    return *this;
+  }
+  Field& YesNo() {
+    spec.yes_no = true;
+    return *this;
+  }
+  Field& Group(const char* group) {
+    spec.group = group;
     return *this;
   }
   Field& Legacy(T value) {
@@ -244,7 +270,14 @@ nlohmann::json FieldsToJson(const S& o) {
     const auto& value = o.*(f.member);
     using T = std::decay_t<decltype(value)>;
     if constexpr (kHasFields<T>) {
-      j[f.key] = FieldsToJson(value);
+      if (f.spec.inline_fields) {
+        j.update(FieldsToJson(value));
+      } else {
+        j[f.key] = FieldsToJson(value);
+      }
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      j[f.key] =
+          f.spec.null_when_empty && value.empty() ? nlohmann::json(nullptr) : nlohmann::json(value);
     } else {
       j[f.key] = FieldValueToJson(value);
     }
@@ -263,6 +296,9 @@ void ReadFields(const nlohmann::json& j, S* o, const std::string& source) {
     if (!f.spec.recorded) return;
     auto& value = o->*(f.member);
     using T = std::decay_t<decltype(value)>;
+    if constexpr (kHasFields<T>) {
+      if (f.spec.inline_fields) return ReadFields(j, &value, source);
+    }
     if (!j.contains(f.key)) {
       if (f.spec.required)
         throw InputError(source, 0, std::string("the recorded options lack \"") + f.key + "\"");
@@ -270,6 +306,9 @@ void ReadFields(const nlohmann::json& j, S* o, const std::string& source) {
       return;
     }
     const nlohmann::json& v = j.at(f.key);
+    if constexpr (std::is_same_v<T, std::string>) {
+      if (f.spec.null_when_empty && v.is_null()) return value.clear();
+    }
     if constexpr (kHasFields<T>) {
       ReadFields(v, &value, source);
     } else if constexpr (kIsDescribedEnum<T>) {

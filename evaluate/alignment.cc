@@ -9,7 +9,7 @@
 namespace idvo::evaluate {
 
 Alignment ParseAlignmentName(const std::string& name) {
-  return ParseEnumName<Alignment>(name, "alignment", {{Alignment::kYaw, "posyaw"}});
+  return ParseEnumName<Alignment>(name, "alignment");
 }
 
 Similarity Umeyama(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "common/enum_names.h"
+#include "common/fields.h"
 #include "common/geometry.h"
 
 #include <string>
@@ -17,11 +18,23 @@ IDVO_ENUM(Alignment, (kNone, "none"),  // as given
                           // (the unobservable directions of visual-inertial odometry;
                           // rpg_trajectory_evaluation's "posyaw")
 );
+IDVO_ENUM_ALIASES(Alignment, (kYaw, "posyaw"));  // rpg_trajectory_evaluation's name
 
 // Refinements of an alignment.
 struct AlignOptions {
   size_t first_n = 0;       // fit on the first n pairs only (0: all of them), as evo --n_to_align
   Axis up_axis = Axis::kY;  // the world's vertical axis for kYaw: y (KITTI), z (TUM, ENU)
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = AlignOptions;
+    v(IDVO_FIELD(S, first_n)
+          .Key("align_first")
+          .Flag("--align-first")
+          .Help("Fit the alignment on the first N pairs only (0: all), as evo --n_to_align"));
+    v(IDVO_FIELD(S, up_axis)
+          .Help("The world's vertical axis for --align 4dof (KITTI: y; TUM, ENU: z)"));
+  }
 };
 std::string AlignOptionsText(Alignment alignment, const AlignOptions& options);  // for protocols
 

@@ -31,9 +31,7 @@ ApeResult ComputeApe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
 }
 
 DeltaUnit ParseDeltaUnitName(const std::string& name) {
-  return ParseEnumName<DeltaUnit>(
-      name, "delta unit",
-      {{DeltaUnit::kFrames, "f"}, {DeltaUnit::kMeters, "meters"}, {DeltaUnit::kMeters, "metres"}});
+  return ParseEnumName<DeltaUnit>(name, "delta unit");
 }
 
 std::vector<std::pair<size_t, size_t>> RpePairs(const std::vector<Pose>& poses,

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "common/enum_names.h"
+#include "common/fields.h"
 #include "evaluate/alignment.h"
 #include "evaluate/error_stats.h"
 
@@ -26,6 +27,7 @@ ApeResult ComputeApe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
                      Alignment alignment, const AlignOptions& options = {});
 
 IDVO_ENUM(DeltaUnit, (kFrames, "frames"), (kMeters, "m"));
+IDVO_ENUM_ALIASES(DeltaUnit, (kFrames, "f"), (kMeters, "meters"), (kMeters, "metres"));
 
 DeltaUnit ParseDeltaUnitName(const std::string& name);  // accepts "frames", "m", "meters"
 
@@ -37,6 +39,18 @@ struct RpeOptions {
   DeltaUnit unit = DeltaUnit::kFrames;
   bool all_pairs = false;             // frames only: every (i, i + delta), as evo --all_pairs
   RpePath path = RpePath::kEstimate;  // metres: the path walked (evo: the estimate's)
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = RpeOptions;
+    v(IDVO_FIELD(S, delta).Above(0.0).Help("RPE delta, in --delta-unit"));
+    v(IDVO_FIELD(S, unit).Key("delta_unit").Help("RPE delta unit: frames or m"));
+    v(IDVO_FIELD(S, all_pairs).Help("RPE over all pairs (i, i+delta) instead of consecutive ones"));
+    v(IDVO_FIELD(S, path)
+          .Key("pairs_from")
+          .Flag("--rpe-pairs-from")
+          .Help("Path walked for --delta-unit m: estimate (evo) or reference"));
+  }
 };
 
 // Relative pose error (evo `evo_rpe` semantics): E = inv(inv(Q_i) Q_j) * inv(P_i) P_j for the

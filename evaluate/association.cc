@@ -10,10 +10,7 @@
 namespace idvo::evaluate {
 
 AssociationMethod ParseAssociationName(const std::string& name) {
-  return ParseEnumName<AssociationMethod>(name, "association",
-                                          {{AssociationMethod::kEvoNearest, "evo"},
-                                           {AssociationMethod::kTumGreedy, "tum"},
-                                           {AssociationMethod::kTumGreedy, "sfmlearner"}});
+  return ParseEnumName<AssociationMethod>(name, "association");
 }
 
 namespace {

@@ -18,6 +18,8 @@ IDVO_ENUM(AssociationMethod,
           // TUM `associate.py` (and SfMLearner): all pairs with |dt| < max_diff, taken greedily
           // closest first, each stamp used once.
           (kTumGreedy, "tum-greedy"));
+IDVO_ENUM_ALIASES(AssociationMethod, (kEvoNearest, "evo"), (kTumGreedy, "tum"),
+                  (kTumGreedy, "sfmlearner"));
 
 AssociationMethod ParseAssociationName(const std::string& name);  // also "evo" and "tum"
 

@@ -93,19 +93,12 @@ std::optional<PredictionImport> ImportOf(const json& item, const std::string& so
       im.relative_format.degrees = BoolAt(item["degrees"], source, where + ".degrees");
     }
     if (item.contains("quaternion_order")) {
-      const std::string order = text("quaternion_order");
-      if (order != "xyzw" && order != "wxyz") {
-        throw InputError("expected xyzw or wxyz, found \"" + order + "\"");
-      }
-      im.relative_format.quaternion_wxyz = order == "wxyz";
+      im.relative_format.quaternion_order =
+          ParseEnumName<QuaternionOrder>(text("quaternion_order"), "quaternion order");
     }
     if (item.contains("relative_direction")) {
-      const std::string d = text("relative_direction");
-      if (d != "i-from-next" && d != "next-from-i") {
-        throw InputError("expected i-from-next or next-from-i, found \"" + d + "\"");
-      }
-      im.relative_format.direction = d == "next-from-i" ? RelativeDirection::kNextFromCurrent
-                                                        : RelativeDirection::kCurrentFromNext;
+      im.relative_format.direction =
+          ParseEnumName<RelativeDirection>(text("relative_direction"), "relative direction");
     }
     if (item.contains("time_unit")) im.time_unit = ParseTimeUnitName(text("time_unit"));
     if (item.contains("interpolate")) {

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -548,6 +549,23 @@ std::string DepthReportCsv(const DepthReport& r) {
     AppendCsv(&csv, e.a3, '\n');
   }
   return csv;
+}
+
+void CheckDepthOutputs(const DepthOutputPaths& paths, const DepthEvalOptions& options) {
+  for (const std::string* path : {&paths.json, &paths.csv, &options.export_gt}) {
+    if (!path->empty()) CheckFileOutputPath(*path, paths.force);
+  }
+}
+
+DepthFiles RenderDepthFiles(const DepthReport& report, const DepthOutputPaths& paths) {
+  return {DepthReportMarkdown(report),
+          DepthReportJson(report, PathRelativeToFile(paths.csv, paths.json)),
+          DepthReportCsv(report)};
+}
+
+void WriteDepthFiles(const DepthFiles& files, const DepthOutputPaths& paths) {
+  if (!paths.csv.empty()) WriteFileAtomic(paths.csv, files.csv);
+  if (!paths.json.empty()) WriteFileAtomic(paths.json, files.json);
 }
 
 }  // namespace idvo::evaluate

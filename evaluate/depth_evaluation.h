@@ -96,4 +96,20 @@ std::string DepthReportJson(const DepthReport& report, const std::string& csv_pa
 std::string DepthReportCsv(const DepthReport& report);  // one line per image
 std::string DepthProtocol(const DepthEvalOptions& options);
 
+// Where `idvo evaluate depth` writes besides the Markdown on stdout (empty: not written), with
+// the rules of evaluate/outputs.h: refused before any work when they exist (unless `force`),
+// each written whole, the JSON naming the CSV relative to itself.
+struct DepthOutputPaths {
+  std::string json;  // --json FILE (schemas/depth_metrics.schema.json)
+  std::string csv;   // --csv FILE: one line per image
+  bool force = false;
+};
+struct DepthFiles {
+  std::string markdown, json, csv;
+};
+// Also checks options.export_gt, the ground-truth cache EvaluateDepth writes.
+void CheckDepthOutputs(const DepthOutputPaths& paths, const DepthEvalOptions& options);
+DepthFiles RenderDepthFiles(const DepthReport& report, const DepthOutputPaths& paths);
+void WriteDepthFiles(const DepthFiles& files, const DepthOutputPaths& paths);
+
 }  // namespace idvo::evaluate

@@ -13,9 +13,7 @@
 namespace idvo::evaluate {
 
 DepthValue ParseDepthValueName(const std::string& name) {
-  return ParseEnumName<DepthValue>(
-      name, "ground-truth depth value",
-      {{DepthValue::kVelodyneX, "velodyne-x"}, {DepthValue::kCameraZ, "camera-z"}});
+  return ParseEnumName<DepthValue>(name, "ground-truth depth value");
 }
 
 DuplicatePoints ParseDuplicatePointsName(const std::string& name) {

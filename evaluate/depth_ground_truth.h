@@ -20,6 +20,7 @@ IDVO_ENUM(DepthValue,
           (kCameraZ, "cam-z")  // the projective depth w of P_rect_02 (z in camera 02's rectified
                                // frame), as monodepth2's generate_depth_map
 );
+IDVO_ENUM_ALIASES(DepthValue, (kVelodyneX, "velodyne-x"), (kCameraZ, "camera-z"));
 
 DepthValue ParseDepthValueName(const std::string& name);
 

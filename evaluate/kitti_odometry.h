@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/fields.h"
 #include "evaluate/association.h"
 
 #include <cstdint>
@@ -22,6 +23,22 @@ struct KittiOptions {
   // Score the estimate aligned as for the APE (kitti-odom-eval --align) instead of as given;
   // the unaligned devkit figures are reported beside it.
   bool aligned = false;
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = KittiOptions;
+    v(IDVO_FIELD(S, lengths_m).Flag("--lengths").Unit("m").Help("KITTI segment lengths"));
+    v(IDVO_FIELD(S, step_frames).Flag("--step").AtLeast(1).Help("KITTI start-frame step"));
+    v(IDVO_FIELD(S, frame_period_s).NoFlag());  // the devkit's, fixed
+    v(IDVO_FIELD(S, precision)
+          .Flag("--kitti-precision")
+          .Help("float64, or float32 to reproduce the official devkit's arithmetic"));
+    v(IDVO_FIELD(S, aligned)
+          .Flag("--kitti-align")
+          .YesNo()
+          .Help("Score the devkit segments on the estimate aligned as for the APE (yes, as "
+                "kitti-odom-eval --align) or as given (no, the devkit)"));
+  }
 };
 
 struct KittiSegment {

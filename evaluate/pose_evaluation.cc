@@ -45,8 +45,8 @@ void PoseEvalOptions::Check() const {
 }
 
 void PoseEvalOptions::CheckSettings() const {
+  CheckFields(*this);  // the ranges, and the Euler order
   if (import.relative) {
-    import.relative_format.Check();
     if (pred_format != TrajectoryFormat::kAuto && pred_format != TrajectoryFormat::kKitti) {
       throw InputError("--relative reads lines of relative motion; --format " +
                        EnumName(pred_format) + " does not apply");
@@ -56,10 +56,6 @@ void PoseEvalOptions::CheckSettings() const {
     }
   }
   if (!import.extrinsic.empty()) ParseExtrinsic(import.extrinsic);  // a bad one fails first
-  if (window < 2) throw InputError("--window must be at least 2, found " + std::to_string(window));
-  if (!(default_frame_period_s > 0)) throw InputError("--dt must be positive");
-  if (!(max_time_diff_s >= 0)) throw InputError("--max-time-diff must not be negative");
-  if (!(rpe.delta > 0)) throw InputError("--delta must be positive");
   if (rpe.unit == DeltaUnit::kFrames && rpe.delta != std::floor(rpe.delta)) {
     throw InputError("--delta must be a whole number of frames with --delta-unit frames");
   }
@@ -71,10 +67,6 @@ void PoseEvalOptions::CheckSettings() const {
     if (!(length > 0)) {
       throw InputError("--lengths must be positive, found " + FormatNumber(length));
     }
-  }
-  if (kitti.step_frames < 1) throw InputError("--step must be at least 1");
-  if (!(smoothness.accel_limit_mps2 > 0) || !(smoothness.jerk_limit_mps3 > 0)) {
-    throw InputError("--a-typ and --j-typ must be positive");
   }
 }
 
@@ -225,46 +217,40 @@ struct PooledSegments {
   size_t skipped = 0;
 };
 
-SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOptions& options,
-                                PooledSegments* pooled, PooledSegments* pooled_unaligned) {
-  SequenceReport report;
-  report.name = input.name;
-  const TrajectoryFormat gt_format = options.gt_format == TrajectoryFormat::kAuto
-                                         ? DetectFormat(input.gt_path)
-                                         : options.gt_format;
-  const PredictionImport& import = options.import;
-  const TrajectoryFormat pred_format = import.relative ? TrajectoryFormat::kKitti
-                                       : options.pred_format == TrajectoryFormat::kAuto
-                                           ? DetectFormat(input.pred_path)
-                                           : options.pred_format;
-  report.gt = {input.gt_path, gt_format, 0, ""};
-  report.pred = {input.pred_path, pred_format, 0, ""};
-  const std::string snippet_only = "the prediction is a snippet folder, not a full trajectory";
+const char* const kSnippetOnly = "the prediction is a snippet folder, not a full trajectory";
 
-  if (gt_format == TrajectoryFormat::kSnippets) {
-    if (pred_format != TrajectoryFormat::kSnippets) {
-      throw InputError(input.gt_path, 0,
-                       "is a snippet folder; a snippet-folder ground truth needs a snippet-folder "
-                       "prediction (or give the full ground-truth trajectory)");
-    }
-    const SnippetSet gt = ReadSnippetFolder(input.gt_path);
-    const SnippetSet pred = ReadSnippetFolder(input.pred_path);
-    report.gt.poses = gt.snippets.size();
-    report.pred.poses = pred.snippets.size();
-    report.matching = "snippet file name";
-    report.times = {TimeStepSource::kTumStamps, "", 0.0};
-    report.snippet_ate = SnippetAteSnippetsVsSnippets(gt, pred, options.max_time_diff_s);
-    for (const char* m : {"ape", "rpe", "kitti", "smoothness"}) {
-      report.not_applicable[m] = snippet_only;
-    }
-    return report;
+void MarkFullTrajectoryMetricsNotApplicable(SequenceReport* report) {
+  for (const char* m : {"ape", "rpe", "kitti", "smoothness"}) {
+    report->not_applicable[m] = kSnippetOnly;
   }
+}
 
-  Trajectory gt = ReadTrajectory(input.gt_path, gt_format);
-  report.gt.poses = gt.size();
-  report.gt.fingerprint = Fingerprint(ReadTextFile(input.gt_path));
-  if (gt_format == TrajectoryFormat::kTum) {
-    report.times = {TimeStepSource::kTumStamps, "", 0.0};
+// A snippet-folder ground truth: only the snippet ATE, against a snippet-folder prediction.
+void EvaluateSnippetsVsSnippets(const SequenceInput& input, const PoseEvalOptions& options,
+                                SequenceReport* report) {
+  if (report->pred.format != TrajectoryFormat::kSnippets) {
+    throw InputError(input.gt_path, 0,
+                     "is a snippet folder; a snippet-folder ground truth needs a snippet-folder "
+                     "prediction (or give the full ground-truth trajectory)");
+  }
+  const SnippetSet gt = ReadSnippetFolder(input.gt_path);
+  const SnippetSet pred = ReadSnippetFolder(input.pred_path);
+  report->gt.poses = gt.snippets.size();
+  report->pred.poses = pred.snippets.size();
+  report->matching = "snippet file name";
+  report->times = {TimeStepSource::kTumStamps, "", 0.0};
+  report->snippet_ate = SnippetAteSnippetsVsSnippets(gt, pred, options.max_time_diff_s);
+  MarkFullTrajectoryMetricsNotApplicable(report);
+}
+
+// The ground truth with its time steps: TUM stamps, a times.txt, or the fixed frame period.
+Trajectory ReadGroundTruth(const SequenceInput& input, const PoseEvalOptions& options,
+                           SequenceReport* report) {
+  Trajectory gt = ReadTrajectory(input.gt_path, report->gt.format);
+  report->gt.poses = gt.size();
+  report->gt.fingerprint = Fingerprint(ReadTextFile(input.gt_path));
+  if (report->gt.format == TrajectoryFormat::kTum) {
+    report->times = {TimeStepSource::kTumStamps, "", 0.0};
   } else if (!input.times_path.empty()) {
     std::vector<double> times = ReadTimes(input.times_path);
     if (times.size() != gt.size()) {
@@ -274,137 +260,154 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
                            " poses (expected one time per pose)");
     }
     gt.timestamps_s = std::move(times);
-    report.times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
+    report->times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
   } else {
-    report.times = {TimeStepSource::kFixedPeriod, "", options.default_frame_period_s};
+    report->times = {TimeStepSource::kFixedPeriod, "", options.default_frame_period_s};
   }
+  return gt;
+}
 
-  if (pred_format == TrajectoryFormat::kSnippets) {
-    const SnippetSet pred = ReadSnippetFolder(input.pred_path);
-    report.pred.poses = pred.snippets.size();
-    report.matching = "snippet first frame (file name) + line";
-    report.snippet_ate = SnippetAteFromSnippets(gt, pred, options.window);
-    for (const char* m : {"ape", "rpe", "kitti", "smoothness"}) {
-      report.not_applicable[m] = snippet_only;
-    }
-    return report;
-  }
-
+// The prediction as imported: relative lines chained, the extrinsic applied.
+Trajectory ReadPrediction(const SequenceInput& input, const PredictionImport& import,
+                          SequenceReport* report) {
   Trajectory pred = import.relative
                         ? ReadRelativeTrajectory(input.pred_path, import.relative_format)
-                        : ReadTrajectory(input.pred_path, pred_format);
-  report.pred.poses = pred.size();
+                        : ReadTrajectory(input.pred_path, report->pred.format);
+  report->pred.poses = pred.size();
   if (import.relative) {
-    report.import_notes.push_back(RelativeFormatText(import.relative_format) + ": " +
-                                  std::to_string(pred.size() - 1) + " lines, " +
-                                  std::to_string(pred.size()) + " poses");
+    report->import_notes.push_back(RelativeFormatText(import.relative_format) + ": " +
+                                   std::to_string(pred.size() - 1) + " lines, " +
+                                   std::to_string(pred.size()) + " poses");
   }
   if (!import.extrinsic.empty()) {
     ApplyExtrinsic(&pred, ParseExtrinsic(import.extrinsic), import.extrinsic_side);
-    report.import_notes.push_back("extrinsic " + import.extrinsic + " applied (" +
-                                  EnumName(import.extrinsic_side) + ")");
+    report->import_notes.push_back("extrinsic " + import.extrinsic + " applied (" +
+                                   EnumName(import.extrinsic_side) + ")");
+  }
+  return pred;
+}
+
+// A TUM prediction paired by stamp: its unit resolved, interpolated if asked, associated.
+PosePairs PairByTime(const Trajectory& gt, Trajectory pred, const SequenceInput& input,
+                     const PoseEvalOptions& options, SequenceReport* report) {
+  const PredictionImport& import = options.import;
+  TimeUnit unit = import.time_unit;
+  if (unit == TimeUnit::kAuto) {
+    const TimeUnitChoice choice = gt.timestamps_s.empty()
+                                      ? TimeUnitChoice{TimeUnit::kSeconds, "no ground-truth stamps"}
+                                      : DetectTimeUnit(pred.timestamps_s, gt.timestamps_s);
+    unit = choice.unit;
+    if (unit != TimeUnit::kSeconds) {
+      report->import_notes.push_back("stamps in " + EnumName(unit) + ": " + choice.reason);
+      LogInfo(report->name + ": prediction stamps in " + EnumName(unit) + " (" + choice.reason +
+              ")");
+    }
+  }
+  report->pred_time_unit = EnumName(unit);
+  ConvertStamps(&pred, unit);
+  if (import.interpolate) {
+    if (gt.timestamps_s.empty()) {
+      throw InputError(input.gt_path, 0,
+                       "has no timestamps to interpolate the prediction at (give --times)");
+    }
+    std::vector<double> stamps = gt.timestamps_s;
+    for (double& t : stamps) t -= options.time_offset_s;  // into the prediction's clock
+    pred = InterpolateAt(pred, stamps, gt.frame_ids);
+    report->import_notes.push_back(
+        "interpolated at " + std::to_string(pred.size()) +
+        " ground-truth stamps inside the estimate's time range (translation linear, rotation "
+        "SLERP)");
   }
   PosePairs pairs;
-  if (pred_format == TrajectoryFormat::kTum) {
-    TimeUnit unit = import.time_unit;
-    if (unit == TimeUnit::kAuto) {
-      const TimeUnitChoice choice =
-          gt.timestamps_s.empty() ? TimeUnitChoice{TimeUnit::kSeconds, "no ground-truth stamps"}
-                                  : DetectTimeUnit(pred.timestamps_s, gt.timestamps_s);
-      unit = choice.unit;
-      if (unit != TimeUnit::kSeconds) {
-        report.import_notes.push_back("stamps in " + EnumName(unit) + ": " + choice.reason);
-        LogInfo(report.name + ": prediction stamps in " + EnumName(unit) + " (" + choice.reason +
-                ")");
-      }
-    }
-    report.pred_time_unit = EnumName(unit);
-    ConvertStamps(&pred, unit);
-    if (import.interpolate) {
-      if (gt.timestamps_s.empty()) {
-        throw InputError(input.gt_path, 0,
-                         "has no timestamps to interpolate the prediction at (give --times)");
-      }
-      std::vector<double> stamps = gt.timestamps_s;
-      for (double& t : stamps) t -= options.time_offset_s;  // into the prediction's clock
-      pred = InterpolateAt(pred, stamps, gt.frame_ids);
-      report.import_notes.push_back(
-          "interpolated at " + std::to_string(pred.size()) +
-          " ground-truth stamps inside the estimate's time range (translation linear, rotation "
-          "SLERP)");
-    }
-    try {
-      pairs = MatchByTime(gt, pred, options.association, options.max_time_diff_s,
-                          options.time_offset_s);
-    } catch (const InputError& e) {
-      throw InputError(std::string(e.what()) + "; " +
-                       DiagnoseNoMatch(gt.timestamps_s, pred.timestamps_s, options.max_time_diff_s,
-                                       options.time_offset_s));
-    }
-    if (2 * pairs.size() < std::min(gt.size(), pred.size())) {
-      LogWarning(report.name + ": only " + std::to_string(pairs.size()) + " of " +
-                 std::to_string(pred.size()) + " predicted poses pair with the ground truth; " +
-                 DiagnoseNoMatch(gt.timestamps_s, pred.timestamps_s, options.max_time_diff_s,
-                                 options.time_offset_s));
-    }
-  } else {
-    if (import.interpolate) {
-      throw InputError(input.pred_path, 0,
-                       "has no timestamps to interpolate (--interpolate needs a TUM prediction)");
-    }
-    if (gt_format == TrajectoryFormat::kTum) {
-      throw InputError(input.pred_path, 0,
-                       "is a KITTI trajectory without timestamps but the ground truth " +
-                           input.gt_path + " is TUM; write the prediction in TUM format");
-    }
-    if (pred_format == TrajectoryFormat::kKitti && gt.size() != pred.size()) {
-      throw InputError(input.pred_path, 0,
-                       "has " + std::to_string(pred.size()) + " poses but the ground truth " +
-                           input.gt_path + " has " + std::to_string(gt.size()) + ": " +
-                           DiagnoseCountMismatch(gt.size(), pred.size()));
-    }
-    pairs = MatchByFrame(gt, pred);
+  try {
+    pairs =
+        MatchByTime(gt, pred, options.association, options.max_time_diff_s, options.time_offset_s);
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + "; " +
+                     DiagnoseNoMatch(gt.timestamps_s, pred.timestamps_s, options.max_time_diff_s,
+                                     options.time_offset_s));
   }
-  report.matching = pairs.method;
-  report.pair_frame_ids = pairs.frame_ids;
+  if (2 * pairs.size() < std::min(gt.size(), pred.size())) {
+    LogWarning(report->name + ": only " + std::to_string(pairs.size()) + " of " +
+               std::to_string(pred.size()) + " predicted poses pair with the ground truth; " +
+               DiagnoseNoMatch(gt.timestamps_s, pred.timestamps_s, options.max_time_diff_s,
+                               options.time_offset_s));
+  }
+  return pairs;
+}
+
+// A KITTI prediction paired by frame id (or line, for 12 columns: the counts must agree).
+PosePairs PairByFrame(const Trajectory& gt, const Trajectory& pred, const SequenceInput& input,
+                      const PoseEvalOptions& options, const SequenceReport& report) {
+  if (options.import.interpolate) {
+    throw InputError(input.pred_path, 0,
+                     "has no timestamps to interpolate (--interpolate needs a TUM prediction)");
+  }
+  if (report.gt.format == TrajectoryFormat::kTum) {
+    throw InputError(input.pred_path, 0,
+                     "is a KITTI trajectory without timestamps but the ground truth " +
+                         input.gt_path + " is TUM; write the prediction in TUM format");
+  }
+  if (report.pred.format == TrajectoryFormat::kKitti && gt.size() != pred.size()) {
+    throw InputError(input.pred_path, 0,
+                     "has " + std::to_string(pred.size()) + " poses but the ground truth " +
+                         input.gt_path + " has " + std::to_string(gt.size()) + ": " +
+                         DiagnoseCountMismatch(gt.size(), pred.size()));
+  }
+  return MatchByFrame(gt, pred);
+}
+
+// How the poses were paired, and the time of each pair.
+void RecordPairs(const PosePairs& pairs, const PoseEvalOptions& options, SequenceReport* report) {
+  report->matching = pairs.method;
+  report->pair_frame_ids = pairs.frame_ids;
   if (pairs.timestamps_s.empty()) {
-    report.pair_times_s.resize(pairs.size());
+    report->pair_times_s.resize(pairs.size());
     for (size_t k = 0; k < pairs.size(); ++k) {
-      report.pair_times_s[k] =
+      report->pair_times_s[k] =
           static_cast<double>(pairs.gt_index[k]) * options.default_frame_period_s;
     }
   } else {
-    report.pair_times_s = pairs.timestamps_s;
+    report->pair_times_s = pairs.timestamps_s;
   }
+}
 
-  report.snippet_ate = SnippetAteFromPairs(pairs, gt.frame_ids, options.window);
-
+// APE (and the positions shown in the report) and RPE. Returns the prediction aligned as for
+// the APE, empty when the APE could not be computed.
+std::vector<Pose> AddApeAndRpe(const PosePairs& pairs, const PoseEvalOptions& options,
+                               SequenceReport* report) {
   std::vector<Pose> aligned;
-  TryMetric(&report, "ape", [&] {
-    report.ape = ComputeApe(pairs.gt, pairs.pred, options.alignment, options.align);
-    aligned = ApplySimilarity(report.ape->transform, pairs.pred);
+  TryMetric(report, "ape", [&] {
+    report->ape = ComputeApe(pairs.gt, pairs.pred, options.alignment, options.align);
+    aligned = ApplySimilarity(report->ape->transform, pairs.pred);
     if (options.alignment != Alignment::kNone) {
-      report.ape_unaligned = ComputeApe(pairs.gt, pairs.pred, Alignment::kNone, {});
+      report->ape_unaligned = ComputeApe(pairs.gt, pairs.pred, Alignment::kNone, {});
     }
   });
-  const std::vector<Pose>& shown = report.ape ? aligned : pairs.pred;
-  report.gt_positions.reserve(pairs.size());
-  report.pred_positions.reserve(pairs.size());
+  const std::vector<Pose>& shown = report->ape ? aligned : pairs.pred;
+  report->gt_positions.reserve(pairs.size());
+  report->pred_positions.reserve(pairs.size());
   for (size_t k = 0; k < pairs.size(); ++k) {
-    report.gt_positions.push_back(pairs.gt[k].block<3, 1>(0, 3));
-    report.pred_positions.push_back(shown[k].block<3, 1>(0, 3));
+    report->gt_positions.push_back(pairs.gt[k].block<3, 1>(0, 3));
+    report->pred_positions.push_back(shown[k].block<3, 1>(0, 3));
   }
-  if (report.ape) {
-    TryMetric(&report, "rpe", [&] {
-      report.rpe = ComputeRpe(pairs.gt, aligned, options.rpe);
-      if (report.ape_unaligned) {
-        report.rpe_unaligned = ComputeRpe(pairs.gt, pairs.pred, options.rpe);
+  if (report->ape) {
+    TryMetric(report, "rpe", [&] {
+      report->rpe = ComputeRpe(pairs.gt, aligned, options.rpe);
+      if (report->ape_unaligned) {
+        report->rpe_unaligned = ComputeRpe(pairs.gt, pairs.pred, options.rpe);
       }
     });
   } else {
-    report.not_applicable["rpe"] = "needs the APE alignment";
+    report->not_applicable["rpe"] = "needs the APE alignment";
   }
+  return aligned;
+}
 
+// The devkit's t_rel / r_rel, on the estimate as given or aligned as for the APE.
+void AddKitti(const Trajectory& gt, const PosePairs& pairs, const std::vector<Pose>& aligned,
+              const PoseEvalOptions& options, SequenceReport* report, PooledSegments* pooled,
+              PooledSegments* pooled_unaligned) {
   const auto devkit = [&](const PosePairs& scored, PooledSegments* pool) {
     size_t skipped = 0;
     std::vector<KittiSegment> segments =
@@ -414,34 +417,74 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     return SummarizeKitti(std::move(segments), skipped, options.kitti);
   };
   if (!options.kitti.aligned) {
-    TryMetric(&report, "kitti", [&] { report.kitti = devkit(pairs, pooled); });
-  } else if (!report.ape) {
-    report.not_applicable["kitti"] = "needs the APE alignment (kitti aligned)";
+    TryMetric(report, "kitti", [&] { report->kitti = devkit(pairs, pooled); });
+  } else if (!report->ape) {
+    report->not_applicable["kitti"] = "needs the APE alignment (kitti aligned)";
   } else {
-    TryMetric(&report, "kitti", [&] {
+    TryMetric(report, "kitti", [&] {
       PosePairs scored = pairs;
       scored.pred = aligned;
-      report.kitti = devkit(scored, pooled);
-      report.kitti_unaligned = devkit(pairs, pooled_unaligned);
+      report->kitti = devkit(scored, pooled);
+      report->kitti_unaligned = devkit(pairs, pooled_unaligned);
     });
   }
+}
 
+void AddSmoothness(const PosePairs& pairs, const PoseEvalOptions& options, SequenceReport* report) {
   // Pairs must be strictly increasing in time for derivatives (an evo-nearest association
   // can use a ground-truth stamp twice).
   bool increasing = true;
-  for (size_t k = 1; k < report.pair_times_s.size(); ++k) {
-    increasing = increasing && report.pair_times_s[k] > report.pair_times_s[k - 1];
+  for (size_t k = 1; k < report->pair_times_s.size(); ++k) {
+    increasing = increasing && report->pair_times_s[k] > report->pair_times_s[k - 1];
   }
   if (!increasing) {
-    report.not_applicable["smoothness"] =
+    report->not_applicable["smoothness"] =
         "paired times are not strictly increasing (a ground-truth stamp was paired twice)";
-  } else {
-    const double scale = report.ape ? report.ape->transform.scale : 1.0;
-    TryMetric(&report, "smoothness", [&] {
-      report.smoothness =
-          ComputeSmoothness(pairs.gt, pairs.pred, report.pair_times_s, scale, options.smoothness);
-    });
+    return;
   }
+  const double scale = report->ape ? report->ape->transform.scale : 1.0;
+  TryMetric(report, "smoothness", [&] {
+    report->smoothness =
+        ComputeSmoothness(pairs.gt, pairs.pred, report->pair_times_s, scale, options.smoothness);
+  });
+}
+
+// One sequence: read, import, pair, then every metric family that applies.
+SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOptions& options,
+                                PooledSegments* pooled, PooledSegments* pooled_unaligned) {
+  SequenceReport report;
+  report.name = input.name;
+  const TrajectoryFormat gt_format = options.gt_format == TrajectoryFormat::kAuto
+                                         ? DetectFormat(input.gt_path)
+                                         : options.gt_format;
+  const TrajectoryFormat pred_format = options.import.relative ? TrajectoryFormat::kKitti
+                                       : options.pred_format == TrajectoryFormat::kAuto
+                                           ? DetectFormat(input.pred_path)
+                                           : options.pred_format;
+  report.gt = {input.gt_path, gt_format, 0, ""};
+  report.pred = {input.pred_path, pred_format, 0, ""};
+  if (gt_format == TrajectoryFormat::kSnippets) {
+    EvaluateSnippetsVsSnippets(input, options, &report);
+    return report;
+  }
+  const Trajectory gt = ReadGroundTruth(input, options, &report);
+  if (pred_format == TrajectoryFormat::kSnippets) {
+    const SnippetSet pred = ReadSnippetFolder(input.pred_path);
+    report.pred.poses = pred.snippets.size();
+    report.matching = "snippet first frame (file name) + line";
+    report.snippet_ate = SnippetAteFromSnippets(gt, pred, options.window);
+    MarkFullTrajectoryMetricsNotApplicable(&report);
+    return report;
+  }
+  Trajectory pred = ReadPrediction(input, options.import, &report);
+  const PosePairs pairs = pred_format == TrajectoryFormat::kTum
+                              ? PairByTime(gt, std::move(pred), input, options, &report)
+                              : PairByFrame(gt, pred, input, options, report);
+  RecordPairs(pairs, options, &report);
+  report.snippet_ate = SnippetAteFromPairs(pairs, gt.frame_ids, options.window);
+  const std::vector<Pose> aligned = AddApeAndRpe(pairs, options, &report);
+  AddKitti(gt, pairs, aligned, options, &report, pooled, pooled_unaligned);
+  AddSmoothness(pairs, options, &report);
   return report;
 }
 

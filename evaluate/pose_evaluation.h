@@ -16,6 +16,13 @@
 
 namespace idvo::evaluate {
 
+// The groups of the flags in --help; a preset fixes the flags of the association and metrics
+// groups (the inputs and the import are the user's).
+inline constexpr const char* kPoseInputsGroup = "Inputs";
+inline constexpr const char* kPoseAssociationGroup = "Timestamp association (TUM files)";
+inline constexpr const char* kPoseMetricsGroup = "Metrics";
+inline constexpr const char* kPoseImportGroup = "Import (how the prediction is read)";
+
 // How the prediction's file is read (pose_import.h): learned-VO methods seldom write what the
 // devkit reads. Recorded in the settings; the defaults read the file as it is.
 struct PredictionImport {
@@ -25,6 +32,29 @@ struct PredictionImport {
   bool interpolate = false;  // the estimate at the ground truth's stamps (linear + SLERP)
   std::string extrinsic;     // 12 numbers or FILE:KEY; empty: none
   ExtrinsicSide extrinsic_side = ExtrinsicSide::kConjugate;
+
+  // `relative` and the rotation form are set together by --relative FORM (cli/pose_flags.h), and
+  // recorded together as RelativeFormatText's sentence (PoseSettingsJson).
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = PredictionImport;
+    v(IDVO_FIELD(S, relative).NoFlag().NotRecorded());
+    v(IDVO_FIELD(S, relative_format).NotRecorded());  // recorded as one sentence (below)
+    v(IDVO_FIELD(S, time_unit)
+          .Help(
+              "Unit of the prediction's TUM stamps (auto: detected against the ground truth's and "
+              "reported)"));
+    v(IDVO_FIELD(S, interpolate)
+          .Help("Interpolate the prediction at the ground truth's stamps (translation linear, "
+                "rotation SLERP; off by default, recorded when used)"));
+    v(IDVO_FIELD(S, extrinsic)
+          .NullWhenEmpty()
+          .Help("A fixed transform applied to the prediction: 12 numbers (row-major 3x4) or "
+                "FILE:KEY of a KITTI calib file, e.g. calib.txt:Tr"));
+    v(IDVO_FIELD(S, extrinsic_side)
+          .Help("conjugate: E P inv(E) (KITTI Tr: camera poses from LiDAR poses); right: P E "
+                "(body_from_cam); left: E P"));
+  }
 };
 
 // Everything `idvo evaluate pose` needs; the CLI only binds flags to these fields.
@@ -68,6 +98,85 @@ struct PoseEvalOptions {
   RpeOptions rpe;
   KittiOptions kitti;
   SmoothnessOptions smoothness;
+
+  // Every field but `inputs` (set by `idvo evaluate batch`); the groups are those of --help.
+  // The inputs are not recorded (the report names each sequence's files); the settings are.
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = PoseEvalOptions;
+    v(IDVO_FIELD(S, preset).NoFlag().NullWhenEmpty());  // --preset is bound by the CLI
+    v(IDVO_FIELD(S, leakage).NoFlag().NullWhenEmpty());
+    const char* in = kPoseInputsGroup;
+    v(IDVO_FIELD(S, gt_path)
+          .Flag("--gt")
+          .NotRecorded()
+          .Group(in)
+          .Help("Ground-truth trajectory (KITTI 12/13 columns, TUM) or snippet folder"));
+    v(IDVO_FIELD(S, pred_path)
+          .Flag("--pred")
+          .NotRecorded()
+          .Group(in)
+          .Help("Predicted trajectory, or an SfMLearner snippet folder"));
+    v(IDVO_FIELD(S, name).NotRecorded().Group(in).Help(
+        "Sequence name in the report (default: the ground truth's file stem)"));
+    v(IDVO_FIELD(S, gt_dir).NotRecorded().Group(in).Help(
+        "Folder of ground truths <seq>.txt (e.g. KITTI dataset/poses)"));
+    v(IDVO_FIELD(S, pred_dir)
+          .NotRecorded()
+          .Group(in)
+          .Help("Folder of predictions <seq>.txt or snippet folders <seq>/"));
+    v(IDVO_FIELD(S, sequences)
+          .NotRecorded()
+          .Group(in)
+          .Help("Sequences to evaluate with --gt-dir, e.g. 09,10"));
+    v(IDVO_FIELD(S, gt_format).Group(in).Help("Ground-truth format"));
+    v(IDVO_FIELD(S, pred_format)
+          .Flag("--format")
+          .Group(in)
+          .Help("Prediction format (auto: detected from content)"));
+    v(IDVO_FIELD(S, times_path)
+          .Flag("--times")
+          .NotRecorded()
+          .Group(in)
+          .Help("times.txt of the ground truth (default: found next to KITTI poses/)"));
+    v(IDVO_FIELD(S, times_dir)
+          .NotRecorded()
+          .Group(in)
+          .Help("Folder with <seq>/times.txt or <seq>.txt (KITTI dataset/sequences)"));
+    v(IDVO_FIELD(S, default_frame_period_s)
+          .Flag("--dt")
+          .Above(0.0)
+          .Unit("s")
+          .Group(in)
+          .Help("Frame period when no times are known"));
+    const char* match = kPoseAssociationGroup;
+    v(IDVO_FIELD(S, association)
+          .Group(match)
+          .Help("evo: nearest stamp of the longer file; tum: greedy, closest first"));
+    v(IDVO_FIELD(S, max_time_diff_s)
+          .Flag("--max-time-diff")
+          .AtLeast(0.0)
+          .Unit("s")
+          .Group(match)
+          .Help("Largest stamp difference for a pair"));
+    v(IDVO_FIELD(S, time_offset_s)
+          .Flag("--time-offset")
+          .Unit("s")
+          .Group(match)
+          .Help("Added to the prediction's stamps"));
+    const char* metrics = kPoseMetricsGroup;
+    v(IDVO_FIELD(S, window).AtLeast(2).Group(metrics).Help("Frames per snippet-ATE window"));
+    v(IDVO_FIELD(S, alignment)
+          .Flag("--align")
+          .Group(metrics)
+          .Help("Alignment for APE/RPE/smoothness: none, se3, sim3, scale, or 4dof (yaw about "
+                "--up-axis + translation); the unaligned figures are shown beside"));
+    v(IDVO_FIELD(S, align).Inline().Group(metrics));
+    v(IDVO_FIELD(S, rpe).Group(metrics));
+    v(IDVO_FIELD(S, kitti).Group(metrics));
+    v(IDVO_FIELD(S, smoothness).Group(metrics));
+    v(IDVO_FIELD(S, import).Group(kPoseImportGroup));
+  }
 
   // Throws InputError naming the offending option.
   void Check() const;

@@ -84,8 +84,9 @@ std::string DescribeLine(const RelativeFormat& format) {
     case RotationForm::kAxisAngle:
       return "6 numbers (tx ty tz rx ry rz, a rotation vector in rad)";
     case RotationForm::kQuaternion:
-      return format.quaternion_wxyz ? "7 numbers (tx ty tz qw qx qy qz)"
-                                    : "7 numbers (tx ty tz qx qy qz qw)";
+      return (format.quaternion_order == QuaternionOrder::kWxyz)
+                 ? "7 numbers (tx ty tz qw qx qy qz)"
+                 : "7 numbers (tx ty tz qx qy qz qw)";
   }
   return "?";
 }
@@ -124,7 +125,7 @@ Pose ParseRelativeLine(const std::vector<std::string_view>& fields, const Relati
       break;
     }
     case RotationForm::kQuaternion: {
-      const bool wxyz = format.quaternion_wxyz;
+      const bool wxyz = format.quaternion_order == QuaternionOrder::kWxyz;
       const double qw = wxyz ? v[3] : v[6];
       const double qx = wxyz ? v[4] : v[3];
       const double qy = wxyz ? v[5] : v[4];
@@ -338,8 +339,9 @@ std::string RelativeFormatText(const RelativeFormat& format) {
       text += "6-DoF tx ty tz + rotation vector rx ry rz (axis * angle) in rad";
       break;
     case RotationForm::kQuaternion:
-      text += format.quaternion_wxyz ? "7 numbers tx ty tz qw qx qy qz"
-                                     : "7 numbers tx ty tz qx qy qz qw";
+      text += (format.quaternion_order == QuaternionOrder::kWxyz)
+                  ? "7 numbers tx ty tz qw qx qy qz"
+                  : "7 numbers tx ty tz qx qy qz qw";
       break;
   }
   text +=

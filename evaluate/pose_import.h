@@ -1,6 +1,7 @@
 #pragma once
 
 #include "common/enum_names.h"
+#include "common/fields.h"
 #include "evaluate/trajectory.h"
 
 #include <cstdint>
@@ -28,10 +29,14 @@ IDVO_ENUM(
 );
 
 // Which motion a line holds.
-enum class RelativeDirection {
-  kCurrentFromNext,  // line i is cam_i_from_cam_{i+1}: frame i+1's pose in frame i
-  kNextFromCurrent,  // line i is cam_{i+1}_from_cam_i, the inverse of the above
-};
+IDVO_ENUM(RelativeDirection, (kCurrentFromNext, "i-from-next"),  // line i is cam_i_from_cam_{i+1}:
+                                                                 // frame i+1's pose in frame i
+          (kNextFromCurrent, "next-from-i")  // line i is cam_{i+1}_from_cam_i, the inverse
+);
+
+// The order of a quaternion's four numbers.
+IDVO_ENUM(QuaternionOrder, (kXyzw, "xyzw"),  // qx qy qz qw (TUM, SciPy, Eigen's coeffs())
+          (kWxyz, "wxyz"));                  // qw qx qy qz
 
 struct RelativeFormat {
   RotationForm rotation = RotationForm::kMatrix;  // how each line writes its rotation
@@ -39,9 +44,28 @@ struct RelativeFormat {
   // for extrinsic rotations about the fixed axes ("xyz": R = R_z(c) R_y(b) R_x(a)), uppercase
   // for intrinsic rotations about the rotating axes ("ZYX": R = R_Z(a) R_Y(b) R_X(c)).
   std::string euler_order = "xyz";
-  bool degrees = false;          // kEuler only: angles in degrees instead of radians
-  bool quaternion_wxyz = false;  // kQuaternion only: qw qx qy qz instead of qx qy qz qw
+  bool degrees = false;  // kEuler only: angles in degrees instead of radians
+  QuaternionOrder quaternion_order = QuaternionOrder::kXyzw;          // kQuaternion only
   RelativeDirection direction = RelativeDirection::kCurrentFromNext;  // see above
+
+  // The flags of the form besides the rotation (PredictionImport sets that with --relative);
+  // not recorded one by one: the settings record RelativeFormatText's sentence.
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = RelativeFormat;
+    v(IDVO_FIELD(S, rotation).NoFlag().NotRecorded());
+    v(IDVO_FIELD(S, euler_order)
+          .NotRecorded()
+          .Help("Euler order as SciPy's from_euler: lowercase extrinsic (xyz), uppercase "
+                "intrinsic (ZYX)"));
+    v(IDVO_FIELD(S, degrees).NotRecorded().Help("Euler angles in degrees"));
+    v(IDVO_FIELD(S, quaternion_order).NotRecorded().Help("xyzw (TUM, SciPy) or wxyz"));
+    v(IDVO_FIELD(S, direction)
+          .Flag("--relative-direction")
+          .NotRecorded()
+          .Help("i-from-next: line i is frame i+1's pose in frame i (cam_i_from_cam_i+1); "
+                "next-from-i: its inverse"));
+  }
 
   // Throws InputError when euler_order is not one of the 12 valid orders (kEuler only).
   void Check() const;

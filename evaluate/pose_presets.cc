@@ -104,7 +104,7 @@ std::string PoseSettingsLine(const PoseEvalOptions& o) {
     if (f.rotation == RotationForm::kEuler) {
       line += ":" + f.euler_order + (f.degrees ? ":deg" : ":rad");
     }
-    if (f.rotation == RotationForm::kQuaternion) line += f.quaternion_wxyz ? ":wxyz" : ":xyzw";
+    if (f.rotation == RotationForm::kQuaternion) line += ":" + EnumName(f.quaternion_order);
     line += f.direction == RelativeDirection::kCurrentFromNext ? " relative_direction=i_from_next"
                                                                : " relative_direction=next_from_i";
   }

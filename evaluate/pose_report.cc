@@ -139,40 +139,11 @@ json SequenceJson(const SequenceReport& s, const PoseEvalOptions& options) {
 }
 
 json SettingsJson(const PoseEvalOptions& o) {
-  return {{"preset", o.preset.empty() ? json(nullptr) : json(o.preset)},
-          {"leakage", o.leakage.empty() ? json(nullptr) : json(o.leakage)},
-          {"alignment", EnumName(o.alignment)},
-          {"align_first", o.align.first_n},
-          {"up_axis", EnumName(o.align.up_axis)},
-          {"window", o.window},
-          {"association", EnumName(o.association)},
-          {"max_time_diff_s", o.max_time_diff_s},
-          {"time_offset_s", o.time_offset_s},
-          {"default_frame_period_s", o.default_frame_period_s},
-          {"gt_format", EnumName(o.gt_format)},
-          {"pred_format", EnumName(o.pred_format)},
-          {"rpe",
-           {{"delta", o.rpe.delta},
-            {"delta_unit", EnumName(o.rpe.unit)},
-            {"all_pairs", o.rpe.all_pairs},
-            {"pairs_from", EnumName(o.rpe.path)}}},
-          {"kitti",
-           {{"lengths_m", o.kitti.lengths_m},
-            {"step_frames", o.kitti.step_frames},
-            {"frame_period_s", o.kitti.frame_period_s},
-            {"precision", EnumName(o.kitti.precision)},
-            {"aligned", o.kitti.aligned}}},
-          {"import",
-           {{"relative", o.import.relative ? json(RelativeFormatText(o.import.relative_format))
-                                           : json(nullptr)},
-            {"time_unit", EnumName(o.import.time_unit)},
-            {"interpolate", o.import.interpolate},
-            {"extrinsic", o.import.extrinsic.empty() ? json(nullptr) : json(o.import.extrinsic)},
-            {"extrinsic_side", EnumName(o.import.extrinsic_side)}}},
-          {"smoothness",
-           {{"accel_limit_mps2", o.smoothness.accel_limit_mps2},
-            {"jerk_limit_mps3", o.smoothness.jerk_limit_mps3},
-            {"yaw_axis", EnumName(o.smoothness.yaw_axis)}}}};
+  json settings = FieldsToJson(o);
+  // The relative form's flags are recorded as one sentence, null for absolute poses.
+  settings["import"]["relative"] =
+      o.import.relative ? json(RelativeFormatText(o.import.relative_format)) : json(nullptr);
+  return settings;
 }
 
 // ---- Markdown ----
@@ -248,13 +219,11 @@ std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir)
   return doc.dump(2) + "\n";
 }
 
-std::string PoseReportMarkdown(const PoseReport& report) {
-  const PoseEvalOptions& o = report.options;
-  const bool many = report.sequences.size() > 1;
-  std::string md = "# Pose evaluation (idvo " + std::string(kVersion) + ")\n\n";
-  md += "Settings: `" + PoseSettingsLine(o) + "`\n\n";
-  if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
-  if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
+namespace {
+
+// One line per sequence: its files, how they were paired, the time steps.
+std::string InputsMarkdown(const PoseReport& report) {
+  std::string md;
   for (const auto& s : report.sequences) {
     md += "- **" + s.name + "**: ground truth `" + s.gt.path + "` (" + EnumName(s.gt.format) +
           ", " + std::to_string(s.gt.poses) + "), prediction `" + s.pred.path + "` (" +
@@ -269,8 +238,13 @@ std::string PoseReportMarkdown(const PoseReport& report) {
           "\n";
     for (const std::string& note : s.import_notes) md += "  - prediction: " + note + "\n";
   }
+  return md;
+}
 
-  // Snippet ATE
+// The snippet-ATE table, pooled over the sequences when there are several.
+std::string SnippetAteMarkdown(const PoseReport& report) {
+  const bool many = report.sequences.size() > 1;
+  std::string md;
   if (report.pooled_snippet_ate) {
     md += "\n## " + std::to_string(report.pooled_snippet_ate->window) + "-frame snippet ATE\n\n";
     md += "Protocol: " + SnippetAteProtocol(*report.pooled_snippet_ate) + ".\n\n";
@@ -287,8 +261,13 @@ std::string PoseReportMarkdown(const PoseReport& report) {
                  std::to_string(p.skipped)});
     }
   }
+  return md;
+}
 
-  // APE
+// The APE table, the unaligned figures beside the aligned ones.
+std::string ApeMarkdown(const PoseReport& report) {
+  const PoseEvalOptions& o = report.options;
+  std::string md;
   bool any_ape = false;
   for (const auto& s : report.sequences) any_ape = any_ape || s.ape.has_value();
   if (any_ape) {
@@ -329,8 +308,13 @@ std::string PoseReportMarkdown(const PoseReport& report) {
     }
   }
   md += NotApplicableLines(report, "ape");
+  return md;
+}
 
-  // RPE
+// The RPE table.
+std::string RpeMarkdown(const PoseReport& report) {
+  const PoseEvalOptions& o = report.options;
+  std::string md;
   bool any_rpe = false;
   for (const auto& s : report.sequences) any_rpe = any_rpe || s.rpe.has_value();
   if (any_rpe) {
@@ -364,8 +348,14 @@ std::string PoseReportMarkdown(const PoseReport& report) {
     }
   }
   md += NotApplicableLines(report, "rpe");
+  return md;
+}
 
-  // KITTI
+// The devkit's t_rel / r_rel: per sequence, pooled, by segment length and by speed.
+std::string KittiMarkdown(const PoseReport& report) {
+  const PoseEvalOptions& o = report.options;
+  const bool many = report.sequences.size() > 1;
+  std::string md;
   if (report.pooled_kitti) {
     md += "\n## KITTI odometry t_rel / r_rel\n\n";
     md += "Protocol: " + KittiProtocol(o.kitti) + ".\n\n";
@@ -406,8 +396,13 @@ std::string PoseReportMarkdown(const PoseReport& report) {
     }
   }
   md += NotApplicableLines(report, "kitti");
+  return md;
+}
 
-  // Smoothness
+// The velocity-curve smoothness table.
+std::string SmoothnessMarkdown(const PoseReport& report) {
+  const PoseEvalOptions& o = report.options;
+  std::string md;
   bool any_smooth = false;
   for (const auto& s : report.sequences) any_smooth = any_smooth || s.smoothness.has_value();
   if (any_smooth) {
@@ -432,6 +427,18 @@ std::string PoseReportMarkdown(const PoseReport& report) {
   }
   md += NotApplicableLines(report, "smoothness");
   return md;
+}
+
+}  // namespace
+
+std::string PoseReportMarkdown(const PoseReport& report) {
+  const PoseEvalOptions& o = report.options;
+  std::string md = "# Pose evaluation (idvo " + std::string(kVersion) + ")\n\n";
+  md += "Settings: `" + PoseSettingsLine(o) + "`\n\n";
+  if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
+  if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
+  return md + InputsMarkdown(report) + SnippetAteMarkdown(report) + ApeMarkdown(report) +
+         RpeMarkdown(report) + KittiMarkdown(report) + SmoothnessMarkdown(report);
 }
 
 std::map<std::string, std::string> PoseReportCsv(const PoseReport& report) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/fields.h"
 #include "common/geometry.h"
 
 #include <string>
@@ -43,6 +44,22 @@ struct SmoothnessOptions {
   double accel_limit_mps2 = 2.0;  // the paper's a_typ
   double jerk_limit_mps3 = 0.5;   // the paper's j_typ
   Axis yaw_axis = Axis::kY;       // camera axis of the yaw; KITTI: y
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = SmoothnessOptions;
+    v(IDVO_FIELD(S, accel_limit_mps2)
+          .Flag("--a-typ")
+          .Above(0.0)
+          .Unit("m/s^2")
+          .Help("Acceleration limit for the smoothness share"));
+    v(IDVO_FIELD(S, jerk_limit_mps3)
+          .Flag("--j-typ")
+          .Above(0.0)
+          .Unit("m/s^3")
+          .Help("Jerk limit for the smoothness share"));
+    v(IDVO_FIELD(S, yaw_axis).Help("Camera axis of the yaw rate (KITTI: y)"));
+  }
 };
 
 struct SmoothnessResult {

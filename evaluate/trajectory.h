@@ -17,6 +17,7 @@ IDVO_ENUM(TrajectoryFormat, (kAuto, "auto"),  // detect from content (and from a
           (kTum, "tum"),  // timestamp tx ty tz qx qy qz qw; `#` comments; spaces, tabs or commas
           (kSnippets, "snippets")  // SfMLearner: a folder of TUM files %06d.txt, one per window
 );
+IDVO_ENUM_ALIASES(TrajectoryFormat, (kKitti, "kitti12"), (kSnippets, "sfmlearner"));
 
 // Inverse of FormatName; also accepts "kitti12". Throws InputError on unknown names.
 TrajectoryFormat ParseFormatName(const std::string& name);

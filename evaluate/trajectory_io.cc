@@ -15,9 +15,7 @@ namespace fs = std::filesystem;
 namespace idvo::evaluate {
 
 TrajectoryFormat ParseFormatName(const std::string& name) {
-  return ParseEnumName<TrajectoryFormat>(
-      name, "trajectory format",
-      {{TrajectoryFormat::kKitti, "kitti12"}, {TrajectoryFormat::kSnippets, "sfmlearner"}});
+  return ParseEnumName<TrajectoryFormat>(name, "trajectory format");
 }
 
 namespace {

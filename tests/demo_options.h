@@ -14,6 +14,7 @@
 namespace idvo::testing {
 
 IDVO_ENUM(Align, (kNone, "none"), (kSe3, "se3"), (kSim3, "sim3"), (kFourDof, "4dof"));
+IDVO_ENUM_ALIASES(Align, (kFourDof, "posyaw"));
 
 struct Inner {
   int depth = 3;
@@ -50,6 +51,31 @@ struct Demo {
     v(IDVO_FIELD(Demo, inner));
     v(IDVO_FIELD(Demo, threads).AtLeast(0).PerInvocation());
     v(IDVO_FIELD(Demo, secret).NotRecorded());
+  }
+};
+
+// How a record's shape can differ from the struct's (the pose settings of `evaluate pose`):
+// another key, a nested struct recorded inline, a null for an empty string, a yes/no flag,
+// and the flags' groups.
+struct Fit {
+  size_t first_n = 0;
+  Align up = Align::kNone;
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    v(IDVO_FIELD(Fit, first_n).Key("fit_first").Flag("--fit-first"));
+    v(IDVO_FIELD(Fit, up).Group("Other"));
+  }
+};
+
+struct Shaped {
+  std::string note;
+  bool aligned = false;
+  Fit fit;
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    v(IDVO_FIELD(Shaped, note).NullWhenEmpty().Group("Inputs"));
+    v(IDVO_FIELD(Shaped, aligned).YesNo().Group("Inputs"));
+    v(IDVO_FIELD(Shaped, fit).Inline().Group("Fit"));
   }
 };
 

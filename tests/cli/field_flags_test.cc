@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 
 namespace idvo::cli {
@@ -92,6 +93,33 @@ TEST(FieldFlags, GivenFlagsRefineAPreset) {
   EXPECT_EQ(preset.weight, 9.0);  // not given: the preset's
   EXPECT_EQ(preset.inner.depth, 6);
   EXPECT_FALSE(preset.smooth);
+}
+
+// Groups, yes/no flags, enum aliases and a filter (`evaluate batch` takes some input flags of
+// `evaluate pose` only).
+TEST(FieldFlags, GroupsYesNoAliasesAndAFilter) {
+  CLI::App app{"test"};
+  testing::Shaped parsed;
+  AddFieldFlags(&app, &parsed, static_cast<SettingOverlay<testing::Shaped>*>(nullptr),
+                [](const std::string& flag, const std::string& group) {
+                  return group != "Inputs" || flag == "--aligned";
+                });
+  std::vector<std::string> args = {"--aligned", "yes", "--fit-first", "3", "--up", "posyaw"};
+  std::reverse(args.begin(), args.end());
+  app.parse(args);
+  EXPECT_TRUE(parsed.aligned);
+  EXPECT_EQ(parsed.fit.first_n, 3u);
+  EXPECT_EQ(parsed.fit.up, testing::Align::kFourDof);                     // an alias
+  EXPECT_EQ(app.help().find("posyaw"), std::string::npos) << app.help();  // listed: names only
+  EXPECT_EQ(app.get_option_no_throw("--note"), nullptr);                  // filtered out
+  EXPECT_EQ(app.get_option("--aligned")->get_group(), "Inputs");
+  EXPECT_EQ(app.get_option("--fit-first")->get_group(), "Fit");  // the nested struct's group
+  EXPECT_EQ(app.get_option("--up")->get_group(), "Other");       // unless a field names its own
+  CLI::App bad{"test"};
+  testing::Shaped other;
+  AddFieldFlags(&bad, &other);
+  std::vector<std::string> maybe = {"maybe", "--aligned"};  // last first
+  EXPECT_THROW(bad.parse(maybe), CLI::ValidationError);
 }
 
 }  // namespace

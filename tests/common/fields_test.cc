@@ -43,6 +43,17 @@ TEST(EnumNames, ParseNamesTheValidOnesInOneLine) {
   }
 }
 
+TEST(EnumNames, AliasesAreReadAndNeverWrittenOrListed) {
+  EXPECT_EQ(EnumFromName<Align>("posyaw"), Align::kFourDof);
+  EXPECT_EQ(ParseEnumName<Align>("posyaw", "alignment"), Align::kFourDof);
+  EXPECT_EQ(EnumName(Align::kFourDof), "4dof");
+  EXPECT_EQ(EnumNameList<Align>(), "none, se3, sim3 or 4dof");  // messages list the names
+  EXPECT_EQ(EnumSpellings<Align>(),
+            (std::vector<std::string>{"none", "se3", "sim3", "4dof", "posyaw"}));
+  EXPECT_TRUE(EnumAliases<Single>().empty());
+  EXPECT_EQ(EnumSpellings<Single>(), EnumNames<Single>());
+}
+
 std::string CheckMessage(const Demo& d) {
   try {
     CheckFields(d);
@@ -143,6 +154,29 @@ TEST(Fields, PerInvocationFieldsComeFromTheCommand) {
   CopyPerInvocationFields(now, &record);
   EXPECT_EQ(record.threads, 8);
   EXPECT_EQ(record.weight, 0.1);
+}
+
+// The record's shape may differ from the struct's: another key, a nested struct recorded in
+// the parent's object, null for an empty string; reading takes the same shape back.
+TEST(Fields, KeysInlineStructsAndNullsShapeTheRecord) {
+  testing::Shaped s;
+  s.fit.first_n = 7;
+  s.fit.up = Align::kSim3;
+  const nlohmann::json j = FieldsToJson(s);
+  EXPECT_EQ(
+      j, nlohmann::json::parse(R"({"note": null, "aligned": false, "fit_first": 7, "up": "sim3"})"))
+      << j.dump();
+  testing::Shaped read;
+  read.note = "stale";
+  ReadFields(j, &read, "r.json");
+  EXPECT_EQ(read.note, "");  // null: empty
+  EXPECT_EQ(read.fit.first_n, 7u);
+  EXPECT_EQ(read.fit.up, Align::kSim3);
+  s.note = "given";
+  EXPECT_EQ(FieldsToJson(s)["note"], "given");
+  // An alias is read as its value.
+  ReadFields(nlohmann::json::parse(R"({"up": "posyaw"})"), &read, "r.json");
+  EXPECT_EQ(read.fit.up, Align::kFourDof);
 }
 
 }  // namespace

@@ -122,7 +122,7 @@ std::string RelativeText(const std::vector<Pose>& poses, const RelativeFormat& f
       }
       case RotationForm::kQuaternion: {
         const Eigen::Quaterniond q(r);
-        if (format.quaternion_wxyz) {
+        if (format.quaternion_order == QuaternionOrder::kWxyz) {
           v.insert(v.end(), {q.w(), q.x(), q.y(), q.z()});
         } else {
           v.insert(v.end(), {q.x(), q.y(), q.z(), q.w()});
@@ -173,7 +173,7 @@ TEST(ReadRelativeTrajectory, EveryFormChainsBackToTheAbsolutePoses) {
   add("quaternion-xyzw", [](RelativeFormat* f) { f->rotation = RotationForm::kQuaternion; });
   add("quaternion-wxyz", [](RelativeFormat* f) {
     f->rotation = RotationForm::kQuaternion;
-    f->quaternion_wxyz = true;
+    f->quaternion_order = QuaternionOrder::kWxyz;
   });
   add("matrix-next-from-current",
       [](RelativeFormat* f) { f->direction = RelativeDirection::kNextFromCurrent; });
@@ -259,7 +259,7 @@ TEST(ReadRelativeTrajectory, BadValuesNameFileAndLine) {
   const std::string bad_quaternion = dir.Write("q.txt", "0 0 0 0.5 0 0 0\n");
   RelativeFormat wxyz;
   wxyz.rotation = RotationForm::kQuaternion;
-  wxyz.quaternion_wxyz = true;
+  wxyz.quaternion_order = QuaternionOrder::kWxyz;
   ExpectInputError([&] { ReadRelativeTrajectory(bad_quaternion, wxyz); },
                    bad_quaternion + ":1:", "quaternion (qw qx qy qz) has norm 0.5");
 
@@ -292,7 +292,7 @@ TEST(ReadRelativeTrajectory, FormatTextStatesTheConvention) {
   EXPECT_NE(text.find("world_from_cam_i * inv(rel_i)"), std::string::npos) << text;
   RelativeFormat quaternion;
   quaternion.rotation = RotationForm::kQuaternion;
-  quaternion.quaternion_wxyz = true;
+  quaternion.quaternion_order = QuaternionOrder::kWxyz;
   EXPECT_NE(RelativeFormatText(quaternion).find("tx ty tz qw qx qy qz"), std::string::npos);
 }
 

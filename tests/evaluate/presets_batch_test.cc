@@ -627,8 +627,9 @@ TEST_F(BatchOnRealFiles, AMethodMayBringItsOwnImportSettings) {
   // A bad import key names the method.
   m["methods"][1]["quaternion_order"] = "zyxw";
   const std::string bad = dir_.Write("bad.json", m.dump());
-  testing::ExpectInputError([&] { ReadManifestJson(bad); }, bad,
-                            "methods[1]: expected xyzw or wxyz");
+  testing::ExpectInputError(
+      [&] { ReadManifestJson(bad); }, bad,
+      "methods[1]: unknown quaternion order \"zyxw\" (expected xyzw or wxyz)");
 }
 
 TEST(BatchManifest, BadManifestsAreRefusedWithTheEntry) {
