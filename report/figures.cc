@@ -243,9 +243,10 @@ SequenceCurves ReadSequenceCurves(const CsvTable& frames) {
   return c;
 }
 
-std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoom_s) {
-  std::vector<Figure> figures;
-  // Sequences in order of first appearance.
+namespace {
+
+// The sequences of all inputs, in order of first appearance.
+std::vector<std::string> SequencesOf(const std::vector<PoseInput>& inputs) {
   std::vector<std::string> sequences;
   for (const PoseInput& in : inputs) {
     for (const json& s : in.doc["sequences"]) {
@@ -255,154 +256,145 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
       }
     }
   }
-  // (Each method's typical values are its own settings'.)
+  return sequences;
+}
 
-  for (const std::string& seq : sequences) {
-    std::vector<MethodCurves> methods;
-    for (size_t m = 0; m < inputs.size(); ++m) {
-      for (const json& s : inputs[m].doc["sequences"]) {
-        if (s["name"] != seq || !s["csv_files"].contains("frames")) continue;
-        const json& limits = inputs[m].doc["settings"]["smoothness"];
-        methods.push_back({inputs[m].name, MethodColor(m), MethodDashed(m),
-                           limits.value("accel_limit_mps2", 1.0),
-                           limits.value("jerk_limit_mps3", 1.0),
-                           ReadSequenceCurves(inputs[m].csv.at(s["csv_files"]["frames"]))});
-      }
-    }
-    if (methods.empty()) continue;
-    // The ground truth from the method with the most pairs.
-    size_t ref = 0;
-    for (size_t m = 1; m < methods.size(); ++m) {
-      if (methods[m].curves.time_s.size() > methods[ref].curves.time_s.size()) ref = m;
-    }
-    const SequenceCurves& g = methods[ref].curves;
-    const double t0 = g.time_s.empty() ? 0.0 : g.time_s.front();
-    auto shifted = [t0](std::vector<double> t) {
-      for (double& v : t) v -= t0;
-      return t;
-    };
-    const std::string sid = IdPart(seq);
-
-    // Trajectory top view.
-    {
-      const auto [ax, ay] = TopViewAxes(g.gt[0], g.gt[1], g.gt[2]);
-      Figure fig;
-      fig.id = "trajectory_" + sid;
-      Plot& p = fig.plot;
-      p.title = "Trajectory, sequence " + seq + " (top view)";
-      p.x_label = std::string(kAxisNames[ax]) + " (m)";
-      p.y_label = std::string(kAxisNames[ay]) + " (m)";
-      p.height = 560;
-      p.equal_aspect = true;
-      auto add_path = [&](const std::string& label, const std::string& color,
-                          const std::vector<double>& x, const std::vector<double>& y,
-                          double width) {
-        Series s;
-        s.label = label;
-        s.color = color;
-        s.x = x;
-        s.y = y;
-        s.width = width;
-        p.series.push_back(s);
-        // Start and end of the path.
-        size_t first = 0, last = x.size();
-        while (first < x.size() && !(std::isfinite(x[first]) && std::isfinite(y[first]))) ++first;
-        while (last > first && !(std::isfinite(x[last - 1]) && std::isfinite(y[last - 1]))) --last;
-        if (first < last) {
-          if (color == kGroundTruthColor) p.points.push_back({x[first], y[first], "start", color});
-          p.points.push_back(
-              {x[last - 1], y[last - 1], color == kGroundTruthColor ? "end" : "", color, true});
-        }
-      };
-      add_path("ground truth", kGroundTruthColor, g.gt[ax], g.gt[ay], 2.0);
-      for (const MethodCurves& m : methods) {
-        add_path(m.method + " (aligned)", m.color, m.curves.pred[ax], m.curves.pred[ay], 1.5);
-        p.series.back().dashed = m.dashed;
-      }
-      fig.caption =
-          "Ground truth and each estimate after its alignment (as for the APE), seen "
-          "from above; the dot is the start, squares are the ends.";
-      figures.push_back(std::move(fig));
-    }
-
-    // Speed and yaw rate over time, whole sequence and a zoom.
-    struct Curve {
-      const char* key;
-      const char* title;
-      const char* unit;
-      std::vector<double> SequenceCurves::*gt;
-      std::vector<double> SequenceCurves::*pred;
-    };
-    const Curve curves[] = {
-        {"speed", "Speed", "m/s", &SequenceCurves::speed_gt, &SequenceCurves::speed_pred},
-        {"yaw_rate", "Yaw rate", "deg/s", &SequenceCurves::yaw_rate_gt,
-         &SequenceCurves::yaw_rate_pred}};
-    for (const Curve& c : curves) {
-      for (bool zoom : {false, true}) {
-        Figure fig;
-        fig.id = std::string(c.key) + (zoom ? "_zoom_" : "_") + sid;
-        Plot& p = fig.plot;
-        const std::pair<size_t, size_t> all = {0, g.time_s.size()};
-        const std::pair<size_t, size_t> window = zoom ? CentredWindow(g.time_s, zoom_s) : all;
-        if (zoom && window == all) continue;             // the sequence is no longer than the zoom
-        if (window.second < window.first + 2) continue;  // fewer than two samples to draw
-        bool any = AnyFinite(Slice(g.*(c.gt), window));
-        for (const MethodCurves& m : methods) any = any || AnyFinite(m.curves.*(c.pred));
-        if (!any) continue;  // no smoothness curves (too few pairs, or stamps paired twice)
-        const std::vector<double> t = shifted(g.time_s);
-        const double lo = t[window.first];
-        const double hi = t[window.second - 1];
-        if (!(hi > lo)) continue;
-        p.title =
-            std::string(c.title) + ", sequence " + seq +
-            (zoom ? " (zoom on " + FormatNumber(lo, 4) + "-" + FormatNumber(hi, 4) + " s)" : "");
-        p.x_label = "time (s)";
-        p.y_label = std::string(c.title) + " (" + c.unit + ")";
-        p.height = 300;
-        if (zoom) p.x_range = std::make_pair(lo, hi);
-        Series gs;
-        gs.label = "ground truth";
-        gs.x = Slice(t, window);
-        gs.y = Slice(g.*(c.gt), window);
-        gs.width = 2.0;
-        p.series.push_back(gs);
-        for (const MethodCurves& m : methods) {
-          // The method's own pairs, cut to the window's time span.
-          const std::vector<double> mt = shifted(m.curves.time_s);
-          Series s;
-          s.label = m.method;
-          s.color = m.color;
-          s.dashed = m.dashed;
-          for (size_t k = 0; k < mt.size(); ++k) {
-            if (zoom && (mt[k] < lo || mt[k] > hi)) continue;
-            s.x.push_back(mt[k]);
-            s.y.push_back((m.curves.*(c.pred))[k]);
-          }
-          p.series.push_back(std::move(s));
-        }
-        fig.caption = zoom ? std::string(c.title) +
-                                 " over a window in the middle of the sequence: frame-to-frame "
-                                 "jumps (the saw-tooth of snippet-wise estimates) show here."
-                           : std::string(c.title) +
-                                 " of the ground truth and of each estimate "
-                                 "(scaled as for the APE).";
-        figures.push_back(std::move(fig));
-      }
-    }
-
-    if (auto f = HistogramFigure("acceleration_" + sid, "Acceleration, sequence " + seq,
-                                 "acceleration", "m/s²", g.accel_gt, methods,
-                                 &SequenceCurves::accel_pred, &MethodCurves::a_typ, ref, "a_typ")) {
-      figures.push_back(std::move(*f));
-    }
-    if (auto f = HistogramFigure("jerk_" + sid, "Jerk, sequence " + seq, "jerk", "m/s³", g.jerk_gt,
-                                 methods, &SequenceCurves::jerk_pred, &MethodCurves::j_typ, ref,
-                                 "j_typ")) {
-      figures.push_back(std::move(*f));
+// The per-frame curves of `seq` of every method that has them (each method's typical values
+// are its own settings').
+std::vector<MethodCurves> MethodCurvesOf(const std::vector<PoseInput>& inputs,
+                                         const std::string& seq) {
+  std::vector<MethodCurves> methods;
+  for (size_t m = 0; m < inputs.size(); ++m) {
+    for (const json& s : inputs[m].doc["sequences"]) {
+      if (s["name"] != seq || !s["csv_files"].contains("frames")) continue;
+      const json& limits = inputs[m].doc["settings"]["smoothness"];
+      methods.push_back({inputs[m].name, MethodColor(m), MethodDashed(m),
+                         limits.value("accel_limit_mps2", 1.0),
+                         limits.value("jerk_limit_mps3", 1.0),
+                         ReadSequenceCurves(inputs[m].csv.at(s["csv_files"]["frames"]))});
     }
   }
+  return methods;
+}
 
-  // KITTI t_rel / r_rel against segment length and speed, pooled per method.
+// The trajectory top view: the ground truth of `g` and every method's aligned estimate.
+Figure TrajectoryFigure(const std::string& seq, const std::string& sid, const SequenceCurves& g,
+                        const std::vector<MethodCurves>& methods) {
+  const auto [ax, ay] = TopViewAxes(g.gt[0], g.gt[1], g.gt[2]);
+  Figure fig;
+  fig.id = "trajectory_" + sid;
+  Plot& p = fig.plot;
+  p.title = "Trajectory, sequence " + seq + " (top view)";
+  p.x_label = std::string(kAxisNames[ax]) + " (m)";
+  p.y_label = std::string(kAxisNames[ay]) + " (m)";
+  p.height = 560;
+  p.equal_aspect = true;
+  auto add_path = [&](const std::string& label, const std::string& color,
+                      const std::vector<double>& x, const std::vector<double>& y, double width) {
+    Series s;
+    s.label = label;
+    s.color = color;
+    s.x = x;
+    s.y = y;
+    s.width = width;
+    p.series.push_back(s);
+    // Start and end of the path.
+    size_t first = 0, last = x.size();
+    while (first < x.size() && !(std::isfinite(x[first]) && std::isfinite(y[first]))) ++first;
+    while (last > first && !(std::isfinite(x[last - 1]) && std::isfinite(y[last - 1]))) --last;
+    if (first < last) {
+      if (color == kGroundTruthColor) p.points.push_back({x[first], y[first], "start", color});
+      p.points.push_back(
+          {x[last - 1], y[last - 1], color == kGroundTruthColor ? "end" : "", color, true});
+    }
+  };
+  add_path("ground truth", kGroundTruthColor, g.gt[ax], g.gt[ay], 2.0);
+  for (const MethodCurves& m : methods) {
+    add_path(m.method + " (aligned)", m.color, m.curves.pred[ax], m.curves.pred[ay], 1.5);
+    p.series.back().dashed = m.dashed;
+  }
+  fig.caption =
+      "Ground truth and each estimate after its alignment (as for the APE), seen "
+      "from above; the dot is the start, squares are the ends.";
+  return fig;
+}
+
+// Speed and yaw rate over time, the whole sequence and a zoom on its middle.
+void AddCurveFigures(const std::string& seq, const std::string& sid, const SequenceCurves& g,
+                     const std::vector<MethodCurves>& methods, double zoom_s,
+                     std::vector<Figure>* figures) {
+  const double t0 = g.time_s.empty() ? 0.0 : g.time_s.front();
+  auto shifted = [t0](std::vector<double> t) {
+    for (double& v : t) v -= t0;
+    return t;
+  };
+  struct Curve {
+    const char* key;
+    const char* title;
+    const char* unit;
+    std::vector<double> SequenceCurves::*gt;
+    std::vector<double> SequenceCurves::*pred;
+  };
+  const Curve curves[] = {
+      {"speed", "Speed", "m/s", &SequenceCurves::speed_gt, &SequenceCurves::speed_pred},
+      {"yaw_rate", "Yaw rate", "deg/s", &SequenceCurves::yaw_rate_gt,
+       &SequenceCurves::yaw_rate_pred}};
+  for (const Curve& c : curves) {
+    for (bool zoom : {false, true}) {
+      Figure fig;
+      fig.id = std::string(c.key) + (zoom ? "_zoom_" : "_") + sid;
+      Plot& p = fig.plot;
+      const std::pair<size_t, size_t> all = {0, g.time_s.size()};
+      const std::pair<size_t, size_t> window = zoom ? CentredWindow(g.time_s, zoom_s) : all;
+      if (zoom && window == all) continue;             // the sequence is no longer than the zoom
+      if (window.second < window.first + 2) continue;  // fewer than two samples to draw
+      bool any = AnyFinite(Slice(g.*(c.gt), window));
+      for (const MethodCurves& m : methods) any = any || AnyFinite(m.curves.*(c.pred));
+      if (!any) continue;  // no smoothness curves (too few pairs, or stamps paired twice)
+      const std::vector<double> t = shifted(g.time_s);
+      const double lo = t[window.first];
+      const double hi = t[window.second - 1];
+      if (!(hi > lo)) continue;
+      p.title =
+          std::string(c.title) + ", sequence " + seq +
+          (zoom ? " (zoom on " + FormatNumber(lo, 4) + "-" + FormatNumber(hi, 4) + " s)" : "");
+      p.x_label = "time (s)";
+      p.y_label = std::string(c.title) + " (" + c.unit + ")";
+      p.height = 300;
+      if (zoom) p.x_range = std::make_pair(lo, hi);
+      Series gs;
+      gs.label = "ground truth";
+      gs.x = Slice(t, window);
+      gs.y = Slice(g.*(c.gt), window);
+      gs.width = 2.0;
+      p.series.push_back(gs);
+      for (const MethodCurves& m : methods) {
+        // The method's own pairs, cut to the window's time span.
+        const std::vector<double> mt = shifted(m.curves.time_s);
+        Series s;
+        s.label = m.method;
+        s.color = m.color;
+        s.dashed = m.dashed;
+        for (size_t k = 0; k < mt.size(); ++k) {
+          if (zoom && (mt[k] < lo || mt[k] > hi)) continue;
+          s.x.push_back(mt[k]);
+          s.y.push_back((m.curves.*(c.pred))[k]);
+        }
+        p.series.push_back(std::move(s));
+      }
+      fig.caption = zoom ? std::string(c.title) +
+                               " over a window in the middle of the sequence: frame-to-frame "
+                               "jumps (the saw-tooth of snippet-wise estimates) show here."
+                         : std::string(c.title) +
+                               " of the ground truth and of each estimate "
+                               "(scaled as for the APE).";
+      figures->push_back(std::move(fig));
+    }
+  }
+}
+
+// KITTI t_rel / r_rel against segment length and speed, pooled per method.
+void AddKittiBinnedFigures(const std::vector<PoseInput>& inputs, std::vector<Figure>* figures) {
   struct Binned {
     const char* id;
     const char* title;
@@ -461,43 +453,78 @@ std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoo
     if (p.series.empty()) continue;
     p.note = "sequences pooled; bins of 3 or more segments (as the devkit)";
     fig.caption = std::string(b.title) + ", the devkit's segments of all sequences pooled.";
-    figures.push_back(std::move(fig));
+    figures->push_back(std::move(fig));
+  }
+}
+
+// The snippet ATE per sequence, as box plots; none without snippet CSVs.
+std::optional<Figure> SnippetAteFigure(const std::vector<PoseInput>& inputs,
+                                       const std::vector<std::string>& sequences) {
+  Figure fig;
+  fig.id = "snippet_ate";
+  Plot& p = fig.plot;
+  p.title = "Snippet ATE per sequence";
+  p.x_label = "sequence";
+  p.y_label = "ATE (m)";
+  p.height = 320;
+  p.y_from_zero = true;
+  p.categories = sequences;
+  for (size_t m = 0; m < inputs.size(); ++m) {
+    for (const json& s : inputs[m].doc["sequences"]) {
+      if (!s["csv_files"].contains("snippets")) continue;
+      const Quantiles q =
+          ComputeQuantiles(inputs[m].csv.at(s["csv_files"]["snippets"]).Numbers("ate"));
+      if (q.count == 0) continue;
+      const size_t category = static_cast<size_t>(
+          std::find(sequences.begin(), sequences.end(), s["name"].get<std::string>()) -
+          sequences.begin());
+      p.boxes.push_back({category, inputs[m].name, MethodColor(m), q.p05, q.q1, q.median, q.q3,
+                         q.p95, q.mean, q.count});
+    }
+  }
+  if (!p.boxes.empty()) {
+    const json& first = inputs[0].doc["settings"];
+    p.note = "boxes: 25th-75th percentile and median; whiskers: 5th-95th; dot: mean; " +
+             std::to_string(first.value("window", 5)) + "-frame windows";
+    fig.caption =
+        "Distribution of the snippet ATE (SfMLearner's scale-aligned windows) per "
+        "sequence and method.";
+    return fig;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::vector<Figure> PoseFigures(const std::vector<PoseInput>& inputs, double zoom_s) {
+  std::vector<Figure> figures;
+  const std::vector<std::string> sequences = SequencesOf(inputs);
+  for (const std::string& seq : sequences) {
+    const std::vector<MethodCurves> methods = MethodCurvesOf(inputs, seq);
+    if (methods.empty()) continue;
+    // The ground truth from the method with the most pairs.
+    size_t ref = 0;
+    for (size_t m = 1; m < methods.size(); ++m) {
+      if (methods[m].curves.time_s.size() > methods[ref].curves.time_s.size()) ref = m;
+    }
+    const SequenceCurves& g = methods[ref].curves;
+    const std::string sid = IdPart(seq);
+    figures.push_back(TrajectoryFigure(seq, sid, g, methods));
+    AddCurveFigures(seq, sid, g, methods, zoom_s, &figures);
+    if (auto f = HistogramFigure("acceleration_" + sid, "Acceleration, sequence " + seq,
+                                 "acceleration", "m/s²", g.accel_gt, methods,
+                                 &SequenceCurves::accel_pred, &MethodCurves::a_typ, ref, "a_typ")) {
+      figures.push_back(std::move(*f));
+    }
+    if (auto f = HistogramFigure("jerk_" + sid, "Jerk, sequence " + seq, "jerk", "m/s³", g.jerk_gt,
+                                 methods, &SequenceCurves::jerk_pred, &MethodCurves::j_typ, ref,
+                                 "j_typ")) {
+      figures.push_back(std::move(*f));
+    }
   }
 
-  // Snippet ATE per sequence.
-  {
-    Figure fig;
-    fig.id = "snippet_ate";
-    Plot& p = fig.plot;
-    p.title = "Snippet ATE per sequence";
-    p.x_label = "sequence";
-    p.y_label = "ATE (m)";
-    p.height = 320;
-    p.y_from_zero = true;
-    p.categories = sequences;
-    for (size_t m = 0; m < inputs.size(); ++m) {
-      for (const json& s : inputs[m].doc["sequences"]) {
-        if (!s["csv_files"].contains("snippets")) continue;
-        const Quantiles q =
-            ComputeQuantiles(inputs[m].csv.at(s["csv_files"]["snippets"]).Numbers("ate"));
-        if (q.count == 0) continue;
-        const size_t category = static_cast<size_t>(
-            std::find(sequences.begin(), sequences.end(), s["name"].get<std::string>()) -
-            sequences.begin());
-        p.boxes.push_back({category, inputs[m].name, MethodColor(m), q.p05, q.q1, q.median, q.q3,
-                           q.p95, q.mean, q.count});
-      }
-    }
-    if (!p.boxes.empty()) {
-      const json& first = inputs[0].doc["settings"];
-      p.note = "boxes: 25th-75th percentile and median; whiskers: 5th-95th; dot: mean; " +
-               std::to_string(first.value("window", 5)) + "-frame windows";
-      fig.caption =
-          "Distribution of the snippet ATE (SfMLearner's scale-aligned windows) per "
-          "sequence and method.";
-      figures.push_back(std::move(fig));
-    }
-  }
+  AddKittiBinnedFigures(inputs, &figures);
+  if (auto f = SnippetAteFigure(inputs, sequences)) figures.push_back(std::move(*f));
   return figures;
 }
 

@@ -190,13 +190,10 @@ std::vector<size_t> SimplifyPolyline(const std::vector<double>& x, const std::ve
   return kept;
 }
 
-std::string RenderSvg(const Plot& plot) {
-  const double w = plot.width;
-  double h = plot.height;
-  const bool boxes = !plot.categories.empty();
+namespace {
 
-  // Legend rows above the plot area, wrapped to the width.
-  const auto legend = LegendEntries(plot);
+// The legend's entries wrapped into rows that fit the figure's width.
+std::vector<std::vector<size_t>> LegendRows(const std::vector<LegendEntry>& legend, double w) {
   std::vector<std::vector<size_t>> rows(1);
   double row_width = 0;
   for (size_t i = 0; i < legend.size(); ++i) {
@@ -208,18 +205,14 @@ std::string RenderSvg(const Plot& plot) {
     rows.back().push_back(i);
     row_width += item;
   }
-  const double legend_height = legend.empty() ? 0 : 18.0 * static_cast<double>(rows.size()) + 4;
-  // A long legend makes the figure taller instead of squeezing the plot area.
-  const double below = 46 + (plot.note.empty() ? 0 : 16);
-  h = std::max(h, 30 + legend_height + below + 120);
+  return rows;
+}
 
-  Frame f;
-  f.left = 74;
-  f.top = 30 + legend_height;
-  f.width = w - f.left - 20;
-  f.height = h - f.top - below;
-
-  // Data ranges.
+// The data ranges of the plot area: the data, padded, or the plot's fixed ranges; with
+// equal_aspect, one unit as many pixels on both axes.
+void FitRanges(const Plot& plot, Frame* frame) {
+  Frame& f = *frame;
+  const bool boxes = !plot.categories.empty();
   for (const Series& s : plot.series) {
     for (double v : s.x) f.x.Add(v);
     for (double v : s.y) f.y.Add(v);
@@ -261,18 +254,11 @@ std::string RenderSvg(const Plot& plot) {
     f.y.lo = cy - 0.5 * per_px * f.height;
     f.y.hi = cy + 0.5 * per_px * f.height;
   }
+}
 
-  std::string svg;
-  svg.reserve(16384);
-  svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 " + Num(w) + " " + Num(h) +
-         "\" width=\"" + Num(w) + "\" height=\"" + Num(h) +
-         "\" font-family=\"DejaVu Sans, Arial, Helvetica, sans-serif\" font-size=\"12\">\n";
-  svg += "<title>" + EscapeXml(plot.title) + "</title>\n";
-  svg += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
-  svg += "<text x=\"" + Num(w / 2) + "\" y=\"19\" text-anchor=\"middle\" font-size=\"14\" " +
-         "font-weight=\"bold\">" + EscapeXml(plot.title) + "</text>\n";
-
-  // Legend.
+void DrawLegend(const std::vector<LegendEntry>& legend,
+                const std::vector<std::vector<size_t>>& rows, const Frame& f, std::string* out) {
+  std::string& svg = *out;
   for (size_t r = 0; r < rows.size(); ++r) {
     double x = f.left;
     const double y = 30 + 18.0 * static_cast<double>(r) + 9;
@@ -286,8 +272,12 @@ std::string RenderSvg(const Plot& plot) {
       x += 28 + TextWidth(label, 12) + 16;
     }
   }
+}
 
-  // Grid, ticks and labels.
+// The grid, the ticks and their labels, the axis labels and the note.
+void DrawAxes(const Plot& plot, const Frame& f, double h, std::string* out) {
+  std::string& svg = *out;
+  const bool boxes = !plot.categories.empty();
   svg += "<g stroke=\"#e3e3e3\" stroke-width=\"1\">\n";
   const std::vector<double> yticks =
       NiceTicks(f.y.lo, f.y.hi, std::max(3, static_cast<int>(f.height / 45)));
@@ -327,12 +317,10 @@ std::string RenderSvg(const Plot& plot) {
     svg += "<text x=\"" + Num(f.left) + "\" y=\"" + Num(h - 6) +
            "\" font-size=\"11\" fill=\"#555555\">" + EscapeXml(plot.note) + "</text>\n";
   }
+}
 
-  // Data, clipped to the plot area: a nested <svg> clips without an id (several plots share
-  // one page, so ids would have to be unique).
-  svg += "<svg x=\"" + Num(f.left) + "\" y=\"" + Num(f.top) + "\" width=\"" + Num(f.width) +
-         "\" height=\"" + Num(f.height) + "\" viewBox=\"" + Num(f.left) + " " + Num(f.top) + " " +
-         Num(f.width) + " " + Num(f.height) + "\" overflow=\"hidden\">\n";
+void DrawVerticalLines(const Plot& plot, const Frame& f, std::string* out) {
+  std::string& svg = *out;
   for (const VerticalLine& l : plot.vertical_lines) {
     if (!std::isfinite(l.x)) continue;
     const double x = f.X(l.x);
@@ -346,6 +334,12 @@ std::string RenderSvg(const Plot& plot) {
              (right_half ? "end" : "start") + "\">" + EscapeXml(l.label) + "</text>\n";
     }
   }
+}
+
+// Each series: a step outline, or runs of finite points (markers, and a polyline simplified to
+// within a third of a pixel).
+void DrawSeries(const Plot& plot, const Frame& f, std::string* out) {
+  std::string& svg = *out;
   for (const Series& s : plot.series) {
     const std::string stroke = "fill=\"none\" stroke=\"" + s.color + "\" stroke-width=\"" +
                                Num(s.width) + "\" stroke-linejoin=\"round\"" +
@@ -398,36 +392,43 @@ std::string RenderSvg(const Plot& plot) {
       }
     }
   }
-  if (boxes) {
-    // Boxes of one category side by side, in legend order.
-    std::map<std::string, size_t> slot;
-    for (const auto& e : legend) slot.emplace(e.label, slot.size());
-    const double slots = std::max<double>(1.0, static_cast<double>(slot.size()));
-    const double category_px = f.width / static_cast<double>(plot.categories.size());
-    const double box_px = std::min(48.0, 0.8 * category_px / slots);
-    for (const Box& b : plot.boxes) {
-      const double k = static_cast<double>(slot.count(b.label) ? slot.at(b.label) : 0);
-      const double cx = f.X(static_cast<double>(b.category)) + (k - (slots - 1) / 2) * box_px;
-      const double half = box_px * 0.38;
-      svg += "<g stroke=\"" + b.color + "\" stroke-width=\"1.5\" fill=\"none\">";
-      svg += "<line x1=\"" + Num(cx) + "\" y1=\"" + Num(f.Y(b.p05)) + "\" x2=\"" + Num(cx) +
-             "\" y2=\"" + Num(f.Y(b.q1)) + "\"/>";
-      svg += "<line x1=\"" + Num(cx) + "\" y1=\"" + Num(f.Y(b.q3)) + "\" x2=\"" + Num(cx) +
-             "\" y2=\"" + Num(f.Y(b.p95)) + "\"/>";
-      for (double v : {b.p05, b.p95}) {
-        svg += "<line x1=\"" + Num(cx - half / 2) + "\" y1=\"" + Num(f.Y(v)) + "\" x2=\"" +
-               Num(cx + half / 2) + "\" y2=\"" + Num(f.Y(v)) + "\"/>";
-      }
-      svg += "<rect x=\"" + Num(cx - half) + "\" y=\"" + Num(f.Y(b.q3)) + "\" width=\"" +
-             Num(2 * half) + "\" height=\"" + Num(std::max(1.0, f.Y(b.q1) - f.Y(b.q3))) +
-             "\" fill=\"" + b.color + "\" fill-opacity=\"0.18\"/>";
-      svg += "<line x1=\"" + Num(cx - half) + "\" y1=\"" + Num(f.Y(b.median)) + "\" x2=\"" +
-             Num(cx + half) + "\" y2=\"" + Num(f.Y(b.median)) + "\" stroke-width=\"2.5\"/>";
-      svg += "<circle cx=\"" + Num(cx) + "\" cy=\"" + Num(f.Y(b.mean)) + "\" r=\"3\" fill=\"" +
-             b.color + "\"/>";
-      svg += "</g>\n";
+}
+
+// Box plots: the boxes of one category side by side, in legend order.
+void DrawBoxes(const Plot& plot, const std::vector<LegendEntry>& legend, const Frame& f,
+               std::string* out) {
+  std::string& svg = *out;
+  std::map<std::string, size_t> slot;
+  for (const auto& e : legend) slot.emplace(e.label, slot.size());
+  const double slots = std::max<double>(1.0, static_cast<double>(slot.size()));
+  const double category_px = f.width / static_cast<double>(plot.categories.size());
+  const double box_px = std::min(48.0, 0.8 * category_px / slots);
+  for (const Box& b : plot.boxes) {
+    const double k = static_cast<double>(slot.count(b.label) ? slot.at(b.label) : 0);
+    const double cx = f.X(static_cast<double>(b.category)) + (k - (slots - 1) / 2) * box_px;
+    const double half = box_px * 0.38;
+    svg += "<g stroke=\"" + b.color + "\" stroke-width=\"1.5\" fill=\"none\">";
+    svg += "<line x1=\"" + Num(cx) + "\" y1=\"" + Num(f.Y(b.p05)) + "\" x2=\"" + Num(cx) +
+           "\" y2=\"" + Num(f.Y(b.q1)) + "\"/>";
+    svg += "<line x1=\"" + Num(cx) + "\" y1=\"" + Num(f.Y(b.q3)) + "\" x2=\"" + Num(cx) +
+           "\" y2=\"" + Num(f.Y(b.p95)) + "\"/>";
+    for (double v : {b.p05, b.p95}) {
+      svg += "<line x1=\"" + Num(cx - half / 2) + "\" y1=\"" + Num(f.Y(v)) + "\" x2=\"" +
+             Num(cx + half / 2) + "\" y2=\"" + Num(f.Y(v)) + "\"/>";
     }
+    svg += "<rect x=\"" + Num(cx - half) + "\" y=\"" + Num(f.Y(b.q3)) + "\" width=\"" +
+           Num(2 * half) + "\" height=\"" + Num(std::max(1.0, f.Y(b.q1) - f.Y(b.q3))) +
+           "\" fill=\"" + b.color + "\" fill-opacity=\"0.18\"/>";
+    svg += "<line x1=\"" + Num(cx - half) + "\" y1=\"" + Num(f.Y(b.median)) + "\" x2=\"" +
+           Num(cx + half) + "\" y2=\"" + Num(f.Y(b.median)) + "\" stroke-width=\"2.5\"/>";
+    svg += "<circle cx=\"" + Num(cx) + "\" cy=\"" + Num(f.Y(b.mean)) + "\" r=\"3\" fill=\"" +
+           b.color + "\"/>";
+    svg += "</g>\n";
   }
+}
+
+void DrawPoints(const Plot& plot, const Frame& f, std::string* out) {
+  std::string& svg = *out;
   for (const PointMark& p : plot.points) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
     const double x = f.X(p.x), y = f.Y(p.y);
@@ -445,6 +446,47 @@ std::string RenderSvg(const Plot& plot) {
     }
     svg += "\n";
   }
+}
+
+}  // namespace
+
+std::string RenderSvg(const Plot& plot) {
+  const double w = plot.width;
+  double h = plot.height;
+  const auto legend = LegendEntries(plot);
+  const std::vector<std::vector<size_t>> rows = LegendRows(legend, w);
+  const double legend_height = legend.empty() ? 0 : 18.0 * static_cast<double>(rows.size()) + 4;
+  // A long legend makes the figure taller instead of squeezing the plot area.
+  const double below = 46 + (plot.note.empty() ? 0 : 16);
+  h = std::max(h, 30 + legend_height + below + 120);
+
+  Frame f;
+  f.left = 74;
+  f.top = 30 + legend_height;
+  f.width = w - f.left - 20;
+  f.height = h - f.top - below;
+  FitRanges(plot, &f);
+
+  std::string svg;
+  svg.reserve(16384);
+  svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 " + Num(w) + " " + Num(h) +
+         "\" width=\"" + Num(w) + "\" height=\"" + Num(h) +
+         "\" font-family=\"DejaVu Sans, Arial, Helvetica, sans-serif\" font-size=\"12\">\n";
+  svg += "<title>" + EscapeXml(plot.title) + "</title>\n";
+  svg += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
+  svg += "<text x=\"" + Num(w / 2) + "\" y=\"19\" text-anchor=\"middle\" font-size=\"14\" " +
+         "font-weight=\"bold\">" + EscapeXml(plot.title) + "</text>\n";
+  DrawLegend(legend, rows, f, &svg);
+  DrawAxes(plot, f, h, &svg);
+  // Data, clipped to the plot area: a nested <svg> clips without an id (several plots share
+  // one page, so ids would have to be unique).
+  svg += "<svg x=\"" + Num(f.left) + "\" y=\"" + Num(f.top) + "\" width=\"" + Num(f.width) +
+         "\" height=\"" + Num(f.height) + "\" viewBox=\"" + Num(f.left) + " " + Num(f.top) + " " +
+         Num(f.width) + " " + Num(f.height) + "\" overflow=\"hidden\">\n";
+  DrawVerticalLines(plot, f, &svg);
+  DrawSeries(plot, f, &svg);
+  if (!plot.categories.empty()) DrawBoxes(plot, legend, f, &svg);
+  DrawPoints(plot, f, &svg);
   svg += "</svg>\n";
   svg += "<rect x=\"" + Num(f.left) + "\" y=\"" + Num(f.top) + "\" width=\"" + Num(f.width) +
          "\" height=\"" + Num(f.height) + "\" fill=\"none\" stroke=\"#888888\"/>\n";

@@ -155,16 +155,126 @@ std::string FigureHtml(const Figure& f) {
          "</figcaption></figure>\n";
 }
 
-std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<Figure>& figures) {
-  std::string html = "<section id=\"pose\"><h2>Pose</h2>\n";
-  html += "<p>Methods: ";
-  for (size_t m = 0; m < inputs.size(); ++m) {
-    html += (m ? ", " : "") + Swatch(MethodColor(m)) + "<b>" + Esc(inputs[m].name) + "</b> (" +
-            Esc(inputs[m].source) + ")";
-  }
-  html += ".</p>\n";
+// The metric tables of the pose section, one row per method and sequence (and pooled).
+struct PoseTables {
+  Table ate{{"method", "sequence", "mean (m)", "std (m)", "windows", "skipped"}};
+  // The unaligned figures stand beside the aligned ones ("n/a" where no alignment was chosen).
+  Table ape{{"method", "sequence", "alignment", "pairs", "scale", "rmse (m)", "mean", "median",
+             "std", "max", "rot rmse (deg)", "rot mean", "rot max", "unaligned rmse (m)",
+             "unaligned rot rmse (deg)"},
+            3};
+  Table rpe{{"method", "sequence", "delta", "pairs", "t rmse (m)", "t mean", "t median", "t max",
+             "rot rmse (deg)", "rot mean", "rot max", "unaligned t rmse (m)"},
+            3};
+  Table kitti{{"method", "sequence", "segments", "t_rel (%)", "r_rel (deg/100 m)", "skipped",
+               "unaligned t_rel (%)", "unaligned r_rel (deg/100 m)"}};
+  Table smooth{{"method", "sequence", "speed rmse (m/s)", "yaw-rate rmse (deg/s)",
+                "roughness gt (m/s)", "roughness pred (m/s)", "ratio", "|a| > a_typ gt (%)",
+                "|a| > a_typ pred (%)", "|j| > j_typ gt (%)", "|j| > j_typ pred (%)"}};
+  std::string not_applicable;  // <li> lines
 
-  // Summary.
+  void AddSequence(const PoseInput& in, const json& s) {
+    const std::string seq = s["name"].get<std::string>();
+    auto pct = [](const json& v) {
+      return v.is_null() ? std::string("n/a") : Num(v.get<double>() * 100.0);
+    };
+    if (s.contains("snippet_ate")) {
+      const json& a = s["snippet_ate"];
+      ate.rows.push_back({in.name, seq, Num(a["mean"], 5), Num(a["std"], 5),
+                          std::to_string(a["windows"].get<size_t>()),
+                          std::to_string(a["skipped"].get<size_t>())});
+    }
+    if (s.contains("ape")) {
+      const json& a = s["ape"];
+      const json& t = a["translation_m"];
+      const json& r = a["rotation_deg"];
+      ape.rows.push_back({in.name, seq, a["alignment"].get<std::string>(),
+                          std::to_string(t["count"].get<size_t>()), Num(a["scale"], 5),
+                          Num(t["rmse"], 5), Num(t["mean"]), Num(t["median"]), Num(t["std"]),
+                          Num(t["max"]), Num(r["rmse"]), Num(r["mean"]), Num(r["max"]),
+                          Num(At(s, {"ape_unaligned", "translation_m", "rmse"}), 5),
+                          Num(At(s, {"ape_unaligned", "rotation_deg", "rmse"}))});
+    }
+    if (s.contains("rpe")) {
+      const json& a = s["rpe"];
+      const json& t = a["translation_m"];
+      const json& r = a["rotation_deg"];
+      rpe.rows.push_back({in.name, seq, Num(a["delta"]) + " " + a["delta_unit"].get<std::string>(),
+                          std::to_string(a["pairs"].get<size_t>()), Num(t["rmse"], 5),
+                          Num(t["mean"]), Num(t["median"]), Num(t["max"]), Num(r["rmse"]),
+                          Num(r["mean"]), Num(r["max"]),
+                          Num(At(s, {"rpe_unaligned", "translation_m", "rmse"}), 5)});
+    }
+    if (s.contains("kitti")) {
+      const json& k = s["kitti"];
+      kitti.rows.push_back({in.name, seq, std::to_string(k["segments"].get<size_t>()),
+                            Num(k["t_rel_pct"], 5), Num(k["r_rel_deg_per_100m"], 5),
+                            std::to_string(k["skipped"].get<size_t>()),
+                            Num(At(s, {"kitti_unaligned", "t_rel_pct"}), 5),
+                            Num(At(s, {"kitti_unaligned", "r_rel_deg_per_100m"}), 5)});
+    }
+    if (s.contains("smoothness")) {
+      const json& m = s["smoothness"];
+      smooth.rows.push_back({in.name, seq, Num(m["speed_rmse_mps"]), Num(m["yaw_rate_rmse_dps"]),
+                             Num(m["roughness_gt_mps"]), Num(m["roughness_pred_mps"]),
+                             Num(m["roughness_ratio"]), pct(m["accel_share_gt"]),
+                             pct(m["accel_share_pred"]), pct(m["jerk_share_gt"]),
+                             pct(m["jerk_share_pred"])});
+    }
+    for (const auto& [metric, why] : s["not_applicable"].items()) {
+      not_applicable += "<li>" + Esc(in.name) + ", " + Esc(seq) + ": " + Esc(metric) +
+                        " not computed (" + Esc(why.get<std::string>()) + ")</li>\n";
+    }
+  }
+
+  // The pooled rows, for an input of several sequences.
+  void AddPooled(const PoseInput& in) {
+    const json& pooled = in.doc["pooled"];
+    if (pooled.contains("kitti") && in.doc["sequences"].size() > 1) {
+      const json& k = pooled["kitti"];
+      kitti.rows.push_back({in.name, "all (pooled)", std::to_string(k["segments"].get<size_t>()),
+                            Num(k["t_rel_pct"], 5), Num(k["r_rel_deg_per_100m"], 5),
+                            std::to_string(k["skipped"].get<size_t>()),
+                            Num(At(pooled, {"kitti_unaligned", "t_rel_pct"}), 5),
+                            Num(At(pooled, {"kitti_unaligned", "r_rel_deg_per_100m"}), 5)});
+    }
+    if (pooled.contains("snippet_ate") && in.doc["sequences"].size() > 1) {
+      const json& a = pooled["snippet_ate"];
+      ate.rows.push_back({in.name, "all", Num(a["mean"], 5), Num(a["std"], 5),
+                          std::to_string(a["windows"].get<size_t>()),
+                          std::to_string(a["skipped"].get<size_t>())});
+    }
+  }
+
+  std::string Html(const std::vector<PoseInput>& inputs) const {
+    std::string html;
+    html += "<h3>Metric tables</h3>\n";
+    if (!ate.rows.empty()) {
+      html += "<h4>Snippet ATE</h4>\n" + ProtocolLines(inputs, {"snippet_ate", "protocol"}) +
+              ate.Html();
+    }
+    if (!ape.rows.empty()) {
+      html += "<h4>APE</h4>\n" + ProtocolLines(inputs, {"ape", "protocol"}) + ape.Html();
+    }
+    if (!rpe.rows.empty()) {
+      html += "<h4>RPE</h4>\n" + ProtocolLines(inputs, {"rpe", "protocol"}) + rpe.Html();
+    }
+    if (!kitti.rows.empty()) {
+      html += "<h4>KITTI odometry t_rel / r_rel</h4>\n" +
+              ProtocolLines(inputs, {"kitti", "protocol"}) + kitti.Html();
+    }
+    if (!smooth.rows.empty()) {
+      html += "<h4>Velocity-curve smoothness</h4>\n" +
+              ProtocolLines(inputs, {"smoothness", "protocol"}) + smooth.Html();
+    }
+    if (!not_applicable.empty()) html += "<ul>\n" + not_applicable + "</ul>\n";
+    return html;
+  }
+};
+
+// One row per method and sequence of the headline figures.
+std::string PoseSummaryHtml(const std::vector<PoseInput>& inputs) {
+  std::string html;
   Table summary{{"method", "sequence", "snippet ATE (m)", "APE rmse (m)", "RPE t rmse (m)",
                  "t_rel (%)", "r_rel (deg/100 m)", "speed rmse (m/s)", "roughness ratio"}};
   for (const PoseInput& in : inputs) {
@@ -184,8 +294,12 @@ std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<
   html +=
       "<p class=\"protocol\">Each figure's protocol is named in its table below; the "
       "settings of every method are at the end of this section.</p>\n";
+  return html;
+}
 
-  // Figures: per sequence first, then across sequences.
+// The figures, the small ones in a grid.
+std::string PoseFiguresHtml(const std::vector<Figure>& figures) {
+  std::string html;
   html += "<h3>Trajectories and motion</h3>\n";
   bool grid_open = false;
   for (const Figure& f : figures) {
@@ -200,114 +314,12 @@ std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<
     html += FigureHtml(f);
   }
   if (grid_open) html += "</div>\n";
+  return html;
+}
 
-  // Metric tables.
-  Table ate{{"method", "sequence", "mean (m)", "std (m)", "windows", "skipped"}};
-  // The unaligned figures stand beside the aligned ones ("n/a" where no alignment was chosen).
-  Table ape{{"method", "sequence", "alignment", "pairs", "scale", "rmse (m)", "mean", "median",
-             "std", "max", "rot rmse (deg)", "rot mean", "rot max", "unaligned rmse (m)",
-             "unaligned rot rmse (deg)"},
-            3};
-  Table rpe{{"method", "sequence", "delta", "pairs", "t rmse (m)", "t mean", "t median", "t max",
-             "rot rmse (deg)", "rot mean", "rot max", "unaligned t rmse (m)"},
-            3};
-  Table kitti{{"method", "sequence", "segments", "t_rel (%)", "r_rel (deg/100 m)", "skipped",
-               "unaligned t_rel (%)", "unaligned r_rel (deg/100 m)"}};
-  Table smooth{{"method", "sequence", "speed rmse (m/s)", "yaw-rate rmse (deg/s)",
-                "roughness gt (m/s)", "roughness pred (m/s)", "ratio", "|a| > a_typ gt (%)",
-                "|a| > a_typ pred (%)", "|j| > j_typ gt (%)", "|j| > j_typ pred (%)"}};
-  std::string not_applicable;
-  auto pct = [](const json& v) {
-    return v.is_null() ? std::string("n/a") : Num(v.get<double>() * 100.0);
-  };
-  for (const PoseInput& in : inputs) {
-    for (const json& s : in.doc["sequences"]) {
-      const std::string seq = s["name"].get<std::string>();
-      if (s.contains("snippet_ate")) {
-        const json& a = s["snippet_ate"];
-        ate.rows.push_back({in.name, seq, Num(a["mean"], 5), Num(a["std"], 5),
-                            std::to_string(a["windows"].get<size_t>()),
-                            std::to_string(a["skipped"].get<size_t>())});
-      }
-      if (s.contains("ape")) {
-        const json& a = s["ape"];
-        const json& t = a["translation_m"];
-        const json& r = a["rotation_deg"];
-        ape.rows.push_back({in.name, seq, a["alignment"].get<std::string>(),
-                            std::to_string(t["count"].get<size_t>()), Num(a["scale"], 5),
-                            Num(t["rmse"], 5), Num(t["mean"]), Num(t["median"]), Num(t["std"]),
-                            Num(t["max"]), Num(r["rmse"]), Num(r["mean"]), Num(r["max"]),
-                            Num(At(s, {"ape_unaligned", "translation_m", "rmse"}), 5),
-                            Num(At(s, {"ape_unaligned", "rotation_deg", "rmse"}))});
-      }
-      if (s.contains("rpe")) {
-        const json& a = s["rpe"];
-        const json& t = a["translation_m"];
-        const json& r = a["rotation_deg"];
-        rpe.rows.push_back(
-            {in.name, seq, Num(a["delta"]) + " " + a["delta_unit"].get<std::string>(),
-             std::to_string(a["pairs"].get<size_t>()), Num(t["rmse"], 5), Num(t["mean"]),
-             Num(t["median"]), Num(t["max"]), Num(r["rmse"]), Num(r["mean"]), Num(r["max"]),
-             Num(At(s, {"rpe_unaligned", "translation_m", "rmse"}), 5)});
-      }
-      if (s.contains("kitti")) {
-        const json& k = s["kitti"];
-        kitti.rows.push_back({in.name, seq, std::to_string(k["segments"].get<size_t>()),
-                              Num(k["t_rel_pct"], 5), Num(k["r_rel_deg_per_100m"], 5),
-                              std::to_string(k["skipped"].get<size_t>()),
-                              Num(At(s, {"kitti_unaligned", "t_rel_pct"}), 5),
-                              Num(At(s, {"kitti_unaligned", "r_rel_deg_per_100m"}), 5)});
-      }
-      if (s.contains("smoothness")) {
-        const json& m = s["smoothness"];
-        smooth.rows.push_back({in.name, seq, Num(m["speed_rmse_mps"]), Num(m["yaw_rate_rmse_dps"]),
-                               Num(m["roughness_gt_mps"]), Num(m["roughness_pred_mps"]),
-                               Num(m["roughness_ratio"]), pct(m["accel_share_gt"]),
-                               pct(m["accel_share_pred"]), pct(m["jerk_share_gt"]),
-                               pct(m["jerk_share_pred"])});
-      }
-      for (const auto& [metric, why] : s["not_applicable"].items()) {
-        not_applicable += "<li>" + Esc(in.name) + ", " + Esc(seq) + ": " + Esc(metric) +
-                          " not computed (" + Esc(why.get<std::string>()) + ")</li>\n";
-      }
-    }
-    const json& pooled = in.doc["pooled"];
-    if (pooled.contains("kitti") && in.doc["sequences"].size() > 1) {
-      const json& k = pooled["kitti"];
-      kitti.rows.push_back({in.name, "all (pooled)", std::to_string(k["segments"].get<size_t>()),
-                            Num(k["t_rel_pct"], 5), Num(k["r_rel_deg_per_100m"], 5),
-                            std::to_string(k["skipped"].get<size_t>()),
-                            Num(At(pooled, {"kitti_unaligned", "t_rel_pct"}), 5),
-                            Num(At(pooled, {"kitti_unaligned", "r_rel_deg_per_100m"}), 5)});
-    }
-    if (pooled.contains("snippet_ate") && in.doc["sequences"].size() > 1) {
-      const json& a = pooled["snippet_ate"];
-      ate.rows.push_back({in.name, "all", Num(a["mean"], 5), Num(a["std"], 5),
-                          std::to_string(a["windows"].get<size_t>()),
-                          std::to_string(a["skipped"].get<size_t>())});
-    }
-  }
-  html += "<h3>Metric tables</h3>\n";
-  if (!ate.rows.empty()) {
-    html +=
-        "<h4>Snippet ATE</h4>\n" + ProtocolLines(inputs, {"snippet_ate", "protocol"}) + ate.Html();
-  }
-  if (!ape.rows.empty()) {
-    html += "<h4>APE</h4>\n" + ProtocolLines(inputs, {"ape", "protocol"}) + ape.Html();
-  }
-  if (!rpe.rows.empty()) {
-    html += "<h4>RPE</h4>\n" + ProtocolLines(inputs, {"rpe", "protocol"}) + rpe.Html();
-  }
-  if (!kitti.rows.empty()) {
-    html += "<h4>KITTI odometry t_rel / r_rel</h4>\n" +
-            ProtocolLines(inputs, {"kitti", "protocol"}) + kitti.Html();
-  }
-  if (!smooth.rows.empty()) {
-    html += "<h4>Velocity-curve smoothness</h4>\n" +
-            ProtocolLines(inputs, {"smoothness", "protocol"}) + smooth.Html();
-  }
-  if (!not_applicable.empty()) html += "<ul>\n" + not_applicable + "</ul>\n";
-
+// Every method's settings record and inputs, folded.
+std::string PoseSettingsHtml(const std::vector<PoseInput>& inputs) {
+  std::string html;
   html += "<h3>Settings</h3>\n";
   for (const PoseInput& in : inputs) {
     json record = {{"tool", in.doc["tool"]}, {"settings", in.doc["settings"]}};
@@ -323,6 +335,26 @@ std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<
     html += "<details><summary>" + Esc(in.name) + " (" + Esc(in.source) + ")</summary><pre>" +
             Esc(record.dump(2)) + "</pre></details>\n";
   }
+  return html;
+}
+
+std::string PoseSection(const std::vector<PoseInput>& inputs, const std::vector<Figure>& figures) {
+  std::string html = "<section id=\"pose\"><h2>Pose</h2>\n";
+  html += "<p>Methods: ";
+  for (size_t m = 0; m < inputs.size(); ++m) {
+    html += (m ? ", " : "") + Swatch(MethodColor(m)) + "<b>" + Esc(inputs[m].name) + "</b> (" +
+            Esc(inputs[m].source) + ")";
+  }
+  html += ".</p>\n";
+  html += PoseSummaryHtml(inputs);
+  html += PoseFiguresHtml(figures);
+  PoseTables tables;
+  for (const PoseInput& in : inputs) {
+    for (const json& s : in.doc["sequences"]) tables.AddSequence(in, s);
+    tables.AddPooled(in);
+  }
+  html += tables.Html(inputs);
+  html += PoseSettingsHtml(inputs);
   return html + "</section>\n";
 }
 
