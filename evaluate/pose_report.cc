@@ -436,7 +436,6 @@ std::string PoseReportMarkdown(const PoseReport& report) {
   std::string md = "# Pose evaluation (idvo " + std::string(kVersion) + ")\n\n";
   md += "Settings: `" + PoseSettingsLine(o) + "`\n\n";
   if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
-  if (!o.leakage.empty()) md += "**Leakage " + o.leakage + "**\n\n";
   return md + InputsMarkdown(report) + SnippetAteMarkdown(report) + ApeMarkdown(report) +
          RpeMarkdown(report) + KittiMarkdown(report) + SmoothnessMarkdown(report);
 }

@@ -359,5 +359,15 @@ TEST(PoseReport, MarkdownNamesEveryProtocol) {
   EXPECT_NE(md.find("| gt | 0 | 0 |"), std::string::npos) << md;
 }
 
+// A flagged training-store overlap is stated once, under the settings.
+TEST(PoseReport, MarkdownStatesALeakageOnce) {
+  PoseReport report;
+  report.options.leakage = "flagged: odometry sequence 09 is in the training store";
+  const std::string md = PoseReportMarkdown(report);
+  const size_t first = md.find("**Leakage flagged:");
+  ASSERT_NE(first, std::string::npos) << md;
+  EXPECT_EQ(md.find("**Leakage", first + 1), std::string::npos) << md;
+}
+
 }  // namespace
 }  // namespace idvo::evaluate
