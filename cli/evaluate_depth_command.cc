@@ -1,4 +1,5 @@
 #include "cli/commands.h"
+#include "cli/field_flags.h"
 #include "cli/leakage_flags.h"
 #include "cli/setting_overlay.h"
 #include "common/error.h"
@@ -22,41 +23,20 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Flags {
-  evaluate::DepthEvalOptions options;
-  std::string crop = "garg";
-  std::string scaling = "median";
-  std::string gt_value = "velo-x";
-  std::string gt_duplicates = "nearest";
-  bool no_matlab_offset = false;
+  evaluate::DepthEvalOptions options;  // as parsed
+  SettingOverlay<evaluate::DepthEvalOptions> overlay;
   std::string preset;
   std::string json, csv, report, method;
   bool force = false;
 
-  evaluate::DepthEvalOptions Resolve() const {
-    evaluate::DepthEvalOptions o = options;
-    o.metrics.crop = evaluate::ParseDepthCropName(crop);
-    o.projection.value = evaluate::ParseDepthValueName(gt_value);
-    o.projection.duplicates = evaluate::ParseDuplicatePointsName(gt_duplicates);
-    o.projection.pixel_offset = no_matlab_offset ? 0 : 1;
-    evaluate::ParseDepthScaling(scaling, &o.metrics);
-    return o;
-  }
-
   // The preset's settings refined by every setting flag given (see SettingOverlay).
-  evaluate::DepthEvalOptions Effective(const SettingOverlay<Flags>& overlay) const {
-    if (preset.empty()) return Resolve();
-    Flags effective = *this;
-    evaluate::ApplyDepthPreset(preset, &effective.options);
-    const evaluate::DepthEvalOptions& p = effective.options;
-    effective.crop = EnumName(p.metrics.crop);
-    effective.gt_value = EnumName(p.projection.value);
-    effective.gt_duplicates = EnumName(p.projection.duplicates);
-    effective.no_matlab_offset = p.projection.pixel_offset == 0;
-    effective.scaling = evaluate::DepthScalingText(p.metrics);
-    overlay.Apply(*this, &effective);
-    evaluate::DepthEvalOptions result = effective.Resolve();
-    result.preset = preset;
-    return result;
+  evaluate::DepthEvalOptions Effective() const {
+    if (preset.empty()) return options;
+    evaluate::DepthEvalOptions effective = options;
+    evaluate::ApplyDepthPreset(preset, &effective);
+    overlay.Apply(options, &effective);
+    effective.preset = preset;
+    return effective;
   }
 };
 
@@ -80,81 +60,48 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
   CLI::App* cmd = evaluate->add_subcommand("depth",
                                            "Score any method's depth predictions on the Eigen "
                                            "split (ground truth from the Velodyne scans)");
-  cmd->add_option("--data", o.data_root,
-                  "KITTI raw root holding the test drives (scans, calibration, images)");
-  cmd->add_option("--files", o.files, "Eigen-style list (default: <data>/test_files_eigen.txt)");
-  cmd->add_option("--pred", o.predictions,
-                  ".npy N x H x W float32, .h5 (dataset depth or disparity), or a PNG folder")
-      ->required();
-  cmd->add_flag("--disparity", o.disparity,
-                "The predictions are disparities (depth = 1 / disparity)");
-
-  // Settings: fixed by --preset, each refined by its flag when given.
-  auto overlay = std::make_shared<SettingOverlay<Flags>>();
-  const auto setting = [&](CLI::Option* option, auto field) { overlay->Add(option, field); };
-  const char* kProtocol = "Protocol";
+  const auto in_group = [](bool settings) {
+    return [settings](const std::string&, const std::string& group) {
+      return (group == evaluate::kDepthSettingsGroup) == settings;
+    };
+  };
+  AddFieldFlags(cmd, &o, &flags->overlay, in_group(false));
   cmd->add_option("--preset", flags->preset,
                   "Protocol preset fixing every setting below (explicit flags refine it): " +
                       DepthPresetNames())
       ->check(CLI::IsMember(DepthPresetList()))
-      ->group(kProtocol);
-  const char* kSettings = "Settings";
-  setting(
-      cmd->add_flag_callback(
-             "--resize-disparity", [&o] { o.resize = evaluate::DepthResize::kDisparity; },
-             "Resize the disparity, then invert (monodepth2) instead of resizing depth (the "
-             "protocol)")
-          ->group(kSettings),
-      [](auto& f) -> auto& { return f.options.resize; });
-  setting(
-      cmd->add_option("--gt-value", flags->gt_value,
-                      "Ground-truth value: velo-x (the published tables, SfMLearner and "
-                      "monodepth2) or cam-z (depth along the camera axis)")
-          ->check(CLI::IsMember(EnumNames<evaluate::DepthValue>()))
-          ->capture_default_str()
-          ->group(kSettings),
-      [](auto& f) -> auto& { return f.gt_value; });
-  setting(
-      cmd->add_flag("--no-matlab-offset", flags->no_matlab_offset,
-                    "Project the scans without the protocol's round(u) - 1 pixel offset")
-          ->group(kSettings),
-      [](auto& f) -> auto& { return f.no_matlab_offset; });
-  setting(
-      cmd->add_option("--gt-duplicates", flags->gt_duplicates,
-                      "Several points on one pixel: nearest (the protocol) or sfmlearner (its "
-                      "sub2ind code, bit-exact gt_depths.npz; differs in columns 0 and W-1 "
-                      "only)")
-          ->check(CLI::IsMember(EnumNames<evaluate::DuplicatePoints>()))
-          ->capture_default_str()
-          ->group(kSettings),
-      [](auto& f) -> auto& { return f.gt_duplicates; });
-  cmd->add_option("--gt-cache", o.gt_cache,
-                  "Read the ground truth from a cache written by --export-gt");
-  cmd->add_option("--export-gt", o.export_gt,
-                  "Write the ground truth to this cache (.h5; also .npy if sizes agree)");
-  setting(
-      cmd->add_option("--crop", flags->crop, "garg, eigen or none")
-          ->check(CLI::IsMember(EnumNames<evaluate::DepthCrop>()))
-          ->capture_default_str()
-          ->group(kSettings),
-      [](auto& f) -> auto& { return f.crop; });
-  setting(
-      cmd->add_option("--scaling", flags->scaling, "median, none, or fixed:S")
-          ->capture_default_str()
-          ->group(kSettings),
-      [](auto& f) -> auto& { return f.scaling; });
-  setting(
-      cmd->add_option("--min-depth", o.metrics.min_depth_m, "Lower depth cap, m")
-          ->capture_default_str()
-          ->group(kSettings),
-      [](auto& f) -> auto& { return f.options.metrics.min_depth_m; });
-  setting(
-      cmd->add_option("--max-depth", o.metrics.max_depth_m, "Upper depth cap, m")
-          ->capture_default_str()
-          ->group(kSettings),
-      [](auto& f) -> auto& { return f.options.metrics.max_depth_m; });
-  cmd->add_flag("--skip-missing", o.skip_missing,
-                "Skip test images whose scan or calibration is missing (counted)");
+      ->group("Protocol");
+  AddFieldFlags(cmd, &o, &flags->overlay, in_group(true));
+  // --scaling median|none|fixed:S sets the scaling and its factor: both refine a preset.
+  CLI::Option* scaling =
+      cmd->add_option_function<std::string>(
+             "--scaling",
+             [&o](const std::string& text) { evaluate::ParseDepthScaling(text, &o.metrics); },
+             "median, none, or fixed:S")
+          ->check(CLI::Validator(
+              [](std::string& text) {
+                evaluate::DepthMetricOptions parsed;
+                try {
+                  evaluate::ParseDepthScaling(text, &parsed);
+                } catch (const InputError& e) {
+                  // CLI11 names the flag itself.
+                  const std::string why = e.what();
+                  const std::string flag = "--scaling: ";
+                  return why.rfind(flag, 0) == 0 ? why.substr(flag.size()) : why;
+                }
+                return std::string();
+              },
+              ""))
+          ->default_str(evaluate::DepthScalingText(o.metrics))
+          ->group(evaluate::kDepthSettingsGroup);
+  flags->overlay.AddCopy(
+      scaling, [](evaluate::DepthEvalOptions& to, const evaluate::DepthEvalOptions& from) {
+        to.metrics.scaling = from.metrics.scaling;
+        if (from.metrics.scaling == evaluate::DepthScaling::kFixed) {
+          to.metrics.fixed_scale = from.metrics.fixed_scale;
+        }
+      });
+  flags->overlay.CheckCovers(*cmd, {evaluate::kDepthSettingsGroup});
   cmd->add_option("--json", flags->json,
                   "Write the metrics as JSON (schemas/depth_metrics.schema.json)");
   cmd->add_option("--csv", flags->csv, "Write one line of metrics per image");
@@ -165,10 +112,9 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
   cmd->add_flag("--force", flags->force, "Overwrite existing outputs");
   auto leakage = std::make_shared<LeakageFlags>();
   AddLeakageFlags(cmd, leakage.get());
-  cmd->callback([cmd, flags, overlay, leakage, select] {
-    overlay->CheckCovers(*cmd, {"Settings"});
-    select([flags, overlay, leakage](std::ostream& out) {
-      evaluate::DepthEvalOptions options = flags->Effective(*overlay);
+  cmd->callback([flags, leakage, select] {
+    select([flags, leakage](std::ostream& out) {
+      evaluate::DepthEvalOptions options = flags->Effective();
       options.Check();  // a wrong combination fails before --force is asked for
       options.leakage = CheckDepthLeakage(*leakage, options);
       const evaluate::DepthOutputPaths paths{flags->json, flags->csv, flags->force};

@@ -55,7 +55,10 @@ void Bind(CLI::App* cmd, Root* root, SettingOverlay<Root>* overlay, Access acces
       std::string help = f.spec.help;
       if (!f.spec.unit.empty()) help += " [" + f.spec.unit + "]";
       CLI::Option* option = nullptr;
-      if constexpr (std::is_same_v<T, bool>) {
+      if (f.switch_to) {
+        option = cmd->add_flag_callback(
+            flag, [&field, value = *f.switch_to] { field = value; }, help);
+      } else if constexpr (std::is_same_v<T, bool>) {
         if (f.spec.yes_no) {
           option = cmd->add_option_function<std::string>(
                           flag, [&field](const std::string& v) { field = v == "yes"; }, help)

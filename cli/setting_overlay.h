@@ -28,6 +28,12 @@ class SettingOverlay {
     return option;
   }
 
+  // A flag that sets more than one field, or sets them as `copy` decides.
+  CLI::Option* AddCopy(CLI::Option* option, Copy copy) {
+    entries_.emplace_back(option, std::move(copy));
+    return option;
+  }
+
   // The preset's settings (already in `*result`) overridden by every setting flag given.
   void Apply(const Options& parsed, Options* result) const {
     for (const auto& [option, copy] : entries_) {

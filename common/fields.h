@@ -66,7 +66,8 @@ struct Field {
   T S::*member;
   const char* key;
   FieldSpec spec;
-  std::optional<T> legacy;  // the value of records from before the field existed
+  std::optional<T> legacy;     // the value of records from before the field existed
+  std::optional<T> switch_to;  // the flag takes no value and sets the field to this one
 
   Field& Flag(const char* flag) {
     spec.flag = flag;
@@ -144,6 +145,11 @@ struct Field {
     spec.group = group;
     return *this;
   }
+  // A flag without a value that sets the field to `value` ("--resize-disparity").
+  Field& SwitchTo(T value) {
+    switch_to = std::move(value);
+    return *this;
+  }
   Field& Legacy(T value) {
     legacy = std::move(value);
     return *this;
@@ -162,7 +168,7 @@ struct Field {
 
 template <typename S, typename T>
 Field<S, T> MakeField(T S::*member, const char* key) {
-  return Field<S, T>{member, key, {}, std::nullopt};
+  return Field<S, T>{member, key, {}, std::nullopt, std::nullopt};
 }
 
 // `&Struct::member, "member"`: the key is the member's name.

@@ -28,14 +28,14 @@ namespace fs = std::filesystem;
 namespace idvo::evaluate {
 
 void DepthEvalOptions::Check() const {
-  if (predictions.empty()) throw InputError("--pred is required");
+  CheckFields(*this);  // --pred given, the ranges
   if (gt_cache.empty() && data_root.empty())
     throw InputError("give --data (the KITTI raw root) or --gt-cache");
   if (!gt_cache.empty() && !export_gt.empty())
     throw InputError(
         "--export-gt writes the ground truth built from --data; --gt-cache already is one");
-  if (!(metrics.min_depth_m > 0) || !(metrics.max_depth_m > metrics.min_depth_m)) {
-    throw InputError("--min-depth must be positive and below --max-depth");
+  if (!(metrics.max_depth_m > metrics.min_depth_m)) {
+    throw InputError("--min-depth must be below --max-depth");
   }
   if (metrics.scaling == DepthScaling::kFixed && !(metrics.fixed_scale > 0))
     throw InputError("--scaling fixed needs a positive factor");
@@ -494,37 +494,19 @@ std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
         {"abs_rel", e.abs_rel}, {"sq_rel", e.sq_rel}, {"rmse", e.rmse}, {"rmse_log", e.rmse_log},
         {"a1", e.a1},           {"a2", e.a2},         {"a3", e.a3},     {"pixels", e.pixels}};
   };
-  nlohmann::json doc = {
-      {"schema", "idvo.depth_metrics"},
-      {"schema_version", kDepthMetricsSchemaVersion},
-      {"tool", {{"name", "idvo"}, {"version", kVersion}}},
-      {"settings",
-       {{"preset", o.preset.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.preset)},
-        {"leakage", o.leakage.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.leakage)},
-        {"data_root", o.data_root},
-        {"files", o.files},
-        {"predictions", o.predictions},
-        {"gt_cache", o.gt_cache},
-        {"disparity", o.disparity},
-        {"resize", EnumName(o.resize)},
-        {"gt_value", EnumName(o.projection.value)},
-        {"pixel_offset", o.projection.pixel_offset},
-        {"gt_duplicates", EnumName(o.projection.duplicates)},
-        {"crop", EnumName(o.metrics.crop)},
-        {"scaling", EnumName(o.metrics.scaling)},
-        {"fixed_scale", o.metrics.fixed_scale},
-        {"min_depth_m", o.metrics.min_depth_m},
-        {"max_depth_m", o.metrics.max_depth_m},
-        {"skip_missing", o.skip_missing}}},
-      {"protocol", DepthProtocol(o)},
-      {"images",
-       {{"listed", r.listed},
-        {"scored", r.images.size()},
-        {"skipped", r.skipped},
-        {"empty", r.empty},
-        {"skipped_names", r.skipped_names}}},
-      {"metrics", errors(r.mean)},
-      {"scale", {{"median", r.scale_median}, {"std_ratio", r.scale_std_ratio}}}};
+  nlohmann::json doc = {{"schema", "idvo.depth_metrics"},
+                        {"schema_version", kDepthMetricsSchemaVersion},
+                        {"tool", {{"name", "idvo"}, {"version", kVersion}}},
+                        {"settings", FieldsToJson(o)},
+                        {"protocol", DepthProtocol(o)},
+                        {"images",
+                         {{"listed", r.listed},
+                          {"scored", r.images.size()},
+                          {"skipped", r.skipped},
+                          {"empty", r.empty},
+                          {"skipped_names", r.skipped_names}}},
+                        {"metrics", errors(r.mean)},
+                        {"scale", {{"median", r.scale_median}, {"std_ratio", r.scale_std_ratio}}}};
   auto absolute = [](const std::string& path) {
     return path.empty() ? std::string() : fs::absolute(path).lexically_normal().string();
   };

@@ -12,6 +12,9 @@ namespace idvo::evaluate {
 // Everything `idvo evaluate depth` needs; the CLI binds flags to these fields.
 IDVO_ENUM(DepthResize, (kDepth, "depth"), (kDisparity, "disparity"));
 
+// The group in --help of the settings a depth preset fixes.
+inline constexpr const char* kDepthSettingsGroup = "Settings";
+
 struct DepthEvalOptions {
   std::string preset;     // the protocol preset the settings started from (empty: none)
   std::string leakage;    // "flagged: ..." when evaluated despite training-store overlap
@@ -28,7 +31,40 @@ struct DepthEvalOptions {
   std::string export_gt;  // write the ground truth to this cache (.h5 sparse, or .npy dense)
   DepthMetricOptions metrics;
   bool skip_missing = false;  // skip test images whose scan or calibration is missing (counted)
-  void Check() const;         // throws InputError
+
+  // The settings a preset fixes are in the group kDepthSettingsGroup.
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = DepthEvalOptions;
+    v(IDVO_FIELD(S, preset).NoFlag().NullWhenEmpty());  // --preset is bound by the CLI
+    v(IDVO_FIELD(S, leakage).NoFlag().NullWhenEmpty());
+    v(IDVO_FIELD(S, data_root)
+          .Flag("--data")
+          .Help("KITTI raw root holding the test drives (scans, calibration, images)"));
+    v(IDVO_FIELD(S, files).Help("Eigen-style list (default: <data>/test_files_eigen.txt)"));
+    v(IDVO_FIELD(S, predictions)
+          .Flag("--pred")
+          .Required()
+          .Help(".npy N x H x W float32, .h5 (dataset depth or disparity), or a PNG folder"));
+    v(IDVO_FIELD(S, disparity).Help("The predictions are disparities (depth = 1 / disparity)"));
+    v(IDVO_FIELD(S, gt_cache).Help("Read the ground truth from a cache written by --export-gt"));
+    v(IDVO_FIELD(S, export_gt)
+          .NotRecorded()
+          .Help("Write the ground truth to this cache (.h5; also .npy if sizes agree)"));
+    v(IDVO_FIELD(S, skip_missing)
+          .Help("Skip test images whose scan or calibration is missing (counted)"));
+    const char* settings = kDepthSettingsGroup;
+    v(IDVO_FIELD(S, resize)
+          .Flag("--resize-disparity")
+          .SwitchTo(DepthResize::kDisparity)
+          .Group(settings)
+          .Help("Resize the disparity, then invert (monodepth2) instead of resizing depth (the "
+                "protocol)"));
+    v(IDVO_FIELD(S, projection).Inline().Group(settings));
+    v(IDVO_FIELD(S, metrics).Inline().Group(settings));
+  }
+
+  void Check() const;  // throws InputError
 };
 
 struct DepthImageResult {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "common/enum_names.h"
+#include "common/fields.h"
 #include "evaluate/depth_metrics.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_raw.h"
@@ -42,6 +43,26 @@ struct GroundTruthProjection {
   DepthValue value = DepthValue::kVelodyneX;
   int pixel_offset = 1;  // the protocol's "round(u) - 1" (MATLAB); 0 for a 0-based pixel grid
   DuplicatePoints duplicates = DuplicatePoints::kNearest;
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = GroundTruthProjection;
+    v(IDVO_FIELD(S, value)
+          .Key("gt_value")
+          .Flag("--gt-value")
+          .Help("Ground-truth value: velo-x (the published tables, SfMLearner and monodepth2) or "
+                "cam-z (depth along the camera axis)"));
+    v(IDVO_FIELD(S, pixel_offset)
+          .Flag("--no-matlab-offset")
+          .SwitchTo(0)
+          .Range(0, 1)
+          .Help("Project the scans without the protocol's round(u) - 1 pixel offset"));
+    v(IDVO_FIELD(S, duplicates)
+          .Key("gt_duplicates")
+          .Flag("--gt-duplicates")
+          .Help("Several points on one pixel: nearest (the protocol) or sfmlearner (its sub2ind "
+                "code, bit-exact gt_depths.npz; differs in columns 0 and W-1 only)"));
+  }
 };
 
 // The sparse depth map of one scan, exactly as the protocol: P = P_rect_0c * R_rect_00 *

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "common/enum_names.h"
+#include "common/fields.h"
 
 #include <opencv2/core.hpp>
 
@@ -29,6 +30,17 @@ struct DepthMetricOptions {
   double fixed_scale = 1.0;  // with kFixed
   double min_depth_m = 1e-3;
   double max_depth_m = 80.0;
+
+  // The scaling and its factor are one flag, --scaling median|none|fixed:S (cli/).
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = DepthMetricOptions;
+    v(IDVO_FIELD(S, crop).Help("garg, eigen or none"));
+    v(IDVO_FIELD(S, scaling).NoFlag());
+    v(IDVO_FIELD(S, fixed_scale).NoFlag());
+    v(IDVO_FIELD(S, min_depth_m).Flag("--min-depth").Above(0.0).Unit("m").Help("Lower depth cap"));
+    v(IDVO_FIELD(S, max_depth_m).Flag("--max-depth").Unit("m").Help("Upper depth cap"));
+  }
 };
 
 // A sparse depth map (the ground truth is ~5 % of the pixels): pixel indices row * width +
