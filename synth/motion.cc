@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <optional>
 
 namespace idvo::synth {
 namespace {
@@ -180,6 +181,166 @@ DriveMotion DriveMotion::Generate(double duration_s, uint64_t seed, const Motion
   return Simulate(std::move(path), duration_s, rng.Next(), options);
 }
 
+namespace {
+
+// Where to stop: about every `stop_interval_s` of driving (at ~9.5 m/s on average); a stop
+// that falls shortly before a junction turn moves to its stop line, the others stand for
+// traffic lights and crossings. Returns (s, duration) pairs.
+std::vector<std::pair<double, double>> PlanStops(const Path& p, const MotionOptions& options,
+                                                 Rng* rng) {
+  std::vector<std::pair<double, double>> stops;
+  if (options.stop_interval_s <= 0) return stops;
+  const double spacing_m = options.stop_interval_s * 9.5;
+  std::vector<double> candidates;
+  for (double s = options.start_s_m + rng->Uniform(0.15, 1.0) * spacing_m; s < p.length_m() - 300.0;
+       s += spacing_m * rng->Uniform(0.6, 1.4)) {
+    double at = s;
+    for (double junction : p.junction_starts()) {
+      if (junction - 6.0 >= s && junction - 6.0 < s + 80.0) {
+        at = junction - 6.0;
+        break;
+      }
+    }
+    candidates.push_back(at);
+  }
+  double last = -1e9;
+  for (double s : candidates) {
+    if (s < options.start_s_m + 25.0 || s - last < 60.0) continue;
+    stops.emplace_back(s, rng->Uniform(options.stop_min_s, options.stop_max_s));
+    last = s;
+  }
+  return stops;
+}
+
+// Speed limits along the path: the stretch's cruise speed, wandering by `speed_fluctuation`,
+// and curves (v^2 k <= a_lat, with a margin for the controller's lag); a backward pass makes
+// the profile reachable with comfortable braking.
+class SpeedLimits {
+ public:
+  SpeedLimits(const Path& p, const MotionOptions& options, Rng* rng)
+      : n_(p.points().size()), a_brake_(0.6 * options.accel_limit_mps2), limit_(n_) {
+    const std::vector<ArcWave> wander =
+        RandomWaves(2, options.speed_fluctuation, options.speed_wavelength_min_m,
+                    options.speed_wavelength_max_m, rng);
+    for (size_t i = 0; i < n_; ++i) {
+      const PathPoint& point = p.points()[i];
+      const double k = std::abs(point.curvature);
+      const double curve = k > 1e-6 ? std::sqrt(0.8 * options.lateral_accel_limit_mps2 / k) : 1e9;
+      const double cruise =
+          p.CruiseSpeed(point.s_m) * std::max(0.3, 1.0 + WaveSum(wander, point.s_m));
+      // 3 % below the maximum: the jerk-limited response may still overshoot a little.
+      limit_[i] = std::min({0.97 * options.max_speed_mps, cruise, curve});
+    }
+    local_limit_ = limit_;  // before the backward pass
+    for (size_t i = n_ - 1; i-- > 0;) {
+      limit_[i] = std::min(
+          limit_[i], std::sqrt(limit_[i + 1] * limit_[i + 1] + 2.0 * a_brake_ * kPathSpacingM));
+    }
+  }
+
+  double a_brake() const { return a_brake_; }
+
+  // The deceleration needed now to be down to every local limit ahead by the time it is
+  // reached (v^2 - limit^2) / 2d, over the distance such a braking could take: a feed-forward
+  // term, so that the lagging, jerk-limited response still brakes in time for a bend.
+  double BrakingNeeded(double s, double v) const {
+    const size_t i0 = Index(s);
+    const double horizon = v * v / (2.0 * 0.5 * a_brake_) + 5.0;
+    const size_t i1 = std::min(n_ - 1, i0 + static_cast<size_t>(horizon / kPathSpacingM));
+    double needed = 0.0;
+    for (size_t i = i0 + 1; i <= i1; i += 2) {
+      const double d = static_cast<double>(i - i0) * kPathSpacingM;
+      needed = std::max(needed, (v * v - local_limit_[i] * local_limit_[i]) / (2.0 * d));
+    }
+    return needed;
+  }
+
+  // The lowest limit between here and `ahead` metres on: never speed up while a slower
+  // stretch (the rest of a curve) is still ahead.
+  double LimitOver(double s, double ahead) const {
+    const size_t i0 = Index(s);
+    const size_t i1 = Index(s + ahead);
+    double lowest = limit_[i0];
+    for (size_t i = i0 + 1; i <= i1; ++i) lowest = std::min(lowest, limit_[i]);
+    return lowest;
+  }
+
+ private:
+  size_t Index(double s) const {
+    return std::min(n_ - 1, static_cast<size_t>(std::max(0.0, s) / kPathSpacingM));
+  }
+
+  size_t n_;
+  double a_brake_;
+  std::vector<double> limit_, local_limit_;
+};
+
+// A stop as one smooth manoeuvre: a quintic s(u) = c1 u + ... + c5 u^5 from the current
+// (s, v, a) to rest `distance` on (v = a = 0) in `duration`.
+struct StopProfile {
+  double c[6] = {0, 0, 0, 0, 0, 0};
+  double duration = 0.0;
+
+  // s0 + s(u), summed from s0 on.
+  double Position(double s0, double u) const {
+    return s0 + c[1] * u + c[2] * u * u + c[3] * u * u * u + c[4] * u * u * u * u +
+           c[5] * u * u * u * u * u;
+  }
+  double Speed(double u) const {
+    return c[1] + 2 * c[2] * u + 3 * c[3] * u * u + 4 * c[4] * u * u * u + 5 * c[5] * u * u * u * u;
+  }
+  double Accel(double u) const {
+    return 2 * c[2] + 6 * c[3] * u + 12 * c[4] * u * u + 20 * c[5] * u * u * u;
+  }
+  double Jerk(double u) const { return 6 * c[3] + 24 * c[4] * u + 60 * c[5] * u * u; }
+};
+
+// The stop profile of the gentlest jerk that never goes backwards, stays within the
+// acceleration limit and is never faster than a bend on the way allows; none if none does.
+std::optional<StopProfile> PlanStopProfile(double s, double v, double a, double distance,
+                                           const SpeedLimits& limits,
+                                           const MotionOptions& options) {
+  double best_jerk = 1e9;
+  StopProfile best;
+  for (double factor = 1.4; factor <= 6.0; factor += 0.05) {
+    const double T = factor * distance / std::max(v, 0.1);
+    // s = c0 + c1 u + ... + c5 u^5 with c0 = 0, c1 = v, c2 = a / 2; end: s = D, s' = s'' = 0.
+    const double c1 = v, c2 = 0.5 * a;
+    const double r0 = distance - c1 * T - c2 * T * T, r1 = -c1 - 2 * c2 * T, r2 = -2 * c2;
+    const double T3 = T * T * T, T4 = T3 * T, T5 = T4 * T;
+    const double c3 = (10 * r0 - 4 * r1 * T + 0.5 * r2 * T * T) / T3;
+    const double c4 = (-15 * r0 + 7 * r1 * T - r2 * T * T) / T4;
+    const double c5 = (6 * r0 - 3 * r1 * T + 0.5 * r2 * T * T) / T5;
+    double max_jerk = 0.0, max_accel = 0.0, min_speed = 1e9;
+    bool within_limits = true;  // never faster than a bend on the way allows
+    for (int k = 0; k <= 100; ++k) {
+      const double u = T * k / 100.0;
+      const double speed =
+          c1 + 2 * c2 * u + 3 * c3 * u * u + 4 * c4 * u * u * u + 5 * c5 * u * u * u * u;
+      const double at =
+          s + c1 * u + c2 * u * u + c3 * u * u * u + c4 * u * u * u * u + c5 * u * u * u * u * u;
+      min_speed = std::min(min_speed, speed);
+      within_limits = within_limits && speed <= limits.LimitOver(at, 0.0) + 0.05;
+      max_accel = std::max(max_accel,
+                           std::abs(2 * c2 + 6 * c3 * u + 12 * c4 * u * u + 20 * c5 * u * u * u));
+      max_jerk = std::max(max_jerk, std::abs(6 * c3 + 24 * c4 * u + 60 * c5 * u * u));
+    }
+    if (min_speed < -1e-9 || max_accel > 0.9 * options.accel_limit_mps2 || !within_limits) {
+      continue;
+    }
+    if (max_jerk < best_jerk) {
+      best_jerk = max_jerk;
+      best.duration = T;
+      const double c[6] = {0.0, c1, c2, c3, c4, c5};
+      std::copy(c, c + 6, best.c);
+    }
+  }
+  if (best_jerk < 1e9) return best;
+  return std::nullopt;
+}
+
+}  // namespace
+
 DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
                                   const MotionOptions& options) {
   DriveMotion drive;
@@ -196,136 +357,19 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
         RandomWaves(3, options.roll_roughness_rad, options.roughness_wavelength_min_m,
                     options.roughness_wavelength_max_m, &roughness);
   }
-  const Path& p = drive.path_;
-  const size_t n = p.points().size();
-
-  // Where to stop: about every `stop_interval_s` of driving (at ~9.5 m/s on average); a stop
-  // that falls shortly before a junction turn moves to its stop line, the others stand for
-  // traffic lights and crossings.
-  std::vector<std::pair<double, double>> stops;  // (s, duration)
-  if (options.stop_interval_s > 0) {
-    const double spacing_m = options.stop_interval_s * 9.5;
-    std::vector<double> candidates;
-    for (double s = options.start_s_m + rng.Uniform(0.15, 1.0) * spacing_m;
-         s < p.length_m() - 300.0; s += spacing_m * rng.Uniform(0.6, 1.4)) {
-      double at = s;
-      for (double junction : p.junction_starts()) {
-        if (junction - 6.0 >= s && junction - 6.0 < s + 80.0) {
-          at = junction - 6.0;
-          break;
-        }
-      }
-      candidates.push_back(at);
-    }
-    double last = -1e9;
-    for (double s : candidates) {
-      if (s < options.start_s_m + 25.0 || s - last < 60.0) continue;
-      stops.emplace_back(s, rng.Uniform(options.stop_min_s, options.stop_max_s));
-      last = s;
-    }
-  }
-
-  // Speed limits along the path: the stretch's cruise speed, wandering by
-  // `speed_fluctuation`, and curves (v^2 k <= a_lat, with a margin for the controller's lag);
-  // a backward pass makes the profile reachable with comfortable braking.
-  const std::vector<ArcWave> wander =
-      RandomWaves(2, options.speed_fluctuation, options.speed_wavelength_min_m,
-                  options.speed_wavelength_max_m, &rng);
-  const double a_brake = 0.6 * options.accel_limit_mps2;
-  std::vector<double> limit(n);
-  for (size_t i = 0; i < n; ++i) {
-    const PathPoint& point = p.points()[i];
-    const double k = std::abs(point.curvature);
-    const double curve = k > 1e-6 ? std::sqrt(0.8 * options.lateral_accel_limit_mps2 / k) : 1e9;
-    const double cruise =
-        p.CruiseSpeed(point.s_m) * std::max(0.3, 1.0 + WaveSum(wander, point.s_m));
-    // 3 % below the maximum: the jerk-limited response may still overshoot a little.
-    limit[i] = std::min({0.97 * options.max_speed_mps, cruise, curve});
-  }
-  const std::vector<double> local_limit = limit;  // before the backward pass
-  for (size_t i = n - 1; i-- > 0;) {
-    limit[i] =
-        std::min(limit[i], std::sqrt(limit[i + 1] * limit[i + 1] + 2.0 * a_brake * kPathSpacingM));
-  }
-  // The deceleration needed now to be down to every local limit ahead by the time it is
-  // reached (v^2 - limit^2) / 2d, over the distance such a braking could take: a feed-forward
-  // term, so that the lagging, jerk-limited response still brakes in time for a bend.
-  auto braking_needed = [&](double s, double v) {
-    const size_t i0 = std::min(n - 1, static_cast<size_t>(std::max(0.0, s) / kPathSpacingM));
-    const double horizon = v * v / (2.0 * 0.5 * a_brake) + 5.0;
-    const size_t i1 = std::min(n - 1, i0 + static_cast<size_t>(horizon / kPathSpacingM));
-    double needed = 0.0;
-    for (size_t i = i0 + 1; i <= i1; i += 2) {
-      const double d = static_cast<double>(i - i0) * kPathSpacingM;
-      needed = std::max(needed, (v * v - local_limit[i] * local_limit[i]) / (2.0 * d));
-    }
-    return needed;
-  };
-  // The lowest limit between here and `ahead` metres on: never speed up while a slower
-  // stretch (the rest of a curve) is still ahead.
-  auto limit_over = [&](double s, double ahead) {
-    const size_t i0 = std::min(n - 1, static_cast<size_t>(std::max(0.0, s) / kPathSpacingM));
-    const size_t i1 =
-        std::min(n - 1, static_cast<size_t>(std::max(0.0, s + ahead) / kPathSpacingM));
-    double lowest = limit[i0];
-    for (size_t i = i0 + 1; i <= i1; ++i) lowest = std::min(lowest, limit[i]);
-    return lowest;
-  };
+  const std::vector<std::pair<double, double>> stops = PlanStops(drive.path_, options, &rng);
+  const SpeedLimits limits(drive.path_, options, &rng);
 
   const double dt = drive.dt_s_;
   const double omega = 2.2;  // rad/s: bandwidth of the acceleration response
   // The drive starts at cruising speed (a recording starts with the car already moving), slow
   // enough for a bend just ahead.
-  double s = options.start_s_m, v = limit_over(s, 60.0) * rng.Uniform(0.85, 1.0);
+  double s = options.start_s_m, v = limits.LimitOver(s, 60.0) * rng.Uniform(0.85, 1.0);
   double a = 0.0, j = 0.0;
   size_t next_stop = 0;
   double stopped_until = -1.0;
-  // A stop is one smooth manoeuvre: a quintic s(tau) from the current (s, v, a) to rest at
-  // the stop line (v = a = 0), with the duration chosen for the gentlest jerk.
-  bool braking = false;
-  double brake_t0 = 0.0, brake_duration = 0.0, brake_s0 = 0.0;
-  double coeff[6] = {0, 0, 0, 0, 0, 0};
-  auto plan_stop = [&](double t, double distance) {
-    double best_jerk = 1e9;
-    for (double factor = 1.4; factor <= 6.0; factor += 0.05) {
-      const double T = factor * distance / std::max(v, 0.1);
-      // s = c0 + c1 u + ... + c5 u^5 with c0 = 0, c1 = v, c2 = a / 2; end: s = D, s' = s'' = 0.
-      const double c1 = v, c2 = 0.5 * a;
-      const double r0 = distance - c1 * T - c2 * T * T, r1 = -c1 - 2 * c2 * T, r2 = -2 * c2;
-      const double T3 = T * T * T, T4 = T3 * T, T5 = T4 * T;
-      const double c3 = (10 * r0 - 4 * r1 * T + 0.5 * r2 * T * T) / T3;
-      const double c4 = (-15 * r0 + 7 * r1 * T - r2 * T * T) / T4;
-      const double c5 = (6 * r0 - 3 * r1 * T + 0.5 * r2 * T * T) / T5;
-      double max_jerk = 0.0, max_accel = 0.0, min_speed = 1e9;
-      bool within_limits = true;  // never faster than a bend on the way allows
-      for (int k = 0; k <= 100; ++k) {
-        const double u = T * k / 100.0;
-        const double speed =
-            c1 + 2 * c2 * u + 3 * c3 * u * u + 4 * c4 * u * u * u + 5 * c5 * u * u * u * u;
-        const double at =
-            s + c1 * u + c2 * u * u + c3 * u * u * u + c4 * u * u * u * u + c5 * u * u * u * u * u;
-        min_speed = std::min(min_speed, speed);
-        within_limits = within_limits && speed <= limit_over(at, 0.0) + 0.05;
-        max_accel = std::max(max_accel,
-                             std::abs(2 * c2 + 6 * c3 * u + 12 * c4 * u * u + 20 * c5 * u * u * u));
-        max_jerk = std::max(max_jerk, std::abs(6 * c3 + 24 * c4 * u + 60 * c5 * u * u));
-      }
-      if (min_speed < -1e-9 || max_accel > 0.9 * options.accel_limit_mps2 || !within_limits) {
-        continue;
-      }
-      if (max_jerk < best_jerk) {
-        best_jerk = max_jerk;
-        brake_duration = T;
-        const double c[6] = {0.0, c1, c2, c3, c4, c5};
-        std::copy(c, c + 6, coeff);
-      }
-    }
-    if (best_jerk < 1e9) {
-      braking = true;
-      brake_t0 = t;
-      brake_s0 = s;
-    }
-  };
+  std::optional<StopProfile> braking;  // the stop manoeuvre under way
+  double brake_t0 = 0.0, brake_s0 = 0.0;
 
   const size_t steps = static_cast<size_t>(std::ceil((duration_s + 1.0) / dt)) + 1;
   for (size_t step = 0; step < steps; ++step) {
@@ -341,15 +385,13 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
     }
     const double t_next = t + dt;
     if (braking) {
-      const double u = std::min(t_next - brake_t0, brake_duration);
-      const double* c = coeff;
-      s = brake_s0 + c[1] * u + c[2] * u * u + c[3] * u * u * u + c[4] * u * u * u * u +
-          c[5] * u * u * u * u * u;
-      v = c[1] + 2 * c[2] * u + 3 * c[3] * u * u + 4 * c[4] * u * u * u + 5 * c[5] * u * u * u * u;
-      a = 2 * c[2] + 6 * c[3] * u + 12 * c[4] * u * u + 20 * c[5] * u * u * u;
-      j = 6 * c[3] + 24 * c[4] * u + 60 * c[5] * u * u;
-      if (t_next - brake_t0 >= brake_duration) {
-        braking = false;
+      const double u = std::min(t_next - brake_t0, braking->duration);
+      s = braking->Position(brake_s0, u);
+      v = braking->Speed(u);
+      a = braking->Accel(u);
+      j = braking->Jerk(u);
+      if (t_next - brake_t0 >= braking->duration) {
+        braking.reset();
         v = a = j = 0.0;
         const double duration = stops[next_stop].second;
         drive.stops_.push_back({t_next, t_next + duration});
@@ -360,7 +402,11 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
     if (next_stop < stops.size()) {
       // Start braking where a gentle (~0.8 m/s^2 on average) stop needs the remaining distance.
       const double distance = stops[next_stop].first - s;
-      if (distance <= v * v / 1.6 + 1.2 * v + 4.0 && distance > 0.5) plan_stop(t, distance);
+      if (distance <= v * v / 1.6 + 1.2 * v + 4.0 && distance > 0.5) {
+        braking = PlanStopProfile(s, v, a, distance, limits, options);
+        brake_t0 = t;
+        brake_s0 = s;
+      }
       if (braking) {
         --step;  // redo this step on the planned profile (the sample was already pushed)
         drive.s_.pop_back();
@@ -372,7 +418,7 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
       if (distance <= 0.5) ++next_stop;  // passed it (planning failed): skip this stop
     }
     // Look ahead by the response time so braking for curves starts early enough.
-    double target = limit_over(s, v * 2.0);
+    double target = limits.LimitOver(s, v * 2.0);
     // Ease off before a stop so that its braking manoeuvre does not begin mid-acceleration.
     if (next_stop < stops.size())
       target = std::min(target, std::sqrt(2.0 * std::max(0.0, stops[next_stop].first - s)));
@@ -380,8 +426,8 @@ DriveMotion DriveMotion::Simulate(Path path, double duration_s, uint64_t seed,
     // at the jerk limit (v + a|a| / 2j), so that it does not overshoot the target.
     const double settled = v + a * std::abs(a) / (2.0 * options.jerk_limit_mps3);
     double desired = 0.9 * (target - settled);
-    const double needed = braking_needed(s, v);
-    if (needed > 0.5 * a_brake) desired = std::min(desired, -1.3 * needed);
+    const double needed = limits.BrakingNeeded(s, v);
+    if (needed > 0.5 * limits.a_brake()) desired = std::min(desired, -1.3 * needed);
     desired = std::clamp(desired, -options.accel_limit_mps2, options.accel_limit_mps2);
     const double snap = omega * omega * (desired - a) - 2.0 * omega * j;
     j = std::clamp(j + snap * dt, -options.jerk_limit_mps3, options.jerk_limit_mps3);
