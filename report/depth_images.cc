@@ -96,13 +96,23 @@ std::vector<std::pair<size_t, std::string>> ChooseDepthSamples(
   return chosen;
 }
 
-std::vector<DepthSample> DrawDepthSamples(
-    const DepthInput& input, const std::vector<std::pair<size_t, std::string>>& chosen) {
-  std::vector<DepthSample> samples;
-  if (chosen.empty()) return samples;
+namespace {
+
+// What the samples are drawn from: the list, the ground truth of the chosen images, the
+// predictions and the settings the evaluation recorded.
+struct SampleSources {
+  std::string data_root;
+  std::vector<std::string> names;
+  evaluate::DepthGroundTruth gt;
+  std::vector<cv::Mat> maps;
+  evaluate::DepthEvalOptions settings;  // as recorded (DepthEvalOptions::Fields)
+};
+
+SampleSources ReadSampleSources(const DepthInput& input,
+                                const std::vector<std::pair<size_t, std::string>>& chosen) {
+  SampleSources sources;
   const json& in = input.doc["inputs"];
-  const json& settings = input.doc["settings"];
-  const std::string data_root = in["data_root"].get<std::string>();
+  sources.data_root = in["data_root"].get<std::string>();
   const std::string files = in["files"].get<std::string>();
   const std::string predictions = in["predictions"].get<std::string>();
   const std::string gt_cache = in["gt_cache"].get<std::string>();
@@ -115,127 +125,128 @@ std::vector<DepthSample> DrawDepthSamples(
                            "from it; give --depth-images 0 to leave them out)");
     }
   }
-
-  std::vector<std::string> names;
-  for (const auto& ref : ingest::ReadImageList(files)) names.push_back(ingest::FormatImageRef(ref));
+  for (const auto& ref : ingest::ReadImageList(files)) {
+    sources.names.push_back(ingest::FormatImageRef(ref));
+  }
   for (const auto& c : chosen) {
-    if (c.first >= names.size()) {
+    if (c.first >= sources.names.size()) {
       throw InputError(input.source, 0,
                        "has a per-image row for image " + std::to_string(c.first) +
-                           " but the list " + files + " has " + std::to_string(names.size()));
+                           " but the list " + files + " has " +
+                           std::to_string(sources.names.size()));
     }
   }
-
-  evaluate::GroundTruthProjection projection;
-  projection.value = evaluate::ParseDepthValueName(settings["gt_value"].get<std::string>());
-  projection.pixel_offset = settings["pixel_offset"].get<int>();
-  projection.duplicates =
-      evaluate::ParseDuplicatePointsName(settings["gt_duplicates"].get<std::string>());
-  evaluate::DepthGroundTruth gt;
+  ReadFields(input.doc["settings"], &sources.settings, input.source);
   if (!gt_cache.empty()) {
-    gt = evaluate::ReadDepthGroundTruth(gt_cache, names);
+    sources.gt = evaluate::ReadDepthGroundTruth(gt_cache, sources.names);
   } else {
-    std::vector<bool> wanted(names.size(), false);
+    std::vector<bool> wanted(sources.names.size(), false);
     for (const auto& c : chosen) wanted[c.first] = true;
-    gt = evaluate::BuildDepthGroundTruth(data_root, files, projection, true, wanted);
+    sources.gt = evaluate::BuildDepthGroundTruth(sources.data_root, files,
+                                                 sources.settings.projection, true, wanted);
   }
-  const bool disparity = settings["disparity"].get<bool>();
-  const bool resize_disparity =
-      ParseEnumName<evaluate::DepthResize>(settings["resize"].get<std::string>(), "resize") ==
-      evaluate::DepthResize::kDisparity;
-  const std::vector<cv::Mat> maps =
-      evaluate::ReadDepthPredictions(predictions, names, disparity, resize_disparity);
+  sources.maps =
+      evaluate::ReadDepthPredictions(predictions, sources.names, sources.settings.disparity,
+                                     sources.settings.resize == evaluate::DepthResize::kDisparity);
+  return sources;
+}
 
-  evaluate::DepthMetricOptions metrics;
-  metrics.crop = evaluate::ParseDepthCropName(settings["crop"].get<std::string>());
-  const std::string scaling = settings["scaling"].get<std::string>();
-  metrics.scaling = scaling == "median"  ? evaluate::DepthScaling::kMedian
-                    : scaling == "fixed" ? evaluate::DepthScaling::kFixed
-                                         : evaluate::DepthScaling::kNone;
-  metrics.fixed_scale = settings["fixed_scale"].get<double>();
-  metrics.min_depth_m = settings["min_depth_m"].get<double>();
-  metrics.max_depth_m = settings["max_depth_m"].get<double>();
-  // (The colour scale is set per image, below.)
-  const std::vector<cv::Vec3b> magma = ColorTable(cv::COLORMAP_MAGMA);
-  const std::vector<cv::Vec3b> turbo = ColorTable(cv::COLORMAP_TURBO);
+// One test image's three panels: the image with the ground-truth points, the predicted depth
+// as scored, and the relative error at the points.
+DepthSample DrawSample(const DepthInput& input, const SampleSources& sources, size_t index,
+                       const std::string& why) {
+  const evaluate::DepthMetricOptions& metrics = sources.settings.metrics;
+  const bool resize_disparity = sources.settings.resize == evaluate::DepthResize::kDisparity;
+  static const std::vector<cv::Vec3b> magma = ColorTable(cv::COLORMAP_MAGMA);
+  static const std::vector<cv::Vec3b> turbo = ColorTable(cv::COLORMAP_TURBO);
+  const evaluate::SparseDepth& truth = sources.gt.maps[index];
+  const cv::Size size(truth.width, truth.height);
+  const cv::Mat pred = evaluate::PredictionAtSize(sources.maps[index], size, resize_disparity);
+  const evaluate::DepthErrors errors = evaluate::ScoreDepth(pred, truth, metrics);
 
+  DepthSample sample;
+  sample.method = input.name;
+  sample.image = sources.names[index];
+  sample.index = index;
+  sample.why = why;
+  sample.abs_rel = errors.abs_rel;
+  sample.scale = errors.scale;
+  sample.points = errors.pixels;
+
+  const double f = std::min(1.0, static_cast<double>(kDisplayWidth) / truth.width);
+  const cv::Size shown(static_cast<int>(std::lround(truth.width * f)),
+                       static_cast<int>(std::lround(truth.height * f)));
+  // The camera image, or grey when the data root holds none (a ground-truth cache).
+  cv::Mat rgb;
+  const fs::path camera = fs::path(sources.data_root) / sources.names[index];
+  std::error_code ec;
+  if (fs::is_regular_file(camera, ec)) rgb = image::ReadPngColor(camera.string());
+  if (rgb.empty()) rgb = cv::Mat(size, CV_8UC3, cv::Scalar(96, 96, 96));
+  cv::resize(rgb, rgb, shown, 0, 0, cv::INTER_AREA);
+  cv::Mat dim;
+  cv::addWeighted(rgb, 0.45, cv::Mat(rgb.size(), rgb.type(), cv::Scalar(0, 0, 0)), 0.55, 0, dim);
+
+  // The prediction as the evaluation scored it: scaled, clamped to the caps.
+  cv::Mat scaled = pred * errors.scale;
+  // Colours span inverse depth up to the 95th percentile of the ground truth's (as monodepth2
+  // normalises its disparity images), the same scale for prediction and points.
+  std::vector<double> inverse;
+  inverse.reserve(truth.size());
+  for (float d : truth.values) {
+    if (d > metrics.min_depth_m && d < metrics.max_depth_m) inverse.push_back(1.0 / d);
+  }
+  std::sort(inverse.begin(), inverse.end());
+  const double near_m =
+      inverse.empty() ? std::max(metrics.min_depth_m, 1.0)
+                      : std::max(metrics.min_depth_m, 1.0 / inverse[inverse.size() * 95 / 100]);
+  cv::Mat levels(size, CV_8UC1);
+  for (int r = 0; r < size.height; ++r) {
+    for (int c = 0; c < size.width; ++c) {
+      levels.at<uchar>(r, c) =
+          InverseDepthLevel(scaled.at<float>(r, c), near_m, metrics.max_depth_m);
+    }
+  }
+  cv::Mat depth_image;
+  cv::applyColorMap(levels, depth_image, cv::COLORMAP_MAGMA);
+  cv::resize(depth_image, depth_image, shown, 0, 0, cv::INTER_AREA);
+
+  cv::Mat points_image = rgb.clone(), error_image = dim.clone();
+  const cv::Rect crop = evaluate::CropRect(metrics.crop, size);
+  for (size_t k = 0; k < truth.size(); ++k) {
+    const float d = truth.values[k];
+    if (!(d > metrics.min_depth_m && d < metrics.max_depth_m)) continue;
+    const int r = truth.pixels[k] / truth.width, c = truth.pixels[k] % truth.width;
+    const cv::Point at(static_cast<int>(c * f), static_cast<int>(r * f));
+    cv::circle(points_image, at, 1, magma[InverseDepthLevel(d, near_m, metrics.max_depth_m)],
+               cv::FILLED);
+    if (!crop.contains(cv::Point(c, r))) continue;  // the metrics see only the crop
+    const double p = std::clamp(static_cast<double>(scaled.at<float>(r, c)), metrics.min_depth_m,
+                                metrics.max_depth_m);
+    const double rel = std::abs(p - d) / d;
+    const uchar level = static_cast<uchar>(std::lround(255.0 * std::min(rel / 0.3, 1.0)));
+    cv::circle(error_image, at, 1, turbo[level], cv::FILLED);
+  }
+  // The evaluation crop, outlined on the error panel.
+  cv::rectangle(error_image,
+                cv::Rect(static_cast<int>(crop.x * f), static_cast<int>(crop.y * f),
+                         static_cast<int>(crop.width * f), static_cast<int>(crop.height * f)),
+                cv::Scalar(255, 255, 255), 1);
+  sample.panels.push_back(MakePanel("image and ground-truth points", points_image));
+  sample.panels.push_back(MakePanel("predicted depth", depth_image));
+  sample.panels.push_back(MakePanel("relative error at the points", error_image));
+  return sample;
+}
+
+}  // namespace
+
+std::vector<DepthSample> DrawDepthSamples(
+    const DepthInput& input, const std::vector<std::pair<size_t, std::string>>& chosen) {
+  std::vector<DepthSample> samples;
+  if (chosen.empty()) return samples;
+  const SampleSources sources = ReadSampleSources(input, chosen);
   for (const auto& [index, why] : chosen) {
-    if (gt.missing[index] || gt.maps[index].width == 0) continue;
-    const evaluate::SparseDepth& truth = gt.maps[index];
-    const cv::Size size(truth.width, truth.height);
-    const cv::Mat pred = evaluate::PredictionAtSize(maps[index], size, resize_disparity);
-    const evaluate::DepthErrors errors = evaluate::ScoreDepth(pred, truth, metrics);
-
-    DepthSample sample;
-    sample.method = input.name;
-    sample.image = names[index];
-    sample.index = index;
-    sample.why = why;
-    sample.abs_rel = errors.abs_rel;
-    sample.scale = errors.scale;
-    sample.points = errors.pixels;
-
-    const double f = std::min(1.0, static_cast<double>(kDisplayWidth) / truth.width);
-    const cv::Size shown(static_cast<int>(std::lround(truth.width * f)),
-                         static_cast<int>(std::lround(truth.height * f)));
-    // The camera image, or grey when the data root holds none (a ground-truth cache).
-    cv::Mat rgb;
-    const fs::path camera = fs::path(data_root) / names[index];
-    if (fs::is_regular_file(camera, ec)) rgb = image::ReadPngColor(camera.string());
-    if (rgb.empty()) rgb = cv::Mat(size, CV_8UC3, cv::Scalar(96, 96, 96));
-    cv::resize(rgb, rgb, shown, 0, 0, cv::INTER_AREA);
-    cv::Mat dim;
-    cv::addWeighted(rgb, 0.45, cv::Mat(rgb.size(), rgb.type(), cv::Scalar(0, 0, 0)), 0.55, 0, dim);
-
-    // The prediction as the evaluation scored it: scaled, clamped to the caps.
-    cv::Mat scaled = pred * errors.scale;
-    // Colours span inverse depth up to the 95th percentile of the ground truth's (as monodepth2
-    // normalises its disparity images), the same scale for prediction and points.
-    std::vector<double> inverse;
-    inverse.reserve(truth.size());
-    for (float d : truth.values) {
-      if (d > metrics.min_depth_m && d < metrics.max_depth_m) inverse.push_back(1.0 / d);
-    }
-    std::sort(inverse.begin(), inverse.end());
-    const double near_m =
-        inverse.empty() ? std::max(metrics.min_depth_m, 1.0)
-                        : std::max(metrics.min_depth_m, 1.0 / inverse[inverse.size() * 95 / 100]);
-    cv::Mat levels(size, CV_8UC1);
-    for (int r = 0; r < size.height; ++r) {
-      for (int c = 0; c < size.width; ++c) {
-        levels.at<uchar>(r, c) =
-            InverseDepthLevel(scaled.at<float>(r, c), near_m, metrics.max_depth_m);
-      }
-    }
-    cv::Mat depth_image;
-    cv::applyColorMap(levels, depth_image, cv::COLORMAP_MAGMA);
-    cv::resize(depth_image, depth_image, shown, 0, 0, cv::INTER_AREA);
-
-    cv::Mat points_image = rgb.clone(), error_image = dim.clone();
-    const cv::Rect crop = evaluate::CropRect(metrics.crop, size);
-    for (size_t k = 0; k < truth.size(); ++k) {
-      const float d = truth.values[k];
-      if (!(d > metrics.min_depth_m && d < metrics.max_depth_m)) continue;
-      const int r = truth.pixels[k] / truth.width, c = truth.pixels[k] % truth.width;
-      const cv::Point at(static_cast<int>(c * f), static_cast<int>(r * f));
-      cv::circle(points_image, at, 1, magma[InverseDepthLevel(d, near_m, metrics.max_depth_m)],
-                 cv::FILLED);
-      if (!crop.contains(cv::Point(c, r))) continue;  // the metrics see only the crop
-      const double p = std::clamp(static_cast<double>(scaled.at<float>(r, c)), metrics.min_depth_m,
-                                  metrics.max_depth_m);
-      const double rel = std::abs(p - d) / d;
-      const uchar level = static_cast<uchar>(std::lround(255.0 * std::min(rel / 0.3, 1.0)));
-      cv::circle(error_image, at, 1, turbo[level], cv::FILLED);
-    }
-    // The evaluation crop, outlined on the error panel.
-    cv::rectangle(error_image,
-                  cv::Rect(static_cast<int>(crop.x * f), static_cast<int>(crop.y * f),
-                           static_cast<int>(crop.width * f), static_cast<int>(crop.height * f)),
-                  cv::Scalar(255, 255, 255), 1);
-    sample.panels.push_back(MakePanel("image and ground-truth points", points_image));
-    sample.panels.push_back(MakePanel("predicted depth", depth_image));
-    sample.panels.push_back(MakePanel("relative error at the points", error_image));
-    samples.push_back(std::move(sample));
+    if (sources.gt.missing[index] || sources.gt.maps[index].width == 0) continue;
+    samples.push_back(DrawSample(input, sources, index, why));
   }
   return samples;
 }
