@@ -84,6 +84,49 @@ const json& JsonSchema::Resolve(const std::string& ref) const {
   return root_.at(json::json_pointer(ref.substr(1)));
 }
 
+namespace {
+
+// The keywords about a single value: enum, const, the number bounds, the string length and
+// pattern. Each failure is reported through `fail`.
+template <typename Fail>
+void CheckScalarKeywords(const json& schema, const json& value, const Fail& fail) {
+  if (schema.contains("enum")) {
+    bool found = false;
+    for (const auto& option : schema["enum"]) found = found || option == value;
+    if (!found) fail("value " + value.dump() + " is not one of " + schema["enum"].dump());
+  }
+  if (schema.contains("const") && schema["const"] != value) {
+    fail("expected " + schema["const"].dump() + ", found " + value.dump());
+  }
+  if (value.is_number()) {
+    const double v = value.get<double>();
+    if (schema.contains("minimum") && v < schema["minimum"].get<double>()) {
+      fail("value " + value.dump() + " is below the minimum " + schema["minimum"].dump());
+    }
+    if (schema.contains("maximum") && v > schema["maximum"].get<double>()) {
+      fail("value " + value.dump() + " is above the maximum " + schema["maximum"].dump());
+    }
+    if (schema.contains("exclusiveMinimum") && v <= schema["exclusiveMinimum"].get<double>()) {
+      fail("value " + value.dump() + " must be above " + schema["exclusiveMinimum"].dump());
+    }
+    if (schema.contains("exclusiveMaximum") && v >= schema["exclusiveMaximum"].get<double>()) {
+      fail("value " + value.dump() + " must be below " + schema["exclusiveMaximum"].dump());
+    }
+  }
+  if (value.is_string()) {
+    const std::string s = value.get<std::string>();
+    if (schema.contains("minLength") && s.size() < schema["minLength"].get<size_t>()) {
+      fail("string shorter than " + schema["minLength"].dump());
+    }
+    if (schema.contains("pattern") &&
+        !std::regex_search(s, std::regex(schema["pattern"].get<std::string>()))) {
+      fail("\"" + s + "\" does not match " + schema["pattern"].dump());
+    }
+  }
+}
+
+}  // namespace
+
 void JsonSchema::Check(const json& schema, const json& value, const std::string& where,
                        std::vector<std::string>* errors, int depth) const {
   if (depth > 64) throw std::invalid_argument("schema recursion too deep at " + where);
@@ -120,39 +163,7 @@ void JsonSchema::Check(const json& schema, const json& value, const std::string&
       return;  // further keywords would only repeat the type error
     }
   }
-  if (schema.contains("enum")) {
-    bool found = false;
-    for (const auto& option : schema["enum"]) found = found || option == value;
-    if (!found) fail("value " + value.dump() + " is not one of " + schema["enum"].dump());
-  }
-  if (schema.contains("const") && schema["const"] != value) {
-    fail("expected " + schema["const"].dump() + ", found " + value.dump());
-  }
-  if (value.is_number()) {
-    const double v = value.get<double>();
-    if (schema.contains("minimum") && v < schema["minimum"].get<double>()) {
-      fail("value " + value.dump() + " is below the minimum " + schema["minimum"].dump());
-    }
-    if (schema.contains("maximum") && v > schema["maximum"].get<double>()) {
-      fail("value " + value.dump() + " is above the maximum " + schema["maximum"].dump());
-    }
-    if (schema.contains("exclusiveMinimum") && v <= schema["exclusiveMinimum"].get<double>()) {
-      fail("value " + value.dump() + " must be above " + schema["exclusiveMinimum"].dump());
-    }
-    if (schema.contains("exclusiveMaximum") && v >= schema["exclusiveMaximum"].get<double>()) {
-      fail("value " + value.dump() + " must be below " + schema["exclusiveMaximum"].dump());
-    }
-  }
-  if (value.is_string()) {
-    const std::string s = value.get<std::string>();
-    if (schema.contains("minLength") && s.size() < schema["minLength"].get<size_t>()) {
-      fail("string shorter than " + schema["minLength"].dump());
-    }
-    if (schema.contains("pattern") &&
-        !std::regex_search(s, std::regex(schema["pattern"].get<std::string>()))) {
-      fail("\"" + s + "\" does not match " + schema["pattern"].dump());
-    }
-  }
+  CheckScalarKeywords(schema, value, fail);
   if (value.is_array()) {
     if (schema.contains("minItems") && value.size() < schema["minItems"].get<size_t>()) {
       fail("expected at least " + schema["minItems"].dump() + " items, found " +
