@@ -119,6 +119,106 @@ std::vector<std::pair<int64_t, int64_t>> ScaleSizes(int64_t height, int64_t widt
   return sizes;
 }
 
+// The frames at a scale's size (area-averaged; the full size as it is).
+torch::Tensor FramesAt(const torch::Tensor& frames, int s, int64_t h, int64_t w) {
+  if (s == 0) return frames;
+  const int64_t b = frames.size(0), f = frames.size(1);
+  return F::interpolate(
+             frames.flatten(0, 1),
+             F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kArea))
+      .view({b, f, 3, h, w});
+}
+
+// The reconstructions of a window as index tensors: target and source frame of each, and
+// which of them the 3D loss scores.
+struct ReconstructionIndex {
+  torch::Tensor target, source, with_3d;
+  bool any_3d = false;
+};
+
+ReconstructionIndex IndexReconstructions(const std::vector<Reconstruction>& recs,
+                                         const torch::Device& device) {
+  std::vector<int64_t> target_index, source_index, pair_recs;
+  for (size_t i = 0; i < recs.size(); ++i) {
+    target_index.push_back(recs[i].target);
+    source_index.push_back(recs[i].source);
+    if (recs[i].with_3d) pair_recs.push_back(static_cast<int64_t>(i));
+  }
+  ReconstructionIndex index;
+  index.target = torch::tensor(target_index, torch::kLong).to(device);
+  index.source = torch::tensor(source_index, torch::kLong).to(device);
+  index.with_3d = torch::tensor(pair_recs, torch::kLong).to(device);
+  index.any_3d = !pair_recs.empty();
+  return index;
+}
+
+// The depth the losses see at one scale [B, F, 1, h, w], and (oracle depth) which target
+// pixels have one.
+struct ScaleDepth {
+  torch::Tensor depth, target_has_depth;
+};
+
+ScaleDepth DepthAtScale(const Batch& batch, const std::vector<torch::Tensor>& disparities, int s,
+                        int64_t h, int64_t w, const torch::Tensor& tgt, const LossOptions& o,
+                        const ObjectiveMode& mode, Objective* out) {
+  const int64_t b = batch.frames.size(0), f = batch.frames.size(1);
+  ScaleDepth d;
+  if (mode.oracle_depth) {
+    const torch::Tensor truth = TrueDepthAt(batch.depth.to(batch.frames.scalar_type()), h, w);
+    const torch::Tensor known = truth > 0;
+    // Pixels without truth (sky, beyond the sensor) are put at the window's farthest depth
+    // for the warp, and left out of the losses as targets.
+    const torch::Tensor farthest = std::get<0>(truth.flatten(1).max(1)).view({b, 1, 1, 1, 1});
+    d.depth = NormaliseDepth(torch::where(known, truth, farthest.expand_as(truth)), o.depth_norm);
+    d.target_has_depth = known.to(batch.frames.scalar_type()).index_select(1, tgt).flatten(0, 1);
+  } else {
+    const torch::Tensor disp = disparities[s].view({b, f, 1, h, w});
+    out->disparities.push_back(disp);
+    d.depth = mode.oracle_pose ? torch::exp(mode.log_depth_scale) / disp
+                               : NormaliseDepth(1.0 / disp, o.depth_norm);
+  }
+  return d;
+}
+
+// Mahjourian et al.'s 3D loss of the reconstructions that carry it, at one scale, in units of
+// the mean depth (the loss cannot shrink by shrinking the scene).
+torch::Tensor Loss3dAtScale(const torch::Tensor& depth, const torch::Tensor& k,
+                            const ReconstructionIndex& index,
+                            const torch::Tensor& source_from_target, const LossOptions& o) {
+  const int64_t b = depth.size(0);
+  const int64_t r3 = index.with_3d.size(0);
+  const torch::Tensor k3 = k.unsqueeze(1).expand({b, r3, 3, 3}).reshape({b * r3, 3, 3});
+  const torch::Tensor t_idx = index.target.index_select(0, index.with_3d);
+  const torch::Tensor s_idx = index.source.index_select(0, index.with_3d);
+  const torch::Tensor target_d = depth.index_select(1, t_idx).flatten(0, 1);
+  const torch::Tensor target_points = BackProject(target_d, k3);
+  const torch::Tensor source_points = BackProject(depth.index_select(1, s_idx).flatten(0, 1), k3);
+  const torch::Tensor target_from_source =
+      InverseRigid(source_from_target.index_select(1, index.with_3d).reshape({b * r3, 4, 4}));
+  return PointCloudAlignmentLoss(source_points, target_points, target_from_source, k3, o) /
+         (target_d.mean() + 1e-12);
+}
+
+// The disparity's regularisers at one scale, added to `*smooth_loss`: SfMLearner's
+// second-order smoothness (decaying by 2.3 per scale through `*smooth_weight`), the level term
+// and monodepth2's edge-aware smoothness (divided by 2^scale).
+void AddDisparityRegularisers(const torch::Tensor& disp_flat, const torch::Tensor& images, int s,
+                              const LossOptions& o, const ObjectiveMode& mode, double w_edge,
+                              double* smooth_weight, torch::Tensor* smooth_loss) {
+  if (o.w_smooth != 0.0) {
+    *smooth_loss = *smooth_loss + o.w_smooth * *smooth_weight * SecondOrderSmoothness(disp_flat);
+    *smooth_weight /= 2.3;  // SfMLearner's decay over scales
+  }
+  if (o.w_disparity_level != 0.0 && (o.depth_norm != DepthNorm::kNone || mode.oracle_pose)) {
+    const torch::Tensor level = torch::log(disp_flat.mean({1, 2, 3}));
+    *smooth_loss = *smooth_loss + o.w_disparity_level * level.pow(2).mean();
+  }
+  if (w_edge != 0.0) {  // monodepth2: divided by 2^scale
+    *smooth_loss = *smooth_loss + w_edge / static_cast<double>(1 << s) *
+                                      EdgeAwareSmoothness(disp_flat, images.flatten(0, 1));
+  }
+}
+
 }  // namespace
 
 Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& o,
@@ -141,16 +241,8 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
       mode.oracle_pose ? TrueSourceFromTarget(batch.poses.to(options.dtype()), recs)
                        : SourceFromTarget(net, out.pose.poses, recs);  // [B,R,4,4]
   const torch::Tensor s_from_t = source_from_target.reshape({b * r, 4, 4});
-
-  std::vector<int64_t> target_index, source_index, pair_recs;
-  for (int64_t i = 0; i < r; ++i) {
-    target_index.push_back(recs[i].target);
-    source_index.push_back(recs[i].source);
-    if (recs[i].with_3d) pair_recs.push_back(i);
-  }
-  const torch::Tensor tgt = torch::tensor(target_index, torch::kLong).to(options.device());
-  const torch::Tensor src = torch::tensor(source_index, torch::kLong).to(options.device());
-  const torch::Tensor with_3d = torch::tensor(pair_recs, torch::kLong).to(options.device());
+  const ReconstructionIndex index = IndexReconstructions(recs, options.device());
+  const torch::Tensor& tgt = index.target;
 
   const bool use_dhem = o.dhem && !mode.warmup;
   std::vector<DhemWidths> bands;  // per reconstruction, from the full-size median depth
@@ -165,34 +257,14 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   for (int s = 0; s < scales; ++s) {
     const int64_t h = mode.oracle_depth ? sizes[s].first : disparities[s].size(2);
     const int64_t w = mode.oracle_depth ? sizes[s].second : disparities[s].size(3);
-    const torch::Tensor images =
-        s == 0
-            ? batch.frames
-            : F::interpolate(
-                  batch.frames.flatten(0, 1),
-                  F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kArea))
-                  .view({b, f, 3, h, w});
-    // The depth the losses see, and the target pixels that have one.
-    torch::Tensor depth, target_has_depth;
-    if (mode.oracle_depth) {
-      const torch::Tensor truth = TrueDepthAt(batch.depth.to(options.dtype()), h, w);
-      const torch::Tensor known = truth > 0;
-      // Pixels without truth (sky, beyond the sensor) are put at the window's farthest depth
-      // for the warp, and left out of the losses as targets.
-      const torch::Tensor farthest = std::get<0>(truth.flatten(1).max(1)).view({b, 1, 1, 1, 1});
-      depth = NormaliseDepth(torch::where(known, truth, farthest.expand_as(truth)), o.depth_norm);
-      target_has_depth = known.to(options.dtype()).index_select(1, tgt).flatten(0, 1);
-    } else {
-      const torch::Tensor disp = disparities[s].view({b, f, 1, h, w});
-      out.disparities.push_back(disp);
-      depth = mode.oracle_pose ? torch::exp(mode.log_depth_scale) / disp
-                               : NormaliseDepth(1.0 / disp, o.depth_norm);
-    }
+    const torch::Tensor images = FramesAt(batch.frames, s, h, w);
+    const ScaleDepth scale_depth = DepthAtScale(batch, disparities, s, h, w, tgt, o, mode, &out);
+    const torch::Tensor& depth = scale_depth.depth;
     const torch::Tensor k = ScaleIntrinsics(batch.intrinsics, static_cast<double>(w) / width,
                                             static_cast<double>(h) / height);
     const torch::Tensor k_rep = k.unsqueeze(1).expand({b, r, 3, 3}).reshape({b * r, 3, 3});
     const torch::Tensor targets = images.index_select(1, tgt).flatten(0, 1);
-    const torch::Tensor sources = images.index_select(1, src).flatten(0, 1);
+    const torch::Tensor sources = images.index_select(1, index.source).flatten(0, 1);
     const torch::Tensor target_depth = depth.index_select(1, tgt).flatten(0, 1);
     if (s == 0) {
       const torch::Tensor t = s_from_t.slice(1, 0, 3).select(2, 3).detach();
@@ -205,7 +277,7 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
     }
     const WarpResult warp = Warp(sources, target_depth, s_from_t, k_rep);
     torch::Tensor weight = warp.valid;
-    if (target_has_depth.defined()) weight = weight * target_has_depth;
+    if (scale_depth.target_has_depth.defined()) weight = weight * scale_depth.target_has_depth;
     if (!out.pose.masks.empty()) {
       const torch::Tensor explain = out.pose.masks[s].reshape({b * r, 1, h, w});
       weight = weight * explain;
@@ -221,36 +293,12 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
           torch::clamp(0.5 * (1.0 - Ssim(targets, warp.image)), 0.0, 1.0);
       ssim_loss = ssim_loss + (dissimilarity * weight).mean();
     }
-    if (o.w_3d != 0.0 && !pair_recs.empty()) {
-      const int64_t r3 = static_cast<int64_t>(pair_recs.size());
-      const torch::Tensor k3 = k.unsqueeze(1).expand({b, r3, 3, 3}).reshape({b * r3, 3, 3});
-      const torch::Tensor t_idx = tgt.index_select(0, with_3d);
-      const torch::Tensor s_idx = src.index_select(0, with_3d);
-      const torch::Tensor target_d = depth.index_select(1, t_idx).flatten(0, 1);
-      const torch::Tensor target_points = BackProject(target_d, k3);
-      const torch::Tensor source_points =
-          BackProject(depth.index_select(1, s_idx).flatten(0, 1), k3);
-      const torch::Tensor target_from_source =
-          InverseRigid(source_from_target.index_select(1, with_3d).reshape({b * r3, 4, 4}));
-      // In units of the mean depth: the loss cannot shrink by shrinking the scene.
-      loss_3d = loss_3d +
-                PointCloudAlignmentLoss(source_points, target_points, target_from_source, k3, o) /
-                    (target_d.mean() + 1e-12);
+    if (o.w_3d != 0.0 && index.any_3d) {
+      loss_3d = loss_3d + Loss3dAtScale(depth, k, index, source_from_target, o);
     }
     if (!mode.oracle_depth) {
-      const torch::Tensor& disp_flat = disparities[s];
-      if (o.w_smooth != 0.0) {
-        smooth_loss = smooth_loss + o.w_smooth * smooth_weight * SecondOrderSmoothness(disp_flat);
-        smooth_weight /= 2.3;  // SfMLearner's decay over scales
-      }
-      if (o.w_disparity_level != 0.0 && (o.depth_norm != DepthNorm::kNone || mode.oracle_pose)) {
-        const torch::Tensor level = torch::log(disp_flat.mean({1, 2, 3}));
-        smooth_loss = smooth_loss + o.w_disparity_level * level.pow(2).mean();
-      }
-      if (w_edge != 0.0) {  // monodepth2: divided by 2^scale
-        smooth_loss = smooth_loss + w_edge / static_cast<double>(1 << s) *
-                                        EdgeAwareSmoothness(disp_flat, images.flatten(0, 1));
-      }
+      AddDisparityRegularisers(disparities[s], images, s, o, mode, w_edge, &smooth_weight,
+                               &smooth_loss);
     }
   }
 
