@@ -124,34 +124,27 @@ void Direction(const torch::Tensor& truth, const torch::Tensor& pred, const std:
       name.c_str(), ratio(truth, 1), ratio(pred, 1), ratio(truth, 0), ratio(pred, 0));
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const std::string command = argc > 1 ? argv[1] : "";
-  const std::string store_path = Arg(argc, argv, "--store", "");
-  if (store_path.empty() || (command != "landscape" && command != "gradient" &&
-                             command != "readout" && command != "learn")) {
-    std::fprintf(stderr,
-                 "usage: idvo_bench_loss_landscape landscape|gradient|readout|learn --store S.h5 "
-                 "[flags] (see the header of bench/loss_landscape.cc)\n");
-    return 2;
-  }
-  const idvo::dataset::SnippetStore store(store_path);
-  idvo::dataset::SamplerOptions so;
-  so.batch = std::stoi(Arg(argc, argv, "--batch", "4"));
-  so.augment.enabled = false;
-  idvo::dataset::ShotSampler sampler(store, so);
-  std::vector<model::Batch> data;  // the held-out windows: the first batches of seed 1
-  for (int i = 0; i < std::stoi(Arg(argc, argv, "--batches", "10")); ++i)
-    data.push_back(model::ToBatch(sampler.NextBatch(), torch::kCPU));
-  if (!data.front().poses.defined() || !data.front().depth.defined()) {
-    std::fprintf(stderr, "%s: needs ground-truth poses and depth\n", store_path.c_str());
-    return 2;
-  }
+// The held-out windows (the first batches of seed 1) with their true pose vectors.
+struct Probe {
+  std::vector<model::Batch> data;
   std::vector<torch::Tensor> truth_vectors;
-  for (const auto& b : data) truth_vectors.push_back(TrueVectors(b.poses));
-  const torch::Tensor truth = torch::cat(truth_vectors);
+  torch::Tensor truth;
+};
 
+Probe ReadProbe(const idvo::dataset::SnippetStore& store, const idvo::dataset::SamplerOptions& so,
+                int batches) {
+  Probe probe;
+  idvo::dataset::ShotSampler sampler(store, so);
+  for (int i = 0; i < batches; ++i)
+    probe.data.push_back(model::ToBatch(sampler.NextBatch(), torch::kCPU));
+  if (!probe.data.front().poses.defined() || !probe.data.front().depth.defined()) return probe;
+  for (const auto& b : probe.data) probe.truth_vectors.push_back(TrueVectors(b.poses));
+  probe.truth = torch::cat(probe.truth_vectors);
+  return probe;
+}
+
+// The network of the probes: the CPU size, refined by the flags.
+model::TrainOptions ProbeNetwork(int argc, char** argv) {
   model::TrainOptions to;
   to.size = model::ModelSize::kCpu;
   to.ApplyPresets();
@@ -163,77 +156,99 @@ int main(int argc, char** argv) {
   to.network.direction_x = std::stod(Arg(argc, argv, "--direction-x", "0"));
   to.network.direction_y = std::stod(Arg(argc, argv, "--direction-y", "0"));
   to.network.vehicle_lateral = std::stod(Arg(argc, argv, "--vehicle-lateral", "1"));
-  torch::NoGradGuard no_grad;
+  return to;
+}
 
-  if (command == "readout") {
-    model::Model trained = model::LoadModel(Arg(argc, argv, "--checkpoint", ""), torch::kCPU);
-    trained.train(false);
-    std::vector<torch::Tensor> preds;
-    for (const auto& b : data) preds.push_back(trained.pose->forward(b.frames).poses);
-    const torch::Tensor p = torch::cat(preds);
-    for (int j = 0; j < 6; ++j)
-      Fit(truth.select(2, j), p.select(2, j), std::string("network_") + kComponents[j]);
-    Direction(truth, p, "network_direction");
-    return 0;
-  }
+// readout: a trained checkpoint's pose components against the truth.
+int Readout(int argc, char** argv, const Probe& probe) {
+  const auto& data = probe.data;
+  const torch::Tensor& truth = probe.truth;
+  model::Model trained = model::LoadModel(Arg(argc, argv, "--checkpoint", ""), torch::kCPU);
+  trained.train(false);
+  std::vector<torch::Tensor> preds;
+  for (const auto& b : data) preds.push_back(trained.pose->forward(b.frames).poses);
+  const torch::Tensor p = torch::cat(preds);
+  for (int j = 0; j < 6; ++j)
+    Fit(truth.select(2, j), p.select(2, j), std::string("network_") + kComponents[j]);
+  Direction(truth, p, "network_direction");
+  return 0;
+}
 
-  // The objective at the true depth and (perturbed) true motion, metric.
-  model::Model untrained(to.network, store.window());
-  untrained.train(false);
-  model::LossOptions metric = to.loss;
-  metric.depth_norm = model::DepthNorm::kNone;  // true depth and true poses share the metric scale
-  metric.dhem = false;
-  metric.w_3d = 0.0;
-  metric.scales = std::stoi(Arg(argc, argv, "--scales", "4"));
-  model::ObjectiveMode both;
-  both.oracle_pose = both.oracle_depth = true;
+// The objective at the true depth and (perturbed) true motion, metric.
+struct MetricObjective {
+  model::LossOptions loss;
+  model::ObjectiveMode mode;
+};
 
-  if (command == "landscape") {
-    auto loss = [&](double s, double d) {
-      double total = 0;
-      for (const auto& b : data) {
-        model::Batch p = b;
-        p.poses = Perturb(b.poses, s, d);
-        const auto obj = model::ComputeObjective(untrained, p, metric, both);
-        total +=
-            (obj.term(model::LossTerm::kRec) + obj.term(model::LossTerm::kSsim)).item<double>();
-      }
-      return total / static_cast<double>(data.size());
-    };
-    for (double s : {0.0, 0.25, 0.5, 0.75, 0.9, 1.0, 1.1, 1.25, 1.5, 2.0})
-      std::printf("{\"probe\": \"translation_scale\", \"s\": %.3f, \"loss\": %.6f}\n", s,
-                  loss(s, 0));
-    for (double d : {-0.02, -0.01, -0.005, -0.002, 0.0, 0.002, 0.005, 0.01, 0.02})
-      std::printf("{\"probe\": \"yaw_offset\", \"d\": %.4f, \"loss\": %.6f}\n", d, loss(1.0, d));
-    return 0;
-  }
+MetricObjective Metric(const model::TrainOptions& to, int argc, char** argv) {
+  MetricObjective m;
+  m.loss = to.loss;
+  m.loss.depth_norm = model::DepthNorm::kNone;  // true depth and poses share the metric scale
+  m.loss.dhem = false;
+  m.loss.w_3d = 0.0;
+  m.loss.scales = std::stoi(Arg(argc, argv, "--scales", "4"));
+  m.mode.oracle_pose = m.mode.oracle_depth = true;
+  return m;
+}
 
-  if (command == "gradient") {
-    std::vector<torch::Tensor> gradients, offsets;
-    for (size_t i = 0; i < data.size(); ++i) {
-      const torch::Tensor t = truth_vectors[i].to(torch::kFloat);
-      torch::Tensor v = torch::zeros_like(t);
-      v.select(2, 2).fill_(t.select(2, 2).mean().item<double>());
-      v.set_requires_grad(true);
-      torch::AutoGradMode grad(true);
-      const int64_t b = t.size(0), pairs = t.size(1);
-      const torch::Tensor m = model::PoseVectorToMatrix(v.reshape({-1, 6})).view({b, pairs, 4, 4});
-      std::vector<torch::Tensor> chain = {torch::eye(4).expand({b, 4, 4})};
-      for (int64_t k = 0; k < pairs; ++k) chain.push_back(chain.back().matmul(m.select(1, k)));
-      model::Batch p = data[i];
-      p.poses = torch::stack(chain, 1);
+// landscape: the photometric loss along a scaled translation and a yaw offset.
+int Landscape(model::Model& untrained, const MetricObjective& m, const Probe& probe) {
+  const auto& data = probe.data;
+  const model::LossOptions& metric = m.loss;
+  const model::ObjectiveMode& both = m.mode;
+  auto loss = [&](double s, double d) {
+    double total = 0;
+    for (const auto& b : data) {
+      model::Batch p = b;
+      p.poses = Perturb(b.poses, s, d);
       const auto obj = model::ComputeObjective(untrained, p, metric, both);
-      (obj.term(model::LossTerm::kRec) + obj.term(model::LossTerm::kSsim)).backward();
-      gradients.push_back(-v.grad());
-      offsets.push_back(t - v.detach());
+      total += (obj.term(model::LossTerm::kRec) + obj.term(model::LossTerm::kSsim)).item<double>();
     }
-    const torch::Tensor g = torch::cat(gradients), off = torch::cat(offsets);
-    for (int j = 0; j < 6; ++j)
-      Fit(off.select(2, j), g.select(2, j), std::string("minus_gradient_") + kComponents[j]);
-    return 0;
-  }
+    return total / static_cast<double>(data.size());
+  };
+  for (double s : {0.0, 0.25, 0.5, 0.75, 0.9, 1.0, 1.1, 1.25, 1.5, 2.0})
+    std::printf("{\"probe\": \"translation_scale\", \"s\": %.3f, \"loss\": %.6f}\n", s, loss(s, 0));
+  for (double d : {-0.02, -0.01, -0.005, -0.002, 0.0, 0.002, 0.005, 0.01, 0.02})
+    std::printf("{\"probe\": \"yaw_offset\", \"d\": %.4f, \"loss\": %.6f}\n", d, loss(1.0, d));
+  return 0;
+}
 
-  // learn
+// gradient: minus the loss gradient at the mean forward motion, against the offset to the truth.
+int Gradient(model::Model& untrained, const MetricObjective& m, const Probe& probe) {
+  const auto& data = probe.data;
+  const auto& truth_vectors = probe.truth_vectors;
+  const model::LossOptions& metric = m.loss;
+  const model::ObjectiveMode& both = m.mode;
+  std::vector<torch::Tensor> gradients, offsets;
+  for (size_t i = 0; i < data.size(); ++i) {
+    const torch::Tensor t = truth_vectors[i].to(torch::kFloat);
+    torch::Tensor v = torch::zeros_like(t);
+    v.select(2, 2).fill_(t.select(2, 2).mean().item<double>());
+    v.set_requires_grad(true);
+    torch::AutoGradMode grad(true);
+    const int64_t b = t.size(0), pairs = t.size(1);
+    const torch::Tensor m = model::PoseVectorToMatrix(v.reshape({-1, 6})).view({b, pairs, 4, 4});
+    std::vector<torch::Tensor> chain = {torch::eye(4).expand({b, 4, 4})};
+    for (int64_t k = 0; k < pairs; ++k) chain.push_back(chain.back().matmul(m.select(1, k)));
+    model::Batch p = data[i];
+    p.poses = torch::stack(chain, 1);
+    const auto obj = model::ComputeObjective(untrained, p, metric, both);
+    (obj.term(model::LossTerm::kRec) + obj.term(model::LossTerm::kSsim)).backward();
+    gradients.push_back(-v.grad());
+    offsets.push_back(t - v.detach());
+  }
+  const torch::Tensor g = torch::cat(gradients), off = torch::cat(offsets);
+  for (int j = 0; j < 6; ++j)
+    Fit(off.select(2, j), g.select(2, j), std::string("minus_gradient_") + kComponents[j]);
+  return 0;
+}
+
+// learn: a fresh pose network trained on the truth or the photometric loss at the true depth.
+int Learn(int argc, char** argv, const model::TrainOptions& to,
+          const idvo::dataset::SnippetStore& store, const idvo::dataset::SamplerOptions& so,
+          const Probe& probe) {
+  const auto& data = probe.data;
+  const torch::Tensor& truth = probe.truth;
   const std::string target = Arg(argc, argv, "--target", "truth");
   const int iterations = std::stoi(Arg(argc, argv, "--iterations", "400"));
   torch::manual_seed(1);
@@ -309,4 +324,38 @@ int main(int argc, char** argv) {
     }
   }
   return 0;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string command = argc > 1 ? argv[1] : "";
+  const std::string store_path = Arg(argc, argv, "--store", "");
+  if (store_path.empty() || (command != "landscape" && command != "gradient" &&
+                             command != "readout" && command != "learn")) {
+    std::fprintf(stderr,
+                 "usage: idvo_bench_loss_landscape landscape|gradient|readout|learn --store S.h5 "
+                 "[flags] (see the header of bench/loss_landscape.cc)\n");
+    return 2;
+  }
+  const idvo::dataset::SnippetStore store(store_path);
+  idvo::dataset::SamplerOptions so;
+  so.batch = std::stoi(Arg(argc, argv, "--batch", "4"));
+  so.augment.enabled = false;
+  const Probe probe = ReadProbe(store, so, std::stoi(Arg(argc, argv, "--batches", "10")));
+  if (!probe.truth.defined()) {
+    std::fprintf(stderr, "%s: needs ground-truth poses and depth\n", store_path.c_str());
+    return 2;
+  }
+  const model::TrainOptions to = ProbeNetwork(argc, argv);
+  torch::NoGradGuard no_grad;
+  if (command == "readout") return Readout(argc, argv, probe);
+  if (command == "learn") return Learn(argc, argv, to, store, so, probe);
+  torch::manual_seed(1);  // the untrained network's explainability masks weigh the losses
+  model::Model untrained(to.network, store.window());
+  untrained.train(false);
+  const MetricObjective metric = Metric(to, argc, argv);
+  if (command == "landscape") return Landscape(untrained, metric, probe);
+  return Gradient(untrained, metric, probe);
 }
