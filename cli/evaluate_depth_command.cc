@@ -31,12 +31,7 @@ struct Flags {
 
   // The preset's settings refined by every setting flag given (see SettingOverlay).
   evaluate::DepthEvalOptions Effective() const {
-    if (preset.empty()) return options;
-    evaluate::DepthEvalOptions effective = options;
-    evaluate::ApplyDepthPreset(preset, &effective);
-    overlay.Apply(options, &effective);
-    effective.preset = preset;
-    return effective;
+    return overlay.WithPreset(options, preset, evaluate::ApplyDepthPreset);
   }
 };
 

@@ -76,12 +76,7 @@ std::string PosePresetNames() {
 }  // namespace
 
 evaluate::PoseEvalOptions PoseFlags::Effective() const {
-  if (preset.empty()) return options;
-  evaluate::PoseEvalOptions effective = options;
-  evaluate::ApplyPosePreset(preset, &effective);
-  overlay.Apply(options, &effective);
-  effective.preset = preset;
-  return effective;
+  return overlay.WithPreset(options, preset, evaluate::ApplyPosePreset);
 }
 
 void AddPoseFlags(CLI::App* cmd, PoseFlags* flags, PoseInputFlags inputs) {

@@ -41,6 +41,19 @@ class SettingOverlay {
     }
   }
 
+  // The options as run: `parsed` when no preset is named; otherwise `apply(preset, &options)`
+  // (which resets the settings and sets the preset's) on a copy of `parsed`, every setting
+  // flag given copied back over it, and the preset's name recorded in `preset`.
+  template <typename ApplyPreset>
+  Options WithPreset(const Options& parsed, const std::string& preset, ApplyPreset apply) const {
+    if (preset.empty()) return parsed;
+    Options effective = parsed;
+    apply(preset, &effective);
+    Apply(parsed, &effective);
+    effective.preset = preset;
+    return effective;
+  }
+
   // A programmer's check: every option of the `groups` (the settings a preset fixes) must be
   // registered, or a preset would silently ignore it.
   void CheckCovers(const CLI::App& app, const std::vector<std::string>& groups) const {
