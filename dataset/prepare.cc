@@ -34,24 +34,12 @@ namespace fs = std::filesystem;
 void PrepareOptions::Check() const {
   if (raw_root.empty() == odometry_root.empty())
     throw InputError("give exactly one of --raw and --odometry");
-  if (output.empty()) throw InputError("--out is required");
-  if (width < 16 || height < 16 || width > 4096 || height > 4096)
-    throw InputError("--width/--height must be 16..4096");
-  if (crop_top < 0 || crop_bottom < 0)
-    throw InputError("--crop-top/--crop-bottom must not be negative");
-  if (window < 2 || window > 16)
-    throw InputError("--window must be between 2 and 16 (SfMLearner: 3 or 5)");
-  if (deflate_level < 0 || deflate_level > 9) throw InputError("--deflate must be between 0 and 9");
-  if (!(static_options.threshold_px >= 0))
-    throw InputError("--static-threshold must not be negative");
+  CheckFields(*this);  // --out given, the ranges
   if (cameras.empty()) throw InputError("--cameras selects no camera");
   for (int c : cameras) {
     if (c != 2 && c != 3)
       throw InputError("--cameras: the colour cameras are 2 and 3, found " + std::to_string(c));
   }
-  if (batch_frames < 1) throw InputError("--batch must be at least 1");
-  if (depth != "auto" && depth != "none")
-    throw InputError("--depth must be auto or none, found \"" + depth + "\"");
 }
 
 namespace {
@@ -76,9 +64,9 @@ struct DepthInput {
   int camera = 2;
 };
 
-DepthInput FindDepth(const ingest::ShotSource& source, const std::string& mode) {
+DepthInput FindDepth(const ingest::ShotSource& source, DepthMaps mode) {
   DepthInput input;
-  if (mode == "none" || source.frames.empty()) return input;
+  if (mode == DepthMaps::kNone || source.frames.empty()) return input;
   // raw: <drive>/image_0c/data/<frame>.png; odometry: <sequence>/image_c/<frame>.png.
   fs::path folder = fs::path(source.frames.front().image_path).parent_path();
   if (folder.filename() == "data") folder = folder.parent_path();
@@ -133,26 +121,7 @@ std::string CsvField(const std::string& text) {
   return text.find_first_of(",\"") == std::string::npos ? text : "\"" + text + "\"";
 }
 
-nlohmann::json OptionsJson(const PrepareOptions& o) {
-  return {{"raw_root", o.raw_root},
-          {"odometry_root", o.odometry_root},
-          {"sequences", o.sequences},
-          {"drives", o.drives},
-          {"exclude_scenes_file", o.exclude_scenes_file},
-          {"include_test_scenes", o.include_test_scenes},
-          {"cameras", o.cameras},
-          {"width", o.width},
-          {"height", o.height},
-          {"crop_top", o.crop_top},
-          {"crop_bottom", o.crop_bottom},
-          {"window", o.window},
-          {"deflate_level", o.deflate_level},
-          {"remove_static", o.remove_static},
-          {"flow_method", EnumName(o.static_options.method)},
-          {"static_threshold_px", o.static_options.threshold_px},
-          {"skip_bad_frames", o.skip_bad_frames},
-          {"depth", o.depth}};
-}
+nlohmann::json OptionsJson(const PrepareOptions& o) { return FieldsToJson(o); }
 
 struct Splits {
   OdometryToRaw odometry_to_raw;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/fields.h"
 #include "flow/static_frames.h"
 
 #include <string>
@@ -8,6 +9,14 @@
 namespace idvo::dataset {
 
 // Everything `idvo prepare` needs; the CLI binds flags to these fields.
+// Which shots keep ground-truth depth maps.
+IDVO_ENUM(DepthMaps,
+          (kAuto, "auto"),  // a shot's depth maps when its drive has them (the proj_depth/
+                            // groundtruth PNGs idvo synth writes, else, raw only, the Velodyne
+                            // scans projected with the day's calibration)
+          (kNone, "none")   // never
+);
+
 struct PrepareOptions {
   std::string raw_root;       // KITTI raw root (<root>/<date>/<drive>_sync); or
   std::string odometry_root;  // KITTI odometry root (<root>/sequences/NN)
@@ -34,10 +43,63 @@ struct PrepareOptions {
   // the store's `leakage` attribute, the odometry sequences 00-10 and Eigen test drives whose
   // frames the store holds (default "": not checked).
   std::string splits_dir;
-  // Ground-truth depth: "auto" stores a shot's depth maps when its drive has them (the
-  // proj_depth/groundtruth PNGs idvo synth writes, else, raw only, the Velodyne scans projected
-  // with the day's calibration); "none" never does.
-  std::string depth = "auto";
+  DepthMaps depth = DepthMaps::kAuto;  // ground-truth depth maps
+
+  // The settings recorded in the store's `options` attribute; the paths of this run's outputs
+  // and its batch size are not.
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = PrepareOptions;
+    v(IDVO_FIELD(S, raw_root)
+          .Flag("--raw")
+          .Help("KITTI raw root (<root>/<date>/<date>_drive_NNNN_sync)"));
+    v(IDVO_FIELD(S, odometry_root)
+          .Flag("--odometry")
+          .Help("KITTI odometry root (<root>/sequences/NN, <root>/poses)"));
+    v(IDVO_FIELD(S, sequences).Help("Odometry sequences (default: the training split 00-08)"));
+    v(IDVO_FIELD(S, drives).Help("Raw: only these drives"));
+    v(IDVO_FIELD(S, exclude_scenes_file)
+          .Flag("--exclude-scenes")
+          .Help("Raw: file of drives to leave out (default: the 28 Eigen test scenes)"));
+    v(IDVO_FIELD(S, include_test_scenes)
+          .Help("Raw: keep the Eigen test scenes (not for training)"));
+    v(IDVO_FIELD(S, cameras).Help("Colour cameras, each a monocular shot"));
+    v(IDVO_FIELD(S, output).Flag("--out").Required().NotRecorded().Help("The HDF5 store to write"));
+    v(IDVO_FIELD(S, width).Range(16, 4096).Unit("px").Help("Working width"));
+    v(IDVO_FIELD(S, height).Range(16, 4096).Unit("px").Help("Working height"));
+    v(IDVO_FIELD(S, crop_top).AtLeast(0).Help("Rows cut from the top of the original image"));
+    v(IDVO_FIELD(S, crop_bottom).AtLeast(0).Help("Rows cut from the bottom of the original image"));
+    v(IDVO_FIELD(S, window).Range(2, 16).Help("Frames per snippet (SfMLearner: 3 or 5)"));
+    v(IDVO_FIELD(S, deflate_level)
+          .Flag("--deflate")
+          .Range(0, 9)
+          .Help("Deflate level of the stored frames"));
+    v(IDVO_FIELD(S, static_options).Inline());
+    v(IDVO_FIELD(S, remove_static).Flag("--keep-static").Negated().Help("Keep static frames"));
+    v(IDVO_FIELD(S, report_csv)
+          .Flag("--report")
+          .NotRecorded()
+          .Help("Per-frame CSV (default: <out>.frames.csv)"));
+    v(IDVO_FIELD(S, static_truth)
+          .NotRecorded()
+          .Help("A static_frames.txt to score the decisions against"));
+    v(IDVO_FIELD(S, skip_bad_frames)
+          .Help("Drop unreadable frames (the shot is cut there) instead of stopping"));
+    v(IDVO_FIELD(S, batch_frames)
+          .Flag("--batch")
+          .AtLeast(1)
+          .NotRecorded()
+          .Help("Frames decoded in parallel at a time"));
+    v(IDVO_FIELD(S, splits_dir)
+          .Flag("--splits")
+          .NotRecorded()
+          .Help("Splits folder (odometry_to_raw.txt, test_scenes_eigen.txt): warn about and "
+                "record the odometry sequences and Eigen test drives the store holds"));
+    v(IDVO_FIELD(S, depth).Help(
+        "Ground-truth depth maps: auto (stored when the drive has proj_depth PNGs or, raw, "
+        "Velodyne scans) or none"));
+    v(IDVO_FIELD(S, force).NotRecorded().Help("Replace an existing store and report"));
+  }
 
   void Check() const;  // throws InputError
 };

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "common/enum_names.h"
+#include "common/fields.h"
 
 #include <opencv2/core.hpp>
 
@@ -29,6 +30,21 @@ struct StaticOptions {
   // separates a stopped camera (sensor noise alone: ~0.01 px with DIS at 1 grey level of
   // noise) from the slow creep that ends a stop (bench/prepare.sh sweeps it).
   double threshold_px = 0.05;
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = StaticOptions;
+    v(IDVO_FIELD(S, method)
+          .Key("flow_method")
+          .Flag("--flow")
+          .Help("Optical flow: dis or farneback"));
+    v(IDVO_FIELD(S, threshold_px)
+          .Key("static_threshold_px")
+          .Flag("--static-threshold")
+          .AtLeast(0.0)
+          .Unit("px per 416 px of image width")
+          .Help("Median flow below which a frame is static"));
+  }
 };
 
 }  // namespace idvo::flow

@@ -359,7 +359,7 @@ TEST_F(PrepareDepth, StoresTheDensePngsCroppedAndResized) {
   }
   // --depth none leaves it out.
   PrepareOptions none = Options("raw", "none.h5");
-  none.depth = "none";
+  none.depth = DepthMaps::kNone;
   RunPrepare(none);
   const SnippetStore without(none.output);
   EXPECT_FALSE(without.has_depth(0));
@@ -410,7 +410,7 @@ TEST(PrepareOptions, CheckRejectsBadCombinations) {
   o.window = 1;
   EXPECT_THROW(o.Check(), InputError);
   o.window = 3;
-  o.depth = "dense";
+  o.deflate_level = 10;
   EXPECT_THROW(o.Check(), InputError);
 }
 
