@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/fields.h"
 #include "common/geometry.h"
 #include "ingest/kitti_raw.h"
 #include "synth/screen_bins.h"
@@ -36,6 +37,24 @@ struct VelodyneModel {
   double min_range_m = 0.9;
   // Returns weaker than this are dropped: (0.2 + reflectance) * cos(incidence) * (20 m / r)^2.
   double min_return_power = 0.05;
+
+  // The two a user sets (synth's flags, recorded in synth.json); the sensor's constants are not.
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = VelodyneModel;
+    v(IDVO_FIELD(S, azimuth_step_deg)
+          .Key("velodyne_azimuth_step_deg")
+          .Flag("--velodyne-azimuth-step")
+          .Above(0.0)
+          .AtMost(10.0)
+          .Unit("deg")
+          .Help("Velodyne azimuth step (0.17 = the HDL-64E S2 at 10 Hz, as KITTI)"));
+    v(IDVO_FIELD(S, beam_step)
+          .Key("velodyne_beam_step")
+          .Flag("--velodyne-beam-step")
+          .Range(1, 64)
+          .Help("Keep every N-th of the 64 beams"));
+  }
 };
 std::vector<double> VelodyneElevationsDeg();
 

@@ -217,30 +217,12 @@ std::string EncodeDepthPng(const cv::Mat& depth_m) {
 }
 
 void SynthOptions::Check() const {
-  if (output_dir.empty()) throw InputError("--out is required");
-  if (drives < 1) throw InputError("--drives must be at least 1");
-  if (frames < 2) throw InputError("--frames must be at least 2");
-  if (test_drives < 0 || test_drives > drives)
-    throw InputError("--test-drives must be between 0 and --drives");
+  CheckFields(*this);  // --out given, the ranges
+  if (test_drives > drives) throw InputError("--test-drives must be between 0 and --drives");
   if (test_drives > kTestSceneCount) {
     throw InputError("--test-drives can be at most " + std::to_string(kTestSceneCount));
   }
-  if (width < 16 || height < 16 || width > 8192 || height > 8192) {
-    throw InputError("--width and --height must be between 16 and 8192 pixels");
-  }
   if (!camera_02 && !camera_03 && !velodyne) throw InputError("--sensors selects nothing to write");
-  if (!(velodyne_model.azimuth_step_deg > 0.0 && velodyne_model.azimuth_step_deg <= 10.0)) {
-    throw InputError("--velodyne-azimuth-step must be in (0, 10] degrees");
-  }
-  if (velodyne_model.beam_step < 1 || velodyne_model.beam_step > 64) {
-    throw InputError("--velodyne-beam-step must be between 1 and 64");
-  }
-  if (moving_cars < 0 || moving_cars > 50)
-    throw InputError("--moving-cars must be between 0 and 50");
-  if (!(stop_interval_s >= 0.0)) throw InputError("--stop-interval must not be negative");
-  if (!(noise_sigma >= 0.0 && noise_sigma <= 50.0))
-    throw InputError("--noise must be between 0 and 50");
-  if (test_frames_per_drive < 1) throw InputError("--test-frames must be at least 1");
 }
 
 std::vector<std::pair<std::string, std::string>> DriveNames(const SynthOptions& options) {
@@ -536,27 +518,9 @@ void WriteDriveFiles(const Drive& d, const DriveRecords& r, StagedDirectory* out
 }
 
 // synth.json: the options and, per drive, what was generated.
-nlohmann::json SynthProvenance(const SynthOptions& options, bool raw,
-                               const nlohmann::json& drives) {
+nlohmann::json SynthProvenance(const SynthOptions& options, const nlohmann::json& drives) {
   return {{"tool", {{"name", "idvo"}, {"version", kVersion}, {"command", "synth"}}},
-          {"options",
-           {{"layout", raw ? "raw" : "odometry"},
-            {"seed", options.seed},
-            {"drives", options.drives},
-            {"test_drives", options.test_drives},
-            {"frames", options.frames},
-            {"width", options.width},
-            {"height", options.height},
-            {"camera_02", options.camera_02},
-            {"camera_03", options.camera_03},
-            {"velodyne", options.velodyne},
-            {"depth", options.depth},
-            {"velodyne_azimuth_step_deg", options.velodyne_model.azimuth_step_deg},
-            {"velodyne_beam_step", options.velodyne_model.beam_step},
-            {"moving_cars", options.moving_cars},
-            {"noise_sigma", options.noise_sigma},
-            {"stop_interval_s", options.stop_interval_s},
-            {"test_frames_per_drive", options.test_frames_per_drive}}},
+          {"options", FieldsToJson(options)},
           {"drives", drives}};
 }
 
@@ -610,7 +574,7 @@ SynthSummary RunSynth(const SynthOptions& options) {
     out.Write("test_files_eigen.txt", test_files);
     out.Write("test_scenes_eigen.txt", test_scenes);
   }
-  out.Write("synth.json", SynthProvenance(options, raw, drives_json).dump(2) + "\n");
+  out.Write("synth.json", SynthProvenance(options, drives_json).dump(2) + "\n");
   out.Commit();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "common/enum_names.h"
+#include "common/fields.h"
 #include "synth/render.h"
 
 #include <cstdint>
@@ -8,7 +10,9 @@
 
 namespace idvo::synth {
 
-enum class Layout { kRaw, kOdometry };
+IDVO_ENUM(Layout, (kRaw, "raw"),   // KITTI raw: <date>/<date>_drive_NNNN_sync
+          (kOdometry, "odometry")  // KITTI odometry: sequences/NN, poses/NN.txt
+);
 
 // Everything `idvo synth` needs; the CLI binds flags to these fields.
 struct SynthOptions {
@@ -30,6 +34,48 @@ struct SynthOptions {
   double stop_interval_s = 300.0;  // mean driving time between stops (KITTI-like); 0: no stops
   int test_frames_per_drive = 25;  // frames of each test drive in test_files_eigen.txt
   bool force = false;              // replace an existing output folder
+
+  // The cameras, the Velodyne and the depth maps are one flag, --sensors (cli/synth_command.cc).
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = SynthOptions;
+    v(IDVO_FIELD(S, output_dir)
+          .Flag("--out")
+          .Required()
+          .NotRecorded()
+          .Help("Output folder (must not exist unless --force)"));
+    v(IDVO_FIELD(S, layout).Help("raw (<date>/<date>_drive_NNNN_sync) or odometry (sequences/NN)"));
+    v(IDVO_FIELD(S, seed).Help("Random seed: the same seed gives byte-identical output"));
+    v(IDVO_FIELD(S, drives).AtLeast(1).Help("Number of drives (raw) or sequences (odometry)"));
+    v(IDVO_FIELD(S, test_drives)
+          .AtLeast(0)
+          .Help("Raw: drives named after KITTI Eigen test scenes"));
+    v(IDVO_FIELD(S, frames).AtLeast(2).Help("Frames per drive (~10 Hz)"));
+    v(IDVO_FIELD(S, width).Range(16, 8192).Unit("px").Help(
+        "Image width (intrinsics scale with it)"));
+    v(IDVO_FIELD(S, height).Range(16, 8192).Unit("px").Help("Image height"));
+    v(IDVO_FIELD(S, camera_02).NoFlag());
+    v(IDVO_FIELD(S, camera_03).NoFlag());
+    v(IDVO_FIELD(S, velodyne).NoFlag());
+    v(IDVO_FIELD(S, depth).NoFlag());
+    v(IDVO_FIELD(S, velodyne_model).Inline());
+    v(IDVO_FIELD(S, moving_cars).Range(0, 50).Help("Moving cars per drive"));
+    v(IDVO_FIELD(S, noise_sigma)
+          .Flag("--noise")
+          .Range(0.0, 50.0)
+          .Unit("grey levels")
+          .Help("Camera noise, standard deviation (0: none)"));
+    v(IDVO_FIELD(S, stop_interval_s)
+          .Flag("--stop-interval")
+          .AtLeast(0.0)
+          .Unit("s")
+          .Help("Mean driving time between stops (0: never stop)"));
+    v(IDVO_FIELD(S, test_frames_per_drive)
+          .Flag("--test-frames")
+          .AtLeast(1)
+          .Help("Frames per test drive listed in test_files_eigen.txt"));
+    v(IDVO_FIELD(S, force).NotRecorded().Help("Replace an existing output folder"));
+  }
 
   // Throws InputError naming the offending option.
   void Check() const;
