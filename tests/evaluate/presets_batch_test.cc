@@ -6,6 +6,7 @@
 #include "evaluate/pose_presets.h"
 #include "evaluate/pose_report.h"
 #include "evaluate/trajectory_io.h"
+#include "tests/settings_fields.h"
 #include "tests/test_support.h"
 
 #include <gtest/gtest.h>
@@ -661,6 +662,28 @@ TEST(BatchManifest, BadManifestsAreRefusedWithTheEntry) {
   testing::ExpectInputError(
       [&] { RunBatch(m, PoseEvalOptions{}); }, dir.File("ok.json"),
       "method a, sequence 09: " + dir.File("poses/09.txt") + " does not exist");
+}
+
+// The one-line settings record (Markdown, CSV) is written by hand; this keeps it honest against
+// the field declarations: changing any recorded setting changes the line, except the ones listed
+// here, which it shows elsewhere or only together with another setting.
+TEST(PoseSettings, TheSettingsLineShowsEveryRecordedSetting) {
+  const std::vector<std::string> missing = testing::KeysNotRendered(
+      PoseEvalOptions{}, [](const PoseEvalOptions& o) { return PoseSettingsLine(o); });
+  const std::vector<std::string> elsewhere = {
+      "gt_format",               // the Markdown's line per sequence names both formats
+      "pred_format",             //
+      "default_frame_period_s",  // ... and the time steps ("fixed-period 0.1 s")
+      "rpe.pairs_from",          // shown with --delta-unit m, the only unit it applies to
+      "kitti.frame_period_s",    // the devkit's fixed 0.1 s, not a setting
+      "import.extrinsic_side",   // shown with an extrinsic, the only case it applies to
+  };
+  EXPECT_EQ(missing, elsewhere);
+  // The check can fail: a rendering that shows nothing misses every recorded setting (30).
+  EXPECT_GE(testing::KeysNotRendered(PoseEvalOptions{},
+                                     [](const PoseEvalOptions&) { return std::string(); })
+                .size(),
+            25u);
 }
 
 }  // namespace

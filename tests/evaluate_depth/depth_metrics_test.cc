@@ -1,10 +1,13 @@
 #include "evaluate/depth_metrics.h"
 
 #include "common/error.h"
+#include "evaluate/depth_evaluation.h"
 #include "evaluate/depth_ground_truth.h"
+#include "evaluate/depth_presets.h"
 #include "evaluate/npy.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_raw.h"
+#include "tests/settings_fields.h"
 #include "tests/test_support.h"
 
 #include <gtest/gtest.h>
@@ -271,6 +274,17 @@ TEST(Npy, RoundTripsAndRejectsBadFiles) {
   testing::ExpectInputError([&] { ReadNpyFloat(int_path); }, int_path + ":", "expected float32");
   const std::string text = dir.Write("text.npy", "hello");
   testing::ExpectInputError([&] { ReadNpyFloat(text); }, text + ":", "not a NumPy .npy file");
+}
+
+// As TheSettingsLineShowsEveryRecordedSetting for poses: the depth settings line shows every
+// recorded setting but the inputs and --skip-missing (the Markdown counts the images listed and
+// scored), and the factor of a scaling that is not fixed.
+TEST(DepthSettings, TheSettingsLineShowsEveryRecordedSetting) {
+  const std::vector<std::string> missing = testing::KeysNotRendered(
+      DepthEvalOptions{}, [](const DepthEvalOptions& o) { return DepthSettingsLine(o); });
+  const std::vector<std::string> inputs = {"data_root", "files",        "predictions",
+                                           "gt_cache",  "skip_missing", "fixed_scale"};
+  EXPECT_EQ(missing, inputs);
 }
 
 }  // namespace
