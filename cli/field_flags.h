@@ -51,7 +51,7 @@ void Bind(CLI::App* cmd, Root* root, SettingOverlay<Root>* overlay, Access acces
     } else {
       if (!f.spec.has_flag || (keep && !keep(f.Name(), field_group))) return;
       T& field = reach(*root);
-      const std::string flag = f.Name();
+      const std::string flag = f.FlagNames();
       std::string help = f.spec.help;
       if (!f.spec.unit.empty()) help += " [" + f.spec.unit + "]";
       CLI::Option* option = nullptr;
@@ -78,7 +78,8 @@ void Bind(CLI::App* cmd, Root* root, SettingOverlay<Root>* overlay, Access acces
                      ->check(CLI::IsMember(EnumNames<T>()))
                      ->default_str(EnumName(field));
       } else if constexpr (kIsVectorField<T>) {
-        option = cmd->add_option(flag, field, help)->delimiter(',');
+        option = cmd->add_option(flag, field, help);
+        if (!f.spec.repeated) option->delimiter(',');
         if (!field.empty()) option->capture_default_str();
       } else {
         option = cmd->add_option(flag, field, help)->capture_default_str();

@@ -58,6 +58,7 @@ struct FieldSpec {
   bool null_when_empty = false;  // a string recorded as null when empty ("none given")
   bool inline_fields = false;    // a nested struct whose fields are recorded in the parent's object
   bool yes_no = false;           // a bool whose flag takes a value, yes or no
+  bool repeated = false;         // a list given by repeating its flag (no ',' splitting)
   std::string group;             // the flag's group in --help (a nested struct's: its fields')
 };
 
@@ -141,6 +142,11 @@ struct Field {
     spec.yes_no = true;
     return *this;
   }
+  // A list whose items may hold commas (file names): one item per flag, the flag repeated.
+  Field& Repeated() {
+    spec.repeated = true;
+    return *this;
+  }
   Field& Group(const char* group) {
     spec.group = group;
     return *this;
@@ -155,10 +161,19 @@ struct Field {
     return *this;
   }
 
-  // The name in messages: the flag when there is one, else the key.
+  // The flag's names as CLI11 takes them ("-o,--out"); empty without a flag.
+  std::string FlagNames() const {
+    if (!spec.has_flag) return "";
+    return spec.flag.empty() ? Name() : spec.flag;
+  }
+
+  // The name in messages: the flag when there is one (its long name of "-o,--out"), else the key.
   std::string Name() const {
     if (!spec.has_flag) return key;
-    if (!spec.flag.empty()) return spec.flag;
+    if (!spec.flag.empty()) {
+      const size_t comma = spec.flag.rfind(',');
+      return comma == std::string::npos ? spec.flag : spec.flag.substr(comma + 1);
+    }
     std::string flag = std::string("--") + key;
     for (char& c : flag)
       if (c == '_') c = '-';

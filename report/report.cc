@@ -608,7 +608,7 @@ ReportInputs BatchReportInputs(const evaluate::BatchResult& batch) {
 }
 
 void ReportOptions::Check() const {
-  if (output.empty()) throw InputError("--out: the HTML page to write is required");
+  CheckFields(*this);  // --out given, the ranges
   if (!png_dir.empty()) {
     const fs::path page = fs::absolute(output).lexically_normal();
     const fs::path dir = fs::absolute(png_dir).lexically_normal();
@@ -622,14 +622,6 @@ void ReportOptions::Check() const {
   if (pose.empty() && depth.empty() && runs.empty() && !manifest) {
     throw InputError(
         "nothing to report: give --pose FILE.json, --depth FILE.json, --run DIR or --manifest");
-  }
-  if (settings.depth_images < 0 || settings.depth_images > 50) {
-    throw InputError("--depth-images: expected 0 to 50, found " +
-                     std::to_string(settings.depth_images));
-  }
-  if (!(settings.zoom_s > 0)) throw InputError("--zoom: expected a positive number of seconds");
-  if (!(settings.png_scale >= 0.25 && settings.png_scale <= 8)) {
-    throw InputError("--png-scale: expected 0.25 to 8");
   }
 }
 

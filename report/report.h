@@ -5,6 +5,7 @@
 // `idvo evaluate pose`, `idvo evaluate depth` and training runs; optionally every plot as a
 // PNG for papers.
 
+#include "common/fields.h"
 #include "evaluate/batch.h"
 #include "report/inputs.h"
 
@@ -21,6 +22,18 @@ struct ReportSettings {
   int depth_images = 3;    // test images drawn per depth input (0: none)
   double zoom_s = 20.0;    // s: length of the zoomed speed and yaw-rate plots
   double png_scale = 2.0;  // PNG pixels per SVG pixel (2: 1800 px wide plots)
+
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = ReportSettings;
+    v(IDVO_FIELD(S, png_scale).Range(0.25, 8.0).Help("PNG pixels per page pixel"));
+    v(IDVO_FIELD(S, title).Help("Title of the page"));
+    v(IDVO_FIELD(S, depth_images)
+          .Range(0, 50)
+          .Help("Test images drawn per depth input (lowest, median, highest abs_rel, ...)"));
+    v(IDVO_FIELD(S, zoom_s).Flag("--zoom").Above(0.0).Unit("s").Help(
+        "Length of the zoomed speed/yaw-rate plots"));
+  }
 };
 
 struct ReportInputs {
@@ -59,6 +72,24 @@ struct ReportOptions {
   std::string png_dir;  // also every plot as PNG here
   bool force = false;
   ReportSettings settings;
+
+  // Every field but the manifest (the CLI reads its file: --manifest).
+  template <typename Visit>
+  static void Fields(Visit&& v) {
+    using S = ReportOptions;
+    v(IDVO_FIELD(S, pose).Repeated().Help(
+        "[NAME=]FILE.json of idvo evaluate pose --json FILE --csv-dir DIR (repeat for several "
+        "methods)"));
+    v(IDVO_FIELD(S, depth).Repeated().Help(
+        "[NAME=]FILE.json of idvo evaluate depth --json FILE [--csv FILE] (repeatable)"));
+    v(IDVO_FIELD(S, runs).Flag("--run").Repeated().Help(
+        "[NAME=]DIR of idvo train --out DIR: loss curves (repeatable)"));
+    v(IDVO_FIELD(S, output).Flag("-o,--out").Required().Help("The HTML page to write"));
+    v(IDVO_FIELD(S, png_dir).Help("Also write every plot (and depth panel) as PNG here"));
+    v(IDVO_FIELD(S, settings));
+    v(IDVO_FIELD(S, force).Help("Overwrite existing outputs"));
+  }
+
   void Check() const;  // throws InputError
 };
 

@@ -71,8 +71,10 @@ struct Shaped {
   std::string note;
   bool aligned = false;
   Fit fit;
+  std::vector<std::string> files;
   template <typename Visit>
   static void Fields(Visit&& v) {
+    v(IDVO_FIELD(Shaped, files).Flag("-f,--file").Repeated().NotRecorded());
     v(IDVO_FIELD(Shaped, note).NullWhenEmpty().Group("Inputs"));
     v(IDVO_FIELD(Shaped, aligned).YesNo().Group("Inputs"));
     v(IDVO_FIELD(Shaped, fit).Inline().Group("Fit"));

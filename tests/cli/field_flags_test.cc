@@ -104,10 +104,13 @@ TEST(FieldFlags, GroupsYesNoAliasesAndAFilter) {
                 [](const std::string& flag, const std::string& group) {
                   return group != "Inputs" || flag == "--aligned";
                 });
-  std::vector<std::string> args = {"--aligned", "yes", "--fit-first", "3", "--up", "posyaw"};
+  std::vector<std::string> args = {"--aligned", "yes", "--fit-first", "3",      "--up",
+                                   "posyaw",    "-f",  "a,b.txt",     "--file", "c.txt"};
   std::reverse(args.begin(), args.end());
   app.parse(args);
   EXPECT_TRUE(parsed.aligned);
+  // A short name beside the long one; a repeated list keeps commas inside its items.
+  EXPECT_EQ(parsed.files, (std::vector<std::string>{"a,b.txt", "c.txt"}));
   EXPECT_EQ(parsed.fit.first_n, 3u);
   EXPECT_EQ(parsed.fit.up, testing::Align::kFourDof);                     // an alias
   EXPECT_EQ(app.help().find("posyaw"), std::string::npos) << app.help();  // listed: names only
