@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -198,6 +199,29 @@ void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) 
   staged.Commit();
 }
 
+namespace {
+
+// An array of depth maps must hold some and fit an image: no zero or absurd dimension (the
+// maps are cv::Mat, sized in int).
+void CheckMapShape(const std::vector<size_t>& shape, const std::string& path) {
+  std::string text;
+  for (size_t d : shape) text += (text.empty() ? "" : ", ") + std::to_string(d);
+  if (shape.size() < 2) {
+    throw InputError(path, 0, "has shape (" + text + "), expected N x H x W depth maps");
+  }
+  for (size_t d : shape) {
+    if (d == 0 || d > (1u << 20)) {
+      throw InputError(path, 0,
+                       "has shape (" + text + "): every dimension must be between 1 and 1048576");
+    }
+  }
+  if (shape[shape.size() - 1] * shape[shape.size() - 2] > (1u << 26)) {
+    throw InputError(path, 0, "has shape (" + text + "): maps larger than 67 megapixels");
+  }
+}
+
+}  // namespace
+
 DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
                                       const std::vector<std::string>& names) {
   DepthGroundTruth gt;
@@ -205,6 +229,7 @@ DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
     const NpyFloatArray array = ReadNpyFloat(path);
     if (array.shape.size() != 3)
       throw InputError(path, 0, "expected ground truth as an N x H x W array");
+    CheckMapShape(array.shape, path);
     if (array.shape[0] != names.size()) {
       throw InputError(path, 0,
                        "holds " + std::to_string(array.shape[0]) + " maps but the file list has " +
@@ -307,7 +332,11 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
     if (fs::path(path).extension() == ".npy") {
       const NpyHeader header = ReadNpyHeader(path);
       shape = header.shape;
-      const size_t rows = shape.empty() ? 0 : header.count() / shape.back();
+      CheckMapShape(shape, path);
+      const size_t rows = header.count() / shape.back();
+      if (rows > static_cast<size_t>(std::numeric_limits<int>::max())) {
+        throw InputError(path, 0, "holds more depth-map rows than one buffer can (2^31)");
+      }
       all.create(static_cast<int>(rows), static_cast<int>(shape.empty() ? 0 : shape.back()),
                  CV_32F);
       ReadNpyData(path, header, all.ptr<float>(0));

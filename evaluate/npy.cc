@@ -13,22 +13,73 @@ namespace idvo::evaluate {
 namespace {
 
 // The value of `key` in the header dict, e.g. 'descr': '<f4' -> "<f4" (quotes removed) or
-// 'shape': (697, 128, 416) -> "(697, 128, 416)".
+// 'shape': (697, 128, 416) -> "(697, 128, 416)". A quote or parenthesis left open, or a key
+// without a value, is a malformed header.
 std::string HeaderValue(const std::string& header, const std::string& key,
                         const std::string& path) {
   const size_t at = header.find("'" + key + "'");
   if (at == std::string::npos) throw InputError(path, 0, "the .npy header has no '" + key + "'");
+  const auto malformed = [&] {
+    return InputError(path, 0, "malformed .npy header (the value of '" + key + "')");
+  };
   size_t start = header.find(':', at);
-  if (start == std::string::npos) throw InputError(path, 0, "malformed .npy header");
+  if (start == std::string::npos) throw malformed();
   ++start;
   while (start < header.size() && header[start] == ' ') ++start;
+  if (start >= header.size()) throw malformed();
   if (header[start] == '\'') {
     const size_t end = header.find('\'', start + 1);
+    if (end == std::string::npos) throw malformed();
     return header.substr(start + 1, end - start - 1);
   }
-  if (header[start] == '(') return header.substr(start, header.find(')', start) - start + 1);
+  if (header[start] == '(') {
+    const size_t end = header.find(')', start);
+    if (end == std::string::npos) throw malformed();
+    return header.substr(start, end - start + 1);
+  }
   const size_t end = header.find_first_of(",}", start);
+  if (end == std::string::npos) throw malformed();
   return header.substr(start, end - start);
+}
+
+// The dimensions of a shape tuple "(a, b, c)", "(n,)" or "()" (a scalar). Each is a
+// non-negative integer; their product, the number of values, must not exceed `max_values`, so
+// that neither it nor its size in bytes wraps around.
+std::vector<size_t> ParseShape(const std::string& shape, size_t max_values,
+                               const std::string& path) {
+  const auto malformed = [&](const std::string& why) {
+    return InputError(path, 0, "malformed .npy shape " + shape.substr(0, 80) + " (" + why + ")");
+  };
+  if (shape.size() < 2 || shape.front() != '(' || shape.back() != ')') {
+    throw malformed("expected a tuple of integers");
+  }
+  // The items between the commas, spaces trimmed; "()" has none, "(5,)" one.
+  std::vector<std::string> items;
+  const std::string inner = shape.substr(1, shape.size() - 2);
+  for (size_t start = 0; start <= inner.size();) {
+    size_t end = inner.find(',', start);
+    if (end == std::string::npos) end = inner.size();
+    std::string item = inner.substr(start, end - start);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    items.push_back(item);
+    start = end + 1;
+  }
+  if (items.size() == 1 && items[0].empty()) items.clear();        // "()"
+  if (items.size() > 1 && items.back().empty()) items.pop_back();  // "(5,)"
+  std::vector<size_t> dims;
+  size_t count = 1;
+  for (const std::string& item : items) {
+    int64_t dim = 0;
+    if (!TryParseInt64(item, &dim) || dim < 0) throw malformed("expected non-negative integers");
+    const auto d = static_cast<size_t>(dim);
+    if (d != 0 && count > max_values / d) {
+      throw malformed("more values than any file can hold");
+    }
+    count *= d;
+    dims.push_back(d);
+  }
+  return dims;
 }
 
 }  // namespace
@@ -82,17 +133,11 @@ NpyHeader ReadNpyHeader(const std::string& path) {
   if (HeaderValue(header, "fortran_order", path).find("True") != std::string::npos) {
     throw InputError(path, 0, "is in Fortran order, expected C order (np.ascontiguousarray)");
   }
-  const std::string shape = HeaderValue(header, "shape", path);
-  for (const std::string& item : SplitList(shape.substr(1, shape.size() - 2), ',')) {
-    int64_t dim = 0;
-    if (!TryParseInt64(item, &dim) || dim < 0)
-      throw InputError(path, 0, "malformed .npy shape " + shape);
-    h.shape.push_back(static_cast<size_t>(dim));
-  }
   h.data_offset = offset + header_length;
   const size_t element = h.dtype == "<f4" ? 4 : 8;
   const size_t available = static_cast<size_t>(std::max(0L, file_size)) -
                            std::min(static_cast<size_t>(std::max(0L, file_size)), h.data_offset);
+  h.shape = ParseShape(HeaderValue(header, "shape", path), SIZE_MAX / element, path);
   if (available < h.count() * element) {
     throw InputError(path, 0,
                      "is truncated: the header promises " + std::to_string(h.count() * element) +

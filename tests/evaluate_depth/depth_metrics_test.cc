@@ -276,6 +276,56 @@ TEST(Npy, RoundTripsAndRejectsBadFiles) {
   testing::ExpectInputError([&] { ReadNpyFloat(text); }, text + ":", "not a NumPy .npy file");
 }
 
+// Hostile headers are one-line errors, never a crash or a read past the buffer: the classes the
+// fuzzing of issue 17 found (an empty or mangled shape, a product that wraps around size_t, a
+// value left open).
+TEST(Npy, HostileHeadersAreRefusedInOneLine) {
+  testing::TempDir dir;
+  const std::string good = dir.File("good.npy");
+  WriteNpyFloat(good, {2, 3, 4}, std::vector<float>(24, 1.0f));
+  const std::string bytes = testing::ReadAll(good);
+  const std::string shape = "(2, 3, 4)";
+  const size_t at = bytes.find(shape);
+  ASSERT_NE(at, std::string::npos);
+  // The header keeps its length (the data stays aligned): the rest of the dict, then spaces up
+  // to its final newline.
+  const auto with_shape = [&](const std::string& name, const std::string& replacement) {
+    std::string b = bytes;
+    const size_t newline = b.find('\n', at);
+    std::string rest = replacement + ", }";
+    EXPECT_LE(rest.size(), newline - at);
+    rest.resize(newline - at, ' ');
+    b.replace(at, newline - at, rest);
+    return dir.Write(name, b);
+  };
+  const struct {
+    std::string shape, expected;
+  } cases[] = {
+      {"(2, x, 4)", "malformed .npy shape"},
+      {"(2, -3, 4)", "malformed .npy shape"},
+      {"(2,, 4)", "malformed .npy shape"},
+      {"2, 3, 4 ", "malformed .npy shape"},
+      {"(4294967296, 4294967296, 2)", "more values than any file can hold"},
+      {"(2, 3", "malformed .npy header"},                        // a parenthesis left open
+      {"'(2, 3, 4)", "malformed .npy header"},                   // a quote left open
+      {"(18446744073709551615, 2, 1)", "malformed .npy shape"},  // beyond int64
+      {"(3, 3, 4)", "is truncated"},
+  };
+  for (const auto& c : cases) {
+    const std::string path = with_shape("bad.npy", c.shape);
+    testing::ExpectInputError([&] { ReadNpyFloat(path); }, path + ":", c.expected);
+  }
+  // Valid files the depth readers cannot use: no maps, a zero dimension, a scalar.
+  const std::vector<std::string> names = {"a", "b"};
+  for (const std::string& s : {std::string("(0, 3, 4)"), std::string("(2, 0, 4)"),
+                               std::string("()"), std::string("(24,)")}) {
+    const std::string path = with_shape("empty.npy", s);
+    EXPECT_NO_THROW(ReadNpyHeader(path)) << s;  // a valid .npy ...
+    testing::ExpectInputError([&] { ReadDepthPredictions(path, names, false, false); }, path + ":",
+                              "has shape");
+  }
+}
+
 // As TheSettingsLineShowsEveryRecordedSetting for poses: the depth settings line shows every
 // recorded setting but the inputs and --skip-missing (the Markdown counts the images listed and
 // scored), and the factor of a scaling that is not fixed.
