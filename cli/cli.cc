@@ -7,10 +7,64 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <exception>
+#include <memory>
 #include <ostream>
+#include <set>
 
 namespace idvo::cli {
+
+namespace {
+
+// The TOML/INI reader, without the sections of the commands named (handed over to idvo-model).
+class ConfigSkipping : public CLI::ConfigBase {
+ public:
+  explicit ConfigSkipping(std::set<std::string> skipped) : skipped_(std::move(skipped)) {}
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
+    std::vector<CLI::ConfigItem> items = CLI::ConfigBase::from_config(input);
+    items.erase(std::remove_if(items.begin(), items.end(),
+                               [this](const CLI::ConfigItem& item) {
+                                 return !item.parents.empty() &&
+                                        skipped_.count(item.parents.front()) > 0;
+                               }),
+                items.end());
+    return items;
+  }
+
+ private:
+  std::set<std::string> skipped_;
+};
+
+// CLI11's "INI was not able to parse evaluate.pose.alignn" as one line naming the file, the
+// section and the key.
+std::string ConfigErrorLine(const CLI::App& app, const std::string& what) {
+  const std::string prefix = "INI was not able to parse ";
+  if (what.rfind(prefix, 0) != 0) return what;
+  std::string file = "--config";
+  if (const CLI::Option* config = app.get_config_ptr(); config != nullptr) {
+    if (!config->results().empty()) file = config->results().front();
+  }
+  const std::string item = what.substr(prefix.size());
+  const size_t dot = item.rfind('.');
+  const std::string section = dot == std::string::npos ? "" : item.substr(0, dot);
+  const std::string key = dot == std::string::npos ? item : item.substr(dot + 1);
+  if (key == "++" || key == "--") {
+    return file + ": unknown section [" + section +
+           "] (sections name a command: [train], [evaluate.pose], ...)";
+  }
+  if (section.empty()) {
+    return file + ": the key \"" + key +
+           "\" is outside any section (put it under the command's section, e.g. "
+           "[evaluate.pose])";
+  }
+  std::string command = section;
+  for (char& c : command) c = c == '.' ? ' ' : c;
+  return file + ": unknown key \"" + key + "\" in section [" + section +
+         "] (the keys are the flags of idvo " + command + " without their dashes)";
+}
+
+}  // namespace
 
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
            const ModelCommands& model) {
@@ -27,6 +81,13 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   // Flags can also come from a TOML/INI file: `[evaluate.pose]` then `align = "none"`;
   // flags on the command line override it.
   app.set_config("--config", "", "Read flags from a TOML/INI file (sections name the subcommand)");
+  // A key or section the commands do not know is an error, not silently the default (a typo
+  // such as `alignn = "none"` would otherwise run with the default alignment). Subcommands
+  // inherit it when they are added below. The sections of commands this binary hands over to
+  // idvo-model are left to idvo-model, which checks them.
+  app.allow_config_extras(CLI::config_extras_mode::error);
+  const bool hands_over = !(model.add_train && model.add_infer);
+  if (hands_over) app.config_formatter(std::make_shared<ConfigSkipping>(HandedOverCommands()));
 
   CommandRunner runner;
   const CommandRunnerSlot select = [&runner](CommandRunner r) { runner = std::move(r); };
@@ -53,6 +114,9 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   std::vector<std::string> reversed(args.rbegin(), args.rend());
   try {
     app.parse(reversed);
+  } catch (const CLI::ConfigError& e) {
+    err << "idvo: error: " << ConfigErrorLine(app, e.what()) << "\n";
+    return 2;
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e, out, err);
     return code == 0 ? 0 : 2;

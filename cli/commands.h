@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <iosfwd>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select);
 // The stand-ins of `idvo`: the same names, handing the command line over to `idvo-model`.
 void AddModelHandOverCommands(CLI::App* app, const std::vector<std::string>& args,
                               const CommandRunnerSlot& select);
+// Their names ("train", "infer"): idvo-model, not `idvo`, reads their config sections.
+std::set<std::string> HandedOverCommands();
 // `idvo report`
 void AddReportCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo version`

@@ -47,6 +47,8 @@ namespace {
 
 }  // namespace
 
+std::set<std::string> HandedOverCommands() { return {"train", "infer"}; }
+
 void AddModelHandOverCommands(CLI::App* app, const std::vector<std::string>& args,
                               const CommandRunnerSlot& select) {
   const std::pair<const char*, const char*> commands[] = {

@@ -175,6 +175,35 @@ TEST_F(EvaluatePoseCli, ConfigFileSetsFlags) {
   EXPECT_NE(r.out.find("## APE (alignment none)"), std::string::npos);
 }
 
+// A config key or section that no command knows is refused in one line naming the file, not
+// silently the default; the sections of train and infer are left to idvo-model here.
+TEST_F(EvaluatePoseCli, ConfigFileTyposAreRefused) {
+  const auto run = [&](const std::string& name, const std::string& text) {
+    const std::string config = dir_.Write(name, text);
+    return std::make_pair(
+        config, Idvo({"--config", config, "evaluate", "pose", "--gt", gt_, "--pred", pred_}));
+  };
+  const auto [key_file, key] = run("key.toml", "[evaluate.pose]\nalignn = \"none\"\n");
+  EXPECT_EQ(key.code, 2);
+  EXPECT_EQ(key.err, "idvo: error: " + key_file +
+                         ": unknown key \"alignn\" in section [evaluate.pose] (the keys are the "
+                         "flags of idvo evaluate pose without their dashes)\n");
+  const auto [section_file, section] = run("section.toml", "[evaluat.pose]\nwindow = 3\n");
+  EXPECT_EQ(section.code, 2);
+  EXPECT_NE(section.err.find(section_file + ": unknown section [evaluat]"), std::string::npos)
+      << section.err;
+  const auto [top_file, top] = run("top.toml", "window = 3\n");
+  EXPECT_EQ(top.code, 2);
+  EXPECT_NE(top.err.find(top_file + ": the key \"window\" is outside any section"),
+            std::string::npos)
+      << top.err;
+  // One file for several commands: train's section is idvo-model's to check.
+  const auto [shared_file, shared] =
+      run("shared.toml", "[train]\nlr = 0.001\n[evaluate.pose]\nwindow = 3\n");
+  EXPECT_EQ(shared.code, 0) << shared.err;
+  EXPECT_NE(shared.out.find("## 3-frame snippet ATE"), std::string::npos);
+}
+
 TEST(VersionCli, PrintsTheVersion) {
   const CliRun r = Idvo({"version"});
   EXPECT_EQ(r.code, 0);
