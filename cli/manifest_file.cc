@@ -3,10 +3,12 @@
 #include "common/error.h"
 
 #include <nlohmann/json.hpp>
+#include <toml.hpp>
 
 #include <filesystem>
 #include <fstream>
-#include <toml.hpp>
+#include <iterator>
+#include <sstream>
 
 namespace idvo::cli {
 namespace {
@@ -40,15 +42,59 @@ std::string FirstLine(const std::string& text) {
   return line;
 }
 
+// toml11 parses nested arrays and inline tables recursively, so a hostile file of a few
+// hundred kilobytes of '[' overflows the stack. A manifest needs a handful of levels: anything
+// nested deeper than kMaxNesting (outside strings and comments) is refused before parsing.
+constexpr int kMaxNesting = 32;
+
+void CheckNesting(const std::string& text, const std::string& path) {
+  int depth = 0, line = 1;
+  char quote = 0;  // the quote of the string we are in, 0 outside
+  bool comment = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      comment = false;
+      continue;
+    }
+    if (comment) continue;
+    if (quote != 0) {
+      if (c == '\\' && quote == '"') {
+        ++i;  // an escaped character of a basic string
+      } else if (c == quote) {
+        quote = 0;
+      }
+      continue;
+    }
+    if (c == '#') {
+      comment = true;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting) {
+        throw InputError(path, line,
+                         "nests arrays or tables more than " + std::to_string(kMaxNesting) +
+                             " deep; a manifest needs a few levels");
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
 }  // namespace
 
 evaluate::Manifest ReadManifestFile(const std::string& path) {
   if (std::filesystem::path(path).extension() != ".toml") return evaluate::ReadManifestJson(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot be opened");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CheckNesting(text, path);
+  std::istringstream parsed(text);
   toml::value doc;
   try {
-    doc = toml::parse(in, path);
+    doc = toml::parse(parsed, path);
   } catch (const toml::syntax_error& e) {
     throw InputError(path, static_cast<int>(e.location().line()),
                      "is not valid TOML: " + FirstLine(e.what()));

@@ -204,6 +204,23 @@ TEST_F(BatchCli, BadManifestIsOneLineNamingTheFile) {
   EXPECT_NE(missing.err.find("method ours, sequence 09, run 4"), std::string::npos) << missing.err;
 }
 
+// Deep nesting overflowed toml11's recursive parser (issue 17): refused before parsing, in one
+// line naming the file and the line; brackets inside strings and comments do not count.
+TEST_F(BatchCli, DeeplyNestedTomlIsRefusedBeforeParsing) {
+  const std::string deep = dir_.Write("deep.toml", "x = " + std::string(200000, '[') + "\n");
+  const CliRun r = Idvo({"evaluate", "batch", "--manifest", deep});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "idvo: error: " + deep +
+                       ":1: nests arrays or tables more than 32 deep; a manifest needs a few "
+                       "levels\n");
+  const std::string quoted =
+      dir_.Write("quoted.toml", "# [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[\ntitle = \"" +
+                                    std::string(40, '[') + "\"\nsequences = 3\n");
+  const CliRun q = Idvo({"evaluate", "batch", "--manifest", quoted});
+  EXPECT_EQ(q.code, 1);
+  EXPECT_EQ(q.err.find("nests"), std::string::npos) << q.err;  // an ordinary manifest error
+}
+
 // A store of tiny blank frames: one raw shot per (drive, first, last).
 std::string WriteStore(const TempDir& dir, const std::string& drive, int64_t first, int64_t last) {
   const std::string path = dir.File("train.h5");
