@@ -61,6 +61,19 @@ bool TryParseInt64(std::string_view token, int64_t* value) {
   return ec == std::errc() && ptr == last;
 }
 
+int64_t FrameNumberOf(const std::string& path) {
+  std::string stem = path.substr(path.find_last_of('/') + 1);
+  stem = stem.substr(0, stem.rfind('.'));
+  int64_t number = 0;
+  const bool digits = !stem.empty() && stem.find_first_not_of("0123456789") == std::string::npos;
+  if (!digits || !TryParseInt64(stem, &number)) {
+    throw InputError(path, 0,
+                     "is not named after a frame number (expected digits that fit 64 bits, "
+                     "e.g. 0000000042)");
+  }
+  return number;
+}
+
 double ParseDouble(std::string_view token, const std::string& path, int line,
                    const std::string& what) {
   double value = 0.0;

@@ -44,6 +44,10 @@ double ParseDouble(std::string_view token, const std::string& path, int line,
 int64_t ParseInt64(std::string_view token, const std::string& path, int line,
                    const std::string& what);
 
+// The frame number a file is named after (KITTI: 0000000042.png, 000042.txt): its stem, digits
+// only, that fits int64. Throws InputError naming the file otherwise (23 digits overflowed).
+int64_t FrameNumberOf(const std::string& path);
+
 // Reads a file of one time in seconds per line (KITTI `times.txt`), strictly increasing; blank
 // and `#` lines are skipped. Throws InputError naming the file and line.
 std::vector<double> ReadTimesFile(const std::string& path);

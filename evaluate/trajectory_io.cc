@@ -201,7 +201,7 @@ SnippetSet ReadSnippetFolder(const std::string& folder) {
     const std::string path = entry.path().string();
     Trajectory poses = ParseTrajectory(ReadTextFile(path), path, TrajectoryFormat::kTum);
     Snippet snippet;
-    snippet.first_frame = std::stoll(stem);
+    snippet.first_frame = FrameNumberOf(path);
     snippet.timestamps_s = std::move(poses.timestamps_s);
     snippet.first_from_cam = std::move(poses.world_from_cam);
     snippet.path = path;

@@ -184,7 +184,7 @@ std::vector<ShotSource> ListRawShots(const std::string& root, const RawListOptio
           }
           FrameSource frame;
           frame.image_path = (image_dir / images[k]).string();
-          frame.frame_id = std::stoll(fs::path(images[k]).stem().string());
+          frame.frame_id = FrameNumberOf(frame.image_path);
           frame.timestamp_s = seconds[k];
           if (options.with_poses) {
             frame.world_from_cam = cam_from_imu * imu_poses[k] * InverseRigid(cam_from_imu);
@@ -242,7 +242,7 @@ std::vector<ShotSource> ListOdometryShots(const std::string& root,
       for (size_t k = 0; k < images.size(); ++k) {
         FrameSource frame;
         frame.image_path = (image_dir / images[k]).string();
-        frame.frame_id = std::stoll(fs::path(images[k]).stem().string());
+        frame.frame_id = FrameNumberOf(frame.image_path);
         frame.timestamp_s = times[k] - times.front();
         if (!cam0_poses.empty()) {
           frame.world_from_cam = cam_from_cam0 * cam0_poses[k] * InverseRigid(cam_from_cam0);

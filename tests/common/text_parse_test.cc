@@ -9,6 +9,15 @@
 namespace idvo {
 namespace {
 
+TEST(FrameNumberOf, DigitsThatFit64Bits) {
+  EXPECT_EQ(FrameNumberOf("/data/image_02/data/0000000042.png"), 42);
+  EXPECT_EQ(FrameNumberOf("000000.txt"), 0);
+  for (const char* bad :
+       {"/d/12345678901234567890123.png", "/d/frame7.png", "/d/.png", "/d/-1.png", "/d/+1.png"}) {
+    EXPECT_THROW(FrameNumberOf(bad), InputError) << bad;
+  }
+}
+
 TEST(LineReader, NumbersLinesAndStripsCarriageReturns) {
   LineReader reader("a\r\nb\n\nc");
   TextLine line;

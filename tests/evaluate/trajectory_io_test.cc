@@ -107,7 +107,8 @@ TEST(ReadTrajectory, RotationFarFromOrthonormal) {
   TempDir dir;
   const std::string path =
       dir.Write("a.txt", std::string(kIdentity12) + "1 0.2 0 0 0 1 0 0 0 0 1 0\n");
-  ExpectInputError([&] { ReadTrajectory(path); }, path + ":2:", "is not a rotation: not orthonormal");
+  ExpectInputError([&] { ReadTrajectory(path); },
+                   path + ":2:", "is not a rotation: not orthonormal");
 }
 
 TEST(ReadTrajectory, ReflectionIsRejected) {
@@ -184,6 +185,15 @@ TEST(ReadSnippetFolder, ReadsDigitFilesInOrder) {
   EXPECT_EQ(set.snippets[1].first_frame, 10);
   EXPECT_EQ(set.snippets[0].first_from_cam[1](2, 3), 2.0);
   EXPECT_EQ(set.snippets[1].timestamps_s, (std::vector<double>{1.0, 1.1}));
+}
+
+// A file named after a frame number too large for 64 bits used to end in an internal error
+// (std::stoll's out_of_range).
+TEST(ReadSnippetFolder, AFrameNumberBeyond64BitsIsAnInputError) {
+  TempDir dir;
+  const std::string huge = dir.Write("snips/12345678901234567890123.txt", "1.0 0 0 0 0 0 0 1\n");
+  ExpectInputError([&] { ReadSnippetFolder(dir.File("snips")); }, huge + ":",
+                   "is not named after a frame number");
 }
 
 TEST(ReadSnippetFolder, EmptyFolderIsAnError) {
