@@ -1,10 +1,26 @@
 #include "common/json_schema.h"
 
+#include "common/error.h"
+
+#include <algorithm>
 #include <regex>
 #include <set>
 #include <stdexcept>
 
 namespace idvo {
+
+nlohmann::json ParseJson(const std::string& text, const std::string& source) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // nlohmann reports a byte offset; name the line.
+    const size_t offset = std::min(static_cast<size_t>(e.byte), text.size());
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + offset, '\n'));
+    throw InputError(source, line, std::string("is not valid JSON (") + e.what() + ")");
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source, 0, std::string("is not valid JSON (") + e.what() + ")");
+  }
+}
 namespace {
 
 using nlohmann::json;

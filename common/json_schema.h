@@ -7,6 +7,11 @@
 
 namespace idvo {
 
+// Parses JSON read from `source` (a file, or a file and its attribute). Anything nlohmann refuses
+// (a syntax error, a number beyond double such as 1e999, invalid UTF-8) is an InputError naming
+// `source` and the line, never an internal error.
+nlohmann::json ParseJson(const std::string& text, const std::string& source);
+
 // A small JSON Schema validator for the schemas of `schemas/` (draft 2020-12 keywords:
 // type, properties, required, additionalProperties, items, minItems, maxItems, enum, const,
 // minimum, maximum, exclusiveMinimum, exclusiveMaximum, minLength, pattern, oneOf, anyOf,

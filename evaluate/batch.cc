@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/json_schema.h"
 #include "common/text_parse.h"
 #include "common/version.h"
 #include "evaluate/pose_presets.h"
@@ -224,15 +225,7 @@ Manifest ManifestFromJson(const json& doc, const std::string& source) {
 
 Manifest ReadManifestJson(const std::string& path) {
   const std::string text = ReadTextFile(path);
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // nlohmann reports a byte offset; name the line.
-    const size_t offset = std::min(static_cast<size_t>(e.byte), text.size());
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + offset, '\n'));
-    throw InputError(path, line, std::string("is not valid JSON (") + e.what() + ")");
-  }
+  const json doc = ParseJson(text, path);
   return ManifestFromJson(doc, path);
 }
 

@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/json_schema.h"
 #include "common/text_parse.h"
 #include "common/version.h"
 #include "evaluate/depth_presets.h"
@@ -257,10 +258,18 @@ DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
     gt.projection.duplicates =
         ParseDuplicatePointsName(h5::ReadString(file.get(), "duplicates", path));
   }
-  gt.names = nlohmann::json::parse(h5::ReadString(file.get(), "files", path))
-                 .get<std::vector<std::string>>();
-  gt.missing =
-      nlohmann::json::parse(h5::ReadString(file.get(), "missing", path)).get<std::vector<bool>>();
+  const nlohmann::json listed =
+      ParseJson(h5::ReadString(file.get(), "files", path), path + ":files");
+  const nlohmann::json missing =
+      ParseJson(h5::ReadString(file.get(), "missing", path), path + ":missing");
+  try {
+    gt.names = listed.get<std::vector<std::string>>();
+    gt.missing = missing.get<std::vector<bool>>();
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(path, 0,
+                     "its attributes \"files\" and \"missing\" must be a list of names and a "
+                     "list of true/false");
+  }
   const std::vector<int64_t> sizes = h5::ReadInts(file.get(), "sizes", path);
   const std::vector<int64_t> offsets = h5::ReadInts(file.get(), "offsets", path);
   const std::vector<int32_t> pixels = h5::ReadInt32s(file.get(), "pixels", path);

@@ -17,17 +17,6 @@ using nlohmann::json;
 
 namespace {
 
-json ParseJson(const std::string& text, const std::string& source) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    // Turn the byte offset into a line number.
-    int line = 1;
-    for (size_t i = 0; i < std::min(text.size(), e.byte); ++i) line += text[i] == '\n';
-    throw InputError(source, line, "is not valid JSON (" + std::string(e.what()) + ")");
-  }
-}
-
 // The document's kind and version, then the full schema.
 void CheckDocument(const json& doc, const std::string& source, const std::string& kind, int version,
                    const char* schema_text, const std::string& writer) {

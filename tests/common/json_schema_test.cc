@@ -1,5 +1,7 @@
 #include "common/json_schema.h"
 
+#include "common/error.h"
+
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -21,6 +23,24 @@ const json kSchema = json::parse(R"({
   },
   "$defs": {"value": {"type": ["number", "null"], "minimum": 0}}
 })");
+
+// Every refusal of the JSON parser is an InputError naming the source and, for a syntax error,
+// the line: a number beyond double (1e999) used to end in an internal error.
+TEST(ParseJson, RefusalsNameTheSourceAndLine) {
+  EXPECT_EQ(ParseJson("{\"a\": [1, 2]}", "x.json")["a"][1], 2);
+  try {
+    ParseJson("{\"a\": 1,\n \"b\": 1e999}", "big.json");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("big.json: is not valid JSON", 0), 0u) << e.what();
+  }
+  try {
+    ParseJson("{\"a\": 1,\n \"b\": }", "bad.json");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("bad.json:2: is not valid JSON", 0), 0u) << e.what();
+  }
+}
 
 TEST(JsonSchema, AcceptsValidDocument) {
   JsonSchema schema(kSchema);
