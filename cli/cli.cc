@@ -115,11 +115,14 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   try {
     app.parse(reversed);
   } catch (const CLI::ConfigError& e) {
-    err << "idvo: error: " << ConfigErrorLine(app, e.what()) << "\n";
+    err << "idvo: error: " << PrintableLine(ConfigErrorLine(app, e.what())) << "\n";
     return 2;
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e, out, err);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e, out, err);  // --help, --version
+    // CLI11's failure message, with the flag's value made printable (it may be megabytes of a
+    // binary file given by mistake).
+    err << PrintableLine(e.what()) << "\nRun with --help for more information.\n";
+    return 2;
   }
   SetLogLevel(quiet ? LogLevel::kQuiet : verbose ? LogLevel::kDebug : LogLevel::kInfo);
   if (!runner) {
@@ -129,10 +132,10 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   try {
     return runner(out);
   } catch (const InputError& e) {
-    err << "idvo: error: " << e.what() << "\n";
+    err << "idvo: error: " << PrintableLine(e.what()) << "\n";
     return 1;
   } catch (const std::exception& e) {
-    err << "idvo: internal error: " << e.what() << "\n";
+    err << "idvo: internal error: " << PrintableLine(e.what()) << "\n";
     return 3;
   }
 }

@@ -24,4 +24,10 @@ class InputError : public std::runtime_error {
   int line_ = 0;
 };
 
+// `message` as one printable line of at most about `max_bytes`: control bytes (a newline, an
+// escape sequence, the bytes of a binary file echoed in a message) become \xNN, and a longer
+// message keeps its start and its end around "... (N bytes left out) ...". For every error a
+// command prints.
+std::string PrintableLine(const std::string& message, size_t max_bytes = 2000);
+
 }  // namespace idvo
