@@ -22,9 +22,8 @@ namespace {
 struct BatchFlags {
   std::string manifest, gt, times;
   std::vector<std::string> sequences, runs, methods;
-  std::string markdown, csv, json, latex, report, title;
-  std::vector<std::string> latex_metrics = {"snippet_ate", "t_rel_pct", "r_rel_deg_per_100m"};
-  bool force = false;
+  evaluate::BatchOutputPaths files;  // --markdown, --csv, --json, --latex, --force
+  std::string report;
 };
 
 // The manifest, refined by the flags: --gt, --times, --sequences and --runs replace its
@@ -80,17 +79,18 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
   AddPoseFlags(cmd, flags.get(), PoseInputFlags::kFormatDt);
 
   const char* kOutputs = "Outputs (the Markdown tables are also printed)";
-  cmd->add_option("--markdown", batch->markdown, "Write the Markdown tables")->group(kOutputs);
-  cmd->add_option("--csv", batch->csv,
+  cmd->add_option("--markdown", batch->files.markdown, "Write the Markdown tables")
+      ->group(kOutputs);
+  cmd->add_option("--csv", batch->files.csv,
                   "Write one line per method, sequence and metric: mean, std and every run")
       ->group(kOutputs);
-  cmd->add_option("--json", batch->json, "Write the cells as JSON (schema idvo.pose_batch)")
+  cmd->add_option("--json", batch->files.json, "Write the cells as JSON (schema idvo.pose_batch)")
       ->group(kOutputs);
-  cmd->add_option("--latex", batch->latex,
+  cmd->add_option("--latex", batch->files.latex,
                   "Write a LaTeX tabular: methods x (sequences x metrics), mean $\\pm$ std, best "
                   "in bold")
       ->group(kOutputs);
-  cmd->add_option("--latex-metrics", batch->latex_metrics,
+  cmd->add_option("--latex-metrics", batch->files.latex_metrics,
                   "Metrics of the LaTeX table: snippet_ate, ape_rmse_m, rpe_t_rmse_m, "
                   "rpe_r_rmse_deg, t_rel_pct, r_rel_deg_per_100m")
       ->delimiter(',')
@@ -99,7 +99,7 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
   cmd->add_option("--report", batch->report,
                   "Write the HTML report: every method and run side by side, and the tables")
       ->group(kOutputs);
-  cmd->add_flag("--force", batch->force, "Overwrite existing outputs")->group(kOutputs);
+  cmd->add_flag("--force", batch->files.force, "Overwrite existing outputs")->group(kOutputs);
 
   auto leakage = std::make_shared<LeakageFlags>();
   AddLeakageFlags(cmd, leakage.get());
@@ -115,10 +115,9 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       }
       evaluate::PoseEvalOptions options = effective.Effective();
       options.leakage = CheckOdometryLeakage(*leakage, manifest.sequences);
-      const evaluate::BatchOutputPaths paths{batch->markdown, batch->csv,           batch->json,
-                                             batch->latex,    batch->latex_metrics, batch->force};
+      const evaluate::BatchOutputPaths& paths = batch->files;
       evaluate::CheckBatchOutputs(paths);
-      if (!batch->report.empty()) CheckFileOutputPath(batch->report, batch->force);
+      if (!batch->report.empty()) CheckFileOutputPath(batch->report, batch->files.force);
       const evaluate::BatchResult result = evaluate::RunBatch(manifest, options);
       const std::string markdown = evaluate::BatchMarkdown(result);
       std::string html;

@@ -26,8 +26,8 @@ struct Flags {
   evaluate::DepthEvalOptions options;  // as parsed
   SettingOverlay<evaluate::DepthEvalOptions> overlay;
   std::string preset;
-  std::string json, csv, report, method;
-  bool force = false;
+  evaluate::DepthOutputPaths files;  // --json, --csv, --force
+  std::string report, method;
 
   // The preset's settings refined by every setting flag given (see SettingOverlay).
   evaluate::DepthEvalOptions Effective() const {
@@ -97,14 +97,14 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
         }
       });
   flags->overlay.CheckCovers(*cmd, {evaluate::kDepthSettingsGroup});
-  cmd->add_option("--json", flags->json,
+  cmd->add_option("--json", flags->files.json,
                   "Write the metrics as JSON (schemas/depth_metrics.schema.json)");
-  cmd->add_option("--csv", flags->csv, "Write one line of metrics per image");
+  cmd->add_option("--csv", flags->files.csv, "Write one line of metrics per image");
   cmd->add_option("--report", flags->report,
                   "Write the HTML report of this evaluation (metrics, test images, plots)");
   cmd->add_option("--method", flags->method,
                   "The method's name in the report (default: the predictions' file stem)");
-  cmd->add_flag("--force", flags->force, "Overwrite existing outputs");
+  cmd->add_flag("--force", flags->files.force, "Overwrite existing outputs");
   auto leakage = std::make_shared<LeakageFlags>();
   AddLeakageFlags(cmd, leakage.get());
   cmd->callback([flags, leakage, select] {
@@ -112,9 +112,9 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       evaluate::DepthEvalOptions options = flags->Effective();
       options.Check();  // a wrong combination fails before --force is asked for
       options.leakage = CheckDepthLeakage(*leakage, options);
-      const evaluate::DepthOutputPaths paths{flags->json, flags->csv, flags->force};
+      const evaluate::DepthOutputPaths& paths = flags->files;
       evaluate::CheckDepthOutputs(paths, options);
-      if (!flags->report.empty()) CheckFileOutputPath(flags->report, flags->force);
+      if (!flags->report.empty()) CheckFileOutputPath(flags->report, paths.force);
       const evaluate::DepthReport report = evaluate::EvaluateDepth(options);
       const evaluate::DepthFiles files = evaluate::RenderDepthFiles(report, paths);
       std::string html;

@@ -25,9 +25,9 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
                     std::ostream& out) {
   options.Check();
   // Refuse to clobber before doing any work.
-  const evaluate::PoseOutputPaths paths{outputs.json_path, outputs.csv_dir, outputs.force};
+  const evaluate::PoseOutputPaths& paths = outputs.files;
   evaluate::CheckPoseOutputs(paths);
-  if (!outputs.report_path.empty()) CheckFileOutputPath(outputs.report_path, outputs.force);
+  if (!outputs.report_path.empty()) CheckFileOutputPath(outputs.report_path, paths.force);
 
   const evaluate::PoseReport report = evaluate::EvaluatePose(options);
   const evaluate::PoseFiles files = evaluate::RenderPoseFiles(report, paths);
@@ -123,10 +123,10 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
   AddPoseFlags(cmd, flags.get(), PoseInputFlags::kAll);
 
   const char* kOutputs = "Outputs";
-  cmd->add_option("--json", flags->outputs.json_path,
+  cmd->add_option("--json", flags->outputs.files.json,
                   "Write the metrics as JSON (schemas/pose_metrics.schema.json)")
       ->group(kOutputs);
-  cmd->add_option("--csv-dir", flags->outputs.csv_dir,
+  cmd->add_option("--csv-dir", flags->outputs.files.csv_dir,
                   "Write per-frame and per-segment CSV files here")
       ->group(kOutputs);
   cmd->add_option("--report", flags->outputs.report_path,
@@ -135,7 +135,8 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
   cmd->add_option("--method", flags->outputs.method,
                   "The method's name in the report (default: the prediction's file stem)")
       ->group(kOutputs);
-  cmd->add_flag("--force", flags->outputs.force, "Overwrite existing outputs")->group(kOutputs);
+  cmd->add_flag("--force", flags->outputs.files.force, "Overwrite existing outputs")
+      ->group(kOutputs);
 
   auto leakage = std::make_shared<LeakageFlags>();
   AddLeakageFlags(cmd, leakage.get());

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "evaluate/outputs.h"
 #include "evaluate/pose_evaluation.h"
 
 #include <iosfwd>
@@ -9,11 +10,9 @@ namespace idvo::cli {
 
 // Where `idvo evaluate pose` writes, besides the Markdown table on stdout.
 struct PoseOutputs {
-  std::string json_path;    // --json FILE (schemas/pose_metrics.schema.json)
-  std::string csv_dir;      // --csv-dir DIR: per-frame and per-segment CSV files
-  std::string report_path;  // --report FILE.html: the HTML report of this evaluation
-  std::string method;       // --method: the method's name in the report
-  bool force = false;       // overwrite existing outputs
+  evaluate::PoseOutputPaths files;  // --json, --csv-dir, --force (evaluate/outputs.h)
+  std::string report_path;          // --report FILE.html: the HTML report of this evaluation
+  std::string method;               // --method: the method's name in the report
 };
 
 // Evaluates, then writes every output atomically (nothing is written when any input is

@@ -47,18 +47,24 @@ namespace {
 
 }  // namespace
 
-std::set<std::string> HandedOverCommands() { return {"train", "infer"}; }
+// The commands idvo-model runs, with their descriptions in `idvo --help`.
+const std::pair<const char*, const char*> kHandedOver[] = {
+    {"train",
+     "Train iDVO (or the sfmlearner preset) on a store of idvo prepare (idvo train "
+     "--help for its flags; runs in idvo-model, which links LibTorch)"},
+    {"infer",
+     "Predict depth (.npy) or poses (KITTI files, SfMLearner snippets) with a "
+     "checkpoint, or the mean-odometry baseline (runs in idvo-model)"}};
+
+std::set<std::string> HandedOverCommands() {
+  std::set<std::string> names;
+  for (const auto& command : kHandedOver) names.insert(command.first);
+  return names;
+}
 
 void AddModelHandOverCommands(CLI::App* app, const std::vector<std::string>& args,
                               const CommandRunnerSlot& select) {
-  const std::pair<const char*, const char*> commands[] = {
-      {"train",
-       "Train iDVO (or the sfmlearner preset) on a store of idvo prepare (idvo train "
-       "--help for its flags; runs in idvo-model, which links LibTorch)"},
-      {"infer",
-       "Predict depth (.npy) or poses (KITTI files, SfMLearner snippets) with a "
-       "checkpoint, or the mean-odometry baseline (runs in idvo-model)"}};
-  for (const auto& [name, description] : commands) {
+  for (const auto& [name, description] : kHandedOver) {
     CLI::App* cmd = app->add_subcommand(name, description);
     cmd->prefix_command();  // every later argument, --help included, is idvo-model's
     cmd->set_help_flag();

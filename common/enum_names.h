@@ -81,14 +81,6 @@ std::vector<std::string> EnumNames() {
   return out;
 }
 
-// The names, then the aliases: every spelling a name is accepted in (CLI::IsMember).
-template <typename E>
-std::vector<std::string> EnumSpellings() {
-  std::vector<std::string> out = EnumNames<E>();
-  for (const auto& e : EnumAliases<E>()) out.emplace_back(e.name);
-  return out;
-}
-
 // The value of a name or of one of its aliases.
 template <typename E>
 std::optional<E> EnumFromName(std::string_view name) {

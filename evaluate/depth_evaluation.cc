@@ -346,8 +346,7 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
       if (rows > static_cast<size_t>(std::numeric_limits<int>::max())) {
         throw InputError(path, 0, "holds more depth-map rows than one buffer can (2^31)");
       }
-      all.create(static_cast<int>(rows), static_cast<int>(shape.empty() ? 0 : shape.back()),
-                 CV_32F);
+      all.create(static_cast<int>(rows), static_cast<int>(shape.back()), CV_32F);
       ReadNpyData(path, header, all.ptr<float>(0));
     } else {
       h5::Handle file = h5::OpenFile(path);

@@ -48,10 +48,11 @@ TEST(EnumNames, AliasesAreReadAndNeverWrittenOrListed) {
   EXPECT_EQ(ParseEnumName<Align>("posyaw", "alignment"), Align::kFourDof);
   EXPECT_EQ(EnumName(Align::kFourDof), "4dof");
   EXPECT_EQ(EnumNameList<Align>(), "none, se3, sim3 or 4dof");  // messages list the names
-  EXPECT_EQ(EnumSpellings<Align>(),
-            (std::vector<std::string>{"none", "se3", "sim3", "4dof", "posyaw"}));
+  EXPECT_EQ(EnumNames<Align>(), (std::vector<std::string>{"none", "se3", "sim3", "4dof"}));
+  ASSERT_EQ(EnumAliases<Align>().size(), 1u);
+  EXPECT_STREQ(EnumAliases<Align>()[0].name, "posyaw");
+  EXPECT_EQ(EnumAliases<Align>()[0].value, Align::kFourDof);
   EXPECT_TRUE(EnumAliases<Single>().empty());
-  EXPECT_EQ(EnumSpellings<Single>(), EnumNames<Single>());
 }
 
 std::string CheckMessage(const Demo& d) {
