@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
       }
       offset = out.world_from_cam.back() * in.world_from_cam.front().inverse();
     }
-    idvo::WriteFileAtomic(argv[3], FormatKitti(out));
+    idvo::WriteFileAtomic(argv[3], FormatKitti(out), idvo::Replace::kForced);
   } catch (const idvo::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;

@@ -2,6 +2,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "common/file_io.h"
 #include "common/log.h"
 #include "common/version.h"
 
@@ -129,6 +130,10 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
     err << "idvo: error: no command given (see idvo --help)\n";
     return 2;
   }
+  // Every file the command reads is noted: none of its outputs may replace one.
+  const InputScope inputs;
+  if (const CLI::Option* config = app.get_config_ptr(); config != nullptr && config->count() > 0)
+    for (const std::string& file : config->results()) NoteInput(file);
   try {
     return runner(out);
   } catch (const InputError& e) {

@@ -128,7 +128,8 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
         html = report::BuildReport(report::BatchReportInputs(result), settings, false).html;
       }
       evaluate::WriteBatchFiles(result, paths);
-      if (!batch->report.empty()) WriteFileAtomic(batch->report, html);
+      if (!batch->report.empty())
+        WriteFileAtomic(batch->report, html, ReplaceIf(batch->files.force));
       out << markdown;
       return 0;
     });

@@ -115,7 +115,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
       const evaluate::DepthOutputPaths& paths = flags->files;
       evaluate::CheckDepthOutputs(paths, options);
       if (!flags->report.empty()) CheckFileOutputPath(flags->report, paths.force);
-      const evaluate::DepthReport report = evaluate::EvaluateDepth(options);
+      const evaluate::DepthReport report = evaluate::EvaluateDepth(options, ReplaceIf(paths.force));
       const evaluate::DepthFiles files = evaluate::RenderDepthFiles(report, paths);
       std::string html;
       if (!flags->report.empty()) {
@@ -133,7 +133,7 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
         html = report::BuildReport(inputs, settings, false).html;
       }
       evaluate::WriteDepthFiles(files, paths);
-      if (!flags->report.empty()) WriteFileAtomic(flags->report, html);
+      if (!flags->report.empty()) WriteFileAtomic(flags->report, html, ReplaceIf(paths.force));
       out << files.markdown;
       LogInfo("ground truth " + FormatNumber(report.seconds_ground_truth, 3) +
               " s, predictions and metrics " + FormatNumber(report.seconds_metrics, 3) + " s");

@@ -52,7 +52,7 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
   }
   evaluate::WritePoseFiles(files, paths);
   if (!outputs.report_path.empty()) {
-    WriteFileAtomic(outputs.report_path, html);
+    WriteFileAtomic(outputs.report_path, html, ReplaceIf(paths.force));
     LogInfo("wrote " + outputs.report_path);
   }
   out << files.markdown;

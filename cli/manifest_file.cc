@@ -1,12 +1,12 @@
 #include "cli/manifest_file.h"
 
 #include "common/error.h"
+#include "common/file_io.h"
 
 #include <nlohmann/json.hpp>
 #include <toml.hpp>
 
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <sstream>
 
@@ -87,9 +87,7 @@ void CheckNesting(const std::string& text, const std::string& path) {
 
 evaluate::Manifest ReadManifestFile(const std::string& path) {
   if (std::filesystem::path(path).extension() != ".toml") return evaluate::ReadManifestJson(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot be opened");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = ReadTextFile(path);
   CheckNesting(text, path);
   std::istringstream parsed(text);
   toml::value doc;

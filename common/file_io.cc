@@ -1,20 +1,108 @@
 #include "common/file_io.h"
 
 #include "common/error.h"
+#include "common/log.h"
 
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <sys/stat.h>
 #include <system_error>
 #include <unistd.h>
+#include <vector>
 
 namespace fs = std::filesystem;
 
 namespace idvo {
+
+namespace {
+
+// The inputs noted so far: the resolved path and, for the same file under another name (a
+// hard link), its device and inode.
+struct NotedInput {
+  std::string resolved;
+  dev_t device = 0;
+  ino_t inode = 0;
+};
+
+std::mutex g_inputs_mutex;
+std::vector<NotedInput>& NotedInputs() {
+  static std::vector<NotedInput> inputs;
+  return inputs;
+}
+
+std::string Resolved(const std::string& path) {
+  std::error_code ec;
+  fs::path resolved = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) resolved = fs::absolute(path, ec).lexically_normal();
+  return resolved.string();
+}
+
+bool Inside(const std::string& inner, const std::string& outer) {
+  return inner.size() > outer.size() && inner.compare(0, outer.size(), outer) == 0 &&
+         (inner[outer.size()] == '/' || outer.back() == '/');
+}
+
+int g_input_scopes = 0;  // guarded by g_inputs_mutex
+
+}  // namespace
+
+InputScope::InputScope() {
+  const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  if (g_input_scopes++ == 0) NotedInputs().clear();
+}
+
+InputScope::~InputScope() {
+  const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  if (--g_input_scopes == 0) NotedInputs().clear();
+}
+
+void NoteInput(const std::string& path) {
+  {
+    const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+    if (g_input_scopes == 0) return;
+  }
+  NotedInput input{Resolved(path)};
+  struct stat info {};
+  if (::stat(path.c_str(), &info) == 0) {
+    input.device = info.st_dev;
+    input.inode = info.st_ino;
+  }
+  const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  for (const NotedInput& known : NotedInputs())
+    if (known.resolved == input.resolved) return;
+  NotedInputs().push_back(std::move(input));
+}
+
+void CheckNotAnInput(const std::string& path) {
+  const std::string resolved = Resolved(path);
+  struct stat info {};
+  const bool exists = ::stat(path.c_str(), &info) == 0;
+  const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  for (const NotedInput& input : NotedInputs()) {
+    const bool same =
+        input.resolved == resolved ||
+        (exists && input.inode != 0 && input.device == info.st_dev && input.inode == info.st_ino);
+    if (same) {
+      throw InputError(path, 0,
+                       "is one of this command's inputs; an output never replaces an input, "
+                       "even with --force (choose another output path)");
+    }
+    if (Inside(input.resolved, resolved)) {
+      throw InputError(path, 0,
+                       "holds " + input.resolved +
+                           ", one of this command's inputs; an output never replaces an input, "
+                           "even with --force (choose another output path)");
+    }
+  }
+}
 
 std::string ReadTextFile(const std::string& path) {
   std::error_code ec;
@@ -23,6 +111,7 @@ std::string ReadTextFile(const std::string& path) {
   if (file == nullptr) {
     throw InputError(path, 0, std::string("cannot open (") + std::strerror(errno) + ")");
   }
+  NoteInput(path);
   std::string content;
   // Reserve the whole file first: appending chunk by chunk would copy big files many times.
   const auto size = fs::file_size(path, ec);
@@ -41,6 +130,7 @@ void CheckOutputPath(const std::string& path, bool force) {
   if (fs::exists(path, ec) && !force) {
     throw InputError(path, 0, "already exists; pass --force to overwrite it");
   }
+  CheckNotAnInput(path);
 }
 
 std::string PathRelativeToFile(const std::string& target, const std::string& file) {
@@ -59,13 +149,63 @@ void CheckFileOutputPath(const std::string& path, bool force) {
   CheckOutputPath(path, force);
 }
 
+namespace {
+
+std::string HostName() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof(name) - 1) != 0 || name[0] == '\0') return "host";
+  std::string host(name);
+  for (char& c : host)
+    if (c == '/' || c == '@') c = '_';
+  return host;
+}
+
+// `.NAME.tmp-` : the start of every temporary sibling of a file called NAME.
+std::string TemporaryPrefix(const fs::path& p) { return "." + p.filename().string() + ".tmp-"; }
+
+}  // namespace
+
+// `.NAME.tmp-PID-COUNTER-TICKS@HOST`
 std::string TemporarySibling(const std::string& path) {
   static std::atomic<unsigned> counter{0};
+  static const std::string host = HostName();
   const fs::path p(path);
   const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
-  std::string name = "." + p.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                     std::to_string(counter++) + "-" + std::to_string(ticks % 1000000);
+  std::string name = TemporaryPrefix(p) + std::to_string(::getpid()) + "-" +
+                     std::to_string(counter++) + "-" + std::to_string(ticks % 1000000) + "@" + host;
   return (p.parent_path() / name).string();
+}
+
+int RemoveStaleTemporaries(const std::string& path) {
+  static const std::string host = HostName();
+  const fs::path p(path);
+  const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  const std::string prefix = TemporaryPrefix(p);
+  std::error_code ec;
+  fs::directory_iterator it(parent, ec);
+  if (ec) return 0;
+  int removed = 0;
+  for (const fs::directory_entry& entry : it) {
+    const std::string name = entry.path().filename().string();
+    const size_t at = name.rfind('@');
+    if (name.compare(0, prefix.size(), prefix) != 0 || at == std::string::npos ||
+        name.substr(at + 1) != host)
+      continue;
+    const std::string rest = name.substr(prefix.size());
+    const size_t dash = rest.find('-');
+    if (dash == 0 || dash == std::string::npos || rest.find_first_not_of("0123456789") != dash ||
+        dash > 9)
+      continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(rest.substr(0, dash)));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    std::error_code remove_ec;
+    fs::remove_all(entry.path(), remove_ec);
+    if (remove_ec) continue;
+    LogInfo("removed " + entry.path().string() + ", the unfinished output of an earlier run " +
+            "(process " + std::to_string(pid) + ") that was killed");
+    ++removed;
+  }
+  return removed;
 }
 
 namespace {
@@ -84,18 +224,79 @@ void WritePlain(const std::string& path, std::string_view content) {
     throw InputError(path, 0, std::string("cannot write (") + std::strerror(errno) + ")");
   }
   const size_t written = std::fwrite(content.data(), 1, content.size(), file);
-  const bool ok = written == content.size() && std::fflush(file) == 0;
-  std::fclose(file);
+  bool ok = written == content.size() && std::fflush(file) == 0;
+  int error = ok ? 0 : errno;
+  if (std::fclose(file) != 0 && ok) {
+    ok = false;
+    error = errno;
+  }
   if (!ok) {
     std::remove(path.c_str());
-    throw InputError(path, 0, "write failed (disk full?)");
+    throw InputError(path, 0,
+                     std::string("write failed (") + std::strerror(error != 0 ? error : EIO) + ")");
   }
+}
+
+// Flushes a finished file (or a folder's entries) to the disk, so that a crash of the machine
+// after the rename cannot leave an empty or partial file under the final name.
+void SyncToDisk(const std::string& path, const std::string& what_path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;
+  const int rc = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  if (rc != 0 && error != EINVAL && error != EROFS) {
+    throw InputError(what_path, 0,
+                     std::string("cannot flush to disk (") + std::strerror(error) + ")");
+  }
+}
+
+void SyncParent(const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  const int fd = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::fsync(fd);  // best effort: the rename itself is already atomic
+  ::close(fd);
+}
+
+// Renames `from` to `to` only if nothing is at `to`: false when something is (another run's
+// output that appeared after the start). Atomic on Linux (renameat2 RENAME_NOREPLACE); where a
+// file system lacks it, a hard link gives the same guarantee for files.
+bool RenameNoReplace(const std::string& from, const std::string& to, std::error_code* ec) {
+#ifdef RENAME_NOREPLACE
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE) == 0) return true;
+  if (errno == EEXIST) return false;
+  if (errno != EINVAL && errno != ENOSYS) {
+    *ec = std::error_code(errno, std::generic_category());
+    return false;
+  }
+#endif
+  if (fs::is_directory(from)) {
+    if (fs::exists(to)) return false;
+    fs::rename(from, to, *ec);
+    return true;
+  }
+  if (::link(from.c_str(), to.c_str()) != 0) {
+    if (errno == EEXIST) return false;
+    *ec = std::error_code(errno, std::generic_category());
+    return false;
+  }
+  ::unlink(from.c_str());
+  return true;
+}
+
+[[noreturn]] void ThrowAppeared(const std::string& path) {
+  throw InputError(path, 0,
+                   "was written by another run while this one worked; this run's output was "
+                   "dropped (pass --force to overwrite)");
 }
 
 }  // namespace
 
-StagedFile::StagedFile(std::string path) : path_(std::move(path)) {
+StagedFile::StagedFile(std::string path, Replace replace)
+    : path_(std::move(path)), replace_(replace) {
   EnsureParent(path_);
+  RemoveStaleTemporaries(path_);
   temporary_ = TemporarySibling(path_);
 }
 
@@ -107,15 +308,22 @@ StagedFile::~StagedFile() {
 }
 
 void StagedFile::Commit() {
+  SyncToDisk(temporary_, path_);
   std::error_code ec;
-  fs::rename(temporary_, path_, ec);
+  if (replace_ == Replace::kNever) {
+    if (!RenameNoReplace(temporary_, path_, &ec) && !ec) ThrowAppeared(path_);
+  } else {
+    if (replace_ == Replace::kForced) CheckNotAnInput(path_);
+    fs::rename(temporary_, path_, ec);
+  }
   if (ec)
     throw InputError(path_, 0, "cannot move the finished file into place (" + ec.message() + ")");
   committed_ = true;
+  SyncParent(path_);
 }
 
-void WriteFileAtomic(const std::string& path, std::string_view content) {
-  StagedFile file(path);
+void WriteFileAtomic(const std::string& path, std::string_view content, Replace replace) {
+  StagedFile file(path, replace);
   WritePlain(file.temporary(), content);
   file.Commit();
 }
@@ -124,6 +332,7 @@ StagedDirectory::StagedDirectory(std::string path, bool force)
     : path_(std::move(path)), force_(force) {
   CheckOutputPath(path_, force_);
   EnsureParent(path_);
+  RemoveStaleTemporaries(path_);
   staging_ = TemporarySibling(path_);
   std::error_code ec;
   fs::create_directory(staging_, ec);
@@ -151,8 +360,15 @@ void StagedDirectory::Write(const std::string& name, std::string_view content) {
 
 void StagedDirectory::Commit() {
   std::error_code ec;
+  if (!force_) {
+    if (!RenameNoReplace(staging_, path_, &ec) && !ec) ThrowAppeared(path_);
+    if (ec) throw InputError(path_, 0, "cannot move the finished folder into place");
+    committed_ = true;
+    SyncParent(path_);
+    return;
+  }
+  CheckNotAnInput(path_);
   if (fs::exists(path_, ec)) {
-    if (!force_) throw InputError(path_, 0, "already exists; pass --force to overwrite it");
     // Move the old folder aside first so that a failure leaves either the old or the new one.
     const std::string old = TemporarySibling(path_);
     fs::rename(path_, old, ec);
@@ -168,6 +384,7 @@ void StagedDirectory::Commit() {
     if (ec) throw InputError(path_, 0, "cannot move the finished folder into place");
   }
   committed_ = true;
+  SyncParent(path_);
 }
 
 }  // namespace idvo

@@ -10,24 +10,54 @@ namespace idvo {
 // a directory or unreadable.
 std::string ReadTextFile(const std::string& path);
 
+// Records that the running command reads `path` as an input. No output may then replace it, or
+// a folder that holds it, even with --force (CheckNotAnInput). The readers of every format call
+// it (ReadTextFile, the HDF5, .npy and checkpoint readers), so commands need not list their
+// inputs. Inputs are noted only while an InputScope is open (the CLI opens one per command);
+// a library caller outside any scope is not restricted.
+void NoteInput(const std::string& path);
+
+// One command's inputs: the outermost scope starts with none and forgets them when it closes.
+class InputScope {
+ public:
+  InputScope();
+  ~InputScope();
+  InputScope(const InputScope&) = delete;
+  InputScope& operator=(const InputScope&) = delete;
+};
+// Throws InputError when `path` is an input noted so far (the same file, through any link) or
+// a folder that holds one.
+void CheckNotAnInput(const std::string& path);
+
 // Throws InputError when `path` exists and `force` is false: user data is never overwritten
-// without --force. Call it for every output before any work starts, so a run that would
-// fail at the end fails at the start.
+// without --force; nor may it be an input read so far. Call it for every output before any
+// work starts, so a run that would fail at the end fails at the start. The staged writers
+// below check again when they commit: another run may have written `path` in between.
 void CheckOutputPath(const std::string& path, bool force);
 // As CheckOutputPath for an output file: a folder at `path` is refused even with --force.
 void CheckFileOutputPath(const std::string& path, bool force);
 
+// What a staged output may do, when it commits, to a file or folder already at its path.
+enum class Replace {
+  kNever,     // refuse: without --force (another run may have written it since the start)
+  kForced,    // replace it (the user passed --force), unless it is one of the inputs
+  kOwnState,  // replace it: the command's own state (a run folder's checkpoints and logs)
+};
+inline Replace ReplaceIf(bool force) { return force ? Replace::kForced : Replace::kNever; }
+
 // Writes `content` to `path` through a temporary file in the same directory, then renames
 // it into place, so readers never see a half-written file. Creates missing parent folders.
-void WriteFileAtomic(const std::string& path, std::string_view content);
+void WriteFileAtomic(const std::string& path, std::string_view content, Replace replace);
 
 // One output file that appears all at once: it is written under `temporary()`, a hidden sibling
-// of `path`, and `Commit()` renames it into place. If Commit() is never reached, the
-// destructor removes the temporary file, so a failed run leaves nothing behind. Creates
-// missing parent folders. For writers that need a path (HDF5) or stream large data.
+// of `path`, and `Commit()` flushes it to the disk and renames it into place, as `replace`
+// allows. If Commit() is never reached, the destructor removes the temporary file, so a failed
+// run leaves nothing behind; the temporary of a killed run is removed by the next writer of the
+// same path (the name records the process). Creates missing parent folders. For writers that
+// need a path (HDF5) or stream large data.
 class StagedFile {
  public:
-  explicit StagedFile(std::string path);
+  StagedFile(std::string path, Replace replace);
   ~StagedFile();
   StagedFile(const StagedFile&) = delete;
   StagedFile& operator=(const StagedFile&) = delete;
@@ -38,13 +68,15 @@ class StagedFile {
  private:
   std::string path_;
   std::string temporary_;
+  Replace replace_ = Replace::kNever;
   bool committed_ = false;
 };
 
 // A directory of outputs that appears all at once: files are written into a hidden
 // temporary sibling and `Commit()` renames it to `path` (replacing an old `path` only when
-// `force` was given). If Commit() is never reached, the destructor removes the temporary
-// folder, so an interrupted or failed run leaves nothing that looks complete.
+// `force` was given, and never one that holds an input). If Commit() is never reached, the
+// destructor removes the temporary folder, so an interrupted or failed run leaves nothing that
+// looks complete; a killed run's is removed by the next writer of the same path.
 class StagedDirectory {
  public:
   StagedDirectory(std::string path, bool force);
@@ -56,6 +88,8 @@ class StagedDirectory {
   void Write(const std::string& name, std::string_view content);
   void Commit();
   const std::string& path() const { return path_; }
+  // The hidden folder the files are written into until Commit(), for writers that need paths.
+  const std::string& staging() const { return staging_; }
 
  private:
   std::string path_;
@@ -68,7 +102,11 @@ class StagedDirectory {
 // that file's folder, so the two can be moved together. Empty when `target` is.
 std::string PathRelativeToFile(const std::string& target, const std::string& file);
 
-// A unique temporary path next to `path` (same file system, so rename is atomic).
+// A unique temporary path next to `path` (same file system, so rename is atomic): hidden, named
+// after `path`, this process and this host.
 std::string TemporarySibling(const std::string& path);
+// Removes the temporary siblings of `path` (TemporarySibling) left by processes of this host
+// that no longer run (a killed or crashed run), saying so; returns how many.
+int RemoveStaleTemporaries(const std::string& path);
 
 }  // namespace idvo

@@ -395,7 +395,7 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
   summary.sources = sources.size();
   summary.bad_frames = listed_bad;
 
-  StagedFile store(o.output);
+  StagedFile store(o.output, ReplaceIf(o.force));
   std::string report = "kind,date,drive,camera,frame,timestamp_s,flow_px,decision,shot\n";
   nlohmann::json drives = nlohmann::json::array();
   {
@@ -436,7 +436,7 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
   }
   if (!o.splits_dir.empty()) RecordLeakage(store.temporary(), o.output, o.splits_dir, splits);
   store.Commit();
-  WriteFileAtomic(report_path, report);
+  WriteFileAtomic(report_path, report, ReplaceIf(o.force));
   if (!o.static_truth.empty()) {
     const PrepareSummary scored = ScoreStaticDecisions(report_path, o.static_truth);
     summary.scored = true;

@@ -148,7 +148,7 @@ DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::
   return gt;
 }
 
-void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) {
+void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path, Replace replace) {
   if (fs::path(path).extension() == ".npy") {
     // Dense N x H x W, written map by map (no N x H x W buffer in memory).
     for (size_t i = 0; i < gt.maps.size(); ++i) {
@@ -161,14 +161,17 @@ void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path) 
     }
     const size_t h = gt.maps.empty() ? 0 : static_cast<size_t>(gt.maps[0].height);
     const size_t w = gt.maps.empty() ? 0 : static_cast<size_t>(gt.maps[0].width);
-    WriteNpyFloatItems(path, {gt.maps.size(), h, w}, [&](size_t i, float* dense) {
-      const SparseDepth& map = gt.maps[i];
-      for (size_t k = 0; k < map.size(); ++k)
-        dense[static_cast<size_t>(map.pixels[k])] = map.values[k];
-    });
+    WriteNpyFloatItems(
+        path, {gt.maps.size(), h, w},
+        [&](size_t i, float* dense) {
+          const SparseDepth& map = gt.maps[i];
+          for (size_t k = 0; k < map.size(); ++k)
+            dense[static_cast<size_t>(map.pixels[k])] = map.values[k];
+        },
+        replace);
     return;
   }
-  StagedFile staged(path);
+  StagedFile staged(path, replace);
   {
     const std::string& temporary = staged.temporary();
     h5::Handle file = h5::CreateFile(temporary);
@@ -407,7 +410,7 @@ std::string DepthFileList(const DepthEvalOptions& options) {
   return files;
 }
 
-DepthReport EvaluateDepth(const DepthEvalOptions& options) {
+DepthReport EvaluateDepth(const DepthEvalOptions& options, Replace export_replace) {
   options.Check();
   DepthReport report;
   report.options = options;
@@ -426,7 +429,7 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options) {
     const std::string files = DepthFileList(options);
     report.options.files = files;
     gt = BuildDepthGroundTruth(options.data_root, files, options.projection, options.skip_missing);
-    if (!options.export_gt.empty()) WriteDepthGroundTruth(gt, options.export_gt);
+    if (!options.export_gt.empty()) WriteDepthGroundTruth(gt, options.export_gt, export_replace);
   }
   report.options.projection = gt.projection;
   const auto t1 = std::chrono::steady_clock::now();
@@ -583,8 +586,8 @@ DepthFiles RenderDepthFiles(const DepthReport& report, const DepthOutputPaths& p
 }
 
 void WriteDepthFiles(const DepthFiles& files, const DepthOutputPaths& paths) {
-  if (!paths.csv.empty()) WriteFileAtomic(paths.csv, files.csv);
-  if (!paths.json.empty()) WriteFileAtomic(paths.json, files.json);
+  if (!paths.csv.empty()) WriteFileAtomic(paths.csv, files.csv, ReplaceIf(paths.force));
+  if (!paths.json.empty()) WriteFileAtomic(paths.json, files.json, ReplaceIf(paths.force));
 }
 
 }  // namespace idvo::evaluate

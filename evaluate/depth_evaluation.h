@@ -1,5 +1,6 @@
 #pragma once
 
+#include "common/file_io.h"
 #include "evaluate/depth_ground_truth.h"
 #include "evaluate/depth_metrics.h"
 
@@ -101,7 +102,7 @@ DepthGroundTruth BuildDepthGroundTruth(const std::string& data_root, const std::
 // The cache: .h5 stores the sparse maps (pixel indices and values, deflated) with the list
 // and the variant; .npy stores them dense, N x H x W float32 (all images of one size), for
 // other tools. Reading a .npy needs the file list (`names`) it was made from.
-void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path);
+void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path, Replace replace);
 DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
                                       const std::vector<std::string>& names = {});
 
@@ -116,7 +117,8 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
 // Throws InputError when that default is missing.
 std::string DepthFileList(const DepthEvalOptions& options);
 
-DepthReport EvaluateDepth(const DepthEvalOptions& options);
+DepthReport EvaluateDepth(const DepthEvalOptions& options,
+                          Replace export_replace = Replace::kNever);
 
 // A prediction resized to the ground truth's size as the protocol does (bilinear on depth;
 // with `resize_disparity`, `prediction` holds disparities: resized, then inverted).

@@ -1,6 +1,7 @@
 #include "evaluate/depth_ground_truth.h"
 
 #include "common/error.h"
+#include "common/file_io.h"
 
 #include <algorithm>
 #include <cfenv>
@@ -151,6 +152,7 @@ cv::Size PngSize(const std::string& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr)
     throw InputError(path, 0, "cannot open (the test image gives the ground truth's size)");
+  NoteInput(path);
   unsigned char header[24];
   const size_t n = std::fread(header, 1, sizeof(header), file);
   std::fclose(file);

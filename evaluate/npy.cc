@@ -93,6 +93,7 @@ size_t NpyHeader::count() const {
 NpyHeader ReadNpyHeader(const std::string& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) throw InputError(path, 0, "cannot open");
+  NoteInput(path);
   unsigned char prefix[12] = {};
   const size_t got = std::fread(prefix, 1, sizeof(prefix), file);
   if (got < 10 || std::memcmp(prefix, "\x93NUMPY", 6) != 0) {
@@ -201,15 +202,15 @@ std::string NpyHeaderBytes(const std::vector<size_t>& shape) {
 }  // namespace
 
 void WriteNpyFloat(const std::string& path, const std::vector<size_t>& shape,
-                   const std::vector<float>& values) {
+                   const std::vector<float>& values, Replace replace) {
   std::string out = NpyHeaderBytes(shape);
   out.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
-  WriteFileAtomic(path, out);
+  WriteFileAtomic(path, out, replace);
 }
 
 void WriteNpyFloatItems(const std::string& path, const std::vector<size_t>& shape,
-                        const std::function<void(size_t, float*)>& fill) {
-  StagedFile staged(path);
+                        const std::function<void(size_t, float*)>& fill, Replace replace) {
+  StagedFile staged(path, replace);
   std::FILE* file = std::fopen(staged.temporary().c_str(), "wb");
   if (file == nullptr) throw InputError(path, 0, "cannot write");
   const std::string header = NpyHeaderBytes(shape);

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "common/file_io.h"
+
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -33,11 +35,12 @@ void ReadNpyData(const std::string& path, const NpyHeader& header, float* out);
 
 // Writes float32 '<f4' in C order (version 1.0 header), atomically.
 void WriteNpyFloat(const std::string& path, const std::vector<size_t>& shape,
-                   const std::vector<float>& values);
+                   const std::vector<float>& values, Replace replace = Replace::kNever);
 // The same, item by item along the first dimension: `fill(i, out)` writes the i-th item (the
 // product of the other dimensions, zero-initialised) into `out`, so the whole array is never
 // held in memory.
 void WriteNpyFloatItems(const std::string& path, const std::vector<size_t>& shape,
-                        const std::function<void(size_t, float*)>& fill);
+                        const std::function<void(size_t, float*)>& fill,
+                        Replace replace = Replace::kNever);
 
 }  // namespace idvo::evaluate

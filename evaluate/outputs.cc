@@ -29,7 +29,7 @@ void WritePoseFiles(const PoseFiles& files, const PoseOutputPaths& paths) {
     LogInfo("wrote " + paths.csv_dir);
   }
   if (!paths.json.empty()) {
-    WriteFileAtomic(paths.json, files.json);
+    WriteFileAtomic(paths.json, files.json, ReplaceIf(paths.force));
     LogInfo("wrote " + paths.json);
   }
 }
@@ -44,10 +44,11 @@ void WriteBatchFiles(const BatchResult& result, const BatchOutputPaths& paths) {
   // Rendered first: a bad --latex-metrics leaves nothing written.
   const std::string latex =
       paths.latex.empty() ? std::string() : BatchLatex(result, paths.latex_metrics);
-  if (!paths.markdown.empty()) WriteFileAtomic(paths.markdown, BatchMarkdown(result));
-  if (!paths.csv.empty()) WriteFileAtomic(paths.csv, BatchCsv(result));
-  if (!paths.json.empty()) WriteFileAtomic(paths.json, BatchJson(result));
-  if (!paths.latex.empty()) WriteFileAtomic(paths.latex, latex);
+  if (!paths.markdown.empty())
+    WriteFileAtomic(paths.markdown, BatchMarkdown(result), ReplaceIf(paths.force));
+  if (!paths.csv.empty()) WriteFileAtomic(paths.csv, BatchCsv(result), ReplaceIf(paths.force));
+  if (!paths.json.empty()) WriteFileAtomic(paths.json, BatchJson(result), ReplaceIf(paths.force));
+  if (!paths.latex.empty()) WriteFileAtomic(paths.latex, latex, ReplaceIf(paths.force));
 }
 
 }  // namespace idvo::evaluate

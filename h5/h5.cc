@@ -1,6 +1,7 @@
 #include "h5/h5.h"
 
 #include "common/error.h"
+#include "common/file_io.h"
 
 #include <algorithm>
 #include <mutex>
@@ -44,6 +45,7 @@ Handle OpenFile(const std::string& path) {
   QuietErrors();
   if (H5Fis_hdf5(path.c_str()) <= 0)
     throw InputError(path, 0, "is not an HDF5 file (or cannot be read)");
+  NoteInput(path);
   return Handle(
       Check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), path, "cannot open the file"),
       H5Fclose);
@@ -108,12 +110,22 @@ void WriteDouble(hid_t object, const std::string& name, double value, const std:
 
 namespace {
 
+// An attribute holding one value: a scalar (or one-element) dataspace. An attribute of many
+// values read into one would write past the variable.
 Handle OpenAttribute(hid_t object, const std::string& name, const std::string& file) {
   if (!HasAttribute(object, name)) Fail(file, "missing attribute " + name);
-  return Handle(
+  Handle attribute(
       Check(H5Aopen(object, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
       H5Aclose);
+  const Handle space(H5Aget_space(attribute.get()), H5Sclose);
+  if (!space || H5Sget_simple_extent_npoints(space.get()) != 1)
+    Fail(file, "attribute " + name + " does not hold one value");
+  return attribute;
 }
+
+// The most elements a dataset this project reads may claim (a corrupted shape could ask for
+// exabytes): 2^32, 16 GiB of doubles, beyond any store or cache idvo writes.
+constexpr hsize_t kMaxElements = hsize_t{1} << 32;
 
 template <typename T>
 T ReadScalar(hid_t object, const std::string& name, hid_t memory_type, const std::string& file) {
@@ -140,6 +152,8 @@ std::string ReadString(hid_t object, const std::string& name, const std::string&
     return out;
   }
   const size_t size = H5Tget_size(type.get());
+  if (size == 0 || size > (size_t{1} << 26))
+    Fail(file, "attribute " + name + " has an implausible string size " + std::to_string(size));
   std::string value(size, '\0');
   Check(H5Aread(attribute.get(), type.get(), value.data()), file, "cannot read attribute " + name,
         0);
@@ -194,7 +208,10 @@ std::vector<T> ReadArray(hid_t parent, const std::string& name, hid_t memory_typ
   const Handle dataset = OpenDataset(parent, name, file);
   const std::vector<hsize_t> dims = DatasetShape(dataset.get());
   hsize_t count = 1;
-  for (hsize_t d : dims) count *= d;
+  for (hsize_t d : dims) {
+    if (d != 0 && count > kMaxElements / d) Fail(file, "dataset " + name + " is implausibly large");
+    count *= d;
+  }
   std::vector<T> values(count);
   if (count > 0) {
     Check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file,
@@ -309,8 +326,8 @@ std::vector<hsize_t> Shape(hid_t parent, const std::string& name, const std::str
   return DatasetShape(OpenDataset(parent, name, file).get());
 }
 
-void ReadFrame(hid_t parent, const std::string& name, hsize_t index, uint8_t* pixels,
-               const std::string& file) {
+void ReadFrame(hid_t parent, const std::string& name, hsize_t index, int height, int width,
+               int channels, uint8_t* pixels, const std::string& file) {
   const Handle dataset = OpenDataset(parent, name, file);
   Handle space(H5Dget_space(dataset.get()), H5Sclose);
   hsize_t dims[4] = {0, 0, 0, 0};
@@ -318,6 +335,13 @@ void ReadFrame(hid_t parent, const std::string& name, hsize_t index, uint8_t* pi
     Fail(file, name + " is not an image stack [N, H, W, C]");
   H5Sget_simple_extent_dims(space.get(), dims, nullptr);
   if (index >= dims[0]) Fail(file, name + ": frame " + std::to_string(index) + " out of range");
+  if (dims[1] != static_cast<hsize_t>(height) || dims[2] != static_cast<hsize_t>(width) ||
+      dims[3] != static_cast<hsize_t>(channels)) {
+    Fail(file, name + " holds " + std::to_string(dims[2]) + "x" + std::to_string(dims[1]) + "x" +
+                   std::to_string(dims[3]) + " frames, the file's attributes say " +
+                   std::to_string(width) + "x" + std::to_string(height) + "x" +
+                   std::to_string(channels));
+  }
   const hsize_t start[4] = {index, 0, 0, 0};
   const hsize_t count[4] = {1, dims[1], dims[2], dims[3]};
   H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);

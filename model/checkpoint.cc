@@ -14,6 +14,7 @@ namespace {
 
 torch::serialize::InputArchive OpenArchive(const std::string& path, const torch::Device& device) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, 0, "no such checkpoint file");
+  NoteInput(path);
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path, device);
@@ -86,8 +87,15 @@ void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* o
   // today, but a resumed run must not depend on that staying so).
   archive.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
   archive.write("record", c10::IValue(record.dump()));
-  StagedFile staged(path);
-  archive.save_to(staged.temporary());
+  StagedFile staged(path, Replace::kOwnState);
+  try {
+    archive.save_to(staged.temporary());
+  } catch (const c10::Error& e) {
+    // A full disk or a folder that became read-only: the previous checkpoint stays in place.
+    const std::string reason = e.what_without_backtrace();
+    throw InputError(path, 0,
+                     "cannot write the checkpoint (" + reason.substr(0, reason.find('\n')) + ")");
+  }
   staged.Commit();
 }
 

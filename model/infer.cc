@@ -141,7 +141,8 @@ InferSummary RunInferDepth(const InferDepthOptions& o) {
   }
   progress.Finish();
   evaluate::WriteNpyFloat(
-      o.output, {refs.size(), static_cast<size_t>(g.height), static_cast<size_t>(g.width)}, depths);
+      o.output, {refs.size(), static_cast<size_t>(g.height), static_cast<size_t>(g.width)}, depths,
+      ReplaceIf(o.force));
   InferSummary s;
   s.items = refs.size();
   s.seconds = Seconds(start);

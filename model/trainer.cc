@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -274,16 +275,28 @@ std::string CsvNumber(double v) {
 
 // Keeps the header and the rows of iterations <= `iteration` (a resumed run rewrites what
 // came after its checkpoint).
+// A row cut short by a kill (no newline, fewer fields than the header) is dropped too.
 void TruncateLog(const std::string& path, int64_t iteration) {
   if (!fs::exists(path)) return;
-  std::istringstream in(ReadTextFile(path));
-  std::string line, kept;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header || std::stoll(line.substr(0, line.find(','))) <= iteration) kept += line + "\n";
-    header = false;
+  const std::string content = ReadTextFile(path);
+  std::string kept;
+  size_t fields = 0;
+  size_t start = 0;
+  for (size_t end; (end = content.find('\n', start)) != std::string::npos; start = end + 1) {
+    const std::string line = content.substr(start, end - start);
+    const size_t commas = static_cast<size_t>(std::count(line.begin(), line.end(), ','));
+    if (start == 0) {
+      fields = commas;
+    } else {
+      int64_t row = 0;
+      const char* first = line.data();
+      const char* comma = first + line.find(',');
+      if (commas != fields || std::from_chars(first, comma, row).ptr != comma || row > iteration)
+        continue;
+    }
+    kept += line + "\n";
   }
-  WriteFileAtomic(path, kept);
+  WriteFileAtomic(path, kept, Replace::kOwnState);
 }
 
 // The direction of travel in the camera from the images of `shots` (flow/travel_direction.h):
@@ -337,7 +350,8 @@ std::string FormatDuration(double seconds) {
 class TrainLogs {
  public:
   explicit TrainLogs(const fs::path& run)
-      : log_(Open((run / "log.csv").string(), LogHeader())),
+      : run_(run),
+        log_(Open((run / "log.csv").string(), LogHeader())),
         validation_(Open((run / "validation.csv").string(),
                          "iteration,loss,snippet_ate,snippet_ate_std,mean_odometry_ate,windows,"
                          "snippet_ate_cold,snippet_ate_cold_std,loss_windows,abs_rel,"
@@ -350,7 +364,11 @@ class TrainLogs {
     for (double t : terms) log_ << "," << CsvNumber(t);
     log_ << "," << CsvNumber(t_over_depth) << "," << CsvNumber(rate) << "\n";
   }
-  void Flush() { log_.flush(); }
+  // Throws when a write failed (a full disk): the log must not silently lose rows.
+  void Flush() {
+    log_.flush();
+    Check(log_, "log.csv");
+  }
 
   void Validation(const ValidationRecord& v, const DisparityStats& disparity) {
     validation_ << v.iteration << "," << CsvNumber(v.loss) << "," << CsvNumber(v.ate) << ","
@@ -360,6 +378,7 @@ class TrainLogs {
                 << CsvNumber(v.abs_rel_constant) << "," << v.depth_images << ","
                 << CsvNumber(v.translation_over_depth) << "\n";
     validation_.flush();
+    Check(validation_, "validation.csv");
     for (size_t sc = 0; sc < disparity.counts.size(); ++sc) {
       disparity_ << v.iteration << "," << sc << "," << disparity.pixels[sc] << ","
                  << CsvNumber(disparity.saturated[sc] / disparity.pixels[sc]);
@@ -368,9 +387,13 @@ class TrainLogs {
       disparity_ << "\n";
     }
     disparity_.flush();
+    Check(disparity_, "disparity.csv");
   }
 
  private:
+  void Check(const std::ofstream& out, const std::string& name) const {
+    if (!out) throw InputError((run_ / name).string(), 0, "write failed (is the disk full?)");
+  }
   static std::ofstream Open(const std::string& path, const std::string& header) {
     const bool fresh = !fs::exists(path);
     std::ofstream out(path, std::ios::app);
@@ -392,6 +415,7 @@ class TrainLogs {
     return h + "\n";
   }
 
+  fs::path run_;
   std::ofstream log_, validation_, disparity_;
 };
 
@@ -427,7 +451,8 @@ class Trainer {
   void EstimateDirection();
   void BuildModelAndOptimizer();
   void RestoreCheckpoint();
-  void WriteResolvedOptions() const;
+  void WriteResolvedOptions(const fs::path& folder) const;
+  void CreateRunFolder();
   nlohmann::json CheckpointRecord() const;
 
   // The loop.
@@ -498,17 +523,33 @@ Trainer::Trainer(const TrainOptions& requested) {
   sampler_options_.shots = train_shots_;
   sampler_ = std::make_unique<dataset::ShotSampler>(*store_, sampler_options_);
   if (o_.resume) RestoreCheckpoint();
-  fs::create_directories(run_ / "checkpoints");
-  WriteResolvedOptions();
   const nlohmann::json& store_options = store_->options();
   input_ = {{"width", store_->width()},
             {"height", store_->height()},
             {"crop_top", store_options.value("crop_top", 0)},
             {"crop_bottom", store_options.value("crop_bottom", 0)},
             {"store", o_.store}};
-  logs_ = std::make_unique<TrainLogs>(run_);
   sampler_state_ = sampler_->SaveState();
+  if (o_.resume) {
+    WriteResolvedOptions(run_);
+  } else {
+    CreateRunFolder();
+  }
+  logs_ = std::make_unique<TrainLogs>(run_);
   next_ = std::async(std::launch::async, [this] { return Fetch(); });
+}
+
+// A fresh run folder appears whole, with its options and the untrained network as
+// checkpoints/last.pt: a run killed at any moment after it appeared continues with --resume.
+// With --force, an old folder is replaced only then (not when the command starts).
+void Trainer::CreateRunFolder() {
+  StagedDirectory staged(run_.string(), o_.force);
+  const fs::path folder = staged.staging();
+  WriteResolvedOptions(folder);
+  SaveCheckpoint((folder / "checkpoints" / "last.pt").string(), *model_, optimizer_.get(), lanes_,
+                 CheckpointRecord());
+  staged.Commit();
+  summary_.last_checkpoint = last_path_;
 }
 
 // A resume takes the recorded options (and the command's per-invocation settings); a fresh
@@ -534,7 +575,7 @@ void Trainer::OpenRunFolder(const TrainOptions& requested) {
     throw InputError(run_.string(), 0,
                      "already exists (use --resume to continue it, or --force to replace it)");
   }
-  if (fs::exists(run_)) fs::remove_all(run_);
+  CheckOutputPath(run_.string(), requested.force);
 }
 
 // The training shots and the validation shots: those of --val-store, or a share of the
@@ -651,9 +692,10 @@ void Trainer::RestoreCheckpoint() {
   summary_.first_iteration = iteration_;
   TruncateLog((run_ / "log.csv").string(), iteration_);
   TruncateLog((run_ / "validation.csv").string(), iteration_);
+  TruncateLog((run_ / "disparity.csv").string(), iteration_);
 }
 
-void Trainer::WriteResolvedOptions() const {
+void Trainer::WriteResolvedOptions(const fs::path& folder) const {
   nlohmann::json resolved = ToJson(o_);
   resolved["store_window"] = store_->window();
   resolved["window_used"] = window_;
@@ -664,7 +706,7 @@ void Trainer::WriteResolvedOptions() const {
   resolved["device_used"] = device_.str();
   resolved["threads_used"] = torch::get_num_threads();
   resolved["tool_version"] = kVersion;
-  WriteFileAtomic((run_ / "options.json").string(), resolved.dump(2) + "\n");
+  WriteFileAtomic((folder / "options.json").string(), resolved.dump(2) + "\n", Replace::kOwnState);
 }
 
 nlohmann::json Trainer::CheckpointRecord() const {
@@ -857,7 +899,6 @@ TrainSummary Trainer::Run() {
 
 TrainSummary Trainer::Finish() {
   next_.wait();
-  if (o_.iterations == 0 && !o_.resume) SaveLast();  // the untrained network, for baselines
   logs_->Flush();
   summary_.iterations = iteration_;
   summary_.seconds =

@@ -587,7 +587,7 @@ void WriteReport(const ReportFiles& files, const std::string& html_path, const s
     pngs.Write(kPngMarker, "written by idvo report; --force may replace this folder\n");
     pngs.Commit();
   }
-  if (!html_path.empty()) WriteFileAtomic(html_path, files.html);
+  if (!html_path.empty()) WriteFileAtomic(html_path, files.html, ReplaceIf(force));
 }
 
 ReportInputs BatchReportInputs(const evaluate::BatchResult& batch) {

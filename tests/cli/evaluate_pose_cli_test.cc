@@ -81,6 +81,25 @@ TEST_F(EvaluatePoseCli, NeverOverwritesWithoutForce) {
   EXPECT_NE(testing::ReadAll(dir_.File("out.json")), before);
 }
 
+// Even with --force, no output replaces one of the command's inputs (the ground truth, the
+// prediction, the config file) or a folder that holds one; the inputs stay as they were.
+TEST_F(EvaluatePoseCli, AnOutputNeverReplacesAnInput) {
+  const std::string gt_before = testing::ReadAll(gt_);
+  const std::string config = dir_.Write("eval.toml", "[evaluate.pose]\nalign = \"none\"\n");
+  const auto run = [&](const std::string& flag, const std::string& path) {
+    return Idvo({"--config", config, "evaluate", "pose", "--gt", gt_, "--pred", pred_, flag, path,
+                 "--force"});
+  };
+  ExpectOneLineError(run("--json", gt_), gt_, "is one of this command's inputs");
+  ExpectOneLineError(run("--json", dir_.File("./sub/../pred.txt")), dir_.File("./sub/../pred.txt"),
+                     "is one of this command's inputs");
+  ExpectOneLineError(run("--json", config), config, "is one of this command's inputs");
+  ExpectOneLineError(run("--csv-dir", dir_.path()), dir_.path(), "one of this command's inputs");
+  EXPECT_EQ(testing::ReadAll(gt_), gt_before);
+  EXPECT_TRUE(fs::exists(pred_));
+  EXPECT_EQ(run("--json", dir_.File("out.json")).code, 0);
+}
+
 TEST_F(EvaluatePoseCli, MissingFile) {
   ExpectOneLineError(Evaluate(dir_.File("nope.txt")), dir_.File("nope.txt") + ": ", "cannot open");
   ExpectNoOutputs();

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -58,9 +60,9 @@ TEST(PathRelativeToFile, IsRelativeToTheFilesFolder) {
 TEST(WriteFileAtomic, WritesAndLeavesNoTemporary) {
   testing::TempDir dir;
   const std::string path = dir.File("sub/out.txt");
-  WriteFileAtomic(path, "data");
+  WriteFileAtomic(path, "data", Replace::kNever);
   EXPECT_EQ(ReadTextFile(path), "data");
-  WriteFileAtomic(path, "new");
+  WriteFileAtomic(path, "new", Replace::kForced);
   EXPECT_EQ(ReadTextFile(path), "new");
   size_t files = 0;
   for (const auto& entry : fs::directory_iterator(dir.File("sub"))) {
@@ -74,15 +76,15 @@ TEST(StagedFile, AppearsOnlyOnCommitAndAnAbandonedOneLeavesNothing) {
   testing::TempDir dir;
   const std::string path = dir.File("sub/store.h5");
   {
-    StagedFile staged(path);
-    WriteFileAtomic(staged.temporary(), "x");
+    StagedFile staged(path, Replace::kNever);
+    WriteFileAtomic(staged.temporary(), "x", Replace::kNever);
     EXPECT_FALSE(fs::exists(path));
     staged.Commit();
   }
   EXPECT_EQ(ReadTextFile(path), "x");
   try {
-    StagedFile staged(dir.File("sub/other.h5"));
-    WriteFileAtomic(staged.temporary(), "y");
+    StagedFile staged(dir.File("sub/other.h5"), Replace::kNever);
+    WriteFileAtomic(staged.temporary(), "y", Replace::kNever);
     throw InputError("a writer failed");
   } catch (const InputError&) {
   }
@@ -125,6 +127,104 @@ TEST(StagedDirectory, ReplacesOnlyWithForce) {
   staged.Commit();
   EXPECT_FALSE(fs::exists(path + "/old.csv"));
   EXPECT_EQ(ReadTextFile(path + "/new.csv"), "new");
+}
+
+// Another run wrote the output after this one checked it at the start: without --force this
+// run's result is refused at commit time, and the other's file is left as it was.
+TEST(StagedFile, RefusesAFileThatAppearedWhileItWorked) {
+  testing::TempDir dir;
+  const std::string path = dir.File("out.json");
+  CheckOutputPath(path, false);
+  StagedFile staged(path, Replace::kNever);
+  WriteFileAtomic(staged.temporary(), "mine", Replace::kNever);
+  dir.Write("out.json", "theirs");
+  testing::ExpectInputError([&] { staged.Commit(); }, path, "was written by another run");
+  EXPECT_EQ(ReadTextFile(path), "theirs");
+}
+
+TEST(StagedDirectory, RefusesAFolderThatAppearedWhileItWorked) {
+  testing::TempDir dir;
+  const std::string path = dir.File("csv");
+  StagedDirectory staged(path, false);
+  staged.Write("a.csv", "mine");
+  dir.Write("csv/b.csv", "theirs");
+  testing::ExpectInputError([&] { staged.Commit(); }, path, "was written by another run");
+  EXPECT_FALSE(fs::exists(path + "/a.csv"));
+  EXPECT_EQ(ReadTextFile(path + "/b.csv"), "theirs");
+}
+
+TEST(InputScope, AnOutputNeverReplacesAnInputEvenWithForce) {
+  testing::TempDir dir;
+  const std::string gt = dir.Write("gt.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n");
+  const InputScope scope;
+  ReadTextFile(gt);
+  testing::ExpectInputError([&] { CheckOutputPath(gt, true); }, gt,
+                            "is one of this command's inputs");
+  testing::ExpectInputError([&] { WriteFileAtomic(gt, "x", Replace::kForced); }, gt,
+                            "is one of this command's inputs");
+  // The same file through another name: a symbolic link, a hard link, a path with "..".
+  fs::create_symlink(gt, dir.File("link.txt"));
+  fs::create_hard_link(gt, dir.File("hard.txt"));
+  fs::create_directory(dir.File("sub"));
+  for (const std::string& alias :
+       {dir.File("link.txt"), dir.File("hard.txt"), dir.File("sub/../gt.txt")}) {
+    testing::ExpectInputError([&] { WriteFileAtomic(alias, "x", Replace::kForced); }, alias,
+                              "is one of this command's inputs");
+  }
+  // A folder that holds an input is not replaced either.
+  testing::ExpectInputError([&] { StagedDirectory(dir.path(), true); }, dir.path(),
+                            "one of this command's inputs");
+  EXPECT_EQ(ReadTextFile(gt), "1 0 0 0 0 1 0 0 0 0 1 0\n");
+  // Any other file may be replaced with --force, and the command's own state always.
+  const std::string other = dir.Write("other.txt", "old");
+  WriteFileAtomic(other, "new", Replace::kForced);
+  EXPECT_EQ(ReadTextFile(dir.File("other.txt")), "new");
+  WriteFileAtomic(gt, "state", Replace::kOwnState);
+  EXPECT_EQ(ReadTextFile(gt), "state");
+}
+
+TEST(InputScope, OutsideAScopeNothingIsNoted) {
+  testing::TempDir dir;
+  const std::string path = dir.Write("a.txt", "old");
+  ReadTextFile(path);
+  WriteFileAtomic(path, "new", Replace::kForced);
+  EXPECT_EQ(ReadTextFile(path), "new");
+  {
+    const InputScope scope;
+    ReadTextFile(path);
+  }
+  const InputScope next;  // a new command starts with no inputs
+  EXPECT_NO_THROW(CheckOutputPath(path, true));
+}
+
+// The temporary file of a killed run (its process no longer exists) is removed by the next
+// writer of the same path; a running process's, another host's and other names are kept.
+TEST(RemoveStaleTemporaries, RemovesOnlyThoseOfDeadProcessesOfThisHost) {
+  testing::TempDir dir;
+  const std::string path = dir.File("store.h5");
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  const std::string mine = TemporarySibling(path);
+  const std::string host = mine.substr(mine.rfind('@'));
+  const std::string dead = dir.Write(".store.h5.tmp-" + std::to_string(child) + "-0-1" + host, "x");
+  fs::create_directory(dir.File(".store.h5.tmp-" + std::to_string(child) + "-1-1" + host));
+  const std::string alive =
+      dir.Write(".store.h5.tmp-" + std::to_string(::getppid()) + "-0-1" + host, "x");
+  const std::string elsewhere =
+      dir.Write(".store.h5.tmp-" + std::to_string(child) + "-0-1@far", "x");
+  const std::string other =
+      dir.Write(".other.h5.tmp-" + std::to_string(child) + "-0-1" + host, "x");
+  EXPECT_EQ(RemoveStaleTemporaries(path), 2);
+  EXPECT_FALSE(fs::exists(dead));
+  for (const std::string& kept : {alive, elsewhere, other}) EXPECT_TRUE(fs::exists(kept)) << kept;
+  // A staged writer does it on its own.
+  const std::string again =
+      dir.Write(".store.h5.tmp-" + std::to_string(child) + "-2-1" + host, "x");
+  StagedFile staged(path, Replace::kNever);
+  EXPECT_FALSE(fs::exists(again));
 }
 
 }  // namespace

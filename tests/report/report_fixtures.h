@@ -44,7 +44,7 @@ inline std::string WritePoseEvaluation(const TempDir& dir, const std::string& st
   o.name = seq;
   const evaluate::PoseReport report = evaluate::EvaluatePose(o);
   for (const auto& [name, content] : evaluate::PoseReportCsv(report)) {
-    WriteFileAtomic(dir.File(stem + "_csv/" + name), content);
+    WriteFileAtomic(dir.File(stem + "_csv/" + name), content, Replace::kForced);
   }
   return dir.Write(stem + ".json", evaluate::PoseReportJson(report, stem + "_csv"));
 }
