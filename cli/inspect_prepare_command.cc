@@ -55,6 +55,7 @@ void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select) {
   struct Flags {
     std::string file;
     std::string static_truth;
+    bool quick = false;
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* cmd = app->add_subcommand("inspect",
@@ -65,13 +66,25 @@ void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select) {
       ->required();
   cmd->add_option("--static-truth", flags->static_truth,
                   "A static_frames.txt list to score the report's decisions");
+  cmd->add_flag("--quick", flags->quick,
+                "Check the layout only; by default every frame and depth map is also decoded, so "
+                "that a corrupted chunk is found here rather than in the middle of training");
   cmd->callback([flags, select] {
     select([flags](std::ostream& out) {
       if (!flags->static_truth.empty()) {
         PrintScore(dataset::ScoreStaticDecisions(flags->file, flags->static_truth), out);
         return 0;
       }
+      // Everything is checked before anything is printed: a broken store prints one error line.
       const dataset::SnippetStore store(flags->file);
+      std::vector<std::string> errors = dataset::ValidateStore(flags->file);
+      if (errors.empty() && !flags->quick) errors = dataset::CheckStoreData(store);
+      if (!errors.empty()) {
+        throw InputError(
+            flags->file, 0,
+            "does not follow schemas/snippet_store.schema.json: " + errors.front() +
+                (errors.size() > 1 ? " (and " + std::to_string(errors.size() - 1) + " more)" : ""));
+      }
       size_t frames = 0;
       for (const auto& shot : store.shots()) frames += shot.size();
       std::error_code ec;
@@ -95,15 +108,9 @@ void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select) {
             << shot.meta.camera << " | " << shot.size() << " | " << shot.frame_ids.front() << " | "
             << shot.frame_ids.back() << " | " << (shot.poses.empty() ? "no" : "yes") << " |\n";
       }
-      const std::vector<std::string> errors = dataset::ValidateStore(flags->file);
-      if (!errors.empty()) {
-        throw InputError(
-            flags->file, 0,
-            "does not follow schemas/snippet_store.schema.json: " + errors.front() +
-                (errors.size() > 1 ? " (and " + std::to_string(errors.size() - 1) + " more)" : ""));
-      }
       out << "\nValid: follows schemas/snippet_store.schema.json (layout version "
-          << dataset::kStoreFormatVersion << ").\n";
+          << dataset::kStoreFormatVersion << ")"
+          << (flags->quick ? "" : "; every frame and depth map decodes") << ".\n";
       return 0;
     });
   });

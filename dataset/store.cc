@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <limits>
 #include <mutex>
+#include <optional>
 
 namespace idvo::dataset {
 namespace h5 = idvo::h5;
@@ -292,6 +293,90 @@ struct SnippetStore::Impl {
   std::string tool_version;
 };
 
+namespace {
+
+// The limits of a readable store: a corrupted attribute must not size an allocation.
+constexpr int64_t kMaxSide = 1 << 14;
+constexpr int64_t kMaxWindow = 1000;
+constexpr int64_t kMaxShots = 10'000'000;
+
+int64_t ReadBounded(hid_t object, const std::string& name, int64_t low, int64_t high,
+                    const std::string& where, const std::string& path) {
+  const int64_t value = h5::ReadInt(object, name, path);
+  if (value < low || value > high) {
+    throw InputError(path, 0,
+                     where + "attribute " + name + " is " + std::to_string(value) + ", expected " +
+                         std::to_string(low) + ".." + std::to_string(high));
+  }
+  return value;
+}
+
+bool AllFinite(const std::vector<double>& values) {
+  return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+}
+
+// One shot's metadata, checked against the file's frame size and window so that no later read
+// (the trainer's, inference's) can leave a buffer: every dataset has one entry per frame.
+ShotInfo ReadShot(hid_t shots, size_t index, int height, int width, int window,
+                  const std::string& path) {
+  ShotInfo info;
+  info.name = ShotName(index);
+  const std::string where = "/shots/" + info.name;
+  const auto fail = [&](const std::string& what) {
+    throw InputError(path, 0, where + ": " + what);
+  };
+  h5::Handle group = h5::OpenGroup(shots, info.name, path);
+  info.meta.kind = h5::ReadString(group.get(), "kind", path);
+  info.meta.date = h5::ReadString(group.get(), "date", path);
+  info.meta.drive = h5::ReadString(group.get(), "drive", path);
+  info.meta.camera = static_cast<int>(ReadBounded(group.get(), "camera", 0, 3, where + " ", path));
+  const std::vector<double> k = h5::ReadDoubles(group.get(), "intrinsics", path);
+  if (k.size() != 9) fail("intrinsics is not 3x3");
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) info.meta.intrinsics(r, c) = k[static_cast<size_t>(r * 3 + c)];
+  }
+  if (!AllFinite(k) || !(info.meta.intrinsics(0, 0) > 0.0) || !(info.meta.intrinsics(1, 1) > 0.0))
+    fail("intrinsics need finite values and positive focal lengths");
+  info.timestamps_s = h5::ReadDoubles(group.get(), "timestamps_s", path);
+  info.frame_ids = h5::ReadInts(group.get(), "frame_ids", path);
+  info.flow_px = h5::ReadDoubles(group.get(), "flow_px", path);
+  const size_t n = info.frame_ids.size();
+  if (n < static_cast<size_t>(window))
+    fail(std::to_string(n) + " frames, fewer than a window of " + std::to_string(window));
+  const std::vector<hsize_t> frames = h5::Shape(group.get(), "frames", path);
+  if (frames !=
+      std::vector<hsize_t>{n, static_cast<hsize_t>(height), static_cast<hsize_t>(width), 3}) {
+    fail("frames is not [" + std::to_string(n) + ", " + std::to_string(height) + ", " +
+         std::to_string(width) + ", 3] (its frame_ids' length and the file's frame size)");
+  }
+  if (info.timestamps_s.size() != n || info.flow_px.size() != n)
+    fail("timestamps_s, frame_ids and flow_px differ in length");
+  if (!AllFinite(info.timestamps_s)) fail("timestamps_s holds NaN or infinite values");
+  if (h5::Exists(group.get(), "depth")) {
+    h5::Handle depth(H5Dopen2(group.get(), "depth", H5P_DEFAULT), H5Dclose);
+    if (!depth || !h5::HasAttribute(depth.get(), "source")) fail("depth has no source attribute");
+    info.meta.depth_source = h5::ReadString(depth.get(), "source", path);
+    if (h5::Shape(group.get(), "depth", path) !=
+        std::vector<hsize_t>{n, static_cast<hsize_t>(height), static_cast<hsize_t>(width)})
+      fail("depth is not [N, H, W] at the frames' size");
+  }
+  if (h5::Exists(group.get(), "poses")) {
+    const std::vector<double> p = h5::ReadDoubles(group.get(), "poses", path);
+    if (p.size() != 16 * n) fail("poses is not [N, 4, 4]");
+    if (!AllFinite(p)) fail("poses holds NaN or infinite values");
+    for (size_t f = 0; f + 16 <= p.size(); f += 16) {
+      Pose pose;
+      for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) pose(r, c) = p[f + static_cast<size_t>(r * 4 + c)];
+      }
+      info.poses.push_back(pose);
+    }
+  }
+  return info;
+}
+
+}  // namespace
+
 SnippetStore::SnippetStore(const std::string& path) : impl_(std::make_unique<Impl>()) {
   std::lock_guard<std::mutex> lock(Hdf5Mutex());
   Impl& s = *impl_;
@@ -310,51 +395,31 @@ SnippetStore::SnippetStore(const std::string& path) : impl_(std::make_unique<Imp
                          ", this idvo reads version " + std::to_string(kStoreFormatVersion) +
                          " (run idvo prepare again)");
   }
-  s.height = static_cast<int>(h5::ReadInt(root, "height", path));
-  s.width = static_cast<int>(h5::ReadInt(root, "width", path));
-  s.window = static_cast<int>(h5::ReadInt(root, "window", path));
+  s.height = static_cast<int>(ReadBounded(root, "height", 1, kMaxSide, "", path));
+  s.width = static_cast<int>(ReadBounded(root, "width", 1, kMaxSide, "", path));
+  s.window = static_cast<int>(ReadBounded(root, "window", 1, kMaxWindow, "", path));
   s.options = nlohmann::json::parse(h5::ReadString(root, "options", path), nullptr, false);
+  if (!s.options.is_object())
+    throw InputError(path, 0, "attribute options is not a JSON object (the prepare options)");
   s.tool_version = h5::ReadString(root, "tool_version", path);
-  const int64_t shot_count = h5::ReadInt(root, "shot_count", path);
+  const int64_t shot_count = ReadBounded(root, "shot_count", 0, kMaxShots, "", path);
   h5::Handle shots = h5::OpenGroup(root, "shots", path);
-  for (int64_t i = 0; i < shot_count; ++i) {
-    ShotInfo info;
-    info.name = ShotName(static_cast<size_t>(i));
-    h5::Handle group = h5::OpenGroup(shots.get(), info.name, path);
-    info.meta.kind = h5::ReadString(group.get(), "kind", path);
-    info.meta.date = h5::ReadString(group.get(), "date", path);
-    info.meta.drive = h5::ReadString(group.get(), "drive", path);
-    info.meta.camera = static_cast<int>(h5::ReadInt(group.get(), "camera", path));
-    const std::vector<double> k = h5::ReadDoubles(group.get(), "intrinsics", path);
-    if (k.size() != 9) throw InputError(path, 0, "shot " + info.name + ": intrinsics is not 3x3");
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) info.meta.intrinsics(r, c) = k[static_cast<size_t>(r * 3 + c)];
-    }
-    info.timestamps_s = h5::ReadDoubles(group.get(), "timestamps_s", path);
-    info.frame_ids = h5::ReadInts(group.get(), "frame_ids", path);
-    info.flow_px = h5::ReadDoubles(group.get(), "flow_px", path);
-    if (h5::Exists(group.get(), "depth")) {
-      h5::Handle depth(H5Dopen2(group.get(), "depth", H5P_DEFAULT), H5Dclose);
-      if (!depth || !h5::HasAttribute(depth.get(), "source"))
-        throw InputError(path, 0, "shot " + info.name + ": depth has no source attribute");
-      info.meta.depth_source = h5::ReadString(depth.get(), "source", path);
-    }
-    if (h5::Exists(group.get(), "poses")) {
-      const std::vector<double> p = h5::ReadDoubles(group.get(), "poses", path);
-      for (size_t f = 0; f + 16 <= p.size(); f += 16) {
-        Pose pose;
-        for (int r = 0; r < 4; ++r) {
-          for (int c = 0; c < 4; ++c) pose(r, c) = p[f + static_cast<size_t>(r * 4 + c)];
-        }
-        info.poses.push_back(pose);
-      }
-    }
-    s.shots.push_back(std::move(info));
-  }
+  for (int64_t i = 0; i < shot_count; ++i)
+    s.shots.push_back(
+        ReadShot(shots.get(), static_cast<size_t>(i), s.height, s.width, s.window, path));
   std::vector<hsize_t> shape;
   const std::vector<int64_t> flat = h5::ReadInts(root, "snippets", path, &shape);
+  if (!flat.empty() && (shape.size() != 2 || shape[1] != 2))
+    throw InputError(path, 0, "/snippets is not [M, 2]");
   for (size_t i = 0; i + 1 < flat.size(); i += 2) {
-    s.snippets.emplace_back(static_cast<uint32_t>(flat[i]), static_cast<uint32_t>(flat[i + 1]));
+    const int64_t shot = flat[i], start = flat[i + 1];
+    if (shot < 0 || shot >= shot_count || start < 0 ||
+        start + s.window > static_cast<int64_t>(s.shots[static_cast<size_t>(shot)].size())) {
+      throw InputError(path, 0,
+                       "/snippets: entry " + std::to_string(i / 2) + " (" + std::to_string(shot) +
+                           ", " + std::to_string(start) + ") leaves its shot");
+    }
+    s.snippets.emplace_back(static_cast<uint32_t>(shot), static_cast<uint32_t>(start));
   }
 }
 
@@ -384,7 +449,7 @@ cv::Mat SnippetStore::ReadFrame(size_t shot, size_t index) const {
   std::lock_guard<std::mutex> lock(Hdf5Mutex());
   h5::Handle shots = h5::OpenGroup(s.file.get(), "shots", s.path);
   h5::Handle group = h5::OpenGroup(shots.get(), s.shots[shot].name, s.path);
-  h5::ReadFrame(group.get(), "frames", index, frame.ptr<uint8_t>(), s.path);
+  h5::ReadFrame(group.get(), "frames", index, s.height, s.width, 3, frame.ptr<uint8_t>(), s.path);
   return frame;
 }
 
@@ -605,7 +670,18 @@ std::vector<std::string> ValidateStore(const std::string& path) {
     errors.push_back("/: shot_count differs from /shots");
   if (root["frame_count"]["value"] != frames)
     errors.push_back("/: frame_count differs from the shots' frames");
-  const SnippetStore store(path);
+  if (!errors.empty()) return errors;
+  // The reader's own checks (finite poses and intrinsics, the snippet index inside its shots).
+  std::optional<SnippetStore> opened;
+  try {
+    opened.emplace(path);
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    errors.push_back(message.rfind(path + ": ", 0) == 0 ? message.substr(path.size() + 2)
+                                                        : message);
+    return errors;
+  }
+  const SnippetStore& store = *opened;
   int64_t expected = 0;
   for (int64_t n : sizes) expected += std::max<int64_t>(0, n - window + 1);
   if (static_cast<int64_t>(store.snippets().size()) != expected)
@@ -615,6 +691,24 @@ std::vector<std::string> ValidateStore(const std::string& path) {
       errors.push_back("/snippets: entry (" + std::to_string(shot) + ", " + std::to_string(start) +
                        ") leaves its shot");
       break;
+    }
+  }
+  return errors;
+}
+
+std::vector<std::string> CheckStoreData(const SnippetStore& store) {
+  std::vector<std::string> errors;
+  for (size_t shot = 0; shot < store.shots().size(); ++shot) {
+    const ShotInfo& info = store.shots()[shot];
+    for (size_t f = 0; f < info.size(); ++f) {
+      try {
+        store.ReadFrame(shot, f);
+        if (store.has_depth(shot)) store.ReadDepth(shot, f);
+      } catch (const InputError&) {
+        errors.push_back("/shots/" + info.name + ": frame " + std::to_string(f) +
+                         " (and its depth) cannot be decoded: a corrupted chunk");
+        break;
+      }
     }
   }
   return errors;

@@ -139,5 +139,8 @@ nlohmann::json DescribeHdf5(const std::string& path);
 // say (N equal across a shot's datasets, depth at the frames' size, the snippet index pointing
 // inside shots, counts in the attributes). Empty when valid.
 std::vector<std::string> ValidateStore(const std::string& path);
+// Decodes every frame and depth map of `store` (a corrupted chunk, a failed filter): one
+// message per shot that has an unreadable one, empty when all decode. Reads the whole file.
+std::vector<std::string> CheckStoreData(const SnippetStore& store);
 
 }  // namespace idvo::dataset

@@ -94,9 +94,10 @@ class FrameStack {
   std::string file_;
 };
 
-// Reads frame `index` of an image stack into `pixels` (H * W * C bytes).
-void ReadFrame(hid_t parent, const std::string& name, hsize_t index, uint8_t* pixels,
-               const std::string& file);
+// Reads frame `index` of an image stack into `pixels` (height * width * channels bytes). Throws
+// InputError when the stack's frames are of another size than the caller's buffer.
+void ReadFrame(hid_t parent, const std::string& name, hsize_t index, int height, int width,
+               int channels, uint8_t* pixels, const std::string& file);
 // The shape of a dataset.
 std::vector<hsize_t> Shape(hid_t parent, const std::string& name, const std::string& file);
 

@@ -270,5 +270,158 @@ TEST(ValidateStore, ReportsALayoutThatBreaksTheSchema) {
   EXPECT_EQ(JsonSchema(nlohmann::json::parse(schemas::kSnippetStore)).Validate(d).size(), 2u);
 }
 
+// A valid two-shot store (8x8, window 2, three frames each, poses), then one change made to
+// it through the HDF5 API, as a corrupted or hand-edited file would have it.
+class HostileStore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = dir_.File("s.h5");
+    StoreWriter writer(path_, 8, 8, 2, 4);
+    for (int camera : {2, 3}) {
+      writer.BeginShot(Meta("2011_09_26_drive_0001_sync", camera));
+      for (int k = 0; k < 3; ++k) {
+        Pose pose = Pose::Identity();
+        pose(2, 3) = k;
+        writer.AddFrame(RandomFrame(8, 8, static_cast<uint64_t>(k)), 0.1 * k, k, 1.0, &pose);
+      }
+    }
+    writer.Finish(nlohmann::json::object(), nlohmann::json::array());
+  }
+  // Opens the file for writing and hands `edit` the root.
+  template <typename Fn>
+  void Edit(Fn&& edit) {
+    h5::Handle file(H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    ASSERT_TRUE(file);
+    edit(file.get());
+  }
+  void ReplaceDoubles(hid_t root, const std::string& name, const std::vector<hsize_t>& shape,
+                      const std::vector<double>& values) {
+    ASSERT_GE(H5Ldelete(root, name.c_str(), H5P_DEFAULT), 0);
+    h5::WriteDoubles(root, name, shape, values, path_);
+  }
+  void ReplaceInts(hid_t root, const std::string& name, const std::vector<hsize_t>& shape,
+                   const std::vector<int64_t>& values) {
+    ASSERT_GE(H5Ldelete(root, name.c_str(), H5P_DEFAULT), 0);
+    h5::WriteInts(root, name, shape, values, path_);
+  }
+  // Every reader refuses the file in one line naming it; inspect's validation refuses it too
+  // (its layout checks may name the first problem differently).
+  void ExpectRefused(const std::string& part) {
+    testing::ExpectInputError([&] { SnippetStore store(path_); }, path_ + ": ", part);
+    EXPECT_FALSE(ValidateStore(path_).empty());
+  }
+  TempDir dir_;
+  std::string path_;
+};
+
+TEST_F(HostileStore, TheUntouchedStoreIsValidAndEveryFrameDecodes) {
+  EXPECT_TRUE(ValidateStore(path_).empty());
+  EXPECT_TRUE(CheckStoreData(SnippetStore(path_)).empty());
+}
+
+TEST_F(HostileStore, AShotWithoutFrames) {
+  Edit([&](hid_t root) { ReplaceInts(root, "shots/000000/frame_ids", {0}, {}); });
+  ExpectRefused("/shots/000000: 0 frames, fewer than a window of 2");
+}
+
+// The trainer reads frames into buffers sized by the file's attributes: frames of another size
+// are refused when the store opens, not written past a buffer.
+TEST_F(HostileStore, FramesOfAnotherSizeThanTheAttributesSay) {
+  Edit([&](hid_t root) {
+    ASSERT_GE(H5Adelete(root, "width"), 0);
+    h5::WriteInt(root, "width", 16, path_);
+  });
+  testing::ExpectInputError([&] { SnippetStore store(path_); }, path_ + ": ",
+                            "/shots/000000: frames is not [3, 8, 16, 3]");
+}
+
+TEST_F(HostileStore, NonFinitePosesAndTimestamps) {
+  Edit([&](hid_t root) {
+    std::vector<double> poses(48, 0.0);
+    poses[5] = std::nan("");
+    ReplaceDoubles(root, "shots/000001/poses", {3, 4, 4}, poses);
+  });
+  ExpectRefused("/shots/000001: poses holds NaN or infinite values");
+  SetUp();
+  Edit([&](hid_t root) {
+    ReplaceDoubles(root, "shots/000000/timestamps_s", {3}, {0.0, INFINITY, 0.2});
+  });
+  ExpectRefused("/shots/000000: timestamps_s holds NaN or infinite values");
+}
+
+TEST_F(HostileStore, ZeroFocalLength) {
+  Edit([&](hid_t root) {
+    ReplaceDoubles(root, "shots/000000/intrinsics", {3, 3}, {0, 0, 4, 0, 240, 4, 0, 0, 1});
+  });
+  ExpectRefused("/shots/000000: intrinsics need finite values and positive focal lengths");
+}
+
+TEST_F(HostileStore, ASnippetOutsideItsShot) {
+  Edit([&](hid_t root) { ReplaceInts(root, "snippets", {2, 2}, {0, 0, 1, 2}); });
+  ExpectRefused("/snippets: entry 1 (1, 2) leaves its shot");
+  Edit([&](hid_t root) { ReplaceInts(root, "snippets", {1, 2}, {7, 0}); });
+  testing::ExpectInputError([&] { SnippetStore store(path_); }, path_ + ": ",
+                            "/snippets: entry 0 (7, 0) leaves its shot");
+}
+
+TEST_F(HostileStore, OptionsThatAreNotJson) {
+  Edit([&](hid_t root) {
+    ASSERT_GE(H5Adelete(root, "options"), 0);
+    h5::WriteString(root, "options", "{not json", path_);
+  });
+  testing::ExpectInputError([&] { SnippetStore store(path_); }, path_ + ": ",
+                            "attribute options is not a JSON object");
+}
+
+// An attribute of many values read as one would write past the variable it is read into.
+TEST_F(HostileStore, AnAttributeOfManyValuesWhereOneIsExpected) {
+  Edit([&](hid_t root) {
+    ASSERT_GE(H5Adelete(root, "height"), 0);
+    const hsize_t n = 1000;
+    h5::Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    h5::Handle attribute(
+        H5Acreate2(root, "height", H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    const std::vector<int64_t> values(n, 8);
+    ASSERT_GE(H5Awrite(attribute.get(), H5T_NATIVE_INT64, values.data()), 0);
+  });
+  testing::ExpectInputError([&] { SnippetStore store(path_); }, path_ + ": ",
+                            "attribute height does not hold one value");
+  Edit([&](hid_t root) {
+    ASSERT_GE(H5Adelete(root, "height"), 0);
+    h5::WriteInt(root, "height", -8, path_);
+  });
+  testing::ExpectInputError([&] { SnippetStore store(path_); }, path_ + ": ",
+                            "attribute height is -8, expected 1..16384");
+}
+
+// Bytes of a compressed frame chunk overwritten: the layout is intact, so only decoding the
+// frames finds it (inspect does by default), with the shot and the frame.
+TEST_F(HostileStore, ACorruptedFrameChunkIsFoundByDecoding) {
+  haddr_t address = 0;
+  hsize_t size = 0;
+  {
+    h5::Handle file(H5Fopen(path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    h5::Handle frames(H5Dopen2(file.get(), "shots/000001/frames", H5P_DEFAULT), H5Dclose);
+    h5::Handle space(H5Dget_space(frames.get()), H5Sclose);
+    hsize_t offset[4] = {};
+    unsigned mask = 0;
+    ASSERT_GE(H5Dget_chunk_info(frames.get(), space.get(), 1, offset, &mask, &address, &size), 0);
+  }
+  ASSERT_GT(size, 8u);
+  {
+    std::FILE* file = std::fopen(path_.c_str(), "r+b");
+    ASSERT_NE(file, nullptr);
+    std::fseek(file, static_cast<long>(address), SEEK_SET);
+    const std::string garbage(static_cast<size_t>(size), '\xAB');
+    std::fwrite(garbage.data(), 1, garbage.size(), file);
+    std::fclose(file);
+  }
+  EXPECT_TRUE(ValidateStore(path_).empty());
+  const std::vector<std::string> errors = CheckStoreData(SnippetStore(path_));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0],
+            "/shots/000001: frame 1 (and its depth) cannot be decoded: a corrupted chunk");
+}
+
 }  // namespace
 }  // namespace idvo::dataset
