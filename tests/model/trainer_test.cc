@@ -255,6 +255,35 @@ TEST_F(Trainer, NanLossStopsWithAClearMessageAndKeepsTheLastGoodCheckpoint) {
   EXPECT_EQ(ReadCheckpointRecord(File("nan/checkpoints/last.pt")).at("iteration"), 3);
 }
 
+// A fresh run folder appears with the untrained network as last.pt: a run that dies before its
+// first checkpoint (here at its first iteration) continues with --resume, from the start.
+TEST_F(Trainer, ARunThatDiesBeforeItsFirstCheckpointResumesFromTheStart) {
+  TrainOptions o = Tiny("early");
+  o.fail_at_iteration = 1;
+  testing::ExpectInputError([&] { RunTrain(o); }, "training diverged at iteration 1",
+                            File("early/checkpoints/last.pt"));
+  EXPECT_EQ(ReadCheckpointRecord(File("early/checkpoints/last.pt")).at("iteration"), 0);
+  TrainOptions again = Tiny("early");
+  again.resume = true;
+  const TrainSummary resumed = RunTrain(again);
+  EXPECT_EQ(resumed.first_iteration, 0);
+  EXPECT_EQ(resumed.iterations, 6);
+  const TrainSummary straight = RunTrain(Tiny("early_straight"));
+  const auto a = ReadLog(File("early_straight/log.csv"));
+  const auto b = ReadLog(File("early/log.csv"));
+  ASSERT_EQ(a.size(), 6u);
+  ASSERT_EQ(b.size(), 6u);
+  for (size_t i = 0; i < 6; ++i)
+    for (size_t c = 2; c < 9; ++c) EXPECT_EQ(a[i][c], b[i][c]) << i << " " << c;
+  // --force replaces the old folder only once the new one is whole.
+  TrainOptions replace = Tiny("early");
+  replace.force = true;
+  replace.iterations = 1;
+  RunTrain(replace);
+  EXPECT_EQ(ReadCheckpointRecord(File("early/checkpoints/last.pt")).at("iteration"), 1);
+  EXPECT_EQ(ReadLog(File("early/log.csv")).size(), 1u);
+}
+
 TEST_F(Trainer, SigintWritesACheckpointAndStops) {
   TrainOptions o = Tiny("interrupted");
   o.iterations = 100000;
