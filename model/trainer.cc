@@ -368,6 +368,8 @@ class TrainLogs {
   void Flush() {
     log_.flush();
     Check(log_, "log.csv");
+    disparity_.flush();
+    Check(disparity_, "disparity.csv");
   }
 
   void Validation(const ValidationRecord& v, const DisparityStats& disparity) {
@@ -394,10 +396,14 @@ class TrainLogs {
   void Check(const std::ofstream& out, const std::string& name) const {
     if (!out) throw InputError((run_ / name).string(), 0, "write failed (is the disk full?)");
   }
+  // A missing or empty file gets the header (a run killed before its first flush leaves an
+  // empty one), written through at once.
   static std::ofstream Open(const std::string& path, const std::string& header) {
-    const bool fresh = !fs::exists(path);
+    std::error_code ec;
+    const bool fresh = !fs::exists(path) || fs::file_size(path, ec) == 0;
     std::ofstream out(path, std::ios::app);
-    if (fresh) out << header;
+    if (fresh) out << header << std::flush;
+    if (!out) throw InputError(path, 0, "cannot write (is the folder writable?)");
     return out;
   }
   static std::string LogHeader() {
@@ -858,6 +864,9 @@ void Trainer::Validate() {
 }
 
 void Trainer::SaveLast() {
+  // Every row up to the checkpoint reaches the file before the checkpoint does: a run killed
+  // after it resumes with a complete log (rows after it are dropped on resume).
+  if (logs_) logs_->Flush();
   SaveCheckpoint(last_path_, *model_, optimizer_.get(), lanes_, CheckpointRecord());
   summary_.last_checkpoint = last_path_;
 }

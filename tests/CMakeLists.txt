@@ -18,6 +18,15 @@ if(IDVO_BUILD_CLI)
   add_subdirectory(cli)
   if(IDVO_WITH_TORCH)
     add_subdirectory(model)
+    # SIGKILL during every command that writes (scripts/faults.py; its long form, 20 kills per
+    # command, is a script run whose figures the README gives): one kill per command here.
+    find_package(Python3 COMPONENTS Interpreter)
+    if(Python3_Interpreter_FOUND)
+      add_test(NAME faults.kill_every_command_once
+               COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/faults.py --kills 1
+                       --seed 2 --build ${PROJECT_BINARY_DIR})
+      set_tests_properties(faults.kill_every_command_once PROPERTIES LABELS faults TIMEOUT 600)
+    endif()
   endif()
 endif()
 
