@@ -127,9 +127,10 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
                          " methods x " + std::to_string(manifest.sequences.size()) + " sequences";
         html = report::BuildReport(report::BatchReportInputs(result), settings, false).html;
       }
-      evaluate::WriteBatchFiles(result, paths);
-      if (!batch->report.empty())
-        WriteFileAtomic(batch->report, html, ReplaceIf(batch->files.force));
+      OutputSet written(paths.force);
+      evaluate::StageBatchFiles(result, paths, &written);
+      written.AddFile(batch->report, html);
+      written.Commit();
       out << markdown;
       return 0;
     });

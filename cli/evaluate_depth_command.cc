@@ -132,8 +132,10 @@ void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select
         settings.title = "Depth evaluation: " + method;
         html = report::BuildReport(inputs, settings, false).html;
       }
-      evaluate::WriteDepthFiles(files, paths);
-      if (!flags->report.empty()) WriteFileAtomic(flags->report, html, ReplaceIf(paths.force));
+      OutputSet written(paths.force);
+      evaluate::StageDepthFiles(files, paths, &written);
+      written.AddFile(flags->report, html);
+      written.Commit();
       out << files.markdown;
       LogInfo("ground truth " + FormatNumber(report.seconds_ground_truth, 3) +
               " s, predictions and metrics " + FormatNumber(report.seconds_metrics, 3) + " s");

@@ -50,11 +50,12 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
     settings.title = "Pose evaluation: " + method;
     html = report::BuildReport(inputs, settings, false).html;
   }
-  evaluate::WritePoseFiles(files, paths);
-  if (!outputs.report_path.empty()) {
-    WriteFileAtomic(outputs.report_path, html, ReplaceIf(paths.force));
-    LogInfo("wrote " + outputs.report_path);
-  }
+  OutputSet written(paths.force);
+  evaluate::StagePoseFiles(files, paths, &written);
+  written.AddFile(outputs.report_path, html);
+  written.Commit();
+  for (const std::string* path : {&paths.csv_dir, &paths.json, &outputs.report_path})
+    if (!path->empty()) LogInfo("wrote " + *path);
   out << files.markdown;
   return 0;
 }

@@ -218,10 +218,11 @@ void EnsureParent(const std::string& path) {
   if (ec) throw InputError(parent.string(), 0, "cannot create folder (" + ec.message() + ")");
 }
 
-void WritePlain(const std::string& path, std::string_view content) {
+// Writes `path`; errors name `shown`, the path the user asked for (not its temporary).
+void WritePlain(const std::string& path, std::string_view content, const std::string& shown) {
   std::FILE* file = std::fopen(path.c_str(), "wb");
   if (file == nullptr) {
-    throw InputError(path, 0, std::string("cannot write (") + std::strerror(errno) + ")");
+    throw InputError(shown, 0, std::string("cannot write (") + std::strerror(errno) + ")");
   }
   const size_t written = std::fwrite(content.data(), 1, content.size(), file);
   bool ok = written == content.size() && std::fflush(file) == 0;
@@ -232,7 +233,7 @@ void WritePlain(const std::string& path, std::string_view content) {
   }
   if (!ok) {
     std::remove(path.c_str());
-    throw InputError(path, 0,
+    throw InputError(shown, 0,
                      std::string("write failed (") + std::strerror(error != 0 ? error : EIO) + ")");
   }
 }
@@ -322,10 +323,53 @@ void StagedFile::Commit() {
   SyncParent(path_);
 }
 
+void StagedFile::Write(std::string_view content) { WritePlain(temporary_, content, path_); }
+
+namespace {
+
+std::string ReplaceAll(std::string text, const std::string& from, const std::string& to) {
+  for (size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size())
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+}  // namespace
+
+std::string StagedFile::Shown(std::string message) const {
+  return ReplaceAll(std::move(message), temporary_, path_);
+}
+
+std::string StagedDirectory::Shown(std::string message) const {
+  return ReplaceAll(std::move(message), staging_, path_);
+}
+
 void WriteFileAtomic(const std::string& path, std::string_view content, Replace replace) {
   StagedFile file(path, replace);
-  WritePlain(file.temporary(), content);
+  file.Write(content);
   file.Commit();
+}
+
+void OutputSet::AddFile(const std::string& path, std::string_view content) {
+  if (path.empty()) return;
+  files_.push_back(std::make_unique<StagedFile>(path, ReplaceIf(force_)));
+  files_.back()->Write(content);
+  order_.emplace_back(false, files_.size() - 1);
+}
+
+StagedDirectory& OutputSet::AddDirectory(const std::string& path) {
+  directories_.push_back(std::make_unique<StagedDirectory>(path, force_));
+  order_.emplace_back(true, directories_.size() - 1);
+  return *directories_.back();
+}
+
+void OutputSet::Commit() {
+  for (const auto& [folder, index] : order_) {
+    if (folder) {
+      directories_[index]->Commit();
+    } else {
+      files_[index]->Commit();
+    }
+  }
 }
 
 StagedDirectory::StagedDirectory(std::string path, bool force)
@@ -336,7 +380,7 @@ StagedDirectory::StagedDirectory(std::string path, bool force)
   staging_ = TemporarySibling(path_);
   std::error_code ec;
   fs::create_directory(staging_, ec);
-  if (ec) throw InputError(staging_, 0, "cannot create folder (" + ec.message() + ")");
+  if (ec) throw InputError(path_, 0, "cannot create folder (" + ec.message() + ")");
 }
 
 StagedDirectory::~StagedDirectory() {
@@ -355,7 +399,7 @@ void StagedDirectory::Write(const std::string& name, std::string_view content) {
       throw InputError(target.parent_path().string(), 0,
                        "cannot create folder (" + ec.message() + ")");
   }
-  WritePlain(target.string(), content);
+  WritePlain(target.string(), content, (fs::path(path_) / name).string());
 }
 
 void StagedDirectory::Commit() {

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace idvo {
@@ -63,6 +65,11 @@ class StagedFile {
   StagedFile& operator=(const StagedFile&) = delete;
 
   const std::string& temporary() const { return temporary_; }
+  // Writes `content` to the temporary file (errors name `path`).
+  void Write(std::string_view content);
+  // `message` with the temporary's name replaced by the output's: for errors of other writers
+  // (HDF5, LibTorch), which name the file they were given.
+  std::string Shown(std::string message) const;
   void Commit();
 
  private:
@@ -90,12 +97,32 @@ class StagedDirectory {
   const std::string& path() const { return path_; }
   // The hidden folder the files are written into until Commit(), for writers that need paths.
   const std::string& staging() const { return staging_; }
+  // `message` with the staging folder's name replaced by the output's (as StagedFile::Shown).
+  std::string Shown(std::string message) const;
 
  private:
   std::string path_;
   std::string staging_;
   bool force_ = false;
   bool committed_ = false;
+};
+
+// The outputs of one command, which appear together: each is written to its temporary when it
+// is added, and Commit() moves them all into place in the order added. A failure while writing
+// any of them (a full disk) leaves none of them. Empty paths are skipped.
+class OutputSet {
+ public:
+  explicit OutputSet(bool force) : force_(force) {}
+  void AddFile(const std::string& path, std::string_view content);
+  // A folder to fill with Write() before Commit().
+  StagedDirectory& AddDirectory(const std::string& path);
+  void Commit();
+
+ private:
+  bool force_ = false;
+  std::vector<std::unique_ptr<StagedFile>> files_;
+  std::vector<std::unique_ptr<StagedDirectory>> directories_;
+  std::vector<std::pair<bool, size_t>> order_;  // (is a folder, index)
 };
 
 // `target` as recorded in a file written at `file` (empty: the current folder): relative to

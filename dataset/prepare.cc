@@ -398,45 +398,52 @@ PrepareSummary RunPrepare(const PrepareOptions& o) {
   StagedFile store(o.output, ReplaceIf(o.force));
   std::string report = "kind,date,drive,camera,frame,timestamp_s,flow_px,decision,shot\n";
   nlohmann::json drives = nlohmann::json::array();
-  {
-    StoreWriter writer(store.temporary(), o.height, o.width, o.window, o.deflate_level);
-    size_t total = 0;
-    for (const auto& s : sources) total += s.frames.size();
-    Progress progress("prepare", total);
-    for (const ingest::ShotSource& source : sources) {
-      SourceShots shots(o, source, &writer, &summary, &report);
-      cv::Mat previous_gray;  // the previous input frame (kept or not), at the working size
-      const size_t n = source.frames.size();
-      for (size_t begin = 0; begin < n; begin += static_cast<size_t>(o.batch_frames)) {
-        const size_t end = std::min(n, begin + static_cast<size_t>(o.batch_frames));
-        const std::vector<DecodedFrame> decoded =
-            DecodeBatch(source, shots.depth_input(), o, begin, end, previous_gray);
-        for (size_t k = begin; k < end; ++k) {
-          shots.Add(k, decoded[k - begin]);
-          progress.Advance();
+  try {
+    {
+      StoreWriter writer(store.temporary(), o.height, o.width, o.window, o.deflate_level);
+      size_t total = 0;
+      for (const auto& s : sources) total += s.frames.size();
+      Progress progress("prepare", total);
+      for (const ingest::ShotSource& source : sources) {
+        SourceShots shots(o, source, &writer, &summary, &report);
+        cv::Mat previous_gray;  // the previous input frame (kept or not), at the working size
+        const size_t n = source.frames.size();
+        for (size_t begin = 0; begin < n; begin += static_cast<size_t>(o.batch_frames)) {
+          const size_t end = std::min(n, begin + static_cast<size_t>(o.batch_frames));
+          const std::vector<DecodedFrame> decoded =
+              DecodeBatch(source, shots.depth_input(), o, begin, end, previous_gray);
+          for (size_t k = begin; k < end; ++k) {
+            shots.Add(k, decoded[k - begin]);
+            progress.Advance();
+          }
+          // The last input frame of the batch is the "previous" of the next batch's first.
+          previous_gray = decoded.back().ok ? decoded.back().gray : cv::Mat();
         }
-        // The last input frame of the batch is the "previous" of the next batch's first.
-        previous_gray = decoded.back().ok ? decoded.back().gray : cv::Mat();
+        shots.CloseShot();
+        drives.push_back({{"kind", source.kind},
+                          {"date", source.date},
+                          {"drive", source.drive},
+                          {"camera", source.camera},
+                          {"frames_in", n},
+                          {"frames_kept", shots.kept()}});
       }
-      shots.CloseShot();
-      drives.push_back({{"kind", source.kind},
-                        {"date", source.date},
-                        {"drive", source.drive},
-                        {"camera", source.camera},
-                        {"frames_in", n},
-                        {"frames_kept", shots.kept()}});
+      progress.Finish();
+      nlohmann::json options = OptionsJson(o);
+      if (!o.splits_dir.empty()) options["splits_dir"] = o.splits_dir;  // absent without --splits
+      writer.Finish(options, drives);
+      summary.shots = writer.shots_written();
+      summary.frames_kept = writer.frames_written();
+      summary.snippets = writer.snippets();
     }
-    progress.Finish();
-    nlohmann::json options = OptionsJson(o);
-    if (!o.splits_dir.empty()) options["splits_dir"] = o.splits_dir;  // absent without --splits
-    writer.Finish(options, drives);
-    summary.shots = writer.shots_written();
-    summary.frames_kept = writer.frames_written();
-    summary.snippets = writer.snippets();
+  } catch (const InputError& e) {
+    throw InputError(store.Shown(e.what()));  // the store's name, not its temporary's
   }
   if (!o.splits_dir.empty()) RecordLeakage(store.temporary(), o.output, o.splits_dir, splits);
+  // The report is written before the store is moved into place: a full disk leaves neither.
+  StagedFile report_file(report_path, ReplaceIf(o.force));
+  report_file.Write(report);
   store.Commit();
-  WriteFileAtomic(report_path, report, ReplaceIf(o.force));
+  report_file.Commit();
   if (!o.static_truth.empty()) {
     const PrepareSummary scored = ScoreStaticDecisions(report_path, o.static_truth);
     summary.scored = true;

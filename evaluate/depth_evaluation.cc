@@ -585,9 +585,15 @@ DepthFiles RenderDepthFiles(const DepthReport& report, const DepthOutputPaths& p
           DepthReportCsv(report)};
 }
 
+void StageDepthFiles(const DepthFiles& files, const DepthOutputPaths& paths, OutputSet* out) {
+  out->AddFile(paths.csv, files.csv);
+  out->AddFile(paths.json, files.json);
+}
+
 void WriteDepthFiles(const DepthFiles& files, const DepthOutputPaths& paths) {
-  if (!paths.csv.empty()) WriteFileAtomic(paths.csv, files.csv, ReplaceIf(paths.force));
-  if (!paths.json.empty()) WriteFileAtomic(paths.json, files.json, ReplaceIf(paths.force));
+  OutputSet out(paths.force);
+  StageDepthFiles(files, paths, &out);
+  out.Commit();
 }
 
 }  // namespace idvo::evaluate

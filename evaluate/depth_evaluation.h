@@ -148,6 +148,9 @@ struct DepthFiles {
 // Also checks options.export_gt, the ground-truth cache EvaluateDepth writes.
 void CheckDepthOutputs(const DepthOutputPaths& paths, const DepthEvalOptions& options);
 DepthFiles RenderDepthFiles(const DepthReport& report, const DepthOutputPaths& paths);
+// The CSV and the JSON, added to `out` (moved into place with the command's other outputs).
+void StageDepthFiles(const DepthFiles& files, const DepthOutputPaths& paths, OutputSet* out);
+// StageDepthFiles on their own.
 void WriteDepthFiles(const DepthFiles& files, const DepthOutputPaths& paths);
 
 }  // namespace idvo::evaluate

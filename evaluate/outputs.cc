@@ -21,17 +21,20 @@ PoseFiles RenderPoseFiles(const PoseReport& report, const PoseOutputPaths& paths
   return files;
 }
 
-void WritePoseFiles(const PoseFiles& files, const PoseOutputPaths& paths) {
+void StagePoseFiles(const PoseFiles& files, const PoseOutputPaths& paths, OutputSet* out) {
   if (!paths.csv_dir.empty()) {
-    StagedDirectory csv(paths.csv_dir, paths.force);
+    StagedDirectory& csv = out->AddDirectory(paths.csv_dir);
     for (const auto& [name, content] : files.csv) csv.Write(name, content);
-    csv.Commit();
-    LogInfo("wrote " + paths.csv_dir);
   }
-  if (!paths.json.empty()) {
-    WriteFileAtomic(paths.json, files.json, ReplaceIf(paths.force));
-    LogInfo("wrote " + paths.json);
-  }
+  out->AddFile(paths.json, files.json);
+}
+
+void WritePoseFiles(const PoseFiles& files, const PoseOutputPaths& paths) {
+  OutputSet out(paths.force);
+  StagePoseFiles(files, paths, &out);
+  out.Commit();
+  for (const std::string* path : {&paths.csv_dir, &paths.json})
+    if (!path->empty()) LogInfo("wrote " + *path);
 }
 
 void CheckBatchOutputs(const BatchOutputPaths& paths) {
@@ -40,15 +43,20 @@ void CheckBatchOutputs(const BatchOutputPaths& paths) {
   }
 }
 
-void WriteBatchFiles(const BatchResult& result, const BatchOutputPaths& paths) {
+void StageBatchFiles(const BatchResult& result, const BatchOutputPaths& paths, OutputSet* out) {
   // Rendered first: a bad --latex-metrics leaves nothing written.
   const std::string latex =
       paths.latex.empty() ? std::string() : BatchLatex(result, paths.latex_metrics);
-  if (!paths.markdown.empty())
-    WriteFileAtomic(paths.markdown, BatchMarkdown(result), ReplaceIf(paths.force));
-  if (!paths.csv.empty()) WriteFileAtomic(paths.csv, BatchCsv(result), ReplaceIf(paths.force));
-  if (!paths.json.empty()) WriteFileAtomic(paths.json, BatchJson(result), ReplaceIf(paths.force));
-  if (!paths.latex.empty()) WriteFileAtomic(paths.latex, latex, ReplaceIf(paths.force));
+  if (!paths.markdown.empty()) out->AddFile(paths.markdown, BatchMarkdown(result));
+  if (!paths.csv.empty()) out->AddFile(paths.csv, BatchCsv(result));
+  if (!paths.json.empty()) out->AddFile(paths.json, BatchJson(result));
+  out->AddFile(paths.latex, latex);
+}
+
+void WriteBatchFiles(const BatchResult& result, const BatchOutputPaths& paths) {
+  OutputSet out(paths.force);
+  StageBatchFiles(result, paths, &out);
+  out.Commit();
 }
 
 }  // namespace idvo::evaluate

@@ -5,6 +5,7 @@
 // refused before any work unless `force`, every file appears whole (written to a temporary
 // sibling, then renamed), and the JSON names the CSV folder relative to itself.
 
+#include "common/file_io.h"
 #include "evaluate/batch.h"
 #include "evaluate/pose_evaluation.h"
 
@@ -32,7 +33,10 @@ struct PoseFiles {
 // Call before evaluating, so a run that would fail at the end fails at the start.
 void CheckPoseOutputs(const PoseOutputPaths& paths);
 PoseFiles RenderPoseFiles(const PoseReport& report, const PoseOutputPaths& paths);
-// The CSV folder (staged, then renamed into place), then the JSON; logs each one written.
+// The CSV folder and the JSON, written to their temporaries and added to `out`, which moves
+// them into place with the command's other outputs (a failure writing any leaves none).
+void StagePoseFiles(const PoseFiles& files, const PoseOutputPaths& paths, OutputSet* out);
+// StagePoseFiles on their own; logs each one written.
 void WritePoseFiles(const PoseFiles& files, const PoseOutputPaths& paths);
 
 // Where `idvo evaluate batch` writes besides the Markdown on stdout; empty: not written.
@@ -43,7 +47,9 @@ struct BatchOutputPaths {
 };
 
 void CheckBatchOutputs(const BatchOutputPaths& paths);
-// BatchMarkdown, BatchCsv, BatchJson and BatchLatex, each to its path.
+// BatchMarkdown, BatchCsv, BatchJson and BatchLatex, each to its path, added to `out`.
+void StageBatchFiles(const BatchResult& result, const BatchOutputPaths& paths, OutputSet* out);
+// StageBatchFiles on their own.
 void WriteBatchFiles(const BatchResult& result, const BatchOutputPaths& paths);
 
 }  // namespace idvo::evaluate

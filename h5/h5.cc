@@ -31,7 +31,12 @@ void Handle::Reset() {
 
 void QuietErrors() {
   static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  std::call_once(once, [] {
+    // No clean-up at exit: after a failed close (a full disk) the library's exit handler would
+    // close the broken file again and crash. Every file is closed by its Handle anyway.
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  });
 }
 
 Handle CreateFile(const std::string& path) {

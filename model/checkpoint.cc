@@ -5,6 +5,9 @@
 #include "common/version.h"
 #include "model/options.h"
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 
@@ -88,13 +91,23 @@ void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* o
   archive.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
   archive.write("record", c10::IValue(record.dump()));
   StagedFile staged(path, Replace::kOwnState);
-  try {
-    archive.save_to(staged.temporary());
-  } catch (const c10::Error& e) {
-    // A full disk or a folder that became read-only: the previous checkpoint stays in place.
-    const std::string reason = e.what_without_backtrace();
+  // Through our own writer: LibTorch's file writer throws from its destructor when a write
+  // fails (a full disk), which ends the process. This one records the first failure and
+  // swallows the rest, so the archive completes and the failure is reported here; the previous
+  // checkpoint stays in place.
+  std::FILE* file = std::fopen(staged.temporary().c_str(), "wb");
+  if (file == nullptr)
+    throw InputError(path, 0, std::string("cannot write (") + std::strerror(errno) + ")");
+  int error = 0;
+  archive.save_to([&](const void* data, size_t size) -> size_t {
+    if (error == 0 && std::fwrite(data, 1, size, file) != size) error = errno != 0 ? errno : EIO;
+    return size;
+  });
+  if (std::fflush(file) != 0 && error == 0) error = errno;
+  if (std::fclose(file) != 0 && error == 0) error = errno;
+  if (error != 0) {
     throw InputError(path, 0,
-                     "cannot write the checkpoint (" + reason.substr(0, reason.find('\n')) + ")");
+                     std::string("cannot write the checkpoint (") + std::strerror(error) + ")");
   }
   staged.Commit();
 }

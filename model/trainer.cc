@@ -551,9 +551,13 @@ Trainer::Trainer(const TrainOptions& requested) {
 void Trainer::CreateRunFolder() {
   StagedDirectory staged(run_.string(), o_.force);
   const fs::path folder = staged.staging();
-  WriteResolvedOptions(folder);
-  SaveCheckpoint((folder / "checkpoints" / "last.pt").string(), *model_, optimizer_.get(), lanes_,
-                 CheckpointRecord());
+  try {
+    WriteResolvedOptions(folder);
+    SaveCheckpoint((folder / "checkpoints" / "last.pt").string(), *model_, optimizer_.get(), lanes_,
+                   CheckpointRecord());
+  } catch (const InputError& e) {
+    throw InputError(staged.Shown(e.what()));  // the run folder, not its staging folder
+  }
   staged.Commit();
   summary_.last_checkpoint = last_path_;
 }

@@ -12,7 +12,12 @@ checks what the killed run left:
 Prints a table (command, kills, outputs absent / complete after the kill, failures) and exits
 non-zero on any failure.
 
-Usage: faults.py [--kills N] [--seed S] [--build DIR] [--keep]
+With --disk-full (needs root, to mount small tmpfs folders) every command also writes its
+outputs into a file system with a share of their size free (--fractions), and into a read-only
+one: it must fail with one line "idvo: error: ..." and exit 1 (or succeed, when they fit),
+leave no output that is not complete and no temporary file, and leave its inputs untouched.
+
+Usage: faults.py [--kills N] [--seed S] [--build DIR] [--only CMDS] [--disk-full] [--keep]
 """
 
 import argparse
@@ -82,6 +87,10 @@ def main():
     parser.add_argument("--build", default=os.path.join(os.path.dirname(__file__), "..", "build"))
     parser.add_argument("--only", default="", help="comma-separated command names")
     parser.add_argument("--keep", action="store_true", help="keep the scratch folder")
+    parser.add_argument("--disk-full", action="store_true",
+                        help="also a full disk and a read-only folder (root: tmpfs mounts)")
+    parser.add_argument("--fractions", default="0.02,0.3,0.7,1.5",
+                        help="free space as shares of the outputs' size, for --disk-full")
     a = parser.parse_args()
     idvo = os.path.abspath(os.path.join(a.build, "cli", "idvo"))
     if not os.access(idvo, os.X_OK):
@@ -168,6 +177,8 @@ def judge(cmd, idvo, work):
         elif cmd.compare == "train":
             if not os.path.exists(os.path.join(path, "checkpoints", "last.pt")):
                 return f"{out} exists without checkpoints/last.pt"
+        elif cmd.compare == "exists":
+            pass
         elif tree_digest(path) != cmd.reference[out]:
             return f"{out} exists but differs from the uninterrupted run's"
         states.append("complete")
@@ -181,12 +192,91 @@ def rerun(cmd, idvo, work):
     return run([idvo, "-q"] + cmd.args + ["--force"], work, check=False)
 
 
+def size_of(path):
+    if os.path.isfile(path):
+        return os.path.getsize(path)
+    return sum(os.path.getsize(os.path.join(r, f)) for r, _, fs in os.walk(path) for f in fs)
+
+
+def input_digests(work, outputs):
+    """Digests of every file in the scratch folder that is not an output: the inputs."""
+    digests = {}
+    for root, dirs, files in os.walk(work):
+        rel = os.path.relpath(root, work)
+        top = rel.split(os.sep)[0]
+        if top in outputs or top == "full" or any(n.startswith(".") for n in rel.split(os.sep)):
+            dirs[:] = []
+            continue
+        for f in files:
+            if f not in outputs:
+                digests[os.path.join(rel, f)] = tree_digest(os.path.join(root, f))
+    return digests
+
+
+def disk_full(cmd, idvo, work, fractions, table):
+    """The command with its outputs on a file system that cannot hold them, then a read-only one."""
+    if os.geteuid() != 0:
+        table.append((cmd.name, "-", "skipped (needs root for tmpfs mounts)"))
+        return []
+    need = sum(size_of(os.path.join(work, out)) for out in cmd.outputs)
+    mount = os.path.join(work, "full")
+    args = [("full/" + x if x in cmd.outputs else x) for x in cmd.args]
+    if cmd.compare == "train":
+        need *= 2  # a checkpoint is written beside the one it replaces
+    failures = []
+    before = input_digests(work, cmd.outputs)
+    for fraction in fractions + ["read-only"]:
+        os.makedirs(mount, exist_ok=True)
+        read_only = fraction == "read-only"
+        size = 4096 * (int(need * (1 if read_only else fraction)) // 4096 + 64)
+        options = f"size={size}" + (",ro" if read_only else "")
+        if subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", mount]).returncode != 0:
+            table.append((cmd.name, str(fraction), "skipped (mount refused)"))
+            return failures
+        try:
+            if not read_only:
+                # Leave `fraction` of the outputs' size free: fill the rest.
+                free = os.statvfs(mount).f_bavail * os.statvfs(mount).f_frsize
+                with open(os.path.join(mount, ".filler"), "wb") as f:
+                    f.write(b"\0" * max(0, free - int(need * fraction)))
+            r = run([idvo, "-q"] + args, work, check=False)
+            label = "read-only" if read_only else f"{fraction:g} x {need} B"
+            lines = r.stderr.strip().splitlines()
+            if r.returncode == 0:
+                state = judge(Command(cmd.name, args, ["full/" + o for o in cmd.outputs],
+                                      "inspect" if cmd.compare == "inspect" else "exists"),
+                              idvo, work)
+                outcome = "succeeded (the outputs fit)"
+                if isinstance(state, str) or "absent" in state:
+                    failures.append(f"{cmd.name}: {label}: exit 0 but outputs {state}")
+            else:
+                outcome = f"exit {r.returncode}: {lines[-1] if lines else '(no message)'}"
+                if r.returncode != 1 or len(lines) != 1 or not lines[0].startswith("idvo: error: "):
+                    failures.append(f"{cmd.name}: {label}: not one error line with exit 1: "
+                                    f"exit {r.returncode}, {lines[-3:]}")
+                left = [o for o in cmd.outputs if os.path.exists(os.path.join(mount, o))]
+                if left and cmd.compare != "train":
+                    failures.append(f"{cmd.name}: {label}: failed but left {left}")
+                if cmd.compare == "train" and left and not os.path.exists(
+                        os.path.join(mount, "run", "checkpoints", "last.pt")):
+                    failures.append(f"{cmd.name}: {label}: left a run folder without last.pt")
+            stray = [n for n in temporaries(mount)]
+            if stray:
+                failures.append(f"{cmd.name}: {label}: temporaries left: {stray}")
+            table.append((cmd.name, label, outcome[:160]))
+        finally:
+            subprocess.run(["umount", mount])
+    if input_digests(work, cmd.outputs) != before:
+        failures.append(f"{cmd.name}: an input changed while its outputs could not be written")
+    return failures
+
+
 def campaign(idvo, work, a, rng):
     t0 = time.time()
     setup(idvo, work)
     print(f"faults: inputs generated in {time.time() - t0:.1f} s ({work})")
     only = set(filter(None, a.only.split(",")))
-    rows, failures = [], []
+    rows, failures, disk_rows = [], [], []
     for cmd in commands(idvo):
         if only and cmd.name not in only:
             continue
@@ -236,10 +326,17 @@ def campaign(idvo, work, a, rng):
         rows.append((cmd.name, a.kills, cmd.seconds, absent, complete, len(cmd_failures)))
         failures += [f"{cmd.name}: {f}" for f in cmd_failures]
         print(f"faults: {cmd.name}: {a.kills} kills, {len(cmd_failures)} failures", flush=True)
+        if a.disk_full:
+            failures += disk_full(cmd, idvo, work, [float(f) for f in a.fractions.split(",")],
+                                  disk_rows)
     print("\n| command | kills | run time (s) | outputs absent after a kill | outputs complete "
           "after a kill | failures |\n|---|---:|---:|---:|---:|---:|")
     for name, kills, seconds, absent, complete, failed in rows:
         print(f"| {name} | {kills} | {seconds:.2f} | {absent} | {complete} | {failed} |")
+    if disk_rows:
+        print("\n| command | free space | outcome |\n|---|---|---|")
+        for name, free, outcome in disk_rows:
+            print(f"| {name} | {free} | {outcome} |")
     for f in failures:
         print("FAIL " + f)
     print(f"\nfaults: {'FAILED' if failures else 'passed'} in {time.time() - t0:.0f} s")

@@ -19,13 +19,14 @@ if(IDVO_BUILD_CLI)
   if(IDVO_WITH_TORCH)
     add_subdirectory(model)
     # SIGKILL during every command that writes (scripts/faults.py; its long form, 20 kills per
-    # command, is a script run whose figures the README gives): one kill per command here.
+    # command, is a script run whose figures the README gives): one kill per command here, and
+    # one full disk and one read-only folder (as root; skipped otherwise).
     find_package(Python3 COMPONENTS Interpreter)
     if(Python3_Interpreter_FOUND)
-      add_test(NAME faults.kill_every_command_once
-               COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/faults.py --kills 1
+      add_test(NAME faults.every_writing_command
+               COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/faults.py --kills 1 --disk-full --fractions 0.3
                        --seed 2 --build ${PROJECT_BINARY_DIR})
-      set_tests_properties(faults.kill_every_command_once PROPERTIES LABELS faults TIMEOUT 600)
+      set_tests_properties(faults.every_writing_command PROPERTIES LABELS faults TIMEOUT 600)
     endif()
   endif()
 endif()
