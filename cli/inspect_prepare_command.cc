@@ -1,6 +1,7 @@
 #include "cli/commands.h"
 #include "cli/field_flags.h"
 #include "common/error.h"
+#include "common/json_schema.h"
 #include "common/log.h"
 #include "common/text_parse.h"
 #include "dataset/prepare.h"
@@ -91,8 +92,8 @@ void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select) {
       const auto bytes = std::filesystem::file_size(flags->file, ec);
       out << "# " << flags->file << "\n\n"
           << "- format idvo.snippet_store version " << dataset::kStoreFormatVersion
-          << ", written by idvo " << store.tool_version() << "; options: " << store.options().dump()
-          << "\n"
+          << ", written by idvo " << store.tool_version()
+          << "; options: " << DumpJson(store.options()) << "\n"
           << "- frames " << store.width() << "x" << store.height() << " RGB, window "
           << store.window() << "\n"
           << "- " << store.shots().size() << " shots, " << frames << " frames, "

@@ -104,9 +104,24 @@ void CheckNotAnInput(const std::string& path) {
   }
 }
 
+void CheckRegularFile(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status) || fs::is_regular_file(status)) return;
+  if (fs::is_directory(status)) throw InputError(path, 0, "is a directory, expected a file");
+  throw InputError(path, 0,
+                   std::string("is not a regular file (") +
+                       (fs::is_fifo(status)             ? "a FIFO"
+                        : fs::is_character_file(status) ? "a character device"
+                        : fs::is_block_file(status)     ? "a block device"
+                        : fs::is_socket(status)         ? "a socket"
+                                                        : "not a plain file") +
+                       "), expected a file");
+}
+
 std::string ReadTextFile(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path, 0, "is a directory, expected a file");
+  CheckRegularFile(path);
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
     throw InputError(path, 0, std::string("cannot open (") + std::strerror(errno) + ")");

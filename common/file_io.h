@@ -9,8 +9,12 @@
 namespace idvo {
 
 // Reads a whole file. Throws InputError `path: cannot open (reason)` when it is missing,
-// a directory or unreadable.
+// a directory, not a regular file (CheckRegularFile) or unreadable.
 std::string ReadTextFile(const std::string& path);
+// Throws InputError when something exists at `path` that is not a regular file: a folder, a
+// FIFO (reading it would wait forever), a device such as /dev/zero (endless). A missing path
+// is left to the caller's "cannot open".
+void CheckRegularFile(const std::string& path);
 
 // Records that the running command reads `path` as an input. No output may then replace it, or
 // a folder that holds it, even with --force (CheckNotAnInput). The readers of every format call

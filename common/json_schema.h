@@ -11,6 +11,9 @@ namespace idvo {
 // (a syntax error, a number beyond double such as 1e999, invalid UTF-8) is an InputError naming
 // `source` and the line, never an internal error.
 nlohmann::json ParseJson(const std::string& text, const std::string& source);
+// `value` as JSON text (`indent` as nlohmann's dump). Bytes that are not UTF-8 (a file name in
+// Latin-1, say) become U+FFFD instead of an exception after all the work is done.
+std::string DumpJson(const nlohmann::json& value, int indent = -1);
 
 // A small JSON Schema validator for the schemas of `schemas/` (draft 2020-12 keywords:
 // type, properties, required, additionalProperties, items, minItems, maxItems, enum, const,

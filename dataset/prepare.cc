@@ -1,5 +1,6 @@
 #include "dataset/prepare.h"
 
+#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -158,7 +159,7 @@ void RecordLeakage(const std::string& file, const std::string& output, const std
       {"splits", dir}, {"odometry_sequences", odometry}, {"eigen_test_drives", eigen}};
   h5::Handle handle(H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
   if (!handle) throw InputError(file, 0, "HDF5: cannot open the store to record its leakage");
-  h5::WriteString(handle.get(), "leakage", leakage.dump(), file);
+  h5::WriteString(handle.get(), "leakage", DumpJson(leakage), file);
 }
 
 }  // namespace

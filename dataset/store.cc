@@ -262,8 +262,8 @@ void StoreWriter::Finish(const nlohmann::json& options, const nlohmann::json& dr
   h5::WriteString(root, "format", kStoreFormat, f);
   h5::WriteInt(root, "format_version", kStoreFormatVersion, f);
   h5::WriteString(root, "tool_version", kVersion, f);
-  h5::WriteString(root, "options", options.dump(), f);
-  h5::WriteString(root, "drives", drives.dump(), f);
+  h5::WriteString(root, "options", DumpJson(options), f);
+  h5::WriteString(root, "drives", DumpJson(drives), f);
   h5::WriteInt(root, "height", s.height, f);
   h5::WriteInt(root, "width", s.width, f);
   h5::WriteInt(root, "channels", 3, f);

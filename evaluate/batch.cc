@@ -587,7 +587,7 @@ std::string BatchJson(const BatchResult& r) {
                 {"methods", methods}}},
               {"std_ddof", 1},
               {"cells", cells}};
-  return doc.dump(2) + "\n";
+  return DumpJson(doc, 2) + "\n";
 }
 
 std::string BatchLatex(const BatchResult& r, const std::vector<std::string>& keys) {

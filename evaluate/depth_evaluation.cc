@@ -197,8 +197,8 @@ void WriteDepthGroundTruth(const DepthGroundTruth& gt, const std::string& path, 
     h5::WriteString(file.get(), "value", EnumName(gt.projection.value), temporary);
     h5::WriteInt(file.get(), "pixel_offset", gt.projection.pixel_offset, temporary);
     h5::WriteString(file.get(), "duplicates", EnumName(gt.projection.duplicates), temporary);
-    h5::WriteString(file.get(), "files", nlohmann::json(gt.names).dump(), temporary);
-    h5::WriteString(file.get(), "missing", nlohmann::json(gt.missing).dump(), temporary);
+    h5::WriteString(file.get(), "files", DumpJson(nlohmann::json(gt.names)), temporary);
+    h5::WriteString(file.get(), "missing", DumpJson(nlohmann::json(gt.missing)), temporary);
   }
   staged.Commit();
 }
@@ -278,17 +278,40 @@ DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
   const std::vector<int32_t> pixels = h5::ReadInt32s(file.get(), "pixels", path);
   const std::vector<float> values = h5::ReadFloats(file.get(), "values", path);
   if (sizes.size() != 2 * gt.names.size() || offsets.size() != gt.names.size() + 1 ||
+      gt.missing.size() != gt.names.size() || offsets.front() != 0 ||
       static_cast<size_t>(offsets.back()) != pixels.size() || pixels.size() != values.size()) {
     throw InputError(path, 0,
-                     "is an inconsistent ground-truth cache (sizes, offsets and values disagree)");
+                     "is an inconsistent ground-truth cache (files, missing, sizes, offsets and "
+                     "values disagree)");
   }
   gt.maps.resize(gt.names.size());
   for (size_t i = 0; i < gt.names.size(); ++i) {
+    const std::string map = "map " + std::to_string(i) + " (" + gt.names[i] + ")";
+    // Every index below is checked before it is used: a cache is a file like any other.
+    if (offsets[i + 1] < offsets[i])
+      throw InputError(path, 0,
+                       map + ": its offsets decrease (" + std::to_string(offsets[i]) + " then " +
+                           std::to_string(offsets[i + 1]) + ")");
+    if (gt.missing[i]) {  // a skipped image: no map
+      if (offsets[i + 1] != offsets[i])
+        throw InputError(path, 0, map + ": is listed as missing but holds points");
+      continue;
+    }
+    CheckMapShape({static_cast<size_t>(std::max<int64_t>(0, sizes[2 * i])),
+                   static_cast<size_t>(std::max<int64_t>(0, sizes[2 * i + 1]))},
+                  path + " (" + map + ")");
     SparseDepth& m = gt.maps[i];
     m.height = static_cast<int>(sizes[2 * i]);
     m.width = static_cast<int>(sizes[2 * i + 1]);
     m.pixels.assign(pixels.begin() + offsets[i], pixels.begin() + offsets[i + 1]);
     m.values.assign(values.begin() + offsets[i], values.begin() + offsets[i + 1]);
+    const int64_t area = static_cast<int64_t>(m.height) * m.width;
+    for (size_t k = 0; k < m.size(); ++k) {
+      if (m.pixels[k] < 0 || m.pixels[k] >= area || (k > 0 && m.pixels[k] <= m.pixels[k - 1]))
+        throw InputError(path, 0, map + ": its pixel indices leave the map or are not increasing");
+      if (!std::isfinite(m.values[k]) || m.values[k] <= 0.0f)
+        throw InputError(path, 0, map + ": holds a depth that is not finite and positive");
+    }
   }
   return gt;
 }
@@ -358,9 +381,10 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
                                                                         : "";
       if (dataset.empty())
         throw InputError(path, 0, "has no dataset \"depth\" or \"disparity\" (N x H x W float32)");
-      std::vector<hsize_t> dims;
-      std::vector<float> values = h5::ReadFloats(file.get(), dataset, path, &dims);
+      std::vector<hsize_t> dims = h5::Shape(file.get(), dataset, path);
       shape.assign(dims.begin(), dims.end());
+      CheckMapShape(shape, path);  // before reading: the shape sizes the buffer
+      std::vector<float> values = h5::ReadFloats(file.get(), dataset, path, &dims);
       all.create(
           static_cast<int>(values.size() / std::max<size_t>(1, shape.empty() ? 1 : shape.back())),
           static_cast<int>(shape.empty() ? 0 : shape.back()), CV_32F);
@@ -555,7 +579,7 @@ std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
                    {"predictions", absolute(o.predictions)},
                    {"gt_cache", absolute(o.gt_cache)}};
   if (!csv_path.empty()) doc["csv"] = csv_path;
-  return doc.dump(2) + "\n";
+  return DumpJson(doc, 2) + "\n";
 }
 
 std::string DepthReportCsv(const DepthReport& r) {

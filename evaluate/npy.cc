@@ -91,6 +91,7 @@ size_t NpyHeader::count() const {
 }
 
 NpyHeader ReadNpyHeader(const std::string& path) {
+  CheckRegularFile(path);
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) throw InputError(path, 0, "cannot open");
   NoteInput(path);

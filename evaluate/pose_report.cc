@@ -1,5 +1,6 @@
 #include "evaluate/pose_report.h"
 
+#include "common/json_schema.h"
 #include "common/text_parse.h"
 #include "common/version.h"
 #include "evaluate/pose_presets.h"
@@ -186,7 +187,7 @@ std::string SafeName(const std::string& name) {
 }  // namespace
 
 std::string PoseSettingsJsonText(const PoseEvalOptions& options) {
-  return SettingsJson(options).dump();
+  return DumpJson(SettingsJson(options));
 }
 
 PoseCsvFiles PoseCsvFileNames(const SequenceReport& sequence) {
@@ -216,7 +217,7 @@ std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir)
   }
   doc["pooled"] = pooled;
   if (!csv_dir.empty()) doc["csv_dir"] = csv_dir;
-  return doc.dump(2) + "\n";
+  return DumpJson(doc, 2) + "\n";
 }
 
 namespace {

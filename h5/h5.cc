@@ -35,8 +35,15 @@ void QuietErrors() {
     // No clean-up at exit: after a failed close (a full disk) the library's exit handler would
     // close the broken file again and crash. Every file is closed by its Handle anyway.
     H5dont_atexit();
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   });
+  // The library is thread-safe, so its error printing is set per thread: every thread that
+  // reads (the trainer's loader, TBB workers) silences its own, or a failure would print
+  // HDF5's error stack before our one-line error.
+  thread_local bool quiet = false;
+  if (!quiet) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    quiet = true;
+  }
 }
 
 Handle CreateFile(const std::string& path) {
@@ -48,6 +55,7 @@ Handle CreateFile(const std::string& path) {
 
 Handle OpenFile(const std::string& path) {
   QuietErrors();
+  CheckRegularFile(path);
   if (H5Fis_hdf5(path.c_str()) <= 0)
     throw InputError(path, 0, "is not an HDF5 file (or cannot be read)");
   NoteInput(path);
@@ -63,6 +71,7 @@ Handle CreateGroup(hid_t parent, const std::string& name, const std::string& fil
 }
 
 Handle OpenGroup(hid_t parent, const std::string& name, const std::string& file) {
+  QuietErrors();
   return Handle(Check(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), file, "missing group " + name),
                 H5Gclose);
 }
@@ -118,6 +127,7 @@ namespace {
 // An attribute holding one value: a scalar (or one-element) dataspace. An attribute of many
 // values read into one would write past the variable.
 Handle OpenAttribute(hid_t object, const std::string& name, const std::string& file) {
+  QuietErrors();
   if (!HasAttribute(object, name)) Fail(file, "missing attribute " + name);
   Handle attribute(
       Check(H5Aopen(object, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
@@ -193,6 +203,7 @@ void WriteArray(hid_t parent, const std::string& name, const std::vector<hsize_t
 }
 
 Handle OpenDataset(hid_t parent, const std::string& name, const std::string& file) {
+  QuietErrors();
   if (!Exists(parent, name)) Fail(file, "missing dataset " + name);
   return Handle(
       Check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), file, "cannot open dataset " + name),

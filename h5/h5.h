@@ -40,7 +40,7 @@ class Handle {
   herr_t (*close_)(hid_t) = nullptr;
 };
 
-// Silences HDF5's error stack printing (once per process).
+// Silences HDF5's error stack printing on the calling thread (cheap after its first call).
 void QuietErrors();
 
 Handle CreateFile(const std::string& path);  // truncates

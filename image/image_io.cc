@@ -6,6 +6,7 @@
 #include <png.h>
 #include <zlib.h>
 // jpeglib.h needs size_t and FILE declared first.
+#include <cmath>
 #include <csetjmp>
 #include <cstddef>
 #include <cstdio>
@@ -54,6 +55,7 @@ void OnPngWarning(png_structp, png_const_charp) {}
 
 struct PngShape {
   int width = 0, height = 0, channels = 0, depth = 0;
+  double stored_bytes = 0;  // the filtered rows as the file stores them, before any transform
 };
 
 // Reads the header and sets the transforms; false on a libpng error (message in reader).
@@ -63,6 +65,10 @@ bool ReadPngHeader(PngReader* r, PngSource* src, bool color, PngShape* shape) {
   png_read_info(r->png, r->info);
   const png_byte type = png_get_color_type(r->png, r->info);
   const int bits = png_get_bit_depth(r->png, r->info);
+  shape->stored_bytes = (std::ceil(static_cast<double>(png_get_image_width(r->png, r->info)) *
+                                   png_get_channels(r->png, r->info) * bits / 8.0) +
+                         1.0) *
+                        static_cast<double>(png_get_image_height(r->png, r->info));
   if (type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(r->png);
   if (type == PNG_COLOR_TYPE_GRAY && bits < 8) png_set_expand_gray_1_2_4_to_8(r->png);
   const bool has_trns = png_get_valid(r->png, r->info, PNG_INFO_tRNS) != 0;
@@ -226,6 +232,14 @@ cv::Mat DecodePng(const std::string& bytes, bool color, const std::string& sourc
   PngShape shape;
   if (!ReadPngHeader(&reader, &src, color, &shape)) {
     throw InputError(source, 0, std::string("is not a valid PNG (") + reader.message + ")");
+  }
+  // Deflate expands at most 1032-fold: a header claiming more pixels than the file's bytes can
+  // hold (100000 x 100000 in a few bytes) is refused before anything is allocated.
+  if (shape.stored_bytes > 1032.0 * static_cast<double>(bytes.size()) + 65536.0) {
+    throw InputError(source, 0,
+                     "is not a valid PNG (its header claims " + std::to_string(shape.width) + "x" +
+                         std::to_string(shape.height) + " pixels, more than its " +
+                         std::to_string(bytes.size()) + " bytes can hold)");
   }
   const int depth = shape.depth == 16 ? CV_16U : CV_8U;
   cv::Mat image(shape.height, shape.width, CV_MAKETYPE(depth, shape.channels));

@@ -1,5 +1,6 @@
 #include "model/checkpoint.h"
 
+#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/version.h"
@@ -89,7 +90,7 @@ void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* o
   // LibTorch's CPU generator (the weights' initialisation; nothing in training draws from it
   // today, but a resumed run must not depend on that staying so).
   archive.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
-  archive.write("record", c10::IValue(record.dump()));
+  archive.write("record", c10::IValue(DumpJson(record)));
   StagedFile staged(path, Replace::kOwnState);
   // Through our own writer: LibTorch's file writer throws from its destructor when a write
   // fails (a full disk), which ends the process. This one records the first failure and

@@ -1,5 +1,6 @@
 #include "model/infer.h"
 
+#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -245,7 +246,7 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
       {"snippet_state", net == PoseNetMode::kSfmLearner ? "none" : EnumName(o.snippet_state)},
       {"mirror", mirror},
       {"readout", readout}};
-  out.Write("inference.json", provenance.dump(2) + "\n");
+  out.Write("inference.json", DumpJson(provenance, 2) + "\n");
   out.Commit();
   s.seconds = Seconds(start);
   return s;

@@ -1,5 +1,6 @@
 #include "model/trainer.h"
 
+#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -716,7 +717,7 @@ void Trainer::WriteResolvedOptions(const fs::path& folder) const {
   resolved["device_used"] = device_.str();
   resolved["threads_used"] = torch::get_num_threads();
   resolved["tool_version"] = kVersion;
-  WriteFileAtomic((folder / "options.json").string(), resolved.dump(2) + "\n", Replace::kOwnState);
+  WriteFileAtomic((folder / "options.json").string(), DumpJson(resolved, 2) + "\n", Replace::kOwnState);
 }
 
 nlohmann::json Trainer::CheckpointRecord() const {

@@ -1,5 +1,6 @@
 #include "report/report.h"
 
+#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -333,7 +334,7 @@ std::string PoseSettingsHtml(const std::vector<PoseInput>& inputs) {
     }
     record["inputs"] = files;
     html += "<details><summary>" + Esc(in.name) + " (" + Esc(in.source) + ")</summary><pre>" +
-            Esc(record.dump(2)) + "</pre></details>\n";
+            Esc(DumpJson(record, 2)) + "</pre></details>\n";
   }
   return html;
 }

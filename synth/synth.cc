@@ -1,5 +1,6 @@
 #include "synth/synth.h"
 
+#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/log.h"
@@ -574,7 +575,7 @@ SynthSummary RunSynth(const SynthOptions& options) {
     out.Write("test_files_eigen.txt", test_files);
     out.Write("test_scenes_eigen.txt", test_scenes);
   }
-  out.Write("synth.json", SynthProvenance(options, drives_json).dump(2) + "\n");
+  out.Write("synth.json", DumpJson(SynthProvenance(options, drives_json), 2) + "\n");
   out.Commit();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

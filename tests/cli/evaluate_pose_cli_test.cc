@@ -100,6 +100,16 @@ TEST_F(EvaluatePoseCli, AnOutputNeverReplacesAnInput) {
   EXPECT_EQ(run("--json", dir_.File("out.json")).code, 0);
 }
 
+// A file name that is not UTF-8 (Latin-1 "pr\xe9d.txt") is read and recorded with U+FFFD in the
+// JSON, not an error after all the work.
+TEST_F(EvaluatePoseCli, AFileNameThatIsNotUtf8) {
+  const std::string latin1 = dir_.Write("pr\xe9" "d.txt", testing::ReadAll(pred_));
+  const CliRun r = Evaluate(latin1);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(testing::ReadAll(dir_.File("out.json")));
+  EXPECT_NE(doc.dump().find("pr\xef\xbf\xbd" "d.txt"), std::string::npos) << doc.dump();
+}
+
 TEST_F(EvaluatePoseCli, MissingFile) {
   ExpectOneLineError(Evaluate(dir_.File("nope.txt")), dir_.File("nope.txt") + ": ", "cannot open");
   ExpectNoOutputs();

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -34,6 +35,18 @@ TEST(ReadTextFile, MissingFileNamesThePath) {
 TEST(ReadTextFile, RejectsDirectory) {
   testing::TempDir dir;
   EXPECT_THROW(ReadTextFile(dir.path()), InputError);
+}
+
+// A FIFO would block the reader forever and /dev/zero would be read until memory runs out:
+// both are refused by name before anything is read.
+TEST(ReadTextFile, RefusesFifosAndDevices) {
+  testing::TempDir dir;
+  const std::string fifo = dir.File("pred.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  testing::ExpectInputError([&] { ReadTextFile(fifo); }, fifo + ":",
+                            "is not a regular file (a FIFO)");
+  testing::ExpectInputError([&] { ReadTextFile("/dev/zero"); },
+                            "/dev/zero:", "is not a regular file (a character device)");
 }
 
 TEST(CheckOutputPath, RefusesExistingWithoutForce) {

@@ -5,6 +5,7 @@
 #include "evaluate/depth_ground_truth.h"
 #include "evaluate/depth_presets.h"
 #include "evaluate/npy.h"
+#include "h5/h5.h"
 #include "ingest/kitti_calibration.h"
 #include "ingest/kitti_raw.h"
 #include "tests/settings_fields.h"
@@ -15,10 +16,14 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <map>
 
 namespace idvo::evaluate {
 namespace {
+
+namespace fs = std::filesystem;
 
 DepthMetricOptions NoCrop(DepthScaling scaling = DepthScaling::kNone) {
   DepthMetricOptions o;
@@ -329,6 +334,88 @@ TEST(Npy, HostileHeadersAreRefusedInOneLine) {
 // As TheSettingsLineShowsEveryRecordedSetting for poses: the depth settings line shows every
 // recorded setting but the inputs and --skip-missing (the Markdown counts the images listed and
 // scored), and the factor of a scaling that is not fixed.
+// A ground-truth cache is a file like any other: offsets that decrease, a zero size, pixel
+// indices outside the map, a non-finite depth or a malformed "files" attribute are refused in
+// one line, never read before or past a buffer.
+TEST(DepthCache, HostileCachesAreRefusedInOneLine) {
+  testing::TempDir dir;
+  DepthGroundTruth gt;
+  gt.names = {"a.png", "b.png", "c.png"};
+  gt.missing = {false, true, false};
+  cv::Mat dense = cv::Mat::zeros(4, 5, CV_32F);
+  dense.at<float>(1, 2) = 7.5f;
+  dense.at<float>(3, 4) = 12.0f;
+  gt.maps = {SparseDepth::FromDense(dense), SparseDepth(), SparseDepth::FromDense(dense)};
+  const std::string good = dir.File("good.h5");
+  WriteDepthGroundTruth(gt, good, Replace::kNever);
+  const DepthGroundTruth back = ReadDepthGroundTruth(good, {});
+  ASSERT_EQ(back.maps.size(), 3u);
+  EXPECT_EQ(back.maps[2].pixels, gt.maps[2].pixels);
+  EXPECT_TRUE(back.missing[1]);
+  const auto hostile = [&](const std::string& name, const std::function<void(hid_t)>& edit) {
+    const std::string path = dir.File(name);
+    fs::copy_file(good, path);
+    h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    edit(file.get());
+    return path;
+  };
+  const auto replace_ints = [](hid_t file, const char* name, const std::vector<int64_t>& v) {
+    H5Ldelete(file, name, H5P_DEFAULT);
+    h5::WriteInts(file, name, {v.size()}, v, "");
+  };
+  struct Case {
+    std::string name, message;
+    std::function<void(hid_t)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"decreasing.h5", "map 1 (b.png): its offsets decrease",
+       [&](hid_t f) {
+         replace_ints(f, "offsets", {0, 2, 1, 4});
+       }},
+      {"start.h5", "inconsistent ground-truth cache",
+       [&](hid_t f) {
+         replace_ints(f, "offsets", {1, 2, 2, 4});
+       }},
+      {"zero.h5", "every dimension must be between 1 and 1048576",
+       [&](hid_t f) {
+         replace_ints(f, "sizes", {0, 5, 0, 0, 4, 5});
+       }},
+      {"outside.h5", "map 0 (a.png): its pixel indices leave the map",
+       [&](hid_t f) {
+         replace_ints(f, "sizes", {2, 2, 0, 0, 4, 5});
+       }},
+      {"missing.h5", "map 1 (b.png): is listed as missing but holds points",
+       [&](hid_t f) {
+         replace_ints(f, "offsets", {0, 1, 2, 4});
+       }},
+      {"files.h5", "its attributes \"files\" and \"missing\" must be",
+       [&](hid_t f) {
+         H5Adelete(f, "files");
+         h5::WriteString(f, "files", "{\"a\": 1}", "");
+       }},
+      {"count.h5", "inconsistent ground-truth cache", [&](hid_t f) {
+         H5Adelete(f, "files");
+         h5::WriteString(f, "files", "[\"a.png\"]", "");
+       }}};
+  for (const Case& c : cases) {
+    const std::string path = hostile(c.name, c.edit);
+    testing::ExpectInputError([&] { ReadDepthGroundTruth(path, {}); }, path, c.message);
+  }
+  // A non-finite depth value.
+  const std::string nan = hostile("nan.h5", [](hid_t f) {
+    H5Ldelete(f, "values", H5P_DEFAULT);
+    const hsize_t n = 4;
+    h5::Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    h5::Handle values(
+        H5Dcreate2(f, "values", H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+        H5Dclose);
+    const float v[4] = {7.5f, NAN, 7.5f, 12.0f};
+    H5Dwrite(values.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+  });
+  testing::ExpectInputError([&] { ReadDepthGroundTruth(nan, {}); }, nan,
+                            "map 0 (a.png): holds a depth that is not finite and positive");
+}
+
 TEST(DepthSettings, TheSettingsLineShowsEveryRecordedSetting) {
   const std::vector<std::string> missing = testing::KeysNotRendered(
       DepthEvalOptions{}, [](const DepthEvalOptions& o) { return DepthSettingsLine(o); });

@@ -101,6 +101,37 @@ TEST(Png, BadFilesAreNamed) {
   EXPECT_THROW(EncodePng(cv::Mat(4, 4, CV_32F)), std::invalid_argument);
 }
 
+uint32_t Crc32(const std::string& bytes) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (unsigned char c : bytes) {
+    crc ^= c;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+void PutBigEndian(std::string* s, size_t at, uint32_t v) {
+  for (int k = 0; k < 4; ++k)
+    (*s)[at + static_cast<size_t>(k)] = static_cast<char>(v >> (24 - 8 * k));
+}
+
+// A valid header (CRC and all) claiming 100000 x 100000 pixels in a file of a few hundred bytes
+// is refused before the 30 GB it claims are allocated; an image that truly compresses that well
+// (all zeros, close to deflate's 1032:1) still decodes.
+TEST(Png, AHeaderClaimingMorePixelsThanTheFileCanHoldIsRefused) {
+  TempDir dir;
+  std::string png = EncodePng(Random(8, 8, CV_8UC3, 2));
+  PutBigEndian(&png, 16, 100000);  // IHDR data starts at 16: width, then height
+  PutBigEndian(&png, 20, 100000);
+  PutBigEndian(&png, 29, Crc32(png.substr(12, 17)));
+  const std::string huge = dir.Write("huge.png", png);
+  ExpectInputError([&] { ReadPngColor(huge); }, huge + ":",
+                   "its header claims 100000x100000 pixels, more than its");
+  const cv::Mat zeros = cv::Mat::zeros(1500, 1500, CV_8UC3);
+  const std::string flat = dir.Write("flat.png", EncodePng(zeros, 9));
+  EXPECT_TRUE(Same(ReadPngColor(flat), zeros));
+}
+
 TEST(Jpeg, DecodesCloseToTheImage) {
   cv::Mat m(64, 96, CV_8UC3);
   for (int r = 0; r < m.rows; ++r) {
