@@ -91,7 +91,43 @@ std::string Escape(const std::string& key) {
 
 }  // namespace
 
-JsonSchema::JsonSchema(json schema) : root_(std::move(schema)) {}
+namespace {
+
+// Every keyword of every subschema is one this validator implements, checked when the schema is
+// loaded: a schema is never half-checked because a keyword was skipped where no data reached.
+void CheckKeywords(const json& schema, const std::string& where, int depth) {
+  if (depth > 64) throw std::invalid_argument("schema nested too deep at " + where);
+  if (schema.is_boolean()) return;
+  if (!schema.is_object())
+    throw std::invalid_argument("schema node " + where + " is not an object");
+  for (const auto& item : schema.items()) {
+    const std::string& key = item.key();
+    if (KnownKeywords().count(key) == 0)
+      throw std::invalid_argument("unsupported schema keyword \"" + key + "\" at " + where);
+    const json& v = item.value();
+    const std::string at = where + "/" + key;
+    if (key == "properties" || key == "$defs") {
+      if (!v.is_object()) throw std::invalid_argument(at + " is not an object");
+      for (const auto& sub : v.items()) CheckKeywords(sub.value(), at + "/" + sub.key(), depth + 1);
+    } else if (key == "items" || key == "additionalProperties") {
+      if (!v.is_object() && !v.is_boolean())
+        throw std::invalid_argument(at + ": only a schema is supported (not a list of them)");
+      CheckKeywords(v, at, depth + 1);
+    } else if (key == "oneOf" || key == "anyOf" || key == "allOf") {
+      if (!v.is_array() || v.empty()) throw std::invalid_argument(at + " is not a list of schemas");
+      for (size_t i = 0; i < v.size(); ++i)
+        CheckKeywords(v[i], at + "/" + std::to_string(i), depth + 1);
+    } else if (key == "$ref") {
+      if (!v.is_string() || v.get<std::string>().rfind("#/", 0) != 0)
+        throw std::invalid_argument(at +
+                                    ": only references inside the schema (#/...) are supported");
+    }
+  }
+}
+
+}  // namespace
+
+JsonSchema::JsonSchema(json schema) : root_(std::move(schema)) { CheckKeywords(root_, "#", 0); }
 
 std::vector<std::string> JsonSchema::Validate(const json& document) const {
   std::vector<std::string> errors;
@@ -135,7 +171,10 @@ void CheckScalarKeywords(const json& schema, const json& value, const Fail& fail
   }
   if (value.is_string()) {
     const std::string s = value.get<std::string>();
-    if (schema.contains("minLength") && s.size() < schema["minLength"].get<size_t>()) {
+    // A length in code points, as the standard counts it (not UTF-8 bytes).
+    const size_t length = static_cast<size_t>(std::count_if(
+        s.begin(), s.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+    if (schema.contains("minLength") && length < schema["minLength"].get<size_t>()) {
       fail("string shorter than " + schema["minLength"].dump());
     }
     if (schema.contains("pattern") &&

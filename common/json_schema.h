@@ -19,7 +19,8 @@ std::string DumpJson(const nlohmann::json& value, int indent = -1);
 // type, properties, required, additionalProperties, items, minItems, maxItems, enum, const,
 // minimum, maximum, exclusiveMinimum, exclusiveMaximum, minLength, pattern, oneOf, anyOf,
 // allOf, $ref to `#/$defs/...`; annotations such as title and description are ignored).
-// A keyword outside that set is a programmer error in the schema and throws
+// A keyword outside that set (anywhere in the schema, checked when it is loaded) is a
+// programmer error in the schema and throws
 // std::invalid_argument, so a schema can never be silently half-checked.
 class JsonSchema {
  public:

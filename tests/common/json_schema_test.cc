@@ -88,9 +88,18 @@ TEST(JsonSchema, OneOfNeedsExactlyOne) {
   EXPECT_FALSE(schema.Validate(json(1)).empty());  // both match
 }
 
-TEST(JsonSchema, UnknownKeywordIsRejected) {
-  JsonSchema schema(json::parse(R"({"patternProperties": {}})"));
-  EXPECT_THROW(schema.Validate(json::object()), std::invalid_argument);
+// Refused when the schema is loaded, wherever the keyword sits (also where no document would
+// reach it), so that a schema is never half-checked.
+TEST(JsonSchema, UnknownKeywordIsRejectedWhenLoaded) {
+  EXPECT_THROW(JsonSchema(json::parse(R"({"patternProperties": {}})")), std::invalid_argument);
+  EXPECT_THROW(JsonSchema(json::parse(R"({"oneOf": [{"type": "string"}, {"uniqueItems": true}]})")),
+               std::invalid_argument);
+  EXPECT_THROW(JsonSchema(json::parse(R"({"$defs": {"a": {"maxLength": 3}}})")),
+               std::invalid_argument);
+  EXPECT_THROW(JsonSchema(json::parse(R"({"items": [{"type": "string"}]})")),
+               std::invalid_argument);
+  EXPECT_THROW(JsonSchema(json::parse(R"({"$ref": "http://example.com/s.json"})")),
+               std::invalid_argument);
 }
 
 }  // namespace
