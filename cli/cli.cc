@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <ostream>
 #include <set>
@@ -138,6 +139,12 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
     return runner(out);
   } catch (const InputError& e) {
     err << "idvo: error: " << PrintableLine(e.what()) << "\n";
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // The file system refused something (a symbolic link loop in a dataset tree, a folder
+    // without permission): about the user's files, not a bug, so one line naming the path.
+    const std::string path = e.path1().empty() ? std::string("file system") : e.path1().string();
+    err << "idvo: error: " << PrintableLine(path + ": " + e.code().message()) << "\n";
     return 1;
   } catch (const std::exception& e) {
     err << "idvo: internal error: " << PrintableLine(e.what()) << "\n";

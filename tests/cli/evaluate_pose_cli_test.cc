@@ -103,11 +103,17 @@ TEST_F(EvaluatePoseCli, AnOutputNeverReplacesAnInput) {
 // A file name that is not UTF-8 (Latin-1 "pr\xe9d.txt") is read and recorded with U+FFFD in the
 // JSON, not an error after all the work.
 TEST_F(EvaluatePoseCli, AFileNameThatIsNotUtf8) {
-  const std::string latin1 = dir_.Write("pr\xe9" "d.txt", testing::ReadAll(pred_));
+  const std::string latin1 = dir_.Write(
+      "pr\xe9"
+      "d.txt",
+      testing::ReadAll(pred_));
   const CliRun r = Evaluate(latin1);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto doc = nlohmann::json::parse(testing::ReadAll(dir_.File("out.json")));
-  EXPECT_NE(doc.dump().find("pr\xef\xbf\xbd" "d.txt"), std::string::npos) << doc.dump();
+  EXPECT_NE(doc.dump().find("pr\xef\xbf\xbd"
+                            "d.txt"),
+            std::string::npos)
+      << doc.dump();
 }
 
 TEST_F(EvaluatePoseCli, MissingFile) {
@@ -277,6 +283,17 @@ TEST(PipelineCli, SynthPrepareInspect) {
       Idvo({"-q", "prepare", "--raw", dir.File("raw"), "--out", dir.File("store.h5")});
   EXPECT_EQ(again.code, 1);
   EXPECT_NE(again.err.find("already exists; pass --force"), std::string::npos) << again.err;
+  // inspect --quick checks the layout only (no frame is decoded).
+  const CliRun quick = Idvo({"inspect", "--quick", dir.File("store.h5")});
+  ASSERT_EQ(quick.code, 0) << quick.err;
+  EXPECT_NE(quick.out.find("(layout version 1).\n"), std::string::npos) << quick.out;
+  EXPECT_NE(inspect.out.find("; every frame and depth map decodes."), std::string::npos);
+  // A symbolic link loop in the dataset tree is one error line naming it, not an internal error.
+  fs::create_symlink("loop", dir.File("raw/loop"));
+  const CliRun loop =
+      Idvo({"-q", "prepare", "--raw", dir.File("raw"), "--out", dir.File("loop.h5")});
+  ExpectOneLineError(loop, dir.File("raw/loop"), "Too many levels of symbolic links");
+  EXPECT_FALSE(fs::exists(dir.File("loop.h5")));
 }
 
 }  // namespace
