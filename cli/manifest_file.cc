@@ -2,10 +2,12 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/text_parse.h"
 
 #include <nlohmann/json.hpp>
 #include <toml.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <iterator>
 #include <sstream>
@@ -88,6 +90,14 @@ void CheckNesting(const std::string& text, const std::string& path) {
 evaluate::Manifest ReadManifestFile(const std::string& path) {
   if (std::filesystem::path(path).extension() != ".toml") return evaluate::ReadManifestJson(path);
   const std::string text = ReadTextFile(path);
+  // TOML is UTF-8; checked here because toml11's own check reads past its buffer on some
+  // invalid sequences inside a literal string (found by fuzzing).
+  if (const size_t bad = FirstInvalidUtf8(text); bad != std::string::npos) {
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + bad, '\n'));
+    throw InputError(
+        path, line,
+        "is not valid UTF-8 at byte " + std::to_string(bad) + " (TOML files are UTF-8)");
+  }
   CheckNesting(text, path);
   std::istringstream parsed(text);
   toml::value doc;

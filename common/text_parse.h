@@ -26,6 +26,10 @@ class LineReader {
   int number_ = 0;
 };
 
+// The byte offset of the first byte of `text` that is not part of a well-formed UTF-8
+// sequence (RFC 3629: no overlong forms, no surrogates, nothing above U+10FFFF), or npos.
+size_t FirstInvalidUtf8(std::string_view text);
+
 // True for lines that carry no data: empty, only whitespace, or a `#` comment.
 bool IsBlankOrComment(std::string_view line);
 

@@ -149,6 +149,7 @@ std::vector<DepthTestImage> ResolveTestImages(const std::string& root,
 }
 
 cv::Size PngSize(const std::string& path) {
+  CheckRegularFile(path);
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr)
     throw InputError(path, 0, "cannot open (the test image gives the ground truth's size)");
@@ -162,10 +163,18 @@ cv::Size PngSize(const std::string& path) {
     throw InputError(path, 0, "is not a PNG image");
   }
   auto be32 = [&](int at) {
-    return static_cast<int>((header[at] << 24) | (header[at + 1] << 16) | (header[at + 2] << 8) |
-                            header[at + 3]);
+    return (static_cast<uint32_t>(header[at]) << 24) |
+           (static_cast<uint32_t>(header[at + 1]) << 16) |
+           (static_cast<uint32_t>(header[at + 2]) << 8) | header[at + 3];
   };
-  return cv::Size(be32(16), be32(20));
+  const uint32_t width = be32(16), height = be32(20);
+  // PNG allows 1 .. 2^31 - 1; the maps built from this size are cv::Mat, so 2^16 is the bound.
+  if (width == 0 || height == 0 || width > (1u << 16) || height > (1u << 16)) {
+    throw InputError(path, 0,
+                     "has an implausible image size " + std::to_string(width) + "x" +
+                         std::to_string(height) + " in its header");
+  }
+  return cv::Size(static_cast<int>(width), static_cast<int>(height));
 }
 
 }  // namespace idvo::evaluate

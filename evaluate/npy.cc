@@ -119,11 +119,19 @@ NpyHeader ReadNpyHeader(const std::string& path) {
     std::fclose(file);
     throw InputError(path, 0, "unsupported .npy format version " + std::to_string(major));
   }
+  std::fseek(file, 0, SEEK_END);
+  const long file_size = std::ftell(file);
+  // The header's length comes from the file: checked against the file's size before it sizes
+  // an allocation (4 bytes can claim 4 GB).
+  if (file_size < 0 || offset + header_length > static_cast<size_t>(file_size)) {
+    std::fclose(file);
+    throw InputError(path, 0,
+                     "truncated .npy header (it claims " + std::to_string(header_length) +
+                         " bytes, the file holds " + std::to_string(std::max(0L, file_size)) + ")");
+  }
   std::string header(header_length, '\0');
   std::fseek(file, static_cast<long>(offset), SEEK_SET);
   const size_t read = std::fread(header.data(), 1, header_length, file);
-  std::fseek(file, 0, SEEK_END);
-  const long file_size = std::ftell(file);
   std::fclose(file);
   if (read != header_length) throw InputError(path, 0, "truncated .npy header");
   NpyHeader h;

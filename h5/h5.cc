@@ -4,7 +4,15 @@
 #include "common/file_io.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <mutex>
+#include <sys/time.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
 
 namespace idvo::h5 {
 namespace {
@@ -53,11 +61,86 @@ Handle CreateFile(const std::string& path) {
                 H5Fclose);
 }
 
+namespace {
+
+// Reads every attribute of `object` (values included: a variable-length string is read from
+// the file's global heap) — what a corrupted file can crash libhdf5 with.
+herr_t ReadEveryAttribute(hid_t object, const char* name, const H5A_info_t*, void*) {
+  const hid_t attribute = H5Aopen(object, name, H5P_DEFAULT);
+  if (attribute < 0) return 0;
+  const hid_t type = H5Aget_type(attribute);
+  const hid_t space = H5Aget_space(attribute);
+  const hid_t native = type < 0 ? -1 : H5Tget_native_type(type, H5T_DIR_DEFAULT);
+  const hssize_t points = space < 0 ? -1 : H5Sget_simple_extent_npoints(space);
+  if (native >= 0 && points > 0 && points < (1 << 20)) {
+    std::vector<unsigned char> buffer(static_cast<size_t>(points) * H5Tget_size(native) + 64);
+    H5Aread(attribute, native, buffer.data());
+  }
+  if (native >= 0) H5Tclose(native);
+  if (space >= 0) H5Sclose(space);
+  if (type >= 0) H5Tclose(type);
+  H5Aclose(attribute);
+  return 0;
+}
+
+herr_t ReadObjectMetadata(hid_t root, const char* name, const H5O_info_t*, void*) {
+  const hid_t object = H5Oopen(root, name, H5P_DEFAULT);
+  if (object < 0) return 0;
+  hsize_t index = 0;
+  H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr);
+  if (H5Iget_type(object) == H5I_DATASET) {
+    const hid_t space = H5Dget_space(object);
+    if (space >= 0) H5Sclose(space);
+  }
+  H5Oclose(object);
+  return 0;
+}
+
+// libhdf5 (1.10) can crash or loop forever on a corrupted file while reading its metadata: a
+// variable-length string whose heap entry is garbage, an attribute table that frees twice
+// (found by fuzzing; not ours to fix). So the metadata is first read in a child process: if the
+// child dies or runs over IDVO_HDF5_PROBE_MS (default 5 s), the file is refused with one line
+// instead of taking the command down. Costs a fork and one extra metadata pass (milliseconds).
+void ProbeMetadata(const std::string& path) {
+  const char* limit_env = std::getenv("IDVO_HDF5_PROBE_MS");
+  const long limit_ms = limit_env != nullptr ? std::max(1L, std::atol(limit_env)) : 5000L;
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child < 0) return;  // no probe possible: read it directly
+  if (child == 0) {
+    itimerval limit{};
+    limit.it_value.tv_sec = limit_ms / 1000;
+    limit.it_value.tv_usec = (limit_ms % 1000) * 1000;
+    ::signal(SIGALRM, SIG_DFL);
+    ::setitimer(ITIMER_REAL, &limit, nullptr);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file >= 0) {
+      hsize_t index = 0;  // the root's attributes, then every object's
+      H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr);
+      H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, nullptr);
+    }
+    ::_exit(0);  // no exit handlers, no HDF5 clean-up: the parent owns the process
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status)) {
+    throw InputError(path, 0,
+                     std::string("is a corrupted HDF5 file: the HDF5 library ") +
+                         (WTERMSIG(status) == SIGALRM ? "did not finish" : "crashed") +
+                         " reading its metadata (signal " + std::to_string(WTERMSIG(status)) + ")");
+  }
+}
+
+}  // namespace
+
 Handle OpenFile(const std::string& path) {
   QuietErrors();
   CheckRegularFile(path);
   if (H5Fis_hdf5(path.c_str()) <= 0)
     throw InputError(path, 0, "is not an HDF5 file (or cannot be read)");
+  ProbeMetadata(path);
   NoteInput(path);
   return Handle(
       Check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), path, "cannot open the file"),

@@ -80,3 +80,21 @@ TEST(FormatNumber, UsesSignificantDigits) {
 
 }  // namespace
 }  // namespace idvo
+
+namespace idvo {
+namespace {
+
+TEST(FirstInvalidUtf8, FindsTheFirstMalformedSequence) {
+  EXPECT_EQ(FirstInvalidUtf8("plain ascii"), std::string_view::npos);
+  EXPECT_EQ(FirstInvalidUtf8("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x9a\x97"), std::string_view::npos);
+  EXPECT_EQ(FirstInvalidUtf8("{s\xc1q}"), 2u);           // overlong lead byte
+  EXPECT_EQ(FirstInvalidUtf8("ab\xe0\x80\x80"), 2u);     // overlong 3-byte form
+  EXPECT_EQ(FirstInvalidUtf8("\xed\xa0\x80"), 0u);       // a surrogate
+  EXPECT_EQ(FirstInvalidUtf8("x\xf4\x90\x80\x80"), 1u);  // above U+10FFFF
+  EXPECT_EQ(FirstInvalidUtf8("ok\xc3"), 2u);             // cut short
+  EXPECT_EQ(FirstInvalidUtf8("ok\xe2\x82x"), 2u);        // a bad continuation byte
+  EXPECT_EQ(FirstInvalidUtf8("\x80"), 0u);               // a lone continuation byte
+}
+
+}  // namespace
+}  // namespace idvo
