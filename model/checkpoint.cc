@@ -1,28 +1,81 @@
 #include "model/checkpoint.h"
 
-#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/json_schema.h"
 #include "common/version.h"
 #include "model/options.h"
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace idvo::model {
 
 namespace {
 
+// LibTorch's archive reader can crash on a corrupted file (a segmentation fault in its pickle
+// parser, found by fuzzing; not ours to fix): the archive is first opened in a child process,
+// and a child that dies makes the file one error line instead of the command's end.
+void ProbeArchive(const std::string& path) {
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child < 0) return;
+  if (child == 0) {
+    ::alarm(120);
+    // A corrupted length can ask the unpickler for exabytes: the child's address space is
+    // bounded (what it has now, plus 8 times the file, plus 1 GiB).
+    std::error_code ec;
+    const auto file_size = std::filesystem::file_size(path, ec);
+    long pages = 0;
+    if (std::FILE* statm = std::fopen("/proc/self/statm", "r")) {
+      if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
+      std::fclose(statm);
+    }
+    if (pages > 0 && !ec) {
+      rlimit limit{};
+      limit.rlim_cur = limit.rlim_max = static_cast<rlim_t>(pages) * ::sysconf(_SC_PAGESIZE) +
+                                        8 * static_cast<rlim_t>(file_size) + (rlim_t{1} << 30);
+      ::setrlimit(RLIMIT_AS, &limit);
+    }
+    try {
+      torch::serialize::InputArchive archive;
+      archive.load_from(path, torch::kCPU);
+      c10::IValue value;
+      archive.try_read("record", value);
+    } catch (const std::bad_alloc&) {
+      ::_exit(3);
+    } catch (...) {  // other errors are the parent's to report
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 3)
+    throw InputError(path, 0, "is a corrupted checkpoint: it claims far more data than it holds");
+  if (WIFSIGNALED(status)) {
+    throw InputError(path, 0,
+                     "is a corrupted checkpoint: LibTorch's reader " +
+                         std::string(WTERMSIG(status) == SIGALRM ? "did not finish" : "crashed") +
+                         " on it (signal " + std::to_string(WTERMSIG(status)) + ")");
+  }
+}
+
 torch::serialize::InputArchive OpenArchive(const std::string& path, const torch::Device& device) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, 0, "no such checkpoint file");
   NoteInput(path);
+  ProbeArchive(path);
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path, device);
-  } catch (const c10::Error&) {
+  } catch (const std::exception&) {  // c10::Error and the TorchScript parser's own errors
     throw InputError(path, 0, "not a LibTorch archive (expected an idvo checkpoint)");
   }
   return archive;
@@ -56,7 +109,7 @@ void Restore(torch::serialize::InputArchive& archive, const char* key, torch::nn
     throw InputError(path, 0, std::string("has no ") + key + " network");
   try {
     module.load(part);
-  } catch (const c10::Error&) {
+  } catch (const std::exception&) {
     throw InputError(
         path, 0,
         std::string("the ") + key + " network does not match the options recorded with it");
@@ -122,6 +175,10 @@ Model LoadModel(const std::string& path, const torch::Device& device, nlohmann::
   torch::serialize::InputArchive archive = OpenArchive(path, device);
   const nlohmann::json record = RecordOf(archive, path);
   if (record_out != nullptr) *record_out = record;
+  if (!record.contains("network") || !record.contains("frames") ||
+      !record["frames"].is_number_integer() || record["frames"].get<int64_t>() < 2 ||
+      record["frames"].get<int64_t>() > 64)
+    throw InputError(path, 0, "the checkpoint record lacks its network or frame count");
   const NetworkOptions network = NetworkOptionsFromJson(record.at("network"), path);
   Model model(network, record.at("frames").get<int>());
   Restore(archive, "depth", *model.depth, path);
@@ -139,7 +196,11 @@ void LoadCheckpointInto(const std::string& path, Model* model, torch::optim::Ada
   if (optimizer != nullptr) {
     torch::serialize::InputArchive state;
     if (!archive.try_read("optimizer", state)) throw InputError(path, 0, "has no optimizer state");
-    optimizer->load(state);
+    try {
+      optimizer->load(state);
+    } catch (const std::exception&) {
+      throw InputError(path, 0, "its optimizer state does not match this run's networks");
+    }
   }
   torch::Tensor rng;
   if (optimizer != nullptr && archive.try_read("torch_rng", rng)) {
@@ -161,6 +222,8 @@ void LoadCheckpointInto(const std::string& path, Model* model, torch::optim::Ada
 void LoadDepthInto(const std::string& path, Model* model, const torch::Device& device) {
   torch::serialize::InputArchive archive = OpenArchive(path, device);
   const nlohmann::json record = RecordOf(archive, path);
+  if (!record.contains("network"))
+    throw InputError(path, 0, "the checkpoint record lacks its network options");
   const NetworkOptions saved = NetworkOptionsFromJson(record.at("network"), path);
   if (saved.width_divisor != model->options.width_divisor) {
     throw InputError(path, 0,

@@ -16,6 +16,7 @@ if(IDVO_BUILD_CLI)
   add_subdirectory(evaluate_depth)
   add_subdirectory(report)
   add_subdirectory(cli)
+  add_subdirectory(fuzz)
   if(IDVO_WITH_TORCH)
     add_subdirectory(model)
     # SIGKILL during every command that writes (scripts/faults.py; its long form, 20 kills per
