@@ -288,6 +288,10 @@ DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
   for (size_t i = 0; i < gt.names.size(); ++i) {
     const std::string map = "map " + std::to_string(i) + " (" + gt.names[i] + ")";
     // Every index below is checked before it is used: a cache is a file like any other.
+    if (offsets[i + 1] > static_cast<int64_t>(pixels.size()))
+      throw InputError(path, 0,
+                       map + ": its offset " + std::to_string(offsets[i + 1]) +
+                           " lies beyond the " + std::to_string(pixels.size()) + " points");
     if (offsets[i + 1] < offsets[i])
       throw InputError(path, 0,
                        map + ": its offsets decrease (" + std::to_string(offsets[i]) + " then " +

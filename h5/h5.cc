@@ -125,6 +125,14 @@ void ProbeMetadata(const std::string& path) {
   int status = 0;
   while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
   }
+  // The child exits 0 after reading everything; anything else (a signal, or a sanitizer's or
+  // allocator's own exit status) means libhdf5 failed on this file.
+  if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+    throw InputError(path, 0,
+                     "is a corrupted HDF5 file: the HDF5 library failed reading its metadata "
+                     "(exit status " +
+                         std::to_string(WEXITSTATUS(status)) + ")");
+  }
   if (WIFSIGNALED(status)) {
     throw InputError(path, 0,
                      std::string("is a corrupted HDF5 file: the HDF5 library ") +

@@ -60,6 +60,11 @@ void ProbeArchive(const std::string& path) {
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 3)
     throw InputError(path, 0, "is a corrupted checkpoint: it claims far more data than it holds");
+  if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+    throw InputError(path, 0,
+                     "is a corrupted checkpoint: LibTorch's reader failed on it (exit status " +
+                         std::to_string(WEXITSTATUS(status)) + ")");
+  }
   if (WIFSIGNALED(status)) {
     throw InputError(path, 0,
                      "is a corrupted checkpoint: LibTorch's reader " +

@@ -1,8 +1,8 @@
 #include "report/report.h"
 
-#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/json_schema.h"
 #include "common/log.h"
 #include "common/text_parse.h"
 #include "common/version.h"
@@ -119,8 +119,9 @@ std::string ProtocolParagraphs(
     const std::vector<std::pair<std::string, std::string>>& protocol_and_method, bool always_name) {
   std::vector<std::pair<std::string, std::vector<std::string>>> protocols;
   for (const auto& [text, method] : protocol_and_method) {
+    // Captured by name: clang before 16 cannot capture a structured binding.
     auto it = std::find_if(protocols.begin(), protocols.end(),
-                           [&](const auto& e) { return e.first == text; });
+                           [&text = text](const auto& e) { return e.first == text; });
     if (it == protocols.end()) {
       protocols.push_back({text, {method}});
     } else if (std::find(it->second.begin(), it->second.end(), method) == it->second.end()) {

@@ -40,6 +40,7 @@ all_targets=(trajectory snippets times relative_pose extrinsic npy manifest_json
 if [[ "$torch" == 1 ]]; then all_targets+=(checkpoint); fi
 if (( $# > 0 )); then targets=("$@"); else targets=("${all_targets[@]}"); fi
 
+mkdir -p "$scratch"
 export CCACHE_SLOPPINESS="${CCACHE_SLOPPINESS:-pch_defines,time_macros,include_file_mtime,include_file_ctime}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
 with_torch=OFF
@@ -49,12 +50,11 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DIDVO_FUZZ=ON \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" \
   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" \
-  -DIDVO_BUILD_BENCH=OFF -DIDVO_WITH_TORCH="$with_torch" >"$build.configure.log" 2>&1 ||
-  { cat "$build.configure.log"; exit 2; }
+  -DIDVO_BUILD_BENCH=OFF -DIDVO_WITH_TORCH="$with_torch" >"$scratch/configure.log" 2>&1 ||
+  { cat "$scratch/configure.log"; exit 2; }
 build_targets=()
 for t in "${targets[@]}"; do build_targets+=("idvo_fuzz_$t"); done
 [[ " ${targets[*]} " == *" checkpoint "* ]] && build_targets+=(idvo_fuzz_checkpoint_seed)
-mkdir -p "$scratch"
 # Keep going past a target that does not build: it is reported as not built.
 echo "building ${build_targets[*]} in $build (log: $scratch/build.log)"
 if ! cmake --build "$build" -j "$jobs" --target "${build_targets[@]}" -- -k 0 \
@@ -140,19 +140,26 @@ for t in "${targets[@]}"; do
   # artifacts/not-reproduced/. (A crash of libhdf5 in h5/h5.cc's metadata probe, a forked child,
   # is written out by the child's copy of libFuzzer although the target itself handled it.)
   artifacts=()
+  set_aside=0
   for a in "$work/artifacts"/*; do
     [[ -f "$a" ]] || continue
-    if "$bin" -timeout=5 -rss_limit_mb=2048 "$a" >"$a.rerun.log" 2>&1; then
+    limit=5
+    [[ "$(basename "$a")" == timeout-* ]] && limit=1
+    if "$bin" -timeout="$limit" -rss_limit_mb=2048 "$a" >"$a.rerun.log" 2>&1; then
       mkdir -p "$work/artifacts/not-reproduced"
       mv "$a" "$a.rerun.log" "$work/artifacts/not-reproduced/"
+      set_aside=$((set_aside + 1))
     else
       artifacts+=("$a")
     fi
   done
   result="ok"
-  if (( rc != 0 || ${#artifacts[@]} > 0 )); then
+  if (( set_aside > 0 )); then result="ok ($set_aside not reproduced on a rerun: $work/artifacts/not-reproduced)"; fi
+  if (( ${#artifacts[@]} > 0 || (rc != 0 && set_aside == 0) )); then
     status=1
-    what=$(grep -m1 -oE 'ERROR: (AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer|libFuzzer): [^ ]+( [^ ]+)?|runtime error: .{0,80}|terminate called after throwing.{0,80}' "$work/fuzz.log" || true)
+    log="$work/fuzz.log"
+    (( ${#artifacts[@]} > 0 )) && log="${artifacts[0]}.rerun.log"
+    what=$(grep -m1 -oE 'ERROR: (AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer|libFuzzer): [^ ]+( [^ ]+)?|runtime error: .{0,80}|terminate called after throwing.{0,80}' "$log" || true)
     result="FAIL rc=$rc ${what:-see the log}: ${#artifacts[@]} reproducer(s) in $work/artifacts"
   fi
   if (( known > 0 )); then
