@@ -13,10 +13,10 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <sys/stat.h>
 #include <system_error>
 #include <unistd.h>
-#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -24,17 +24,18 @@ namespace idvo {
 
 namespace {
 
-// The inputs noted so far: the resolved path and, for the same file under another name (a
-// hard link), its device and inode.
-struct NotedInput {
-  std::string resolved;
-  dev_t device = 0;
-  ino_t inode = 0;
+// The inputs noted so far: their resolved paths (ordered, so that the inputs inside a folder are
+// one range) and, for the same file under another name (a hard link), their device and inode.
+// Sets, not lists: prepare notes every image of a dataset, and a list's duplicate check would be
+// quadratic in their number.
+struct NotedInputs {
+  std::set<std::string> paths;
+  std::set<std::pair<dev_t, ino_t>> files;
 };
 
 std::mutex g_inputs_mutex;
-std::vector<NotedInput>& NotedInputs() {
-  static std::vector<NotedInput> inputs;
+NotedInputs& Noted() {
+  static NotedInputs inputs;
   return inputs;
 }
 
@@ -45,23 +46,18 @@ std::string Resolved(const std::string& path) {
   return resolved.string();
 }
 
-bool Inside(const std::string& inner, const std::string& outer) {
-  return inner.size() > outer.size() && inner.compare(0, outer.size(), outer) == 0 &&
-         (inner[outer.size()] == '/' || outer.back() == '/');
-}
-
 int g_input_scopes = 0;  // guarded by g_inputs_mutex
 
 }  // namespace
 
 InputScope::InputScope() {
   const std::lock_guard<std::mutex> lock(g_inputs_mutex);
-  if (g_input_scopes++ == 0) NotedInputs().clear();
+  if (g_input_scopes++ == 0) Noted() = NotedInputs();
 }
 
 InputScope::~InputScope() {
   const std::lock_guard<std::mutex> lock(g_inputs_mutex);
-  if (--g_input_scopes == 0) NotedInputs().clear();
+  if (--g_input_scopes == 0) Noted() = NotedInputs();
 }
 
 void NoteInput(const std::string& path) {
@@ -69,16 +65,12 @@ void NoteInput(const std::string& path) {
     const std::lock_guard<std::mutex> lock(g_inputs_mutex);
     if (g_input_scopes == 0) return;
   }
-  NotedInput input{Resolved(path)};
+  std::string resolved = Resolved(path);
   struct stat info {};
-  if (::stat(path.c_str(), &info) == 0) {
-    input.device = info.st_dev;
-    input.inode = info.st_ino;
-  }
+  const bool exists = ::stat(path.c_str(), &info) == 0;
   const std::lock_guard<std::mutex> lock(g_inputs_mutex);
-  for (const NotedInput& known : NotedInputs())
-    if (known.resolved == input.resolved) return;
-  NotedInputs().push_back(std::move(input));
+  Noted().paths.insert(std::move(resolved));
+  if (exists) Noted().files.emplace(info.st_dev, info.st_ino);
 }
 
 void CheckNotAnInput(const std::string& path) {
@@ -86,21 +78,21 @@ void CheckNotAnInput(const std::string& path) {
   struct stat info {};
   const bool exists = ::stat(path.c_str(), &info) == 0;
   const std::lock_guard<std::mutex> lock(g_inputs_mutex);
-  for (const NotedInput& input : NotedInputs()) {
-    const bool same =
-        input.resolved == resolved ||
-        (exists && input.inode != 0 && input.device == info.st_dev && input.inode == info.st_ino);
-    if (same) {
-      throw InputError(path, 0,
-                       "is one of this command's inputs; an output never replaces an input, "
-                       "even with --force (choose another output path)");
-    }
-    if (Inside(input.resolved, resolved)) {
-      throw InputError(path, 0,
-                       "holds " + input.resolved +
-                           ", one of this command's inputs; an output never replaces an input, "
-                           "even with --force (choose another output path)");
-    }
+  const NotedInputs& noted = Noted();
+  if (noted.paths.count(resolved) != 0 ||
+      (exists && noted.files.count({info.st_dev, info.st_ino}) != 0)) {
+    throw InputError(path, 0,
+                     "is one of this command's inputs; an output never replaces an input, "
+                     "even with --force (choose another output path)");
+  }
+  // The first noted path after `resolved/` in order is inside the folder if any is.
+  const std::string folder = resolved.back() == '/' ? resolved : resolved + "/";
+  const auto inside = noted.paths.lower_bound(folder);
+  if (inside != noted.paths.end() && inside->compare(0, folder.size(), folder) == 0) {
+    throw InputError(path, 0,
+                     "holds " + *inside +
+                         ", one of this command's inputs; an output never replaces an input, "
+                         "even with --force (choose another output path)");
   }
 }
 

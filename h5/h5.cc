@@ -1,17 +1,12 @@
 #include "h5/h5.h"
 
+#include "common/child_process.h"
 #include "common/error.h"
 #include "common/file_io.h"
 
 #include <algorithm>
-#include <cerrno>
-#include <csignal>
-#include <cstdio>
 #include <cstdlib>
 #include <mutex>
-#include <sys/time.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <vector>
 
 namespace idvo::h5 {
@@ -104,40 +99,22 @@ herr_t ReadObjectMetadata(hid_t root, const char* name, const H5O_info_t*, void*
 void ProbeMetadata(const std::string& path) {
   const char* limit_env = std::getenv("IDVO_HDF5_PROBE_MS");
   const long limit_ms = limit_env != nullptr ? std::max(1L, std::atol(limit_env)) : 5000L;
-  std::fflush(nullptr);
-  const pid_t child = ::fork();
-  if (child < 0) return;  // no probe possible: read it directly
-  if (child == 0) {
-    itimerval limit{};
-    limit.it_value.tv_sec = limit_ms / 1000;
-    limit.it_value.tv_usec = (limit_ms % 1000) * 1000;
-    ::signal(SIGALRM, SIG_DFL);
-    ::setitimer(ITIMER_REAL, &limit, nullptr);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (file >= 0) {
-      hsize_t index = 0;  // the root's attributes, then every object's
-      H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr);
-      H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, nullptr);
-    }
-    ::_exit(0);  // no exit handlers, no HDF5 clean-up: the parent owns the process
-  }
-  int status = 0;
-  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
-  }
-  // The child exits 0 after reading everything; anything else (a signal, or a sanitizer's or
-  // allocator's own exit status) means libhdf5 failed on this file.
-  if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+  const ChildOutcome outcome = RunInChild(
+      [&] {
+        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+        const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+        if (file >= 0) {
+          hsize_t index = 0;  // the root's attributes, then every object's
+          H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr);
+          H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, nullptr);
+        }
+        return 0;
+      },
+      limit_ms);
+  if (outcome.failed()) {
     throw InputError(path, 0,
-                     "is a corrupted HDF5 file: the HDF5 library failed reading its metadata "
-                     "(exit status " +
-                         std::to_string(WEXITSTATUS(status)) + ")");
-  }
-  if (WIFSIGNALED(status)) {
-    throw InputError(path, 0,
-                     std::string("is a corrupted HDF5 file: the HDF5 library ") +
-                         (WTERMSIG(status) == SIGALRM ? "did not finish" : "crashed") +
-                         " reading its metadata (signal " + std::to_string(WTERMSIG(status)) + ")");
+                     "is a corrupted HDF5 file: the HDF5 library " + outcome.Describe() +
+                         " reading its metadata");
   }
 }
 

@@ -1,5 +1,6 @@
 #include "model/checkpoint.h"
 
+#include "common/child_process.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/json_schema.h"
@@ -7,14 +8,10 @@
 #include "model/options.h"
 
 #include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace idvo::model {
 
@@ -24,52 +21,29 @@ namespace {
 // parser, found by fuzzing; not ours to fix): the archive is first opened in a child process,
 // and a child that dies makes the file one error line instead of the command's end.
 void ProbeArchive(const std::string& path) {
-  std::fflush(nullptr);
-  const pid_t child = ::fork();
-  if (child < 0) return;
-  if (child == 0) {
-    ::alarm(120);
-    // A corrupted length can ask the unpickler for exabytes: the child's address space is
-    // bounded (what it has now, plus 8 times the file, plus 1 GiB).
-    std::error_code ec;
-    const auto file_size = std::filesystem::file_size(path, ec);
-    long pages = 0;
-    if (std::FILE* statm = std::fopen("/proc/self/statm", "r")) {
-      if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
-      std::fclose(statm);
-    }
-    if (pages > 0 && !ec) {
-      rlimit limit{};
-      limit.rlim_cur = limit.rlim_max = static_cast<rlim_t>(pages) * ::sysconf(_SC_PAGESIZE) +
-                                        8 * static_cast<rlim_t>(file_size) + (rlim_t{1} << 30);
-      ::setrlimit(RLIMIT_AS, &limit);
-    }
-    try {
-      torch::serialize::InputArchive archive;
-      archive.load_from(path, torch::kCPU);
-      c10::IValue value;
-      archive.try_read("record", value);
-    } catch (const std::bad_alloc&) {
-      ::_exit(3);
-    } catch (...) {  // other errors are the parent's to report
-    }
-    ::_exit(0);
-  }
-  int status = 0;
-  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 3)
+  constexpr int kTooLarge = 3;
+  std::error_code ec;
+  const auto file_size = std::filesystem::file_size(path, ec);
+  // A corrupted length can ask the unpickler for exabytes: the child's address space is bounded
+  // (8 times the file, plus 1 GiB, beyond what it has).
+  const ChildOutcome outcome = RunInChild(
+      [&] {
+        try {
+          torch::serialize::InputArchive archive;
+          archive.load_from(path, torch::kCPU);
+          c10::IValue value;
+          archive.try_read("record", value);
+        } catch (const std::bad_alloc&) {
+          return kTooLarge;
+        }
+        return 0;
+      },
+      120000, ec ? 0 : 8 * static_cast<size_t>(file_size) + (size_t{1} << 30));
+  if (outcome.failed() && outcome.signal == 0 && outcome.exit_status == kTooLarge)
     throw InputError(path, 0, "is a corrupted checkpoint: it claims far more data than it holds");
-  if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
-    throw InputError(path, 0,
-                     "is a corrupted checkpoint: LibTorch's reader failed on it (exit status " +
-                         std::to_string(WEXITSTATUS(status)) + ")");
-  }
-  if (WIFSIGNALED(status)) {
-    throw InputError(path, 0,
-                     "is a corrupted checkpoint: LibTorch's reader " +
-                         std::string(WTERMSIG(status) == SIGALRM ? "did not finish" : "crashed") +
-                         " on it (signal " + std::to_string(WTERMSIG(status)) + ")");
+  if (outcome.failed()) {
+    throw InputError(
+        path, 0, "is a corrupted checkpoint: LibTorch's reader " + outcome.Describe() + " on it");
   }
 }
 
