@@ -68,8 +68,15 @@ std::string ConfigErrorLine(const CLI::App& app, const std::string& what) {
 
 }  // namespace
 
+namespace {
+std::vector<std::string> g_arguments;
+}  // namespace
+
+const std::vector<std::string>& CurrentArguments() { return g_arguments; }
+
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
            const ModelCommands& model) {
+  g_arguments = args;
   CLI::App app{
       "idvo: iDVO monocular visual odometry for road vehicles: data pipeline, trainer "
       "and evaluation with the community's exact protocols",

@@ -23,6 +23,10 @@ struct ModelCommands {
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
            const ModelCommands& model = {});
 
+// The arguments of the RunCli call running now (a command that starts copies of itself, such
+// as train --nproc-per-node, passes them on).
+const std::vector<std::string>& CurrentArguments();
+
 // The `idvo-model` binary next to the running executable (or $IDVO_MODEL_BINARY).
 std::string ModelBinaryPath();
 

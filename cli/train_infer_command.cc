@@ -1,16 +1,22 @@
+#include "cli/cli.h"
 #include "cli/commands.h"
 #include "cli/field_flags.h"
 #include "cli/setting_overlay.h"
+#include "common/error.h"
 #include "common/log.h"
 #include "common/text_parse.h"
+#include "common/worker_launcher.h"
 #include "model/infer.h"
 #include "model/options.h"
 #include "model/trainer.h"
 
 #include <CLI/CLI.hpp>
 
+#include <cstdlib>
+#include <iostream>
 #include <memory>
 #include <ostream>
+#include <thread>
 
 namespace idvo::cli {
 
@@ -28,6 +34,54 @@ void PrintValidations(const model::TrainSummary& s, std::ostream& out) {
         << v.windows << " | " << FormatNumber(v.abs_rel, 4) << " | "
         << FormatNumber(v.abs_rel_constant, 4) << " |\n";
   }
+}
+
+// `idvo train --nproc-per-node N`: N workers of this command line on this machine, with
+// torchrun's variables (a free port on the loopback interface); the first to fail gives the
+// exit status.
+int LaunchLocalWorkers(const model::TrainOptions& options, std::ostream& out) {
+  if (std::getenv("RANK") != nullptr || std::getenv("WORLD_SIZE") != nullptr) {
+    throw InputError(
+        "--nproc-per-node: this process is already a worker of a launcher (RANK/WORLD_SIZE are "
+        "set, as torchrun sets them): give --nproc-per-node or use the launcher, not both");
+  }
+  std::vector<std::string> args;
+  const std::vector<std::string>& given = CurrentArguments();
+  for (size_t i = 0; i < given.size(); ++i) {
+    if (given[i] == "--nproc-per-node") {
+      ++i;  // and its value
+      continue;
+    }
+    if (given[i].rfind("--nproc-per-node=", 0) == 0) continue;
+    args.push_back(given[i]);
+  }
+  const int n = options.nproc_per_node;
+  const std::string port = std::to_string(FreeLocalPort());
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<WorkerCommand> workers(static_cast<size_t>(n));
+  for (int rank = 0; rank < n; ++rank) {
+    WorkerCommand& w = workers[static_cast<size_t>(rank)];
+    w.argv.push_back(ModelBinaryPath());
+    w.argv.insert(w.argv.end(), args.begin(), args.end());
+    w.environment = {{"RANK", std::to_string(rank)},
+                     {"LOCAL_RANK", std::to_string(rank)},
+                     {"WORLD_SIZE", std::to_string(n)},
+                     {"LOCAL_WORLD_SIZE", std::to_string(n)},
+                     {"MASTER_ADDR", "127.0.0.1"},
+                     {"MASTER_PORT", port},
+                     {"IDVO_LAUNCHED", "1"}};
+    // The cores shared out, as torchrun's OMP_NUM_THREADS does (--threads overrides it).
+    if (options.threads == 0)
+      w.environment.emplace_back("IDVO_THREADS", std::to_string(std::max(1u, cores / n)));
+  }
+  LogInfo("starting " + std::to_string(n) + " workers (MASTER_ADDR 127.0.0.1, MASTER_PORT " + port +
+          ")");
+  const LaunchOutcome outcome = RunWorkers(workers, out, std::cerr, options.dist_timeout_s + 30.0);
+  // (Stopped by Ctrl-C, every worker ends with 130 and worker 0 has said where it stopped.)
+  const bool stopped = outcome.forwarded_signal != 0 && outcome.exit_status == 130;
+  if (outcome.first_failed >= 0 && !stopped)
+    std::cerr << "idvo train: " << outcome.failure << ", the first worker to end in failure\n";
+  return outcome.exit_status;
 }
 
 }  // namespace
@@ -51,12 +105,23 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
       model::TrainOptions options = flags->options;
       options.ApplyPresets();
       flags->overlay.Apply(flags->options, &options);
+      if (options.nproc_per_node > 0 && std::getenv("IDVO_LAUNCHED") == nullptr)
+        return LaunchLocalWorkers(options, out);
+      if (options.threads == 0) {
+        if (const char* t = std::getenv("IDVO_THREADS")) options.threads = std::atoi(t);
+      }
       const model::TrainSummary s = model::RunTrain(options);
+      if (s.rank != 0) return s.interrupted ? 130 : 0;  // worker 0 reports
       out << "trained " << s.iterations << " iterations"
           << (s.first_iteration > 0 ? " (resumed at " + std::to_string(s.first_iteration) + ")"
                                     : "")
           << " in " << FormatNumber(s.seconds, 4) << " s, " << FormatNumber(s.iterations_per_s, 3)
           << " it/s; last loss " << FormatNumber(s.last_loss, 4) << "\n";
+      if (s.world > 1) {
+        out << s.world << " workers, global batch " << s.global_batch << ": "
+            << FormatNumber(1000.0 * s.exchange_s_per_step, 4) << " ms per step in all-reduces of "
+            << FormatNumber(s.reduced_bytes_per_step / 1e6, 4) << " MB\n";
+      }
       PrintValidations(s, out);
       out << "last checkpoint: " << s.last_checkpoint << "\n";
       if (!s.best_checkpoint.empty()) out << "best checkpoint: " << s.best_checkpoint << "\n";

@@ -28,7 +28,19 @@ if(IDVO_BUILD_CLI)
 endif()
 if(IDVO_WITH_TORCH)
   find_package(Torch REQUIRED)
+  # Data-parallel training (model/distributed.cc) uses LibTorch's c10d: ProcessGroupGloo's
+  # header includes Gloo's (Debian: libgloo-dev), NCCL's needs nccl.h and a CUDA LibTorch.
+  find_path(IDVO_GLOO_INCLUDE_DIR gloo/config.h)
+  if(NOT IDVO_GLOO_INCLUDE_DIR)
+    message(FATAL_ERROR "idvo: Gloo's headers (gloo/config.h) are missing: apt install libgloo-dev")
+  endif()
+  find_path(IDVO_NCCL_INCLUDE_DIR nccl.h)
+  set(IDVO_C10D_NCCL OFF)
+  if(TARGET torch_cuda AND IDVO_NCCL_INCLUDE_DIR)
+    set(IDVO_C10D_NCCL ON)
+  endif()
 endif()
 
 message(STATUS "idvo: Eigen ${Eigen3_VERSION}, TBB ${TBB_VERSION}, OpenCV ${OpenCV_VERSION}, "
-               "HDF5 ${HDF5_VERSION}, LibTorch ${Torch_VERSION} (IDVO_WITH_TORCH=${IDVO_WITH_TORCH})")
+               "HDF5 ${HDF5_VERSION}, LibTorch ${Torch_VERSION} (IDVO_WITH_TORCH=${IDVO_WITH_TORCH}, "
+               "NCCL ${IDVO_C10D_NCCL})")

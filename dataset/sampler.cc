@@ -32,20 +32,51 @@ cv::Mat ScaleAndCropDepth(const cv::Mat& depth, double scale, const cv::Point& o
   return ResizeDepth(depth, cv::Size(width, height))(cv::Rect(offset, size)).clone();
 }
 
+namespace {
+
+// A seed of its own for each (seed, stream) (SplitMix64's finaliser over both).
+uint64_t MixSeed(uint64_t seed, uint64_t stream) {
+  uint64_t z = seed * 0x9E3779B97F4A7C15ULL + (stream + 1) * 0xD1B54A32D192ED03ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// Fisher-Yates with the given generator (portable, seeded).
+void Shuffle(std::vector<uint32_t>* v, Rng* rng) {
+  for (size_t i = v->size(); i > 1; --i) std::swap((*v)[i - 1], (*v)[rng->Next() % i]);
+}
+
+}  // namespace
+
 ShotSampler::ShotSampler(const SnippetStore& store, const SamplerOptions& options)
-    : store_(store), options_(options), rng_(options.seed) {
+    : store_(store),
+      options_(options),
+      rng_(options.shards > 1 ? MixSeed(options.seed, static_cast<uint64_t>(options.shard))
+                              : options.seed) {
   if (options_.window == 0) options_.window = store.window();
   if (options_.batch < 1) throw InputError("sampler: batch must be at least 1");
+  if (options_.shards < 1 || options_.shard < 0 || options_.shard >= options_.shards)
+    throw InputError("sampler: shard " + std::to_string(options_.shard) + " of " +
+                     std::to_string(options_.shards) + " does not exist");
   for (uint32_t i = 0; i < store.shots().size(); ++i) {
     if (!options_.shots.empty() &&
         std::find(options_.shots.begin(), options_.shots.end(), i) == options_.shots.end())
       continue;
-    if (static_cast<int>(store.shots()[i].size()) >= options_.window) order_.push_back(i);
+    if (static_cast<int>(store.shots()[i].size()) >= options_.window) eligible_.push_back(i);
   }
-  if (order_.empty()) {
+  if (eligible_.empty()) {
     throw InputError(store.path(), 0,
                      "has no shot of at least " + std::to_string(options_.window) + " frames");
   }
+  if (eligible_.size() < static_cast<size_t>(options_.shards)) {
+    throw InputError(store.path(), 0,
+                     "has " + std::to_string(eligible_.size()) + " shots of at least " +
+                         std::to_string(options_.window) + " frames, fewer than the sampler's " +
+                         std::to_string(options_.shards) +
+                         " shards (one per worker unless --sampler-shards): each needs one");
+  }
+  order_ = eligible_;
   if (options_.lanes == 0) options_.lanes = options_.batch;
   if (options_.lanes < options_.batch)
     throw InputError("sampler: --lanes must be 0 or at least the batch (" +
@@ -56,15 +87,25 @@ ShotSampler::ShotSampler(const SnippetStore& store, const SamplerOptions& option
 
 uint32_t ShotSampler::DrawShot() {
   if (order_position_ >= order_.size()) {
-    // Fisher-Yates with the sampler's own generator (portable, seeded).
-    for (size_t i = order_.size(); i > 1; --i) std::swap(order_[i - 1], order_[rng_.Next() % i]);
+    if (options_.shards == 1) {
+      Shuffle(&order_, &rng_);
+    } else {  // this shard's share of the pass's permutation
+      std::vector<uint32_t> all = eligible_;
+      Rng pass(MixSeed(options_.seed ^ 0x5bd1e995ULL, passes_));
+      Shuffle(&all, &pass);
+      order_.clear();
+      for (size_t i = static_cast<size_t>(options_.shard); i < all.size();
+           i += static_cast<size_t>(options_.shards))
+        order_.push_back(all[i]);
+    }
+    ++passes_;
     order_position_ = 0;
     if (samples_ > 0) ++epochs_;
   }
   return order_[order_position_++];
 }
 
-Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues) {
+Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues, bool read) {
   const ShotInfo& info = store_.shots()[shot];
   Sample sample;
   sample.shot = shot;
@@ -88,6 +129,9 @@ Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues) {
   }
   const bool depth = store_.has_depth(shot);
   for (size_t i = 0; i < w; ++i) {
+    sample.timestamps_s.push_back(info.timestamps_s[start + i]);
+    if (!info.poses.empty()) sample.poses.push_back(info.poses[start + i]);
+    if (!read) continue;
     cv::Mat frame = store_.ReadFrame(shot, start + i);
     if (depth) {
       cv::Mat map = store_.ReadDepth(shot, start + i);
@@ -102,14 +146,12 @@ Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues) {
       frame.convertTo(frame, CV_8UC3, contrast, 128.0 * (1.0 - contrast) + brightness);
     }
     sample.frames.push_back(frame);
-    sample.timestamps_s.push_back(info.timestamps_s[start + i]);
-    if (!info.poses.empty()) sample.poses.push_back(info.poses[start + i]);
   }
   ++samples_;
   return sample;
 }
 
-std::vector<Sample> ShotSampler::NextBatch() {
+std::vector<Sample> ShotSampler::NextBatch(bool load) {
   std::vector<Sample> batch;
   const uint32_t w = static_cast<uint32_t>(options_.window);
   const bool spread = lanes_.size() > static_cast<size_t>(options_.batch);
@@ -134,7 +176,7 @@ std::vector<Sample> ShotSampler::NextBatch() {
       if (lane.next + w > size) lane.next = 0;
       continues = false;
     }
-    batch.push_back(Load(static_cast<uint32_t>(lane.shot), lane.next, continues));
+    batch.push_back(Load(static_cast<uint32_t>(lane.shot), lane.next, continues, load));
     batch.back().lane = index;
     lane.next += w - 1;  // the next window starts on this one's last frame
   }
@@ -151,18 +193,28 @@ nlohmann::json ShotSampler::SaveState() const {
           {"lanes", lanes},
           {"samples", samples_},
           {"epochs", epochs_},
+          {"passes", passes_},
+          {"shard", options_.shard},
+          {"shards", options_.shards},
           {"window", options_.window}};
 }
 
 void ShotSampler::RestoreState(const nlohmann::json& state, const std::string& source) {
   try {
     const std::vector<uint32_t> order = state.at("order").get<std::vector<uint32_t>>();
-    std::vector<uint32_t> sorted_old = order, sorted_new = order_;
+    std::vector<uint32_t> sorted_old = order;
     std::sort(sorted_old.begin(), sorted_old.end());
-    std::sort(sorted_new.begin(), sorted_new.end());
+    // One shard walks every shot in each pass; a shard of several, its share of them.
+    const bool fits_shots =
+        options_.shards == 1
+            ? sorted_old == eligible_
+            : std::includes(eligible_.begin(), eligible_.end(), sorted_old.begin(),
+                            sorted_old.end()) &&
+                  std::adjacent_find(sorted_old.begin(), sorted_old.end()) == sorted_old.end();
     const auto& lanes = state.at("lanes");
-    if (sorted_old != sorted_new || lanes.size() != lanes_.size() ||
-        state.at("window").get<int>() != options_.window) {
+    if (!fits_shots || lanes.size() != lanes_.size() ||
+        state.at("window").get<int>() != options_.window ||
+        state.value("shards", 1) != options_.shards || state.value("shard", 0) != options_.shard) {
       throw InputError(source, 0,
                        "the sampler state does not fit this store, batch and --lanes (other "
                        "shots, lanes or window)");
@@ -175,6 +227,7 @@ void ShotSampler::RestoreState(const nlohmann::json& state, const std::string& s
     }
     samples_ = state.at("samples").get<uint64_t>();
     epochs_ = state.at("epochs").get<uint64_t>();
+    passes_ = state.value("passes", uint64_t{0});
     rng_.set_state(std::stoull(state.at("rng").get<std::string>()));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source, 0, std::string("malformed sampler state (") + e.what() + ")");

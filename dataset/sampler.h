@@ -45,6 +45,13 @@ struct SamplerOptions {
   uint64_t seed = 1;  // same seed, same sequence of samples and augmentations
   AugmentOptions augment;
   std::vector<uint32_t> shots;  // draw only from these shots (empty: every shot)
+  // Data-parallel training: the sampler of shard `shard` out of `shards` walks, in its k-th
+  // pass over the shots, only its share of the k-th permutation of all of them (one permutation
+  // per pass, the same in every shard, from the seed): within a pass the shards' windows are
+  // disjoint. Each shard has its own generator, from (seed, shard). With one shard the sampler
+  // is the single-process one, draw for draw.
+  int shard = 0;
+  int shards = 1;
 };
 
 // One training window: `window` consecutive frames of one shot, augmented consistently
@@ -72,7 +79,11 @@ struct Sample {
 class ShotSampler {
  public:
   ShotSampler(const SnippetStore& store, const SamplerOptions& options);
-  std::vector<Sample> NextBatch();
+  // With `load` false the batch is drawn (the generator and lanes move exactly as when
+  // loading) but no frame is read: `frames`, `depths` stay empty and the intrinsics are the
+  // shot's, not augmented (a worker follows the
+  // shards of the others this way, so that any worker knows every shard's state).
+  std::vector<Sample> NextBatch(bool load = true);
   // Samples drawn so far, and completed passes over all shots.
   uint64_t samples() const { return samples_; }
   uint64_t epochs() const { return epochs_; }
@@ -88,13 +99,15 @@ class ShotSampler {
     uint32_t next = 0;
   };
   uint32_t DrawShot();
-  Sample Load(uint32_t shot, uint32_t start, bool continues);
+  Sample Load(uint32_t shot, uint32_t start, bool continues, bool read);
 
   const SnippetStore& store_;
   SamplerOptions options_;
   Rng rng_;
-  std::vector<uint32_t> order_;
+  std::vector<uint32_t> eligible_;  // every shot long enough, in store order
+  std::vector<uint32_t> order_;     // this pass's order (with shards: this shard's share)
   size_t order_position_ = 0;
+  uint64_t passes_ = 0;  // permutations drawn (with shards: the next pass's permutation)
   std::vector<Lane> lanes_;
   uint64_t samples_ = 0;
   uint64_t epochs_ = 0;

@@ -35,6 +35,9 @@ IDVO_ENUM(TravelDirectionSource, (kImages, "images"), (kStraight, "straight"));
 IDVO_ENUM(SnippetState, (kCarried, "carried"), (kCold, "cold"));
 // InferPoseOptions::mirror.
 IDVO_ENUM(MirrorMode, (kAuto, "auto"), (kOn, "on"), (kOff, "off"));
+// TrainOptions::dist_backend: how workers of a data-parallel run talk (c10d): "auto" is NCCL
+// on CUDA devices and Gloo on the CPU.
+IDVO_ENUM(DistBackend, (kAuto, "auto"), (kGloo, "gloo"), (kNccl, "nccl"));
 
 // The networks (protocols §5). Channel counts are the paper's divided by `width_divisor`.
 struct NetworkOptions {
@@ -301,6 +304,17 @@ struct TrainOptions {
   bool resume = false;             // continue the run in run_dir where it stopped
   bool force = false;              // replace an existing run_dir
   int64_t fail_at_iteration = -1;  // tests only: the loss of this iteration is made NaN
+  // Data-parallel training (model/distributed.h). A worker learns its place from torchrun's
+  // variables (RANK, WORLD_SIZE, LOCAL_RANK, MASTER_ADDR, MASTER_PORT); --nproc-per-node N
+  // starts N local workers with them. `batch` is per worker: the global batch is batch x world.
+  int nproc_per_node = 0;
+  DistBackend dist_backend = DistBackend::kAuto;
+  double dist_timeout_s = 300.0;  // every collective and the rendezvous
+  // The sampler's shards (dataset::SamplerOptions::shards; 0: one per worker). Each worker
+  // draws the windows of shards/world of them, so a run resumes exactly, window for window, on
+  // any number of workers that divides it (a run of 1 worker has 1 shard).
+  int sampler_shards = 0;
+  int64_t stall_at_iteration = -1;  // tests only: this worker hangs before this iteration
 
   template <typename Visit>
   static void Fields(Visit&& v) {
@@ -412,6 +426,30 @@ struct TrainOptions {
         "Continue the run folder from checkpoints/last.pt"));
     v(IDVO_FIELD(S, force).NotRecorded().PerInvocation().Help("Replace an existing run folder"));
     v(IDVO_FIELD(S, fail_at_iteration).NotRecorded().PerInvocation().Hidden());
+    v(IDVO_FIELD(S, nproc_per_node)
+          .NotRecorded()
+          .PerInvocation()
+          .AtLeast(0)
+          .Help("Start this many local workers of one data-parallel run (0: this process is the "
+                "one worker, or torchrun's RANK/WORLD_SIZE say which)"));
+    v(IDVO_FIELD(S, dist_backend)
+          .NotRecorded()
+          .PerInvocation()
+          .Help("Communication of a data-parallel run: gloo (CPU), nccl (CUDA) or auto"));
+    v(IDVO_FIELD(S, dist_timeout_s)
+          .Flag("--dist-timeout")
+          .NotRecorded()
+          .PerInvocation()
+          .Above(0.0)
+          .Unit("s")
+          .Help("A data-parallel run stops when the rendezvous or any exchange between workers "
+                "takes longer"));
+    v(IDVO_FIELD(S, sampler_shards)
+          .AtLeast(0)
+          .Legacy(1)
+          .Help("Shards of the window sampler (0: one per worker); a run resumes window for "
+                "window on any number of workers dividing it"));
+    v(IDVO_FIELD(S, stall_at_iteration).NotRecorded().PerInvocation().Hidden());
   }
 
   // Applies `preset` and `size` to network/loss (call before flags refine them).

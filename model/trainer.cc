@@ -1,8 +1,8 @@
 #include "model/trainer.h"
 
-#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/json_schema.h"
 #include "common/log.h"
 #include "common/text_parse.h"
 #include "common/version.h"
@@ -14,6 +14,7 @@
 #include "flow/travel_direction.h"
 #include "model/batch.h"
 #include "model/checkpoint.h"
+#include "model/distributed.h"
 #include "model/objective.h"
 #include "model/odometry.h"
 #include "model/readout.h"
@@ -27,12 +28,14 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <future>
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 namespace idvo::model {
 
@@ -131,6 +134,37 @@ std::vector<Eigen::Vector3d> Positions(const std::vector<Pose>& first_from_cam) 
   return out;
 }
 
+// Doubles packed as bytes (a worker's validation results, exchanged through the rendezvous
+// store; NaN and the last bit survive).
+class Packed {
+ public:
+  Packed() = default;
+  explicit Packed(std::string bytes) : bytes_(std::move(bytes)) {}
+  void Put(double v) { bytes_.append(reinterpret_cast<const char*>(&v), sizeof v); }
+  void Put(const std::vector<double>& v) {
+    Put(static_cast<double>(v.size()));
+    for (double x : v) Put(x);
+  }
+  double Take() {
+    double v = 0.0;
+    if (at_ + sizeof v > bytes_.size()) throw std::logic_error("validation exchange: short record");
+    std::memcpy(&v, bytes_.data() + at_, sizeof v);
+    at_ += sizeof v;
+    return v;
+  }
+  std::vector<double> TakeVector() {
+    std::vector<double> v(static_cast<size_t>(Take()));
+    for (double& x : v) x = Take();
+    return v;
+  }
+  bool done() const { return at_ >= bytes_.size(); }
+  const std::string& bytes() const { return bytes_; }
+
+ private:
+  std::string bytes_;
+  size_t at_ = 0;
+};
+
 // Bins of disparity / its image's mean in disparity.csv (the last is open).
 const std::vector<double>& DisparityBinEdges() {
   static const std::vector<double> edges = {0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 3.0};
@@ -161,6 +195,29 @@ struct DisparityStats {
       }
     }
   }
+  // Counts of pixels (whole numbers as doubles: the sum is exact in any order).
+  void Pack(Packed* out) const {
+    out->Put(static_cast<double>(counts.size()));
+    for (size_t s = 0; s < counts.size(); ++s) {
+      out->Put(saturated[s]);
+      out->Put(pixels[s]);
+      out->Put(counts[s]);
+    }
+  }
+  void AddPacked(Packed* in) {
+    const auto scales = static_cast<size_t>(in->Take());
+    for (size_t s = 0; s < scales; ++s) {
+      if (counts.size() <= s) {
+        counts.emplace_back(DisparityBinEdges().size(), 0.0);
+        saturated.push_back(0.0);
+        pixels.push_back(0.0);
+      }
+      saturated[s] += in->Take();
+      pixels[s] += in->Take();
+      const std::vector<double> c = in->TakeVector();
+      for (size_t b = 0; b < c.size() && b < counts[s].size(); ++b) counts[s][b] += c[b];
+    }
+  }
 };
 
 // The depth protocol of validation: the evaluator's metrics (evaluate/depth_metrics.h) over the
@@ -171,34 +228,40 @@ evaluate::DepthMetricOptions ValidationDepthMetric() {
   return o;
 }
 
+// One validation, shared out between the workers: batch k of the loss windows and shot k of
+// the validation shots go to worker k mod world; the per-batch and per-window values come back
+// to every worker and are put together in the single-process order, so the record is the one
+// a single process computes with the same `batch` (the global batch).
 ValidationRecord ValidateModel(Model& model, const dataset::SnippetStore& store,
                                const std::vector<uint32_t>& shots,
                                const std::vector<WindowRef>& loss_windows, int window,
                                const LossOptions& loss, const ObjectiveMode& training_mode,
                                int batch, const torch::Device& device, const Pose* mean_motion,
-                               DisparityStats* disparity, bool mirror) {
+                               DisparityStats* disparity, bool mirror, Workers* workers) {
   ValidationRecord record;
   model.train(false);
   torch::NoGradGuard no_grad;
   ObjectiveMode mode = training_mode;
   mode.warmup = false;
-  double loss_sum = 0.0, ratio_sum = 0.0;
-  for (size_t first = 0; first < loss_windows.size(); first += static_cast<size_t>(batch)) {
+  const auto world = static_cast<size_t>(workers->world());
+  const auto rank = static_cast<size_t>(workers->rank());
+  Packed mine;  // [batch index, loss sum, ratio sum]..., then per shot, then the disparity
+  std::vector<double> loss_part;
+  size_t batch_index = 0;
+  for (size_t first = 0; first < loss_windows.size();
+       first += static_cast<size_t>(batch), ++batch_index) {
+    if (batch_index % world != rank) continue;
     std::vector<dataset::Sample> samples;
     for (size_t i = first; i < std::min(loss_windows.size(), first + batch); ++i)
       samples.push_back(LoadWindow(store, loss_windows[i], window));
     const Batch b = ToBatch(samples, device);
     const Objective obj = ComputeObjective(model, b, loss, mode);
-    loss_sum += obj.total.item<double>() * static_cast<double>(samples.size());
-    ratio_sum += obj.translation_over_depth * static_cast<double>(samples.size());
+    loss_part.push_back(static_cast<double>(batch_index));
+    loss_part.push_back(obj.total.item<double>() * static_cast<double>(samples.size()));
+    loss_part.push_back(obj.translation_over_depth * static_cast<double>(samples.size()));
     if (disparity != nullptr) disparity->Add(obj.disparities);
   }
-  record.loss_windows = loss_windows.size();
-  record.loss = loss_windows.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                     : loss_sum / static_cast<double>(loss_windows.size());
-  record.translation_over_depth = loss_windows.empty()
-                                      ? std::numeric_limits<double>::quiet_NaN()
-                                      : ratio_sum / static_cast<double>(loss_windows.size());
+  mine.Put(loss_part);
 
   // The pose metrics on every window of every validation shot, read both ways.
   const bool stateful = model.options.pose_net != PoseNetMode::kSfmLearner;
@@ -207,55 +270,99 @@ ValidationRecord ValidateModel(Model& model, const dataset::SnippetStore& store,
   if (mean_motion != nullptr) {
     for (int k = 1; k < window; ++k) constant.push_back(constant.back() * *mean_motion);
   }
-  std::vector<double> carried, cold, baseline, abs_rel, abs_rel_constant;
-  for (uint32_t shot : shots) {
+  for (size_t j = rank; j < shots.size(); j += world) {
+    const uint32_t shot = shots[j];
+    std::vector<double> carried, cold, baseline, abs_rel, abs_rel_constant;
     const dataset::ShotInfo& info = store.shots()[shot];
-    if (info.size() < static_cast<size_t>(window)) continue;
-    std::vector<torch::Tensor> images;
-    for (size_t i = 0; i < info.size(); ++i)
-      images.push_back(ImageToTensor(store.ReadFrame(shot, i)));
-    const torch::Tensor frames = torch::stack(images);
-    // Depth of every frame against the truth, when the store has it.
-    if (store.has_depth(shot) && !training_mode.oracle_depth) {
-      for (int64_t first = 0; first < frames.size(0); first += 4 * batch) {
-        const torch::Tensor chunk =
-            frames.slice(0, first, std::min<int64_t>(frames.size(0), first + 4 * batch));
-        const torch::Tensor depth =
-            (1.0 / model.depth->forward(chunk.to(device))[0]).to(torch::kCPU).contiguous();
-        for (int64_t i = 0; i < chunk.size(0); ++i) {
-          const cv::Mat truth = store.ReadDepth(shot, static_cast<size_t>(first + i));
-          const cv::Mat predicted(truth.rows, truth.cols, CV_32F, depth[i][0].data_ptr<float>());
-          const evaluate::DepthErrors e = evaluate::ScoreDepth(predicted, truth, metric);
-          if (e.pixels == 0) continue;
-          abs_rel.push_back(e.abs_rel);
-          abs_rel_constant.push_back(
-              evaluate::ScoreDepth(cv::Mat(truth.size(), CV_32F, cv::Scalar(1.0f)), truth, metric)
-                  .abs_rel);
+    if (info.size() >= static_cast<size_t>(window)) {
+      std::vector<torch::Tensor> images;
+      for (size_t i = 0; i < info.size(); ++i)
+        images.push_back(ImageToTensor(store.ReadFrame(shot, i)));
+      const torch::Tensor frames = torch::stack(images);
+      // Depth of every frame against the truth, when the store has it.
+      if (store.has_depth(shot) && !training_mode.oracle_depth) {
+        for (int64_t first = 0; first < frames.size(0); first += 4 * batch) {
+          const torch::Tensor chunk =
+              frames.slice(0, first, std::min<int64_t>(frames.size(0), first + 4 * batch));
+          const torch::Tensor depth =
+              (1.0 / model.depth->forward(chunk.to(device))[0]).to(torch::kCPU).contiguous();
+          for (int64_t i = 0; i < chunk.size(0); ++i) {
+            const cv::Mat truth = store.ReadDepth(shot, static_cast<size_t>(first + i));
+            const cv::Mat predicted(truth.rows, truth.cols, CV_32F, depth[i][0].data_ptr<float>());
+            const evaluate::DepthErrors e = evaluate::ScoreDepth(predicted, truth, metric);
+            if (e.pixels == 0) continue;
+            abs_rel.push_back(e.abs_rel);
+            abs_rel_constant.push_back(
+                evaluate::ScoreDepth(cv::Mat(truth.size(), CV_32F, cv::Scalar(1.0f)), truth, metric)
+                    .abs_rel);
+          }
+        }
+      }
+      if (!info.poses.empty()) {
+        // The mirror about the principal point's column (the store's intrinsics are at its
+        // size).
+        const double cx =
+            mirror ? info.meta.intrinsics(0, 2) : std::numeric_limits<double>::quiet_NaN();
+        const std::vector<std::vector<Pose>> cold_snippets =
+            ColdSnippets(model, frames, window, batch, device, cx);
+        const std::vector<Pose> steps =
+            stateful ? CarriedSteps(model, frames, device, cx) : std::vector<Pose>{};
+        for (size_t f = 0; f < cold_snippets.size(); ++f) {
+          std::vector<Pose> gt;
+          for (int k = 0; k < window; ++k)
+            gt.push_back(InverseRigid(info.poses[f]) * info.poses[f + k]);
+          const double cold_ate = evaluate::SnippetAte(Positions(gt), Positions(cold_snippets[f]));
+          cold.push_back(cold_ate);
+          carried.push_back(stateful
+                                ? evaluate::SnippetAte(
+                                      Positions(gt), Positions(SnippetFromSteps(steps, f, window)))
+                                : cold_ate);
+          if (mean_motion != nullptr)
+            baseline.push_back(evaluate::SnippetAte(Positions(gt), Positions(constant)));
         }
       }
     }
-    if (info.poses.empty()) continue;
-    // The mirror about the principal point's column (the store's intrinsics are at its size).
-    const double cx =
-        mirror ? info.meta.intrinsics(0, 2) : std::numeric_limits<double>::quiet_NaN();
-    const std::vector<std::vector<Pose>> cold_snippets =
-        ColdSnippets(model, frames, window, batch, device, cx);
-    const std::vector<Pose> steps =
-        stateful ? CarriedSteps(model, frames, device, cx) : std::vector<Pose>{};
-    for (size_t f = 0; f < cold_snippets.size(); ++f) {
-      std::vector<Pose> gt;
-      for (int k = 0; k < window; ++k)
-        gt.push_back(InverseRigid(info.poses[f]) * info.poses[f + k]);
-      const double cold_ate = evaluate::SnippetAte(Positions(gt), Positions(cold_snippets[f]));
-      cold.push_back(cold_ate);
-      carried.push_back(stateful ? evaluate::SnippetAte(
-                                       Positions(gt), Positions(SnippetFromSteps(steps, f, window)))
-                                 : cold_ate);
-      if (mean_motion != nullptr)
-        baseline.push_back(evaluate::SnippetAte(Positions(gt), Positions(constant)));
+    for (const auto* v : {&carried, &cold, &baseline, &abs_rel, &abs_rel_constant}) mine.Put(*v);
+  }
+  if (disparity != nullptr) disparity->Pack(&mine);
+  model.train(true);
+
+  // Every worker's part, in the single-process order.
+  const std::vector<std::string> parts = workers->AllGather("validation", mine.bytes());
+  std::vector<Packed> readers;
+  for (const std::string& p : parts) readers.emplace_back(p);
+  std::vector<double> loss_sums(batch_index, 0.0), ratio_sums(batch_index, 0.0);
+  for (Packed& r : readers) {
+    const std::vector<double> part = r.TakeVector();
+    for (size_t i = 0; i + 2 < part.size(); i += 3) {
+      loss_sums[static_cast<size_t>(part[i])] = part[i + 1];
+      ratio_sums[static_cast<size_t>(part[i])] = part[i + 2];
     }
   }
-  model.train(true);
+  double loss_sum = 0.0, ratio_sum = 0.0;
+  for (size_t i = 0; i < batch_index; ++i) {
+    loss_sum += loss_sums[i];
+    ratio_sum += ratio_sums[i];
+  }
+  std::vector<double> carried, cold, baseline, abs_rel, abs_rel_constant;
+  for (size_t j = 0; j < shots.size(); ++j) {
+    Packed& r = readers[j % world];
+    for (auto* v : {&carried, &cold, &baseline, &abs_rel, &abs_rel_constant}) {
+      const std::vector<double> part = r.TakeVector();
+      v->insert(v->end(), part.begin(), part.end());
+    }
+  }
+  if (disparity != nullptr) {
+    DisparityStats all;
+    for (Packed& r : readers) all.AddPacked(&r);
+    *disparity = all;
+  }
+  record.loss_windows = loss_windows.size();
+  record.loss = loss_windows.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                     : loss_sum / static_cast<double>(loss_windows.size());
+  record.translation_over_depth = loss_windows.empty()
+                                      ? std::numeric_limits<double>::quiet_NaN()
+                                      : ratio_sum / static_cast<double>(loss_windows.size());
   record.windows = carried.size();
   double unused = 0;
   evaluate::MeanAndStd(carried, &record.ate, &record.ate_std);
@@ -435,10 +542,11 @@ struct FetchedBatch {
 
 // What one step leaves for the log.
 struct StepResult {
-  double total = 0.0;
-  std::vector<double> terms;  // LossTermNames() order
+  double total = 0.0;         // over every worker's batch (their mean)
+  std::vector<double> terms;  // LossTermNames() order, over every worker's batch
   double translation_over_depth = 0.0;
   bool warmup = false;
+  bool stop = false;  // some worker was asked to stop (SIGINT/SIGTERM): all stop here
 };
 
 // `idvo train`, as the paper's algorithm reads: set up (run folder, data, model, optimiser,
@@ -447,33 +555,44 @@ struct StepResult {
 // checkpoint).
 class Trainer {
  public:
-  explicit Trainer(const TrainOptions& requested);
+  Trainer(const TrainOptions& requested, const WorkerPlace& place);
   TrainSummary Run();
 
  private:
-  // Setup, in this order (the seed is set before the model is built).
+  // Setup, in this order (the seed is set before the model is built); every worker runs it,
+  // only worker 0 writes.
+  void Setup(const TrainOptions& requested);
+  void AgreeOnSetup(const std::exception_ptr& failure);
   void OpenRunFolder(const TrainOptions& requested);
   void SplitShots();
   void CheckOracleTruth() const;
   void EstimateDirection();
   void BuildModelAndOptimizer();
+  void ConfigureSampler();
   void RestoreCheckpoint();
+  void BroadcastModel();
   void WriteResolvedOptions(const fs::path& folder) const;
   void CreateRunFolder();
   nlohmann::json CheckpointRecord() const;
+  nlohmann::json SaveSamplerState() const;
+  bool writer() const { return workers_->rank() == 0; }
 
   // The loop.
+  TrainSummary Loop();
   FetchedBatch Fetch();
   void SetPhase(bool warmup);
   LstmState LaneStates(const FetchedBatch& fetched, const torch::Tensor& lane_index) const;
-  StepResult Step(const FetchedBatch& fetched);
+  StepResult Step(const FetchedBatch& fetched, bool stop_requested);
   void LogStep(const StepResult& step);
   void Validate();
+  LstmState GatherLanes() const;
+  void CheckWorkersAgree();
   void SaveLast();
-  [[noreturn]] void Diverged(const Objective& obj, double total);
+  [[noreturn]] void Diverged(const std::vector<double>& terms, double total);
   TrainSummary Finish();
 
   TrainOptions o_;
+  std::unique_ptr<Workers> workers_;
   fs::path run_;
   std::string last_path_, best_path_;
   nlohmann::json resume_record_;
@@ -494,8 +613,21 @@ class Trainer {
   torch::Tensor motion_bias_;
   std::optional<bool> pose_phase_is_warmup_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::vector<torch::Tensor> trainable_;  // every parameter the optimiser updates
+  // The sampler: `shards_` shard samplers (dataset/sampler.h), each of `sampler_options_`
+  // (its batch and lanes); this worker loads the windows of shards [first_shard_,
+  // first_shard_ + own_shards_) and draws the others' without reading them, so that every
+  // worker knows every shard's state. Lane l of shard s is the trainer's lane s x lanes + l.
   dataset::SamplerOptions sampler_options_;
-  std::unique_ptr<dataset::ShotSampler> sampler_;
+  std::vector<std::unique_ptr<dataset::ShotSampler>> samplers_;
+  int shards_ = 1;
+  int first_shard_ = 0;
+  int own_shards_ = 1;
+  int global_batch_ = 1;
+  uint64_t sampler_seed_ = 1;
+  bool sampler_rederived_ = false;
+  double step_exchange_seconds_ = 0.0;  // in the steps' all-reduces (not validation's)
+  double step_reduced_bytes_ = 0.0;     // a resume on a world size that does not divide the shards
   // The loader runs one batch ahead on its own thread; the sampler state saved with a
   // checkpoint is the one before that look-ahead.
   std::future<FetchedBatch> next_;
@@ -511,24 +643,40 @@ class Trainer {
   TrainSummary summary_;
 };
 
-Trainer::Trainer(const TrainOptions& requested) {
+Trainer::Trainer(const TrainOptions& requested, const WorkerPlace& place) {
   requested.Check();
+  device_ = ResolveDevice(requested.device, requested.threads);
+  // One process per device: LOCAL_RANK picks the GPU.
+  if (device_.is_cuda() && place.world > 1) {
+    const auto count = static_cast<int>(torch::cuda::device_count());
+    device_ = torch::Device(torch::kCUDA, static_cast<c10::DeviceIndex>(place.local_rank % count));
+  }
+  // Workers beyond the first do not repeat worker 0's progress lines (warnings still show).
+  if (place.rank > 0) SetLogLevel(LogLevel::kQuiet);
+  workers_ =
+      std::make_unique<Workers>(place, requested.dist_backend, device_, requested.dist_timeout_s);
+  std::exception_ptr failure;
+  try {
+    Setup(requested);
+  } catch (const std::exception&) {
+    failure = std::current_exception();
+  }
+  AgreeOnSetup(failure);
+  BroadcastModel();
+  if (writer()) logs_ = std::make_unique<TrainLogs>(run_);
+  next_ = std::async(std::launch::async, [this] { return Fetch(); });
+}
+
+void Trainer::Setup(const TrainOptions& requested) {
   OpenRunFolder(requested);
   store_ = std::make_unique<dataset::SnippetStore>(o_.store);
   window_ = o_.window > 0 ? o_.window : store_->window();
-  device_ = ResolveDevice(o_.device, o_.threads);
   torch::manual_seed(o_.seed);
   SplitShots();
   CheckOracleTruth();
   EstimateDirection();
   BuildModelAndOptimizer();
-  sampler_options_.batch = o_.batch;
-  sampler_options_.lanes = o_.lanes == 0 ? kLanesPerBatchSlot * o_.batch : o_.lanes;
-  sampler_options_.window = window_;
-  sampler_options_.seed = o_.seed;
-  sampler_options_.augment.enabled = o_.augment;
-  sampler_options_.shots = train_shots_;
-  sampler_ = std::make_unique<dataset::ShotSampler>(*store_, sampler_options_);
+  ConfigureSampler();
   if (o_.resume) RestoreCheckpoint();
   const nlohmann::json& store_options = store_->options();
   input_ = {{"width", store_->width()},
@@ -536,14 +684,128 @@ Trainer::Trainer(const TrainOptions& requested) {
             {"crop_top", store_options.value("crop_top", 0)},
             {"crop_bottom", store_options.value("crop_bottom", 0)},
             {"store", o_.store}};
-  sampler_state_ = sampler_->SaveState();
+  sampler_state_ = SaveSamplerState();
+  if (!writer()) return;
   if (o_.resume) {
     WriteResolvedOptions(run_);
   } else {
     CreateRunFolder();
   }
-  logs_ = std::make_unique<TrainLogs>(run_);
-  next_ = std::async(std::launch::async, [this] { return Fetch(); });
+  if (workers_->many()) {
+    LogInfo(std::to_string(workers_->world()) + " workers (" + workers_->backend_name() +
+            "): batch " + std::to_string(o_.batch) + " per worker, global batch " +
+            std::to_string(global_batch_) + ", " + std::to_string(shards_) + " sampler shard" +
+            (shards_ > 1 ? "s" : ""));
+  }
+}
+
+// Every worker learns whether every other one is ready: one that failed raises its own error,
+// the others stop with a line naming it (instead of waiting for it until the timeout).
+void Trainer::AgreeOnSetup(const std::exception_ptr& failure) {
+  std::string message;
+  if (failure) {
+    try {
+      std::rethrow_exception(failure);
+    } catch (const std::exception& e) {
+      message = e.what();
+      if (message.empty()) message = "failed";
+    }
+  }
+  const std::vector<std::string> all = workers_->AllGather("setup", message);
+  if (failure) std::rethrow_exception(failure);
+  for (size_t r = 0; r < all.size(); ++r) {
+    if (!all[r].empty())
+      throw InputError(workers_->Name() + ": stopped, worker " + std::to_string(r) +
+                       " could not start: " + all[r]);
+  }
+}
+
+// The global batch, the sampler's shards and this worker's share of them (a resume keeps the
+// run's global batch and shards when the new world size divides them).
+void Trainer::ConfigureSampler() {
+  const int world = workers_->world();
+  sampler_seed_ = o_.seed;
+  if (o_.resume) {
+    const int recorded_world = resume_record_.value("world", 1);
+    global_batch_ = resume_record_.value("global_batch", o_.batch * recorded_world);
+    if (resume_record_.contains("sampler_seed"))
+      sampler_seed_ = std::stoull(resume_record_.at("sampler_seed").get<std::string>());
+    if (global_batch_ % world != 0) {
+      throw InputError(last_path_, 0,
+                       "the run's global batch of " + std::to_string(global_batch_) +
+                           " does not divide over " + std::to_string(world) + " workers");
+    }
+    o_.batch = global_batch_ / world;
+    shards_ = std::max(1, o_.sampler_shards);
+    if (shards_ % world != 0) {
+      // The windows cannot continue as recorded: new shards, drawn from the seed and the
+      // iteration, every lane starting cold.
+      sampler_rederived_ = true;
+      if (writer())
+        LogWarning("the run's " + std::to_string(shards_) + " sampler shard" +
+                   (shards_ > 1 ? "s do" : " does") + " not divide over " + std::to_string(world) +
+                   " workers: the sampler is drawn afresh as " + std::to_string(world) +
+                   " shards from the seed and iteration, the LSTM lanes start cold (the losses "
+                   "from here on are not those of an uninterrupted run)");
+      shards_ = world;
+      const int64_t iteration = resume_record_.at("iteration").get<int64_t>();
+      sampler_seed_ = o_.seed + 0x9E3779B97F4A7C15ULL * static_cast<uint64_t>(iteration + 1);
+    }
+  } else {
+    global_batch_ = o_.batch * world;
+    shards_ = o_.sampler_shards == 0 ? world : o_.sampler_shards;
+    if (shards_ % world != 0)
+      throw InputError("--sampler-shards " + std::to_string(shards_) + " does not divide over " +
+                       std::to_string(world) + " workers");
+  }
+  if (global_batch_ % shards_ != 0) {
+    throw InputError("the global batch of " + std::to_string(global_batch_) +
+                     " (--batch x workers) does not divide into " + std::to_string(shards_) +
+                     " sampler shards");
+  }
+  o_.sampler_shards = shards_;
+  own_shards_ = shards_ / world;
+  first_shard_ = workers_->rank() * own_shards_;
+  const int shard_batch = global_batch_ / shards_;
+  int lanes = o_.lanes == 0 ? kLanesPerBatchSlot * global_batch_ : o_.lanes;
+  if (lanes % shards_ != 0) {
+    if (!sampler_rederived_)
+      throw InputError("--lanes " + std::to_string(lanes) + " does not divide into " +
+                       std::to_string(shards_) + " sampler shards");
+    lanes = kLanesPerBatchSlot * global_batch_;
+  }
+  sampler_options_.batch = shard_batch;
+  sampler_options_.lanes = lanes / shards_;
+  sampler_options_.window = window_;
+  sampler_options_.seed = sampler_seed_;
+  sampler_options_.augment.enabled = o_.augment;
+  sampler_options_.shots = train_shots_;
+  sampler_options_.shards = shards_;
+  samplers_.clear();
+  for (int shard = 0; shard < shards_; ++shard) {
+    dataset::SamplerOptions options = sampler_options_;
+    options.shard = shard;
+    samplers_.push_back(std::make_unique<dataset::ShotSampler>(*store_, options));
+  }
+}
+
+nlohmann::json Trainer::SaveSamplerState() const {
+  if (shards_ == 1) return samplers_[0]->SaveState();
+  nlohmann::json shards = nlohmann::json::array();
+  for (const auto& s : samplers_) shards.push_back(s->SaveState());
+  return {{"shards", shards}};
+}
+
+// Worker 0's weights (and the depth scale) in every worker, at the start and after a resume.
+void Trainer::BroadcastModel() {
+  if (!workers_->many()) return;
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> tensors;
+  for (const torch::Tensor& p : model_->parameters()) tensors.push_back(p.data());
+  for (const torch::Tensor& b : model_->depth->buffers()) tensors.push_back(b.data());
+  for (const torch::Tensor& b : model_->pose->buffers()) tensors.push_back(b.data());
+  if (mode_.log_depth_scale.defined()) tensors.push_back(mode_.log_depth_scale.data());
+  workers_->Broadcast(&tensors, "broadcasting worker 0's weights");
 }
 
 // A fresh run folder appears whole, with its options and the untrained network as
@@ -576,12 +838,14 @@ void Trainer::OpenRunFolder(const TrainOptions& requested) {
     resume_record_ = ReadCheckpointRecord(last_path_);
     o_ = TrainOptionsFromRecord(resume_record_.at("options"), requested, last_path_);
     o_.resume = true;
+    if (o_.sampler_shards == 0) o_.sampler_shards = 1;
     LogInfo("resuming " + run_.string() + " at iteration " +
             std::to_string(resume_record_.at("iteration").get<int64_t>()) +
             " with its recorded options (only --iterations, --device, --threads and logging "
             "flags apply)");
     return;
   }
+  if (!writer()) return;  // worker 0 writes the run folder
   if (fs::exists(run_) && !requested.force) {
     throw InputError(run_.string(), 0,
                      "already exists (use --resume to continue it, or --force to replace it)");
@@ -682,6 +946,8 @@ void Trainer::BuildModelAndOptimizer() {
                         std::make_unique<torch::optim::AdamOptions>(adam));
   }
   optimizer_ = std::make_unique<torch::optim::Adam>(groups, adam);
+  trainable_ = parameters;
+  if (motion_bias_.defined()) trainable_.push_back(motion_bias_);
 }
 
 // --resume: weights, Adam's moments, the lanes' LSTM states, the sampler, the best metric and
@@ -689,11 +955,27 @@ void Trainer::BuildModelAndOptimizer() {
 void Trainer::RestoreCheckpoint() {
   LoadCheckpointInto(last_path_, model_.get(), optimizer_.get(), &lanes_, device_);
   iteration_ = resume_record_.at("iteration").get<int64_t>();
-  sampler_->RestoreState(resume_record_.at("sampler"), last_path_);
-  if (lanes_.defined() && lanes_.h.size(1) != sampler_options_.lanes) {
-    throw InputError(last_path_, 0,
-                     "holds the LSTM state of " + std::to_string(lanes_.h.size(1)) +
-                         " lanes, the run uses " + std::to_string(sampler_options_.lanes));
+  const int64_t lanes = static_cast<int64_t>(sampler_options_.lanes) * shards_;
+  if (sampler_rederived_) {
+    lanes_ = LstmState{};  // zeros at the first step
+  } else {
+    const nlohmann::json& state = resume_record_.at("sampler");
+    if (shards_ == 1) {
+      samplers_[0]->RestoreState(state, last_path_);
+    } else {
+      if (!state.contains("shards") || !state.at("shards").is_array() ||
+          state.at("shards").size() != static_cast<size_t>(shards_))
+        throw InputError(last_path_, 0,
+                         "the sampler state does not hold " + std::to_string(shards_) + " shards");
+      for (int shard = 0; shard < shards_; ++shard)
+        samplers_[static_cast<size_t>(shard)]->RestoreState(
+            state.at("shards").at(static_cast<size_t>(shard)), last_path_);
+    }
+    if (lanes_.defined() && lanes_.h.size(1) != lanes) {
+      throw InputError(last_path_, 0,
+                       "holds the LSTM state of " + std::to_string(lanes_.h.size(1)) +
+                           " lanes, the run uses " + std::to_string(lanes));
+    }
   }
   best_ = resume_record_.value("best_metric", std::numeric_limits<double>::infinity());
   if (mode_.log_depth_scale.defined()) {
@@ -701,6 +983,7 @@ void Trainer::RestoreCheckpoint() {
     mode_.log_depth_scale.fill_(resume_record_.value("log_depth_scale", std::log(50.0)));
   }
   summary_.first_iteration = iteration_;
+  if (!writer()) return;
   TruncateLog((run_ / "log.csv").string(), iteration_);
   TruncateLog((run_ / "validation.csv").string(), iteration_);
   TruncateLog((run_ / "disparity.csv").string(), iteration_);
@@ -710,14 +993,18 @@ void Trainer::WriteResolvedOptions(const fs::path& folder) const {
   nlohmann::json resolved = ToJson(o_);
   resolved["store_window"] = store_->window();
   resolved["window_used"] = window_;
-  resolved["lanes_used"] = sampler_options_.lanes;
+  resolved["lanes_used"] = sampler_options_.lanes * shards_;
+  resolved["workers"] = workers_->world();
+  resolved["global_batch"] = global_batch_;
+  resolved["dist_backend_used"] = workers_->backend_name();
   resolved["augmentation"] = FieldsToJson(sampler_options_.augment);
   resolved["train_shots"] = train_shots_.size();
   resolved["val_shots"] = val_shots_.size();
   resolved["device_used"] = device_.str();
   resolved["threads_used"] = torch::get_num_threads();
   resolved["tool_version"] = kVersion;
-  WriteFileAtomic((folder / "options.json").string(), DumpJson(resolved, 2) + "\n", Replace::kOwnState);
+  WriteFileAtomic((folder / "options.json").string(), DumpJson(resolved, 2) + "\n",
+                  Replace::kOwnState);
 }
 
 nlohmann::json Trainer::CheckpointRecord() const {
@@ -725,14 +1012,27 @@ nlohmann::json Trainer::CheckpointRecord() const {
   r["iteration"] = iteration_;
   r["options"] = ToJson(o_);
   r["sampler"] = sampler_state_;
+  r["world"] = workers_->world();
+  r["global_batch"] = global_batch_;
+  r["sampler_seed"] = std::to_string(sampler_seed_);
   r["input"] = input_;
   if (std::isfinite(best_)) r["best_metric"] = best_;
   if (mode_.log_depth_scale.defined()) r["log_depth_scale"] = mode_.log_depth_scale.item<double>();
   return r;
 }
 
+// This worker's windows of the next global batch: its shards' (the others' are drawn, not read).
 FetchedBatch Trainer::Fetch() {
-  std::vector<dataset::Sample> samples = sampler_->NextBatch();
+  std::vector<dataset::Sample> samples;
+  for (int shard = 0; shard < shards_; ++shard) {
+    const bool own = shard >= first_shard_ && shard < first_shard_ + own_shards_;
+    std::vector<dataset::Sample> part = samplers_[static_cast<size_t>(shard)]->NextBatch(own);
+    if (!own) continue;
+    for (dataset::Sample& sample : part) {
+      sample.lane += static_cast<uint32_t>(shard * sampler_options_.lanes);
+      samples.push_back(std::move(sample));
+    }
+  }
   FetchedBatch f;
   for (const auto& s : samples) {
     f.continues.push_back(s.continues);
@@ -766,7 +1066,7 @@ void Trainer::SetPhase(bool warmup) {
 // save); zeros otherwise.
 LstmState Trainer::LaneStates(const FetchedBatch& fetched, const torch::Tensor& lane_index) const {
   LstmState state;
-  if (!o_.carry_state || !lanes_.defined()) return state;
+  if (!o_.carry_state || !lanes_.defined()) return state;  // (lane ids are the trainer's)
   std::vector<float> keep;
   for (size_t slot = 0; slot < fetched.continues.size(); ++slot) {
     const bool cold = UnitHash(o_.seed, static_cast<uint64_t>(iteration_),
@@ -779,19 +1079,42 @@ LstmState Trainer::LaneStates(const FetchedBatch& fetched, const torch::Tensor& 
   return state;
 }
 
-StepResult Trainer::Step(const FetchedBatch& fetched) {
+// One iteration: the objective on this worker's windows, the gradients averaged over the
+// workers (one all-reduce of them all), the loss terms and stop requests summed (a second, of
+// a few doubles), one Adam update.
+StepResult Trainer::Step(const FetchedBatch& fetched, bool stop_requested) {
   StepResult result;
   result.warmup = iteration_ < o_.warmup_iterations;
   SetPhase(result.warmup);
   const torch::Tensor lane_index = torch::tensor(fetched.lanes, torch::kLong).to(device_);
   Objective obj =
       ComputeObjective(*model_, fetched.batch, o_.loss, mode_, LaneStates(fetched, lane_index));
-  result.total = obj.total.item<double>();
-  if (iteration_ + 1 == o_.fail_at_iteration)
-    result.total = std::numeric_limits<double>::quiet_NaN();
-  if (!std::isfinite(result.total)) Diverged(obj, result.total);
+  // [total, terms..., t/depth, stop request]: summed over the workers in double precision.
+  std::vector<double> values = {obj.total.item<double>()};
+  for (const torch::Tensor& t : obj.terms) values.push_back(t.item<double>());
+  if (iteration_ + 1 == o_.fail_at_iteration) values[0] = std::numeric_limits<double>::quiet_NaN();
+  values.push_back(obj.translation_over_depth);
+  values.push_back(stop_requested ? 1.0 : 0.0);
   optimizer_->zero_grad();
-  obj.total.backward();
+  if (std::isfinite(values[0])) obj.total.backward();
+  if (workers_->many()) {
+    const double seconds_before = workers_->exchange_seconds();
+    const double bytes_before = workers_->reduced_bytes();
+    AverageGradients(workers_.get(), trainable_);
+    torch::Tensor summed = torch::tensor(values, torch::kDouble);
+    workers_->AllReduceSum(&summed, "summing the losses");
+    const double world = static_cast<double>(workers_->world());
+    for (size_t i = 0; i + 1 < values.size(); ++i)
+      values[i] = summed[static_cast<int64_t>(i)].item<double>() / world;
+    values.back() = summed[static_cast<int64_t>(values.size() - 1)].item<double>();
+    step_exchange_seconds_ += workers_->exchange_seconds() - seconds_before;
+    step_reduced_bytes_ += workers_->reduced_bytes() - bytes_before;
+  }
+  result.total = values[0];
+  result.terms.assign(values.begin() + 1, values.end() - 2);
+  result.translation_over_depth = values[values.size() - 2];
+  result.stop = values.back() > 0.0;
+  if (!std::isfinite(result.total)) Diverged(result.terms, result.total);
   optimizer_->step();
   if (obj.pose.state.defined()) {
     const torch::Tensor h = obj.pose.state.h.detach(), c = obj.pose.state.c.detach();
@@ -803,16 +1126,14 @@ StepResult Trainer::Step(const FetchedBatch& fetched) {
     lanes_.h.index_copy_(1, lane_index, h);
     lanes_.c.index_copy_(1, lane_index, c);
   }
-  for (const torch::Tensor& t : obj.terms) result.terms.push_back(t.item<double>());
-  result.translation_over_depth = obj.translation_over_depth;
   return result;
 }
 
-void Trainer::Diverged(const Objective& obj, double total) {
+void Trainer::Diverged(const std::vector<double>& values, double total) {
   const std::vector<std::string>& names = LossTermNames();
   std::string terms;
-  for (size_t i = 0; i < names.size(); ++i)
-    terms += " " + names[i] + "=" + FormatNumber(obj.terms[i].item<double>(), 4);
+  for (size_t i = 0; i < names.size() && i < values.size(); ++i)
+    terms += " " + names[i] + "=" + FormatNumber(values[i], 4);
   next_.wait();
   throw InputError(
       "training diverged at iteration " + std::to_string(iteration_ + 1) + ": the loss is " +
@@ -826,6 +1147,7 @@ void Trainer::LogStep(const StepResult& step) {
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = static_cast<double>(iteration_ - first_iteration_) / std::max(elapsed, 1e-9);
+  if (!logs_) return;  // worker 0 logs
   logs_->Iteration(iteration_, elapsed, step.total, step.terms, step.translation_over_depth, rate);
   if (iteration_ % o_.log_every != 0 && iteration_ != o_.iterations) return;
   logs_->Flush();
@@ -834,6 +1156,11 @@ void Trainer::LogStep(const StepResult& step) {
                      (step.warmup ? " (warm-up)" : "") + "  loss " + FormatNumber(step.total, 4);
   for (size_t i = 0; i < names.size(); ++i)
     line += "  " + names[i] + " " + FormatNumber(step.terms[i], 3);
+  if (workers_->many())
+    line += "  (" + std::to_string(global_batch_) + " windows on " +
+            std::to_string(workers_->world()) + " workers, " +
+            FormatNumber(100.0 * workers_->exchange_seconds() / std::max(elapsed, 1e-9), 2) +
+            " % in exchanges)";
   line += "  " + FormatNumber(rate, 3) + " it/s  ETA " +
           FormatDuration(static_cast<double>(o_.iterations - iteration_) / rate);
   LogInfo(line);
@@ -845,10 +1172,11 @@ void Trainer::Validate() {
   DisparityStats disparity;
   ValidationRecord v =
       ValidateModel(*model_, *val_store_, val_shots_, val_windows_, window_, o_.loss, mode_,
-                    o_.batch, device_, has_truth_ ? &mean_motion_ : nullptr,
-                    o_.oracle_depth ? nullptr : &disparity, o_.mirror_readout);
+                    global_batch_, device_, has_truth_ ? &mean_motion_ : nullptr,
+                    o_.oracle_depth ? nullptr : &disparity, o_.mirror_readout, workers_.get());
   v.iteration = iteration_;
   summary_.validations.push_back(v);
+  if (!writer()) return;
   logs_->Validation(v, disparity);
   std::string line = "validation at " + std::to_string(iteration_) + ": loss " +
                      FormatNumber(v.loss, 4) + ", snippet ATE carried " + FormatNumber(v.ate, 4) +
@@ -868,15 +1196,76 @@ void Trainer::Validate() {
   }
 }
 
+// Every worker's lanes' LSTM states in one (each worker holds those of its shards' lanes).
+LstmState Trainer::GatherLanes() const {
+  if (!workers_->many() || !lanes_.defined()) return lanes_;
+  const int64_t per_worker = static_cast<int64_t>(own_shards_) * sampler_options_.lanes;
+  const int64_t first = workers_->rank() * per_worker;
+  torch::Tensor both =
+      torch::zeros({2, lanes_.h.size(0), lanes_.h.size(1), lanes_.h.size(2)}, lanes_.h.options());
+  both[0].narrow(1, first, per_worker).copy_(lanes_.h.narrow(1, first, per_worker));
+  both[1].narrow(1, first, per_worker).copy_(lanes_.c.narrow(1, first, per_worker));
+  workers_->AllReduceSum(&both, "gathering the LSTM lanes");
+  return {both[0].clone(), both[1].clone()};
+}
+
+// The workers' weights must be equal (the same averaged gradients, the same updates): a
+// fingerprint of them, compared at every checkpoint, catches a worker that drifted.
+void Trainer::CheckWorkersAgree() {
+  if (!workers_->many()) return;
+  torch::NoGradGuard no_grad;
+  double sum = 0.0, squares = 0.0;
+  for (const torch::Tensor& p : model_->parameters()) {
+    const torch::Tensor d = p.detach().to(torch::kDouble);
+    sum += d.sum().item<double>();
+    squares += d.pow(2).sum().item<double>();
+  }
+  torch::Tensor f = torch::tensor({sum, squares, -sum, -squares}, torch::kDouble);
+  workers_->AllReduceMax(&f, "comparing the weights");
+  const auto a = f.accessor<double, 1>();
+  if (a[0] != -a[2] || a[1] != -a[3]) {
+    throw InputError(workers_->Name() + ": the workers' weights differ at iteration " +
+                     std::to_string(iteration_) +
+                     " (a nondeterministic operation or a worker with other inputs); the last "
+                     "good checkpoint is " +
+                     last_path_);
+  }
+}
+
 void Trainer::SaveLast() {
+  CheckWorkersAgree();
+  const LstmState lanes = GatherLanes();
+  if (!writer()) return;
   // Every row up to the checkpoint reaches the file before the checkpoint does: a run killed
   // after it resumes with a complete log (rows after it are dropped on resume).
   if (logs_) logs_->Flush();
-  SaveCheckpoint(last_path_, *model_, optimizer_.get(), lanes_, CheckpointRecord());
+  SaveCheckpoint(last_path_, *model_, optimizer_.get(), lanes, CheckpointRecord());
   summary_.last_checkpoint = last_path_;
 }
 
+// An exchange that failed (a worker died or hung) ends every worker with one line naming it and
+// the last checkpoint.
 TrainSummary Trainer::Run() {
+  try {
+    return Loop();
+  } catch (const WorkerLost& e) {
+    next_.wait();
+    std::string last = "none was written";
+    if (fs::exists(last_path_)) {
+      try {
+        last = last_path_ + " (iteration " +
+               std::to_string(ReadCheckpointRecord(last_path_).at("iteration").get<int64_t>()) +
+               ", continue with --resume)";
+      } catch (const std::exception&) {
+        last = last_path_;
+      }
+    }
+    throw WorkerLost(std::string(e.what()) + " at iteration " + std::to_string(iteration_ + 1) +
+                     "; the last checkpoint is " + last);
+  }
+}
+
+TrainSummary Trainer::Loop() {
   const bool validating = o_.validate_every > 0 && !val_windows_.empty();
   // The untrained reading first, so that every run shows where it started.
   if (!o_.resume && o_.iterations > 0 && validating) Validate();
@@ -884,16 +1273,21 @@ TrainSummary Trainer::Run() {
   start_ = std::chrono::steady_clock::now();
   first_iteration_ = iteration_;
   while (iteration_ < o_.iterations) {
+    if (iteration_ + 1 == o_.stall_at_iteration && workers_->rank() == workers_->world() - 1) {
+      LogWarning(workers_->Name() + ": stalling at iteration " + std::to_string(iteration_ + 1) +
+                 " (--stall-at-iteration, tests only)");
+      for (;;) std::this_thread::sleep_for(std::chrono::seconds(3600));
+    }
     const FetchedBatch fetched = next_.get();
-    const nlohmann::json state_after_batch = sampler_->SaveState();
+    const nlohmann::json state_after_batch = SaveSamplerState();
     next_ = std::async(std::launch::async, [this] { return Fetch(); });
-    const StepResult step = Step(fetched);
+    const StepResult step = Step(fetched, signals.requested());
     ++iteration_;
     sampler_state_ = state_after_batch;
     summary_.last_loss = step.total;
     LogStep(step);
 
-    const bool stop = signals.requested();
+    const bool stop = step.stop;
     if (validating && (iteration_ % o_.validate_every == 0 || iteration_ == o_.iterations))
       Validate();
     if ((o_.checkpoint_every > 0 && iteration_ % o_.checkpoint_every == 0) ||
@@ -913,12 +1307,16 @@ TrainSummary Trainer::Run() {
 
 TrainSummary Trainer::Finish() {
   next_.wait();
-  logs_->Flush();
+  if (logs_) logs_->Flush();
   summary_.iterations = iteration_;
   summary_.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   summary_.iterations_per_s =
       static_cast<double>(iteration_ - first_iteration_) / std::max(summary_.seconds, 1e-9);
+  summary_.global_batch = global_batch_;
+  const double steps = static_cast<double>(std::max<int64_t>(1, iteration_ - first_iteration_));
+  summary_.exchange_s_per_step = step_exchange_seconds_ / steps;
+  summary_.reduced_bytes_per_step = step_reduced_bytes_ / steps;
   if (summary_.last_checkpoint.empty() && fs::exists(last_path_))
     summary_.last_checkpoint = last_path_;
   if (fs::exists(best_path_)) summary_.best_checkpoint = best_path_;
@@ -927,6 +1325,15 @@ TrainSummary Trainer::Finish() {
 
 }  // namespace
 
-TrainSummary RunTrain(const TrainOptions& options) { return Trainer(options).Run(); }
+TrainSummary RunTrain(const TrainOptions& options) {
+  return RunTrain(options, WorkerPlaceFromEnvironment());
+}
+
+TrainSummary RunTrain(const TrainOptions& options, const WorkerPlace& place) {
+  TrainSummary s = Trainer(options, place).Run();
+  s.rank = place.rank;
+  s.world = place.world;
+  return s;
+}
 
 }  // namespace idvo::model

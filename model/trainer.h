@@ -55,11 +55,24 @@ struct TrainSummary {
   std::vector<ValidationRecord> validations;
   std::string last_checkpoint;
   std::string best_checkpoint;  // empty when no validation ran
+  int rank = 0;                 // this worker's (only worker 0 writes the run folder)
+  int world = 1;
+  int global_batch = 0;                 // windows per iteration over all workers
+  double exchange_s_per_step = 0.0;     // mean time in the gradient and loss all-reduces
+  double reduced_bytes_per_step = 0.0;  // size of what is all-reduced per step
 };
 
 // Trains as `options` says. Throws InputError for bad input (store, run folder, checkpoint)
 // and when the loss becomes NaN or infinite (the message names the iteration and the last
 // good checkpoint, which is kept).
+//
+// Data-parallel: a worker learns its place from torchrun's variables (RANK, WORLD_SIZE,
+// LOCAL_RANK, MASTER_ADDR, MASTER_PORT; model/distributed.h). Every worker trains on its share
+// of each global batch; gradients are averaged, worker 0 writes the logs, validation (computed
+// by all, shared out) and checkpoints. A worker that dies or hangs past --dist-timeout ends the
+// others with a WorkerLost error naming it and the last checkpoint.
 TrainSummary RunTrain(const TrainOptions& options);
+struct WorkerPlace;
+TrainSummary RunTrain(const TrainOptions& options, const WorkerPlace& place);
 
 }  // namespace idvo::model

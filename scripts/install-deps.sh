@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git time
   libeigen3-dev libcli11-dev libtoml11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libtbb-dev libopencv-dev libhdf5-dev libtorch-dev libpng-dev libjpeg-dev
+  libtbb-dev libopencv-dev libhdf5-dev libtorch-dev libgloo-dev libpng-dev libjpeg-dev
   python3-h5py json-schema-test-suite
   librsvg2-dev fonts-dejavu-core
   chromium

@@ -1,5 +1,6 @@
 #include "dataset/sampler.h"
 
+#include "common/error.h"
 #include "common/random.h"
 #include "tests/test_support.h"
 
@@ -173,6 +174,90 @@ TEST(ShotSampler, SameSeedSameSamples) {
     }
   }
   EXPECT_TRUE(differs);
+}
+
+// Data-parallel shards: within each pass over the shots, the shards walk disjoint shares of
+// them (every shot in exactly one shard), and each shard repeats itself from the same seed.
+TEST(ShotSampler, ShardsWalkDisjointSharesOfEveryPass) {
+  TempDir dir;
+  const SnippetStore store(MakeStore(dir, {9, 7, 9, 6, 8, 9, 7}, 3));
+  SamplerOptions options;
+  options.seed = 5;
+  options.batch = 1;
+  options.lanes = 1;  // one lane: the shard's shots follow its order one after the other
+  options.augment.enabled = false;
+  options.shards = 3;
+  // The shots each shard walks in its first passes, from the shot a lane takes up.
+  std::vector<std::vector<uint32_t>> walked(3);
+  for (int shard = 0; shard < 3; ++shard) {
+    options.shard = shard;
+    ShotSampler sampler(store, options);
+    int previous = -1;
+    for (int step = 0; step < 60; ++step) {
+      const Sample s = sampler.NextBatch().at(0);
+      if (!s.continues || static_cast<int>(s.shot) != previous) walked[shard].push_back(s.shot);
+      previous = static_cast<int>(s.shot);
+    }
+  }
+  // Pass k of shard s takes shots k*7+s, k*7+s+3, ... of the common permutations: the first
+  // pass of every shard together is each of the 7 shots exactly once (shard 0 has 3 of them).
+  std::vector<uint32_t> first_pass;
+  for (int shard = 0; shard < 3; ++shard) {
+    const size_t share = shard == 0 ? 3 : 2;
+    ASSERT_GE(walked[shard].size(), share) << shard;
+    first_pass.insert(first_pass.end(), walked[shard].begin(), walked[shard].begin() + share);
+  }
+  std::sort(first_pass.begin(), first_pass.end());
+  EXPECT_EQ(first_pass, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5, 6}));
+  // Too many shards for the shots is refused with the reason.
+  options.shards = 8;
+  options.shard = 0;
+  try {
+    ShotSampler too_many(store, options);
+    ADD_FAILURE() << "8 shards over 7 shots were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fewer than the sampler's 8 shards"), std::string::npos)
+        << e.what();
+  }
+}
+
+// A shard drawn without reading moves exactly as one that reads (what a worker does for the
+// others' shards), and its saved state restores.
+TEST(ShotSampler, DrawingWithoutReadingKeepsTheSameSequence) {
+  TempDir dir;
+  const SnippetStore store(MakeStore(dir, {20, 15, 9, 12}, 3));
+  SamplerOptions options;
+  options.seed = 11;
+  options.batch = 2;
+  options.lanes = 6;
+  options.shards = 2;
+  options.shard = 1;
+  ShotSampler reading(store, options), drawing(store, options);
+  for (int step = 0; step < 25; ++step) {
+    const auto a = reading.NextBatch(true), b = drawing.NextBatch(false);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].shot, b[i].shot);
+      EXPECT_EQ(a[i].start, b[i].start);
+      EXPECT_EQ(a[i].lane, b[i].lane);
+      EXPECT_EQ(a[i].continues, b[i].continues);
+      EXPECT_EQ(a[i].frames.size(), 3u);
+      EXPECT_TRUE(b[i].frames.empty());
+    }
+  }
+  EXPECT_EQ(reading.SaveState().dump(), drawing.SaveState().dump());
+  ShotSampler restored(store, options);
+  restored.RestoreState(drawing.SaveState(), "state");
+  const auto x = restored.NextBatch(), y = reading.NextBatch();
+  for (size_t i = 0; i < x.size(); ++i) {
+    EXPECT_EQ(x[i].shot, y[i].shot);
+    EXPECT_EQ(x[i].start, y[i].start);
+    EXPECT_EQ(cv::norm(x[i].frames[2], y[i].frames[2], cv::NORM_INF), 0.0);
+  }
+  // Another shard's state does not fit.
+  options.shard = 0;
+  ShotSampler other(store, options);
+  EXPECT_THROW(other.RestoreState(drawing.SaveState(), "state"), InputError);
 }
 
 TEST(ScaleAndCrop, IntrinsicsFollowTheImage) {

@@ -10,6 +10,7 @@
 #include "model/odometry.h"
 #include "model/readout.h"
 #include "tests/cli_run.h"
+#include "tests/model/train_log.h"
 #include "tests/test_support.h"
 
 #include <gtest/gtest.h>
@@ -34,26 +35,11 @@ namespace {
 using testing::TempDir;
 
 using testing::CliRun;
+using testing::ReadLog;
 
 // The command line as `idvo-model` runs it: train and infer in this process.
 CliRun Idvo(const std::vector<std::string>& args) {
   return testing::Idvo(args, {&cli::AddTrainCommand, &cli::AddInferCommand});
-}
-
-// Rows of a run's log.csv: iteration -> total loss.
-std::vector<std::vector<double>> ReadLog(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream fields(line);
-    std::string field;
-    while (std::getline(fields, field, ',')) row.push_back(field.empty() ? NAN : std::stod(field));
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 // One generated dataset for the suite: two training drives (raw), one Eigen test drive with
