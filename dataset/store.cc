@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -284,8 +285,13 @@ size_t StoreWriter::snippets() const { return impl_->snippets.size() / 2; }
 // ------------------------------------------------------------------ reader
 
 struct SnippetStore::Impl {
-  std::string path;
-  h5::Handle file;
+  std::string path;  // the file, or the folder of files
+  struct File {
+    std::string path;
+    h5::Handle file;
+  };
+  std::vector<File> files;
+  std::vector<uint32_t> shot_file;  // each shot's file
   int height = 0, width = 0, window = 0;
   std::vector<ShotInfo> shots;
   std::vector<std::pair<uint32_t, uint32_t>> snippets;
@@ -377,12 +383,45 @@ ShotInfo ReadShot(hid_t shots, size_t index, int height, int width, int window,
 
 }  // namespace
 
+namespace {
+
+// The .h5 files of a folder store, in name order.
+std::vector<std::string> StoreFilesIn(const std::string& folder) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    if (entry.path().extension() == ".h5" && entry.path().filename().string()[0] != '.')
+      files.push_back(entry.path().string());
+  }
+  if (ec) throw InputError(folder, 0, "cannot list the folder: " + ec.message());
+  std::sort(files.begin(), files.end());
+  if (files.empty())
+    throw InputError(folder, 0,
+                     "is a folder without .h5 stores (a store is a file, or a folder "
+                     "of stores of idvo prepare read as one)");
+  return files;
+}
+
+}  // namespace
+
 SnippetStore::SnippetStore(const std::string& path) : impl_(std::make_unique<Impl>()) {
   std::lock_guard<std::mutex> lock(Hdf5Mutex());
+  impl_->path = path;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    for (const std::string& file : StoreFilesIn(path)) AddFile(file);
+  } else {
+    AddFile(path);
+  }
+}
+
+// One file's attributes, shots and snippets, appended (the first file sets the frame size,
+// window and options; the others must agree with it).
+void SnippetStore::AddFile(const std::string& path) {
   Impl& s = *impl_;
-  s.path = path;
-  s.file = h5::OpenFile(path);
-  const hid_t root = s.file.get();
+  const bool first = s.files.empty();
+  s.files.push_back({path, h5::OpenFile(path)});
+  const hid_t root = s.files.back().file.get();
   if (!h5::HasAttribute(root, "format") || h5::ReadString(root, "format", path) != kStoreFormat) {
     throw InputError(path, 0,
                      std::string("is not an idvo training store (attribute format != \"") +
@@ -395,18 +434,47 @@ SnippetStore::SnippetStore(const std::string& path) : impl_(std::make_unique<Imp
                          ", this idvo reads version " + std::to_string(kStoreFormatVersion) +
                          " (run idvo prepare again)");
   }
-  s.height = static_cast<int>(ReadBounded(root, "height", 1, kMaxSide, "", path));
-  s.width = static_cast<int>(ReadBounded(root, "width", 1, kMaxSide, "", path));
-  s.window = static_cast<int>(ReadBounded(root, "window", 1, kMaxWindow, "", path));
-  s.options = nlohmann::json::parse(h5::ReadString(root, "options", path), nullptr, false);
-  if (!s.options.is_object())
+  const int height = static_cast<int>(ReadBounded(root, "height", 1, kMaxSide, "", path));
+  const int width = static_cast<int>(ReadBounded(root, "width", 1, kMaxSide, "", path));
+  const int window = static_cast<int>(ReadBounded(root, "window", 1, kMaxWindow, "", path));
+  nlohmann::json options =
+      nlohmann::json::parse(h5::ReadString(root, "options", path), nullptr, false);
+  if (!options.is_object())
     throw InputError(path, 0, "attribute options is not a JSON object (the prepare options)");
-  s.tool_version = h5::ReadString(root, "tool_version", path);
+  const std::string tool_version = h5::ReadString(root, "tool_version", path);
+  if (first) {
+    s.height = height;
+    s.width = width;
+    s.window = window;
+    s.options = options;
+    s.tool_version = tool_version;
+  } else {
+    // One store for the trainer: the same frames, windows and crop in every file.
+    const auto geometry = [](int w, int h, int win, const nlohmann::json& o) {
+      return std::to_string(w) + "x" + std::to_string(h) + ", window " + std::to_string(win) +
+             ", crop " + std::to_string(o.value("crop_top", 0)) + "/" +
+             std::to_string(o.value("crop_bottom", 0));
+    };
+    const std::string mine = geometry(width, height, window, options);
+    const std::string theirs = geometry(s.width, s.height, s.window, s.options);
+    if (mine != theirs) {
+      throw InputError(path, 0,
+                       "holds frames " + mine + ", the folder's first store " +
+                           s.files.front().path + " " + theirs +
+                           " (the stores of one folder are read as one)");
+    }
+  }
+  const auto file_index = static_cast<uint32_t>(s.files.size() - 1);
+  const auto first_shot = static_cast<uint32_t>(s.shots.size());
   const int64_t shot_count = ReadBounded(root, "shot_count", 0, kMaxShots, "", path);
+  if (static_cast<int64_t>(s.shots.size()) + shot_count > kMaxShots)
+    throw InputError(path, 0, "the folder's stores hold more than 10^7 shots");
   h5::Handle shots = h5::OpenGroup(root, "shots", path);
-  for (int64_t i = 0; i < shot_count; ++i)
+  for (int64_t i = 0; i < shot_count; ++i) {
     s.shots.push_back(
         ReadShot(shots.get(), static_cast<size_t>(i), s.height, s.width, s.window, path));
+    s.shot_file.push_back(file_index);
+  }
   std::vector<hsize_t> shape;
   const std::vector<int64_t> flat = h5::ReadInts(root, "snippets", path, &shape);
   if (!flat.empty() && (shape.size() != 2 || shape[1] != 2))
@@ -414,12 +482,13 @@ SnippetStore::SnippetStore(const std::string& path) : impl_(std::make_unique<Imp
   for (size_t i = 0; i + 1 < flat.size(); i += 2) {
     const int64_t shot = flat[i], start = flat[i + 1];
     if (shot < 0 || shot >= shot_count || start < 0 ||
-        start + s.window > static_cast<int64_t>(s.shots[static_cast<size_t>(shot)].size())) {
+        start + s.window >
+            static_cast<int64_t>(s.shots[first_shot + static_cast<size_t>(shot)].size())) {
       throw InputError(path, 0,
                        "/snippets: entry " + std::to_string(i / 2) + " (" + std::to_string(shot) +
                            ", " + std::to_string(start) + ") leaves its shot");
     }
-    s.snippets.emplace_back(static_cast<uint32_t>(shot), static_cast<uint32_t>(start));
+    s.snippets.emplace_back(first_shot + static_cast<uint32_t>(shot), static_cast<uint32_t>(start));
   }
 }
 
@@ -446,10 +515,11 @@ cv::Mat SnippetStore::ReadFrame(size_t shot, size_t index) const {
         "frame " + std::to_string(index) + " of shot " + std::to_string(shot) + " is out of range");
   }
   cv::Mat frame(s.height, s.width, CV_8UC3);
+  const Impl::File& f = s.files[s.shot_file[shot]];
   std::lock_guard<std::mutex> lock(Hdf5Mutex());
-  h5::Handle shots = h5::OpenGroup(s.file.get(), "shots", s.path);
-  h5::Handle group = h5::OpenGroup(shots.get(), s.shots[shot].name, s.path);
-  h5::ReadFrame(group.get(), "frames", index, s.height, s.width, 3, frame.ptr<uint8_t>(), s.path);
+  h5::Handle shots = h5::OpenGroup(f.file.get(), "shots", f.path);
+  h5::Handle group = h5::OpenGroup(shots.get(), s.shots[shot].name, f.path);
+  h5::ReadFrame(group.get(), "frames", index, s.height, s.width, 3, frame.ptr<uint8_t>(), f.path);
   return frame;
 }
 
@@ -467,10 +537,11 @@ cv::Mat SnippetStore::ReadDepth(size_t shot, size_t index) const {
   if (!has_depth(shot))
     throw InputError(s.path, 0, "shot " + s.shots[shot].name + " holds no depth");
   cv::Mat depth(s.height, s.width, CV_32F);
+  const Impl::File& f = s.files[s.shot_file[shot]];
   std::lock_guard<std::mutex> lock(Hdf5Mutex());
-  h5::Handle shots = h5::OpenGroup(s.file.get(), "shots", s.path);
-  h5::Handle group = h5::OpenGroup(shots.get(), s.shots[shot].name, s.path);
-  ReadDepthMap(group.get(), index, &depth, s.path);
+  h5::Handle shots = h5::OpenGroup(f.file.get(), "shots", f.path);
+  h5::Handle group = h5::OpenGroup(shots.get(), s.shots[shot].name, f.path);
+  ReadDepthMap(group.get(), index, &depth, f.path);
   return depth;
 }
 

@@ -96,6 +96,9 @@ struct ShotInfo {
 
 // Reads a store (validating its format and version). Frame reads are serialised internally,
 // so one store can serve several loader threads.
+// `path` may also be a folder: its .h5 stores (in name order, each from idvo prepare, with the
+// same frame size, window and crop) are read as one store, their shots one after the other
+// (idvo prepare run per drive on many machines, trained on together).
 class SnippetStore {
  public:
   explicit SnippetStore(const std::string& path);
@@ -122,6 +125,7 @@ class SnippetStore {
 
  private:
   struct Impl;
+  void AddFile(const std::string& path);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -1119,7 +1119,7 @@ StepResult Trainer::Step(const FetchedBatch& fetched, bool stop_requested) {
   if (obj.pose.state.defined()) {
     const torch::Tensor h = obj.pose.state.h.detach(), c = obj.pose.state.c.detach();
     if (!lanes_.defined()) {
-      const int64_t all = sampler_options_.lanes;
+      const int64_t all = static_cast<int64_t>(sampler_options_.lanes) * shards_;
       lanes_ = {torch::zeros({h.size(0), all, h.size(2)}, h.options()),
                 torch::zeros({c.size(0), all, c.size(2)}, c.options())};
     }

@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "common/json_schema.h"
 #include "common/random.h"
+#include "dataset/leakage.h"
 #include "h5/h5.h"
 #include "schemas/schemas.h"
 #include "tests/test_support.h"
@@ -251,6 +252,52 @@ TEST(SnippetStore, RejectsFilesThatAreNotStores) {
   testing::ExpectInputError([&] { SnippetStore store(text); }, text + ":", "is not an HDF5 file");
   testing::ExpectInputError([&] { SnippetStore store(dir.File("missing.h5")); },
                             dir.File("missing.h5") + ":", "is not an HDF5 file");
+}
+
+// A store written per drive, `shots` shots of `frames` random frames each.
+std::string WriteStore(const std::string& path, const std::string& drive, int shots, int frames,
+                       int height, uint64_t seed) {
+  StoreWriter writer(path, height, 12, 3, 1);
+  for (int s = 0; s < shots; ++s) {
+    writer.BeginShot(Meta(drive, 2 + s));
+    for (int k = 0; k < frames; ++k) {
+      const Pose pose = MakePose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, k));
+      writer.AddFrame(RandomFrame(height, 12, seed + 100 * s + k), 0.1 * k, k, 1.0, &pose);
+    }
+    writer.EndShot();
+  }
+  writer.Finish(nlohmann::json::object(), nlohmann::json::array());
+  return path;
+}
+
+// A folder of stores is one store: the files' shots one after the other (name order), each
+// frame read from its file, the snippet index shifted; other frame sizes are refused.
+TEST(SnippetStore, AFolderOfStoresIsOneStore) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.File("stores"));
+  const std::string a =
+      WriteStore(dir.File("stores/a.h5"), "2011_09_26_drive_0001_sync", 2, 5, 8, 1);
+  const std::string b =
+      WriteStore(dir.File("stores/b.h5"), "2011_09_26_drive_0002_sync", 1, 4, 8, 7);
+  dir.Write("stores/notes.txt", "not a store");
+  const SnippetStore folder(dir.File("stores"));
+  const SnippetStore first(a), second(b);
+  ASSERT_EQ(folder.shots().size(), 3u);
+  EXPECT_EQ(folder.shots()[2].meta.drive, "2011_09_26_drive_0002_sync");
+  EXPECT_EQ(folder.snippets().size(), first.snippets().size() + second.snippets().size());
+  EXPECT_EQ(folder.snippets().back(), std::make_pair(2u, 1u));
+  EXPECT_EQ(cv::norm(folder.ReadFrame(1, 4), first.ReadFrame(1, 4), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(folder.ReadFrame(2, 3), second.ReadFrame(0, 3), cv::NORM_INF), 0.0);
+  // The leakage guard sees every file's drives.
+  const StoreFrames frames = ReadStoreFrames(dir.File("stores"));
+  EXPECT_EQ(frames.raw.size(), 2u);
+  EXPECT_EQ(frames.raw.count("2011_09_26_drive_0002"), 1u);
+  WriteStore(dir.File("stores/c.h5"), "2011_09_26_drive_0003_sync", 1, 4, 16, 9);
+  testing::ExpectInputError([&] { SnippetStore mixed(dir.File("stores")); },
+                            dir.File("stores/c.h5") + ":", "holds frames 12x16, window 3");
+  std::filesystem::create_directories(dir.File("empty"));
+  testing::ExpectInputError([&] { SnippetStore none(dir.File("empty")); }, dir.File("empty") + ":",
+                            "is a folder without .h5 stores");
 }
 
 TEST(ValidateStore, ReportsALayoutThatBreaksTheSchema) {

@@ -131,7 +131,8 @@ double MaxWeightDifference(const std::string& a, const std::string& b) {
   return worst;
 }
 
-// Four generated drives (two cameras each: eight shots) at 208x64, 5-frame windows.
+// Four generated drives (one an Eigen test scene that prepare leaves out; two cameras each:
+// six shots) at 208x64, 5-frame windows.
 class Distributed : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -156,13 +157,11 @@ class Distributed : public ::testing::Test {
     std::vector<std::string> args = {
         "-q",     "train",   "--store",      File("train.h5"),
         "--run",  File(run), "--iterations", std::to_string(iterations),
-        "--size", "tiny",    "--preset",     "sfmlearner"};
+        "--size", "tiny"};
     // Defaults that `more` may replace.
-    const std::vector<std::pair<std::string, std::string>> defaults = {{"--validate-every", "5"},
-                                                                       {"--checkpoint-every", "1"},
-                                                                       {"--log-every", "1"},
-                                                                       {"--threads", "1"},
-                                                                       {"--seed", "3"}};
+    const std::vector<std::pair<std::string, std::string>> defaults = {
+        {"--preset", "sfmlearner"}, {"--validate-every", "5"}, {"--checkpoint-every", "1"},
+        {"--log-every", "1"},       {"--threads", "1"},        {"--seed", "3"}};
     for (const auto& [flag, value] : defaults) {
       if (std::find(more.begin(), more.end(), flag) == more.end())
         args.insert(args.end(), {flag, value});
@@ -209,18 +208,31 @@ TEST_F(Distributed, TwoWorkersFollowOneWorkerOverTheSameWindows) {
 }
 
 // Workers started as torchrun starts them (the variables set by hand) train exactly as
-// --nproc-per-node's.
+// --nproc-per-node's; with the idvo objective (the LSTM lanes carried per worker and gathered
+// into the checkpoint), a run of 2 resumed on 2 continues bit for bit.
 TEST_F(Distributed, HandSetEnvironmentTrainsLikeTheLocalLauncher) {
-  const Ran launched = RunModel(Train("launched", 4, {"--batch", "2", "--nproc-per-node", "2"}));
+  const std::vector<std::string> idvo = {
+      "--preset",           "idvo",     "--batch",          "2", "--warmup", "1",
+      "--travel-direction", "straight", "--validate-every", "0"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.end(), idvo.begin(), idvo.end());
+    return more;
+  };
+  const Ran launched = RunModel(Train("launched", 4, with({"--nproc-per-node", "2"})));
   ASSERT_EQ(launched.code, 0) << launched.err;
   const int port = FreeLocalPort();
-  const Ran by_hand = RunModel(Train("by_hand", 4, {"--batch", "2"}),
+  const Ran by_hand = RunModel(Train("by_hand", 4, with({})),
                                {TorchrunEnvironment(0, 2, port), TorchrunEnvironment(1, 2, port)});
   ASSERT_EQ(by_hand.code, 0) << by_hand.err;
-  ExpectLossesNear(ReadLog(File("launched/log.csv")), ReadLog(File("by_hand/log.csv")), 0.0);
+  const auto reference = ReadLog(File("launched/log.csv"));
+  ExpectLossesNear(reference, ReadLog(File("by_hand/log.csv")), 0.0);
   EXPECT_EQ(MaxWeightDifference(File("launched/checkpoints/last.pt"),
                                 File("by_hand/checkpoints/last.pt")),
             0.0);
+  ASSERT_EQ(RunModel(Train("split", 2, with({"--nproc-per-node", "2"}))).code, 0);
+  const Ran resumed = RunModel(Train("split", 4, with({"--resume", "--nproc-per-node", "2"})));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  ExpectLossesNear(reference, ReadLog(File("split/log.csv")), 0.0);
   // --nproc-per-node inside a worker is a contradiction, not a nested launch.
   const Ran nested = RunModel(Train("nested", 1, {"--nproc-per-node", "2"}),
                               {TorchrunEnvironment(0, 1, FreeLocalPort())});
@@ -337,6 +349,36 @@ TEST_F(Distributed, AWorkerThatCannotStartStopsTheOthers) {
   EXPECT_NE(r.err.find("[1] idvo: error: worker 1 of 2: stopped, worker 0 could not start"),
             std::string::npos)
       << r.err;
+}
+
+// A folder of stores, prepared drive by drive, trains exactly as one store of the same shots.
+TEST_F(Distributed, AFolderOfStoresTrainsAsOneStore) {
+  std::vector<std::string> drives;
+  for (const auto& date : fs::directory_iterator(File("raw")))
+    if (date.is_directory())
+      for (const auto& drive : fs::directory_iterator(date.path()))
+        if (drive.is_directory()) drives.push_back(drive.path().filename().string());
+  std::sort(drives.begin(), drives.end());
+  ASSERT_EQ(drives.size(), 4u);
+  fs::create_directories(File("parts"));
+  auto prepare = [&](const std::string& out, size_t first, size_t end) {
+    std::vector<std::string> args = {"-q",       "prepare", "--raw",   File("raw"), "--out",
+                                     out,        "--width", "208",     "--height",  "64",
+                                     "--window", "5",       "--drives"};
+    args.insert(args.end(), drives.begin() + first, drives.begin() + end);
+    ASSERT_EQ(testing::Idvo(args).code, 0);
+  };
+  prepare(File("parts/a.h5"), 0, 2);
+  prepare(File("parts/b.h5"), 2, 4);
+  const std::vector<std::string> more = {"--validate-every", "0"};
+  std::vector<std::string> folder = Train("folder", 3, more), whole = Train("whole", 3, more);
+  std::replace(folder.begin(), folder.end(), File("train.h5"), File("parts"));
+  ASSERT_EQ(RunModel(folder).code, 0);
+  ASSERT_EQ(RunModel(whole).code, 0);
+  ExpectLossesNear(ReadLog(File("whole/log.csv")), ReadLog(File("folder/log.csv")), 0.0);
+  EXPECT_EQ(MaxWeightDifference(File("whole/checkpoints/last.pt"),
+                                File("folder/checkpoints/last.pt")),
+            0.0);
 }
 
 }  // namespace
