@@ -4,7 +4,8 @@
 # CPU demo's network at 208x64 and the paper's full network at 416x128 (the idvo objective);
 # iterations and windows per second, the time per step in all-reduces against the step, and
 # the size of what is all-reduced per step (a ring all-reduce sends 2 (W-1)/W times it per
-# worker).
+# worker); for 2 workers, one fused all-reduce after the backward (--dist-bucket-mb 0) against
+# 25 MB buckets overlapped with it (the default; the time shown is then what the step waited).
 #
 # Usage: bench/distributed.sh  (environment: DIST_ITERATIONS, default 12 at 208x64 and 4 at
 # full width; IDVO_BUILD_DIR)
@@ -22,11 +23,12 @@ for size in 208x64 416x128; do
     --height "${size#*x}" --window 5 > /dev/null
 done
 
-# run NAME STORE NETWORK ITERATIONS BATCH_PER_WORKER WORKERS THREADS
+# run NAME STORE NETWORK ITERATIONS BATCH_PER_WORKER WORKERS THREADS [FLAGS...]
 run() {
   local name="$1" store="$2" network="$3" iterations="$4" batch="$5" workers="$6" threads="$7"
-  local launch=()
-  [ "$workers" -gt 1 ] && launch=(--nproc-per-node "$workers")
+  shift 7
+  local launch=("$@")
+  [ "$workers" -gt 1 ] && launch+=(--nproc-per-node "$workers")
   # The first iteration (allocation, warm caches) is left out: iterations 2.. are timed.
   "$idvo" -q train --store "$store" --run "$tmp/$name" --size "$network" \
     --iterations "$iterations" --batch "$batch" --threads "$threads" --validate-every 0 \
@@ -49,7 +51,9 @@ EOF
 echo "# 1 worker x 2 threads against 2 workers x 1 thread, global batch 4 (idvo objective)"
 it="${DIST_ITERATIONS:-12}"
 run cpu_1x2 "$tmp/store_208x64.h5" cpu "$it" 4 1 2
-run cpu_2x1 "$tmp/store_208x64.h5" cpu "$it" 2 2 1
+run cpu_2x1_fused "$tmp/store_208x64.h5" cpu "$it" 2 2 1 --dist-bucket-mb 0
+run cpu_2x1_buckets "$tmp/store_208x64.h5" cpu "$it" 2 2 1
 it="${DIST_ITERATIONS:-4}"
 run full_1x2 "$tmp/store_416x128.h5" full "$it" 4 1 2
-run full_2x1 "$tmp/store_416x128.h5" full "$it" 2 2 1
+run full_2x1_fused "$tmp/store_416x128.h5" full "$it" 2 2 1 --dist-bucket-mb 0
+run full_2x1_buckets "$tmp/store_416x128.h5" full "$it" 2 2 1

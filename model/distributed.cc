@@ -197,6 +197,44 @@ void Workers::Barrier(const char* what) {
   }
 }
 
+struct Workers::Pending {
+  c10::intrusive_ptr<c10d::Work> work;
+  std::string what;
+  Clock::time_point start;
+  double bytes = 0.0;
+};
+
+std::shared_ptr<Workers::Pending> Workers::StartAllReduceSum(const torch::Tensor& tensor,
+                                                             const char* what) {
+  auto pending = std::make_shared<Pending>();
+  pending->what = what;
+  pending->start = Clock::now();
+  pending->bytes = static_cast<double>(tensor.numel() * tensor.element_size());
+  if (!many()) return pending;
+  try {
+    std::vector<at::Tensor> tensors = {tensor};
+    c10d::AllreduceOptions o;
+    o.reduceOp = c10d::ReduceOp::SUM;
+    pending->work = impl_->group->allreduce(tensors, o);
+  } catch (const std::exception& e) {
+    Lost(what, e);
+  }
+  return pending;
+}
+
+void Workers::Wait(const std::shared_ptr<Pending>& pending) {
+  if (!pending->work) return;
+  const auto start = Clock::now();
+  try {
+    pending->work->wait();
+  } catch (const std::exception& e) {
+    Lost(pending->what.c_str(), e);
+  }
+  // The time this worker waited (what the backward did not hide).
+  exchange_seconds_ += std::chrono::duration<double>(Clock::now() - start).count();
+  reduced_bytes_ += pending->bytes;
+}
+
 std::vector<std::string> Workers::AllGather(const std::string& key, const std::string& mine) {
   if (!many()) return {mine};
   const std::string round = "gather/" + key + "/" + std::to_string(gathers_++) + "/";
@@ -234,6 +272,132 @@ void AverageGradients(Workers* workers, const std::vector<torch::Tensor>& parame
     const int64_t n = g.numel();
     g.copy_(buffer.slice(0, offset, offset + n).view(g.sizes()));
     offset += n;
+  }
+}
+
+struct GradientBuckets::Bucket {
+  std::vector<size_t> parameters;
+  torch::Tensor flat;
+  size_t expected = 0, arrived = 0;
+  std::vector<bool> got;  // per parameter of the bucket
+  std::shared_ptr<Workers::Pending> pending;
+};
+
+GradientBuckets::GradientBuckets(Workers* workers, const std::vector<torch::Tensor>& parameters,
+                                 double bucket_mb)
+    : workers_(workers), parameters_(parameters), bucket_bytes_(bucket_mb * 1e6) {
+  slot_.assign(parameters_.size(), {-1, 0});
+  if (!workers_->many()) return;
+  hooked_.assign(parameters_.size(), false);
+  for (size_t i = 0; i < parameters_.size(); ++i) {
+    if (!parameters_[i].requires_grad()) continue;  // (LibTorch hooks need one)
+    hooked_[i] = true;
+    // The hook runs only while this object is armed (the trainer owns both).
+    parameters_[i].register_hook([this, i](const torch::Tensor& gradient) {
+      if (armed_) OnGradient(i, gradient);
+    });
+  }
+}
+
+GradientBuckets::~GradientBuckets() { armed_ = false; }
+
+void GradientBuckets::Prepare() {
+  if (!workers_->many()) return;
+  std::vector<bool>
+  requires(parameters_.size());
+  for (size_t i = 0; i < parameters_.size(); ++i)
+  requires[i] = hooked_[i] && parameters_[i].requires_grad();
+  if (requires != planned_for_) {
+    planned_for_ = requires;
+    buckets_.clear();
+    slot_.assign(parameters_.size(), {-1, 0});
+    double bytes = 0.0;
+    for (size_t k = parameters_.size(); k-- > 0;) {
+      if (!requires[k]) continue;
+      if (buckets_.empty() || bytes >= bucket_bytes_) {
+        buckets_.push_back(std::make_unique<Bucket>());
+        bytes = 0.0;
+      }
+      Bucket& b = *buckets_.back();
+      b.parameters.push_back(k);
+      bytes += static_cast<double>(parameters_[k].numel() * parameters_[k].element_size());
+    }
+    for (size_t bi = 0; bi < buckets_.size(); ++bi) {
+      Bucket& b = *buckets_[bi];
+      int64_t offset = 0;
+      for (size_t k : b.parameters) {
+        slot_[k] = {static_cast<int>(bi), offset};
+        offset += parameters_[k].numel();
+      }
+      b.flat = torch::zeros({offset}, parameters_[b.parameters[0]].options().requires_grad(false));
+      b.expected = b.parameters.size();
+    }
+  }
+  for (auto& b : buckets_) {
+    b->arrived = 0;
+    b->got.assign(b->parameters.size(), false);
+    b->pending.reset();
+  }
+  next_launch_ = 0;
+  armed_ = true;
+}
+
+void GradientBuckets::OnGradient(size_t parameter, const torch::Tensor& gradient) {
+  const auto [bucket, offset] = slot_[parameter];
+  if (bucket < 0) return;
+  Bucket& b = *buckets_[static_cast<size_t>(bucket)];
+  torch::NoGradGuard no_grad;
+  b.flat.narrow(0, offset, gradient.numel()).copy_(gradient.reshape({-1}));
+  const size_t position = static_cast<size_t>(
+      std::find(b.parameters.begin(), b.parameters.end(), parameter) - b.parameters.begin());
+  if (!b.got[position]) {
+    b.got[position] = true;
+    ++b.arrived;
+  }
+  LaunchReady();
+}
+
+// Buckets go out in order, on every worker alike, as soon as all before them have.
+void GradientBuckets::LaunchReady() {
+  while (next_launch_ < buckets_.size() &&
+         buckets_[next_launch_]->arrived == buckets_[next_launch_]->expected) {
+    Bucket& b = *buckets_[next_launch_];
+    b.pending = workers_->StartAllReduceSum(b.flat, "averaging the gradients");
+    ++next_launch_;
+  }
+}
+
+void GradientBuckets::Finish() {
+  if (!workers_->many()) return;
+  armed_ = false;
+  torch::NoGradGuard no_grad;
+  // A parameter whose gradient never came contributes zeros.
+  for (auto& b : buckets_) {
+    int64_t offset = 0;
+    for (size_t j = 0; j < b->parameters.size(); ++j) {
+      const int64_t n = parameters_[b->parameters[j]].numel();
+      if (!b->got[j]) b->flat.narrow(0, offset, n).zero_();
+      offset += n;
+    }
+    b->arrived = b->expected;
+  }
+  LaunchReady();
+  const double world = static_cast<double>(workers_->world());
+  for (auto& b : buckets_) {
+    workers_->Wait(b->pending);
+    b->flat.div_(world);
+    int64_t offset = 0;
+    for (size_t k : b->parameters) {
+      torch::Tensor& p = parameters_[k];
+      const int64_t n = p.numel();
+      const torch::Tensor averaged = b->flat.narrow(0, offset, n).view(p.sizes());
+      if (p.grad().defined()) {
+        p.mutable_grad().copy_(averaged);
+      } else {
+        p.mutable_grad() = averaged.clone();
+      }
+      offset += n;
+    }
   }
 }
 

@@ -63,6 +63,10 @@ class Workers {
   // Rank 0's values in every worker's tensors (same shapes everywhere).
   void Broadcast(std::vector<torch::Tensor>* tensors, const char* what);
   void Barrier(const char* what);
+  // An all-reduce (sum) started now and waited for later (the tensor must stay alive).
+  struct Pending;
+  std::shared_ptr<Pending> StartAllReduceSum(const torch::Tensor& tensor, const char* what);
+  void Wait(const std::shared_ptr<Pending>& pending);
   // Every worker's bytes under `key`, in rank order, through the rendezvous store (for
   // results of different sizes: sharded validation, setup errors).
   std::vector<std::string> AllGather(const std::string& key, const std::string& mine);
@@ -87,5 +91,38 @@ class Workers {
 // out, the same on every worker as every worker runs the same phase) flattened into one
 // buffer, summed in one all-reduce, divided by the world size and copied back.
 void AverageGradients(Workers* workers, const std::vector<torch::Tensor>& parameters);
+
+// Gradients all-reduced bucket by bucket while the backward runs, as DDP's reducer does: the
+// parameters, in reverse order (the last layers' gradients come first), are cut into buckets of
+// about `bucket_mb`; a hook on each parameter copies its gradient into its bucket when autograd
+// has it, and a full bucket is all-reduced asynchronously (in bucket order on every worker, so
+// that the collectives match). Finish() waits for them, divides by the world size and writes
+// the gradients. Parameters that take no gradient in a phase (requires_grad false) are left
+// out; one that requires a gradient but gets none in a backward gets the others' average.
+class GradientBuckets {
+ public:
+  GradientBuckets(Workers* workers, const std::vector<torch::Tensor>& parameters, double bucket_mb);
+  ~GradientBuckets();
+  GradientBuckets(const GradientBuckets&) = delete;
+  GradientBuckets& operator=(const GradientBuckets&) = delete;
+  // Before each backward (re-plans when the parameters that require a gradient changed).
+  void Prepare();
+  // After it.
+  void Finish();
+
+ private:
+  struct Bucket;
+  void OnGradient(size_t parameter, const torch::Tensor& gradient);
+  void LaunchReady();
+  Workers* workers_;
+  std::vector<torch::Tensor> parameters_;
+  double bucket_bytes_;
+  std::vector<bool> hooked_;       // parameters with a hook (those requiring a gradient at first)
+  std::vector<bool> planned_for_;  // requires_grad of each parameter when last planned
+  std::vector<std::unique_ptr<Bucket>> buckets_;
+  std::vector<std::pair<int, int64_t>> slot_;  // parameter -> (bucket, offset), bucket -1: none
+  size_t next_launch_ = 0;
+  bool armed_ = false;
+};
 
 }  // namespace idvo::model

@@ -310,6 +310,9 @@ struct TrainOptions {
   int nproc_per_node = 0;
   DistBackend dist_backend = DistBackend::kAuto;
   double dist_timeout_s = 300.0;  // every collective and the rendezvous
+  // Gradient all-reduces in buckets of this size overlapped with the backward (DDP's default
+  // 25 MB); 0: one fused all-reduce of every gradient after it.
+  double dist_bucket_mb = 25.0;
   // The sampler's shards (dataset::SamplerOptions::shards; 0: one per worker). Each worker
   // draws the windows of shards/world of them, so a run resumes exactly, window for window, on
   // any number of workers that divides it (a run of 1 worker has 1 shard).
@@ -444,6 +447,13 @@ struct TrainOptions {
           .Unit("s")
           .Help("A data-parallel run stops when the rendezvous or any exchange between workers "
                 "takes longer"));
+    v(IDVO_FIELD(S, dist_bucket_mb)
+          .NotRecorded()
+          .PerInvocation()
+          .AtLeast(0.0)
+          .Unit("MB")
+          .Help("Gradients all-reduced in buckets of this size while the backward runs (0: one "
+                "all-reduce of all of them after it)"));
     v(IDVO_FIELD(S, sampler_shards)
           .AtLeast(0)
           .Legacy(1)

@@ -613,7 +613,8 @@ class Trainer {
   torch::Tensor motion_bias_;
   std::optional<bool> pose_phase_is_warmup_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
-  std::vector<torch::Tensor> trainable_;  // every parameter the optimiser updates
+  std::vector<torch::Tensor> trainable_;      // every parameter the optimiser updates
+  std::unique_ptr<GradientBuckets> buckets_;  // --dist-bucket-mb > 0 with several workers
   // The sampler: `shards_` shard samplers (dataset/sampler.h), each of `sampler_options_`
   // (its batch and lanes); this worker loads the windows of shards [first_shard_,
   // first_shard_ + own_shards_) and draws the others' without reading them, so that every
@@ -663,6 +664,8 @@ Trainer::Trainer(const TrainOptions& requested, const WorkerPlace& place) {
   }
   AgreeOnSetup(failure);
   BroadcastModel();
+  if (workers_->many() && o_.dist_bucket_mb > 0.0)
+    buckets_ = std::make_unique<GradientBuckets>(workers_.get(), trainable_, o_.dist_bucket_mb);
   if (writer()) logs_ = std::make_unique<TrainLogs>(run_);
   next_ = std::async(std::launch::async, [this] { return Fetch(); });
 }
@@ -1096,11 +1099,16 @@ StepResult Trainer::Step(const FetchedBatch& fetched, bool stop_requested) {
   values.push_back(obj.translation_over_depth);
   values.push_back(stop_requested ? 1.0 : 0.0);
   optimizer_->zero_grad();
+  const double seconds_before = workers_->exchange_seconds();
+  const double bytes_before = workers_->reduced_bytes();
+  if (buckets_) buckets_->Prepare();
   if (std::isfinite(values[0])) obj.total.backward();
   if (workers_->many()) {
-    const double seconds_before = workers_->exchange_seconds();
-    const double bytes_before = workers_->reduced_bytes();
-    AverageGradients(workers_.get(), trainable_);
+    if (buckets_) {
+      buckets_->Finish();
+    } else {
+      AverageGradients(workers_.get(), trainable_);
+    }
     torch::Tensor summed = torch::tensor(values, torch::kDouble);
     workers_->AllReduceSum(&summed, "summing the losses");
     const double world = static_cast<double>(workers_->world());

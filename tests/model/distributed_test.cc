@@ -209,7 +209,8 @@ TEST_F(Distributed, TwoWorkersFollowOneWorkerOverTheSameWindows) {
 
 // Workers started as torchrun starts them (the variables set by hand) train exactly as
 // --nproc-per-node's; with the idvo objective (the LSTM lanes carried per worker and gathered
-// into the checkpoint), a run of 2 resumed on 2 continues bit for bit.
+// into the checkpoint), a run of 2 resumed on 2 continues bit for bit; fused and bucketed
+// gradient all-reduces give the same sums.
 TEST_F(Distributed, HandSetEnvironmentTrainsLikeTheLocalLauncher) {
   const std::vector<std::string> idvo = {
       "--preset",           "idvo",     "--batch",          "2", "--warmup", "1",
@@ -218,7 +219,10 @@ TEST_F(Distributed, HandSetEnvironmentTrainsLikeTheLocalLauncher) {
     more.insert(more.end(), idvo.begin(), idvo.end());
     return more;
   };
-  const Ran launched = RunModel(Train("launched", 4, with({"--nproc-per-node", "2"})));
+  // One fused all-reduce after the backward here, buckets overlapped with it below (one of
+  // 25 MB, then many of 10 kB): the same sums, bit for bit.
+  const Ran launched =
+      RunModel(Train("launched", 4, with({"--nproc-per-node", "2", "--dist-bucket-mb", "0"})));
   ASSERT_EQ(launched.code, 0) << launched.err;
   const int port = FreeLocalPort();
   const Ran by_hand = RunModel(Train("by_hand", 4, with({})),
@@ -229,8 +233,11 @@ TEST_F(Distributed, HandSetEnvironmentTrainsLikeTheLocalLauncher) {
   EXPECT_EQ(MaxWeightDifference(File("launched/checkpoints/last.pt"),
                                 File("by_hand/checkpoints/last.pt")),
             0.0);
-  ASSERT_EQ(RunModel(Train("split", 2, with({"--nproc-per-node", "2"}))).code, 0);
-  const Ran resumed = RunModel(Train("split", 4, with({"--resume", "--nproc-per-node", "2"})));
+  ASSERT_EQ(
+      RunModel(Train("split", 2, with({"--nproc-per-node", "2", "--dist-bucket-mb", "0.01"}))).code,
+      0);
+  const Ran resumed = RunModel(
+      Train("split", 4, with({"--resume", "--nproc-per-node", "2", "--dist-bucket-mb", "0.01"})));
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   ExpectLossesNear(reference, ReadLog(File("split/log.csv")), 0.0);
   // --nproc-per-node inside a worker is a contradiction, not a nested launch.
@@ -351,6 +358,22 @@ TEST_F(Distributed, AWorkerThatCannotStartStopsTheOthers) {
       << r.err;
 }
 
+// A worker whose rendezvous never answers gives up after --dist-timeout, naming the address.
+TEST_F(Distributed, AWorkerThatCannotReachTheStoreGivesUpAfterTheTimeout) {
+  const int port = FreeLocalPort();  // nobody serves it: worker 0 never starts
+  const pid_t alone = Spawn(Train("unreachable", 2, {"--batch", "2", "--dist-timeout", "2"}),
+                            TorchrunEnvironment(1, 2, port), File("unreachable.err"));
+  const int code = WaitFor(alone, 60);
+  if (code < 0) ::kill(alone, SIGKILL);
+  EXPECT_EQ(code, 1);
+  const std::string err = ReadAll(File("unreachable.err"));
+  EXPECT_NE(err.find("idvo: error: worker 1 of 2: the rendezvous at 127.0.0.1:" +
+                     std::to_string(port) + " (MASTER_ADDR:MASTER_PORT) failed within 2 s"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(File("unreachable")));
+}
+
 // A folder of stores, prepared drive by drive, trains exactly as one store of the same shots.
 TEST_F(Distributed, AFolderOfStoresTrainsAsOneStore) {
   std::vector<std::string> drives;
@@ -376,9 +399,9 @@ TEST_F(Distributed, AFolderOfStoresTrainsAsOneStore) {
   ASSERT_EQ(RunModel(folder).code, 0);
   ASSERT_EQ(RunModel(whole).code, 0);
   ExpectLossesNear(ReadLog(File("whole/log.csv")), ReadLog(File("folder/log.csv")), 0.0);
-  EXPECT_EQ(MaxWeightDifference(File("whole/checkpoints/last.pt"),
-                                File("folder/checkpoints/last.pt")),
-            0.0);
+  EXPECT_EQ(
+      MaxWeightDifference(File("whole/checkpoints/last.pt"), File("folder/checkpoints/last.pt")),
+      0.0);
 }
 
 }  // namespace
