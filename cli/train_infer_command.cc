@@ -16,7 +16,6 @@
 #include <iostream>
 #include <memory>
 #include <ostream>
-#include <thread>
 
 namespace idvo::cli {
 
@@ -57,7 +56,6 @@ int LaunchLocalWorkers(const model::TrainOptions& options, std::ostream& out) {
   }
   const int n = options.nproc_per_node;
   const std::string port = std::to_string(FreeLocalPort());
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   std::vector<WorkerCommand> workers(static_cast<size_t>(n));
   for (int rank = 0; rank < n; ++rank) {
     WorkerCommand& w = workers[static_cast<size_t>(rank)];
@@ -70,9 +68,6 @@ int LaunchLocalWorkers(const model::TrainOptions& options, std::ostream& out) {
                      {"MASTER_ADDR", "127.0.0.1"},
                      {"MASTER_PORT", port},
                      {"IDVO_LAUNCHED", "1"}};
-    // The cores shared out, as torchrun's OMP_NUM_THREADS does (--threads overrides it).
-    if (options.threads == 0)
-      w.environment.emplace_back("IDVO_THREADS", std::to_string(std::max(1u, cores / n)));
   }
   LogInfo("starting " + std::to_string(n) + " workers (MASTER_ADDR 127.0.0.1, MASTER_PORT " + port +
           ")");
@@ -107,9 +102,6 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
       flags->overlay.Apply(flags->options, &options);
       if (options.nproc_per_node > 0 && std::getenv("IDVO_LAUNCHED") == nullptr)
         return LaunchLocalWorkers(options, out);
-      if (options.threads == 0) {
-        if (const char* t = std::getenv("IDVO_THREADS")) options.threads = std::atoi(t);
-      }
       const model::TrainSummary s = model::RunTrain(options);
       if (s.rank != 0) return s.interrupted ? 130 : 0;  // worker 0 reports
       out << "trained " << s.iterations << " iterations"

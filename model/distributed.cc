@@ -77,7 +77,7 @@ struct Workers::Impl {
 
 Workers::Workers(const WorkerPlace& place, DistBackend backend, const torch::Device& device,
                  double timeout_s)
-    : place_(place), timeout_s_(timeout_s) {
+    : place_(place), device_(device), timeout_s_(timeout_s) {
   if (!many()) return;
   const bool cuda = device.is_cuda();
   if (backend == DistBackend::kAuto) backend = cuda ? DistBackend::kNccl : DistBackend::kGloo;
@@ -123,6 +123,8 @@ Workers::Workers(const WorkerPlace& place, DistBackend backend, const torch::Dev
           c10::make_intrusive<c10d::ProcessGroupGloo>(prefixed, place_.rank, place_.world, options);
     } else {
 #ifdef USE_C10D_NCCL
+      // NCCL applies the timeout only in blocking-wait mode (a lost peer otherwise hangs).
+      ::setenv("NCCL_BLOCKING_WAIT", "1", 0);
       auto options = c10d::ProcessGroupNCCL::Options::create();
       options->timeout = timeout;
       impl_->group =
@@ -150,25 +152,24 @@ void Workers::Lost(const char* what, const std::exception& e) const {
 void Workers::AllReduceSum(torch::Tensor* tensor, const char* what) {
   if (!many()) return;
   const auto start = Clock::now();
-  try {
-    std::vector<at::Tensor> tensors = {*tensor};
-    c10d::AllreduceOptions o;
-    o.reduceOp = c10d::ReduceOp::SUM;
-    impl_->group->allreduce(tensors, o)->wait();
-  } catch (const std::exception& e) {
-    Lost(what, e);
-  }
+  Reduce(tensor, /*max=*/false, what);
   exchange_seconds_ += std::chrono::duration<double>(Clock::now() - start).count();
   reduced_bytes_ += static_cast<double>(tensor->numel() * tensor->element_size());
 }
 
 void Workers::AllReduceMax(torch::Tensor* tensor, const char* what) {
-  if (!many()) return;
+  if (many()) Reduce(tensor, /*max=*/true, what);
+}
+
+void Workers::Reduce(torch::Tensor* tensor, bool max, const char* what) {
   try {
-    std::vector<at::Tensor> tensors = {*tensor};
+    // NCCL reduces device tensors only (the loss terms, the fingerprint are on the CPU).
+    torch::Tensor t = backend_name_ == "nccl" ? tensor->to(device_) : *tensor;
+    std::vector<at::Tensor> tensors = {t};
     c10d::AllreduceOptions o;
-    o.reduceOp = c10d::ReduceOp::MAX;
+    o.reduceOp = max ? c10d::ReduceOp::MAX : c10d::ReduceOp::SUM;
     impl_->group->allreduce(tensors, o)->wait();
+    if (!t.is_same(*tensor)) tensor->copy_(t);
   } catch (const std::exception& e) {
     Lost(what, e);
   }

@@ -78,7 +78,9 @@ class Workers {
  private:
   struct Impl;
   [[noreturn]] void Lost(const char* what, const std::exception& e) const;
+  void Reduce(torch::Tensor* tensor, bool max, const char* what);
   WorkerPlace place_;
+  torch::Device device_ = torch::kCPU;
   std::string backend_name_ = "none";
   std::unique_ptr<Impl> impl_;
   double timeout_s_ = 0.0;

@@ -28,6 +28,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -644,9 +645,24 @@ class Trainer {
   TrainSummary summary_;
 };
 
+// Intra-op threads of a worker with --threads 0: OMP_NUM_THREADS when a launcher set it
+// (torchrun sets 1), else the cores shared out among LOCAL_WORLD_SIZE local workers (torchrun
+// and --nproc-per-node set it), else every core.
+int WorkerThreads(int requested, const WorkerPlace& place) {
+  if (requested > 0 || place.world == 1) return requested;
+  for (const char* name : {"OMP_NUM_THREADS", "LOCAL_WORLD_SIZE"}) {
+    const char* value = std::getenv(name);
+    const int n = value != nullptr ? std::atoi(value) : 0;
+    if (n <= 0) continue;
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    return std::string(name) == "OMP_NUM_THREADS" ? n : std::max(1, cores / n);
+  }
+  return requested;
+}
+
 Trainer::Trainer(const TrainOptions& requested, const WorkerPlace& place) {
   requested.Check();
-  device_ = ResolveDevice(requested.device, requested.threads);
+  device_ = ResolveDevice(requested.device, WorkerThreads(requested.threads, place));
   // One process per device: LOCAL_RANK picks the GPU.
   if (device_.is_cuda() && place.world > 1) {
     const auto count = static_cast<int>(torch::cuda::device_count());

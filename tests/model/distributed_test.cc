@@ -104,6 +104,22 @@ int WaitFor(pid_t pid, double seconds) {
   return -1;
 }
 
+// Two workers of `args` on a fresh port, their stderr in <prefix>0.err and <prefix>1.err.
+std::pair<pid_t, pid_t> SpawnTwoWorkers(const std::vector<std::string>& args,
+                                        const std::string& stderr_prefix) {
+  const int port = FreeLocalPort();
+  return {Spawn(args, TorchrunEnvironment(0, 2, port), stderr_prefix + "0.err"),
+          Spawn(args, TorchrunEnvironment(1, 2, port), stderr_prefix + "1.err")};
+}
+
+// Waits (up to 2 minutes) until `log` has `rows` rows or `pid` has ended.
+void WaitForLogRows(const std::string& log, size_t rows, pid_t pid) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline && ::kill(pid, 0) == 0 &&
+         (!fs::exists(log) || ReadLog(log).size() < rows))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -280,15 +296,10 @@ TEST_F(Distributed, ResumesOnAnotherNumberOfWorkers) {
 // A worker killed with SIGKILL mid-run: the other ends at its next exchange with one error
 // line naming itself and the last checkpoint, which loads.
 TEST_F(Distributed, AKilledWorkerStopsTheOthersWithTheLastCheckpoint) {
-  const int port = FreeLocalPort();
-  const std::vector<std::string> args =
-      Train("killed", 100000, {"--batch", "2", "--checkpoint-every", "5", "--dist-timeout", "30"});
-  const pid_t rank0 = Spawn(args, TorchrunEnvironment(0, 2, port), File("killed0.err"));
-  const pid_t rank1 = Spawn(args, TorchrunEnvironment(1, 2, port), File("killed1.err"));
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (std::chrono::steady_clock::now() < deadline && ::kill(rank0, 0) == 0 &&
-         (!fs::exists(File("killed/log.csv")) || ReadLog(File("killed/log.csv")).size() < 12))
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const auto [rank0, rank1] = SpawnTwoWorkers(
+      Train("killed", 100000, {"--batch", "2", "--checkpoint-every", "5", "--dist-timeout", "30"}),
+      File("killed"));
+  WaitForLogRows(File("killed/log.csv"), 12, rank0);
   ::kill(rank1, SIGKILL);
   WaitFor(rank1, 10);
   const int code = WaitFor(rank0, 60);
@@ -306,11 +317,9 @@ TEST_F(Distributed, AKilledWorkerStopsTheOthersWithTheLastCheckpoint) {
 
 // A worker that hangs: the others stop once --dist-timeout has passed in an exchange.
 TEST_F(Distributed, AHungWorkerStopsTheOthersAfterTheTimeout) {
-  const int port = FreeLocalPort();
-  const std::vector<std::string> args =
-      Train("hung", 100, {"--batch", "2", "--stall-at-iteration", "4", "--dist-timeout", "3"});
-  const pid_t rank0 = Spawn(args, TorchrunEnvironment(0, 2, port), File("hung0.err"));
-  const pid_t rank1 = Spawn(args, TorchrunEnvironment(1, 2, port), File("hung1.err"));
+  const auto [rank0, rank1] = SpawnTwoWorkers(
+      Train("hung", 100, {"--batch", "2", "--stall-at-iteration", "4", "--dist-timeout", "3"}),
+      File("hung"));
   const int code = WaitFor(rank0, 90);
   ::kill(rank1, SIGKILL);
   WaitFor(rank1, 10);
@@ -328,11 +337,7 @@ TEST_F(Distributed, InterruptingTheLauncherStopsEveryWorkerWithOneCheckpoint) {
       Spawn(Train("interrupted", 100000,
                   {"--batch", "2", "--checkpoint-every", "0", "--nproc-per-node", "2"}),
             {}, File("interrupted.err"));
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (
-      std::chrono::steady_clock::now() < deadline && ::kill(launcher, 0) == 0 &&
-      (!fs::exists(File("interrupted/log.csv")) || ReadLog(File("interrupted/log.csv")).size() < 3))
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  WaitForLogRows(File("interrupted/log.csv"), 3, launcher);
   ::kill(launcher, SIGINT);
   const int code = WaitFor(launcher, 60);
   if (code < 0) ::kill(launcher, SIGKILL);
