@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 namespace idvo::model {
 
@@ -256,26 +257,6 @@ std::vector<std::string> Workers::AllGather(const std::string& key, const std::s
   return all;
 }
 
-void AverageGradients(Workers* workers, const std::vector<torch::Tensor>& parameters) {
-  if (!workers->many()) return;
-  std::vector<torch::Tensor> grads, flat;
-  for (const torch::Tensor& p : parameters) {
-    if (!p.grad().defined()) continue;
-    grads.push_back(p.grad());
-    flat.push_back(p.grad().reshape({-1}));
-  }
-  if (grads.empty()) return;
-  torch::Tensor buffer = torch::cat(flat);
-  workers->AllReduceSum(&buffer, "averaging the gradients");
-  buffer.div_(static_cast<double>(workers->world()));
-  int64_t offset = 0;
-  for (torch::Tensor& g : grads) {
-    const int64_t n = g.numel();
-    g.copy_(buffer.slice(0, offset, offset + n).view(g.sizes()));
-    offset += n;
-  }
-}
-
 struct GradientBuckets::Bucket {
   std::vector<size_t> parameters;
   torch::Tensor flat;
@@ -286,8 +267,11 @@ struct GradientBuckets::Bucket {
 
 GradientBuckets::GradientBuckets(Workers* workers, const std::vector<torch::Tensor>& parameters,
                                  double bucket_mb)
-    : workers_(workers), parameters_(parameters), bucket_bytes_(bucket_mb * 1e6) {
-  slot_.assign(parameters_.size(), {-1, 0});
+    : workers_(workers),
+      parameters_(parameters),
+      overlap_(bucket_mb > 0.0),
+      bucket_bytes_(overlap_ ? bucket_mb * 1e6 : std::numeric_limits<double>::infinity()) {
+  slot_.assign(parameters_.size(), Slot{});
   if (!workers_->many()) return;
   hooked_.assign(parameters_.size(), false);
   for (size_t i = 0; i < parameters_.size(); ++i) {
@@ -311,7 +295,7 @@ void GradientBuckets::Prepare() {
   if (requires != planned_for_) {
     planned_for_ = requires;
     buckets_.clear();
-    slot_.assign(parameters_.size(), {-1, 0});
+    slot_.assign(parameters_.size(), Slot{});
     double bytes = 0.0;
     for (size_t k = parameters_.size(); k-- > 0;) {
       if (!requires[k]) continue;
@@ -326,8 +310,9 @@ void GradientBuckets::Prepare() {
     for (size_t bi = 0; bi < buckets_.size(); ++bi) {
       Bucket& b = *buckets_[bi];
       int64_t offset = 0;
-      for (size_t k : b.parameters) {
-        slot_[k] = {static_cast<int>(bi), offset};
+      for (size_t j = 0; j < b.parameters.size(); ++j) {
+        const size_t k = b.parameters[j];
+        slot_[k] = {static_cast<int>(bi), offset, j};
         offset += parameters_[k].numel();
       }
       b.flat = torch::zeros({offset}, parameters_[b.parameters[0]].options().requires_grad(false));
@@ -344,18 +329,16 @@ void GradientBuckets::Prepare() {
 }
 
 void GradientBuckets::OnGradient(size_t parameter, const torch::Tensor& gradient) {
-  const auto [bucket, offset] = slot_[parameter];
-  if (bucket < 0) return;
-  Bucket& b = *buckets_[static_cast<size_t>(bucket)];
+  const Slot& slot = slot_[parameter];
+  if (slot.bucket < 0) return;
+  Bucket& b = *buckets_[static_cast<size_t>(slot.bucket)];
   torch::NoGradGuard no_grad;
-  b.flat.narrow(0, offset, gradient.numel()).copy_(gradient.reshape({-1}));
-  const size_t position = static_cast<size_t>(
-      std::find(b.parameters.begin(), b.parameters.end(), parameter) - b.parameters.begin());
-  if (!b.got[position]) {
-    b.got[position] = true;
+  b.flat.narrow(0, slot.offset, gradient.numel()).copy_(gradient.reshape({-1}));
+  if (!b.got[slot.position]) {
+    b.got[slot.position] = true;
     ++b.arrived;
   }
-  LaunchReady();
+  if (overlap_) LaunchReady();
 }
 
 // Buckets go out in order, on every worker alike, as soon as all before them have.

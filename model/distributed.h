@@ -89,11 +89,6 @@ class Workers {
   uint64_t gathers_ = 0;
 };
 
-// Gradients averaged over the workers: every parameter's gradient (those without one are left
-// out, the same on every worker as every worker runs the same phase) flattened into one
-// buffer, summed in one all-reduce, divided by the world size and copied back.
-void AverageGradients(Workers* workers, const std::vector<torch::Tensor>& parameters);
-
 // Gradients all-reduced bucket by bucket while the backward runs, as DDP's reducer does: the
 // parameters, in reverse order (the last layers' gradients come first), are cut into buckets of
 // about `bucket_mb`; a hook on each parameter copies its gradient into its bucket when autograd
@@ -101,6 +96,7 @@ void AverageGradients(Workers* workers, const std::vector<torch::Tensor>& parame
 // that the collectives match). Finish() waits for them, divides by the world size and writes
 // the gradients. Parameters that take no gradient in a phase (requires_grad false) are left
 // out; one that requires a gradient but gets none in a backward gets the others' average.
+// With `bucket_mb` 0 every gradient goes into one bucket, all-reduced after the backward.
 class GradientBuckets {
  public:
   GradientBuckets(Workers* workers, const std::vector<torch::Tensor>& parameters, double bucket_mb);
@@ -118,11 +114,17 @@ class GradientBuckets {
   void LaunchReady();
   Workers* workers_;
   std::vector<torch::Tensor> parameters_;
+  bool overlap_;  // buckets sent during the backward (else one, after it)
   double bucket_bytes_;
   std::vector<bool> hooked_;       // parameters with a hook (those requiring a gradient at first)
   std::vector<bool> planned_for_;  // requires_grad of each parameter when last planned
   std::vector<std::unique_ptr<Bucket>> buckets_;
-  std::vector<std::pair<int, int64_t>> slot_;  // parameter -> (bucket, offset), bucket -1: none
+  struct Slot {
+    int bucket = -1;  // -1: none (no gradient in this phase)
+    int64_t offset = 0;
+    size_t position = 0;  // in the bucket's parameters
+  };
+  std::vector<Slot> slot_;
   size_t next_launch_ = 0;
   bool armed_ = false;
 };

@@ -323,7 +323,7 @@ class Trainer {
   std::optional<bool> pose_phase_is_warmup_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::vector<torch::Tensor> trainable_;      // every parameter the optimiser updates
-  std::unique_ptr<GradientBuckets> buckets_;  // --dist-bucket-mb > 0 with several workers
+  std::unique_ptr<GradientBuckets> buckets_;  // with several workers
   // The sampler: `shards_` shard samplers (dataset/sampler.h), each of `sampler_options_`
   // (its batch and lanes); this worker loads the windows of shards [first_shard_,
   // first_shard_ + own_shards_) and draws the others' without reading them, so that every
@@ -358,12 +358,14 @@ class Trainer {
 // and --nproc-per-node set it), else every core.
 int WorkerThreads(int requested, const WorkerPlace& place) {
   if (requested > 0 || place.world == 1) return requested;
-  for (const char* name : {"OMP_NUM_THREADS", "LOCAL_WORLD_SIZE"}) {
+  const auto positive = [](const char* name) {
     const char* value = std::getenv(name);
-    const int n = value != nullptr ? std::atoi(value) : 0;
-    if (n <= 0) continue;
+    return value != nullptr ? std::max(0, std::atoi(value)) : 0;
+  };
+  if (const int omp = positive("OMP_NUM_THREADS")) return omp;
+  if (const int local = positive("LOCAL_WORLD_SIZE")) {
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    return std::string(name) == "OMP_NUM_THREADS" ? n : std::max(1, cores / n);
+    return std::max(1, cores / local);
   }
   return requested;
 }
@@ -388,7 +390,7 @@ Trainer::Trainer(const TrainOptions& requested, const WorkerPlace& place) {
   }
   AgreeOnSetup(failure);
   BroadcastModel();
-  if (workers_->many() && o_.dist_bucket_mb > 0.0)
+  if (workers_->many())
     buckets_ = std::make_unique<GradientBuckets>(workers_.get(), trainable_, o_.dist_bucket_mb);
   if (writer()) logs_ = std::make_unique<TrainLogs>(run_);
   next_ = std::async(std::launch::async, [this] { return Fetch(); });
@@ -828,11 +830,7 @@ StepResult Trainer::Step(const FetchedBatch& fetched, bool stop_requested) {
   if (buckets_) buckets_->Prepare();
   if (std::isfinite(values[0])) obj.total.backward();
   if (workers_->many()) {
-    if (buckets_) {
-      buckets_->Finish();
-    } else {
-      AverageGradients(workers_.get(), trainable_);
-    }
+    buckets_->Finish();
     torch::Tensor summed = torch::tensor(values, torch::kDouble);
     workers_->AllReduceSum(&summed, "summing the losses");
     const double world = static_cast<double>(workers_->world());
