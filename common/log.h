@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace idvo {
@@ -15,5 +16,11 @@ void LogInfo(const std::string& message);
 void LogDebug(const std::string& message);
 // Warnings are printed even with --quiet: they flag a result the user must know about.
 void LogWarning(const std::string& message);
+
+// Where messages go instead of stderr (a front end that is not a terminal: the Python module
+// turns warnings into Python warnings). Called from any thread, with the message without the
+// `idvo: ` prefix and with `warning` true for LogWarning. An empty function restores stderr.
+using LogSink = std::function<void(bool warning, const std::string& message)>;
+void SetLogSink(LogSink sink);
 
 }  // namespace idvo

@@ -320,11 +320,9 @@ DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
   return gt;
 }
 
-std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
-                                          const std::vector<std::string>& names, bool disparity,
-                                          bool keep_disparity) {
-  std::vector<cv::Mat> maps;
-  std::error_code ec;
+std::vector<cv::Mat> CheckDepthPredictions(std::vector<cv::Mat> maps, const std::string& path,
+                                           const std::vector<std::string>& names, bool disparity,
+                                           bool keep_disparity) {
   const std::string what = disparity ? "disparity" : "depth";
   auto check_values = [&](const cv::Mat& m, size_t i) {
     for (int r = 0; r < m.rows; ++r) {
@@ -342,6 +340,30 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
       }
     }
   };
+  if (maps.size() != names.size()) {
+    throw InputError(path, 0,
+                     "holds " + std::to_string(maps.size()) +
+                         " predictions but the file list has " + std::to_string(names.size()) +
+                         " images (expected one per line, in list order)");
+  }
+  for (size_t i = 0; i < maps.size(); ++i) {
+    if (maps[i].type() != CV_32F || maps[i].dims != 2 || maps[i].empty())
+      throw InputError(path, 0, "prediction " + std::to_string(i) + " is not an H x W float32 map");
+    check_values(maps[i], i);
+    if (disparity && !keep_disparity) {
+      cv::Mat depth;
+      cv::divide(1.0, maps[i], depth);  // 1 / 0 = +inf, clamped to the cap later
+      maps[i] = depth;
+    }
+  }
+  return maps;
+}
+
+std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
+                                          const std::vector<std::string>& names, bool disparity,
+                                          bool keep_disparity) {
+  std::vector<cv::Mat> maps;
+  std::error_code ec;
   if (fs::is_directory(path, ec)) {
     // A folder of KITTI depth PNGs (uint16, metres x 256): <folder>/<list line> or
     // <folder>/%06d.png.
@@ -409,21 +431,7 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
       maps.push_back(all.rowRange(static_cast<int>(i * h), static_cast<int>((i + 1) * h)));
     }
   }
-  if (maps.size() != names.size()) {
-    throw InputError(path, 0,
-                     "holds " + std::to_string(maps.size()) +
-                         " predictions but the file list has " + std::to_string(names.size()) +
-                         " images (expected one per line, in list order)");
-  }
-  for (size_t i = 0; i < maps.size(); ++i) {
-    check_values(maps[i], i);
-    if (disparity && !keep_disparity) {
-      cv::Mat depth;
-      cv::divide(1.0, maps[i], depth);  // 1 / 0 = +inf, clamped to the cap later
-      maps[i] = depth;
-    }
-  }
-  return maps;
+  return CheckDepthPredictions(std::move(maps), path, names, disparity, keep_disparity);
 }
 
 std::string DepthFileList(const DepthEvalOptions& options) {
@@ -438,7 +446,8 @@ std::string DepthFileList(const DepthEvalOptions& options) {
   return files;
 }
 
-DepthReport EvaluateDepth(const DepthEvalOptions& options, Replace export_replace) {
+DepthReport EvaluateDepth(const DepthEvalOptions& options, Replace export_replace,
+                          const std::vector<cv::Mat>* given) {
   options.Check();
   DepthReport report;
   report.options = options;
@@ -461,8 +470,12 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options, Replace export_replac
   }
   report.options.projection = gt.projection;
   const auto t1 = std::chrono::steady_clock::now();
-  std::vector<cv::Mat> predictions = ReadDepthPredictions(
-      options.predictions, gt.names, options.disparity, options.resize == DepthResize::kDisparity);
+  const bool keep_disparity = options.resize == DepthResize::kDisparity;
+  std::vector<cv::Mat> predictions =
+      given != nullptr
+          ? CheckDepthPredictions(*given, options.predictions, gt.names, options.disparity,
+                                  keep_disparity)
+          : ReadDepthPredictions(options.predictions, gt.names, options.disparity, keep_disparity);
   report.listed = gt.names.size();
   std::vector<DepthImageResult> results(gt.names.size());
   std::vector<bool> scored(gt.names.size(), false);
@@ -556,6 +569,10 @@ cv::Mat PredictionAtSize(const cv::Mat& prediction, cv::Size size, bool resize_d
 }
 
 std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
+  return DumpJson(DepthReportDocument(r, csv_path), 2) + "\n";
+}
+
+nlohmann::json DepthReportDocument(const DepthReport& r, const std::string& csv_path) {
   const DepthEvalOptions& o = r.options;
   auto errors = [](const DepthErrors& e) {
     return nlohmann::json{
@@ -575,15 +592,17 @@ std::string DepthReportJson(const DepthReport& r, const std::string& csv_path) {
                           {"skipped_names", r.skipped_names}}},
                         {"metrics", errors(r.mean)},
                         {"scale", {{"median", r.scale_median}, {"std_ratio", r.scale_std_ratio}}}};
+  // "<...>" names predictions given in memory, not a file.
   auto absolute = [](const std::string& path) {
-    return path.empty() ? std::string() : fs::absolute(path).lexically_normal().string();
+    return path.empty() || path.front() == '<' ? path
+                                               : fs::absolute(path).lexically_normal().string();
   };
   doc["inputs"] = {{"data_root", absolute(o.data_root)},
                    {"files", absolute(o.files)},
                    {"predictions", absolute(o.predictions)},
                    {"gt_cache", absolute(o.gt_cache)}};
   if (!csv_path.empty()) doc["csv"] = csv_path;
-  return DumpJson(doc, 2) + "\n";
+  return doc;
 }
 
 std::string DepthReportCsv(const DepthReport& r) {

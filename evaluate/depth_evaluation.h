@@ -4,6 +4,8 @@
 #include "evaluate/depth_ground_truth.h"
 #include "evaluate/depth_metrics.h"
 
+#include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -109,6 +111,11 @@ DepthGroundTruth ReadDepthGroundTruth(const std::string& path,
 // Reads the predictions as N depth maps (CV_32F, metres; disparities inverted unless
 // `keep_disparity`). Throws InputError for a wrong dtype, a truncated file, NaN or negative
 // values (naming the image), or a missing PNG.
+// The checks and the conversion of ReadDepthPredictions for maps already in memory (`path`
+// names them in messages).
+std::vector<cv::Mat> CheckDepthPredictions(std::vector<cv::Mat> maps, const std::string& path,
+                                           const std::vector<std::string>& names, bool disparity,
+                                           bool keep_disparity);
 std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
                                           const std::vector<std::string>& names, bool disparity,
                                           bool keep_disparity);
@@ -117,8 +124,11 @@ std::vector<cv::Mat> ReadDepthPredictions(const std::string& path,
 // Throws InputError when that default is missing.
 std::string DepthFileList(const DepthEvalOptions& options);
 
-DepthReport EvaluateDepth(const DepthEvalOptions& options,
-                          Replace export_replace = Replace::kNever);
+// With `predictions` (H x W CV_32F maps, one per listed image, as the file would hold them:
+// disparities when options.disparity), those are scored instead of reading
+// options.predictions, which then only names them in messages and in the report.
+DepthReport EvaluateDepth(const DepthEvalOptions& options, Replace export_replace = Replace::kNever,
+                          const std::vector<cv::Mat>* predictions = nullptr);
 
 // A prediction resized to the ground truth's size as the protocol does (bilinear on depth;
 // with `resize_disparity`, `prediction` holds disparities: resized, then inverted).
@@ -131,6 +141,8 @@ std::string DepthReportMarkdown(const DepthReport& report);
 // Version 3 added the preset to the settings.
 inline constexpr int kDepthMetricsSchemaVersion = 3;
 std::string DepthReportJson(const DepthReport& report, const std::string& csv_path = "");
+// The same document as a JSON value (what the Python module returns as a dict).
+nlohmann::json DepthReportDocument(const DepthReport& report, const std::string& csv_path = "");
 std::string DepthReportCsv(const DepthReport& report);  // one line per image
 std::string DepthProtocol(const DepthEvalOptions& options);
 

@@ -132,13 +132,6 @@ std::string SmoothnessProtocol(const SmoothnessOptions& options) {
 
 namespace {
 
-struct SequenceInput {
-  std::string name;
-  std::string gt_path;
-  std::string pred_path;
-  std::string times_path;  // explicit or discovered; empty when none
-};
-
 // KITTI odometry layout: <root>/poses/NN.txt next to <root>/sequences/NN/times.txt.
 std::string DiscoverTimes(const std::string& gt_path) {
   const fs::path gt(gt_path);
@@ -148,11 +141,11 @@ std::string DiscoverTimes(const std::string& gt_path) {
   return fs::is_regular_file(candidate, ec) ? candidate.string() : "";
 }
 
-std::vector<SequenceInput> ResolveInputs(const PoseEvalOptions& options) {
-  std::vector<SequenceInput> inputs;
+std::vector<SequenceSource> ResolveInputs(const PoseEvalOptions& options) {
+  std::vector<SequenceSource> inputs;
   std::error_code ec;
   for (const auto& listed : options.inputs) {
-    SequenceInput in;
+    SequenceSource in;
     in.name = listed.name;
     in.gt_path = listed.gt_path;
     in.pred_path = listed.pred_path;
@@ -161,7 +154,7 @@ std::vector<SequenceInput> ResolveInputs(const PoseEvalOptions& options) {
   }
   if (!inputs.empty()) return inputs;
   if (!options.gt_path.empty()) {
-    SequenceInput in;
+    SequenceSource in;
     in.name = options.name.empty() ? fs::path(options.gt_path).stem().string() : options.name;
     in.gt_path = options.gt_path;
     in.pred_path = options.pred_path;
@@ -170,7 +163,7 @@ std::vector<SequenceInput> ResolveInputs(const PoseEvalOptions& options) {
     return inputs;
   }
   for (const std::string& seq : options.sequences) {
-    SequenceInput in;
+    SequenceSource in;
     in.name = seq;
     in.gt_path = (fs::path(options.gt_dir) / (seq + ".txt")).string();
     const fs::path pred_file = fs::path(options.pred_dir) / (seq + ".txt");
@@ -226,7 +219,7 @@ void MarkFullTrajectoryMetricsNotApplicable(SequenceReport* report) {
 }
 
 // A snippet-folder ground truth: only the snippet ATE, against a snippet-folder prediction.
-void EvaluateSnippetsVsSnippets(const SequenceInput& input, const PoseEvalOptions& options,
+void EvaluateSnippetsVsSnippets(const SequenceSource& input, const PoseEvalOptions& options,
                                 SequenceReport* report) {
   if (report->pred.format != TrajectoryFormat::kSnippets) {
     throw InputError(input.gt_path, 0,
@@ -244,13 +237,20 @@ void EvaluateSnippetsVsSnippets(const SequenceInput& input, const PoseEvalOption
 }
 
 // The ground truth with its time steps: TUM stamps, a times.txt, or the fixed frame period.
-Trajectory ReadGroundTruth(const SequenceInput& input, const PoseEvalOptions& options,
+Trajectory ReadGroundTruth(const SequenceSource& input, const PoseEvalOptions& options,
                            SequenceReport* report) {
-  Trajectory gt = ReadTrajectory(input.gt_path, report->gt.format);
+  Trajectory gt;
+  if (input.gt) {
+    gt = *input.gt;
+  } else {
+    gt = ReadTrajectory(input.gt_path, report->gt.format);
+    report->gt.fingerprint = Fingerprint(ReadTextFile(input.gt_path));
+  }
   report->gt.poses = gt.size();
-  report->gt.fingerprint = Fingerprint(ReadTextFile(input.gt_path));
   if (report->gt.format == TrajectoryFormat::kTum) {
     report->times = {TimeStepSource::kTumStamps, "", 0.0};
+  } else if (!gt.timestamps_s.empty()) {  // a trajectory in memory with its times
+    report->times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
   } else if (!input.times_path.empty()) {
     std::vector<double> times = ReadTimes(input.times_path);
     if (times.size() != gt.size()) {
@@ -267,29 +267,32 @@ Trajectory ReadGroundTruth(const SequenceInput& input, const PoseEvalOptions& op
   return gt;
 }
 
+// The import's extrinsic, when it has one, applied to the prediction and noted.
+void ApplyImportedExtrinsic(const PredictionImport& import, Trajectory* pred,
+                            std::vector<std::string>* notes) {
+  if (import.extrinsic.empty()) return;
+  ApplyExtrinsic(pred, ParseExtrinsic(import.extrinsic), import.extrinsic_side);
+  notes->push_back("extrinsic " + import.extrinsic + " applied (" +
+                   EnumName(import.extrinsic_side) + ")");
+}
+
 // The prediction as imported: relative lines chained, the extrinsic applied.
-Trajectory ReadPrediction(const SequenceInput& input, const PredictionImport& import,
+Trajectory ReadPrediction(const SequenceSource& input, const PredictionImport& import,
                           SequenceReport* report) {
-  Trajectory pred = import.relative
-                        ? ReadRelativeTrajectory(input.pred_path, import.relative_format)
-                        : ReadTrajectory(input.pred_path, report->pred.format);
+  Trajectory pred;
+  if (input.pred) {
+    pred = *input.pred;
+    ApplyImportedExtrinsic(import, &pred, &report->import_notes);
+  } else {
+    pred = ImportPrediction(input.pred_path, report->pred.format, import, &report->import_notes);
+  }
   report->pred.poses = pred.size();
-  if (import.relative) {
-    report->import_notes.push_back(RelativeFormatText(import.relative_format) + ": " +
-                                   std::to_string(pred.size() - 1) + " lines, " +
-                                   std::to_string(pred.size()) + " poses");
-  }
-  if (!import.extrinsic.empty()) {
-    ApplyExtrinsic(&pred, ParseExtrinsic(import.extrinsic), import.extrinsic_side);
-    report->import_notes.push_back("extrinsic " + import.extrinsic + " applied (" +
-                                   EnumName(import.extrinsic_side) + ")");
-  }
   return pred;
 }
 
 // A TUM prediction paired by stamp: its unit resolved, interpolated if asked, associated.
-PosePairs PairByTime(const Trajectory& gt, Trajectory pred, const SequenceInput& input,
-                     const PoseEvalOptions& options, SequenceReport* report) {
+PosePairs PairByTime(const Trajectory& gt, Trajectory pred, const PoseEvalOptions& options,
+                     SequenceReport* report) {
   const PredictionImport& import = options.import;
   TimeUnit unit = import.time_unit;
   if (unit == TimeUnit::kAuto) {
@@ -307,7 +310,7 @@ PosePairs PairByTime(const Trajectory& gt, Trajectory pred, const SequenceInput&
   ConvertStamps(&pred, unit);
   if (import.interpolate) {
     if (gt.timestamps_s.empty()) {
-      throw InputError(input.gt_path, 0,
+      throw InputError(gt.path, 0,
                        "has no timestamps to interpolate the prediction at (give --times)");
     }
     std::vector<double> stamps = gt.timestamps_s;
@@ -337,21 +340,21 @@ PosePairs PairByTime(const Trajectory& gt, Trajectory pred, const SequenceInput&
 }
 
 // A KITTI prediction paired by frame id (or line, for 12 columns: the counts must agree).
-PosePairs PairByFrame(const Trajectory& gt, const Trajectory& pred, const SequenceInput& input,
-                      const PoseEvalOptions& options, const SequenceReport& report) {
+PosePairs PairByFrame(const Trajectory& gt, const Trajectory& pred,
+                      const PoseEvalOptions& options) {
   if (options.import.interpolate) {
-    throw InputError(input.pred_path, 0,
+    throw InputError(pred.path, 0,
                      "has no timestamps to interpolate (--interpolate needs a TUM prediction)");
   }
-  if (report.gt.format == TrajectoryFormat::kTum) {
-    throw InputError(input.pred_path, 0,
-                     "is a KITTI trajectory without timestamps but the ground truth " +
-                         input.gt_path + " is TUM; write the prediction in TUM format");
+  if (gt.format == TrajectoryFormat::kTum) {
+    throw InputError(pred.path, 0,
+                     "is a KITTI trajectory without timestamps but the ground truth " + gt.path +
+                         " is TUM; write the prediction in TUM format");
   }
-  if (report.pred.format == TrajectoryFormat::kKitti && gt.size() != pred.size()) {
-    throw InputError(input.pred_path, 0,
+  if (pred.format == TrajectoryFormat::kKitti && gt.size() != pred.size()) {
+    throw InputError(pred.path, 0,
                      "has " + std::to_string(pred.size()) + " poses but the ground truth " +
-                         input.gt_path + " has " + std::to_string(gt.size()) + ": " +
+                         gt.path + " has " + std::to_string(gt.size()) + ": " +
                          DiagnoseCountMismatch(gt.size(), pred.size()));
   }
   return MatchByFrame(gt, pred);
@@ -375,7 +378,7 @@ void RecordPairs(const PosePairs& pairs, const PoseEvalOptions& options, Sequenc
 // APE (and the positions shown in the report) and RPE. Returns the prediction aligned as for
 // the APE, empty when the APE could not be computed.
 std::vector<Pose> AddApeAndRpe(const PosePairs& pairs, const PoseEvalOptions& options,
-                               SequenceReport* report) {
+                               bool with_rpe, SequenceReport* report) {
   std::vector<Pose> aligned;
   TryMetric(report, "ape", [&] {
     report->ape = ComputeApe(pairs.gt, pairs.pred, options.alignment, options.align);
@@ -384,6 +387,7 @@ std::vector<Pose> AddApeAndRpe(const PosePairs& pairs, const PoseEvalOptions& op
       report->ape_unaligned = ComputeApe(pairs.gt, pairs.pred, Alignment::kNone, {});
     }
   });
+  if (!with_rpe) return aligned;
   const std::vector<Pose>& shown = report->ape ? aligned : pairs.pred;
   report->gt_positions.reserve(pairs.size());
   report->pred_positions.reserve(pairs.size());
@@ -449,15 +453,50 @@ void AddSmoothness(const PosePairs& pairs, const PoseEvalOptions& options, Seque
   });
 }
 
+// A full ground truth and prediction, read: paired, then every metric family asked for.
+void ScoreSequence(const Trajectory& gt, Trajectory pred, const PoseEvalOptions& options,
+                   SequenceReport* report, PooledSegments* pooled,
+                   PooledSegments* pooled_unaligned) {
+  const MetricFamilies& families = options.families;
+  const PosePairs pairs = pred.format == TrajectoryFormat::kTum
+                              ? PairByTime(gt, std::move(pred), options, report)
+                              : PairByFrame(gt, pred, options);
+  RecordPairs(pairs, options, report);
+  if (families.snippet_ate) {
+    report->snippet_ate = SnippetAteFromPairs(pairs, gt.frame_ids, options.window);
+  }
+  // The devkit's aligned variant and the smoothness scale need the APE's alignment.
+  const bool ape = families.ape_rpe || (families.kitti && options.kitti.aligned) ||
+                   (families.smoothness && options.alignment != Alignment::kNone);
+  std::vector<Pose> aligned;
+  if (ape) aligned = AddApeAndRpe(pairs, options, families.ape_rpe, report);
+  if (families.kitti) AddKitti(gt, pairs, aligned, options, report, pooled, pooled_unaligned);
+  if (families.smoothness) AddSmoothness(pairs, options, report);
+  if (!families.ape_rpe) {
+    report->ape.reset();
+    report->ape_unaligned.reset();
+    report->not_applicable.erase("ape");
+  }
+}
+
 // One sequence: read, import, pair, then every metric family that applies.
-SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOptions& options,
+SequenceReport EvaluateSequence(const SequenceSource& input, const PoseEvalOptions& options,
                                 PooledSegments* pooled, PooledSegments* pooled_unaligned) {
   SequenceReport report;
   report.name = input.name;
-  const TrajectoryFormat gt_format = options.gt_format == TrajectoryFormat::kAuto
+  if (input.gt) CheckTrajectory(*input.gt);
+  if (input.pred) CheckTrajectory(*input.pred);
+  if (input.pred && options.import.relative) {
+    throw InputError(input.pred_path, 0,
+                     "is a trajectory in memory: the relative form applies to reading a file "
+                     "(give its path, or chain the motions first)");
+  }
+  const TrajectoryFormat gt_format = input.gt ? input.gt->format
+                                     : options.gt_format == TrajectoryFormat::kAuto
                                          ? DetectFormat(input.gt_path)
                                          : options.gt_format;
-  const TrajectoryFormat pred_format = options.import.relative ? TrajectoryFormat::kKitti
+  const TrajectoryFormat pred_format = input.pred                ? input.pred->format
+                                       : options.import.relative ? TrajectoryFormat::kKitti
                                        : options.pred_format == TrajectoryFormat::kAuto
                                            ? DetectFormat(input.pred_path)
                                            : options.pred_format;
@@ -477,15 +516,48 @@ SequenceReport EvaluateSequence(const SequenceInput& input, const PoseEvalOption
     return report;
   }
   Trajectory pred = ReadPrediction(input, options.import, &report);
-  const PosePairs pairs = pred_format == TrajectoryFormat::kTum
-                              ? PairByTime(gt, std::move(pred), input, options, &report)
-                              : PairByFrame(gt, pred, input, options, report);
-  RecordPairs(pairs, options, &report);
-  report.snippet_ate = SnippetAteFromPairs(pairs, gt.frame_ids, options.window);
-  const std::vector<Pose> aligned = AddApeAndRpe(pairs, options, &report);
-  AddKitti(gt, pairs, aligned, options, &report, pooled, pooled_unaligned);
-  AddSmoothness(pairs, options, &report);
+  ScoreSequence(gt, std::move(pred), options, &report, pooled, pooled_unaligned);
   return report;
+}
+
+// The pooled snippet ATE and devkit figures over every sequence of `report`.
+void Pool(PooledSegments* pooled_segments, PooledSegments* pooled_unaligned, PoseReport* report) {
+  SnippetAteResult pooled_ate;
+  bool any_ate = false;
+  for (const SequenceReport& seq : report->sequences) {
+    if (!seq.snippet_ate) continue;
+    if (!any_ate) {
+      pooled_ate.window = seq.snippet_ate->window;
+      pooled_ate.source = seq.snippet_ate->source;
+    } else if (pooled_ate.source != seq.snippet_ate->source) {
+      pooled_ate.source = SnippetAteSource::kMixed;
+    }
+    any_ate = true;
+    pooled_ate.windows.insert(pooled_ate.windows.end(), seq.snippet_ate->windows.begin(),
+                              seq.snippet_ate->windows.end());
+    pooled_ate.skipped += seq.snippet_ate->skipped;
+  }
+  if (any_ate) {
+    Summarize(&pooled_ate);
+    report->pooled_snippet_ate = std::move(pooled_ate);
+  }
+  bool any_kitti = false;
+  bool any_unaligned = false;
+  for (const auto& seq : report->sequences) {
+    any_kitti = any_kitti || seq.kitti.has_value();
+    any_unaligned = any_unaligned || seq.kitti_unaligned.has_value();
+  }
+  const KittiOptions& kitti = report->options.kitti;
+  if (any_kitti) {
+    report->pooled_kitti =
+        SummarizeKitti(std::move(pooled_segments->segments), pooled_segments->skipped, kitti);
+  }
+  if (any_unaligned) {
+    KittiOptions unaligned = kitti;
+    unaligned.aligned = false;
+    report->pooled_kitti_unaligned =
+        SummarizeKitti(std::move(pooled_unaligned->segments), pooled_unaligned->skipped, unaligned);
+  }
 }
 
 }  // namespace
@@ -503,56 +575,60 @@ std::string Fingerprint(std::string_view bytes) {
 
 std::vector<std::string> SequenceNames(const PoseEvalOptions& options) {
   std::vector<std::string> names;
-  for (const SequenceInput& input : ResolveInputs(options)) names.push_back(input.name);
+  for (const SequenceSource& input : ResolveInputs(options)) names.push_back(input.name);
   return names;
 }
 
-PoseReport EvaluatePose(const PoseEvalOptions& options) {
-  options.Check();
+Trajectory ImportPrediction(const std::string& path, TrajectoryFormat format,
+                            const PredictionImport& import, std::vector<std::string>* notes) {
+  Trajectory pred = import.relative ? ReadRelativeTrajectory(path, import.relative_format)
+                                    : ReadTrajectory(path, format);
+  if (import.relative) {
+    notes->push_back(RelativeFormatText(import.relative_format) + ": " +
+                     std::to_string(pred.size() - 1) + " lines, " + std::to_string(pred.size()) +
+                     " poses");
+  }
+  ApplyImportedExtrinsic(import, &pred, notes);
+  return pred;
+}
+
+namespace {
+
+PoseReport EvaluateSources(const PoseEvalOptions& options,
+                           const std::vector<SequenceSource>& sources) {
   PoseReport report;
   report.options = options;
   PooledSegments pooled_segments;
   PooledSegments pooled_unaligned;
-  SnippetAteResult pooled_ate;
-  bool any_ate = false;
-  for (const SequenceInput& input : ResolveInputs(options)) {
+  for (const SequenceSource& input : sources) {
     report.sequences.push_back(
         EvaluateSequence(input, options, &pooled_segments, &pooled_unaligned));
-    const SequenceReport& seq = report.sequences.back();
-    if (seq.snippet_ate) {
-      if (!any_ate) {
-        pooled_ate.window = seq.snippet_ate->window;
-        pooled_ate.source = seq.snippet_ate->source;
-      } else if (pooled_ate.source != seq.snippet_ate->source) {
-        pooled_ate.source = SnippetAteSource::kMixed;
-      }
-      any_ate = true;
-      pooled_ate.windows.insert(pooled_ate.windows.end(), seq.snippet_ate->windows.begin(),
-                                seq.snippet_ate->windows.end());
-      pooled_ate.skipped += seq.snippet_ate->skipped;
-    }
   }
-  if (any_ate) {
-    Summarize(&pooled_ate);
-    report.pooled_snippet_ate = std::move(pooled_ate);
-  }
-  bool any_kitti = false;
-  bool any_unaligned = false;
-  for (const auto& seq : report.sequences) {
-    any_kitti = any_kitti || seq.kitti.has_value();
-    any_unaligned = any_unaligned || seq.kitti_unaligned.has_value();
-  }
-  if (any_kitti) {
-    report.pooled_kitti =
-        SummarizeKitti(std::move(pooled_segments.segments), pooled_segments.skipped, options.kitti);
-  }
-  if (any_unaligned) {
-    KittiOptions unaligned = options.kitti;
-    unaligned.aligned = false;
-    report.pooled_kitti_unaligned =
-        SummarizeKitti(std::move(pooled_unaligned.segments), pooled_unaligned.skipped, unaligned);
-  }
+  Pool(&pooled_segments, &pooled_unaligned, &report);
   return report;
+}
+
+}  // namespace
+
+PoseReport EvaluatePose(const PoseEvalOptions& options) {
+  options.Check();
+  return EvaluateSources(options, ResolveInputs(options));
+}
+
+PoseReport EvaluatePoseSources(const PoseEvalOptions& settings,
+                               const std::vector<SequenceSource>& sources) {
+  if (!settings.gt_path.empty() || !settings.pred_path.empty() || !settings.gt_dir.empty() ||
+      !settings.pred_dir.empty() || !settings.sequences.empty() || !settings.inputs.empty() ||
+      !settings.times_path.empty() || !settings.times_dir.empty()) {
+    throw InputError("give the sequences as sources or in the options, not both");
+  }
+  if (sources.empty()) throw InputError("nothing to evaluate: no sequence given");
+  settings.CheckSettings();
+  std::vector<SequenceSource> resolved = sources;
+  for (SequenceSource& source : resolved) {
+    if (!source.gt && source.times_path.empty()) source.times_path = DiscoverTimes(source.gt_path);
+  }
+  return EvaluateSources(settings, resolved);
 }
 
 }  // namespace idvo::evaluate

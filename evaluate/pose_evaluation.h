@@ -57,6 +57,16 @@ struct PredictionImport {
   }
 };
 
+// Which metric families EvaluatePose computes (every one by default; the Python module's
+// snippet_ate() and kitti_errors() ask for theirs only). A family left out is absent from the
+// report, without a not-applicable reason.
+struct MetricFamilies {
+  bool snippet_ate = true;
+  bool ape_rpe = true;  // and the positions of the frames CSV
+  bool kitti = true;
+  bool smoothness = true;
+};
+
 // Everything `idvo evaluate pose` needs; the CLI only binds flags to these fields.
 struct PoseEvalOptions {
   std::string preset;   // the protocol preset the settings started from (empty: none)
@@ -98,9 +108,10 @@ struct PoseEvalOptions {
   RpeOptions rpe;
   KittiOptions kitti;
   SmoothnessOptions smoothness;
+  MetricFamilies families;  // not a setting of the protocol: not recorded, no flag
 
-  // Every field but `inputs` (set by `idvo evaluate batch`); the groups are those of --help.
-  // The inputs are not recorded (the report names each sequence's files); the settings are.
+  // Every field but `inputs` and `families` (set by `idvo evaluate batch`); the groups are those of
+  // --help. The inputs are not recorded (the report names each sequence's files); the settings are.
   template <typename Visit>
   static void Fields(Visit&& v) {
     using S = PoseEvalOptions;
@@ -249,6 +260,33 @@ std::vector<std::string> SequenceNames(const PoseEvalOptions& options);
 // Reads the inputs, pairs them and computes every metric family. Throws InputError for any
 // problem with the inputs (before anything is written).
 PoseReport EvaluatePose(const PoseEvalOptions& options);
+
+// A prediction file read as `idvo evaluate pose` reads it: relative lines chained (with
+// import.relative), the extrinsic applied; `notes` receives a line for each change made.
+Trajectory ImportPrediction(const std::string& path, TrajectoryFormat format,
+                            const PredictionImport& import, std::vector<std::string>* notes);
+
+// One sequence to score: each side a file (as `idvo evaluate pose` reads it) or a trajectory
+// already in memory (the Python module's arrays and trajectory objects).
+struct SequenceSource {
+  std::string name;
+  std::string gt_path;    // read when `gt` is empty; otherwise only names it
+  std::string pred_path;  // read (with the import settings) when `pred` is empty
+  // The ground truth's times.txt; for a file ground truth left empty, found next to KITTI
+  // poses/ as EvaluatePose finds it. A ground truth in memory may carry its times instead
+  // (timestamps_s of a kKitti / kKittiIndexed trajectory).
+  std::string times_path;
+  // In memory: formats kKitti (frame ids 0..N-1), kKittiIndexed or kTum (paired by stamp),
+  // checked by CheckTrajectory. A prediction in memory takes the import's extrinsic but not
+  // its relative form (that applies to reading a file).
+  std::optional<Trajectory> gt;
+  std::optional<Trajectory> pred;
+};
+
+// EvaluatePose on `sources` with the settings of `settings` (whose inputs must be empty): the
+// same reading, pairing, metrics and pooling. Throws InputError as EvaluatePose does.
+PoseReport EvaluatePoseSources(const PoseEvalOptions& settings,
+                               const std::vector<SequenceSource>& sources);
 
 // Short names of the protocol variants, as printed next to every number.
 std::string SnippetAteProtocol(const SnippetAteResult& result);

@@ -200,7 +200,17 @@ PoseCsvFiles PoseCsvFileNames(const SequenceReport& sequence) {
   return names;
 }
 
+json SnippetAteJson(const SnippetAteResult& result) { return SnippetJson(result); }
+
+json KittiResultJson(const KittiResult& result, const KittiOptions& options) {
+  return KittiJson(result, options);
+}
+
 std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir) {
+  return DumpJson(PoseReportDocument(report, csv_dir), 2) + "\n";
+}
+
+json PoseReportDocument(const PoseReport& report, const std::string& csv_dir) {
   json doc = {{"schema", "idvo.pose_metrics"},
               {"schema_version", kPoseMetricsSchemaVersion},
               {"tool", {{"name", "idvo"}, {"version", kVersion}}},
@@ -217,7 +227,7 @@ std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir)
   }
   doc["pooled"] = pooled;
   if (!csv_dir.empty()) doc["csv_dir"] = csv_dir;
-  return DumpJson(doc, 2) + "\n";
+  return doc;
 }
 
 namespace {

@@ -2,6 +2,8 @@
 
 #include "evaluate/pose_evaluation.h"
 
+#include <nlohmann/json.hpp>
+
 #include <map>
 #include <string>
 
@@ -22,6 +24,12 @@ std::string PoseReportMarkdown(const PoseReport& report);
 // `csv_dir`, when given, is recorded as where the CSV files of `PoseReportCsv` were written
 // (the CLI records it relative to the JSON file's folder, so the pair can be moved together).
 std::string PoseReportJson(const PoseReport& report, const std::string& csv_dir = "");
+// The same document as a JSON value (what the Python module returns as a dict).
+nlohmann::json PoseReportDocument(const PoseReport& report, const std::string& csv_dir = "");
+// One metric family of a sequence as the document has it ("snippet_ate" of
+// sequences[i]), for a result computed on its own.
+nlohmann::json SnippetAteJson(const SnippetAteResult& result);
+nlohmann::json KittiResultJson(const KittiResult& result, const KittiOptions& options);
 
 // The `settings` object of that document, as JSON text.
 std::string PoseSettingsJsonText(const PoseEvalOptions& options);

@@ -187,6 +187,55 @@ Trajectory ReadTrajectory(const std::string& path, TrajectoryFormat format) {
   return ParseTrajectory(ReadTextFile(path), path, format);
 }
 
+void CheckTrajectory(const Trajectory& t) {
+  const std::string& path = t.path;
+  if (t.format != TrajectoryFormat::kKitti && t.format != TrajectoryFormat::kKittiIndexed &&
+      t.format != TrajectoryFormat::kTum) {
+    throw InputError(path, 0,
+                     "has format " + EnumName(t.format) + " (expected kitti, kitti13 or tum)");
+  }
+  if (t.world_from_cam.empty()) throw InputError(path, 0, "contains no poses");
+  if (t.frame_ids.size() != t.size()) {
+    throw InputError(path, 0,
+                     "has " + std::to_string(t.frame_ids.size()) + " frame ids for " +
+                         std::to_string(t.size()) + " poses (expected one per pose)");
+  }
+  const bool stamped = t.format == TrajectoryFormat::kTum || !t.timestamps_s.empty();
+  if (stamped && t.timestamps_s.size() != t.size()) {
+    throw InputError(path, 0,
+                     "has " + std::to_string(t.timestamps_s.size()) + " timestamps for " +
+                         std::to_string(t.size()) + " poses (expected one per pose)");
+  }
+  for (size_t i = 0; i < t.size(); ++i) {
+    const std::string pose = "pose " + std::to_string(i);
+    const Pose& p = t.world_from_cam[i];
+    if (!p.allFinite()) throw InputError(path, 0, pose + " holds a NaN or infinite number");
+    if (p(3, 0) != 0 || p(3, 1) != 0 || p(3, 2) != 0 || p(3, 3) != 1)
+      throw InputError(path, 0, pose + ": its last row is not 0 0 0 1");
+    CheckRotation(p.block<3, 3>(0, 0), path, 0, pose + ": the 3x3 part");
+    if (t.frame_ids[i] < 0)
+      throw InputError(path, 0,
+                       pose + ": frame id " + std::to_string(t.frame_ids[i]) + " is negative");
+    if (i > 0 && t.frame_ids[i] <= t.frame_ids[i - 1])
+      throw InputError(path, 0,
+                       pose + ": frame id " + std::to_string(t.frame_ids[i]) +
+                           " does not increase (previous " + std::to_string(t.frame_ids[i - 1]) +
+                           ")");
+    if (t.format == TrajectoryFormat::kKitti && t.frame_ids[i] != static_cast<int64_t>(i))
+      throw InputError(path, 0,
+                       pose + ": frame id " + std::to_string(t.frame_ids[i]) +
+                           " is not its index (expected format kitti13)");
+    if (stamped && !std::isfinite(t.timestamps_s[i]))
+      throw InputError(path, 0, pose + ": its timestamp is not a finite number");
+    if (stamped && i > 0 && t.timestamps_s[i] <= t.timestamps_s[i - 1]) {
+      char message[128];
+      std::snprintf(message, sizeof(message), ": timestamp %.9g does not increase (previous %.9g)",
+                    t.timestamps_s[i], t.timestamps_s[i - 1]);
+      throw InputError(path, 0, pose + message);
+    }
+  }
+}
+
 SnippetSet ReadSnippetFolder(const std::string& folder) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) {

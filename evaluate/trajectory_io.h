@@ -20,6 +20,13 @@ TrajectoryFormat DetectFormat(const std::string& path);
 Trajectory ReadTrajectory(const std::string& path,
                           TrajectoryFormat format = TrajectoryFormat::kAuto);
 
+// The checks ReadTrajectory makes, for a trajectory built in memory: at least one pose, as many
+// frame ids (and stamps, when any) as poses, every pose finite with a last row 0 0 0 1 and a
+// rotation CheckRotation accepts, frame ids >= 0 and stamps strictly increasing, and a format
+// of kKitti, kKittiIndexed or kTum (with stamps). Throws InputError naming `t.path` and the
+// pose ("pose 12: ...").
+void CheckTrajectory(const Trajectory& t);
+
 // Reads an SfMLearner snippet folder: every `<digits>.txt` file is one snippet in TUM format.
 SnippetSet ReadSnippetFolder(const std::string& folder);
 
