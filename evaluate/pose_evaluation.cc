@@ -237,29 +237,31 @@ void EvaluateSnippetsVsSnippets(const SequenceSource& input, const PoseEvalOptio
 }
 
 // The ground truth with its time steps: TUM stamps, a times.txt, or the fixed frame period.
-Trajectory ReadGroundTruth(const SequenceSource& input, const PoseEvalOptions& options,
-                           SequenceReport* report) {
-  Trajectory gt;
-  if (input.gt) {
-    gt = *input.gt;
-  } else {
-    gt = ReadTrajectory(input.gt_path, report->gt.format);
+// A trajectory given in memory is shared, not copied, unless a times.txt is added to it.
+std::shared_ptr<const Trajectory> ReadGroundTruth(const SequenceSource& input,
+                                                  const PoseEvalOptions& options,
+                                                  SequenceReport* report) {
+  std::shared_ptr<const Trajectory> gt = input.gt;
+  if (!gt) {
+    gt = std::make_shared<const Trajectory>(ReadTrajectory(input.gt_path, report->gt.format));
     report->gt.fingerprint = Fingerprint(ReadTextFile(input.gt_path));
   }
-  report->gt.poses = gt.size();
+  report->gt.poses = gt->size();
   if (report->gt.format == TrajectoryFormat::kTum) {
     report->times = {TimeStepSource::kTumStamps, "", 0.0};
-  } else if (!gt.timestamps_s.empty()) {  // a trajectory in memory with its times
+  } else if (!gt->timestamps_s.empty()) {  // a trajectory in memory with its times
     report->times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
   } else if (!input.times_path.empty()) {
     std::vector<double> times = ReadTimes(input.times_path);
-    if (times.size() != gt.size()) {
+    if (times.size() != gt->size()) {
       throw InputError(input.times_path, 0,
                        "has " + std::to_string(times.size()) + " times but the ground truth " +
-                           input.gt_path + " has " + std::to_string(gt.size()) +
+                           input.gt_path + " has " + std::to_string(gt->size()) +
                            " poses (expected one time per pose)");
     }
-    gt.timestamps_s = std::move(times);
+    auto timed = std::make_shared<Trajectory>(*gt);
+    timed->timestamps_s = std::move(times);
+    gt = std::move(timed);
     report->times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
   } else {
     report->times = {TimeStepSource::kFixedPeriod, "", options.default_frame_period_s};
@@ -276,29 +278,33 @@ void ApplyImportedExtrinsic(const PredictionImport& import, Trajectory* pred,
                    EnumName(import.extrinsic_side) + ")");
 }
 
-// The prediction as imported: relative lines chained, the extrinsic applied.
-Trajectory ReadPrediction(const SequenceSource& input, const PredictionImport& import,
-                          SequenceReport* report) {
-  Trajectory pred;
-  if (input.pred) {
-    pred = *input.pred;
-    ApplyImportedExtrinsic(import, &pred, &report->import_notes);
-  } else {
-    pred = ImportPrediction(input.pred_path, report->pred.format, import, &report->import_notes);
+// The prediction as imported: relative lines chained, the extrinsic applied (a trajectory
+// given in memory is shared unless the extrinsic changes it).
+std::shared_ptr<const Trajectory> ReadPrediction(const SequenceSource& input,
+                                                 const PredictionImport& import,
+                                                 SequenceReport* report) {
+  std::shared_ptr<const Trajectory> pred = input.pred;
+  if (!pred) {
+    pred = std::make_shared<const Trajectory>(
+        ImportPrediction(input.pred_path, report->pred.format, import, &report->import_notes));
+  } else if (!import.extrinsic.empty()) {
+    auto moved = std::make_shared<Trajectory>(*pred);
+    ApplyImportedExtrinsic(import, moved.get(), &report->import_notes);
+    pred = std::move(moved);
   }
-  report->pred.poses = pred.size();
+  report->pred.poses = pred->size();
   return pred;
 }
 
 // A TUM prediction paired by stamp: its unit resolved, interpolated if asked, associated.
-PosePairs PairByTime(const Trajectory& gt, Trajectory pred, const PoseEvalOptions& options,
+PosePairs PairByTime(const Trajectory& gt, const Trajectory& given, const PoseEvalOptions& options,
                      SequenceReport* report) {
   const PredictionImport& import = options.import;
   TimeUnit unit = import.time_unit;
   if (unit == TimeUnit::kAuto) {
     const TimeUnitChoice choice = gt.timestamps_s.empty()
                                       ? TimeUnitChoice{TimeUnit::kSeconds, "no ground-truth stamps"}
-                                      : DetectTimeUnit(pred.timestamps_s, gt.timestamps_s);
+                                      : DetectTimeUnit(given.timestamps_s, gt.timestamps_s);
     unit = choice.unit;
     if (unit != TimeUnit::kSeconds) {
       report->import_notes.push_back("stamps in " + EnumName(unit) + ": " + choice.reason);
@@ -307,7 +313,14 @@ PosePairs PairByTime(const Trajectory& gt, Trajectory pred, const PoseEvalOption
     }
   }
   report->pred_time_unit = EnumName(unit);
-  ConvertStamps(&pred, unit);
+  // A copy only when the stamps or the poses change.
+  Trajectory changed;
+  const Trajectory* pred = &given;
+  if (unit != TimeUnit::kSeconds) {
+    changed = given;
+    ConvertStamps(&changed, unit);
+    pred = &changed;
+  }
   if (import.interpolate) {
     if (gt.timestamps_s.empty()) {
       throw InputError(gt.path, 0,
@@ -315,25 +328,26 @@ PosePairs PairByTime(const Trajectory& gt, Trajectory pred, const PoseEvalOption
     }
     std::vector<double> stamps = gt.timestamps_s;
     for (double& t : stamps) t -= options.time_offset_s;  // into the prediction's clock
-    pred = InterpolateAt(pred, stamps, gt.frame_ids);
+    changed = InterpolateAt(*pred, stamps, gt.frame_ids);
+    pred = &changed;
     report->import_notes.push_back(
-        "interpolated at " + std::to_string(pred.size()) +
+        "interpolated at " + std::to_string(pred->size()) +
         " ground-truth stamps inside the estimate's time range (translation linear, rotation "
         "SLERP)");
   }
   PosePairs pairs;
   try {
     pairs =
-        MatchByTime(gt, pred, options.association, options.max_time_diff_s, options.time_offset_s);
+        MatchByTime(gt, *pred, options.association, options.max_time_diff_s, options.time_offset_s);
   } catch (const InputError& e) {
     throw InputError(std::string(e.what()) + "; " +
-                     DiagnoseNoMatch(gt.timestamps_s, pred.timestamps_s, options.max_time_diff_s,
+                     DiagnoseNoMatch(gt.timestamps_s, pred->timestamps_s, options.max_time_diff_s,
                                      options.time_offset_s));
   }
-  if (2 * pairs.size() < std::min(gt.size(), pred.size())) {
+  if (2 * pairs.size() < std::min(gt.size(), pred->size())) {
     LogWarning(report->name + ": only " + std::to_string(pairs.size()) + " of " +
-               std::to_string(pred.size()) + " predicted poses pair with the ground truth; " +
-               DiagnoseNoMatch(gt.timestamps_s, pred.timestamps_s, options.max_time_diff_s,
+               std::to_string(pred->size()) + " predicted poses pair with the ground truth; " +
+               DiagnoseNoMatch(gt.timestamps_s, pred->timestamps_s, options.max_time_diff_s,
                                options.time_offset_s));
   }
   return pairs;
@@ -454,12 +468,12 @@ void AddSmoothness(const PosePairs& pairs, const PoseEvalOptions& options, Seque
 }
 
 // A full ground truth and prediction, read: paired, then every metric family asked for.
-void ScoreSequence(const Trajectory& gt, Trajectory pred, const PoseEvalOptions& options,
+void ScoreSequence(const Trajectory& gt, const Trajectory& pred, const PoseEvalOptions& options,
                    SequenceReport* report, PooledSegments* pooled,
                    PooledSegments* pooled_unaligned) {
   const MetricFamilies& families = options.families;
   const PosePairs pairs = pred.format == TrajectoryFormat::kTum
-                              ? PairByTime(gt, std::move(pred), options, report)
+                              ? PairByTime(gt, pred, options, report)
                               : PairByFrame(gt, pred, options);
   RecordPairs(pairs, options, report);
   if (families.snippet_ate) {
@@ -506,17 +520,17 @@ SequenceReport EvaluateSequence(const SequenceSource& input, const PoseEvalOptio
     EvaluateSnippetsVsSnippets(input, options, &report);
     return report;
   }
-  const Trajectory gt = ReadGroundTruth(input, options, &report);
+  const std::shared_ptr<const Trajectory> gt = ReadGroundTruth(input, options, &report);
   if (pred_format == TrajectoryFormat::kSnippets) {
     const SnippetSet pred = ReadSnippetFolder(input.pred_path);
     report.pred.poses = pred.snippets.size();
     report.matching = "snippet first frame (file name) + line";
-    report.snippet_ate = SnippetAteFromSnippets(gt, pred, options.window);
+    report.snippet_ate = SnippetAteFromSnippets(*gt, pred, options.window);
     MarkFullTrajectoryMetricsNotApplicable(&report);
     return report;
   }
-  Trajectory pred = ReadPrediction(input, options.import, &report);
-  ScoreSequence(gt, std::move(pred), options, &report, pooled, pooled_unaligned);
+  const std::shared_ptr<const Trajectory> pred = ReadPrediction(input, options.import, &report);
+  ScoreSequence(*gt, *pred, options, &report, pooled, pooled_unaligned);
   return report;
 }
 

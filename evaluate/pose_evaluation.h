@@ -9,6 +9,7 @@
 #include "evaluate/trajectory.h"
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -278,9 +279,9 @@ struct SequenceSource {
   std::string times_path;
   // In memory: formats kKitti (frame ids 0..N-1), kKittiIndexed or kTum (paired by stamp),
   // checked by CheckTrajectory. A prediction in memory takes the import's extrinsic but not
-  // its relative form (that applies to reading a file).
-  std::optional<Trajectory> gt;
-  std::optional<Trajectory> pred;
+  // its relative form (that applies to reading a file). Shared, never copied unless changed.
+  std::shared_ptr<const Trajectory> gt;
+  std::shared_ptr<const Trajectory> pred;
 };
 
 // EvaluatePose on `sources` with the settings of `settings` (whose inputs must be empty): the

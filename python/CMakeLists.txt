@@ -21,8 +21,8 @@ if(NOT DEFINED IDVO_PYTHON_INSTALL_DIR)
     COMMAND ${Python3_EXECUTABLE} -c
             "import sysconfig; s = 'deb_system' if 'deb_system' in sysconfig.get_scheme_names() else 'posix_prefix'; print(sysconfig.get_path('platlib', s, {'platbase': '', 'base': ''}).lstrip('/'))"
     OUTPUT_VARIABLE detected OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set(IDVO_PYTHON_INSTALL_DIR "${detected}" CACHE STRING
-      "Where the Python package idvo is installed, relative to the prefix")
+  # Not cached: it follows the interpreter (give -DIDVO_PYTHON_INSTALL_DIR=... to choose).
+  set(IDVO_PYTHON_INSTALL_DIR "${detected}")
 endif()
 
 set(package_dir ${PROJECT_BINARY_DIR}/python/idvo)
@@ -52,6 +52,7 @@ foreach(file ${python_sources})
 endforeach()
 add_custom_target(idvo_python ALL DEPENDS ${copied} ${modules})
 set(IDVO_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "The interpreter the package is built for")
+set(IDVO_PYTHON_INSTALL_DIR ${IDVO_PYTHON_INSTALL_DIR} PARENT_SCOPE)
 
 install(TARGETS ${modules} LIBRARY DESTINATION ${IDVO_PYTHON_INSTALL_DIR}/idvo COMPONENT python)
 install(FILES ${copied} DESTINATION ${IDVO_PYTHON_INSTALL_DIR}/idvo COMPONENT python)

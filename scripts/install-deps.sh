@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libopencv-dev libhdf5-dev libtorch-dev libgloo-dev libpng-dev libjpeg-dev
   python3-h5py json-schema-test-suite
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
   librsvg2-dev fonts-dejavu-core
   chromium
 )

@@ -22,10 +22,12 @@ namespace {
 
 namespace ev = idvo::evaluate;
 
-// A trajectory as Python sees it: the C++ one and what its import did.
+// A trajectory as Python sees it: the C++ one (immutable, so evaluations share it rather
+// than copy it) and what its import did.
 struct PyTrajectory {
-  ev::Trajectory t;
+  std::shared_ptr<const ev::Trajectory> shared;
   std::vector<std::string> notes;
+  const ev::Trajectory& t() const { return *shared; }
 };
 
 // `value` as a C-contiguous float64 array of real numbers (converted from float32 or
@@ -92,8 +94,8 @@ std::vector<int64_t> FrameIdsFromArray(const py::handle& value, size_t n) {
 // Trajectory(poses, stamps=None, frame_ids=None, path="<array>").
 PyTrajectory MakeTrajectory(const py::object& poses, const py::object& stamps,
                             const py::object& frame_ids, const std::string& path) {
-  PyTrajectory out;
-  ev::Trajectory& t = out.t;
+  auto built = std::make_shared<ev::Trajectory>();
+  ev::Trajectory& t = *built;
   t.path = path;
   t.world_from_cam = PosesFromArray(poses, "poses");
   const size_t n = t.size();
@@ -108,7 +110,7 @@ PyTrajectory MakeTrajectory(const py::object& poses, const py::object& stamps,
     for (size_t i = 0; i < n; ++i) t.frame_ids.push_back(static_cast<int64_t>(i));
   }
   ev::CheckTrajectory(t);
-  return out;
+  return {std::move(built), {}};
 }
 
 // A read-only NumPy view of `data` (kept alive by `owner`).
@@ -143,16 +145,17 @@ PyTrajectory ReadTrajectoryFile(const py::object& path_object, const std::string
                      "\")");
   }
   import.relative_format.Check();
-  PyTrajectory out;
+  std::vector<std::string> notes;
+  auto t = std::make_shared<ev::Trajectory>();
   RunWithoutGil([&] {
-    out.t = ev::ImportPrediction(path, *format, import, &out.notes);
-    if (import.time_unit != ev::TimeUnit::kAuto && !out.t.timestamps_s.empty() &&
+    *t = ev::ImportPrediction(path, *format, import, &notes);
+    if (import.time_unit != ev::TimeUnit::kAuto && !t->timestamps_s.empty() &&
         import.time_unit != ev::TimeUnit::kSeconds) {
-      ev::ConvertStamps(&out.t, import.time_unit);
-      out.notes.push_back("stamps in " + EnumName(import.time_unit) + ", converted to s");
+      ev::ConvertStamps(t.get(), import.time_unit);
+      notes.push_back("stamps in " + EnumName(import.time_unit) + ", converted to s");
     }
   });
-  return out;
+  return {std::move(t), std::move(notes)};
 }
 
 bool IsPathLike(const py::handle& value) {
@@ -162,17 +165,17 @@ bool IsPathLike(const py::handle& value) {
 
 // One side of a sequence: a path, a Trajectory, or arrays (poses only).
 void SetSide(const py::handle& value, const std::string& side, std::string* path,
-             std::optional<ev::Trajectory>* memory) {
+             std::shared_ptr<const ev::Trajectory>* memory) {
   if (IsPathLike(value)) {
     *path = PathOf(value, side);
   } else if (py::isinstance<PyTrajectory>(value)) {
-    *memory = value.cast<const PyTrajectory&>().t;
+    *memory = value.cast<const PyTrajectory&>().shared;
     *path = (*memory)->path;
   } else {
-    PyTrajectory t = MakeTrajectory(py::reinterpret_borrow<py::object>(value), py::none(),
-                                    py::none(), "<" + side + " array>");
-    *path = t.t.path;
-    *memory = std::move(t.t);
+    *memory = MakeTrajectory(py::reinterpret_borrow<py::object>(value), py::none(), py::none(),
+                             "<" + side + " array>")
+                  .shared;
+    *path = (*memory)->path;
   }
 }
 
@@ -236,7 +239,9 @@ std::vector<ev::SequenceSource> Sources(const py::object& gt, const py::object& 
       if (IsPathLike(times)) {
         s.times_path = PathOf(times, "times");
       } else if (s.gt) {
-        s.gt->timestamps_s = VectorFromArray(times, s.gt->size(), "times");
+        auto timed = std::make_shared<ev::Trajectory>(*s.gt);
+        timed->timestamps_s = VectorFromArray(times, timed->size(), "times");
+        s.gt = std::move(timed);
         s.times_path = "<times array>";
       } else {
         throw InputError("times as an array needs the ground truth in memory (or give a path)");
@@ -378,7 +383,7 @@ orthonormal to 1e-3, increasing stamps and frame ids).)")
       .def_property_readonly(
           "poses",
           [](const py::object& self) {
-            const ev::Trajectory& t = self.cast<const PyTrajectory&>().t;
+            const ev::Trajectory& t = self.cast<const PyTrajectory&>().t();
             // Eigen's 4 x 4 is column-major: element (i, r, c) at i*128 + c*32 + r*8 bytes.
             return View(
                 t.world_from_cam.empty() ? nullptr : t.world_from_cam.front().data(),
@@ -389,7 +394,7 @@ orthonormal to 1e-3, increasing stamps and frame ids).)")
       .def_property_readonly(
           "stamps",
           [](const py::object& self) -> py::object {
-            const ev::Trajectory& t = self.cast<const PyTrajectory&>().t;
+            const ev::Trajectory& t = self.cast<const PyTrajectory&>().t();
             if (t.timestamps_s.empty()) return py::none();
             return View(t.timestamps_s.data(), {static_cast<py::ssize_t>(t.size())},
                         {sizeof(double)}, self);
@@ -398,20 +403,20 @@ orthonormal to 1e-3, increasing stamps and frame ids).)")
       .def_property_readonly(
           "frame_ids",
           [](const py::object& self) {
-            const ev::Trajectory& t = self.cast<const PyTrajectory&>().t;
+            const ev::Trajectory& t = self.cast<const PyTrajectory&>().t();
             return View(t.frame_ids.data(), {static_cast<py::ssize_t>(t.size())}, {sizeof(int64_t)},
                         self);
           },
           "frame id of each pose (N, int64)")
-      .def_property_readonly("format", [](const PyTrajectory& t) { return EnumName(t.t.format); })
-      .def_property_readonly("path", [](const PyTrajectory& t) { return t.t.path; })
+      .def_property_readonly("format", [](const PyTrajectory& t) { return EnumName(t.t().format); })
+      .def_property_readonly("path", [](const PyTrajectory& t) { return t.t().path; })
       .def_property_readonly(
           "notes", [](const PyTrajectory& t) { return t.notes; },
           "what the import did to the file's poses, one line each")
-      .def("__len__", [](const PyTrajectory& t) { return t.t.size(); })
+      .def("__len__", [](const PyTrajectory& t) { return t.t().size(); })
       .def("__repr__", [](const PyTrajectory& t) {
-        return "<idvo.Trajectory " + std::to_string(t.t.size()) + " poses, " +
-               EnumName(t.t.format) + ", " + t.t.path + ">";
+        return "<idvo.Trajectory " + std::to_string(t.t().size()) + " poses, " +
+               EnumName(t.t().format) + ", " + t.t().path + ">";
       });
 
   m.def("read_trajectory", &ReadTrajectoryFile, py::arg("path"), py::arg("format") = "auto");

@@ -22,6 +22,10 @@ endfunction()
 
 idvo_add_pytest(evaluate test_evaluate.py)
 idvo_add_pytest(depth test_depth.py)
+# cmake --install, the .deb (cpack) and pip, each importing and running the KITTI 00 example
+# away from the build tree (about a minute).
+idvo_add_pytest(install test_install.py TIMEOUT 600
+                ENVIRONMENT IDVO_PYTHON_INSTALL_DIR=${IDVO_PYTHON_INSTALL_DIR})
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/store.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/store.cmake)
 endif()
