@@ -156,17 +156,27 @@ void VisitKeywords(Root* root, Access access, Visit&& visit) {
 
 }  // namespace detail
 
-// The keyword names of `Root`'s settings that `keep` keeps (sorted), e.g. for messages.
+// The keyword names of `Root`'s settings that `keep` keeps, and `extra`, sorted.
 template <typename Root>
-std::vector<std::string> Keywords(const std::function<bool(const std::string&)>& keep) {
+std::vector<std::string> Keywords(const std::function<bool(const std::string&)>& keep,
+                                  const std::vector<std::string>& extra = {}) {
   Root scratch;
-  std::vector<std::string> names;
+  std::vector<std::string> names = extra;
   detail::VisitKeywords<Root>(
       &scratch, [](auto& r) -> auto& { return r; },
       [&](const std::string& keyword, const auto&) {
         if (!keep || keep(keyword)) names.push_back(keyword);
       });
+  std::sort(names.begin(), names.end());
   return names;
+}
+
+// name -> one-line summary of a list of presets (PosePresets(), DepthPresets()).
+template <typename Presets>
+py::dict PresetSummaries(const Presets& presets) {
+  py::dict out;
+  for (const auto& p : presets) out[py::str(p.name)] = p.summary;
+  return out;
 }
 
 // Stores every keyword of `kwargs` in its field of `*options`; `keep` says which keywords

@@ -114,17 +114,9 @@ void DefineDepthModule(py::module_& m) {
   RegisterErrors(m, false);
   m.def("evaluate_depth", &EvaluateDepth, py::arg("pred"), py::arg("gt"),
         py::arg("preset") = py::none());
-  m.def("depth_presets", [] {
-    py::dict out;
-    for (const auto& p : ev::DepthPresets()) out[py::str(p.name)] = p.summary;
-    return out;
-  });
-  m.def("depth_settings", [] {
-    std::vector<std::string> names = Keywords<ev::DepthEvalOptions>(IsDepthKeyword);
-    names.push_back("scaling");
-    std::sort(names.begin(), names.end());
-    return names;
-  });
+  m.def("depth_presets", [] { return PresetSummaries(ev::DepthPresets()); });
+  m.def("depth_settings",
+        [] { return Keywords<ev::DepthEvalOptions>(IsDepthKeyword, {"scaling"}); });
 }
 
 }  // namespace idvo::python

@@ -427,17 +427,9 @@ orthonormal to 1e-3, increasing stamps and frame ids).)")
         py::kw_only(), py::arg("name") = py::none());
   m.def("kitti_errors", &KittiErrors, py::arg("gt"), py::arg("pred"),
         py::arg("preset") = py::none(), py::kw_only(), py::arg("name") = py::none());
-  m.def("pose_presets", [] {
-    py::dict out;
-    for (const auto& p : ev::PosePresets()) out[py::str(p.name)] = p.summary;
-    return out;
-  });
-  m.def("pose_settings", [] {
-    std::vector<std::string> names = Keywords<ev::PoseEvalOptions>(IsEvaluateKeyword);
-    names.push_back("relative");
-    std::sort(names.begin(), names.end());
-    return names;
-  });
+  m.def("pose_presets", [] { return PresetSummaries(ev::PosePresets()); });
+  m.def("pose_settings",
+        [] { return Keywords<ev::PoseEvalOptions>(IsEvaluateKeyword, {"relative"}); });
 }
 
 }  // namespace idvo::python
