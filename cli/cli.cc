@@ -19,23 +19,28 @@ namespace idvo::cli {
 
 namespace {
 
-// The TOML/INI reader, without the sections of the commands named (handed over to idvo-model).
+// The TOML/INI reader, without the sections of the commands named (handed over to the binary
+// that runs them, which checks them): an item goes when its section starts with one of them.
 class ConfigSkipping : public CLI::ConfigBase {
  public:
-  explicit ConfigSkipping(std::set<std::string> skipped) : skipped_(std::move(skipped)) {}
+  explicit ConfigSkipping(std::set<SectionPath> skipped) : skipped_(std::move(skipped)) {}
   std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
     std::vector<CLI::ConfigItem> items = CLI::ConfigBase::from_config(input);
     items.erase(std::remove_if(items.begin(), items.end(),
                                [this](const CLI::ConfigItem& item) {
-                                 return !item.parents.empty() &&
-                                        skipped_.count(item.parents.front()) > 0;
+                                 for (const SectionPath& path : skipped_) {
+                                   if (item.parents.size() >= path.size() &&
+                                       std::equal(path.begin(), path.end(), item.parents.begin()))
+                                     return true;
+                                 }
+                                 return false;
                                }),
                 items.end());
     return items;
   }
 
  private:
-  std::set<std::string> skipped_;
+  std::set<SectionPath> skipped_;
 };
 
 // CLI11's "INI was not able to parse evaluate.pose.alignn" as one line naming the file, the
@@ -74,9 +79,10 @@ std::vector<std::string> g_arguments;
 
 const std::vector<std::string>& CurrentArguments() { return g_arguments; }
 
-int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
-           const ModelCommands& model) {
+int RunCliWith(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
+               const DataStages* data, const ModelCommands& model) {
   g_arguments = args;
+  SetActiveDataHooks(data == nullptr ? nullptr : &data->hooks);
   CLI::App app{
       "idvo: iDVO monocular visual odometry for road vehicles: data pipeline, trainer "
       "and evaluation with the community's exact protocols",
@@ -92,32 +98,46 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   app.set_config("--config", "", "Read flags from a TOML/INI file (sections name the subcommand)");
   // A key or section the commands do not know is an error, not silently the default (a typo
   // such as `alignn = "none"` would otherwise run with the default alignment). Subcommands
-  // inherit it when they are added below. The sections of commands this binary hands over to
-  // idvo-model are left to idvo-model, which checks them.
+  // inherit it when they are added below. The sections of commands this binary hands over
+  // are left to the binary that runs them, which checks them.
   app.allow_config_extras(CLI::config_extras_mode::error);
-  const bool hands_over = !(model.add_train && model.add_infer);
-  if (hands_over) app.config_formatter(std::make_shared<ConfigSkipping>(HandedOverCommands()));
+  const bool model_built_in = model.add_train && model.add_infer;
+  const std::set<SectionPath> skipped = HandedOverSections(data != nullptr, model_built_in);
+  if (!skipped.empty()) app.config_formatter(std::make_shared<ConfigSkipping>(skipped));
 
   CommandRunner runner;
   const CommandRunnerSlot select = [&runner](CommandRunner r) { runner = std::move(r); };
 
-  // The table of subcommands. Later stages add theirs here.
-  AddSynthCommand(&app, select);
-  AddPrepareCommand(&app, select);
-  AddInspectCommand(&app, select);
-  if (model.add_train && model.add_infer) {
+  // The table of subcommands (a command this binary lacks is a stand-in handing it over).
+  if (data != nullptr) {
+    data->add_synth(&app, select);
+    data->add_prepare(&app, select);
+    data->add_inspect(&app, select);
+  } else {
+    AddHandOverCommands(&app, {DataCommands().begin(), DataCommands().begin() + 3}, args, select);
+  }
+  if (model_built_in) {
     model.add_train(&app, select);
     model.add_infer(&app, select);
   } else {
-    AddModelHandOverCommands(&app, args, select);
+    AddHandOverCommands(&app, ModelCommandTable(), args, select);
   }
   CLI::App* evaluate = app.add_subcommand("evaluate", "Score any method's poses or depth");
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);
-  AddEvaluateDepthCommand(evaluate, select);
+  if (data != nullptr) {
+    data->add_evaluate_depth(evaluate, select);
+  } else {
+    AddHandOverCommands(evaluate, {DataEvaluateCommands()[0]}, args, select);
+  }
   AddEvaluateBatchCommand(evaluate, select);
-  AddEvaluatePresetsCommand(evaluate, select);
-  AddReportCommand(&app, select);
+  if (data != nullptr) {
+    data->add_evaluate_presets(evaluate, select);
+    data->add_report(&app, select);
+  } else {
+    AddHandOverCommands(evaluate, {DataEvaluateCommands()[1]}, args, select);
+    AddHandOverCommands(&app, {DataCommands()[3]}, args, select);
+  }
   AddVersionCommand(&app, select);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend());

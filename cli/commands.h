@@ -34,11 +34,6 @@ using AddCommand = void (*)(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo train` and `idvo infer depth|pose|mean-odometry`: in idvo::cli_model (LibTorch).
 void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select);
 void AddInferCommand(CLI::App* app, const CommandRunnerSlot& select);
-// The stand-ins of `idvo`: the same names, handing the command line over to `idvo-model`.
-void AddModelHandOverCommands(CLI::App* app, const std::vector<std::string>& args,
-                              const CommandRunnerSlot& select);
-// Their names ("train", "infer"): idvo-model, not `idvo`, reads their config sections.
-std::set<std::string> HandedOverCommands();
 // `idvo report`
 void AddReportCommand(CLI::App* app, const CommandRunnerSlot& select);
 // `idvo version`

@@ -1,4 +1,5 @@
 #include "cli/commands.h"
+#include "cli/data_hooks.h"
 #include "cli/leakage_flags.h"
 #include "cli/manifest_file.h"
 #include "cli/pose_flags.h"
@@ -8,7 +9,6 @@
 #include "evaluate/batch.h"
 #include "evaluate/outputs.h"
 #include "evaluate/trajectory_io.h"
-#include "report/report.h"
 
 #include <CLI/CLI.hpp>
 
@@ -114,19 +114,18 @@ void AddEvaluateBatchCommand(CLI::App* evaluate, const CommandRunnerSlot& select
                    manifest.preset);
       }
       evaluate::PoseEvalOptions options = effective.Effective();
-      options.leakage = CheckOdometryLeakage(*leakage, manifest.sequences);
+      if (LeakageGuardGiven(*leakage)) {  // reads a store: idvo-data's
+        options.leakage = DataHooksOrHandOver().odometry_leakage(*leakage, manifest.sequences);
+      }
+      // The report needs librsvg: idvo-data's (handed over before any work).
+      const DataHooks* hooks = batch->report.empty() ? nullptr : &DataHooksOrHandOver();
       const evaluate::BatchOutputPaths& paths = batch->files;
       evaluate::CheckBatchOutputs(paths);
       if (!batch->report.empty()) CheckFileOutputPath(batch->report, batch->files.force);
       const evaluate::BatchResult result = evaluate::RunBatch(manifest, options);
       const std::string markdown = evaluate::BatchMarkdown(result);
       std::string html;
-      if (!batch->report.empty()) {
-        report::ReportSettings settings;
-        settings.title = "Pose evaluation: " + std::to_string(manifest.methods.size()) +
-                         " methods x " + std::to_string(manifest.sequences.size()) + " sequences";
-        html = report::BuildReport(report::BatchReportInputs(result), settings, false).html;
-      }
+      if (hooks != nullptr) html = hooks->batch_report_html(result, manifest);
       OutputSet written(paths.force);
       evaluate::StageBatchFiles(result, paths, &written);
       written.AddFile(batch->report, html);

@@ -1,6 +1,7 @@
 #include "cli/commands.h"
 #include "cli/field_flags.h"
-#include "cli/leakage_flags.h"
+#include "cli/handover.h"
+#include "cli/leakage_check.h"
 #include "cli/setting_overlay.h"
 #include "common/error.h"
 #include "common/file_io.h"
@@ -52,9 +53,7 @@ std::string DepthPresetNames() {
 void AddEvaluateDepthCommand(CLI::App* evaluate, const CommandRunnerSlot& select) {
   auto flags = std::make_shared<Flags>();
   evaluate::DepthEvalOptions& o = flags->options;
-  CLI::App* cmd = evaluate->add_subcommand("depth",
-                                           "Score any method's depth predictions on the Eigen "
-                                           "split (ground truth from the Velodyne scans)");
+  CLI::App* cmd = evaluate->add_subcommand("depth", SummaryOf(DataEvaluateCommands(), "depth"));
   const auto in_group = [](bool settings) {
     return [settings](const std::string&, const std::string& group) {
       return (group == evaluate::kDepthSettingsGroup) == settings;

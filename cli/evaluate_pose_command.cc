@@ -1,6 +1,7 @@
 #include "cli/evaluate_pose_command.h"
 
 #include "cli/commands.h"
+#include "cli/data_hooks.h"
 #include "cli/field_flags.h"
 #include "cli/leakage_flags.h"
 #include "cli/pose_flags.h"
@@ -9,7 +10,6 @@
 #include "evaluate/outputs.h"
 #include "evaluate/pose_presets.h"
 #include "evaluate/trajectory_io.h"
-#include "report/report.h"
 
 #include <CLI/CLI.hpp>
 
@@ -28,11 +28,13 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
   const evaluate::PoseOutputPaths& paths = outputs.files;
   evaluate::CheckPoseOutputs(paths);
   if (!outputs.report_path.empty()) CheckFileOutputPath(outputs.report_path, paths.force);
+  // The report needs librsvg: idvo-data's (handed over before any work).
+  const DataHooks* hooks = outputs.report_path.empty() ? nullptr : &DataHooksOrHandOver();
 
   const evaluate::PoseReport report = evaluate::EvaluatePose(options);
-  const evaluate::PoseFiles files = evaluate::RenderPoseFiles(report, paths);
+  const evaluate::PoseFiles files = evaluate::RenderPoseFiles(report, paths, hooks != nullptr);
   std::string html;
-  if (!outputs.report_path.empty()) {
+  if (hooks != nullptr) {
     // The page is built before anything is written, so a failure leaves no output.
     std::string method = outputs.method;
     if (method.empty()) {
@@ -43,12 +45,7 @@ int RunEvaluatePose(const evaluate::PoseEvalOptions& options, const PoseOutputs&
                    .string();
     }
     if (method.empty()) method = "prediction";
-    report::ReportInputs inputs;
-    inputs.pose.push_back(
-        report::PoseInputFromMemory(method, files.json, files.csv, "idvo evaluate pose"));
-    report::ReportSettings settings;
-    settings.title = "Pose evaluation: " + method;
-    html = report::BuildReport(inputs, settings, false).html;
+    html = hooks->pose_report_html(method, files);
   }
   OutputSet written(paths.force);
   evaluate::StagePoseFiles(files, paths, &written);
@@ -146,7 +143,10 @@ void AddEvaluatePoseCommand(CLI::App* evaluate, const CommandRunnerSlot& select)
     select([flags, leakage](std::ostream& out) {
       evaluate::PoseEvalOptions options = flags->Effective();
       options.Check();
-      options.leakage = CheckOdometryLeakage(*leakage, evaluate::SequenceNames(options));
+      if (LeakageGuardGiven(*leakage)) {  // reads a store: idvo-data's
+        options.leakage =
+            DataHooksOrHandOver().odometry_leakage(*leakage, evaluate::SequenceNames(options));
+      }
       return RunEvaluatePose(options, flags->outputs, out);
     });
   });

@@ -1,4 +1,5 @@
 #include "cli/commands.h"
+#include "cli/handover.h"
 #include "evaluate/depth_presets.h"
 #include "evaluate/pose_presets.h"
 
@@ -9,10 +10,7 @@
 namespace idvo::cli {
 
 void AddEvaluatePresetsCommand(CLI::App* evaluate, const CommandRunnerSlot& select) {
-  CLI::App* cmd = evaluate->add_subcommand(
-      "presets",
-      "List the protocol presets of `evaluate pose` and `evaluate depth` with every "
-      "setting each fixes");
+  CLI::App* cmd = evaluate->add_subcommand("presets", SummaryOf(DataEvaluateCommands(), "presets"));
   cmd->callback([select] {
     select([](std::ostream& out) {
       out << "# Protocol presets\n\nEach preset fixes every setting; flags given with it refine "

@@ -1,5 +1,6 @@
 #include "cli/commands.h"
 #include "cli/field_flags.h"
+#include "cli/handover.h"
 #include "common/error.h"
 #include "common/json_schema.h"
 #include "common/log.h"
@@ -29,9 +30,7 @@ void PrintScore(const dataset::PrepareSummary& s, std::ostream& out) {
 
 void AddPrepareCommand(CLI::App* app, const CommandRunnerSlot& select) {
   auto flags = std::make_shared<dataset::PrepareOptions>();
-  CLI::App* cmd = app->add_subcommand(
-      "prepare",
-      "KITTI raw or odometry -> shot-ordered HDF5 snippets, static frames removed by optical flow");
+  CLI::App* cmd = app->add_subcommand("prepare", SummaryOf(DataCommands(), "prepare"));
   AddFieldFlags(cmd, flags.get());
   cmd->callback([flags, select] {
     select([flags](std::ostream& out) {
@@ -59,9 +58,7 @@ void AddInspectCommand(CLI::App* app, const CommandRunnerSlot& select) {
     bool quick = false;
   };
   auto flags = std::make_shared<Flags>();
-  CLI::App* cmd = app->add_subcommand("inspect",
-                                      "Summarise and validate a training store, or score a prepare "
-                                      "report against a static-frame list");
+  CLI::App* cmd = app->add_subcommand("inspect", SummaryOf(DataCommands(), "inspect"));
   cmd->add_option("file", flags->file,
                   "A store (.h5), or a prepare report (.csv) with --static-truth")
       ->required();

@@ -4,10 +4,7 @@
 // store a model was trained on; an evaluation on frames it holds is refused, or flagged with
 // `--allow-overlap` (dataset/leakage.h).
 
-#include "evaluate/depth_evaluation.h"
-
 #include <string>
-#include <vector>
 
 namespace CLI {
 class App;
@@ -23,11 +20,8 @@ struct LeakageFlags {
 
 void AddLeakageFlags(CLI::App* cmd, LeakageFlags* flags);
 
-// "" when no store is given or it holds nothing evaluated. Otherwise throws InputError
-// naming every overlap, or with --allow-overlap logs it and returns the line to record.
-std::string CheckOdometryLeakage(const LeakageFlags& flags,
-                                 const std::vector<std::string>& sequences);
-// The drives of the evaluated image list (evaluate::DepthFileList) against the store.
-std::string CheckDepthLeakage(const LeakageFlags& flags, const evaluate::DepthEvalOptions& options);
+// Whether any flag of the guard was given (its checks read a store: cli/leakage_check.h, in
+// the data stages).
+bool LeakageGuardGiven(const LeakageFlags& flags);
 
 }  // namespace idvo::cli

@@ -1,5 +1,6 @@
 #include "cli/commands.h"
 #include "cli/field_flags.h"
+#include "cli/handover.h"
 #include "cli/manifest_file.h"
 #include "report/report.h"
 
@@ -11,10 +12,7 @@ namespace idvo::cli {
 
 void AddReportCommand(CLI::App* app, const CommandRunnerSlot& select) {
   auto o = std::make_shared<report::ReportOptions>();
-  CLI::App* cmd = app->add_subcommand(
-      "report",
-      "Write one self-contained HTML page with plots and tables from the outputs of idvo "
-      "evaluate pose/depth and training runs, methods side by side");
+  CLI::App* cmd = app->add_subcommand("report", SummaryOf(DataCommands(), "report"));
   AddFieldFlags(cmd, o.get());
   auto manifest = std::make_shared<std::string>();
   cmd->add_option("--manifest", *manifest,

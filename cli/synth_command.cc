@@ -1,5 +1,6 @@
 #include "cli/commands.h"
 #include "cli/field_flags.h"
+#include "cli/handover.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "common/text_parse.h"
@@ -41,9 +42,7 @@ void AddSynthCommand(CLI::App* app, const CommandRunnerSlot& select) {
     std::string sensors = "cam2,cam3,velodyne,depth";
   };
   auto flags = std::make_shared<Flags>();
-  CLI::App* cmd = app->add_subcommand(
-      "synth",
-      "Generate synthetic drives in the KITTI raw or odometry layout, with exact ground truth");
+  CLI::App* cmd = app->add_subcommand("synth", SummaryOf(DataCommands(), "synth"));
   AddFieldFlags(cmd, &flags->options);
   cmd->add_option("--sensors", flags->sensors, "Comma list of cam2, cam3, velodyne, depth")
       ->capture_default_str();

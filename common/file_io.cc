@@ -120,12 +120,67 @@ std::string ReadTextFile(const std::string& path) {
   }
   NoteInput(path);
   std::string content;
-  // Reserve the whole file first: appending chunk by chunk would copy big files many times.
+  // Straight into a string of the file's size (appending chunk by chunk would copy big files
+  // many times); then whatever a growing file has beyond it.
   const auto size = fs::file_size(path, ec);
-  if (!ec) content.reserve(static_cast<size_t>(size));
+  if (!ec) content.resize(static_cast<size_t>(size));
+  size_t filled = content.empty() ? 0 : std::fread(content.data(), 1, content.size(), file);
+  content.resize(filled);
   char buffer[1 << 16];
   size_t n = 0;
   while ((n = std::fread(buffer, 1, sizeof(buffer), file)) > 0) content.append(buffer, n);
+  const bool failed = std::ferror(file) != 0;
+  std::fclose(file);
+  if (failed) throw InputError(path, 0, "read error");
+  return content;
+}
+
+void ReadFileLines(const std::string& path, const std::function<void(const TextLine&)>& on_line,
+                   const std::function<void(std::string_view)>& on_bytes) {
+  CheckRegularFile(path);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
+                                                       &std::fclose);
+  if (file == nullptr) {
+    throw InputError(path, 0, std::string("cannot open (") + std::strerror(errno) + ")");
+  }
+  NoteInput(path);
+  std::vector<char> chunk(size_t{1} << 16);
+  std::string pending;  // the start of a line the chunk cut
+  int number = 0;
+  const auto emit = [&](std::string_view text) {
+    if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+    on_line(TextLine{++number, text});
+  };
+  size_t n = 0;
+  while ((n = std::fread(chunk.data(), 1, chunk.size(), file.get())) > 0) {
+    const std::string_view data(chunk.data(), n);
+    if (on_bytes) on_bytes(data);
+    size_t start = 0;
+    for (size_t end = data.find('\n'); end != std::string_view::npos;
+         start = end + 1, end = data.find('\n', start)) {
+      if (pending.empty()) {
+        emit(data.substr(start, end - start));
+      } else {
+        pending.append(data.substr(start, end - start));
+        emit(pending);
+        pending.clear();
+      }
+    }
+    pending.append(data.substr(start));
+  }
+  if (std::ferror(file.get()) != 0) throw InputError(path, 0, "read error");
+  if (!pending.empty()) emit(pending);
+}
+
+std::string ReadTextPrefix(const std::string& path, size_t max_bytes) {
+  CheckRegularFile(path);
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    throw InputError(path, 0, std::string("cannot open (") + std::strerror(errno) + ")");
+  }
+  NoteInput(path);
+  std::string content(max_bytes, '\0');
+  content.resize(std::fread(content.data(), 1, max_bytes, file));
   const bool failed = std::ferror(file) != 0;
   std::fclose(file);
   if (failed) throw InputError(path, 0, "read error");

@@ -1,5 +1,8 @@
 #pragma once
 
+#include "common/text_parse.h"
+
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -11,6 +14,15 @@ namespace idvo {
 // Reads a whole file. Throws InputError `path: cannot open (reason)` when it is missing,
 // a directory, not a regular file (CheckRegularFile) or unreadable.
 std::string ReadTextFile(const std::string& path);
+// Calls `on_line` for every line of the file at `path` as LineReader numbers and cuts them,
+// reading 64 KiB at a time so that the file is never held whole (its pages would be faulted in
+// only to be parsed once), and `on_bytes` with every byte read, in order. ReadTextFile's
+// checks and errors.
+void ReadFileLines(const std::string& path, const std::function<void(const TextLine&)>& on_line,
+                   const std::function<void(std::string_view)>& on_bytes = {});
+
+// The first `max_bytes` bytes of a file (all of it when shorter), with ReadTextFile's checks.
+std::string ReadTextPrefix(const std::string& path, size_t max_bytes);
 // Throws InputError when something exists at `path` that is not a regular file: a folder, a
 // FIFO (reading it would wait forever), a device such as /dev/zero (endless). A missing path
 // is left to the caller's "cannot open".

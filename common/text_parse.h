@@ -13,6 +13,16 @@ struct TextLine {
   std::string_view text;
 };
 
+// FNV-1a 64 of bytes, incrementally: Fnv1a64(Fnv1a64(kFnv1a64Basis, a), b) hashes a + b.
+inline constexpr uint64_t kFnv1a64Basis = 14695981039346656037ULL;
+inline uint64_t Fnv1a64(uint64_t hash, std::string_view bytes) {
+  for (unsigned char c : bytes) {
+    hash ^= c;
+    hash *= 1099511628211ULL;
+  }
+  return hash;
+}
+
 // Iterates over the lines of a text buffer; accepts `\n` and `\r\n` endings.
 class LineReader {
  public:

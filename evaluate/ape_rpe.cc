@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "common/text_parse.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -15,14 +16,16 @@ ApeResult ComputeApe(const std::vector<Pose>& ref, const std::vector<Pose>& est,
   result.alignment = alignment;
   result.align_options = options;
   result.transform = FitAlignment(ref, est, alignment, options);
-  const std::vector<Pose> aligned = ApplySimilarity(result.transform, est);
+  const Similarity& s = result.transform;
   result.translation_m.resize(ref.size());
   result.rotation_deg.resize(ref.size());
   for (size_t i = 0; i < ref.size(); ++i) {
-    result.translation_m[i] =
-        (aligned[i].topRightCorner<3, 1>() - ref[i].topRightCorner<3, 1>()).norm();
-    const Eigen::Matrix3d error =
-        ref[i].topLeftCorner<3, 3>().transpose() * aligned[i].topLeftCorner<3, 3>();
+    // Each pose aligned as ApplySimilarity aligns it, one at a time (not kept: 128 bytes a
+    // pose, and memory is page faults).
+    const Eigen::Vector3d position = s * Eigen::Vector3d(est[i].topRightCorner<3, 1>());
+    const Eigen::Matrix3d rotation = s.rotation * est[i].topLeftCorner<3, 3>();
+    result.translation_m[i] = (position - ref[i].topRightCorner<3, 1>()).norm();
+    const Eigen::Matrix3d error = ref[i].topLeftCorner<3, 3>().transpose() * rotation;
     result.rotation_deg[i] = RotationAngle(error) * kRadToDeg;
   }
   result.translation_stats = ComputeErrorStats(result.translation_m);
@@ -39,6 +42,7 @@ std::vector<std::pair<size_t, size_t>> RpePairs(const std::vector<Pose>& poses,
   std::vector<std::pair<size_t, size_t>> pairs;
   if (options.unit == DeltaUnit::kFrames) {
     const size_t d = static_cast<size_t>(options.delta);
+    pairs.reserve(options.all_pairs ? poses.size() : poses.size() / std::max<size_t>(d, 1) + 1);
     if (options.all_pairs) {
       for (size_t i = 0; i + d < poses.size(); ++i) pairs.emplace_back(i, i + d);
     } else {

@@ -89,6 +89,12 @@ std::vector<IndexPair> AssociateTimestamps(const std::vector<double>& ref,
 PosePairs MatchByFrame(const Trajectory& gt, const Trajectory& pred) {
   PosePairs pairs;
   pairs.method = "frame-index";
+  const size_t most = std::min(gt.size(), pred.size());
+  pairs.gt.reserve(most);
+  pairs.pred.reserve(most);
+  pairs.frame_ids.reserve(most);
+  pairs.gt_index.reserve(most);
+  if (!gt.timestamps_s.empty()) pairs.timestamps_s.reserve(most);
   size_t j = 0;
   for (size_t i = 0; i < gt.size(); ++i) {
     while (j < pred.size() && pred.frame_ids[j] < gt.frame_ids[i]) ++j;

@@ -54,6 +54,7 @@ std::vector<KittiSegment> Segments(const std::vector<Pose>& gt, const PosePairs&
   const std::vector<Real> dist = TrajectoryDistances<Real>(gt);
   std::vector<KittiSegment> segments;
   const size_t step = static_cast<size_t>(options.step_frames);
+  segments.reserve((gt.size() / step + 1) * options.lengths_m.size());
   for (size_t first = 0; first < gt.size(); first += step) {
     for (double length : options.lengths_m) {
       const Real len = static_cast<Real>(length);

@@ -13,10 +13,10 @@ void CheckPoseOutputs(const PoseOutputPaths& paths) {
   if (!paths.csv_dir.empty()) CheckOutputPath(paths.csv_dir, paths.force);
 }
 
-PoseFiles RenderPoseFiles(const PoseReport& report, const PoseOutputPaths& paths) {
+PoseFiles RenderPoseFiles(const PoseReport& report, const PoseOutputPaths& paths, bool with_csv) {
   PoseFiles files;
   files.markdown = PoseReportMarkdown(report);
-  files.csv = PoseReportCsv(report);
+  if (with_csv || !paths.csv_dir.empty()) files.csv = PoseReportCsv(report);
   files.json = PoseReportJson(report, PathRelativeToFile(paths.csv_dir, paths.json));
   return files;
 }

@@ -32,7 +32,10 @@ struct PoseFiles {
 // Throws InputError for an output that exists (unless `force`) or a file path that is a folder.
 // Call before evaluating, so a run that would fail at the end fails at the start.
 void CheckPoseOutputs(const PoseOutputPaths& paths);
-PoseFiles RenderPoseFiles(const PoseReport& report, const PoseOutputPaths& paths);
+// The CSV files are rendered when `with_csv` (they are most of the work for a long sequence):
+// for --csv-dir, and for a report, which plots them.
+PoseFiles RenderPoseFiles(const PoseReport& report, const PoseOutputPaths& paths,
+                          bool with_csv = true);
 // The CSV folder and the JSON, written to their temporaries and added to `out`, which moves
 // them into place with the command's other outputs (a failure writing any leaves none).
 void StagePoseFiles(const PoseFiles& files, const PoseOutputPaths& paths, OutputSet* out);

@@ -236,6 +236,18 @@ void EvaluateSnippetsVsSnippets(const SequenceSource& input, const PoseEvalOptio
   MarkFullTrajectoryMetricsNotApplicable(report);
 }
 
+// The times.txt of a ground truth of `poses` poses.
+std::vector<double> ReadTimesFor(const SequenceSource& input, size_t poses) {
+  std::vector<double> times = ReadTimes(input.times_path);
+  if (times.size() != poses) {
+    throw InputError(input.times_path, 0,
+                     "has " + std::to_string(times.size()) + " times but the ground truth " +
+                         input.gt_path + " has " + std::to_string(poses) +
+                         " poses (expected one time per pose)");
+  }
+  return times;
+}
+
 // The ground truth with its time steps: TUM stamps, a times.txt, or the fixed frame period.
 // A trajectory given in memory is shared, not copied, unless a times.txt is added to it.
 std::shared_ptr<const Trajectory> ReadGroundTruth(const SequenceSource& input,
@@ -243,24 +255,23 @@ std::shared_ptr<const Trajectory> ReadGroundTruth(const SequenceSource& input,
                                                   SequenceReport* report) {
   std::shared_ptr<const Trajectory> gt = input.gt;
   if (!gt) {
-    gt = std::make_shared<const Trajectory>(ReadTrajectory(input.gt_path, report->gt.format));
-    report->gt.fingerprint = Fingerprint(ReadTextFile(input.gt_path));
+    uint64_t hash = 0;  // read once: parsed and hashed
+    Trajectory read = ReadTrajectory(input.gt_path, report->gt.format, &hash);
+    report->gt.fingerprint = FingerprintText(hash);
+    if (read.format != TrajectoryFormat::kTum && !input.times_path.empty()) {
+      read.timestamps_s = ReadTimesFor(input, read.size());
+      report->times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
+    }
+    gt = std::make_shared<const Trajectory>(std::move(read));
   }
   report->gt.poses = gt->size();
   if (report->gt.format == TrajectoryFormat::kTum) {
     report->times = {TimeStepSource::kTumStamps, "", 0.0};
-  } else if (!gt->timestamps_s.empty()) {  // a trajectory in memory with its times
+  } else if (!gt->timestamps_s.empty()) {  // a times.txt, or a trajectory in memory with its times
     report->times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
   } else if (!input.times_path.empty()) {
-    std::vector<double> times = ReadTimes(input.times_path);
-    if (times.size() != gt->size()) {
-      throw InputError(input.times_path, 0,
-                       "has " + std::to_string(times.size()) + " times but the ground truth " +
-                           input.gt_path + " has " + std::to_string(gt->size()) +
-                           " poses (expected one time per pose)");
-    }
     auto timed = std::make_shared<Trajectory>(*gt);
-    timed->timestamps_s = std::move(times);
+    timed->timestamps_s = ReadTimesFor(input, gt->size());
     gt = std::move(timed);
     report->times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
   } else {
@@ -577,13 +588,12 @@ void Pool(PooledSegments* pooled_segments, PooledSegments* pooled_unaligned, Pos
 }  // namespace
 
 std::string Fingerprint(std::string_view bytes) {
-  uint64_t hash = 14695981039346656037ULL;  // the FNV-1a 64 offset basis
-  for (unsigned char c : bytes) {
-    hash ^= c;
-    hash *= 1099511628211ULL;
-  }
+  return FingerprintText(Fnv1a64(kFnv1a64Basis, bytes));
+}
+
+std::string FingerprintText(uint64_t fnv1a64) {
   char hex[17];
-  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(hash));  // NOLINT
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(fnv1a64));  // NOLINT
   return hex;
 }
 

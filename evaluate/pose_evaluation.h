@@ -204,6 +204,7 @@ struct InputInfo {
 
 // FNV-1a 64 of `bytes` as 16 hex digits: tells two ground-truth files apart in reports.
 std::string Fingerprint(std::string_view bytes);
+std::string FingerprintText(uint64_t fnv1a64);  // the same 16 hex digits of a hash
 
 // Where the time steps of the smoothness curves come from.
 IDVO_ENUM(TimeStepSource, (kTimesTxt, "times.txt"), (kTumStamps, "tum-stamps"),

@@ -1,5 +1,6 @@
 #include "evaluate/snippet_ate.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <map>
@@ -67,10 +68,22 @@ SnippetAteResult SnippetAteFromPairs(const PosePairs& pairs,
   result.window = window;
   result.source = SnippetAteSource::kFullTrajectory;
   const size_t w = static_cast<size_t>(window);
-  // Pair index by frame id (the first pair when an association used a frame twice).
-  std::unordered_map<int64_t, size_t> pair_of_frame;
-  pair_of_frame.reserve(pairs.size() * 2);
-  for (size_t k = 0; k < pairs.size(); ++k) pair_of_frame.emplace(pairs.frame_ids[k], k);
+  // Pair index by frame id (the first pair when an association used a frame twice), sorted
+  // for binary search: a flat vector, not a hash map of 4541 nodes.
+  std::vector<std::pair<int64_t, size_t>> pair_of_frame(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k) pair_of_frame[k] = {pairs.frame_ids[k], k};
+  std::stable_sort(pair_of_frame.begin(), pair_of_frame.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  pair_of_frame.erase(std::unique(pair_of_frame.begin(), pair_of_frame.end(),
+                                  [](const auto& a, const auto& b) { return a.first == b.first; }),
+                      pair_of_frame.end());
+  const auto find_pair = [&pair_of_frame](int64_t frame) {
+    const auto it = std::lower_bound(
+        pair_of_frame.begin(), pair_of_frame.end(), frame,
+        [](const std::pair<int64_t, size_t>& p, int64_t f) { return p.first < f; });
+    return it != pair_of_frame.end() && it->first == frame ? it : pair_of_frame.end();
+  };
+  result.windows.reserve(gt_frame_ids.size());
   std::vector<const Pose*> gt_window(w);
   std::vector<const Pose*> pred_window(w);
   // A window is w consecutive ground-truth frame ids; ids increase strictly, so frames
@@ -80,7 +93,7 @@ SnippetAteResult SnippetAteFromPairs(const PosePairs& pairs,
     if (gt_frame_ids[k + w - 1] != start + static_cast<int64_t>(w) - 1) continue;
     bool complete = true;
     for (size_t i = 0; i < w; ++i) {
-      const auto it = pair_of_frame.find(start + static_cast<int64_t>(i));
+      const auto it = find_pair(start + static_cast<int64_t>(i));
       if (it == pair_of_frame.end()) {
         complete = false;
         break;

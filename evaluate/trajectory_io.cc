@@ -93,34 +93,40 @@ int64_t ParseFrameIndex(std::string_view token, const std::string& path, int lin
   return index;
 }
 
-Trajectory ParseTrajectory(const std::string& content, const std::string& path,
-                           TrajectoryFormat format) {
-  Trajectory trajectory;
-  trajectory.path = path;
-  LineReader reader(content);
-  TextLine line;
-  std::vector<std::string_view> fields;
-  int first_line = 0;
-  while (reader.Next(&line)) {
-    if (IsBlankOrComment(line.text)) continue;
-    SplitFields(line.text, &fields);
-    if (format == TrajectoryFormat::kAuto) {
-      format = FormatFromColumns(fields.size(), path, line.number);
+// Parses a trajectory file line by line (from a buffer, or from a file read in chunks).
+class TrajectoryParser {
+ public:
+  TrajectoryParser(const std::string& path, TrajectoryFormat format, size_t expected_lines)
+      : format_(format) {
+    trajectory_.path = path;
+    trajectory_.world_from_cam.reserve(expected_lines);
+    trajectory_.frame_ids.reserve(expected_lines);
+    if (format == TrajectoryFormat::kTum || format == TrajectoryFormat::kAuto)
+      trajectory_.timestamps_s.reserve(expected_lines);
+  }
+
+  void Add(const TextLine& line) {
+    if (IsBlankOrComment(line.text)) return;
+    const std::string& path = trajectory_.path;
+    Trajectory& trajectory = trajectory_;
+    SplitFields(line.text, &fields_);
+    if (format_ == TrajectoryFormat::kAuto) {
+      format_ = FormatFromColumns(fields_.size(), path, line.number);
     }
-    if (first_line == 0) first_line = line.number;
-    if (fields.size() != ColumnsOf(format)) {
+    if (first_line_ == 0) first_line_ = line.number;
+    if (fields_.size() != ColumnsOf(format_)) {
       throw InputError(path, line.number,
-                       "expected " + Describe(format) + " as on line " +
-                           std::to_string(first_line) + ", found " + std::to_string(fields.size()) +
-                           " fields");
+                       "expected " + Describe(format_) + " as on line " +
+                           std::to_string(first_line_) + ", found " +
+                           std::to_string(fields_.size()) + " fields");
     }
-    switch (format) {
+    switch (format_) {
       case TrajectoryFormat::kKitti:
         trajectory.frame_ids.push_back(static_cast<int64_t>(trajectory.size()));
-        trajectory.world_from_cam.push_back(ParseKittiPose(fields, 0, path, line.number));
+        trajectory.world_from_cam.push_back(ParseKittiPose(fields_, 0, path, line.number));
         break;
       case TrajectoryFormat::kKittiIndexed: {
-        const int64_t index = ParseFrameIndex(fields[0], path, line.number);
+        const int64_t index = ParseFrameIndex(fields_[0], path, line.number);
         if (!trajectory.frame_ids.empty() && index <= trajectory.frame_ids.back()) {
           throw InputError(path, line.number,
                            "frame index " + std::to_string(index) +
@@ -128,12 +134,12 @@ Trajectory ParseTrajectory(const std::string& content, const std::string& path,
                                std::to_string(trajectory.frame_ids.back()) + ")");
         }
         trajectory.frame_ids.push_back(index);
-        trajectory.world_from_cam.push_back(ParseKittiPose(fields, 1, path, line.number));
+        trajectory.world_from_cam.push_back(ParseKittiPose(fields_, 1, path, line.number));
         break;
       }
       case TrajectoryFormat::kTum: {
         double stamp = 0;
-        Pose pose = ParseTumPose(fields, path, line.number, &stamp);
+        Pose pose = ParseTumPose(fields_, path, line.number, &stamp);
         if (!trajectory.timestamps_s.empty() && stamp <= trajectory.timestamps_s.back()) {
           char message[128];
           std::snprintf(message, sizeof(message),
@@ -150,11 +156,33 @@ Trajectory ParseTrajectory(const std::string& content, const std::string& path,
         throw InputError(path, 0, "is a snippet folder format, not a trajectory file");
     }
   }
-  if (trajectory.world_from_cam.empty()) {
-    throw InputError(path, 0, std::string("contains no poses (") + kColumnsExpected + ")");
+
+  Trajectory Finish() {
+    if (trajectory_.world_from_cam.empty()) {
+      throw InputError(trajectory_.path, 0,
+                       std::string("contains no poses (") + kColumnsExpected + ")");
+    }
+    trajectory_.format = format_;
+    if (trajectory_.timestamps_s.empty()) trajectory_.timestamps_s.shrink_to_fit();
+    return std::move(trajectory_);
   }
-  trajectory.format = format;
-  return trajectory;
+
+ private:
+  Trajectory trajectory_;
+  TrajectoryFormat format_;
+  std::vector<std::string_view> fields_;
+  int first_line_ = 0;
+};
+
+Trajectory ParseTrajectory(std::string_view content, const std::string& path,
+                           TrajectoryFormat format) {
+  // One pose a line at most: reserved, so that 4541 poses are not copied a dozen times over.
+  const size_t lines = static_cast<size_t>(std::count(content.begin(), content.end(), '\n')) + 1;
+  TrajectoryParser parser(path, format, lines);
+  LineReader reader(content);
+  TextLine line;
+  while (reader.Next(&line)) parser.Add(line);
+  return parser.Finish();
 }
 
 }  // namespace
@@ -162,19 +190,35 @@ Trajectory ParseTrajectory(const std::string& content, const std::string& path,
 TrajectoryFormat DetectFormat(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) return TrajectoryFormat::kSnippets;
-  const std::string content = ReadTextFile(path);
-  LineReader reader(content);
-  TextLine line;
-  std::vector<std::string_view> fields;
-  while (reader.Next(&line)) {
-    if (IsBlankOrComment(line.text)) continue;
-    SplitFields(line.text, &fields);
-    return FormatFromColumns(fields.size(), path, line.number);
+  // The first data line decides: read the file's start, and all of it only when that holds
+  // no complete data line (a long comment header).
+  constexpr size_t kPrefix = 1 << 16;
+  std::string content = ReadTextPrefix(path, kPrefix);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const bool whole = content.size() < kPrefix || attempt == 1;
+    LineReader reader(content);
+    TextLine line;
+    std::vector<std::string_view> fields;
+    while (reader.Next(&line)) {
+      if (IsBlankOrComment(line.text)) continue;
+      // A line cut by the prefix is not known whole: read the whole file.
+      const bool cut =
+          !whole && line.text.data() + line.text.size() == content.data() + content.size();
+      if (cut) break;
+      SplitFields(line.text, &fields);
+      return FormatFromColumns(fields.size(), path, line.number);
+    }
+    if (whole) break;
+    content = ReadTextFile(path);
   }
   throw InputError(path, 0, std::string("contains no poses (") + kColumnsExpected + ")");
 }
 
 Trajectory ReadTrajectory(const std::string& path, TrajectoryFormat format) {
+  return ReadTrajectory(path, format, nullptr);
+}
+
+Trajectory ReadTrajectory(const std::string& path, TrajectoryFormat format, uint64_t* fnv1a64) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
     throw InputError(path, 0,
@@ -184,7 +228,18 @@ Trajectory ReadTrajectory(const std::string& path, TrajectoryFormat format) {
   if (format == TrajectoryFormat::kSnippets) {
     throw InputError(path, 0, "--format snippets needs a folder of %06d.txt snippet files");
   }
-  return ParseTrajectory(ReadTextFile(path), path, format);
+  // Read in chunks and parsed as they come: the file is never held whole (its pages would be
+  // faulted in only to be parsed once). Lines of at least ~40 bytes: the poses' estimate (at
+  // most a million reserved; a longer file grows them).
+  const auto size = fs::file_size(path, ec);
+  const size_t expected = ec ? 0 : std::min<size_t>(static_cast<size_t>(size / 40 + 1), 1 << 20);
+  TrajectoryParser parser(path, format, expected);
+  uint64_t hash = kFnv1a64Basis;
+  ReadFileLines(
+      path, [&](const TextLine& line) { parser.Add(line); },
+      [&](std::string_view bytes) { hash = Fnv1a64(hash, bytes); });
+  if (fnv1a64 != nullptr) *fnv1a64 = hash;
+  return parser.Finish();
 }
 
 void CheckTrajectory(const Trajectory& t) {

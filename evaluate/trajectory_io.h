@@ -3,7 +3,9 @@
 #include "common/pose_text.h"
 #include "evaluate/trajectory.h"
 
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace idvo::evaluate {
@@ -19,6 +21,8 @@ TrajectoryFormat DetectFormat(const std::string& path);
 // throws InputError `path:line: what was expected`.
 Trajectory ReadTrajectory(const std::string& path,
                           TrajectoryFormat format = TrajectoryFormat::kAuto);
+// The same, with the FNV-1a 64 of the file's bytes in `*fnv1a64` (read once for both).
+Trajectory ReadTrajectory(const std::string& path, TrajectoryFormat format, uint64_t* fnv1a64);
 
 // The checks ReadTrajectory makes, for a trajectory built in memory: at least one pose, as many
 // frame ids (and stamps, when any) as poses, every pose finite with a last row 0 0 0 1 and a

@@ -78,7 +78,8 @@ def test_debian_package(tmp_path):
     for package in ("python3-numpy", "libopencv-core", "libhdf5", "libc6"):
         assert package in depends, depends
     contents = run("dpkg-deb", "-c", debs[0])
-    assert "./usr/bin/idvo\n" in contents and f"./usr/{PYTHON_DIR}/idvo/__init__.py" in contents
+    assert "./usr/bin/idvo\n" in contents and "./usr/bin/idvo-data\n" in contents
+    assert f"./usr/{PYTHON_DIR}/idvo/__init__.py" in contents
     root = tmp_path / "root"
     run("dpkg", "-x", debs[0], root)
     assert "idvo " in run(root / "usr" / "bin" / "idvo", "--version")
