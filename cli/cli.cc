@@ -109,13 +109,14 @@ int RunCliWith(const std::vector<std::string>& args, std::ostream& out, std::ost
   const CommandRunnerSlot select = [&runner](CommandRunner r) { runner = std::move(r); };
 
   // The table of subcommands (a command this binary lacks is a stand-in handing it over).
-  if (data != nullptr) {
-    data->add_synth(&app, select);
-    data->add_prepare(&app, select);
-    data->add_inspect(&app, select);
-  } else {
-    AddHandOverCommands(&app, {DataCommands().begin(), DataCommands().begin() + 3}, args, select);
-  }
+  const auto data_command = [&](CLI::App* parent, AddCommand DataStages::*add,
+                                const std::vector<HandedOverCommand>& table, const char* name) {
+    if (data != nullptr) return (data->*add)(parent, select);
+    AddHandOverCommands(parent, {{name, SummaryOf(table, name), Binary::kData}}, args, select);
+  };
+  data_command(&app, &DataStages::add_synth, DataCommands(), "synth");
+  data_command(&app, &DataStages::add_prepare, DataCommands(), "prepare");
+  data_command(&app, &DataStages::add_inspect, DataCommands(), "inspect");
   if (model_built_in) {
     model.add_train(&app, select);
     model.add_infer(&app, select);
@@ -125,19 +126,10 @@ int RunCliWith(const std::vector<std::string>& args, std::ostream& out, std::ost
   CLI::App* evaluate = app.add_subcommand("evaluate", "Score any method's poses or depth");
   evaluate->require_subcommand(1);
   AddEvaluatePoseCommand(evaluate, select);
-  if (data != nullptr) {
-    data->add_evaluate_depth(evaluate, select);
-  } else {
-    AddHandOverCommands(evaluate, {DataEvaluateCommands()[0]}, args, select);
-  }
+  data_command(evaluate, &DataStages::add_evaluate_depth, DataEvaluateCommands(), "depth");
   AddEvaluateBatchCommand(evaluate, select);
-  if (data != nullptr) {
-    data->add_evaluate_presets(evaluate, select);
-    data->add_report(&app, select);
-  } else {
-    AddHandOverCommands(evaluate, {DataEvaluateCommands()[1]}, args, select);
-    AddHandOverCommands(&app, {DataCommands()[3]}, args, select);
-  }
+  data_command(evaluate, &DataStages::add_evaluate_presets, DataEvaluateCommands(), "presets");
+  data_command(&app, &DataStages::add_report, DataCommands(), "report");
   AddVersionCommand(&app, select);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend());

@@ -259,8 +259,7 @@ std::shared_ptr<const Trajectory> ReadGroundTruth(const SequenceSource& input,
     Trajectory read = ReadTrajectory(input.gt_path, report->gt.format, &hash);
     report->gt.fingerprint = FingerprintText(hash);
     if (read.format != TrajectoryFormat::kTum && !input.times_path.empty()) {
-      read.timestamps_s = ReadTimesFor(input, read.size());
-      report->times = {TimeStepSource::kTimesTxt, input.times_path, 0.0};
+      read.timestamps_s = ReadTimesFor(input, read.size());  // recorded as times.txt below
     }
     gt = std::make_shared<const Trajectory>(std::move(read));
   }

@@ -121,10 +121,15 @@ std::string KeywordOf(const std::string& flag) {
   return name;
 }
 
+bool IsPathLike(const py::handle& value) {
+  return py::isinstance<py::str>(value) ||
+         py::isinstance(value, py::module_::import("os").attr("PathLike"));
+}
+
 std::string PathOf(const py::handle& value, const std::string& what) {
   if (py::isinstance<py::str>(value)) return value.cast<std::string>();
-  const py::module_ os = py::module_::import("os");
-  if (py::isinstance(value, os.attr("PathLike"))) {
+  if (IsPathLike(value)) {
+    const py::module_ os = py::module_::import("os");
     return os.attr("fsdecode")(os.attr("fspath")(value)).cast<std::string>();
   }
   throw py::type_error(what + " must be a str or os.PathLike (got " +

@@ -49,6 +49,8 @@ void RunWithoutGil(const std::function<void()>& work);
 // The keyword name of a flag: "--delta-unit" -> "delta_unit" ("-o,--out" -> "out").
 std::string KeywordOf(const std::string& flag);
 
+// Whether `value` names a file: a str or an os.PathLike.
+bool IsPathLike(const py::handle& value);
 // str or os.PathLike -> str; a clear TypeError naming `what` otherwise.
 std::string PathOf(const py::handle& value, const std::string& what);
 

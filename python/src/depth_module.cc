@@ -47,8 +47,7 @@ py::object EvaluateDepth(const py::object& pred, const py::object& gt, const py:
   // C-contiguous float32; otherwise converted once).
   std::vector<cv::Mat> maps;
   py::array_t<float, py::array::c_style | py::array::forcecast> array;
-  const bool in_memory = !(py::isinstance<py::str>(pred) ||
-                           py::isinstance(pred, py::module_::import("os").attr("PathLike")));
+  const bool in_memory = !IsPathLike(pred);
   if (in_memory) {
     const py::array any = py::module_::import("numpy").attr("asarray")(pred);
     if (any.dtype().kind() != 'f') {

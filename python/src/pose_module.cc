@@ -126,18 +126,23 @@ py::array View(const T* data, std::vector<py::ssize_t> shape, std::vector<py::ss
 // pairing setting), plus relative=FORM.
 bool IsReadKeyword(const std::string& keyword) { return keyword != "interpolate"; }
 
+// relative=FORM (the CLI's --relative FORM, which sets two fields): SetKeywords's `extra`.
+std::function<bool(const std::string&, const py::handle&)> RelativeKeyword(
+    ev::PredictionImport* import) {
+  return [import](const std::string& name, const py::handle& value) {
+    if (name != "relative") return false;
+    if (value.is_none()) return true;
+    import->relative = true;
+    import->relative_format.rotation = detail::Convert<ev::RotationForm>(value, name);
+    return true;
+  };
+}
+
 PyTrajectory ReadTrajectoryFile(const py::object& path_object, const std::string& format_name,
                                 const py::kwargs& kwargs) {
   const std::string path = PathOf(path_object, "path");
   ev::PredictionImport import;
-  SetKeywords(&import, kwargs, IsReadKeyword, {"relative"},
-              [&import](const std::string& name, const py::handle& value) {
-                if (name != "relative") return false;
-                if (value.is_none()) return true;
-                import.relative = true;
-                import.relative_format.rotation = detail::Convert<ev::RotationForm>(value, name);
-                return true;
-              });
+  SetKeywords(&import, kwargs, IsReadKeyword, {"relative"}, RelativeKeyword(&import));
   const std::optional<ev::TrajectoryFormat> format =
       EnumFromName<ev::TrajectoryFormat>(format_name);
   if (!format || *format == ev::TrajectoryFormat::kSnippets) {
@@ -156,11 +161,6 @@ PyTrajectory ReadTrajectoryFile(const py::object& path_object, const std::string
     }
   });
   return {std::move(t), std::move(notes)};
-}
-
-bool IsPathLike(const py::handle& value) {
-  return py::isinstance<py::str>(value) ||
-         py::isinstance(value, py::module_::import("os").attr("PathLike"));
 }
 
 // One side of a sequence: a path, a Trajectory, or arrays (poses only).
@@ -263,15 +263,7 @@ bool IsEvaluateKeyword(const std::string& keyword) {
 ev::PoseEvalOptions Settings(const py::object& preset, const py::kwargs& kwargs) {
   ev::PoseEvalOptions options;
   if (!preset.is_none()) ev::ApplyPosePreset(preset.cast<std::string>(), &options);
-  SetKeywords(&options, kwargs, IsEvaluateKeyword, {"relative"},
-              [&options](const std::string& name, const py::handle& value) {
-                if (name != "relative") return false;
-                if (value.is_none()) return true;
-                options.import.relative = true;
-                options.import.relative_format.rotation =
-                    detail::Convert<ev::RotationForm>(value, name);
-                return true;
-              });
+  SetKeywords(&options, kwargs, IsEvaluateKeyword, {"relative"}, RelativeKeyword(&options.import));
   return options;
 }
 
