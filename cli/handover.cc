@@ -27,6 +27,12 @@ std::string BinaryPath(Binary binary) {
 
 std::string ModelBinaryPath() { return BinaryPath(Binary::kModel); }
 
+std::string WithHugePageHeap(const char* tunables) {
+  const std::string current = tunables != nullptr ? tunables : "";
+  if (current.find("glibc.malloc.hugetlb") != std::string::npos) return current;
+  return current.empty() ? std::string(kHugePageTunable) : current + ":" + kHugePageTunable;
+}
+
 void HandOver(Binary binary, const std::vector<std::string>& args) {
   const std::string path = BinaryPath(binary);
   std::error_code ec;
@@ -42,6 +48,17 @@ void HandOver(Binary binary, const std::vector<std::string>& args) {
   argv.push_back(const_cast<char*>(path.c_str()));
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  // The data stages and the model read, resize and allocate hundreds of megabytes in blocks
+  // that glibc maps afresh: on a virtual machine every first touch of a 4 KiB page is a ~10 us
+  // fault, 0.9 of the 1.4 s of `evaluate depth` on the Eigen split. glibc's hugetlb tunable
+  // makes malloc ask for transparent huge pages (one fault per 2 MiB where the kernel grants
+  // them, THP "madvise" or "always"); tunables are read at start-up only, hence here.
+  // IDVO_NO_HUGE_HEAP=1, or a hugetlb setting of the caller's own, leaves glibc as it is.
+  std::string tunables;
+  if (std::getenv("IDVO_NO_HUGE_HEAP") == nullptr) {
+    tunables = WithHugePageHeap(std::getenv("GLIBC_TUNABLES"));
+    ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
+  }
   std::cout.flush();
   std::cerr.flush();
   ::execv(path.c_str(), argv.data());

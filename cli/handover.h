@@ -29,8 +29,14 @@ enum class Binary { kData, kModel };
 std::string BinaryPath(Binary binary);
 std::string ModelBinaryPath();
 
+// glibc's tunable that makes malloc ask for transparent huge pages, and GLIBC_TUNABLES
+// (`tunables`, null when unset) with it added unless it sets hugetlb itself.
+inline constexpr const char* kHugePageTunable = "glibc.malloc.hugetlb=1";
+std::string WithHugePageHeap(const char* tunables);
+
 // Replaces this process by `binary` with `args` (the arguments after the program name).
-// Throws InputError when the binary is missing.
+// The other binary runs with glibc's huge-page heap (WithHugePageHeap) unless
+// IDVO_NO_HUGE_HEAP is set. Throws InputError when the binary is missing.
 [[noreturn]] void HandOver(Binary binary, const std::vector<std::string>& args);
 
 struct HandedOverCommand {

@@ -11,8 +11,10 @@ DepthCrop ParseDepthCropName(const std::string& name) {
   return ParseEnumName<DepthCrop>(name, "crop");
 }
 
+// np.median: the middle value, or the mean of the two middle values; reorders `values`.
 template <typename T>
-static T NumpyMedian(std::vector<T> values) {
+static T MedianInPlace(std::vector<T>* values_pointer) {
+  std::vector<T>& values = *values_pointer;
   if (values.empty()) return std::nan("");
   const size_t mid = values.size() / 2;
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
@@ -23,8 +25,8 @@ static T NumpyMedian(std::vector<T> values) {
   return (lower + upper) / T(2);
 }
 
-double MedianOf(std::vector<double> values) { return NumpyMedian(std::move(values)); }
-float MedianOf(std::vector<float> values) { return NumpyMedian(std::move(values)); }
+double MedianOf(std::vector<double> values) { return MedianInPlace(&values); }
+float MedianOf(std::vector<float> values) { return MedianInPlace(&values); }
 
 SparseDepth SparseDepth::FromDense(const cv::Mat& dense) {
   CV_Assert(dense.type() == CV_32F);
@@ -80,8 +82,14 @@ DepthErrors ScoreDepth(const cv::Mat& prediction, const SparseDepth& ground_trut
   const cv::Rect crop = CropRect(options.crop, cv::Size(w, ground_truth.height));
   const int r0 = crop.y, r1 = crop.y + crop.height, c0 = crop.x, c1 = crop.x + crop.width;
   // The ground truth of the published code is float64 (np.zeros); predictions are float32.
-  std::vector<double> gt;
-  std::vector<float> pred;
+  // Per-thread buffers, reused from image to image: a fresh block per image is a fresh mapping
+  // for glibc (above its mmap threshold), faulted in anew each time.
+  thread_local std::vector<double> gt, gt_scratch;
+  thread_local std::vector<float> pred, pred_scratch;
+  gt.clear();
+  pred.clear();
+  gt.reserve(ground_truth.size());
+  pred.reserve(ground_truth.size());
   const float* p = prediction.ptr<float>(0);
   for (size_t i = 0; i < ground_truth.pixels.size(); ++i) {
     const int index = ground_truth.pixels[i];
@@ -97,7 +105,9 @@ DepthErrors ScoreDepth(const cv::Mat& prediction, const SparseDepth& ground_trut
   e.pixels = gt.size();
   if (gt.empty()) return e;
   if (options.scaling == DepthScaling::kMedian) {
-    e.scale = MedianOf(gt) / static_cast<double>(MedianOf(pred));
+    gt_scratch.assign(gt.begin(), gt.end());
+    pred_scratch.assign(pred.begin(), pred.end());
+    e.scale = MedianInPlace(&gt_scratch) / static_cast<double>(MedianInPlace(&pred_scratch));
   } else if (options.scaling == DepthScaling::kFixed) {
     e.scale = options.fixed_scale;
   }
@@ -105,9 +115,13 @@ DepthErrors ScoreDepth(const cv::Mat& prediction, const SparseDepth& ground_trut
               hi = static_cast<float>(options.max_depth_m);
   double abs_rel = 0, sq_rel = 0, sq = 0, sq_log = 0;
   size_t a1 = 0, a2 = 0, a3 = 0;
+  // `pred[mask] *= scale` of the published code: a float32 array times a NumPy float64 scalar
+  // runs NumPy 1.x's float32 loop (value-based casting: the scale is rounded to float32 first),
+  // the NumPy of every published table and of Debian 12. NumPy 2 (NEP 50) would multiply in
+  // float64 and round; the two differ in the last bit for ~2 % of the pixels.
+  const float scale = static_cast<float>(e.scale);
   for (size_t i = 0; i < gt.size(); ++i) {
-    float p = static_cast<float>(static_cast<double>(pred[i]) *
-                                 e.scale);  // pred[mask] *= scale (float32)
+    float p = pred[i] * scale;
     p = std::min(std::max(p, lo), hi);
     const double g = gt[i], q = p;
     const double diff = g - q;

@@ -68,3 +68,19 @@ expect_run(COMMAND "${IDVO}" --config bad.toml synth --out s CODE 2
 # Without idvo-data, one line saying where the command runs.
 expect_run(COMMAND ${CMAKE_COMMAND} -E env IDVO_DATA_BINARY=${WORK_DIR}/none "${IDVO}" synth
                    --out s CODE 1 STDERR "none: is missing: this command runs in idvo-data")
+
+# The handed-over process runs with glibc's huge-page heap (cli/handover.h): added to the
+# caller's own tunables, left alone where the caller sets hugetlb or IDVO_NO_HUGE_HEAP.
+file(WRITE "${WORK_DIR}/show-tunables" "#!/bin/sh\necho \"tunables=[$GLIBC_TUNABLES]\"\n")
+file(CHMOD "${WORK_DIR}/show-tunables" PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
+set(show IDVO_DATA_BINARY=${WORK_DIR}/show-tunables)
+expect_run(COMMAND ${CMAKE_COMMAND} -E env --unset=GLIBC_TUNABLES --unset=IDVO_NO_HUGE_HEAP ${show}
+                   "${IDVO}" synth STDOUT "tunables=\\[glibc.malloc.hugetlb=1\\]")
+expect_run(COMMAND ${CMAKE_COMMAND} -E env --unset=IDVO_NO_HUGE_HEAP
+                   GLIBC_TUNABLES=glibc.malloc.arena_max=2 ${show} "${IDVO}" synth
+                   STDOUT "tunables=\\[glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1\\]")
+expect_run(COMMAND ${CMAKE_COMMAND} -E env --unset=IDVO_NO_HUGE_HEAP
+                   GLIBC_TUNABLES=glibc.malloc.hugetlb=0 ${show} "${IDVO}" synth
+                   STDOUT "tunables=\\[glibc.malloc.hugetlb=0\\]")
+expect_run(COMMAND ${CMAKE_COMMAND} -E env --unset=GLIBC_TUNABLES IDVO_NO_HUGE_HEAP=1 ${show}
+                   "${IDVO}" synth STDOUT "tunables=\\[\\]")

@@ -77,6 +77,35 @@ TEST(ScoreDepth, MedianScalingRecoversAConstantFactorExactly) {
   EXPECT_LT(f.abs_rel, 1e-6);
 }
 
+TEST(ScoreDepth, MedianScalingMultipliesInFloat32AsNumpyOne) {
+  // `pred[mask] *= scale` with NumPy 1.x: the float64 scale is rounded to float32 and the
+  // product is a float32 one (checked against NumPy 1.24: equal on 10^6 of 10^6 random values,
+  // while the float64 product rounded to float32 differs on 2 % of them).
+  cv::Mat gt(1, 3, CV_32F), pred(1, 3, CV_32F);
+  pred.at<float>(0) = 18.9f;
+  pred.at<float>(1) = 10.7f;
+  pred.at<float>(2) = 19.5f;
+  gt.at<float>(0) = 10.0f;
+  gt.at<float>(1) = 23.456789f;
+  gt.at<float>(2) = 30.0f;
+  // median(gt) / median(pred), in float64
+  const double scale = static_cast<double>(23.456789f) / static_cast<double>(18.9f);
+  double as_numpy = 0, as_float64 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double g = gt.at<float>(i);
+    const float p32 = pred.at<float>(i) * static_cast<float>(scale);
+    const float p64 = static_cast<float>(static_cast<double>(pred.at<float>(i)) * scale);
+    as_numpy += std::abs(g - p32) / g;
+    as_float64 += std::abs(g - p64) / g;
+  }
+  as_numpy /= 3;
+  as_float64 /= 3;
+  ASSERT_NE(as_numpy, as_float64) << "the case must tell the two products apart";
+  const DepthErrors e = ScoreDepth(pred, gt, NoCrop(DepthScaling::kMedian));
+  EXPECT_EQ(e.scale, scale);
+  EXPECT_EQ(e.abs_rel, as_numpy);
+}
+
 TEST(ScoreDepth, CapsAndCropFollowTheProtocol) {
   // Ground truth beyond 80 m is masked out; predictions beyond it are clamped to 80.
   cv::Mat gt = (cv::Mat_<float>(1, 3) << 90.f, 50.f, 0.0005f);
