@@ -4,6 +4,7 @@
 //                              --width 416 --height 128 [--frames F] [--iterations 3]
 //   idvo_bench_train_step loader --store S.h5 --batch 4 [--batches 50]
 // Peak memory is the process's maximum RSS (run one measurement per process).
+#include "common/heap.h"
 #include "dataset/sampler.h"
 #include "dataset/store.h"
 #include "model/batch.h"
@@ -42,6 +43,17 @@ int Step(int argc, char** argv) {
       idvo::ParseEnum<idvo::model::TrainPreset>(Arg(argc, argv, "--preset", "idvo"), "--preset");
   o.size = idvo::ParseEnum<idvo::model::ModelSize>(Arg(argc, argv, "--size", "full"), "--size");
   o.ApplyPresets();
+  // --without a,b,...: the step with those terms off, so that the difference to the whole step
+  // is what a term costs, forward and backward (ssim, 3d, dhem, inertia, smooth).
+  const std::string without = Arg(argc, argv, "--without", "");
+  auto off = [&](const char* term) {
+    return ("," + without + ",").find("," + std::string(term) + ",") != std::string::npos;
+  };
+  if (off("ssim")) o.loss.w_ssim = 0.0;
+  if (off("3d")) o.loss.w_3d = 0.0;
+  if (off("dhem")) o.loss.dhem = false;
+  if (off("inertia")) o.loss.inertia = false;
+  if (off("smooth")) o.loss.w_smooth = o.loss.w_edge_smooth = o.loss.w_edge_smooth_after = 0.0;
   const int batch = std::stoi(Arg(argc, argv, "--batch", "4"));
   const int width = std::stoi(Arg(argc, argv, "--width", "416"));
   const int height = std::stoi(Arg(argc, argv, "--height", "128"));
@@ -99,12 +111,14 @@ int Step(int argc, char** argv) {
       "{\"measure\": \"train_step\", \"preset\": \"%s\", \"size\": \"%s\", \"batch\": %d, "
       "\"frames\": %d, "
       "\"width\": %d, \"height\": %d, \"parameters_m\": %.2f, \"seconds_per_iteration\": %.3f, "
-      "\"depth_net_seconds\": %.3f, \"threads\": %d, \"peak_rss_mb\": %.0f}\n",
+      "\"depth_net_seconds\": %.3f, \"threads\": %d, \"peak_rss_mb\": %.0f, \"without\": "
+      "\"%s\"}\n",
       idvo::EnumName(o.preset).c_str(), idvo::EnumName(o.size).c_str(), batch, frames, width,
       height,
       (idvo::model::CountParameters(*model.depth) + idvo::model::CountParameters(*model.pose)) /
           1e6,
-      total / iterations, depth_total / iterations, torch::get_num_threads(), PeakRssMb());
+      total / iterations, depth_total / iterations, torch::get_num_threads(), PeakRssMb(),
+      without.c_str());
   return 0;
 }
 
@@ -128,6 +142,7 @@ int Loader(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  idvo::PrepareHeap();  // as idvo-model does (run it with GLIBC_TUNABLES as idvo hands over)
   const std::string what = argc > 1 ? argv[1] : "";
   if (what == "step") return Step(argc, argv);
   if (what == "loader") return Loader(argc, argv);

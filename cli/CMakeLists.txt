@@ -2,7 +2,7 @@
 # idvo (cli_core: the pose evaluation, Eigen only), idvo-data (cli: + the data stages,
 # OpenCV, HDF5, TBB, librsvg) and idvo-model (cli_model: + LibTorch).
 idvo_add_library(cli_core
-  SRCS cli.cc data_hooks.cc evaluate_batch_command.cc evaluate_pose_command.cc handover.cc heap.cc
+  SRCS cli.cc data_hooks.cc evaluate_batch_command.cc evaluate_pose_command.cc handover.cc
        leakage_flags.cc manifest_file.cc version_command.cc
   PUBLIC_LINK_LIBS idvo::evaluate
   PRIVATE_LINK_LIBS CLI11::CLI11 toml11::toml11

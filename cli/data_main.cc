@@ -2,14 +2,14 @@
 // librsvg). `idvo` hands the commands that need them over to this binary; it runs every
 // other command as well, and hands train and infer to idvo-model.
 #include "cli/cli.h"
-#include "cli/heap.h"
+#include "common/heap.h"
 
 #include <iostream>
 #include <string>
 #include <vector>
 
 int main(int argc, char** argv) {
-  idvo::cli::PrepareHeap();
+  idvo::PrepareHeap();
   std::vector<std::string> args(argv + 1, argv + argc);
   return idvo::cli::RunCli(args, std::cout, std::cerr);
 }

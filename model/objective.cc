@@ -152,6 +152,36 @@ ReconstructionIndex IndexReconstructions(const std::vector<Reconstruction>& recs
   return index;
 }
 
+// The frames DispNet runs on: all (`frames` undefined), or a subset with each
+// reconstruction's target as an index into it.
+struct DepthFrames {
+  torch::Tensor frames, target_slot;  // [F'] frame indices; [R] slots of the targets
+
+  // x [B, F, ...] restricted to the depth frames.
+  torch::Tensor Of(const torch::Tensor& x) const {
+    return frames.defined() ? x.index_select(1, frames) : x;
+  }
+};
+
+DepthFrames SelectDepthFrames(const std::vector<Reconstruction>& recs, int64_t frames, bool all,
+                              const torch::Device& device) {
+  DepthFrames d;
+  std::vector<int64_t> slot(static_cast<size_t>(frames), -1), chosen;
+  for (const Reconstruction& rec : recs) slot[static_cast<size_t>(rec.target)] = 0;
+  for (int64_t k = 0; k < frames; ++k)
+    if (all || slot[static_cast<size_t>(k)] == 0) {
+      slot[static_cast<size_t>(k)] = static_cast<int64_t>(chosen.size());
+      chosen.push_back(k);
+    }
+  if (static_cast<int64_t>(chosen.size()) == frames) return d;
+  std::vector<int64_t> target_slot;
+  for (const Reconstruction& rec : recs)
+    target_slot.push_back(slot[static_cast<size_t>(rec.target)]);
+  d.frames = torch::tensor(chosen, torch::kLong).to(device);
+  d.target_slot = torch::tensor(target_slot, torch::kLong).to(device);
+  return d;
+}
+
 // The depth the losses see at one scale [B, F, 1, h, w], and (oracle depth) which target
 // pixels have one.
 struct ScaleDepth {
@@ -161,7 +191,7 @@ struct ScaleDepth {
 ScaleDepth DepthAtScale(const Batch& batch, const std::vector<torch::Tensor>& disparities, int s,
                         int64_t h, int64_t w, const torch::Tensor& tgt, const LossOptions& o,
                         const ObjectiveMode& mode, Objective* out) {
-  const int64_t b = batch.frames.size(0), f = batch.frames.size(1);
+  const int64_t b = batch.frames.size(0);
   ScaleDepth d;
   if (mode.oracle_depth) {
     const torch::Tensor truth = TrueDepthAt(batch.depth.to(batch.frames.scalar_type()), h, w);
@@ -172,7 +202,7 @@ ScaleDepth DepthAtScale(const Batch& batch, const std::vector<torch::Tensor>& di
     d.depth = NormaliseDepth(torch::where(known, truth, farthest.expand_as(truth)), o.depth_norm);
     d.target_has_depth = known.to(batch.frames.scalar_type()).index_select(1, tgt).flatten(0, 1);
   } else {
-    const torch::Tensor disp = disparities[s].view({b, f, 1, h, w});
+    const torch::Tensor disp = disparities[s].view({b, -1, 1, h, w});
     out->disparities.push_back(disp);
     d.depth = mode.oracle_pose ? torch::exp(mode.log_depth_scale) / disp
                                : NormaliseDepth(1.0 / disp, o.depth_norm);
@@ -232,17 +262,30 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
               "--oracle-depth needs ground-truth depth");
   Objective out;
 
-  std::vector<torch::Tensor> disparities;  // [B*F, 1, h, w] per scale, finest first
-  if (!mode.oracle_depth) disparities = model.depth->forward(batch.frames.flatten(0, 1));
-  out.pose = model.pose->forward(batch.frames, state);
   const std::vector<Reconstruction> recs = Reconstructions(net, static_cast<int>(f));
   const int64_t r = static_cast<int64_t>(recs.size());
+  const ReconstructionIndex index = IndexReconstructions(recs, options.device());
+  // The frames whose depth a loss reads: the targets of the reconstructions, and every frame
+  // where the 3D loss also reads the sources' or the depth is normalised over the window. So the
+  // SfMLearner objective runs DispNet on its target frame only, as SfMLearner does (and its
+  // smoothness covers that frame only); iDVO's pairs make every frame a target.
+  const DepthFrames depth_frames = SelectDepthFrames(
+      recs, f,
+      mode.oracle_depth || o.depth_norm != DepthNorm::kNone || (o.w_3d != 0.0 && index.any_3d),
+      options.device());
+  const torch::Tensor& tgt = index.target;
+  const torch::Tensor& tgt_slot =
+      depth_frames.target_slot.defined() ? depth_frames.target_slot : tgt;
+
+  std::vector<torch::Tensor> disparities;  // [B*F', 1, h, w] per scale, finest first
+  if (!mode.oracle_depth) {
+    disparities = model.depth->forward(depth_frames.Of(batch.frames).flatten(0, 1));
+  }
+  out.pose = model.pose->forward(batch.frames, state);
   const torch::Tensor source_from_target =
       mode.oracle_pose ? TrueSourceFromTarget(batch.poses.to(options.dtype()), recs)
                        : SourceFromTarget(net, out.pose.poses, recs);  // [B,R,4,4]
   const torch::Tensor s_from_t = source_from_target.reshape({b * r, 4, 4});
-  const ReconstructionIndex index = IndexReconstructions(recs, options.device());
-  const torch::Tensor& tgt = index.target;
 
   const bool use_dhem = o.dhem && !mode.warmup;
   std::vector<DhemWidths> bands;  // per reconstruction, from the full-size median depth
@@ -258,14 +301,15 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
     const int64_t h = mode.oracle_depth ? sizes[s].first : disparities[s].size(2);
     const int64_t w = mode.oracle_depth ? sizes[s].second : disparities[s].size(3);
     const torch::Tensor images = FramesAt(batch.frames, s, h, w);
-    const ScaleDepth scale_depth = DepthAtScale(batch, disparities, s, h, w, tgt, o, mode, &out);
+    const ScaleDepth scale_depth =
+        DepthAtScale(batch, disparities, s, h, w, tgt_slot, o, mode, &out);
     const torch::Tensor& depth = scale_depth.depth;
     const torch::Tensor k = ScaleIntrinsics(batch.intrinsics, static_cast<double>(w) / width,
                                             static_cast<double>(h) / height);
     const torch::Tensor k_rep = k.unsqueeze(1).expand({b, r, 3, 3}).reshape({b * r, 3, 3});
     const torch::Tensor targets = images.index_select(1, tgt).flatten(0, 1);
     const torch::Tensor sources = images.index_select(1, index.source).flatten(0, 1);
-    const torch::Tensor target_depth = depth.index_select(1, tgt).flatten(0, 1);
+    const torch::Tensor target_depth = depth.index_select(1, tgt_slot).flatten(0, 1);
     if (s == 0) {
       const torch::Tensor t = s_from_t.slice(1, 0, 3).select(2, 3).detach();
       out.translation_over_depth =
@@ -297,8 +341,8 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
       loss_3d = loss_3d + Loss3dAtScale(depth, k, index, source_from_target, o);
     }
     if (!mode.oracle_depth) {
-      AddDisparityRegularisers(disparities[s], images, s, o, mode, w_edge, &smooth_weight,
-                               &smooth_loss);
+      AddDisparityRegularisers(disparities[s], depth_frames.Of(images), s, o, mode, w_edge,
+                               &smooth_weight, &smooth_loss);
     }
   }
 

@@ -273,6 +273,56 @@ TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
   EXPECT_GT(std::abs(metric_scaled[0] - metric[0]), 1e-3 * metric[0]);
 }
 
+// SfMLearner runs DispNet on its target frame only and smooths that frame's disparities; the
+// objective does the same for the sfmlearner network, and runs it on every frame where every
+// frame is a target (iDVO's pairs) or a loss reads the others (3D loss, window-normalised depth).
+TEST(Objective, DepthRunsOnTheFramesTheLossesRead) {
+  torch::manual_seed(7);
+  const int64_t h = 32, w = 64;
+  Batch batch;
+  batch.frames = torch::rand({2, 3, 3, h, w}) * 2.0 - 1.0;
+  batch.intrinsics = torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}})
+                         .expand({2, 3, 3});
+  batch.dt_s = torch::full({2, 2}, 0.1f);
+  NetworkOptions n;
+  n.width_divisor = 16;
+  n.lstm_hidden = 16;
+  n.pose_net = PoseNetMode::kSfmLearner;
+  n.motion_model = MotionModel::kFree;
+  Model model(n, 3);
+  LossOptions o;
+  o.dhem = false;
+  o.inertia = false;
+  o.w_ssim = 0.0;
+  o.w_3d = 0.0;
+  o.w_edge_smooth = 0.0;
+  o.w_smooth = 0.5;
+  o.depth_norm = DepthNorm::kNone;
+  torch::NoGradGuard no_grad;
+  const Objective obj = ComputeObjective(model, batch, o, ObjectiveMode{});
+  ASSERT_EQ(obj.disparities.size(), 4u);
+  EXPECT_EQ(obj.disparities[0].size(1), 1);  // the target, frame 1
+  // Its smoothness: SfMLearner's, over the target's pyramid alone.
+  const std::vector<torch::Tensor> target = model.depth->forward(batch.frames.select(1, 1));
+  double expected = 0.0, weight = 1.0;
+  for (const torch::Tensor& d : target) {
+    expected += 0.5 * weight * SecondOrderSmoothness(d).item<double>();
+    weight /= 2.3;
+  }
+  EXPECT_NEAR(obj.term(LossTerm::kSmooth).item<double>(), expected, 1e-6 * expected);
+  // A loss that reads the sources' depth, or a window-wide normalisation: every frame.
+  o.w_3d = 0.1;
+  EXPECT_EQ(ComputeObjective(model, batch, o, ObjectiveMode{}).disparities[0].size(1), 3);
+  o.w_3d = 0.0;
+  o.depth_norm = DepthNorm::kMean;
+  EXPECT_EQ(ComputeObjective(model, batch, o, ObjectiveMode{}).disparities[0].size(1), 3);
+  // iDVO's pairs: every frame is a target.
+  n.pose_net = PoseNetMode::kIdvo;
+  Model idvo(n, 3);
+  o.depth_norm = DepthNorm::kNone;
+  EXPECT_EQ(ComputeObjective(idvo, batch, o, ObjectiveMode{}).disparities[0].size(1), 3);
+}
+
 // "mean" divides by the arithmetic mean, "disparity" by the harmonic one (the disparity by its
 // mean): far pixels (the sky at the sensor's range) move the first and hardly the second.
 // Pixels without depth (0) stay 0 and are left out of both means.

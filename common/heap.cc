@@ -1,4 +1,4 @@
-#include "cli/heap.h"
+#include "common/heap.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -7,7 +7,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
-namespace idvo::cli {
+namespace idvo {
 
 void PrepareHeap() {
   if (std::getenv("IDVO_NO_HUGE_HEAP") != nullptr) return;
@@ -25,4 +25,4 @@ void PrepareHeap() {
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
-}  // namespace idvo::cli
+}  // namespace idvo

@@ -1,6 +1,6 @@
 #pragma once
 
-namespace idvo::cli {
+namespace idvo {
 
 // A first touch of a fresh page costs a fault, ~10 us each on a virtual machine: the
 // evaluation of KITTI 00 touches ~6 MB of new heap, ~1300 faults, more than half its time, and
@@ -12,4 +12,4 @@ namespace idvo::cli {
 // IDVO_NO_HUGE_HEAP=1 leaves glibc's defaults. Call first thing in main().
 void PrepareHeap();
 
-}  // namespace idvo::cli
+}  // namespace idvo
