@@ -14,7 +14,8 @@
 # Usage: bench/learn.sh [OUT_DIR]  (default build/bench-learn)
 # Environment: LEARN_SEEDS (default "1 2 3"), LEARN_CONFIGS (default: all five above),
 # IDVO_ITERATIONS etc. as in scripts/pipeline.sh. One run of the default length takes the
-# demo's time (about 15 minutes here); the whole default set is 5 x 3 runs.
+# demo's time (about 10 minutes here); the whole default set is 5 x 3 runs, seed-major, and a
+# rerun into the same OUT_DIR keeps the runs that finished.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export IDVO="${IDVO:-$root/build/cli/idvo}"
@@ -22,22 +23,29 @@ out="${1:-$root/build/bench-learn}"
 seeds="${LEARN_SEEDS:-1 2 3}"
 configs="${LEARN_CONFIGS:-idvo no-inertia oracle-depth oracle-pose sfmlearner}"
 mkdir -p "$out"
-for config in $configs; do
-  case "$config" in
-    idvo) flags=() ;;
-    no-inertia) flags=(--no-inertia) ;;
-    oracle-depth) flags=(--oracle-depth) ;;
-    oracle-pose) flags=(--oracle-pose) ;;
-    sfmlearner) flags=(--preset sfmlearner) ;;  # keeps its own pose settings (pipeline.sh)
-    *) echo "learn.sh: unknown configuration $config" >&2; exit 2 ;;
-  esac
-  for seed in $seeds; do
+# Seed-major: every configuration gets its first figure before any gets its second. A run that
+# finished (its .seconds file) is kept, so an interrupted bench picks up where it stopped.
+for seed in $seeds; do
+  for config in $configs; do
+    case "$config" in
+      idvo) flags=() ;;
+      no-inertia) flags=(--no-inertia) ;;
+      oracle-depth) flags=(--oracle-depth) ;;
+      oracle-pose) flags=(--oracle-pose) ;;
+      sfmlearner) flags=(--preset sfmlearner) ;;  # keeps its own pose settings (pipeline.sh)
+      *) echo "learn.sh: unknown configuration $config" >&2; exit 2 ;;
+    esac
+    name="run_${config}_s${seed}"
+    if [[ -f "$out/$name.seconds" && -f "$out/$name/pose_snippets.json" ]]; then
+      echo "##### $config, seed $seed: finished before, kept"
+      continue
+    fi
     echo "##### $config, seed $seed"
     start=$(date +%s)
-    IDVO_RUN="run_${config}_s${seed}" bash "$root/scripts/pipeline.sh" "$out" --seed "$seed" \
-      "${flags[@]}" > "$out/run_${config}_s${seed}.log" 2>&1
-    echo "$(( $(date +%s) - start )) s" > "$out/run_${config}_s${seed}.seconds"
-    tail -n 20 "$out/run_${config}_s${seed}.log"
+    IDVO_RUN="$name" bash "$root/scripts/pipeline.sh" "$out" --seed "$seed" \
+      "${flags[@]}" > "$out/$name.log" 2>&1
+    echo "$(( $(date +%s) - start )) s" > "$out/$name.seconds"
+    tail -n 20 "$out/$name.log"
   done
 done
 /usr/bin/python3 "$root/bench/learn_summary.py" "$out"

@@ -7,6 +7,8 @@ on random tensors.
     sfmlearner_step.py PEER_REPO [--batch 4] [--width 416] [--height 128] [--frames 3]
                        [--iterations 3] [--threads 2] [--mask-weight 0.2] [--smooth-weight 0.5]
 
+--infer times the forward passes in eval mode without gradients instead: DispNetS images/s and
+PoseExpNet windows/s at batch --batch.
 PEER_REPO is a checkout of the peer (bench/peers.sh fetches it; nothing of it is copied here).
 The weights default to the sfmlearner preset's (mask 0.2, smoothness 0.5; train.py's defaults are
 0 and 0.1). One untimed warm-up step, then ITERATIONS timed ones; prints one JSON line with the
@@ -31,6 +33,8 @@ def main():
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--mask-weight", type=float, default=0.2)
     parser.add_argument("--smooth-weight", type=float, default=0.5)
+    parser.add_argument("--infer", action="store_true",
+                        help="time the networks' forward passes in eval mode instead")
     args = parser.parse_args()
     sys.path.insert(0, args.repo)
     import torch
@@ -54,6 +58,25 @@ def main():
     ref_imgs = [torch.rand(b, 3, h, w) * 2 - 1 for _ in range(refs)]
     intrinsics = torch.tensor([[w / 2.0, 0, w / 2.0], [0, w / 2.0, h / 2.0], [0, 0, 1]])
     intrinsics = intrinsics.expand(b, 3, 3).contiguous()
+
+    if args.infer:
+        disp_net.eval()
+        pose_exp_net.eval()
+
+        def timed(work, repeats=3):
+            work()
+            t0 = time.perf_counter()
+            for _ in range(repeats):
+                work()
+            return (time.perf_counter() - t0) / repeats
+
+        with torch.no_grad():
+            depth_s = timed(lambda: disp_net(tgt_img))
+            pose_s = timed(lambda: pose_exp_net(tgt_img, ref_imgs))
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        print(json.dumps({"depth_images_per_s": b / depth_s, "pose_windows_per_s": b / pose_s,
+                          "peak_rss_mb": peak, "threads": args.threads}))
+        return
 
     def step():
         disparities = disp_net(tgt_img)

@@ -11,6 +11,7 @@
 #include "model/networks.h"
 #include "model/objective.h"
 #include "model/options.h"
+#include "model/readout.h"
 
 #include <torch/csrc/autograd/profiler.h>
 #include <torch/torch.h>
@@ -75,11 +76,17 @@ int Step(int argc, char** argv) {
           .expand({batch, 3, 3})
           .contiguous();
   b.dt_s = torch::full({batch, frames - 1}, 0.1);
-  // Where the time goes: the depth network alone (forward + backward on every frame).
+  // Where the time goes: the depth network alone (forward + backward) on as many frames per
+  // window as the objective runs it on (all for iDVO, the target for SfMLearner).
+  const int64_t depth_frames =
+      idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{})
+          .disparities[0]
+          .size(1);
+  const torch::Tensor depth_input = b.frames.slice(1, 0, depth_frames).flatten(0, 1);
   double depth_total = 0;
   for (int i = 0; i <= iterations; ++i) {
     const auto start = std::chrono::steady_clock::now();
-    const auto disparities = model.depth->forward(b.frames.flatten(0, 1));
+    const auto disparities = model.depth->forward(depth_input);
     torch::Tensor sum = disparities[0].sum();
     for (size_t s = 1; s < disparities.size(); ++s) sum = sum + disparities[s].sum();
     optimizer.zero_grad();
@@ -87,6 +94,19 @@ int Step(int argc, char** argv) {
     const double s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (i > 0) depth_total += s;
+  }
+  // And the pose network alone (encoder, LSTM and head, forward + backward).
+  double pose_total = 0;
+  for (int i = 0; i <= iterations; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    const idvo::model::PoseOutput pose = model.pose->forward(b.frames);
+    torch::Tensor sum = pose.poses.sum();
+    for (const torch::Tensor& m : pose.masks) sum = sum + m.sum();
+    optimizer.zero_grad();
+    sum.backward();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (i > 0) pose_total += s;
   }
   if (const char* trace = std::getenv("IDVO_TRACE")) {  // a Chrome trace of one step
     torch::autograd::profiler::RecordProfile guard(trace);
@@ -111,14 +131,15 @@ int Step(int argc, char** argv) {
       "{\"measure\": \"train_step\", \"preset\": \"%s\", \"size\": \"%s\", \"batch\": %d, "
       "\"frames\": %d, "
       "\"width\": %d, \"height\": %d, \"parameters_m\": %.2f, \"seconds_per_iteration\": %.3f, "
-      "\"depth_net_seconds\": %.3f, \"threads\": %d, \"peak_rss_mb\": %.0f, \"without\": "
+      "\"depth_frames\": %lld, \"depth_net_seconds\": %.3f, \"pose_net_seconds\": %.3f, "
+      "\"threads\": %d, \"peak_rss_mb\": %.0f, \"without\": "
       "\"%s\"}\n",
       idvo::EnumName(o.preset).c_str(), idvo::EnumName(o.size).c_str(), batch, frames, width,
       height,
       (idvo::model::CountParameters(*model.depth) + idvo::model::CountParameters(*model.pose)) /
           1e6,
-      total / iterations, depth_total / iterations, torch::get_num_threads(), PeakRssMb(),
-      without.c_str());
+      total / iterations, static_cast<long long>(depth_frames), depth_total / iterations,
+      pose_total / iterations, torch::get_num_threads(), PeakRssMb(), without.c_str());
   return 0;
 }
 
@@ -139,6 +160,63 @@ int Loader(int argc, char** argv) {
   return 0;
 }
 
+// Inference at the network's size on random frames, eval mode, no gradients: DispNet images/s
+// (batches of --batch), and the pose network's two readings of an N-frame sequence (--frames-n):
+// the carried pass (the full trajectory) and every cold snippet of --window frames.
+int Infer(int argc, char** argv) {
+  idvo::model::TrainOptions o;
+  o.preset =
+      idvo::ParseEnum<idvo::model::TrainPreset>(Arg(argc, argv, "--preset", "idvo"), "--preset");
+  o.size = idvo::ParseEnum<idvo::model::ModelSize>(Arg(argc, argv, "--size", "full"), "--size");
+  o.ApplyPresets();
+  const int batch = std::stoi(Arg(argc, argv, "--batch", "4"));
+  const int width = std::stoi(Arg(argc, argv, "--width", "416"));
+  const int height = std::stoi(Arg(argc, argv, "--height", "128"));
+  const int n = std::stoi(Arg(argc, argv, "--frames-n", "101"));
+  const int window = std::stoi(Arg(argc, argv, "--window", "5"));
+  const int frames = o.preset == idvo::model::TrainPreset::kSfmLearner ? 3 : 5;
+  torch::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
+  torch::manual_seed(1);
+  idvo::model::Model model(o.network, frames);
+  model.train(false);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor images = torch::rand({batch, 3, height, width}) * 2 - 1;
+  auto seconds = [](auto&& work, int repeats) {
+    work();  // warm-up
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < repeats; ++i) work();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+           repeats;
+  };
+  const double depth_s = seconds([&] { model.depth->forward(images); }, 3);
+  const torch::Tensor sequence = torch::rand({n, 3, height, width}) * 2 - 1;
+  double carried_s = 0, cold_s = 0;
+  std::vector<idvo::Pose> steps;
+  std::vector<std::vector<idvo::Pose>> snippets;
+  if (o.preset != idvo::model::TrainPreset::kSfmLearner) {
+    carried_s =
+        seconds([&] { steps = idvo::model::CarriedSteps(model, sequence, torch::kCPU); }, 1);
+    cold_s = seconds(
+        [&] { snippets = idvo::model::ColdSnippets(model, sequence, window, 16, torch::kCPU); }, 1);
+  }
+  const torch::Tensor windows = torch::rand({batch, frames, 3, height, width}) * 2 - 1;
+  const double pose_s = seconds([&] { model.pose->forward(windows); }, 3);
+  // A checksum of the readings, so that a change of the readout shows as a change of numbers.
+  double checksum = 0;
+  for (const idvo::Pose& p : steps) checksum += p.matrix().sum();
+  for (const auto& snippet : snippets)
+    for (const idvo::Pose& p : snippet) checksum += p.matrix().sum();
+  std::printf(
+      "{\"measure\": \"infer\", \"preset\": \"%s\", \"size\": \"%s\", \"width\": %d, "
+      "\"height\": %d, \"depth_images_per_s\": %.2f, \"pose_windows_per_s\": %.2f, "
+      "\"carried_frames_per_s\": %.2f, \"cold_snippets_per_s\": %.2f, \"sequence\": %d, "
+      "\"checksum\": %.12g, \"peak_rss_mb\": %.0f}\n",
+      idvo::EnumName(o.preset).c_str(), idvo::EnumName(o.size).c_str(), width, height,
+      batch / depth_s, batch / pose_s, carried_s > 0 ? n / carried_s : 0.0,
+      cold_s > 0 ? (n - window + 1) / cold_s : 0.0, n, checksum, PeakRssMb());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -146,6 +224,8 @@ int main(int argc, char** argv) {
   const std::string what = argc > 1 ? argv[1] : "";
   if (what == "step") return Step(argc, argv);
   if (what == "loader") return Loader(argc, argv);
-  std::fprintf(stderr, "usage: idvo_bench_train_step step|loader [options] (see the source)\n");
+  if (what == "infer") return Infer(argc, argv);
+  std::fprintf(stderr,
+               "usage: idvo_bench_train_step step|loader|infer [options] (see the source)\n");
   return 2;
 }

@@ -1,8 +1,8 @@
 #include "model/infer.h"
 
-#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/json_schema.h"
 #include "common/log.h"
 #include "common/progress.h"
 #include "dataset/store.h"

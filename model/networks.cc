@@ -244,7 +244,7 @@ torch::Tensor PoseNetImpl::Encode(const torch::Tensor& input, std::vector<torch:
   torch::Tensor x = input.contiguous(torch::MemoryFormat::ChannelsLast);  // see DispNet
   for (auto& layer : conv_) {
     x = layer->forward(x);
-    skips->push_back(x);
+    if (skips != nullptr) skips->push_back(x);
   }
   return x;
 }
@@ -300,24 +300,11 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
     out.poses = ScaleOutputs(pose_conv_->forward(features).mean({2, 3}).view({batch, pairs, 6}));
   } else {
     // Every adjacent pair through the shared encoder at once: [B * P, 6, H, W].
-    const torch::Tensor first = frames.slice(1, 0, pairs);
-    const torch::Tensor second = frames.slice(1, 1, count);
-    input = torch::cat({first, second}, 2).flatten(0, 1);
-    const torch::Tensor features = Encode(input, &skips);
-    const torch::Tensor pooled = F::adaptive_avg_pool2d(
-        features, F::AdaptiveAvgPool2dFuncOptions({options_.pool_rows, options_.pool_cols}));
-    torch::Tensor hidden;
-    if (options_.rcnn) {
-      const torch::Tensor sequence = pooled.flatten(1).view({batch, pairs, -1});
-      auto result = state.defined() ? lstm_->forward(sequence, std::make_tuple(state.h, state.c))
-                                    : lstm_->forward(sequence);
-      hidden = std::get<0>(result);
-      out.state.h = std::get<0>(std::get<1>(result));
-      out.state.c = std::get<1>(std::get<1>(result));
-    } else {
-      hidden = pointwise_->forward(pooled).mean({2, 3}).view({batch, pairs, -1});
-    }
-    out.poses = ApplyMotionModel(options_, ScaleOutputs(head_->forward(hidden)));
+    input = PairInput(frames);
+    const PoseOutput recurrent =
+        FromPairFeatures(SplitPairs(Pool(Encode(input, &skips)), batch, pairs), state);
+    out.poses = recurrent.poses;
+    out.state = recurrent.state;
   }
   if (options_.explainability) {
     for (torch::Tensor& m : DecodeMasks(skips, input)) {
@@ -325,6 +312,48 @@ PoseOutput PoseNetImpl::forward(const torch::Tensor& frames, const LstmState& st
       out.masks.push_back(m.reshape({batch, -1, m.size(2), m.size(3)}));
     }
   }
+  return out;
+}
+
+torch::Tensor PoseNetImpl::PairInput(const torch::Tensor& frames) const {
+  const int64_t pairs = frames.size(1) - 1;
+  return torch::cat({frames.slice(1, 0, pairs), frames.slice(1, 1, pairs + 1)}, 2).flatten(0, 1);
+}
+
+torch::Tensor PoseNetImpl::Pool(const torch::Tensor& features) const {
+  const torch::Tensor pooled = F::adaptive_avg_pool2d(
+      features, F::AdaptiveAvgPool2dFuncOptions({options_.pool_rows, options_.pool_cols}));
+  // --no-rcnn keeps the pooled map for its pointwise convolutions; the LSTM reads it flat.
+  return options_.rcnn ? pooled.flatten(1) : pooled;
+}
+
+torch::Tensor PoseNetImpl::PairFeatures(const torch::Tensor& frames) {
+  TORCH_CHECK(options_.pose_net == PoseNetMode::kIdvo && frames.size(1) >= 2,
+              "pair features need the pairwise pose network and two frames");
+  return SplitPairs(Pool(Encode(PairInput(frames), nullptr)), frames.size(0), frames.size(1) - 1);
+}
+
+torch::Tensor PoseNetImpl::SplitPairs(const torch::Tensor& pooled, int64_t batch, int64_t pairs) {
+  std::vector<int64_t> shape = {batch, pairs};
+  for (int64_t d = 1; d < pooled.dim(); ++d) shape.push_back(pooled.size(d));
+  return pooled.view(shape);
+}
+
+PoseOutput PoseNetImpl::FromPairFeatures(const torch::Tensor& features, const LstmState& state) {
+  const int64_t batch = features.size(0), pairs = features.size(1);
+  PoseOutput out;
+  torch::Tensor hidden;
+  if (options_.rcnn) {
+    const torch::Tensor sequence = features.reshape({batch, pairs, -1});
+    auto result = state.defined() ? lstm_->forward(sequence, std::make_tuple(state.h, state.c))
+                                  : lstm_->forward(sequence);
+    hidden = std::get<0>(result);
+    out.state.h = std::get<0>(std::get<1>(result));
+    out.state.c = std::get<1>(std::get<1>(result));
+  } else {
+    hidden = pointwise_->forward(features.flatten(0, 1)).mean({2, 3}).view({batch, pairs, -1});
+  }
+  out.poses = ApplyMotionModel(options_, ScaleOutputs(head_->forward(hidden)));
   return out;
 }
 

@@ -79,9 +79,18 @@ class PoseNetImpl : public torch::nn::Module {
   // "idvo" accepts any F >= 2 (a sequence of pairs); "sfmlearner" exactly frames().
   PoseOutput forward(const torch::Tensor& frames, const LstmState& state = {});
   int frames() const { return frames_; }
+  // "idvo" in two halves, for readouts whose windows share pairs (cold snippets overlap by all
+  // but one pair): the encoder's pooled features of every adjacent pair [B, F-1, D], and the
+  // recurrence and head on such features [B, P, D] (poses and state as forward(), no masks).
+  // FromPairFeatures(PairFeatures(frames), state) gives forward(frames, state)'s poses.
+  torch::Tensor PairFeatures(const torch::Tensor& frames);
+  PoseOutput FromPairFeatures(const torch::Tensor& features, const LstmState& state = {});
 
  private:
   torch::Tensor Encode(const torch::Tensor& input, std::vector<torch::Tensor>* skips);
+  torch::Tensor PairInput(const torch::Tensor& frames) const;  // [B * (F-1), 6, H, W]
+  torch::Tensor Pool(const torch::Tensor& features) const;     // [B * P, D] (or the map)
+  static torch::Tensor SplitPairs(const torch::Tensor& pooled, int64_t batch, int64_t pairs);
   // The head's [..., 6] outputs times translation_scale (x, y, z) and rotation_scale (angles).
   torch::Tensor ScaleOutputs(const torch::Tensor& raw) const;
   std::vector<torch::Tensor> DecodeMasks(const std::vector<torch::Tensor>& skips,

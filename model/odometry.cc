@@ -26,8 +26,7 @@ PoseVector VectorFromPose(const Pose& pose) {
   return {pose(0, 3), pose(1, 3), pose(2, 3), rx, ry, rz};
 }
 
-std::vector<Pose> WindowTrajectory(PoseNetMode pose_net,
-                                   const std::vector<PoseVector>& outputs) {
+std::vector<Pose> WindowTrajectory(PoseNetMode pose_net, const std::vector<PoseVector>& outputs) {
   const size_t frames = outputs.size() + 1;
   std::vector<Pose> first_from_cam(frames, Pose::Identity());
   if (pose_net == PoseNetMode::kSfmLearner) {

@@ -10,23 +10,68 @@ namespace idvo::model {
 
 namespace {
 
-// The carried pass's pair motions [N-1, 6].
-torch::Tensor CarriedPoses(Model& model, const torch::Tensor& frames, const torch::Device& device) {
-  const auto n = static_cast<size_t>(frames.size(0));
-  const int chunk = model.frames;
+// The encoder's features of every adjacent pair of `frames` [N, 3, H, W] (mirrored about
+// `mirror_cx` when finite), [N-1, D], computed once for the readouts whose windows share pairs:
+// `chunk` pairs per pass of the encoder, so that neither the frames on the device nor the
+// activations grow with the sequence.
+torch::Tensor SequencePairFeatures(Model& model, const torch::Tensor& frames,
+                                   const torch::Device& device, double mirror_cx,
+                                   int64_t chunk = 16) {
+  const int64_t n = frames.size(0);
+  std::vector<torch::Tensor> parts;
+  for (int64_t first = 0; first + 1 < n; first += chunk) {
+    const int64_t last = std::min(n - 1, first + chunk);  // the chunk's last frame
+    torch::Tensor x = frames.slice(0, first, last + 1).to(device);
+    if (std::isfinite(mirror_cx)) x = MirrorFrames(x, mirror_cx);
+    parts.push_back(model.pose->PairFeatures(x.unsqueeze(0))[0]);
+  }
+  return torch::cat(parts);
+}
+
+// The carried pass's pair motions [N-1, 6]: the recurrence over the sequence's pair features in
+// chunks of the training window's pairs, the state carried from chunk to chunk.
+torch::Tensor CarriedPoses(Model& model, const torch::Tensor& features) {
+  const int64_t pairs = features.size(0), chunk = model.frames - 1;
   std::vector<torch::Tensor> chunks;
   LstmState state;
-  for (size_t first = 0; first + 1 < n; first += static_cast<size_t>(chunk - 1)) {
-    const size_t last = std::min(n - 1, first + static_cast<size_t>(chunk - 1));
-    const torch::Tensor window =
-        frames.slice(0, static_cast<int64_t>(first), static_cast<int64_t>(last) + 1)
-            .unsqueeze(0)
-            .to(device);
-    const PoseOutput p = model.pose->forward(window, state);
+  for (int64_t first = 0; first < pairs; first += chunk) {
+    const PoseOutput p = model.pose->FromPairFeatures(
+        features.slice(0, first, std::min(pairs, first + chunk)).unsqueeze(0), state);
     state = p.state;
     chunks.push_back(p.poses[0]);
   }
   return chunks.empty() ? torch::zeros({0, 6}) : torch::cat(chunks);
+}
+
+// Every cold snippet's pair motions [S, window-1, 6] from the shared pair features, `batch`
+// snippets per pass of the recurrence.
+torch::Tensor ColdPoses(Model& model, const torch::Tensor& features, int window, int batch) {
+  const int64_t snippets = features.size(0) - (window - 1) + 1;
+  std::vector<torch::Tensor> out;
+  for (int64_t first = 0; first < snippets; first += batch) {
+    std::vector<torch::Tensor> windows;
+    for (int64_t f = first; f < std::min<int64_t>(first + batch, snippets); ++f)
+      windows.push_back(features.slice(0, f, f + window - 1));
+    out.push_back(model.pose->FromPairFeatures(torch::stack(windows)).poses);
+  }
+  return torch::cat(out);
+}
+
+// The snippet network (sfmlearner) reads each window whole: every snippet its own pass.
+std::vector<std::vector<Pose>> SnippetNetworkSnippets(Model& model, const torch::Tensor& frames,
+                                                      int window, int batch,
+                                                      const torch::Device& device) {
+  const int64_t n = frames.size(0);
+  std::vector<std::vector<Pose>> out;
+  for (int64_t first = 0; first + window <= n; first += batch) {
+    std::vector<torch::Tensor> windows;
+    for (int64_t f = first; f < std::min<int64_t>(first + batch, n - window + 1); ++f)
+      windows.push_back(frames.slice(0, f, f + window));
+    const torch::Tensor poses = model.pose->forward(torch::stack(windows).to(device)).poses;
+    for (int64_t i = 0; i < poses.size(0); ++i)
+      out.push_back(WindowTrajectory(model.options.pose_net, PoseRows(poses[i])));
+  }
+  return out;
 }
 
 }  // namespace
@@ -57,10 +102,13 @@ torch::Tensor AverageWithMirror(const NetworkOptions& network, const torch::Tens
 
 std::vector<Pose> CarriedSteps(Model& model, const torch::Tensor& frames,
                                const torch::Device& device, double mirror_cx) {
-  torch::Tensor poses = CarriedPoses(model, frames, device);
+  if (frames.size(0) < 2) return {};
+  const double plain = std::numeric_limits<double>::quiet_NaN();
+  torch::Tensor poses = CarriedPoses(model, SequencePairFeatures(model, frames, device, plain));
   if (std::isfinite(mirror_cx))
-    poses = AverageWithMirror(model.options, poses,
-                              CarriedPoses(model, MirrorFrames(frames, mirror_cx), device));
+    poses = AverageWithMirror(
+        model.options, poses,
+        CarriedPoses(model, SequencePairFeatures(model, frames, device, mirror_cx)));
   std::vector<Pose> steps;
   for (const PoseVector& r : PoseRows(poses)) steps.push_back(PoseFromVector(r));
   return steps;
@@ -75,21 +123,21 @@ std::vector<Pose> SnippetFromSteps(const std::vector<Pose>& steps, size_t first,
 std::vector<std::vector<Pose>> ColdSnippets(Model& model, const torch::Tensor& frames, int window,
                                             int batch, const torch::Device& device,
                                             double mirror_cx) {
-  const bool mirror = std::isfinite(mirror_cx);
   const int64_t n = frames.size(0);
+  if (n < window) return {};
+  if (model.options.pose_net == PoseNetMode::kSfmLearner)
+    return SnippetNetworkSnippets(model, frames, window, batch, device);
+  const double plain = std::numeric_limits<double>::quiet_NaN();
+  // Each pair is encoded once, not once per snippet that holds it (window - 1 times).
+  torch::Tensor poses =
+      ColdPoses(model, SequencePairFeatures(model, frames, device, plain), window, batch);
+  if (std::isfinite(mirror_cx))
+    poses = AverageWithMirror(
+        model.options, poses,
+        ColdPoses(model, SequencePairFeatures(model, frames, device, mirror_cx), window, batch));
   std::vector<std::vector<Pose>> out;
-  for (int64_t first = 0; first + window <= n; first += batch) {
-    std::vector<torch::Tensor> windows;
-    for (int64_t f = first; f < std::min<int64_t>(first + batch, n - window + 1); ++f)
-      windows.push_back(frames.slice(0, f, f + window));
-    const torch::Tensor stacked = torch::stack(windows).to(device);
-    torch::Tensor poses = model.pose->forward(stacked).poses;
-    if (mirror)
-      poses = AverageWithMirror(model.options, poses,
-                                model.pose->forward(MirrorFrames(stacked, mirror_cx)).poses);
-    for (int64_t i = 0; i < poses.size(0); ++i)
-      out.push_back(WindowTrajectory(model.options.pose_net, PoseRows(poses[i])));
-  }
+  for (int64_t i = 0; i < poses.size(0); ++i)
+    out.push_back(WindowTrajectory(model.options.pose_net, PoseRows(poses[i])));
   return out;
 }
 

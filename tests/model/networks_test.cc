@@ -1,10 +1,16 @@
 #include "model/networks.h"
 
 #include "common/error.h"
+#include "model/batch.h"
 #include "model/objective.h"
+#include "model/odometry.h"
+#include "model/readout.h"
 #include "tests/test_support.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
 
 namespace idvo::model {
 namespace {
@@ -91,6 +97,76 @@ TEST(PoseNet, CarriedLstmStateChangesTheNextWindowsPoses) {
   const PoseOutput carried2 = net->forward(second_continuing, a.state);
   const PoseOutput whole = joint->forward(five);
   EXPECT_LT((whole.poses.slice(1, 2, 4) - carried2.poses).abs().max().item<double>(), 1e-6);
+}
+
+// Inference encodes every pair once and runs the recurrence on the shared features
+// (model/readout.h): the two halves give forward()'s poses and state, with and without the RCNN,
+// and the readouts built on them equal reading every window (or chunk) through forward().
+TEST(PoseNet, PairFeaturesAndTheRecurrenceGiveForwardsPoses) {
+  torch::manual_seed(9);
+  torch::NoGradGuard no_grad;
+  for (const bool rcnn : {true, false}) {
+    NetworkOptions o = Tiny();
+    o.rcnn = rcnn;
+    PoseNet net(o, 5);
+    net->eval();
+    const torch::Tensor frames = torch::rand({2, 5, 3, 64, 96}) * 2 - 1;
+    const PoseOutput whole = net->forward(frames);
+    const PoseOutput halves = net->FromPairFeatures(net->PairFeatures(frames));
+    EXPECT_LT((whole.poses - halves.poses).abs().max().item<double>(), 1e-6) << rcnn;
+    if (rcnn) {
+      EXPECT_LT((whole.state.h - halves.state.h).abs().max().item<double>(), 1e-6);
+      const PoseOutput next = net->forward(frames, whole.state);
+      const PoseOutput next_halves = net->FromPairFeatures(net->PairFeatures(frames), halves.state);
+      EXPECT_LT((next.poses - next_halves.poses).abs().max().item<double>(), 1e-6);
+    }
+  }
+  EXPECT_THROW(
+      PoseNet(Tiny(PoseNetMode::kSfmLearner), 3)->PairFeatures(torch::rand({1, 3, 3, 64, 96})),
+      c10::Error);
+}
+
+TEST(PoseNet, SharedFeatureReadoutsEqualWindowByWindowReadouts) {
+  torch::manual_seed(10);
+  torch::NoGradGuard no_grad;
+  Model model(Tiny(), 3);
+  model.train(false);
+  const int64_t n = 23;  // 22 pairs: chunks of 2 pairs and encoder passes of 16 both left over
+  const torch::Tensor frames = torch::rand({n, 3, 64, 96}) * 2 - 1;
+  const int window = 5;
+  for (const double cx : {std::numeric_limits<double>::quiet_NaN(), 40.5}) {
+    const torch::Tensor input = std::isfinite(cx) ? MirrorFrames(frames, cx) : frames;
+    // Cold: every snippet through forward() on its own.
+    const std::vector<std::vector<Pose>> cold =
+        ColdSnippets(model, frames, window, 4, torch::kCPU, cx);
+    ASSERT_EQ(cold.size(), static_cast<size_t>(n - window + 1));
+    // Carried: chunks of the training window's frames, overlapping by one, the state carried.
+    const std::vector<Pose> carried = CarriedSteps(model, frames, torch::kCPU, cx);
+    ASSERT_EQ(carried.size(), static_cast<size_t>(n - 1));
+    if (std::isfinite(cx)) continue;  // the mirror's mean is checked by the readout tests
+    for (int64_t f = 0; f + window <= n; ++f) {
+      const torch::Tensor poses =
+          model.pose->forward(input.slice(0, f, f + window).unsqueeze(0)).poses[0];
+      const std::vector<Pose> expected = WindowTrajectory(PoseNetMode::kIdvo, PoseRows(poses));
+      for (int k = 0; k < window; ++k)
+        EXPECT_LT((expected[k].matrix() - cold[f][k].matrix()).cwiseAbs().maxCoeff(), 1e-6)
+            << "snippet " << f << " pose " << k;
+    }
+    LstmState state;
+    int64_t pair = 0;
+    for (int64_t first = 0; first + 1 < n; first += 2) {
+      const int64_t last = std::min(n - 1, first + 2);
+      const PoseOutput p = model.pose->forward(input.slice(0, first, last + 1).unsqueeze(0), state);
+      state = p.state;
+      for (const PoseVector& row : PoseRows(p.poses[0])) {
+        EXPECT_LT((PoseFromVector(row).matrix() - carried[pair].matrix()).cwiseAbs().maxCoeff(),
+                  1e-6)
+            << "pair " << pair;
+        ++pair;
+      }
+    }
+    EXPECT_EQ(pair, n - 1);
+  }
 }
 
 TEST(PoseNet, NoRcnnAndSfmlearnerShapes) {
