@@ -2,9 +2,9 @@
 # Training speed (issue: the iDVO model): one iteration at batch 4, 416x128, for the full iDVO
 # configuration (5-frame windows) and the sfmlearner preset (3 frames), at the paper's width
 # and the CPU preset's; the loader's throughput on a 416x128 store; peak memory of each.
-# Reference: one step of SfMLearner's PyTorch implementation at batch 4, 416x128, 3 frames
-# takes about 5.1 s on this 2-core machine (measured outside this repository; PyTorch is not
-# installed here, so it is quoted, not re-measured). The loader must be faster than a step.
+# The peer's step (SfmLearner-Pytorch) is measured beside idvo's in bench/train_step_peers.sh;
+# the term-by-term profile is `idvo_bench_train_step terms`. The loader must be faster than a
+# step.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${IDVO_BUILD_DIR:-$root/build}"
@@ -20,4 +20,3 @@ done
   --height 256 --sensors cam2,cam3 > /dev/null
 "$build/cli/idvo" -q prepare --raw "$tmp/raw" --out "$tmp/store.h5" --width 416 --height 128 --window 5 > /dev/null
 "$bench" loader --store "$tmp/store.h5" --batch 4 --batches 50
-echo "reference: SfMLearner (PyTorch) 5.1 s per step at batch 4, 416x128, 3 frames (quoted)"

@@ -16,6 +16,7 @@
 #include <torch/csrc/autograd/profiler.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -160,6 +161,137 @@ int Loader(int argc, char** argv) {
   return 0;
 }
 
+// Where the iDVO step's time goes, term by term: the whole step and the step without each term
+// (forward + backward + Adam), and the two networks alone, interleaved in one process for
+// --rounds rounds so that the machine's drift falls on all alike (each configuration runs one
+// untimed step before its timed one); prints the median of each and
+// the differences (what a term costs). Terms: ssim, 3d (with its ICP), dhem, inertia, smooth.
+int Terms(int argc, char** argv) {
+  idvo::model::TrainOptions o;
+  o.preset =
+      idvo::ParseEnum<idvo::model::TrainPreset>(Arg(argc, argv, "--preset", "idvo"), "--preset");
+  o.size = idvo::ParseEnum<idvo::model::ModelSize>(Arg(argc, argv, "--size", "full"), "--size");
+  o.ApplyPresets();
+  const int batch = std::stoi(Arg(argc, argv, "--batch", "4"));
+  const int width = std::stoi(Arg(argc, argv, "--width", "416"));
+  const int height = std::stoi(Arg(argc, argv, "--height", "128"));
+  const int frames = o.preset == idvo::model::TrainPreset::kSfmLearner ? 3 : 5;
+  const int rounds = std::stoi(Arg(argc, argv, "--rounds", "3"));
+  torch::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
+  torch::manual_seed(1);
+  idvo::model::Model model(o.network, frames);
+  model.train(true);
+  torch::optim::Adam optimizer(model.parameters(), torch::optim::AdamOptions(2e-4));
+  idvo::model::Batch b;
+  b.frames = torch::rand({batch, frames, 3, height, width}) * 2 - 1;
+  b.intrinsics =
+      torch::tensor(
+          {{0.58 * width, 0.0, 0.5 * width}, {0.0, 1.92 * height, 0.5 * height}, {0.0, 0.0, 1.0}})
+          .to(torch::kFloat)
+          .unsqueeze(0)
+          .expand({batch, 3, 3})
+          .contiguous();
+  b.dt_s = torch::full({batch, frames - 1}, 0.1);
+  struct Config {
+    std::string name;
+    idvo::model::LossOptions loss;
+  };
+  std::vector<Config> configs = {{"whole step", o.loss}};
+  auto without = [&](const std::string& name, auto&& change) {
+    Config c{"without " + name, o.loss};
+    change(c.loss);
+    configs.push_back(c);
+  };
+  without("ssim", [](idvo::model::LossOptions& l) { l.w_ssim = 0.0; });
+  without("3d", [](idvo::model::LossOptions& l) { l.w_3d = 0.0; });
+  without("dhem", [](idvo::model::LossOptions& l) { l.dhem = false; });
+  without("inertia", [](idvo::model::LossOptions& l) { l.inertia = false; });
+  without("smooth", [](idvo::model::LossOptions& l) {
+    l.w_smooth = l.w_edge_smooth = l.w_edge_smooth_after = 0.0;
+  });
+  without("all five", [](idvo::model::LossOptions& l) {
+    l.w_ssim = l.w_3d = l.w_smooth = l.w_edge_smooth = l.w_edge_smooth_after = 0.0;
+    l.dhem = l.inertia = false;
+  });
+  auto timed = [](auto&& work) {
+    const auto start = std::chrono::steady_clock::now();
+    work();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  std::vector<std::vector<double>> seconds(configs.size() + 2);
+  // DispNet alone on as many frames per window as the objective runs it on.
+  const torch::Tensor depth_input =
+      b.frames
+          .slice(1, 0,
+                 idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{})
+                     .disparities[0]
+                     .size(1))
+          .flatten(0, 1);
+  // The first step's terms, before any update: a speed-up must leave them as they were.
+  {
+    const idvo::model::Objective first =
+        idvo::model::ComputeObjective(model, b, o.loss, idvo::model::ObjectiveMode{});
+    std::printf("first step's terms:");
+    for (size_t t = 0; t < first.terms.size(); ++t)
+      std::printf(" %s %.9g", idvo::model::LossTermNames()[t].c_str(),
+                  first.terms[t].item<double>());
+    std::printf("\n");
+  }
+  for (int r = 0; r <= rounds; ++r) {  // round 0 warms up
+    for (size_t c = 0; c < configs.size(); ++c) {
+      auto step = [&] {
+        idvo::model::Objective obj =
+            idvo::model::ComputeObjective(model, b, configs[c].loss, idvo::model::ObjectiveMode{});
+        optimizer.zero_grad();
+        obj.total.backward();
+        optimizer.step();
+      };
+      step();  // untimed: the allocator settles on this configuration's tensors first
+      const double s = timed(step);
+      if (r > 0) seconds[c].push_back(s);
+    }
+    const double depth = timed([&] {
+      const auto d = model.depth->forward(depth_input);
+      torch::Tensor sum = d[0].sum();
+      for (size_t s = 1; s < d.size(); ++s) sum = sum + d[s].sum();
+      optimizer.zero_grad();
+      sum.backward();
+    });
+    const double pose = timed([&] {
+      const idvo::model::PoseOutput p = model.pose->forward(b.frames);
+      optimizer.zero_grad();
+      p.poses.sum().backward();
+    });
+    if (r > 0) {
+      seconds[configs.size()].push_back(depth);
+      seconds[configs.size() + 1].push_back(pose);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  const double whole = median(seconds[0]);
+  std::printf(
+      "| part of the %s step (batch %d, %d frames, %dx%d, median of %d rounds) | s | share |\n",
+      idvo::EnumName(o.preset).c_str(), batch, frames, width, height, rounds);
+  std::printf("|---|---:|---:|\n");
+  std::printf("| whole step (forward, backward, Adam) | %.3f | 100 %% |\n", whole);
+  const double depth = median(seconds[configs.size()]), pose = median(seconds[configs.size() + 1]);
+  std::printf("| DispNet alone, %lld images, forward + backward | %.3f | %.0f %% |\n",
+              static_cast<long long>(depth_input.size(0)), depth, 100 * depth / whole);
+  std::printf(
+      "| pose network alone (encoder + LSTM + head), forward + backward | %.3f | %.0f %% |\n", pose,
+      100 * pose / whole);
+  for (size_t c = 1; c < configs.size(); ++c) {
+    const double cost = whole - median(seconds[c]);
+    std::printf("| %s: the step takes %.3f s, so the term costs | %.3f | %.0f %% |\n",
+                configs[c].name.c_str(), median(seconds[c]), cost, 100 * cost / whole);
+  }
+  std::printf("peak RSS %.0f MB\n", PeakRssMb());
+  return 0;
+}
+
 // Inference at the network's size on random frames, eval mode, no gradients: DispNet images/s
 // (batches of --batch), and the pose network's two readings of an N-frame sequence (--frames-n):
 // the carried pass (the full trajectory) and every cold snippet of --window frames.
@@ -225,7 +357,8 @@ int main(int argc, char** argv) {
   if (what == "step") return Step(argc, argv);
   if (what == "loader") return Loader(argc, argv);
   if (what == "infer") return Infer(argc, argv);
+  if (what == "terms") return Terms(argc, argv);
   std::fprintf(stderr,
-               "usage: idvo_bench_train_step step|loader|infer [options] (see the source)\n");
+               "usage: idvo_bench_train_step step|loader|infer|terms [options] (see the source)\n");
   return 2;
 }
