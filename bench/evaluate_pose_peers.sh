@@ -20,7 +20,8 @@ trap 'rm -rf "$peers"' EXIT
 gt="$data/kitti/odometry/poses/00.txt"
 est="$data/trajectories/kitti_00/KITTI_00_ORB.txt"
 
-git --git-dir="$(git -C "$DEVKIT_REPO" rev-parse --absolute-git-dir)" archive HEAD cpp | tar -x -C "$peers"
+source "$root/bench/peers.sh"
+export_peer "$DEVKIT_REPO" "$peers" cpp
 cat > "$peers/cpp/driver.cpp" <<'CPP'
 // t_rel / r_rel of one sequence with the devkit's own functions (evaluate_odometry.cpp).
 #define main devkit_main
@@ -40,7 +41,7 @@ g++ -O3 -w -o "$peers/devkit" "$peers/cpp/driver.cpp" "$peers/cpp/matrix.cpp"
 
 evo_cmd=()
 if [ -n "${EVO_REPO:-}" ] && /usr/bin/python3 -c "import scipy" 2>/dev/null; then
-  git --git-dir="$(git -C "$EVO_REPO" rev-parse --absolute-git-dir)" archive HEAD evo | tar -x -C "$peers"
+  export_peer "$EVO_REPO" "$peers" evo
   cat > "$peers/evo_ape_rpe.py" <<'PY'
 import sys
 import numpy as np

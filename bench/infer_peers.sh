@@ -18,8 +18,8 @@ bench="$build/bench/idvo_bench_train_step"
 : "${SFM_REPO:?set SFM_REPO to a git clone (or bare mirror) of ClementPinard/SfmLearner-Pytorch}"
 peers="$(mktemp -d /tmp/idvo-peers-XXXXXX)"
 trap 'rm -rf "$peers"' EXIT
-git --git-dir="$(git -C "$SFM_REPO" rev-parse --absolute-git-dir)" archive HEAD models \
-  loss_functions.py inverse_warp.py | tar -x -C "$peers"
+source "$root/bench/peers.sh"
+export_peer "$SFM_REPO" "$peers" models loss_functions.py inverse_warp.py
 for ((i = 0; i < rounds; i++)); do
   GLIBC_TUNABLES=glibc.malloc.hugetlb=1 "$bench" infer --preset idvo --size full --batch 4 \
     --width 416 --height 128 >> "$peers/idvo.jsonl"

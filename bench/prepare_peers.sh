@@ -22,8 +22,8 @@ idvo="$build/cli/idvo"
 : "${SFM_REPO:?set SFM_REPO to a git clone (or bare mirror) of ClementPinard/SfmLearner-Pytorch}"
 work="$(mktemp -d /tmp/idvo-peers-XXXXXX)"
 trap 'rm -rf "$work"' EXIT
-git --git-dir="$(git -C "$SFM_REPO" rev-parse --absolute-git-dir)" archive HEAD data |
-  tar -x -C "$work"
+source "$root/bench/peers.sh"
+export_peer "$SFM_REPO" "$work" data
 # The peer's loader lists five date folders and skips none: give it the missing ones, empty.
 cat > "$work/sitecustomize.py" <<'PY'
 import numpy

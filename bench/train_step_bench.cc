@@ -39,12 +39,48 @@ std::string Arg(int argc, char** argv, const char* name, const char* fallback) {
   return fallback;
 }
 
-int Step(int argc, char** argv) {
-  idvo::model::TrainOptions o;
+// What every mode reads from the command line: the preset and size (and their options), the
+// batch, the frame size and the window.
+struct Setup {
+  idvo::model::TrainOptions options;
+  int batch = 4, width = 416, height = 128, frames = 5;
+};
+
+Setup ReadSetup(int argc, char** argv) {
+  Setup s;
+  idvo::model::TrainOptions& o = s.options;
   o.preset =
       idvo::ParseEnum<idvo::model::TrainPreset>(Arg(argc, argv, "--preset", "idvo"), "--preset");
   o.size = idvo::ParseEnum<idvo::model::ModelSize>(Arg(argc, argv, "--size", "full"), "--size");
   o.ApplyPresets();
+  s.batch = std::stoi(Arg(argc, argv, "--batch", "4"));
+  s.width = std::stoi(Arg(argc, argv, "--width", "416"));
+  s.height = std::stoi(Arg(argc, argv, "--height", "128"));
+  s.frames = std::stoi(
+      Arg(argc, argv, "--frames", o.preset == idvo::model::TrainPreset::kSfmLearner ? "3" : "5"));
+  torch::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
+  torch::manual_seed(1);
+  return s;
+}
+
+// Random frames in [-1, 1] with KITTI-like intrinsics at the frame size, 0.1 s apart.
+idvo::model::Batch RandomBatch(const Setup& s) {
+  idvo::model::Batch b;
+  b.frames = torch::rand({s.batch, s.frames, 3, s.height, s.width}) * 2 - 1;
+  b.intrinsics = torch::tensor({{0.58 * s.width, 0.0, 0.5 * s.width},
+                                {0.0, 1.92 * s.height, 0.5 * s.height},
+                                {0.0, 0.0, 1.0}})
+                     .to(torch::kFloat)
+                     .unsqueeze(0)
+                     .expand({s.batch, 3, 3})
+                     .contiguous();
+  b.dt_s = torch::full({s.batch, s.frames - 1}, 0.1);
+  return b;
+}
+
+int Step(int argc, char** argv) {
+  Setup setup = ReadSetup(argc, argv);
+  idvo::model::TrainOptions& o = setup.options;
   // --without a,b,...: the step with those terms off, so that the difference to the whole step
   // is what a term costs, forward and backward (ssim, 3d, dhem, inertia, smooth).
   const std::string without = Arg(argc, argv, "--without", "");
@@ -56,27 +92,12 @@ int Step(int argc, char** argv) {
   if (off("dhem")) o.loss.dhem = false;
   if (off("inertia")) o.loss.inertia = false;
   if (off("smooth")) o.loss.w_smooth = o.loss.w_edge_smooth = o.loss.w_edge_smooth_after = 0.0;
-  const int batch = std::stoi(Arg(argc, argv, "--batch", "4"));
-  const int width = std::stoi(Arg(argc, argv, "--width", "416"));
-  const int height = std::stoi(Arg(argc, argv, "--height", "128"));
-  const int frames = std::stoi(
-      Arg(argc, argv, "--frames", o.preset == idvo::model::TrainPreset::kSfmLearner ? "3" : "5"));
+  const int batch = setup.batch, width = setup.width, height = setup.height, frames = setup.frames;
   const int iterations = std::stoi(Arg(argc, argv, "--iterations", "3"));
-  torch::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
-  torch::manual_seed(1);
   idvo::model::Model model(o.network, frames);
   model.train(true);
   torch::optim::Adam optimizer(model.parameters(), torch::optim::AdamOptions(2e-4));
-  idvo::model::Batch b;
-  b.frames = torch::rand({batch, frames, 3, height, width}) * 2 - 1;
-  b.intrinsics =
-      torch::tensor(
-          {{0.58 * width, 0.0, 0.5 * width}, {0.0, 1.92 * height, 0.5 * height}, {0.0, 0.0, 1.0}})
-          .to(torch::kFloat)
-          .unsqueeze(0)
-          .expand({batch, 3, 3})
-          .contiguous();
-  b.dt_s = torch::full({batch, frames - 1}, 0.1);
+  const idvo::model::Batch b = RandomBatch(setup);
   // Where the time goes: the depth network alone (forward + backward) on as many frames per
   // window as the objective runs it on (all for iDVO, the target for SfMLearner).
   const int64_t depth_frames =
@@ -167,31 +188,14 @@ int Loader(int argc, char** argv) {
 // untimed step before its timed one); prints the median of each and
 // the differences (what a term costs). Terms: ssim, 3d (with its ICP), dhem, inertia, smooth.
 int Terms(int argc, char** argv) {
-  idvo::model::TrainOptions o;
-  o.preset =
-      idvo::ParseEnum<idvo::model::TrainPreset>(Arg(argc, argv, "--preset", "idvo"), "--preset");
-  o.size = idvo::ParseEnum<idvo::model::ModelSize>(Arg(argc, argv, "--size", "full"), "--size");
-  o.ApplyPresets();
-  const int batch = std::stoi(Arg(argc, argv, "--batch", "4"));
-  const int width = std::stoi(Arg(argc, argv, "--width", "416"));
-  const int height = std::stoi(Arg(argc, argv, "--height", "128"));
-  const int frames = o.preset == idvo::model::TrainPreset::kSfmLearner ? 3 : 5;
+  const Setup setup = ReadSetup(argc, argv);
+  const idvo::model::TrainOptions& o = setup.options;
+  const int batch = setup.batch, width = setup.width, height = setup.height, frames = setup.frames;
   const int rounds = std::stoi(Arg(argc, argv, "--rounds", "3"));
-  torch::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
-  torch::manual_seed(1);
   idvo::model::Model model(o.network, frames);
   model.train(true);
   torch::optim::Adam optimizer(model.parameters(), torch::optim::AdamOptions(2e-4));
-  idvo::model::Batch b;
-  b.frames = torch::rand({batch, frames, 3, height, width}) * 2 - 1;
-  b.intrinsics =
-      torch::tensor(
-          {{0.58 * width, 0.0, 0.5 * width}, {0.0, 1.92 * height, 0.5 * height}, {0.0, 0.0, 1.0}})
-          .to(torch::kFloat)
-          .unsqueeze(0)
-          .expand({batch, 3, 3})
-          .contiguous();
-  b.dt_s = torch::full({batch, frames - 1}, 0.1);
+  const idvo::model::Batch b = RandomBatch(setup);
   struct Config {
     std::string name;
     idvo::model::LossOptions loss;
@@ -296,19 +300,11 @@ int Terms(int argc, char** argv) {
 // (batches of --batch), and the pose network's two readings of an N-frame sequence (--frames-n):
 // the carried pass (the full trajectory) and every cold snippet of --window frames.
 int Infer(int argc, char** argv) {
-  idvo::model::TrainOptions o;
-  o.preset =
-      idvo::ParseEnum<idvo::model::TrainPreset>(Arg(argc, argv, "--preset", "idvo"), "--preset");
-  o.size = idvo::ParseEnum<idvo::model::ModelSize>(Arg(argc, argv, "--size", "full"), "--size");
-  o.ApplyPresets();
-  const int batch = std::stoi(Arg(argc, argv, "--batch", "4"));
-  const int width = std::stoi(Arg(argc, argv, "--width", "416"));
-  const int height = std::stoi(Arg(argc, argv, "--height", "128"));
+  const Setup setup = ReadSetup(argc, argv);
+  const idvo::model::TrainOptions& o = setup.options;
+  const int batch = setup.batch, width = setup.width, height = setup.height, frames = setup.frames;
   const int n = std::stoi(Arg(argc, argv, "--frames-n", "101"));
   const int window = std::stoi(Arg(argc, argv, "--window", "5"));
-  const int frames = o.preset == idvo::model::TrainPreset::kSfmLearner ? 3 : 5;
-  torch::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
-  torch::manual_seed(1);
   idvo::model::Model model(o.network, frames);
   model.train(false);
   torch::NoGradGuard no_grad;
