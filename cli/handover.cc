@@ -54,11 +54,8 @@ void HandOver(Binary binary, const std::vector<std::string>& args) {
   // makes malloc ask for transparent huge pages (one fault per 2 MiB where the kernel grants
   // them, THP "madvise" or "always"); tunables are read at start-up only, hence here.
   // IDVO_NO_HUGE_HEAP=1, or a hugetlb setting of the caller's own, leaves glibc as it is.
-  std::string tunables;
-  if (std::getenv("IDVO_NO_HUGE_HEAP") == nullptr) {
-    tunables = WithHugePageHeap(std::getenv("GLIBC_TUNABLES"));
-    ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
-  }
+  if (std::getenv("IDVO_NO_HUGE_HEAP") == nullptr)
+    ::setenv("GLIBC_TUNABLES", WithHugePageHeap(std::getenv("GLIBC_TUNABLES")).c_str(), 1);
   std::cout.flush();
   std::cerr.flush();
   ::execv(path.c_str(), argv.data());

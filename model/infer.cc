@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <utility>
 
 namespace idvo::model {
 
@@ -224,9 +225,11 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
     } else {
       // The full trajectory: the carried pass (model/readout.h); its snippets are cut from it
       // unless --snippet-state cold asks for each snippet from a zero state.
-      steps = CarriedSteps(model, all, device, mirror_cx);
-      if (o.snippet_state == SnippetState::kCold)
-        windows = ColdSnippets(model, all, o.out.snippet_window, 16, device, mirror_cx);
+      PairReadings readings =
+          ReadPairs(model, all, device, mirror_cx, /*carried=*/true,
+                    o.snippet_state == SnippetState::kCold ? o.out.snippet_window : 0, 16);
+      steps = std::move(readings.carried_steps);
+      windows = std::move(readings.cold_snippets);
     }
     WriteSequence(&out, shot.drive, times, steps, windows, o.out.snippet_window);
     s.items += n;

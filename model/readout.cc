@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace idvo::model {
 
@@ -100,18 +101,44 @@ torch::Tensor AverageWithMirror(const NetworkOptions& network, const torch::Tens
   return ApplyMotionModel(network, 0.5 * (poses.to(f64) + sign * mirrored.to(f64)));
 }
 
+PairReadings ReadPairs(Model& model, const torch::Tensor& frames, const torch::Device& device,
+                       double mirror_cx, bool carried, int cold_window, int batch) {
+  TORCH_CHECK(model.options.pose_net != PoseNetMode::kSfmLearner,
+              "the pairwise readings need the pairwise pose network");
+  PairReadings out;
+  const int64_t n = frames.size(0);
+  carried = carried && n >= 2;
+  const bool cold = cold_window > 0 && n >= cold_window;
+  if (!carried && !cold) return out;
+  // One pass of the encoder (two with the mirror) for both readings: each pair is encoded once,
+  // not once per snippet that holds it (window - 1 times) and once more for the carried pass.
+  const torch::Tensor features =
+      SequencePairFeatures(model, frames, device, std::numeric_limits<double>::quiet_NaN());
+  const torch::Tensor mirrored = std::isfinite(mirror_cx)
+                                     ? SequencePairFeatures(model, frames, device, mirror_cx)
+                                     : torch::Tensor();
+  auto read = [&](auto&& poses_of) {
+    const torch::Tensor poses = poses_of(features);
+    return mirrored.defined() ? AverageWithMirror(model.options, poses, poses_of(mirrored)) : poses;
+  };
+  if (carried) {
+    const torch::Tensor poses =
+        read([&](const torch::Tensor& f) { return CarriedPoses(model, f); });
+    for (const PoseVector& r : PoseRows(poses)) out.carried_steps.push_back(PoseFromVector(r));
+  }
+  if (cold) {
+    const torch::Tensor poses =
+        read([&](const torch::Tensor& f) { return ColdPoses(model, f, cold_window, batch); });
+    for (int64_t i = 0; i < poses.size(0); ++i)
+      out.cold_snippets.push_back(WindowTrajectory(model.options.pose_net, PoseRows(poses[i])));
+  }
+  return out;
+}
+
 std::vector<Pose> CarriedSteps(Model& model, const torch::Tensor& frames,
                                const torch::Device& device, double mirror_cx) {
-  if (frames.size(0) < 2) return {};
-  const double plain = std::numeric_limits<double>::quiet_NaN();
-  torch::Tensor poses = CarriedPoses(model, SequencePairFeatures(model, frames, device, plain));
-  if (std::isfinite(mirror_cx))
-    poses = AverageWithMirror(
-        model.options, poses,
-        CarriedPoses(model, SequencePairFeatures(model, frames, device, mirror_cx)));
-  std::vector<Pose> steps;
-  for (const PoseVector& r : PoseRows(poses)) steps.push_back(PoseFromVector(r));
-  return steps;
+  return ReadPairs(model, frames, device, mirror_cx, /*carried=*/true, /*cold_window=*/0, 0)
+      .carried_steps;
 }
 
 std::vector<Pose> SnippetFromSteps(const std::vector<Pose>& steps, size_t first, int window) {
@@ -123,22 +150,11 @@ std::vector<Pose> SnippetFromSteps(const std::vector<Pose>& steps, size_t first,
 std::vector<std::vector<Pose>> ColdSnippets(Model& model, const torch::Tensor& frames, int window,
                                             int batch, const torch::Device& device,
                                             double mirror_cx) {
-  const int64_t n = frames.size(0);
-  if (n < window) return {};
+  if (frames.size(0) < window) return {};
   if (model.options.pose_net == PoseNetMode::kSfmLearner)
     return SnippetNetworkSnippets(model, frames, window, batch, device);
-  const double plain = std::numeric_limits<double>::quiet_NaN();
-  // Each pair is encoded once, not once per snippet that holds it (window - 1 times).
-  torch::Tensor poses =
-      ColdPoses(model, SequencePairFeatures(model, frames, device, plain), window, batch);
-  if (std::isfinite(mirror_cx))
-    poses = AverageWithMirror(
-        model.options, poses,
-        ColdPoses(model, SequencePairFeatures(model, frames, device, mirror_cx), window, batch));
-  std::vector<std::vector<Pose>> out;
-  for (int64_t i = 0; i < poses.size(0); ++i)
-    out.push_back(WindowTrajectory(model.options.pose_net, PoseRows(poses[i])));
-  return out;
+  return ReadPairs(model, frames, device, mirror_cx, /*carried=*/false, window, batch)
+      .cold_snippets;
 }
 
 }  // namespace idvo::model

@@ -37,6 +37,17 @@ std::vector<Pose> CarriedSteps(Model& model, const torch::Tensor& frames,
                                const torch::Device& device,
                                double mirror_cx = std::numeric_limits<double>::quiet_NaN());
 
+// Both readings of the pairwise (idvo) network from one pass of its encoder over `frames`
+// [N, 3, H, W]: the carried pass's steps (when `carried`) and every cold snippet of
+// `cold_window` frames (when > 0), in batches of `batch` snippets. CarriedSteps and
+// ColdSnippets are its halves; a caller that wants both encodes the sequence once this way.
+struct PairReadings {
+  std::vector<Pose> carried_steps;
+  std::vector<std::vector<Pose>> cold_snippets;
+};
+PairReadings ReadPairs(Model& model, const torch::Tensor& frames, const torch::Device& device,
+                       double mirror_cx, bool carried, int cold_window, int batch);
+
 // The snippet of `window` frames starting at `first`, cut from `steps` (first_from_cam, the
 // first pose the identity).
 std::vector<Pose> SnippetFromSteps(const std::vector<Pose>& steps, size_t first, int window);

@@ -245,10 +245,13 @@ ValidationRecord ValidateModel(Model& model, const dataset::SnippetStore& store,
         // size).
         const double cx =
             mirror ? info.meta.intrinsics(0, 2) : std::numeric_limits<double>::quiet_NaN();
-        const std::vector<std::vector<Pose>> cold_snippets =
-            ColdSnippets(model, frames, window, batch, device, cx);
-        const std::vector<Pose> steps =
-            stateful ? CarriedSteps(model, frames, device, cx) : std::vector<Pose>{};
+        PairReadings readings;
+        if (stateful)
+          readings = ReadPairs(model, frames, device, cx, /*carried=*/true, window, batch);
+        else
+          readings.cold_snippets = ColdSnippets(model, frames, window, batch, device, cx);
+        const std::vector<std::vector<Pose>>& cold_snippets = readings.cold_snippets;
+        const std::vector<Pose>& steps = readings.carried_steps;
         for (size_t f = 0; f < cold_snippets.size(); ++f) {
           std::vector<Pose> gt;
           for (int k = 0; k < window; ++k)

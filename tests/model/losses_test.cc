@@ -284,20 +284,14 @@ TEST(Objective, DepthRunsOnTheFramesTheLossesRead) {
   batch.intrinsics = torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}})
                          .expand({2, 3, 3});
   batch.dt_s = torch::full({2, 2}, 0.1f);
-  NetworkOptions n;
+  TrainOptions preset;  // the sfmlearner preset's network and objective, at a tiny width
+  preset.preset = TrainPreset::kSfmLearner;
+  preset.ApplyPresets();
+  NetworkOptions n = preset.network;
   n.width_divisor = 16;
   n.lstm_hidden = 16;
-  n.pose_net = PoseNetMode::kSfmLearner;
-  n.motion_model = MotionModel::kFree;
   Model model(n, 3);
-  LossOptions o;
-  o.dhem = false;
-  o.inertia = false;
-  o.w_ssim = 0.0;
-  o.w_3d = 0.0;
-  o.w_edge_smooth = 0.0;
-  o.w_smooth = 0.5;
-  o.depth_norm = DepthNorm::kNone;
+  LossOptions o = preset.loss;
   torch::NoGradGuard no_grad;
   const Objective obj = ComputeObjective(model, batch, o, ObjectiveMode{});
   ASSERT_EQ(obj.disparities.size(), 4u);
