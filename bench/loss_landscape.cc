@@ -22,6 +22,11 @@
 //     weights instead; --loss-scale K multiplies the loss (Adam is invariant to it but for its
 //     epsilon: 1 and 1e4 gave the same run, so tiny gradients are not the cause).
 //
+//   idvo_bench_loss_landscape depth --store S.h5 --checkpoint C.pt
+//     With the true poses, the photometric objective at the true depth, at the checkpoint's
+//     depth (median-scaled per window) and at a constant depth, and the checkpoint's abs_rel in
+//     the bottom and top halves of the images: does the objective prefer the truth?
+//
 // Common flags: --batch 4, --batches 10 (windows of the held-out set: batches x batch),
 // --no-explainability, --no-rcnn, and the network's --pose-scale-rotation (0.01),
 // --motion-model free|vehicle, --direction-x / --direction-y (0), --vehicle-lateral (1).
@@ -324,6 +329,68 @@ int Learn(int argc, char** argv, const model::TrainOptions& to,
     }
   }
   return 0;
+}
+
+// depth: with the true poses, the photometric objective at the true depth, at a trained
+// network's depth (scaled per window to the truth's median, so only its shape differs) and at a
+// constant depth (the truth's median), each on the pixels that have a true depth; and the
+// network's abs_rel there, for its bottom and top halves apart. On a well-posed objective the
+// truth scores lowest; a network whose loss is lower than the truth's has found a degenerate
+// depth the objective prefers.
+int Depth(int argc, char** argv, const MetricObjective& m, const Probe& probe) {
+  model::Model trained = model::LoadModel(Arg(argc, argv, "--checkpoint", ""), torch::kCPU);
+  trained.train(false);
+  double truth_loss = 0, net_loss = 0, flat_loss = 0;
+  double rel_bottom = 0, rel_top = 0, n_bottom = 0, n_top = 0;
+  auto photometric = [&](const model::Batch& b) {
+    const auto obj = model::ComputeObjective(trained, b, m.loss, m.mode);
+    return (obj.term(model::LossTerm::kRec) + obj.term(model::LossTerm::kSsim)).item<double>();
+  };
+  for (const auto& b : probe.data) {
+    const int64_t n = b.frames.size(0), f = b.frames.size(1);
+    const torch::Tensor truth = b.depth.to(torch::kFloat);  // [B, F, 1, H, W]
+    const torch::Tensor known = truth > 0;
+    const torch::Tensor disp = trained.depth->forward(b.frames.flatten(0, 1)).front();
+    torch::Tensor net = (1.0 / disp).view_as(truth);
+    torch::Tensor flat = torch::ones_like(truth);
+    for (int64_t i = 0; i < n; ++i) {
+      const torch::Tensor t = truth[i].masked_select(known[i]);
+      const double median = t.median().item<double>();
+      net[i].mul_(median / net[i].masked_select(known[i]).median().item<double>());
+      flat[i].fill_(median);
+    }
+    net = torch::where(known, net, torch::zeros_like(net));
+    flat = torch::where(known, flat, torch::zeros_like(flat));
+    model::Batch with_net = b, with_flat = b;
+    with_net.depth = net;
+    with_flat.depth = flat;
+    truth_loss += photometric(b);
+    for (double factor : {2.0, 5.0, 40.0}) {  // the truth with its bottom half pushed away
+      model::Batch far = b;
+      far.depth = truth.clone();
+      far.depth.slice(3, truth.size(3) / 2, truth.size(3)).mul_(factor);
+      std::printf("{\"probe\": \"bottom_farther\", \"factor\": %.0f, \"loss\": %.6f}\n", factor,
+                  photometric(far));
+    }
+    net_loss += photometric(with_net);
+    flat_loss += photometric(with_flat);
+    const int64_t h = truth.size(3);
+    const torch::Tensor rel = ((net - truth).abs() / truth.clamp_min(1e-3));
+    const torch::Tensor bottom = known.clone(), top = known.clone();
+    bottom.slice(3, 0, h / 2).fill_(false);
+    top.slice(3, h / 2, h).fill_(false);
+    rel_bottom += rel.masked_select(bottom).sum().item<double>();
+    rel_top += rel.masked_select(top).sum().item<double>();
+    n_bottom += bottom.sum().item<double>();
+    n_top += top.sum().item<double>();
+    (void)f;
+  }
+  const double batches = static_cast<double>(probe.data.size());
+  std::printf(
+      "{\"probe\": \"depth\", \"loss_truth\": %.6f, \"loss_network\": %.6f, "
+      "\"loss_constant\": %.6f, \"abs_rel_bottom\": %.4f, \"abs_rel_top\": %.4f}\n",
+      truth_loss / batches, net_loss / batches, flat_loss / batches, rel_bottom / n_bottom,
+      rel_top / n_top);
   return 0;
 }
 
@@ -333,9 +400,10 @@ int main(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "";
   const std::string store_path = Arg(argc, argv, "--store", "");
   if (store_path.empty() || (command != "landscape" && command != "gradient" &&
-                             command != "readout" && command != "learn")) {
+                             command != "readout" && command != "learn" &&
+                             command != "depth")) {
     std::fprintf(stderr,
-                 "usage: idvo_bench_loss_landscape landscape|gradient|readout|learn --store S.h5 "
+                 "usage: idvo_bench_loss_landscape landscape|gradient|readout|learn|depth --store S.h5 "
                  "[flags] (see the header of bench/loss_landscape.cc)\n");
     return 2;
   }
@@ -357,5 +425,6 @@ int main(int argc, char** argv) {
   untrained.train(false);
   const MetricObjective metric = Metric(to, argc, argv);
   if (command == "landscape") return Landscape(untrained, metric, probe);
+  if (command == "depth") return Depth(argc, argv, metric, probe);
   return Gradient(untrained, metric, probe);
 }

@@ -202,9 +202,22 @@ ScaleDepth DepthAtScale(const Batch& batch, const std::vector<torch::Tensor>& di
     d.depth = NormaliseDepth(torch::where(known, truth, farthest.expand_as(truth)), o.depth_norm);
     d.target_has_depth = known.to(batch.frames.scalar_type()).index_select(1, tgt).flatten(0, 1);
   } else {
-    const torch::Tensor disp = disparities[s].view({b, -1, 1, h, w});
+    torch::Tensor disp =
+        disparities[s].view({b, -1, 1, disparities[s].size(2), disparities[s].size(3)});
     out->disparities.push_back(disp);
-    d.depth = mode.oracle_pose ? torch::exp(mode.log_depth_scale) / disp
+    if (disp.size(3) != h || disp.size(4) != w) {  // loss_resolution "input": upsampled
+      disp = F::interpolate(disparities[s], F::InterpolateFuncOptions()
+                                                .size(std::vector<int64_t>{h, w})
+                                                .mode(torch::kBilinear)
+                                                .align_corners(false))
+                 .view({b, -1, 1, h, w});
+    }
+    // With the true poses the normalised depth times the learnt metric scale: the disparity's
+    // level stays invisible to the photometric terms, as without them, so the level term
+    // cannot pull against them (it did with exp(scale) / disparity: abs_rel 0.62 at 200
+    // iterations against 0.36 without the level term, bench/learn.sh).
+    const DepthNorm norm = o.depth_norm == DepthNorm::kNone ? DepthNorm::kDisparity : o.depth_norm;
+    d.depth = mode.oracle_pose ? torch::exp(mode.log_depth_scale) * NormaliseDepth(1.0 / disp, norm)
                                : NormaliseDepth(1.0 / disp, o.depth_norm);
   }
   return d;
@@ -297,10 +310,13 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   const auto sizes = ScaleSizes(height, width, scales);
   const double w_edge = mode.warmup ? o.w_edge_smooth : o.w_edge_smooth_after;
   double smooth_weight = 1.0;
+  const bool at_input = o.loss_resolution == LossResolution::kInput;
   for (int s = 0; s < scales; ++s) {
-    const int64_t h = mode.oracle_depth ? sizes[s].first : disparities[s].size(2);
-    const int64_t w = mode.oracle_depth ? sizes[s].second : disparities[s].size(3);
-    const torch::Tensor images = FramesAt(batch.frames, s, h, w);
+    // The scale's own size, and the size its photometric loss is taken at.
+    const int64_t sh = mode.oracle_depth ? sizes[s].first : disparities[s].size(2);
+    const int64_t sw = mode.oracle_depth ? sizes[s].second : disparities[s].size(3);
+    const int64_t h = at_input ? height : sh, w = at_input ? width : sw;
+    const torch::Tensor images = FramesAt(batch.frames, at_input ? 0 : s, h, w);
     const ScaleDepth scale_depth =
         DepthAtScale(batch, disparities, s, h, w, tgt_slot, o, mode, &out);
     const torch::Tensor& depth = scale_depth.depth;
@@ -323,7 +339,13 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
     torch::Tensor weight = warp.valid;
     if (scale_depth.target_has_depth.defined()) weight = weight * scale_depth.target_has_depth;
     if (!out.pose.masks.empty()) {
-      const torch::Tensor explain = out.pose.masks[s].reshape({b * r, 1, h, w});
+      torch::Tensor explain = out.pose.masks[s].reshape({b * r, 1, sh, sw});
+      if (sh != h || sw != w) {
+        explain = F::interpolate(explain, F::InterpolateFuncOptions()
+                                              .size(std::vector<int64_t>{h, w})
+                                              .mode(torch::kBilinear)
+                                              .align_corners(false));
+      }
       weight = weight * explain;
       mask_loss = mask_loss - torch::log(explain + 1e-6).mean();
     }
@@ -341,8 +363,9 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
       loss_3d = loss_3d + Loss3dAtScale(depth, k, index, source_from_target, o);
     }
     if (!mode.oracle_depth) {
-      AddDisparityRegularisers(disparities[s], depth_frames.Of(images), s, o, mode, w_edge,
-                               &smooth_weight, &smooth_loss);
+      AddDisparityRegularisers(
+          disparities[s], depth_frames.Of(at_input ? FramesAt(batch.frames, s, sh, sw) : images), s,
+          o, mode, w_edge, &smooth_weight, &smooth_loss);
     }
   }
 

@@ -71,9 +71,9 @@ struct Objective {
 struct ObjectiveMode {
   bool warmup = false;  // the paper's depth pre-training: no inertia loss, no DHEM
   // Ground truth from the batch replaces a network's output in every loss (the trainer's
-  // --oracle-pose / --oracle-depth). With the true, metric poses the depth is not
-  // mean-normalised but multiplied by exp(log_depth_scale), a learnt scalar that lets the
-  // network's depth reach metres quickly.
+  // --oracle-pose / --oracle-depth). With the true, metric poses the normalised depth
+  // (depth_norm; "disparity" where it is "none") is multiplied by exp(log_depth_scale), a learnt
+  // scalar that takes it to metres.
   bool oracle_pose = false;
   bool oracle_depth = false;
   torch::Tensor log_depth_scale;

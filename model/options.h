@@ -21,6 +21,8 @@ IDVO_ENUM(PoseNetMode, (kIdvo, "idvo"), (kSfmLearner, "sfmlearner"));
 IDVO_ENUM(MotionModel, (kFree, "free"), (kVehicle, "vehicle"));
 // LossOptions::depth_norm.
 IDVO_ENUM(DepthNorm, (kMean, "mean"), (kDisparity, "disparity"), (kNone, "none"));
+// LossOptions::loss_resolution.
+IDVO_ENUM(LossResolution, (kScale, "scale"), (kInput, "input"));
 // TrainOptions::preset: the paper's objective or the SfMLearner baseline.
 IDVO_ENUM(TrainPreset, (kIdvo, "idvo"), (kSfmLearner, "sfmlearner"));
 // TrainOptions::size: the network's width for the machine at hand.
@@ -180,8 +182,14 @@ struct LossOptions {
   double dhem_gain = 1.0;           // band width = gain x outward displacement of the border
   double dhem_max_fraction = 0.25;  // band width cap, as a fraction of the image size
   int scales = 4;                   // 1/8, 1/4, 1/2, 1 (1-4)
-  int icp_iterations = 3;           // ICP steps of the 3D loss per pair and scale
-  int icp_max_points = 1024;        // points of the 3D loss per pair and scale (subsampled)
+  // Where each scale's photometric loss is taken: "scale", on images and depth at that scale
+  // (SfMLearner, the paper); "input", on the input images with that scale's disparity upsampled
+  // to them (monodepth2, Godard et al. 2019, section 3.3). With the true poses (--oracle-pose)
+  // the coarse scales' own losses pulled the near road to the disparity floor (abs_rel 0.58 at
+  // 100 iterations, 2.3 at 300; the finest scale alone did not), bench/learn.sh.
+  LossResolution loss_resolution = LossResolution::kScale;
+  int icp_iterations = 3;     // ICP steps of the 3D loss per pair and scale
+  int icp_max_points = 1024;  // points of the 3D loss per pair and scale (subsampled)
 
   template <typename Visit>
   static void Fields(Visit&& v) {
@@ -228,6 +236,10 @@ struct LossOptions {
     v(IDVO_FIELD(S, dhem_gain).AtLeast(0.0).Help("DHEM band = gain x outward border displacement"));
     v(IDVO_FIELD(S, dhem_max_fraction).Range(0.0, 0.5).Help("DHEM band cap, share of the size"));
     v(IDVO_FIELD(S, scales).Range(1, 4).Help("Loss scales"));
+    v(IDVO_FIELD(S, loss_resolution)
+          .Legacy(LossResolution::kScale)
+          .Help("scale: each scale's photometric loss on images at that scale (SfMLearner), "
+                "input: on the input images, the disparity upsampled (monodepth2)"));
     v(IDVO_FIELD(S, icp_iterations).AtLeast(0).Help("ICP steps of the 3D loss"));
     v(IDVO_FIELD(S, icp_max_points)
           .Flag("--icp-points")

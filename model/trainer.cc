@@ -73,6 +73,11 @@ class StopSignals {
 
 // --lanes 0: this many lanes per batch slot (consecutive batches share ~1/8 of their lanes).
 constexpr int kLanesPerBatchSlot = 8;
+// --oracle-pose: the learnt depth scale starts at a street's harmonic mean depth (metres; the
+// network's depth is normalised to a harmonic mean of 1) and learns 20x faster than the weights
+// (Adam's step is ~ its rate: 1e-2 log-units per iteration at 5e-4).
+constexpr double kOracleDepthScaleInit = 10.0;
+constexpr double kDepthScaleRateFactor = 20.0;
 
 // A uniform number in [0, 1) from (seed, iteration, lane): SplitMix64's finaliser.
 double UnitHash(uint64_t seed, uint64_t iteration, uint64_t lane) {
@@ -320,6 +325,10 @@ class Trainer {
   // With --warmup-pose constant the pose head's bias (the constant motion of the frozen
   // network) is a parameter group of its own, at warmup_motion_lr during the warm-up.
   torch::Tensor motion_bias_;
+  // The optimiser's parameter groups besides the networks' (group 0): the motion bias's and
+  // (--oracle-pose) the depth scale's, -1 when absent.
+  int motion_group_ = -1;
+  int depth_scale_group_ = -1;
   std::optional<bool> pose_phase_is_warmup_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::vector<torch::Tensor> trainable_;      // every parameter the optimiser updates
@@ -660,23 +669,29 @@ void Trainer::BuildModelAndOptimizer() {
   std::vector<torch::Tensor> parameters;
   for (const torch::Tensor& p : model_->parameters())
     if (!motion_bias_.defined() || !p.is_same(motion_bias_)) parameters.push_back(p);
-  // With --oracle-pose the depth is metric: a learnt global scale (log metres) takes it from
-  // the network's ~0.2 m at start-up to the scene's scale at once.
-  if (o_.oracle_pose) {
-    mode_.log_depth_scale = torch::full({}, std::log(50.0), torch::TensorOptions().device(device_))
-                                .set_requires_grad(true);
-    parameters.push_back(mode_.log_depth_scale);
-  }
   const auto adam = torch::optim::AdamOptions(o_.learning_rate).betas({o_.beta1, o_.beta2});
   std::vector<torch::optim::OptimizerParamGroup> groups = {torch::optim::OptimizerParamGroup(
       parameters, std::make_unique<torch::optim::AdamOptions>(adam))};
+  trainable_ = parameters;
   if (motion_bias_.defined()) {
+    motion_group_ = static_cast<int>(groups.size());
     groups.emplace_back(std::vector<torch::Tensor>{motion_bias_},
                         std::make_unique<torch::optim::AdamOptions>(adam));
+    trainable_.push_back(motion_bias_);
+  }
+  // With --oracle-pose the depth is metric: the network's normalised depth times a learnt
+  // global scale (log metres), in a group of its own at kDepthScaleRateFactor x the rate so
+  // that it reaches the scene's scale within the warm-up.
+  if (o_.oracle_pose) {
+    mode_.log_depth_scale =
+        torch::full({}, std::log(kOracleDepthScaleInit), torch::TensorOptions().device(device_))
+            .set_requires_grad(true);
+    depth_scale_group_ = static_cast<int>(groups.size());
+    groups.emplace_back(std::vector<torch::Tensor>{mode_.log_depth_scale},
+                        std::make_unique<torch::optim::AdamOptions>(adam));
+    trainable_.push_back(mode_.log_depth_scale);
   }
   optimizer_ = std::make_unique<torch::optim::Adam>(groups, adam);
-  trainable_ = parameters;
-  if (motion_bias_.defined()) trainable_.push_back(motion_bias_);
 }
 
 // --resume: weights, Adam's moments, the lanes' LSTM states, the sampler, the best metric and
@@ -709,7 +724,8 @@ void Trainer::RestoreCheckpoint() {
   best_ = resume_record_.value("best_metric", std::numeric_limits<double>::infinity());
   if (mode_.log_depth_scale.defined()) {
     torch::NoGradGuard no_grad;
-    mode_.log_depth_scale.fill_(resume_record_.value("log_depth_scale", std::log(50.0)));
+    mode_.log_depth_scale.fill_(
+        resume_record_.value("log_depth_scale", std::log(kOracleDepthScaleInit)));
   }
   summary_.first_iteration = iteration_;
   if (!writer()) return;
@@ -779,7 +795,9 @@ void Trainer::SetPhase(bool warmup) {
                                                                    : o_.learning_rate;
   auto& param_groups = optimizer_->param_groups();
   for (size_t g = 0; g < param_groups.size(); ++g) {
-    const double group_lr = g == 1 && warmup ? o_.warmup_motion_lr : lr;  // 1: motion_bias
+    double group_lr = lr;
+    if (static_cast<int>(g) == motion_group_ && warmup) group_lr = o_.warmup_motion_lr;
+    if (static_cast<int>(g) == depth_scale_group_) group_lr = kDepthScaleRateFactor * lr;
     static_cast<torch::optim::AdamOptions&>(param_groups[g].options()).lr(group_lr);
   }
   mode_.warmup = warmup;

@@ -317,6 +317,98 @@ TEST(Objective, DepthRunsOnTheFramesTheLossesRead) {
   EXPECT_EQ(ComputeObjective(idvo, batch, o, ObjectiveMode{}).disparities[0].size(1), 3);
 }
 
+namespace {
+
+// A random 3-frame batch with true poses (forward motion) and depth, for the objective's tests.
+Batch TruthBatch(int64_t h, int64_t w) {
+  Batch batch;
+  batch.frames = torch::rand({2, 3, 3, h, w}) * 2.0 - 1.0;
+  batch.intrinsics = torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}})
+                         .expand({2, 3, 3});
+  batch.dt_s = torch::full({2, 2}, 0.1f);
+  batch.poses = torch::eye(4).expand({2, 3, 4, 4}).clone();
+  for (int64_t k = 0; k < 3; ++k) batch.poses.select(1, k)[0][2][3] = 0.8 * k;  // z forward
+  for (int64_t k = 0; k < 3; ++k) batch.poses.select(1, k)[1][2][3] = 1.1 * k;
+  batch.depth = 4.0 + 20.0 * torch::rand({2, 3, 1, h, w});
+  return batch;
+}
+
+}  // namespace
+
+// loss_resolution "input" (monodepth2) takes every scale's photometric loss at the input size:
+// with the true depth (the same full-size map at every scale) each of the 4 scales then scores
+// what the finest does, where "scale" scores downsampled images.
+TEST(Objective, InputResolutionTakesEveryScaleAtTheInputSize) {
+  torch::manual_seed(8);
+  NetworkOptions n;
+  n.width_divisor = 16;
+  n.lstm_hidden = 16;
+  n.explainability = false;  // (its masks are per scale)
+  Model model(n, 3);
+  const Batch batch = TruthBatch(32, 64);
+  ObjectiveMode mode;
+  mode.oracle_pose = mode.oracle_depth = true;
+  LossOptions o;
+  o.dhem = false;
+  o.depth_norm = DepthNorm::kNone;
+  torch::NoGradGuard no_grad;
+  auto rec = [&](int scales, LossResolution resolution) {
+    o.scales = scales;
+    o.loss_resolution = resolution;
+    return ComputeObjective(model, batch, o, mode).term(LossTerm::kRec).item<double>();
+  };
+  const double finest = rec(1, LossResolution::kScale);
+  ASSERT_GT(finest, 0.0);
+  EXPECT_NEAR(rec(1, LossResolution::kInput), finest, 1e-9);
+  EXPECT_NEAR(rec(4, LossResolution::kInput), 4.0 * finest, 1e-5 * finest);
+  EXPECT_GT(std::abs(rec(4, LossResolution::kScale) - 4.0 * finest), 1e-3 * finest);
+  // With the network's depth the coarse scales' disparities, upsampled, get gradients.
+  torch::AutoGradMode grad(true);
+  mode.oracle_depth = false;
+  o.scales = 4;
+  o.loss_resolution = LossResolution::kInput;
+  mode.log_depth_scale = torch::full({}, std::log(10.0));
+  const Objective obj = ComputeObjective(model, batch, o, mode);
+  ASSERT_EQ(obj.disparities.size(), 4u);
+  EXPECT_EQ(obj.disparities[3].size(3), 32 / 8);  // reported at the scale's own size
+  model.depth->zero_grad();
+  obj.term(LossTerm::kRec).backward();
+  int coarsest = 0;
+  for (const auto& p : model.depth->named_parameters()) {
+    if (p.key().rfind("predict_disp4", 0) != 0) continue;  // the coarsest head
+    ++coarsest;
+    ASSERT_TRUE(p.value().grad().defined());
+    EXPECT_GT(p.value().grad().abs().sum().item<double>(), 0.0);
+  }
+  EXPECT_GT(coarsest, 0);
+}
+
+// --oracle-pose: the losses see the network's normalised depth times the learnt metric scale,
+// so the photometric terms depend on that scale, and with metric depth_norm ("none") the depth is
+// normalised as with "disparity" (the disparity's level stays invisible to them).
+TEST(Objective, OraclePoseDepthIsTheNormalisedDepthTimesTheLearntScale) {
+  torch::manual_seed(9);
+  NetworkOptions n;
+  n.width_divisor = 16;
+  n.lstm_hidden = 16;
+  Model model(n, 3);
+  const Batch batch = TruthBatch(32, 64);
+  ObjectiveMode mode;
+  mode.oracle_pose = true;
+  LossOptions o;
+  o.dhem = false;
+  o.w_3d = 0.0;
+  torch::NoGradGuard no_grad;
+  auto rec = [&](double scale, DepthNorm norm) {
+    mode.log_depth_scale = torch::full({}, std::log(scale));
+    o.depth_norm = norm;
+    return ComputeObjective(model, batch, o, mode).term(LossTerm::kRec).item<double>();
+  };
+  const double at_10 = rec(10.0, DepthNorm::kDisparity);
+  EXPECT_NEAR(rec(10.0, DepthNorm::kNone), at_10, 1e-9);
+  EXPECT_GT(std::abs(rec(100.0, DepthNorm::kDisparity) - at_10), 1e-3 * at_10);
+}
+
 // "mean" divides by the arithmetic mean, "disparity" by the harmonic one (the disparity by its
 // mean): far pixels (the sky at the sensor's range) move the first and hardly the second.
 // Pixels without depth (0) stay 0 and are left out of both means.

@@ -582,8 +582,9 @@ TEST_F(Learning, OraclePoseTeachesDepthToBeatAConstant) {
   const ValidationRecord& v = s.validations.back();
   std::printf("oracle pose: depth abs_rel %.4f (untrained %.4f, constant %.4f)\n", v.abs_rel,
               s.validations.front().abs_rel, v.abs_rel_constant);
-  // Measured: 0.522 against 0.718 for the constant (0.73x) after 100 iterations.
-  EXPECT_LT(v.abs_rel, 0.8 * v.abs_rel_constant);
+  // Measured: 0.359 against 0.718 for the constant (0.50x) after 100 iterations (0.522, 0.73x,
+  // while the metric depth was exp(scale) / disparity and the level term pulled against it).
+  EXPECT_LT(v.abs_rel, 0.6 * v.abs_rel_constant);
 }
 
 TEST_F(Learning, OracleDepthTeachesThePoseNetworkToBeatItsUntrainedSelf) {
@@ -595,7 +596,7 @@ TEST_F(Learning, OracleDepthTeachesThePoseNetworkToBeatItsUntrainedSelf) {
   const ValidationRecord& v = s.validations.back();
   std::printf("oracle depth: snippet ATE %.4f (untrained %.4f, mean odometry %.4f)\n", v.ate,
               untrained.ate, v.baseline_ate);
-  // Measured: 0.0279 against 0.0315 (0.89x) after 100 iterations.
+  // Measured: 0.0337 against 0.0539 (0.63x) after 100 iterations.
   EXPECT_LT(v.ate, 0.92 * untrained.ate);
 }
 
