@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <limits>
 #include <utility>
@@ -101,6 +102,39 @@ void WriteSequence(StagedDirectory* out, const std::string& sequence,
   }
 }
 
+// A sequence's frames as `idvo prepare` stores them, decoded on demand and in order: Read(first,
+// last) gives frames [first, last) and forgets the frames before `first`, so that only a chunk
+// is in memory (the readouts ask for consecutive, overlapping chunks).
+class SequenceFrames {
+ public:
+  SequenceFrames(const ingest::ShotSource& shot, const InputGeometry& g, Progress* progress)
+      : shot_(shot), g_(g), progress_(progress) {}
+
+  torch::Tensor Read(int64_t first, int64_t last) {
+    TORCH_CHECK(first >= base_ && last <= static_cast<int64_t>(shot_.frames.size()) && first < last,
+                "frames read out of order");
+    while (base_ < first && !cached_.empty()) {
+      cached_.pop_front();
+      ++base_;
+    }
+    if (cached_.empty()) base_ = first;
+    while (base_ + static_cast<int64_t>(cached_.size()) < last) {
+      const size_t next = static_cast<size_t>(base_) + cached_.size();
+      cached_.push_back(ImageToTensor(LoadAsStored(shot_.frames[next].image_path, g_)));
+      progress_->Advance();
+    }
+    return torch::stack(std::vector<torch::Tensor>(cached_.begin() + (first - base_),
+                                                   cached_.begin() + (last - base_)));
+  }
+
+ private:
+  const ingest::ShotSource& shot_;
+  InputGeometry g_;
+  Progress* progress_;
+  std::deque<torch::Tensor> cached_;  // frames base_, base_ + 1, ...
+  int64_t base_ = 0;
+};
+
 }  // namespace
 
 InferSummary RunInferDepth(const InferDepthOptions& o) {
@@ -177,16 +211,10 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
   for (const ingest::ShotSource& shot : shots) {
     const size_t n = shot.frames.size();
     CheckSequenceLength(o.out.odometry_root, shot, std::max(frames, o.out.snippet_window));
-    std::vector<torch::Tensor> images;
     std::vector<double> times;
+    for (const auto& f : shot.frames) times.push_back(f.timestamp_s);
     Progress progress("infer pose " + shot.drive, n, "frames");
-    for (const auto& f : shot.frames) {
-      images.push_back(ImageToTensor(LoadAsStored(f.image_path, g)));
-      times.push_back(f.timestamp_s);
-      progress.Advance();
-    }
-    progress.Finish();
-    const torch::Tensor all = torch::stack(images);  // [N, 3, H, W]
+    SequenceFrames images(shot, g, &progress);
     // The principal point's column at the network's size (prepare's scaling: cx * w / W).
     double mirror_cx = std::numeric_limits<double>::quiet_NaN();
     if (mirror) {
@@ -214,8 +242,8 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
       for (size_t k = 0; k + 1 < n; ++k) {
         const size_t centre = std::clamp(k + 1, lowest, highest);
         if (centre != cached_centre) {
-          const torch::Tensor window = all.slice(0, static_cast<int64_t>(centre - target),
-                                                 static_cast<int64_t>(centre - target + frames));
+          const torch::Tensor window = images.Read(static_cast<int64_t>(centre - target),
+                                                   static_cast<int64_t>(centre - target + frames));
           cached = PoseRows(model.pose->forward(window.unsqueeze(0).to(device)).poses[0]);
           cached_centre = centre;
         }
@@ -225,12 +253,15 @@ InferSummary RunInferPose(const InferPoseOptions& o) {
     } else {
       // The full trajectory: the carried pass (model/readout.h); its snippets are cut from it
       // unless --snippet-state cold asks for each snippet from a zero state.
-      PairReadings readings =
-          ReadPairs(model, all, device, mirror_cx, /*carried=*/true,
-                    o.snippet_state == SnippetState::kCold ? o.out.snippet_window : 0, 16);
+      PairReadings readings = ReadPairs(
+          model, static_cast<int64_t>(n),
+          [&images](int64_t first, int64_t last) { return images.Read(first, last); }, device,
+          mirror_cx, /*carried=*/true,
+          o.snippet_state == SnippetState::kCold ? o.out.snippet_window : 0, 16);
       steps = std::move(readings.carried_steps);
       windows = std::move(readings.cold_snippets);
     }
+    progress.Finish();
     WriteSequence(&out, shot.drive, times, steps, windows, o.out.snippet_window);
     s.items += n;
     s.outputs.push_back((fs::path(o.out.output_dir) / (shot.drive + ".txt")).string());

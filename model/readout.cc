@@ -6,27 +6,31 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace idvo::model {
 
 namespace {
 
-// The encoder's features of every adjacent pair of `frames` [N, 3, H, W] (mirrored about
-// `mirror_cx` when finite), [N-1, D], computed once for the readouts whose windows share pairs:
-// `chunk` pairs per pass of the encoder, so that neither the frames on the device nor the
-// activations grow with the sequence.
-torch::Tensor SequencePairFeatures(Model& model, const torch::Tensor& frames,
-                                   const torch::Device& device, double mirror_cx,
-                                   int64_t chunk = 16) {
-  const int64_t n = frames.size(0);
-  std::vector<torch::Tensor> parts;
+// The encoder's features of every adjacent pair of the `n` frames that `frames` reads, [N-1, D],
+// plain and (when `mirror_cx` is finite) mirrored about that column: computed once for the
+// readouts whose windows share pairs, `chunk` pairs per pass of the encoder, each chunk's frames
+// read once for both, so that neither the frames in memory nor the activations grow with the
+// sequence.
+std::pair<torch::Tensor, torch::Tensor> SequencePairFeatures(Model& model, int64_t n,
+                                                             const FrameReader& frames,
+                                                             const torch::Device& device,
+                                                             double mirror_cx, int64_t chunk = 16) {
+  std::vector<torch::Tensor> plain, mirrored;
+  const bool mirror = std::isfinite(mirror_cx);
   for (int64_t first = 0; first + 1 < n; first += chunk) {
     const int64_t last = std::min(n - 1, first + chunk);  // the chunk's last frame
-    torch::Tensor x = frames.slice(0, first, last + 1).to(device);
-    if (std::isfinite(mirror_cx)) x = MirrorFrames(x, mirror_cx);
-    parts.push_back(model.pose->PairFeatures(x.unsqueeze(0))[0]);
+    const torch::Tensor x = frames(first, last + 1).to(device);
+    plain.push_back(model.pose->PairFeatures(x.unsqueeze(0))[0]);
+    if (mirror)
+      mirrored.push_back(model.pose->PairFeatures(MirrorFrames(x, mirror_cx).unsqueeze(0))[0]);
   }
-  return torch::cat(parts);
+  return {torch::cat(plain), mirror ? torch::cat(mirrored) : torch::Tensor()};
 }
 
 // The carried pass's pair motions [N-1, 6]: the recurrence over the sequence's pair features in
@@ -101,22 +105,21 @@ torch::Tensor AverageWithMirror(const NetworkOptions& network, const torch::Tens
   return ApplyMotionModel(network, 0.5 * (poses.to(f64) + sign * mirrored.to(f64)));
 }
 
-PairReadings ReadPairs(Model& model, const torch::Tensor& frames, const torch::Device& device,
-                       double mirror_cx, bool carried, int cold_window, int batch) {
+PairReadings ReadPairs(Model& model, int64_t n, const FrameReader& frames,
+                       const torch::Device& device, double mirror_cx, bool carried, int cold_window,
+                       int batch) {
   TORCH_CHECK(model.options.pose_net != PoseNetMode::kSfmLearner,
               "the pairwise readings need the pairwise pose network");
   PairReadings out;
-  const int64_t n = frames.size(0);
   carried = carried && n >= 2;
   const bool cold = cold_window > 0 && n >= cold_window;
   if (!carried && !cold) return out;
   // One pass of the encoder (two with the mirror) for both readings: each pair is encoded once,
   // not once per snippet that holds it (window - 1 times) and once more for the carried pass.
-  const torch::Tensor features =
-      SequencePairFeatures(model, frames, device, std::numeric_limits<double>::quiet_NaN());
-  const torch::Tensor mirrored = std::isfinite(mirror_cx)
-                                     ? SequencePairFeatures(model, frames, device, mirror_cx)
-                                     : torch::Tensor();
+  const std::pair<torch::Tensor, torch::Tensor> both =
+      SequencePairFeatures(model, n, frames, device, mirror_cx);
+  const torch::Tensor& features = both.first;
+  const torch::Tensor& mirrored = both.second;
   auto read = [&](auto&& poses_of) {
     const torch::Tensor poses = poses_of(features);
     return mirrored.defined() ? AverageWithMirror(model.options, poses, poses_of(mirrored)) : poses;
@@ -133,6 +136,14 @@ PairReadings ReadPairs(Model& model, const torch::Tensor& frames, const torch::D
       out.cold_snippets.push_back(WindowTrajectory(model.options.pose_net, PoseRows(poses[i])));
   }
   return out;
+}
+
+PairReadings ReadPairs(Model& model, const torch::Tensor& frames, const torch::Device& device,
+                       double mirror_cx, bool carried, int cold_window, int batch) {
+  return ReadPairs(
+      model, frames.size(0),
+      [&frames](int64_t first, int64_t last) { return frames.slice(0, first, last); }, device,
+      mirror_cx, carried, cold_window, batch);
 }
 
 std::vector<Pose> CarriedSteps(Model& model, const torch::Tensor& frames,

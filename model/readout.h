@@ -27,6 +27,7 @@
 
 #include <torch/torch.h>
 
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -47,6 +48,16 @@ struct PairReadings {
 };
 PairReadings ReadPairs(Model& model, const torch::Tensor& frames, const torch::Device& device,
                        double mirror_cx, bool carried, int cold_window, int batch);
+
+// A sequence's frames on demand: frames(first, last) gives frames [first, last) as
+// [last - first, 3, H, W]. ReadPairs asks for consecutive chunks of 17 frames in order, each
+// starting on the previous one's last frame, so a reader that decodes files keeps only those.
+using FrameReader = std::function<torch::Tensor(int64_t first, int64_t last)>;
+// ReadPairs over the `n` frames that `frames` reads (idvo infer pose: decoded chunk by chunk,
+// so that a KITTI sequence never sits in memory whole).
+PairReadings ReadPairs(Model& model, int64_t n, const FrameReader& frames,
+                       const torch::Device& device, double mirror_cx, bool carried, int cold_window,
+                       int batch);
 
 // The snippet of `window` frames starting at `first`, cut from `steps` (first_from_cam, the
 // first pose the identity).
