@@ -228,14 +228,37 @@ TEST(EdgeAwareSmoothness, IsZeroOnAConstantMapScaleFreeAndWeakerAtImageEdges) {
   EXPECT_LT(EdgeAwareSmoothness(d, textured).item<double>(), plain);
 }
 
+namespace {
+
+// A DispNet and pose network small enough for the objective's tests.
+NetworkOptions TinyNetwork() {
+  NetworkOptions n;
+  n.width_divisor = 16;
+  n.lstm_hidden = 16;
+  return n;
+}
+
+// A random 3-frame batch with true poses (forward motion) and depth, for the objective's tests.
+Batch TruthBatch(int64_t h, int64_t w) {
+  Batch batch;
+  batch.frames = torch::rand({2, 3, 3, h, w}) * 2.0 - 1.0;
+  batch.intrinsics = torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}})
+                         .expand({2, 3, 3});
+  batch.dt_s = torch::full({2, 2}, 0.1f);
+  batch.poses = torch::eye(4).expand({2, 3, 4, 4}).clone();
+  for (int64_t k = 0; k < 3; ++k) batch.poses.select(1, k)[0][2][3] = 0.8 * k;  // z forward
+  for (int64_t k = 0; k < 3; ++k) batch.poses.select(1, k)[1][2][3] = 1.1 * k;
+  batch.depth = 4.0 + 20.0 * torch::rand({2, 3, 1, h, w});
+  return batch;
+}
+
+}  // namespace
+
 // The photometric and 3D terms see depth through NormaliseDepth: multiplying every depth map by
 // one factor changes none of them ("mean", "disparity"), while metric depth ("none") does.
 TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
   torch::manual_seed(6);
-  NetworkOptions n;
-  n.width_divisor = 16;
-  n.lstm_hidden = 16;
-  Model model(n, 3);
+  Model model(TinyNetwork(), 3);
   Batch batch;
   const int64_t h = 32, w = 64;
   batch.frames = torch::rand({2, 3, 3, h, w}) * 2.0 - 1.0;
@@ -317,32 +340,12 @@ TEST(Objective, DepthRunsOnTheFramesTheLossesRead) {
   EXPECT_EQ(ComputeObjective(idvo, batch, o, ObjectiveMode{}).disparities[0].size(1), 3);
 }
 
-namespace {
-
-// A random 3-frame batch with true poses (forward motion) and depth, for the objective's tests.
-Batch TruthBatch(int64_t h, int64_t w) {
-  Batch batch;
-  batch.frames = torch::rand({2, 3, 3, h, w}) * 2.0 - 1.0;
-  batch.intrinsics = torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}})
-                         .expand({2, 3, 3});
-  batch.dt_s = torch::full({2, 2}, 0.1f);
-  batch.poses = torch::eye(4).expand({2, 3, 4, 4}).clone();
-  for (int64_t k = 0; k < 3; ++k) batch.poses.select(1, k)[0][2][3] = 0.8 * k;  // z forward
-  for (int64_t k = 0; k < 3; ++k) batch.poses.select(1, k)[1][2][3] = 1.1 * k;
-  batch.depth = 4.0 + 20.0 * torch::rand({2, 3, 1, h, w});
-  return batch;
-}
-
-}  // namespace
-
 // loss_resolution "input" (monodepth2) takes every scale's photometric loss at the input size:
 // with the true depth (the same full-size map at every scale) each of the 4 scales then scores
 // what the finest does, where "scale" scores downsampled images.
 TEST(Objective, InputResolutionTakesEveryScaleAtTheInputSize) {
   torch::manual_seed(8);
-  NetworkOptions n;
-  n.width_divisor = 16;
-  n.lstm_hidden = 16;
+  NetworkOptions n = TinyNetwork();
   n.explainability = false;  // (its masks are per scale)
   Model model(n, 3);
   const Batch batch = TruthBatch(32, 64);
@@ -388,10 +391,7 @@ TEST(Objective, InputResolutionTakesEveryScaleAtTheInputSize) {
 // normalised as with "disparity" (the disparity's level stays invisible to them).
 TEST(Objective, OraclePoseDepthIsTheNormalisedDepthTimesTheLearntScale) {
   torch::manual_seed(9);
-  NetworkOptions n;
-  n.width_divisor = 16;
-  n.lstm_hidden = 16;
-  Model model(n, 3);
+  Model model(TinyNetwork(), 3);
   const Batch batch = TruthBatch(32, 64);
   ObjectiveMode mode;
   mode.oracle_pose = true;
