@@ -5,8 +5,10 @@ Reads OUT_DIR/run_<config>_s<seed>/{pose_snippets.json,pose_full.json,depth.json
 baselines OUT_DIR/mean/pose_snippets.json, OUT_DIR/untrained/pose_snippets.json and
 OUT_DIR/constant_depth.json (all written by scripts/pipeline.sh), and prints one Markdown
 table per figure family with the ratios the issue names (ATE / mean odometry, abs_rel /
-constant depth). Standard library only.
+constant depth; the depth of the last validation too). The oracles' untrained network is not
+scored: --oracle-pose shows no pose, --oracle-depth no depth. Standard library only.
 """
+import csv
 import json
 import math
 import os
@@ -38,6 +40,13 @@ def snippet_ates(path):
     return {s["name"]: s["snippet_ate"]["mean"] for s in load(path)["sequences"]}
 
 
+def last_validation(run):
+    """(abs_rel, abs_rel of a constant depth) of the run's last validation row."""
+    with open(os.path.join(run, "validation.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return float(rows[-1]["abs_rel"]), float(rows[-1]["abs_rel_constant"])
+
+
 def main(out):
     runs = {}
     for name in sorted(os.listdir(out)):
@@ -62,6 +71,9 @@ def main(out):
           "".join(f" {untrained[s]:.4f} | {untrained[s] / mean[s]:.2f} |" for s in sequences) + " |")
     for config, dirs in runs.items():
         row = f"| {config} | {len(dirs)} |"
+        if config == "oracle-pose":  # its pose network never learnt: the losses had the truth
+            print(row + " (true poses) | |" * len(sequences) + " |")
+            continue
         for s in sequences:
             ates = [snippet_ates(os.path.join(d, "pose_snippets.json"))[s] for d in dirs]
             row += f" {fmt(mean_std(ates))} | {fmt(mean_std([a / mean[s] for a in ates]), 2)} |"
@@ -73,16 +85,24 @@ def main(out):
                 rough_gt.append(sm.get("roughness_gt_mps"))
         print(row + f" {fmt(mean_std(rough), 3)} ({fmt(mean_std(rough_gt), 3)}) |")
 
-    print("\n## Depth: generated Eigen test images (median scaling, Garg crop, 80 m)\n")
-    print("| configuration | seeds | abs_rel | / constant depth | a1 |")
-    print("|---|---:|---:|---:|---:|")
-    print(f"| constant depth | | {constant:.4f} | 1 | |")
+    print("\n## Depth: generated Eigen test images (median scaling, Garg crop, 80 m; best.pt) and "
+          "the validation at the last iteration (held-out shots of the store, dense truth)\n")
+    print("| configuration | seeds | abs_rel | / constant depth | a1 | validation abs_rel | "
+          "/ constant |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    print(f"| constant depth | | {constant:.4f} | 1 | | | |")
     for config, dirs in runs.items():
+        if config == "oracle-depth":  # its depth network never learnt: the losses had the truth
+            print(f"| {config} | {len(dirs)} | (true depth) | | | | |")
+            continue
         metrics = [load(os.path.join(d, "depth.json"))["metrics"] for d in dirs]
         abs_rel = [m["abs_rel"] for m in metrics]
+        last = [last_validation(d) for d in dirs]
         print(f"| {config} | {len(dirs)} | {fmt(mean_std(abs_rel))} | "
               f"{fmt(mean_std([a / constant for a in abs_rel]), 2)} | "
-              f"{fmt(mean_std([m['a1'] for m in metrics]), 3)} |")
+              f"{fmt(mean_std([m['a1'] for m in metrics]), 3)} | "
+              f"{fmt(mean_std([v[0] for v in last]))} | "
+              f"{fmt(mean_std([v[0] / v[1] for v in last]), 2)} |")
 
 
 if __name__ == "__main__":

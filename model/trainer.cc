@@ -915,7 +915,8 @@ void Trainer::LogStep(const StepResult& step) {
 }
 
 // One validation (model/readout.h's two readings, depth, disparity histograms); best.pt only
-// once the warm-up is over, on the headline (carried) snippet ATE.
+// once the warm-up is over, on the headline metric: the (carried) snippet ATE, or with
+// --oracle-pose, whose pose network does not learn, the depth abs_rel (the loss without truth).
 void Trainer::Validate() {
   DisparityStats disparity;
   ValidationRecord v =
@@ -936,7 +937,8 @@ void Trainer::Validate() {
             FormatNumber(v.abs_rel_constant, 4) + ")";
   }
   LogInfo(line + "; t/depth " + FormatNumber(v.translation_over_depth, 3));
-  const double metric = std::isfinite(v.ate) ? v.ate : v.loss;
+  const double metric = o_.oracle_pose ? (v.depth_images > 0 ? v.abs_rel : v.loss)
+                                       : (std::isfinite(v.ate) ? v.ate : v.loss);
   if (iteration_ > o_.warmup_iterations && metric < best_) {
     best_ = metric;
     SaveCheckpoint(best_path_, *model_, nullptr, {}, CheckpointRecord());

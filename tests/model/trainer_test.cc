@@ -585,6 +585,10 @@ TEST_F(Learning, OraclePoseTeachesDepthToBeatAConstant) {
   // Measured: 0.359 against 0.718 for the constant (0.50x) after 100 iterations (0.522, 0.73x,
   // while the metric depth was exp(scale) / disparity and the level term pulled against it).
   EXPECT_LT(v.abs_rel, 0.6 * v.abs_rel_constant);
+  // best.pt is chosen on the depth: the pose network it does not train reads out the same ATE.
+  nlohmann::json record;
+  LoadModel(s.best_checkpoint, torch::kCPU, &record);
+  EXPECT_DOUBLE_EQ(record.at("best_metric").get<double>(), v.abs_rel);
 }
 
 TEST_F(Learning, OracleDepthTeachesThePoseNetworkToBeatItsUntrainedSelf) {
