@@ -214,8 +214,10 @@ ScaleDepth DepthAtScale(const Batch& batch, const std::vector<torch::Tensor>& di
     }
     // With the true poses the normalised depth times the learnt metric scale: the disparity's
     // level stays invisible to the photometric terms, as without them, so the level term
-    // cannot pull against them (it did with exp(scale) / disparity: abs_rel 0.62 at 200
-    // iterations against 0.36 without the level term, bench/learn.sh).
+    // cannot pull against them (it did with exp(scale) / disparity: on the demo's store the
+    // validation abs_rel rose from 0.58 at 100 iterations to 1.2 at 200 and 2.3 at 300, the near
+    // road at the disparity floor; 0.36 at 200 without the level term; 0.36 at 200 and 0.28 at
+    // 600 now).
     const DepthNorm norm = o.depth_norm == DepthNorm::kNone ? DepthNorm::kDisparity : o.depth_norm;
     d.depth = mode.oracle_pose ? torch::exp(mode.log_depth_scale) * NormaliseDepth(1.0 / disp, norm)
                                : NormaliseDepth(1.0 / disp, o.depth_norm);
