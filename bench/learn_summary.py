@@ -5,7 +5,8 @@ Reads OUT_DIR/run_<config>_s<seed>/{pose_snippets.json,pose_full.json,depth.json
 baselines OUT_DIR/mean/pose_snippets.json, OUT_DIR/untrained/pose_snippets.json and
 OUT_DIR/constant_depth.json (all written by scripts/pipeline.sh), and prints one Markdown
 table per figure family with the ratios the issue names (ATE / mean odometry, abs_rel /
-constant depth; the depth of the last validation too). The oracles' untrained network is not
+constant depth; the depth of the last validation too), and the predicted speed's roughness per
+frame from the trajectories themselves (OUT_DIR/odo/poses for the truth). The oracles' untrained network is not
 scored: --oracle-pose shows no pose, --oracle-depth no depth. Standard library only.
 """
 import csv
@@ -40,6 +41,27 @@ def snippet_ates(path):
     return {s["name"]: s["snippet_ate"]["mean"] for s in load(path)["sequences"]}
 
 
+def step_lengths(path):
+    """The lengths of the steps of a KITTI 12-column trajectory (poses of the camera)."""
+    positions = []
+    with open(path) as f:
+        for line in f:
+            v = [float(x) for x in line.split()]
+            if len(v) == 12:
+                positions.append((v[3], v[7], v[11]))
+    return [math.dist(a, b) for a, b in zip(positions, positions[1:])]
+
+
+def frame_roughness(path):
+    """RMS of the second difference of the step length, in per cent of the mean step: the
+    roughness of the speed per frame, free of the timestamps' jitter (which gives even a
+    constant step a roughness in m/s)."""
+    v = step_lengths(path)
+    mean = sum(v) / len(v)
+    d2 = [a - 2 * b + c for a, b, c in zip(v, v[1:], v[2:])]
+    return 100 * math.sqrt(sum(x * x for x in d2) / len(d2)) / mean
+
+
 def last_validation(run):
     """(abs_rel, abs_rel of a constant depth) of the run's last validation row."""
     with open(os.path.join(run, "validation.csv")) as f:
@@ -64,15 +86,19 @@ def main(out):
     header = "| configuration | seeds |"
     for s in sequences:
         header += f" ATE {s} | / mean odometry {s} |"
-    print(header + " roughness pred (gt), m/s |")
-    print("|---|---:|" + "---:|---:|" * len(sequences) + "---:|")
-    print("| mean odometry | |" + "".join(f" {mean[s]:.4f} | 1 |" for s in sequences) + " |")
+    print(header + " roughness pred (gt), m/s | per frame, % of the step |")
+    print("|---|---:|" + "---:|---:|" * len(sequences) + "---:|---:|")
+    gt_rough = [frame_roughness(os.path.join(out, "odo", "poses", f"{s}.txt")) for s in sequences]
+    mean_rough = [frame_roughness(os.path.join(out, "mean", "pred", f"{s}.txt")) for s in sequences]
+    print("| mean odometry | |" + "".join(f" {mean[s]:.4f} | 1 |" for s in sequences) +
+          f" | {fmt(mean_std(mean_rough), 2)} (truth {fmt(mean_std(gt_rough), 2)}) |")
     print("| untrained network | |" +
-          "".join(f" {untrained[s]:.4f} | {untrained[s] / mean[s]:.2f} |" for s in sequences) + " |")
+          "".join(f" {untrained[s]:.4f} | {untrained[s] / mean[s]:.2f} |" for s in sequences) +
+          " | |")
     for config, dirs in runs.items():
         row = f"| {config} | {len(dirs)} |"
         if config == "oracle-pose":  # its pose network never learnt: the losses had the truth
-            print(row + " (true poses) | |" * len(sequences) + " |")
+            print(row + " (true poses) | |" * len(sequences) + " | |")
             continue
         for s in sequences:
             ates = [snippet_ates(os.path.join(d, "pose_snippets.json"))[s] for d in dirs]
@@ -83,7 +109,10 @@ def main(out):
                 sm = seq.get("smoothness", {})
                 rough.append(sm.get("roughness_pred_mps"))
                 rough_gt.append(sm.get("roughness_gt_mps"))
-        print(row + f" {fmt(mean_std(rough), 3)} ({fmt(mean_std(rough_gt), 3)}) |")
+        frame = [frame_roughness(os.path.join(d, "pred", f"{s}.txt")) for d in dirs
+                 for s in sequences]
+        print(row + f" {fmt(mean_std(rough), 3)} ({fmt(mean_std(rough_gt), 3)}) | "
+              f"{fmt(mean_std(frame), 2)} |")
 
     print("\n## Depth: generated Eigen test images (median scaling, Garg crop, 80 m; best.pt) and "
           "the validation at the last iteration (held-out shots of the store, dense truth)\n")
