@@ -16,8 +16,8 @@
 # IDVO_ITERATIONS etc. as in scripts/pipeline.sh. One run of the default length (the demo's 600
 # iterations) takes 2-10 minutes here (the oracles are the fast ones); the whole default set is
 # 5 x 3 runs, seed-major, about 2 hours, and a rerun into the same OUT_DIR keeps the runs that
-# finished. IDVO_ITERATIONS=2400 is a longer bench within its 60 CPU minutes a run (README,
-# "Does it learn?").
+# finished. IDVO_ITERATIONS=2400 fits a run within the bench's 60 CPU minutes, but with these
+# settings the depth collapses after ~500 iterations (README, "Does it learn?").
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export IDVO="${IDVO:-$root/build/cli/idvo}"
