@@ -347,7 +347,7 @@ int Depth(int argc, char** argv, const MetricObjective& m, const Probe& probe) {
     return (obj.term(model::LossTerm::kRec) + obj.term(model::LossTerm::kSsim)).item<double>();
   };
   for (const auto& b : probe.data) {
-    const int64_t n = b.frames.size(0), f = b.frames.size(1);
+    const int64_t n = b.frames.size(0);
     const torch::Tensor truth = b.depth.to(torch::kFloat);  // [B, F, 1, H, W]
     const torch::Tensor known = truth > 0;
     const torch::Tensor disp = trained.depth->forward(b.frames.flatten(0, 1)).front();
@@ -383,7 +383,6 @@ int Depth(int argc, char** argv, const MetricObjective& m, const Probe& probe) {
     rel_top += rel.masked_select(top).sum().item<double>();
     n_bottom += bottom.sum().item<double>();
     n_top += top.sum().item<double>();
-    (void)f;
   }
   const double batches = static_cast<double>(probe.data.size());
   std::printf(
@@ -400,11 +399,11 @@ int main(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "";
   const std::string store_path = Arg(argc, argv, "--store", "");
   if (store_path.empty() || (command != "landscape" && command != "gradient" &&
-                             command != "readout" && command != "learn" &&
-                             command != "depth")) {
-    std::fprintf(stderr,
-                 "usage: idvo_bench_loss_landscape landscape|gradient|readout|learn|depth --store S.h5 "
-                 "[flags] (see the header of bench/loss_landscape.cc)\n");
+                             command != "readout" && command != "learn" && command != "depth")) {
+    std::fprintf(
+        stderr,
+        "usage: idvo_bench_loss_landscape landscape|gradient|readout|learn|depth --store S.h5 "
+        "[flags] (see the header of bench/loss_landscape.cc)\n");
     return 2;
   }
   const idvo::dataset::SnippetStore store(store_path);

@@ -24,6 +24,7 @@
 #include <string>
 #include <sys/resource.h>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -78,20 +79,25 @@ idvo::model::Batch RandomBatch(const Setup& s) {
   return b;
 }
 
+// The loss terms a bench can turn off, and what turning one off means.
+const std::vector<std::string> kTerms = {"ssim", "3d", "dhem", "inertia", "smooth"};
+
+void TurnOff(const std::string& term, idvo::model::LossOptions* l) {
+  if (term == "ssim") l->w_ssim = 0.0;
+  if (term == "3d") l->w_3d = 0.0;
+  if (term == "dhem") l->dhem = false;
+  if (term == "inertia") l->inertia = false;
+  if (term == "smooth") l->w_smooth = l->w_edge_smooth = l->w_edge_smooth_after = 0.0;
+}
+
 int Step(int argc, char** argv) {
   Setup setup = ReadSetup(argc, argv);
   idvo::model::TrainOptions& o = setup.options;
   // --without a,b,...: the step with those terms off, so that the difference to the whole step
   // is what a term costs, forward and backward (ssim, 3d, dhem, inertia, smooth).
   const std::string without = Arg(argc, argv, "--without", "");
-  auto off = [&](const char* term) {
-    return ("," + without + ",").find("," + std::string(term) + ",") != std::string::npos;
-  };
-  if (off("ssim")) o.loss.w_ssim = 0.0;
-  if (off("3d")) o.loss.w_3d = 0.0;
-  if (off("dhem")) o.loss.dhem = false;
-  if (off("inertia")) o.loss.inertia = false;
-  if (off("smooth")) o.loss.w_smooth = o.loss.w_edge_smooth = o.loss.w_edge_smooth_after = 0.0;
+  for (const std::string& term : kTerms)
+    if (("," + without + ",").find("," + term + ",") != std::string::npos) TurnOff(term, &o.loss);
   const int batch = setup.batch, width = setup.width, height = setup.height, frames = setup.frames;
   const int iterations = std::stoi(Arg(argc, argv, "--iterations", "3"));
   idvo::model::Model model(o.network, frames);
@@ -201,22 +207,14 @@ int Terms(int argc, char** argv) {
     idvo::model::LossOptions loss;
   };
   std::vector<Config> configs = {{"whole step", o.loss}};
-  auto without = [&](const std::string& name, auto&& change) {
-    Config c{"without " + name, o.loss};
-    change(c.loss);
+  Config all{"without all five", o.loss};
+  for (const std::string& term : kTerms) {
+    Config c{"without " + term, o.loss};
+    TurnOff(term, &c.loss);
     configs.push_back(c);
-  };
-  without("ssim", [](idvo::model::LossOptions& l) { l.w_ssim = 0.0; });
-  without("3d", [](idvo::model::LossOptions& l) { l.w_3d = 0.0; });
-  without("dhem", [](idvo::model::LossOptions& l) { l.dhem = false; });
-  without("inertia", [](idvo::model::LossOptions& l) { l.inertia = false; });
-  without("smooth", [](idvo::model::LossOptions& l) {
-    l.w_smooth = l.w_edge_smooth = l.w_edge_smooth_after = 0.0;
-  });
-  without("all five", [](idvo::model::LossOptions& l) {
-    l.w_ssim = l.w_3d = l.w_smooth = l.w_edge_smooth = l.w_edge_smooth_after = 0.0;
-    l.dhem = l.inertia = false;
-  });
+    TurnOff(term, &all.loss);
+  }
+  configs.push_back(all);
   auto timed = [](auto&& work) {
     const auto start = std::chrono::steady_clock::now();
     work();
