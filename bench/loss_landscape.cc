@@ -155,6 +155,8 @@ model::TrainOptions ProbeNetwork(int argc, char** argv) {
   to.ApplyPresets();
   if (Flag(argc, argv, "--no-explainability")) to.network.explainability = false;
   if (Flag(argc, argv, "--no-rcnn")) to.network.rcnn = false;
+  to.network.pose_norm =
+      idvo::ParseEnum<model::PoseNorm>(Arg(argc, argv, "--pose-norm", "none"), "--pose-norm");
   to.network.rotation_scale = std::stod(Arg(argc, argv, "--pose-scale-rotation", "0.01"));
   to.network.motion_model = idvo::ParseEnum<model::MotionModel>(
       Arg(argc, argv, "--motion-model", "free"), "--motion-model");
@@ -272,6 +274,12 @@ int Learn(int argc, char** argv, const model::TrainOptions& to,
       Arg(argc, argv, "--depth-norm", "disparity"), "--depth-norm");
   photometric.w_3d = 0;
   photometric.inertia = false;
+  photometric.w_ssim =
+      std::stod(Arg(argc, argv, "--w-ssim", std::to_string(photometric.w_ssim).c_str()));
+  photometric.w_rec =
+      std::stod(Arg(argc, argv, "--w-rec", std::to_string(photometric.w_rec).c_str()));
+  photometric.scales =
+      std::stoi(Arg(argc, argv, "--scales", std::to_string(photometric.scales).c_str()));
   model::ObjectiveMode true_depth;
   true_depth.oracle_depth = true;
   true_depth.warmup = true;  // no DHEM

@@ -49,6 +49,16 @@ torch::nn::Sequential ConvRelu(int in, int out, int kernel, int stride) {
                                torch::nn::ReLU(torch::nn::ReLUOptions().inplace(true)));
 }
 
+// ConvRelu with a group normalisation between the two (8 groups, fewer when the channels do not
+// divide).
+torch::nn::Sequential ConvNormRelu(int in, int out, int kernel, int stride) {
+  int groups = 8;
+  while (out % groups != 0) groups /= 2;
+  return torch::nn::Sequential(Conv(in, out, kernel, stride),
+                               torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups, out)),
+                               torch::nn::ReLU(torch::nn::ReLUOptions().inplace(true)));
+}
+
 // SfMLearner's `downsample_conv`: a stride-2 convolution, then a stride-1 one.
 torch::nn::Sequential DownsamplePair(int in, int out, int kernel) {
   return torch::nn::Sequential(
@@ -191,7 +201,9 @@ PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), fra
   for (int i = 0; i < convs; ++i) {
     const int cin = i == 0 ? input_channels : c[i - 1];
     conv_.push_back(
-        register_module("conv" + std::to_string(i + 1), ConvRelu(cin, c[i], kernel[i], 2)));
+        register_module("conv" + std::to_string(i + 1), o.pose_norm == PoseNorm::kGroup
+                                                            ? ConvNormRelu(cin, c[i], kernel[i], 2)
+                                                            : ConvRelu(cin, c[i], kernel[i], 2)));
   }
   for (auto& layer : conv_) HeInit(*layer);
   const int pairs = frames - 1;

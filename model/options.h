@@ -19,6 +19,8 @@ namespace idvo::model {
 IDVO_ENUM(PoseNetMode, (kIdvo, "idvo"), (kSfmLearner, "sfmlearner"));
 // NetworkOptions::motion_model.
 IDVO_ENUM(MotionModel, (kFree, "free"), (kVehicle, "vehicle"));
+// NetworkOptions::pose_norm: what follows each convolution of the pose encoder.
+IDVO_ENUM(PoseNorm, (kNone, "none"), (kGroup, "group"));
 // LossOptions::depth_norm.
 IDVO_ENUM(DepthNorm, (kMean, "mean"), (kDisparity, "disparity"), (kNone, "none"));
 // LossOptions::loss_resolution.
@@ -54,6 +56,10 @@ struct NetworkOptions {
   int pool_rows = 2;
   int pool_cols = 4;
   bool explainability = true;  // the mask decoder (multi-scale explainability masks)
+  // "none": convolution and ReLU (SfMLearner's and the paper's encoder). "group": a group
+  // normalisation (Wu & He 2018; 8 groups) between them, which keeps every layer's activations
+  // at unit scale whatever the batch size (an option for probes of the pose's learning speed).
+  PoseNorm pose_norm = PoseNorm::kNone;
   // "idvo": the pose head's bias starts at this forward translation per frame (z, in units
   // of the window's mean depth when depth is mean-normalised), so that translation and depth
   // start near the ratio of real driving (KITTI ~0.05: 1 m per frame, ~20 m mean depth)
@@ -101,6 +107,10 @@ struct NetworkOptions {
           .Flag("--no-explainability")
           .Negated()
           .Help("No explainability mask decoder"));
+    v(IDVO_FIELD(S, pose_norm)
+          .Legacy(PoseNorm::kNone)
+          .Help("none: the pose encoder's convolutions feed ReLUs (the paper's); group: a group "
+                "normalisation between them"));
     // Checkpoints from before the initialisation existed were trained with the default one.
     v(IDVO_FIELD(S, init_forward)
           .Range(-1.0, 1.0)

@@ -222,6 +222,38 @@ TEST(PoseNet, OutputScalesMultiplyTheHeadsTranslationAndRotation) {
   EXPECT_THROW(forward.Check(), InputError);
 }
 
+// --pose-norm group: every encoder convolution is followed by a group normalisation (its
+// output has zero mean and unit variance per group, whatever the input's scale), the shapes
+// and the head's initial motion are unchanged, and older options read as "none".
+TEST(PoseNet, GroupNormNormalisesEveryEncoderLayerAndKeepsTheOutputs) {
+  NetworkOptions o = Tiny();
+  o.pose_norm = PoseNorm::kGroup;
+  torch::manual_seed(4);
+  PoseNet net(o, 5);
+  int norms = 0;
+  for (const auto& m : net->modules(false))
+    if (m->as<torch::nn::GroupNormImpl>() != nullptr) ++norms;
+  EXPECT_EQ(norms, 5);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::rand({2, 5, 3, 64, 96}) * 2 - 1;
+  const PoseOutput out = net->forward(x);
+  EXPECT_EQ(out.poses.sizes(), (std::vector<int64_t>{2, 4, 6}));
+  // A brighter, higher-contrast input gives the same poses: each layer is normalised.
+  const PoseOutput scaled = net->forward(x * 3.0);
+  EXPECT_TRUE(torch::allclose(out.poses, scaled.poses, 1e-3, 1e-6));
+  // Without the norm the same scaling changes them.
+  NetworkOptions plain = Tiny();
+  torch::manual_seed(4);
+  PoseNet reference(plain, 5);
+  EXPECT_FALSE(
+      torch::allclose(reference->forward(x).poses, reference->forward(x * 3.0).poses, 1e-3, 1e-6));
+
+  nlohmann::json record = ToJson(o);
+  EXPECT_EQ(NetworkOptionsFromJson(record, "test").pose_norm, PoseNorm::kGroup);
+  record.erase("pose_norm");
+  EXPECT_EQ(NetworkOptionsFromJson(record, "test").pose_norm, PoseNorm::kNone);
+}
+
 // The head's bias starts the constant motion along the direction of travel.
 TEST(PoseNet, InitialMotionFollowsTheDirectionOfTravel) {
   NetworkOptions o = Tiny();
