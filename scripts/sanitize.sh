@@ -5,19 +5,35 @@
 # scripts/lsan.supp and scripts/ubsan.supp, each entry
 # with its reason.
 # Usage: sanitize.sh [ctest arguments, e.g. -L evaluate]
-# Environment: IDVO_ASAN_CMAKE_ARGS, extra configure arguments (-DIDVO_WITH_TORCH=OFF: the
-# LibTorch-free libraries and their tests only, a third of the build).
+# Environment:
+#   IDVO_ASAN_CMAKE_ARGS  extra configure arguments (-DIDVO_WITH_TORCH=OFF: the LibTorch-free
+#                         libraries and their tests only, a third of the build)
+#   IDVO_SANITIZERS       the sanitizers (default address,undefined); "thread" builds
+#                         build-tsan/ with ThreadSanitizer (suppressions: scripts/tsan.supp),
+#                         for the stages that run on TBB: IDVO_SANITIZERS=thread
+#                         IDVO_ASAN_CMAKE_ARGS=-DIDVO_WITH_TORCH=OFF sanitize.sh -L 'synth|dataset|evaluate_depth'
+#   IDVO_ASAN_DIR         the build folder
+#   IDVO_SANITIZE_TARGETS only these build targets (e.g. "idvo_synth_tests idvo_dataset_tests")
+#   IDVO_SANITIZE_JOBS    build jobs (default 2)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${IDVO_ASAN_DIR:-$root/build-asan}"
+sanitizers="${IDVO_SANITIZERS:-address,undefined}"
 export CCACHE_BASEDIR="$root"
+if [[ "$sanitizers" == thread ]]; then
+  build="${IDVO_ASAN_DIR:-$root/build-tsan}"
+  flags=()
+else
+  build="${IDVO_ASAN_DIR:-$root/build-asan}"
+  flags=(-DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined")
+fi
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DIDVO_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined" \
-  ${IDVO_ASAN_CMAKE_ARGS:-} >/dev/null
-cmake --build "$build" -j 2
+  -DIDVO_SANITIZE="$sanitizers" "${flags[@]}" ${IDVO_ASAN_CMAKE_ARGS:-} >/dev/null
+# shellcheck disable=SC2086
+cmake --build "$build" -j "${IDVO_SANITIZE_JOBS:-2}" ${IDVO_SANITIZE_TARGETS:+--target $IDVO_SANITIZE_TARGETS}
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:exitcode=86${ASAN_EXTRA:+:$ASAN_EXTRA}"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/ubsan.supp"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp"
+export TSAN_OPTIONS="halt_on_error=1:exitcode=86:second_deadlock_stack=1:suppressions=${IDVO_TSAN_SUPP:-$root/scripts/tsan.supp}${TSAN_EXTRA:+:$TSAN_EXTRA}"
 start=$(date +%s)
 ctest --test-dir "$build" -j 2 --output-on-failure --timeout 1800 "$@"
-echo "sanitize.sh: ctest passed under address,undefined in $(( $(date +%s) - start )) s"
+echo "sanitize.sh: ctest passed under $sanitizers in $(( $(date +%s) - start )) s"

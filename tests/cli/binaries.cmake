@@ -21,14 +21,15 @@ function(expect_run)
   endif()
 endfunction()
 
-# What the dynamic loader maps for `idvo`: the C and C++ runtimes only.
+# What the dynamic loader maps for `idvo`: the C and C++ runtimes only (and a sanitizer's
+# runtime in a sanitizer build, scripts/sanitize.sh).
 execute_process(COMMAND readelf -d "${IDVO}" OUTPUT_VARIABLE dynamic RESULT_VARIABLE code)
 if(NOT code EQUAL 0)
   message(FATAL_ERROR "readelf failed on ${IDVO}")
 endif()
 string(REGEX MATCHALL "Shared library: \\[[^]]+\\]" needed "${dynamic}")
 foreach(library ${needed})
-  if(NOT library MATCHES "\\[(libstdc\\+\\+|libm|libgcc_s|libc|ld-linux[^]]*)\\.so")
+  if(NOT library MATCHES "\\[(libstdc\\+\\+|libm|libgcc_s|libc|ld-linux[^]]*|libasan|libubsan|libtsan)\\.so")
     message(FATAL_ERROR "idvo links ${library}: the light binary must not (cli/handover.h)")
   endif()
 endforeach()
