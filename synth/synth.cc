@@ -1,8 +1,8 @@
 #include "synth/synth.h"
 
-#include "common/json_schema.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/json_schema.h"
 #include "common/log.h"
 #include "common/progress.h"
 #include "common/version.h"
@@ -20,6 +20,7 @@
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_pipeline.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -453,19 +454,22 @@ void RecordFrame(const Drive& d, const Frame& rendered, DriveRecords* r, DriveSu
 void RenderDrive(const Drive& d, DriveRecords* records, DriveSummary* summary, StagedDirectory* out,
                  Progress* progress) {
   tbb::concurrent_queue<std::shared_ptr<Frame>> spare_frames;
-  int next_frame = 0;
+  // Only the serial input filter touches it, one call at a time, but on whichever thread TBB
+  // picks: the hand-over between those calls happens inside libtbb, which ThreadSanitizer cannot
+  // see, so the counter is an atomic (free here) rather than a suppression.
+  std::atomic<int> next_frame{0};
   tbb::parallel_pipeline(
       /*max_number_of_live_tokens=*/3,
       tbb::make_filter<void, std::shared_ptr<Frame>>(
           tbb::filter_mode::serial_in_order,
           [&](tbb::flow_control& control) -> std::shared_ptr<Frame> {
-            if (next_frame == d.options.frames) {
+            if (next_frame.load() == d.options.frames) {
               control.stop();
               return nullptr;
             }
             std::shared_ptr<Frame> frame;
             if (!spare_frames.try_pop(frame)) frame = std::make_shared<Frame>();
-            frame->k = next_frame++;
+            frame->k = next_frame.fetch_add(1);
             const double t = d.times[static_cast<size_t>(frame->k)];
             frame->state = d.motion.At(t);
             frame->cars = d.world.CarsAt(t);
