@@ -15,9 +15,10 @@
 //     of ~0 and no correlation), and the mean direction of travel (ty / tz, tx / tz).
 //   idvo_bench_loss_landscape learn --store S.h5 [--target truth|photometric] [--iterations 400]
 //                                   [--lanes 0] [--lr 5e-4] [--depth-norm disparity]
+//                                   [--pose-norm none|group] [--w-ssim W] [--w-rec W] [--scales N]
 //     A fresh --size cpu pose network trained alone, on the true motion (MSE; translation / 20
 //     m) or on the photometric objective with the true depth, from the sampler with --lanes;
-//     every 50 iterations the yaw and forward correlation with the truth on held-out windows
+//     every 50 iterations the yaw and forward correlation with the truth on the probe windows
 //     and the direction of travel. --ema D reads out an exponential moving average of the
 //     weights instead; --loss-scale K multiplies the loss (Adam is invariant to it but for its
 //     epsilon: 1 and 1e4 gave the same run, so tiny gradients are not the cause).
@@ -27,7 +28,10 @@
 //     depth (median-scaled per window) and at a constant depth, and the checkpoint's abs_rel in
 //     the bottom and top halves of the images: does the objective prefer the truth?
 //
-// Common flags: --batch 4, --batches 10 (windows of the held-out set: batches x batch),
+// Common flags: --batch 4, --batches 10 (the probe windows: batches x batch, the first of seed 1;
+// `learn` trains on seed 2's draws from the same shots, so it measures fit, not generalisation:
+// --pose-norm group fitted the yaw to slope 0.6-0.7 in 300-400 iterations against 0.14 and
+// did not improve the held-out sequences, README "What bounds the pose"),
 // --no-explainability, --no-rcnn, and the network's --pose-scale-rotation (0.01),
 // --motion-model free|vehicle, --direction-x / --direction-y (0), --vehicle-lateral (1).
 #include "dataset/sampler.h"
@@ -129,7 +133,7 @@ void Direction(const torch::Tensor& truth, const torch::Tensor& pred, const std:
       name.c_str(), ratio(truth, 1), ratio(pred, 1), ratio(truth, 0), ratio(pred, 0));
 }
 
-// The held-out windows (the first batches of seed 1) with their true pose vectors.
+// The probe windows (the first batches of seed 1) with their true pose vectors.
 struct Probe {
   std::vector<model::Batch> data;
   std::vector<torch::Tensor> truth_vectors;
@@ -284,7 +288,7 @@ int Learn(int argc, char** argv, const model::TrainOptions& to,
   true_depth.oracle_depth = true;
   true_depth.warmup = true;  // no DHEM
   const double loss_scale = std::stod(Arg(argc, argv, "--loss-scale", "1"));
-  // --ema D: the held-out readings use an exponential moving average of the weights (decay D).
+  // --ema D: the probe readings use an exponential moving average of the weights (decay D).
   const double ema_decay = std::stod(Arg(argc, argv, "--ema", "0"));
   std::vector<torch::Tensor> ema;
   for (const auto& p : fresh.pose->parameters()) ema.push_back(p.detach().clone());

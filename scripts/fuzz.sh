@@ -84,6 +84,9 @@ fi
 # metadata probe (a child process) recognises as a crash (an exit status of 1 it does not).
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:symbolize=1}"
+# libhdf5's own leaks on corrupted files (scripts/lsan.supp, each entry with its reason): without
+# the suppressions the HDF5 targets stop at the first corrupted store, seconds in.
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/scripts/lsan.supp}"
 # The HDF5 metadata probe's time limit (h5/h5.cc; 5 s by default): below -timeout=1 so that a
 # file looping libhdf5 is refused in time rather than reported as a hang at every open.
 export IDVO_HDF5_PROBE_MS="${IDVO_HDF5_PROBE_MS:-300}"
