@@ -107,6 +107,10 @@ void ProbeMetadata(const std::string& path) {
           hsize_t index = 0;  // the root's attributes, then every object's
           H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr);
           H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, nullptr);
+          // Closing flushes the metadata cache, which frees what was read: on some corrupted
+          // attribute tables that is where libhdf5 crashes (found by fuzzing), so it happens
+          // here too rather than first in the command.
+          H5Fclose(file);
         }
         return 0;
       },
@@ -298,6 +302,42 @@ std::vector<T> ReadArray(hid_t parent, const std::string& name, hid_t memory_typ
   }
   std::vector<T> values(count);
   if (count > 0) {
+    // A compact dataset keeps its bytes in the object header; libhdf5 copies count elements out
+    // of them without checking that the header holds that many (a corrupted file read past the
+    // library's buffer, found by fuzzing).
+    const Handle plist(Check(H5Dget_create_plist(dataset.get()), file,
+                             "cannot read the layout of dataset " + name),
+                       H5Pclose);
+    const H5D_layout_t layout = H5Pget_layout(plist.get());
+    if (layout == H5D_CHUNKED) {
+      // Every chunk written: the project's writers store all of a dataset, and a missing chunk
+      // reads as the fill value, which libhdf5 copies without checking its size (a corrupted fill
+      // value read past the library's buffer, found by fuzzing).
+      std::vector<hsize_t> chunk(dims.size(), 1);
+      const int rank = H5Pget_chunk(plist.get(), static_cast<int>(chunk.size()), chunk.data());
+      hsize_t expected = 1, stored = 0;
+      for (size_t d = 0; d < dims.size(); ++d) {
+        if (rank != static_cast<int>(dims.size()) || chunk[d] == 0)
+          Fail(file, "dataset " + name + " has a malformed chunk layout");
+        expected *= (dims[d] + chunk[d] - 1) / chunk[d];
+      }
+      // libhdf5 1.10 cannot count the chunks of every index type (it fails on some of the
+      // project's own caches); then at least one must be stored.
+      if (H5Dget_num_chunks(dataset.get(), H5S_ALL, &stored) < 0)
+        stored = H5Dget_storage_size(dataset.get()) > 0 ? expected : 0;
+      if (stored < expected) {
+        Fail(file, "dataset " + name + " has " + std::to_string(stored) + " of its " +
+                       std::to_string(expected) + " chunks stored (incomplete or corrupted)");
+      }
+    } else if (layout == H5D_COMPACT) {
+      const Handle type(
+          Check(H5Dget_type(dataset.get()), file, "cannot read the type of dataset " + name),
+          H5Tclose);
+      const size_t element = H5Tget_size(type.get());
+      if (element == 0 || H5Dget_storage_size(dataset.get()) < count * element) {
+        Fail(file, "dataset " + name + " holds fewer bytes than its shape needs (corrupted)");
+      }
+    }
     Check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file,
           "cannot read dataset " + name, 0);
   }
