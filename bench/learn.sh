@@ -16,8 +16,10 @@
 # IDVO_ITERATIONS etc. as in scripts/pipeline.sh. One run of the default length (the demo's 600
 # iterations) takes 2-10 minutes here (the oracles are the fast ones); the whole default set is
 # 5 x 3 runs, seed-major, about 2 hours, and a rerun into the same OUT_DIR keeps the runs that
-# finished. IDVO_ITERATIONS=2400 fits a run within the bench's 60 CPU minutes, but with these
-# settings the depth collapses after ~500 iterations (README, "Does it learn?").
+# finished. LEARN_EXTRA: more idvo train flags for every configuration. IDVO_ITERATIONS=2400
+# fits a run within the bench's 60 CPU minutes; with the demo's constant rate the depth then
+# collapses after ~500 iterations, with LEARN_EXTRA="--lr-schedule cosine" (and IDVO_WARMUP=180)
+# it held (README, "Does it learn?").
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export IDVO="${IDVO:-$root/build/cli/idvo}"
@@ -44,8 +46,9 @@ for seed in $seeds; do
     fi
     echo "##### $config, seed $seed"
     start=$(date +%s)
+    # shellcheck disable=SC2086  # LEARN_EXTRA is a list of flags
     IDVO_RUN="$name" bash "$root/scripts/pipeline.sh" "$out" --seed "$seed" \
-      "${flags[@]}" > "$out/$name.log" 2>&1
+      "${flags[@]}" ${LEARN_EXTRA:-} > "$out/$name.log" 2>&1
     echo "$(( $(date +%s) - start )) s" > "$out/$name.seconds"
     tail -n 20 "$out/$name.log"
   done

@@ -2,6 +2,9 @@
 
 #include "common/error.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace idvo::model {
 
 void NetworkOptions::Check() const {
@@ -82,6 +85,17 @@ void TrainOptions::Check() const {
     throw InputError("--mirror-readout needs the pairwise pose network (--preset idvo)");
   if (oracle_pose && !pairwise)
     throw InputError("--oracle-pose needs the pairwise pose network (--preset idvo)");
+}
+
+double TrainOptions::LearningRate(int64_t done) const {
+  if (done < warmup_iterations) return learning_rate;
+  const double rate = learning_rate_after_warmup > 0.0 ? learning_rate_after_warmup : learning_rate;
+  if (lr_schedule == LrSchedule::kConstant) return rate;
+  // A half cosine over the joint phase: 1 at its first iteration, near 0 at its last.
+  const double span = static_cast<double>(iterations - warmup_iterations);
+  if (span <= 0.0) return rate;
+  const double progress = std::min(1.0, static_cast<double>(done - warmup_iterations) / span);
+  return rate * 0.5 * (1.0 + std::cos(M_PI * progress));
 }
 
 void InferDepthOptions::Check() const { CheckFields(*this); }

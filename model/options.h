@@ -33,6 +33,8 @@ IDVO_ENUM(ModelSize, (kFull, "full"), (kCpu, "cpu"), (kTiny, "tiny"));
 IDVO_ENUM(DeviceChoice, (kAuto, "auto"), (kCpu, "cpu"), (kCuda, "cuda"));
 // TrainOptions::warmup_pose.
 IDVO_ENUM(WarmupPose, (kFrozen, "frozen"), (kConstant, "constant"), (kTrained, "trained"));
+// TrainOptions::lr_schedule: the joint phase's learning rate, constant or a half cosine to 0.
+IDVO_ENUM(LrSchedule, (kConstant, "constant"), (kCosine, "cosine"));
 // TrainOptions::travel_direction.
 IDVO_ENUM(TravelDirectionSource, (kImages, "images"), (kStraight, "straight"));
 // InferPoseOptions::snippet_state.
@@ -275,6 +277,11 @@ struct TrainOptions {
   double learning_rate = 2e-4;
   // After the warm-up: this learning rate for the joint phase (0: --lr throughout).
   double learning_rate_after_warmup = 0.0;
+  // The joint phase's rate over its iterations: "constant", or "cosine" (Loshchilov & Hutter
+  // 2017, without restarts): a half cosine from that rate at the end of the warm-up to 0 at
+  // --iterations, so that the last checkpoints average the batch noise out instead of
+  // wandering with it (measured on the demo's data at 2400 iterations: README).
+  LrSchedule lr_schedule = LrSchedule::kConstant;
   double beta1 = 0.9;
   double beta2 = 0.999;
   uint64_t seed = 1;
@@ -372,6 +379,10 @@ struct TrainOptions {
           .AtLeast(0.0)
           .Legacy(0.0)
           .Help("Learning rate of the joint phase after the warm-up (0: --lr throughout)"));
+    v(IDVO_FIELD(S, lr_schedule)
+          .Legacy(LrSchedule::kConstant)
+          .Help("The joint phase's learning rate: constant, or cosine (a half cosine from it at "
+                "the end of the warm-up to 0 at --iterations)"));
     v(IDVO_FIELD(S, beta1).AtLeast(0.0).Below(1.0).Help("Adam beta1"));
     v(IDVO_FIELD(S, beta2).AtLeast(0.0).Below(1.0).Help("Adam beta2"));
     v(IDVO_FIELD(S, seed).Help("Seed of the weights, sampler and augmentation"));
@@ -487,6 +498,9 @@ struct TrainOptions {
   // Applies `preset` and `size` to network/loss (call before flags refine them).
   void ApplyPresets();
   void Check() const;
+  // Adam's rate for the iteration that follows `done` iterations: --lr in the warm-up, then
+  // --lr-after-warmup (or --lr) under --lr-schedule.
+  double LearningRate(int64_t done) const;
 };
 
 struct InferDepthOptions {

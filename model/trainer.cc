@@ -789,10 +789,9 @@ FetchedBatch Trainer::Fetch() {
 
 // The learning rates and the pose weights that learn in this phase: in the warm-up none
 // ("frozen"), the head's bias alone ("constant", at warmup_motion_lr) or all ("trained"); after
-// it, all, at --lr-after-warmup when given. The others need no gradient.
+// it, all, at TrainOptions::LearningRate. The others need no gradient.
 void Trainer::SetPhase(bool warmup) {
-  const double lr = !warmup && o_.learning_rate_after_warmup > 0.0 ? o_.learning_rate_after_warmup
-                                                                   : o_.learning_rate;
+  const double lr = o_.LearningRate(iteration_);
   auto& param_groups = optimizer_->param_groups();
   for (size_t g = 0; g < param_groups.size(); ++g) {
     double group_lr = lr;

@@ -13,6 +13,7 @@
 # factor), IDVO_WARMUP_POSE (constant), IDVO_MASK (0: no explainability mask; 1: the paper's),
 # IDVO_MOTION (vehicle: the vehicle motion model; free: the paper's 6-DoF output), IDVO_MIRROR
 # (1: validation and inference read the pose network out mirror-averaged; 0: plainly),
+# IDVO_WARMUP (the warm-up's iterations, default 30 % of IDVO_ITERATIONS),
 # IDVO_RUN (run folder name, default "run"),
 # IDVO_DRIVES (5), IDVO_FRAMES (200). Generated data and the store are reused when present.
 # The drives' motion is KITTI-like (bench/motion_stats.sh); the held-out sequences are seed 9,
@@ -92,7 +93,7 @@ net=(--pose-scale-rotation "$rot_scale" --motion-model "$motion")
 [ "$mirror" = 1 ] && net+=(--mirror-readout)
 [ "$mask" = 1 ] || net+=(--no-explainability)
 step "train: $iterations iterations, size $size, batch $batch, lr $lr then $lr_after, depth norm $depth_norm, 3D loss weight $w3d, warm-up pose $warmup_pose ${net[*]} $*"
-warmup=$(( iterations * 3 / 10 ))
+warmup="${IDVO_WARMUP:-$(( iterations * 3 / 10 ))}"
 "$idvo" train --store train.h5 --run "$run" --size "$size" --batch "$batch" --lr "$lr" \
   --lr-after-warmup "$lr_after" --depth-norm "$depth_norm" --w-3d "$w3d" \
   --warmup-pose "$warmup_pose" "${net[@]}" \

@@ -204,6 +204,34 @@ TEST_F(Trainer, MirrorReadingOfAMirroredSequenceIsTheMirroredMotion) {
   }
 }
 
+// --lr in the warm-up, then the joint rate: constant, or a half cosine from it to 0 over the
+// iterations after the warm-up (a resumed run follows the same curve: it depends on the
+// iteration alone).
+TEST(TrainOptions, LearningRateFollowsTheWarmUpThenTheSchedule) {
+  TrainOptions o;
+  o.iterations = 1100;
+  o.warmup_iterations = 100;
+  o.learning_rate = 1e-3;
+  o.learning_rate_after_warmup = 4e-4;
+  EXPECT_DOUBLE_EQ(o.LearningRate(0), 1e-3);
+  EXPECT_DOUBLE_EQ(o.LearningRate(99), 1e-3);
+  EXPECT_DOUBLE_EQ(o.LearningRate(100), 4e-4);
+  EXPECT_DOUBLE_EQ(o.LearningRate(1099), 4e-4);
+  o.lr_schedule = LrSchedule::kCosine;
+  EXPECT_DOUBLE_EQ(o.LearningRate(99), 1e-3);
+  EXPECT_DOUBLE_EQ(o.LearningRate(100), 4e-4);
+  EXPECT_NEAR(o.LearningRate(600), 2e-4, 1e-12);  // half-way: half the rate
+  EXPECT_NEAR(o.LearningRate(350), 4e-4 * (0.5 + 0.5 * std::sqrt(0.5)), 1e-12);
+  EXPECT_LT(o.LearningRate(1099), 1e-8);
+  EXPECT_GT(o.LearningRate(1099), 0.0);
+  for (int64_t i = 101; i < 1100; ++i) EXPECT_LT(o.LearningRate(i), o.LearningRate(i - 1)) << i;
+  o.learning_rate_after_warmup = 0.0;  // the joint phase then starts from --lr
+  EXPECT_DOUBLE_EQ(o.LearningRate(100), 1e-3);
+  o.warmup_iterations = 0;
+  EXPECT_DOUBLE_EQ(o.LearningRate(0), 1e-3);
+  EXPECT_NEAR(o.LearningRate(550), 5e-4, 1e-12);
+}
+
 TEST_F(Trainer, ResumeGivesTheSameNextLossesAsAnUninterruptedRun) {
   const TrainSummary straight = RunTrain(Tiny("straight"));
   EXPECT_EQ(straight.iterations, 6);
