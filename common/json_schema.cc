@@ -149,24 +149,24 @@ void CheckScalarKeywords(const json& schema, const json& value, const Fail& fail
   if (schema.contains("enum")) {
     bool found = false;
     for (const auto& option : schema["enum"]) found = found || option == value;
-    if (!found) fail("value " + value.dump() + " is not one of " + schema["enum"].dump());
+    if (!found) fail("value " + DumpJson(value) + " is not one of " + DumpJson(schema["enum"]));
   }
   if (schema.contains("const") && schema["const"] != value) {
-    fail("expected " + schema["const"].dump() + ", found " + value.dump());
+    fail("expected " + DumpJson(schema["const"]) + ", found " + DumpJson(value));
   }
   if (value.is_number()) {
     const double v = value.get<double>();
     if (schema.contains("minimum") && v < schema["minimum"].get<double>()) {
-      fail("value " + value.dump() + " is below the minimum " + schema["minimum"].dump());
+      fail("value " + DumpJson(value) + " is below the minimum " + DumpJson(schema["minimum"]));
     }
     if (schema.contains("maximum") && v > schema["maximum"].get<double>()) {
-      fail("value " + value.dump() + " is above the maximum " + schema["maximum"].dump());
+      fail("value " + DumpJson(value) + " is above the maximum " + DumpJson(schema["maximum"]));
     }
     if (schema.contains("exclusiveMinimum") && v <= schema["exclusiveMinimum"].get<double>()) {
-      fail("value " + value.dump() + " must be above " + schema["exclusiveMinimum"].dump());
+      fail("value " + DumpJson(value) + " must be above " + DumpJson(schema["exclusiveMinimum"]));
     }
     if (schema.contains("exclusiveMaximum") && v >= schema["exclusiveMaximum"].get<double>()) {
-      fail("value " + value.dump() + " must be below " + schema["exclusiveMaximum"].dump());
+      fail("value " + DumpJson(value) + " must be below " + DumpJson(schema["exclusiveMaximum"]));
     }
   }
   if (value.is_string()) {
@@ -175,11 +175,11 @@ void CheckScalarKeywords(const json& schema, const json& value, const Fail& fail
     const size_t length = static_cast<size_t>(std::count_if(
         s.begin(), s.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
     if (schema.contains("minLength") && length < schema["minLength"].get<size_t>()) {
-      fail("string shorter than " + schema["minLength"].dump());
+      fail("string shorter than " + DumpJson(schema["minLength"]));
     }
     if (schema.contains("pattern") &&
         !std::regex_search(s, std::regex(schema["pattern"].get<std::string>()))) {
-      fail("\"" + s + "\" does not match " + schema["pattern"].dump());
+      fail("\"" + s + "\" does not match " + DumpJson(schema["pattern"]));
     }
   }
 }
@@ -225,11 +225,11 @@ void JsonSchema::Check(const json& schema, const json& value, const std::string&
   CheckScalarKeywords(schema, value, fail);
   if (value.is_array()) {
     if (schema.contains("minItems") && value.size() < schema["minItems"].get<size_t>()) {
-      fail("expected at least " + schema["minItems"].dump() + " items, found " +
+      fail("expected at least " + DumpJson(schema["minItems"]) + " items, found " +
            std::to_string(value.size()));
     }
     if (schema.contains("maxItems") && value.size() > schema["maxItems"].get<size_t>()) {
-      fail("expected at most " + schema["maxItems"].dump() + " items, found " +
+      fail("expected at most " + DumpJson(schema["maxItems"]) + " items, found " +
            std::to_string(value.size()));
     }
     if (schema.contains("items")) {

@@ -40,6 +40,10 @@ class LineReader {
 // sequence (RFC 3629: no overlong forms, no surrogates, nothing above U+10FFFF), or npos.
 size_t FirstInvalidUtf8(std::string_view text);
 
+// `text` with every byte that FirstInvalidUtf8 would name replaced by U+FFFD (what a JSON
+// value may then hold: names and strings read from a corrupted binary file).
+std::string ReplaceInvalidUtf8(std::string_view text);
+
 // True for lines that carry no data: empty, only whitespace, or a `#` comment.
 bool IsBlankOrComment(std::string_view line);
 

@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/json_schema.h"
+#include "common/text_parse.h"
 #include "common/version.h"
 #include "h5/h5.h"
 #include "schemas/schemas.h"
@@ -618,7 +619,7 @@ herr_t DescribeAttribute(hid_t object, const char* name, const H5A_info_t*, void
   nlohmann::json value = nullptr;
   if (H5Sget_simple_extent_ndims(space.get()) == 0) {
     if (type_name == "string") {
-      value = h5::ReadString(object, name, "");
+      value = ReplaceInvalidUtf8(h5::ReadString(object, name, ""));
     } else if (type_name.rfind("int", 0) == 0 || type_name.rfind("uint", 0) == 0) {
       int64_t v = 0;
       H5Aread(attribute.get(), H5T_NATIVE_INT64, &v);
@@ -629,7 +630,8 @@ herr_t DescribeAttribute(hid_t object, const char* name, const H5A_info_t*, void
       value = v;
     }
   }
-  (*out)[name] = {{"type", type_name}, {"value", value}};
+  // Names and strings of a corrupted file need not be UTF-8, which a JSON value must be.
+  (*out)[ReplaceInvalidUtf8(name)] = {{"type", type_name}, {"value", value}};
   return 0;
 }
 
@@ -670,27 +672,45 @@ nlohmann::json DescribeDataset(hid_t dataset) {
   return d;
 }
 
-nlohmann::json DescribeGroup(hid_t group);
+// A store is three groups deep (/, shots, a shot); a corrupted file can hold a link cycle (a
+// group linking to itself or an ancestor), which a plain recursion followed until the stack
+// overflowed (found by fuzzing). Deeper than this, the description stops and the file is refused.
+constexpr int kMaxGroupDepth = 16;
+
+struct GroupWalk {
+  nlohmann::json* out;
+  int depth;
+  bool* too_deep;
+};
+
+nlohmann::json DescribeGroup(hid_t group, int depth, bool* too_deep);
 
 herr_t DescribeLink(hid_t group, const char* name, const H5L_info_t*, void* data) {
-  auto* out = static_cast<nlohmann::json*>(data);
+  const auto* walk = static_cast<GroupWalk*>(data);
   h5::Handle object(H5Oopen(group, name, H5P_DEFAULT), H5Oclose);
   if (!object) return 0;
   const H5I_type_t type = H5Iget_type(object.get());
   if (type == H5I_GROUP) {
-    (*out)["groups"][name] = DescribeGroup(object.get());
+    if (walk->depth >= kMaxGroupDepth) {
+      *walk->too_deep = true;
+      return -1;  // stops the iteration; DescribeHdf5 refuses the file
+    }
+    (*walk->out)["groups"][ReplaceInvalidUtf8(name)] =
+        DescribeGroup(object.get(), walk->depth + 1, walk->too_deep);
+    if (*walk->too_deep) return -1;
   } else if (type == H5I_DATASET) {
-    (*out)["datasets"][name] = DescribeDataset(object.get());
+    (*walk->out)["datasets"][ReplaceInvalidUtf8(name)] = DescribeDataset(object.get());
   }
   return 0;
 }
 
-nlohmann::json DescribeGroup(hid_t group) {
+nlohmann::json DescribeGroup(hid_t group, int depth, bool* too_deep) {
   nlohmann::json g = {{"attributes", Attributes(group)},
                       {"groups", nlohmann::json::object()},
                       {"datasets", nlohmann::json::object()}};
   hsize_t index = 0;
-  H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &index, DescribeLink, &g);
+  GroupWalk walk{&g, depth, too_deep};
+  H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &index, DescribeLink, &walk);
   return g;
 }
 
@@ -699,7 +719,14 @@ nlohmann::json DescribeGroup(hid_t group) {
 nlohmann::json DescribeHdf5(const std::string& path) {
   std::lock_guard<std::mutex> lock(Hdf5Mutex());
   h5::Handle file = h5::OpenFile(path);
-  return DescribeGroup(file.get());
+  bool too_deep = false;
+  nlohmann::json description = DescribeGroup(file.get(), 0, &too_deep);
+  if (too_deep) {
+    throw InputError(path, 0,
+                     "has groups nested deeper than " + std::to_string(kMaxGroupDepth) +
+                         " levels (a link cycle?); an idvo snippet store is 3 deep");
+  }
+  return description;
 }
 
 std::vector<std::string> ValidateStore(const std::string& path) {

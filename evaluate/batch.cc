@@ -37,13 +37,13 @@ std::string Resolve(const std::string& path, const std::string& source) {
 std::string StringAt(const json& value, const std::string& source, const std::string& where) {
   if (value.is_string()) return value.get<std::string>();
   if (value.is_number_integer()) return std::to_string(value.get<int64_t>());
-  throw InputError(source, 0, where + ": expected a string, found " + value.dump());
+  throw InputError(source, 0, where + ": expected a string, found " + DumpJson(value));
 }
 
 std::vector<std::string> StringList(const json& value, const std::string& source,
                                     const std::string& where) {
   if (!value.is_array()) {
-    throw InputError(source, 0, where + ": expected a list of strings, found " + value.dump());
+    throw InputError(source, 0, where + ": expected a list of strings, found " + DumpJson(value));
   }
   std::vector<std::string> out;
   for (size_t i = 0; i < value.size(); ++i) {
@@ -68,7 +68,7 @@ double Nan() { return std::nan(""); }
 
 bool BoolAt(const json& value, const std::string& source, const std::string& where) {
   if (!value.is_boolean()) {
-    throw InputError(source, 0, where + ": expected true or false, found " + value.dump());
+    throw InputError(source, 0, where + ": expected true or false, found " + DumpJson(value));
   }
   return value.get<bool>();
 }

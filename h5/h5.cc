@@ -71,6 +71,18 @@ herr_t ReadEveryAttribute(hid_t object, const char* name, const H5A_info_t*, voi
     std::vector<unsigned char> buffer(static_cast<size_t>(points) * H5Tget_size(native) + 64);
     H5Aread(attribute, native, buffer.data());
   }
+  // A variable-length string also as ReadString reads it (C string, the file's character set):
+  // the conversion differs from the native type's, and libhdf5 crashed in it on a corrupted
+  // global heap entry that the native read passed (found by fuzzing).
+  if (type >= 0 && H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) > 0 && points > 0 &&
+      points < (1 << 20)) {
+    const hid_t memory = H5Tcopy(H5T_C_S1);
+    H5Tset_size(memory, H5T_VARIABLE);
+    H5Tset_cset(memory, H5Tget_cset(type));
+    std::vector<char*> values(static_cast<size_t>(points), nullptr);
+    H5Aread(attribute, memory, values.data());
+    H5Tclose(memory);
+  }
   if (native >= 0) H5Tclose(native);
   if (space >= 0) H5Sclose(space);
   if (type >= 0) H5Tclose(type);
@@ -78,11 +90,15 @@ herr_t ReadEveryAttribute(hid_t object, const char* name, const H5A_info_t*, voi
   return 0;
 }
 
-herr_t ReadObjectMetadata(hid_t root, const char* name, const H5O_info_t*, void*) {
+// The probe child's exit status when an object's attributes cannot be listed.
+constexpr int kUnlistableAttributes = 71;
+
+herr_t ReadObjectMetadata(hid_t root, const char* name, const H5O_info_t*, void* unlistable) {
   const hid_t object = H5Oopen(root, name, H5P_DEFAULT);
   if (object < 0) return 0;
   hsize_t index = 0;
-  H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr);
+  if (H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr) < 0)
+    *static_cast<bool*>(unlistable) = true;
   if (H5Iget_type(object) == H5I_DATASET) {
     const hid_t space = H5Dget_space(object);
     if (space >= 0) H5Sclose(space);
@@ -103,18 +119,29 @@ void ProbeMetadata(const std::string& path) {
       [&] {
         H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
         const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+        // An attribute table that cannot be listed, although single attributes of it can still
+        // be opened by name: this probe would read none of them, and one such read crashed
+        // libhdf5 in the command (found by fuzzing). No intact file has one.
+        bool unlistable = false;
         if (file >= 0) {
           hsize_t index = 0;  // the root's attributes, then every object's
-          H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr);
-          H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, nullptr);
+          if (H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr) <
+              0)
+            unlistable = true;
+          H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, &unlistable);
           // Closing flushes the metadata cache, which frees what was read: on some corrupted
           // attribute tables that is where libhdf5 crashes (found by fuzzing), so it happens
           // here too rather than first in the command.
           H5Fclose(file);
         }
-        return 0;
+        return unlistable ? kUnlistableAttributes : 0;
       },
       limit_ms);
+  if (outcome.ran && outcome.signal == 0 && outcome.exit_status == kUnlistableAttributes) {
+    throw InputError(path, 0,
+                     "is a corrupted HDF5 file: the HDF5 library cannot list the attributes of "
+                     "one of its objects");
+  }
   if (outcome.failed()) {
     throw InputError(path, 0,
                      "is a corrupted HDF5 file: the HDF5 library " + outcome.Describe() +

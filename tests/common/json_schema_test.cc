@@ -68,6 +68,18 @@ TEST(JsonSchema, ReportsEachViolationWithPointer) {
   EXPECT_TRUE(has("/version:"));
 }
 
+// A value read from a binary file (an HDF5 attribute) need not be UTF-8: the report shows it with
+// U+FFFD instead of throwing from the message's dump.
+TEST(JsonSchema, ReportsAValueThatIsNotUtf8) {
+  JsonSchema schema(kSchema);
+  json doc = json::parse(R"({"name": "abc", "values": [1], "version": 1})");
+  doc["kind"] = std::string("a\x93");
+  const auto errors = schema.Validate(doc);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("/kind: value \"a\xef\xbf\xbd\" is not one of"), std::string::npos)
+      << errors[0];
+}
+
 TEST(JsonSchema, ReportsMissingRequired) {
   JsonSchema schema(kSchema);
   const auto errors = schema.Validate(json::parse(R"({"name": "abc"})"));

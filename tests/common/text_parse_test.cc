@@ -96,5 +96,18 @@ TEST(FirstInvalidUtf8, FindsTheFirstMalformedSequence) {
   EXPECT_EQ(FirstInvalidUtf8("\x80"), 0u);               // a lone continuation byte
 }
 
+TEST(ReplaceInvalidUtf8, ReplacesEachMalformedByteAndKeepsTheRest) {
+  const std::string fffd = "\xef\xbf\xbd";
+  EXPECT_EQ(ReplaceInvalidUtf8("caf\xc3\xa9 \xe2\x82\xac"), "caf\xc3\xa9 \xe2\x82\xac");
+  EXPECT_EQ(ReplaceInvalidUtf8(""), "");
+  EXPECT_EQ(ReplaceInvalidUtf8("a\x93"
+                               "b"),
+            "a" + fffd + "b");
+  EXPECT_EQ(ReplaceInvalidUtf8("ok\xc3"), "ok" + fffd);
+  // A cut-short sequence loses its lead byte; what follows is read again on its own.
+  EXPECT_EQ(ReplaceInvalidUtf8("\xe2\x82x"), fffd + fffd + "x");
+  EXPECT_EQ(FirstInvalidUtf8(ReplaceInvalidUtf8("\xff\xfe\xed\xa0\x80z")), std::string_view::npos);
+}
+
 }  // namespace
 }  // namespace idvo

@@ -420,6 +420,35 @@ TEST_F(HostileStore, OptionsThatAreNotJson) {
                             "attribute options is not a JSON object");
 }
 
+// Strings of a corrupted file need not be UTF-8: the report names them with U+FFFD (the schema's
+// message used to throw from nlohmann's dump of the value).
+TEST_F(HostileStore, AStringAttributeThatIsNotUtf8) {
+  Edit([&](hid_t root) {
+    h5::Handle shot(H5Gopen2(root, "shots/000000", H5P_DEFAULT), H5Gclose);
+    ASSERT_GE(H5Adelete(shot.get(), "kind"), 0);
+    h5::WriteString(shot.get(), "kind", "kitti\x93raw", path_);
+    h5::WriteString(root, "note\xff", "x", path_);
+  });
+  const std::vector<std::string> errors = ValidateStore(path_);
+  ASSERT_FALSE(errors.empty());
+  bool named = false;
+  for (const std::string& e : errors)
+    named = named || e.find("\"kitti\xef\xbf\xbdraw\" is not one of") != std::string::npos;
+  EXPECT_TRUE(named) << errors[0];
+  EXPECT_TRUE(DescribeHdf5(path_)["attributes"].contains("note\xef\xbf\xbd"));
+}
+
+// A group that links to its ancestor (legal in HDF5, never in a store) made the description
+// recurse until the stack overflowed; it is refused by name.
+TEST_F(HostileStore, AGroupThatLinksToItsAncestor) {
+  Edit([&](hid_t root) {
+    ASSERT_GE(H5Lcreate_hard(root, "shots", root, "shots/000000/loop", H5P_DEFAULT, H5P_DEFAULT),
+              0);
+  });
+  testing::ExpectInputError([&] { ValidateStore(path_); }, path_ + ": ",
+                            "has groups nested deeper than 16 levels (a link cycle?)");
+}
+
 // An attribute of many values read as one would write past the variable it is read into.
 TEST_F(HostileStore, AnAttributeOfManyValuesWhereOneIsExpected) {
   Edit([&](hid_t root) {

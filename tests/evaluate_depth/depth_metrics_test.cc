@@ -445,6 +445,18 @@ TEST(DepthCache, HostileCachesAreRefusedInOneLine) {
                             "map 0 (a.png): holds a depth that is not finite and positive");
 }
 
+// A cache whose root attribute table cannot be listed, although some attributes still open by
+// name (a fuzzing find, kept in the corpus): reading one of those crashed libhdf5 in the command;
+// the file is now refused by the metadata probe.
+TEST(DepthCache, AnAttributeTableThatCannotBeListedIsRefused) {
+  const std::string path = std::string(IDVO_SOURCE_DIR) +
+                           "/tests/fuzz/corpus/depth_gt/"
+                           "crash-hdf5-H5HG_read-memcpy-param-overlap-unlistable-attributes";
+  testing::ExpectInputError(
+      [&] { ReadDepthGroundTruth(path, {}); }, path + ":",
+      "is a corrupted HDF5 file: the HDF5 library cannot list the attributes");
+}
+
 TEST(DepthSettings, TheSettingsLineShowsEveryRecordedSetting) {
   const std::vector<std::string> missing = testing::KeysNotRendered(
       DepthEvalOptions{}, [](const DepthEvalOptions& o) { return DepthSettingsLine(o); });
