@@ -124,10 +124,7 @@ void ProbeMetadata(const std::string& path) {
         // libhdf5 in the command (found by fuzzing). No intact file has one.
         bool unlistable = false;
         if (file >= 0) {
-          hsize_t index = 0;  // the root's attributes, then every object's
-          if (H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, &index, &ReadEveryAttribute, nullptr) <
-              0)
-            unlistable = true;
+          // Every object's attributes, the root's first (H5Ovisit starts at the root, ".").
           H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, &unlistable);
           // Closing flushes the metadata cache, which frees what was read: on some corrupted
           // attribute tables that is where libhdf5 crashes (found by fuzzing), so it happens
