@@ -114,22 +114,30 @@ def main(out):
         print(row + f" {fmt(mean_std(rough), 3)} ({fmt(mean_std(rough_gt), 3)}) | "
               f"{fmt(mean_std(frame), 2)} |")
 
-    print("\n## Depth: generated Eigen test images (median scaling, Garg crop, 80 m; best.pt) and "
-          "the validation at the last iteration (held-out shots of the store, dense truth)\n")
-    print("| configuration | seeds | abs_rel | / constant depth | a1 | validation abs_rel | "
-          "/ constant |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
-    print(f"| constant depth | | {constant:.4f} | 1 | | | |")
+    print("\n## Depth: generated Eigen test images (median scaling, Garg crop, 80 m) at "
+          "best_depth.pt (chosen on the validation depth; best.pt where a run has none) and at "
+          "best.pt (the pose's choice), and the validation at the last iteration (held-out shots "
+          "of the store, dense truth)\n")
+    print("| configuration | seeds | abs_rel | / constant depth | a1 | at best.pt / constant | "
+          "validation abs_rel | / constant |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    print(f"| constant depth | | {constant:.4f} | 1 | | | | |")
     for config, dirs in runs.items():
         if config == "oracle-depth":  # its depth network never learnt: the losses had the truth
-            print(f"| {config} | {len(dirs)} | (true depth) | | | | |")
+            print(f"| {config} | {len(dirs)} | (true depth) | | | | | |")
             continue
         metrics = [load(os.path.join(d, "depth.json"))["metrics"] for d in dirs]
         abs_rel = [m["abs_rel"] for m in metrics]
+        # Runs without a separate depth checkpoint read their depth from best.pt.
+        at_pose = []
+        for d, a in zip(dirs, abs_rel):
+            p = os.path.join(d, "depth_at_pose_best.json")
+            at_pose.append(load(p)["metrics"]["abs_rel"] if os.path.exists(p) else a)
         last = [last_validation(d) for d in dirs]
         print(f"| {config} | {len(dirs)} | {fmt(mean_std(abs_rel))} | "
               f"{fmt(mean_std([a / constant for a in abs_rel]), 2)} | "
               f"{fmt(mean_std([m['a1'] for m in metrics]), 3)} | "
+              f"{fmt(mean_std([a / constant for a in at_pose]), 2)} | "
               f"{fmt(mean_std([v[0] for v in last]))} | "
               f"{fmt(mean_std([v[0] / v[1] for v in last]), 2)} |")
 

@@ -117,6 +117,8 @@ void AddTrainCommand(CLI::App* app, const CommandRunnerSlot& select) {
       PrintValidations(s, out);
       out << "last checkpoint: " << s.last_checkpoint << "\n";
       if (!s.best_checkpoint.empty()) out << "best checkpoint: " << s.best_checkpoint << "\n";
+      if (!s.best_depth_checkpoint.empty())
+        out << "best depth checkpoint: " << s.best_depth_checkpoint << "\n";
       return s.interrupted ? 130 : 0;
     });
   });

@@ -308,7 +308,7 @@ class Trainer {
   TrainOptions o_;
   std::unique_ptr<Workers> workers_;
   fs::path run_;
-  std::string last_path_, best_path_;
+  std::string last_path_, best_path_, best_depth_path_;
   nlohmann::json resume_record_;
 
   std::unique_ptr<dataset::SnippetStore> store_, val_store_holder_;
@@ -357,6 +357,7 @@ class Trainer {
   int64_t first_iteration_ = 0;
   LstmState lanes_;  // every sampler lane's LSTM state, [layers, lanes, hidden]
   double best_ = std::numeric_limits<double>::infinity();
+  double best_depth_ = std::numeric_limits<double>::infinity();  // validation abs_rel
   std::unique_ptr<TrainLogs> logs_;
   std::chrono::steady_clock::time_point start_;
   TrainSummary summary_;
@@ -569,6 +570,7 @@ void Trainer::OpenRunFolder(const TrainOptions& requested) {
   run_ = requested.run_dir;
   last_path_ = (run_ / "checkpoints" / "last.pt").string();
   best_path_ = (run_ / "checkpoints" / "best.pt").string();
+  best_depth_path_ = (run_ / "checkpoints" / "best_depth.pt").string();
   o_ = requested;
   if (requested.resume) {
     if (!fs::exists(last_path_))
@@ -722,6 +724,7 @@ void Trainer::RestoreCheckpoint() {
     }
   }
   best_ = resume_record_.value("best_metric", std::numeric_limits<double>::infinity());
+  best_depth_ = resume_record_.value("best_depth_metric", std::numeric_limits<double>::infinity());
   if (mode_.log_depth_scale.defined()) {
     torch::NoGradGuard no_grad;
     mode_.log_depth_scale.fill_(
@@ -762,6 +765,7 @@ nlohmann::json Trainer::CheckpointRecord() const {
   r["sampler_seed"] = std::to_string(sampler_seed_);
   r["input"] = input_;
   if (std::isfinite(best_)) r["best_metric"] = best_;
+  if (std::isfinite(best_depth_)) r["best_depth_metric"] = best_depth_;
   if (mode_.log_depth_scale.defined()) r["log_depth_scale"] = mode_.log_depth_scale.item<double>();
   return r;
 }
@@ -915,7 +919,8 @@ void Trainer::LogStep(const StepResult& step) {
 
 // One validation (model/readout.h's two readings, depth, disparity histograms); best.pt only
 // once the warm-up is over, on the headline metric: the (carried) snippet ATE, or with
-// --oracle-pose, whose pose network does not learn, the depth abs_rel (the loss without truth).
+// --oracle-pose, whose pose network does not learn, the depth abs_rel (the loss without truth);
+// best_depth.pt on the depth abs_rel when the store has ground-truth depth.
 void Trainer::Validate() {
   DisparityStats disparity;
   ValidationRecord v =
@@ -938,10 +943,17 @@ void Trainer::Validate() {
   LogInfo(line + "; t/depth " + FormatNumber(v.translation_over_depth, 3));
   const double metric = o_.oracle_pose ? (v.depth_images > 0 ? v.abs_rel : v.loss)
                                        : (std::isfinite(v.ate) ? v.ate : v.loss);
-  if (iteration_ > o_.warmup_iterations && metric < best_) {
+  if (iteration_ <= o_.warmup_iterations) return;
+  if (metric < best_) {
     best_ = metric;
     SaveCheckpoint(best_path_, *model_, nullptr, {}, CheckpointRecord());
     summary_.best_checkpoint = best_path_;
+  }
+  // The depth settles later than the pose (or earlier): its own choice, on its own metric.
+  if (!o_.oracle_depth && v.depth_images > 0 && v.abs_rel < best_depth_) {
+    best_depth_ = v.abs_rel;
+    SaveCheckpoint(best_depth_path_, *model_, nullptr, {}, CheckpointRecord());
+    summary_.best_depth_checkpoint = best_depth_path_;
   }
 }
 
@@ -1069,6 +1081,7 @@ TrainSummary Trainer::Finish() {
   if (summary_.last_checkpoint.empty() && fs::exists(last_path_))
     summary_.last_checkpoint = last_path_;
   if (fs::exists(best_path_)) summary_.best_checkpoint = best_path_;
+  if (fs::exists(best_depth_path_)) summary_.best_depth_checkpoint = best_depth_path_;
   return summary_;
 }
 

@@ -15,6 +15,9 @@
 //                           SIGINT/SIGTERM (atomically; --resume continues from it)
 //   checkpoints/best.pt     the checkpoint of the best carried snippet ATE (or loss), chosen
 //                           only after the warm-up
+//   checkpoints/best_depth.pt  the checkpoint of the best validation depth abs_rel, chosen
+//                           only after the warm-up, when the store has ground-truth depth
+//                           (not with --oracle-depth, whose depth network does not learn)
 
 #include "model/options.h"
 
@@ -54,8 +57,9 @@ struct TrainSummary {
   double last_loss = 0.0;
   std::vector<ValidationRecord> validations;
   std::string last_checkpoint;
-  std::string best_checkpoint;  // empty when no validation ran
-  int rank = 0;                 // this worker's (only worker 0 writes the run folder)
+  std::string best_checkpoint;        // empty when no validation ran
+  std::string best_depth_checkpoint;  // empty without a depth validation
+  int rank = 0;                       // this worker's (only worker 0 writes the run folder)
   int world = 1;
   int global_batch = 0;                 // windows per iteration over all workers
   double exchange_s_per_step = 0.0;     // mean time in the gradient and loss all-reduces

@@ -107,14 +107,23 @@ fi
 step "infer: poses of the held-out sequences, depth of the Eigen test images"
 best="$run/checkpoints/best.pt"
 [ -f "$best" ] || best="$run/checkpoints/last.pt"
+# The depth is read from the checkpoint chosen on the validation depth (best_depth.pt, when the
+# store has ground-truth depth): the pose's best and the depth's best are often far apart.
+best_depth="$run/checkpoints/best_depth.pt"
+[ -f "$best_depth" ] || best_depth="$best"
+echo "pose from $best, depth from $best_depth"
 "$idvo" -q infer pose --checkpoint "$best" --odometry odo --sequences 00,01 --out "$run/pred" --force
 "$idvo" -q infer pose --checkpoint "$best" --odometry odo --sequences 00,01 --out "$run/pred_cold" \
   --snippet-state cold --force
 "$idvo" -q infer pose --checkpoint untrained/checkpoints/last.pt --odometry odo --sequences 00,01 \
   --out untrained/pred --force
 "$idvo" -q infer mean-odometry --store train.h5 --odometry odo --sequences 00,01 --out mean/pred --force
-"$idvo" -q infer depth --checkpoint "$best" --data raw --files raw/test_files_eigen.txt \
+"$idvo" -q infer depth --checkpoint "$best_depth" --data raw --files raw/test_files_eigen.txt \
   --out "$run/depth.npy" --force
+if [ "$best_depth" != "$best" ]; then
+  "$idvo" -q infer depth --checkpoint "$best" --data raw --files raw/test_files_eigen.txt \
+    --out "$run/depth_at_pose_best.npy" --force
+fi
 "$idvo" -q infer depth --checkpoint "$best" --data raw --files raw/test_files_eigen.txt \
   --out constant_depth.npy --constant 10 --force
 
@@ -129,6 +138,10 @@ for method in "$run" untrained mean; do
 done
 "$idvo" -q evaluate depth --data raw --pred "$run/depth.npy" --json "$run/depth.json" \
   --csv "$run/depth_images.csv" --force > /dev/null
+if [ -f "$run/depth_at_pose_best.npy" ]; then
+  "$idvo" -q evaluate depth --data raw --pred "$run/depth_at_pose_best.npy" \
+    --json "$run/depth_at_pose_best.json" --force > /dev/null
+fi
 "$idvo" -q evaluate depth --data raw --pred constant_depth.npy --json constant_depth.json \
   --csv constant_depth_images.csv --force > /dev/null
 
@@ -173,7 +186,12 @@ for name, folder, snippets in rows:
 print("\n## Depth on the generated Eigen test images (median scaling, Garg crop, 80 m cap)\n")
 print("| method | abs_rel | sq_rel | rmse | rmse_log | a1 |")
 print("|---|---:|---:|---:|---:|---:|")
-for name, path in ((f"trained ({run})", f"{run}/depth.json"), ("constant depth", "constant_depth.json")):
+import os
+rows = [(f"trained ({run}, best_depth.pt)", f"{run}/depth.json")]
+if os.path.exists(f"{run}/depth_at_pose_best.json"):
+    rows.append((f"trained ({run}, best.pt, the pose's checkpoint)", f"{run}/depth_at_pose_best.json"))
+rows.append(("constant depth", "constant_depth.json"))
+for name, path in rows:
     d = load(path)["metrics"]
     print(f"| {name} | {fmt(d['abs_rel'])} | {fmt(d['sq_rel'])} | {fmt(d['rmse'])} | {fmt(d['rmse_log'])} | {fmt(d['a1'])} |")
 EOF

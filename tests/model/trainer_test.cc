@@ -342,6 +342,17 @@ TEST_F(Trainer, ValidationReportsSnippetAteAgainstMeanOdometryAndKeepsTheBest) {
     EXPECT_GT(v.abs_rel_constant, 0.0);
   }
   EXPECT_TRUE(fs::exists(s.best_checkpoint));
+  // best_depth.pt: the validation after the warm-up with the lowest depth abs_rel.
+  ASSERT_FALSE(s.best_depth_checkpoint.empty());
+  const ValidationRecord* best_depth = nullptr;
+  for (const auto& v : s.validations) {
+    if (v.iteration > o.warmup_iterations && (!best_depth || v.abs_rel < best_depth->abs_rel))
+      best_depth = &v;
+  }
+  ASSERT_NE(best_depth, nullptr);
+  const nlohmann::json depth_record = ReadCheckpointRecord(s.best_depth_checkpoint);
+  EXPECT_EQ(depth_record.at("iteration"), best_depth->iteration);
+  EXPECT_DOUBLE_EQ(depth_record.at("best_depth_metric").get<double>(), best_depth->abs_rel);
   EXPECT_EQ(ReadLog(File("validated/validation.csv")).size(), 3u);
   // Disparity histograms: 4 scales per validation, shares summing to 1.
   const auto disparity = ReadLog(File("validated/disparity.csv"));
@@ -630,6 +641,8 @@ TEST_F(Learning, OracleDepthTeachesThePoseNetworkToBeatItsUntrainedSelf) {
               untrained.ate, v.baseline_ate);
   // Measured: 0.0337 against 0.0539 (0.63x) after 100 iterations.
   EXPECT_LT(v.ate, 0.92 * untrained.ate);
+  // Its depth network does not learn: no depth checkpoint is chosen.
+  EXPECT_TRUE(s.best_depth_checkpoint.empty());
 }
 
 TEST_F(Learning, TheFullObjectiveLowersThePhotometricLoss) {
