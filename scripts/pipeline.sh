@@ -158,7 +158,7 @@ step "report: report.html (trajectories, speed curves, error plots, depth images
   --depth "trained=$run/depth.json" --depth constant=constant_depth.json \
   --run "trained=$run" -o report.html --force
 
-python3 - "$run" <<'EOF'
+python3 - "$run" "$best_depth" <<'EOF'
 import json, sys
 run = sys.argv[1]
 def load(p):
@@ -187,7 +187,8 @@ print("\n## Depth on the generated Eigen test images (median scaling, Garg crop,
 print("| method | abs_rel | sq_rel | rmse | rmse_log | a1 |")
 print("|---|---:|---:|---:|---:|---:|")
 import os
-rows = [(f"trained ({run}, best_depth.pt)", f"{run}/depth.json")]
+depth_from = os.path.basename(sys.argv[2])
+rows = [(f"trained ({run}, {depth_from})", f"{run}/depth.json")]
 if os.path.exists(f"{run}/depth_at_pose_best.json"):
     rows.append((f"trained ({run}, best.pt, the pose's checkpoint)", f"{run}/depth_at_pose_best.json"))
 rows.append(("constant depth", "constant_depth.json"))
