@@ -920,7 +920,7 @@ void Trainer::LogStep(const StepResult& step) {
 // One validation (model/readout.h's two readings, depth, disparity histograms); best.pt only
 // once the warm-up is over, on the headline metric: the (carried) snippet ATE, or with
 // --oracle-pose, whose pose network does not learn, the depth abs_rel (the loss without truth);
-// best_depth.pt on the depth abs_rel when the store has ground-truth depth.
+// best_depth.pt on the depth abs_rel when the store has ground-truth depth (not with an oracle).
 void Trainer::Validate() {
   DisparityStats disparity;
   ValidationRecord v =
@@ -949,8 +949,10 @@ void Trainer::Validate() {
     SaveCheckpoint(best_path_, *model_, nullptr, {}, CheckpointRecord());
     summary_.best_checkpoint = best_path_;
   }
-  // The depth settles later than the pose (or earlier): its own choice, on its own metric.
-  if (!o_.oracle_depth && v.depth_images > 0 && v.abs_rel < best_depth_) {
+  // The depth is at its best at other iterations than the pose: its own choice, on its own
+  // metric (with --oracle-pose best.pt is that choice already, with --oracle-depth the depth
+  // network does not learn).
+  if (!o_.oracle_depth && !o_.oracle_pose && v.depth_images > 0 && v.abs_rel < best_depth_) {
     best_depth_ = v.abs_rel;
     SaveCheckpoint(best_depth_path_, *model_, nullptr, {}, CheckpointRecord());
     summary_.best_depth_checkpoint = best_depth_path_;

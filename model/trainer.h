@@ -17,7 +17,8 @@
 //                           only after the warm-up
 //   checkpoints/best_depth.pt  the checkpoint of the best validation depth abs_rel, chosen
 //                           only after the warm-up, when the store has ground-truth depth
-//                           (not with --oracle-depth, whose depth network does not learn)
+//                           (not with --oracle-depth, whose depth network does not learn,
+//                           nor with --oracle-pose, whose best.pt is chosen on the depth)
 
 #include "model/options.h"
 

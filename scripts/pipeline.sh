@@ -159,7 +159,7 @@ step "report: report.html (trajectories, speed curves, error plots, depth images
   --run "trained=$run" -o report.html --force
 
 python3 - "$run" "$best_depth" <<'EOF'
-import json, sys
+import json, os, sys
 run = sys.argv[1]
 def load(p):
     with open(p) as f:
@@ -186,7 +186,6 @@ for name, folder, snippets in rows:
 print("\n## Depth on the generated Eigen test images (median scaling, Garg crop, 80 m cap)\n")
 print("| method | abs_rel | sq_rel | rmse | rmse_log | a1 |")
 print("|---|---:|---:|---:|---:|---:|")
-import os
 depth_from = os.path.basename(sys.argv[2])
 rows = [(f"trained ({run}, {depth_from})", f"{run}/depth.json")]
 if os.path.exists(f"{run}/depth_at_pose_best.json"):

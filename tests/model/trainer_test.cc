@@ -628,6 +628,8 @@ TEST_F(Learning, OraclePoseTeachesDepthToBeatAConstant) {
   nlohmann::json record;
   LoadModel(s.best_checkpoint, torch::kCPU, &record);
   EXPECT_DOUBLE_EQ(record.at("best_metric").get<double>(), v.abs_rel);
+  // ...so no second depth checkpoint is written.
+  EXPECT_TRUE(s.best_depth_checkpoint.empty());
 }
 
 TEST_F(Learning, OracleDepthTeachesThePoseNetworkToBeatItsUntrainedSelf) {
