@@ -47,7 +47,25 @@ void Shuffle(std::vector<uint32_t>* v, Rng* rng) {
   for (size_t i = v->size(); i > 1; --i) std::swap((*v)[i - 1], (*v)[rng->Next() % i]);
 }
 
+// A left-right flipped copy (never in place: the store may hand out a cached frame).
+cv::Mat Mirrored(const cv::Mat& image) {
+  cv::Mat out;
+  cv::flip(image, out, 1);
+  return out;
+}
+
 }  // namespace
+
+Pose MirrorPose(const Pose& pose) {
+  Pose m = pose;
+  // M T M with M = diag(-1, 1, 1): the entries with exactly one x index change sign.
+  for (int i = 1; i < 3; ++i) {
+    m(0, i) = -m(0, i);
+    m(i, 0) = -m(i, 0);
+  }
+  m(0, 3) = -m(0, 3);
+  return m;
+}
 
 ShotSampler::ShotSampler(const SnippetStore& store, const SamplerOptions& options)
     : store_(store),
@@ -105,12 +123,13 @@ uint32_t ShotSampler::DrawShot() {
   return order_[order_position_++];
 }
 
-Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues, bool read) {
+Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues, bool mirrored, bool read) {
   const ShotInfo& info = store_.shots()[shot];
   Sample sample;
   sample.shot = shot;
   sample.start = start;
   sample.continues = continues;
+  sample.mirrored = mirrored;
   sample.intrinsics = info.meta.intrinsics;
   const size_t w = static_cast<size_t>(options_.window);
   const AugmentOptions& a = options_.augment;
@@ -130,21 +149,28 @@ Sample ShotSampler::Load(uint32_t shot, uint32_t start, bool continues, bool rea
   const bool depth = store_.has_depth(shot);
   for (size_t i = 0; i < w; ++i) {
     sample.timestamps_s.push_back(info.timestamps_s[start + i]);
-    if (!info.poses.empty()) sample.poses.push_back(info.poses[start + i]);
+    if (!info.poses.empty())
+      sample.poses.push_back(mirrored ? MirrorPose(info.poses[start + i]) : info.poses[start + i]);
     if (!read) continue;
     cv::Mat frame = store_.ReadFrame(shot, start + i);
     if (depth) {
       cv::Mat map = store_.ReadDepth(shot, start + i);
       if (a.enabled) map = ScaleAndCropDepth(map, scale, offset, size);
+      if (mirrored) map = Mirrored(map);
       sample.depths.push_back(map);
     }
+    Eigen::Matrix3d k = info.meta.intrinsics;
     if (a.enabled) {
-      Eigen::Matrix3d k = info.meta.intrinsics;
       frame = ScaleAndCrop(frame, scale, offset, size, &k);
-      sample.intrinsics = k;
       // I' = contrast (I - 128) + 128 + brightness, saturated.
       frame.convertTo(frame, CV_8UC3, contrast, 128.0 * (1.0 - contrast) + brightness);
     }
+    if (mirrored) {  // column u -> W - 1 - u, so cx -> W - 1 - cx (and a skew would negate)
+      frame = Mirrored(frame);
+      k(0, 2) = static_cast<double>(size.width - 1) - k(0, 2);
+      k(0, 1) = -k(0, 1);
+    }
+    sample.intrinsics = k;
     sample.frames.push_back(frame);
   }
   ++samples_;
@@ -174,9 +200,13 @@ std::vector<Sample> ShotSampler::NextBatch(bool load) {
       const uint32_t range = spread ? size - w + 1 : std::max<uint32_t>(1, w - 1);
       lane.next = static_cast<uint32_t>(rng_.Next() % range);
       if (lane.next + w > size) lane.next = 0;
+      // Drawn only when asked for, so that without it the stream of draws is unchanged.
+      lane.mirrored = options_.augment.enabled && options_.augment.mirror > 0.0 &&
+                      rng_.Uniform(0.0, 1.0) < options_.augment.mirror;
       continues = false;
     }
-    batch.push_back(Load(static_cast<uint32_t>(lane.shot), lane.next, continues, load));
+    batch.push_back(
+        Load(static_cast<uint32_t>(lane.shot), lane.next, continues, lane.mirrored, load));
     batch.back().lane = index;
     lane.next += w - 1;  // the next window starts on this one's last frame
   }
@@ -185,7 +215,7 @@ std::vector<Sample> ShotSampler::NextBatch(bool load) {
 
 nlohmann::json ShotSampler::SaveState() const {
   nlohmann::json lanes = nlohmann::json::array();
-  for (const Lane& lane : lanes_) lanes.push_back({lane.shot, lane.next});
+  for (const Lane& lane : lanes_) lanes.push_back({lane.shot, lane.next, lane.mirrored});
   // The generator state as text: JSON numbers are doubles in many readers.
   return {{"rng", std::to_string(rng_.state())},
           {"order", order_},
@@ -224,6 +254,8 @@ void ShotSampler::RestoreState(const nlohmann::json& state, const std::string& s
     for (size_t i = 0; i < lanes_.size(); ++i) {
       lanes_[i].shot = lanes[i].at(0).get<int>();
       lanes_[i].next = lanes[i].at(1).get<uint32_t>();
+      // States written before mirroring existed have two entries: nothing was mirrored.
+      lanes_[i].mirrored = lanes[i].size() > 2 && lanes[i].at(2).get<bool>();
     }
     samples_ = state.at("samples").get<uint64_t>();
     epochs_ = state.at("epochs").get<uint64_t>();

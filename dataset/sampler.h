@@ -19,6 +19,13 @@ struct AugmentOptions {
   double max_scale = 1.15;   // zoom in by up to this factor, then crop back to the store's size
   double brightness = 0.15;  // +- fraction of the full range added to every pixel
   double contrast = 0.15;    // +- fraction of contrast around mid-grey
+  // The share of shot walks seen in a mirror (flipped left-right, the principal point's
+  // column mirrored, the true poses as M T M with M = diag(-1, 1, 1)): a road scene in a
+  // mirror is a valid drive whose motion has tx, yaw and roll negated, so the self-supervised
+  // losses need no label and left and right turns are seen equally (monodepth2's flip, applied
+  // to whole walks so that a lane's carried LSTM state stays in one world). Drawn per lane
+  // when it starts a shot; 0 draws nothing, so the sample stream is the unmirrored one.
+  double mirror = 0.0;
 
   template <typename Visit>
   static void Fields(Visit&& v) {
@@ -26,6 +33,7 @@ struct AugmentOptions {
     v(IDVO_FIELD(AugmentOptions, max_scale).NoFlag().Range(1.0, 2.0));
     v(IDVO_FIELD(AugmentOptions, brightness).NoFlag().Range(0.0, 1.0));
     v(IDVO_FIELD(AugmentOptions, contrast).NoFlag().Range(0.0, 1.0));
+    v(IDVO_FIELD(AugmentOptions, mirror).NoFlag().Range(0.0, 1.0));
   }
 };
 
@@ -63,6 +71,8 @@ struct Sample {
   uint32_t lane = 0;            // the lane that drew it (the trainer's LSTM state row)
   bool continues = false;       // this lane's previous sample was the window just before, in the
                                 // same shot (an LSTM may carry its state over)
+  bool mirrored = false;        // seen in a mirror (AugmentOptions::mirror): frames, depth,
+                                // intrinsics and poses are the mirrored drive's
   std::vector<cv::Mat> frames;  // CV_8UC3 RGB at the store's size
   Eigen::Matrix3d intrinsics = Eigen::Matrix3d::Identity();
   std::vector<double> timestamps_s;
@@ -97,9 +107,10 @@ class ShotSampler {
   struct Lane {
     int shot = -1;
     uint32_t next = 0;
+    bool mirrored = false;  // this walk of the shot is seen in a mirror
   };
   uint32_t DrawShot();
-  Sample Load(uint32_t shot, uint32_t start, bool continues, bool read);
+  Sample Load(uint32_t shot, uint32_t start, bool continues, bool mirrored, bool read);
 
   const SnippetStore& store_;
   SamplerOptions options_;
@@ -117,6 +128,10 @@ class ShotSampler {
 // sampler; exposed for tests).
 cv::Mat ScaleAndCrop(const cv::Mat& rgb, double scale, const cv::Point& offset,
                      const cv::Size& size, Eigen::Matrix3d* intrinsics);
+// A camera pose (cam -> world) of the drive seen in a mirror, M T M with M = diag(-1, 1, 1)
+// (AugmentOptions::mirror): x negated in the camera and in the world.
+Pose MirrorPose(const Pose& pose);
+
 // The same scale and crop for a depth map (CV_32F, 0 = none), resized by ResizeDepth so that no
 // depth is interpolated; the result stays aligned with ScaleAndCrop's image.
 cv::Mat ScaleAndCropDepth(const cv::Mat& depth, double scale, const cv::Point& offset,

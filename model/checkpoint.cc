@@ -98,7 +98,7 @@ void Restore(torch::serialize::InputArchive& archive, const char* key, torch::nn
 }  // namespace
 
 void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* optimizer,
-                    const LstmState& lanes, nlohmann::json record) {
+                    const LstmState& lanes, nlohmann::json record, Model* average) {
   record["format"] = kCheckpointFormat;
   record["format_version"] = kCheckpointVersion;
   record["tool_version"] = kVersion;
@@ -110,6 +110,13 @@ void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* o
   model.pose->save(pose);
   archive.write("depth", depth);
   archive.write("pose", pose);
+  if (average != nullptr) {
+    torch::serialize::OutputArchive average_depth, average_pose;
+    average->depth->save(average_depth);
+    average->pose->save(average_pose);
+    archive.write("average_depth", average_depth);
+    archive.write("average_pose", average_pose);
+  }
   if (optimizer != nullptr) {
     torch::serialize::OutputArchive state;
     optimizer->save(state);
@@ -167,11 +174,20 @@ Model LoadModel(const std::string& path, const torch::Device& device, nlohmann::
 }
 
 void LoadCheckpointInto(const std::string& path, Model* model, torch::optim::Adam* optimizer,
-                        LstmState* lanes, const torch::Device& device) {
+                        LstmState* lanes, const torch::Device& device, Model* average) {
   torch::serialize::InputArchive archive = OpenArchive(path, device);
   RecordOf(archive, path);
   Restore(archive, "depth", *model->depth, path);
   Restore(archive, "pose", *model->pose, path);
+  if (average != nullptr) {
+    torch::serialize::InputArchive probe;
+    if (archive.try_read("average_depth", probe)) {
+      Restore(archive, "average_depth", *average->depth, path);
+      Restore(archive, "average_pose", *average->pose, path);
+    } else {
+      CopyWeights(average, *model);
+    }
+  }
   if (optimizer != nullptr) {
     torch::serialize::InputArchive state;
     if (!archive.try_read("optimizer", state)) throw InputError(path, 0, "has no optimizer state");

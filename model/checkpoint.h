@@ -16,9 +16,10 @@ namespace idvo::model {
 inline constexpr const char* kCheckpointFormat = "idvo.checkpoint";
 inline constexpr int kCheckpointVersion = 1;
 
-// Writes `path` through a temporary sibling. `optimizer` and `lanes` may be null/undefined.
+// Writes `path` through a temporary sibling. `optimizer` and `lanes` may be null/undefined;
+// `average` (TrainOptions::ema, may be null) is stored beside the weights.
 void SaveCheckpoint(const std::string& path, Model& model, torch::optim::Adam* optimizer,
-                    const LstmState& lanes, nlohmann::json record);
+                    const LstmState& lanes, nlohmann::json record, Model* average = nullptr);
 
 // The JSON record of a checkpoint; throws InputError naming `path` when the file is not an
 // idvo checkpoint or of a newer version.
@@ -29,9 +30,10 @@ nlohmann::json ReadCheckpointRecord(const std::string& path);
 Model LoadModel(const std::string& path, const torch::Device& device,
                 nlohmann::json* record = nullptr);
 
-// Restores the weights (and, when given, the optimizer and lane state) into `model`.
+// Restores the weights (and, when given, the optimizer and lane state) into `model`; into
+// `average` (when given) the stored moving average, or the weights where none was stored.
 void LoadCheckpointInto(const std::string& path, Model* model, torch::optim::Adam* optimizer,
-                        LstmState* lanes, const torch::Device& device);
+                        LstmState* lanes, const torch::Device& device, Model* average = nullptr);
 
 // Copies only the depth network of a checkpoint (`--init-depth`).
 void LoadDepthInto(const std::string& path, Model* model, const torch::Device& device);

@@ -3,6 +3,7 @@
 #include "model/losses.h"
 #include "model/warp.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace idvo::model {
@@ -23,6 +24,22 @@ std::vector<torch::Tensor> Model::parameters() const {
 void Model::to(const torch::Device& device) {
   depth->to(device);
   pose->to(device);
+}
+
+void CopyWeights(Model* to, const Model& from) {
+  torch::NoGradGuard no_grad;
+  const std::vector<torch::Tensor> target = to->parameters(), source = from.parameters();
+  TORCH_CHECK(target.size() == source.size(), "CopyWeights: the networks differ");
+  for (size_t i = 0; i < target.size(); ++i) target[i].copy_(source[i]);
+}
+
+void UpdateAverage(Model* average, const Model& model, double decay, int64_t updates) {
+  torch::NoGradGuard no_grad;
+  const double n = static_cast<double>(updates);
+  const double d = std::min(decay, (1.0 + n) / (10.0 + n));
+  const std::vector<torch::Tensor> target = average->parameters(), source = model.parameters();
+  TORCH_CHECK(target.size() == source.size(), "UpdateAverage: the networks differ");
+  for (size_t i = 0; i < target.size(); ++i) target[i].mul_(d).add_(source[i].detach(), 1.0 - d);
 }
 
 void Model::train(bool on) {
@@ -297,6 +314,16 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
     disparities = model.depth->forward(depth_frames.Of(batch.frames).flatten(0, 1));
   }
   out.pose = model.pose->forward(batch.frames, state);
+  if (batch.mirrored.defined() && net == PoseNetMode::kIdvo &&
+      model.options.motion_model == MotionModel::kVehicle && model.options.direction_x != 0.0) {
+    // A window seen in a mirror travels along the mirrored direction (tx / tz negated): the
+    // vehicle model's tx = tz (direction_x + k yaw) is tz (-direction_x + k yaw) there.
+    const torch::Tensor m = batch.mirrored.to(out.pose.poses.scalar_type()).view({b, 1});
+    const torch::Tensor& p = out.pose.poses;
+    const torch::Tensor tx =
+        p.select(-1, 0) - 2.0 * model.options.direction_x * m * p.select(-1, 2);
+    out.pose.poses = torch::cat({tx.unsqueeze(-1), p.slice(-1, 1)}, -1);
+  }
   const torch::Tensor source_from_target =
       mode.oracle_pose ? TrueSourceFromTarget(batch.poses.to(options.dtype()), recs)
                        : SourceFromTarget(net, out.pose.poses, recs);  // [B,R,4,4]

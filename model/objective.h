@@ -25,6 +25,15 @@ struct Model {
   void train(bool on);
 };
 
+// `to`'s weights become `from`'s (the same networks and options).
+void CopyWeights(Model* to, const Model& from);
+
+// One update of an exponential moving average of `model`'s weights held in `average` (Polyak
+// averaging), after `updates` earlier ones: average = d average + (1 - d) weights with
+// d = min(decay, (1 + updates) / (10 + updates)), so that the first readings follow the weights
+// (TensorFlow's ExponentialMovingAverage with num_updates).
+void UpdateAverage(Model* average, const Model& model, double decay, int64_t updates);
+
 // One batch of windows at the network's size.
 struct Batch {
   torch::Tensor frames;      // [B, F, 3, H, W] float, RGB in [-1, 1]
@@ -32,6 +41,9 @@ struct Batch {
   torch::Tensor dt_s;        // [B, F-1] time from each frame to the next, seconds
   torch::Tensor poses;       // [B, F, 4, 4] first_from_cam ground truth (undefined: none)
   torch::Tensor depth;       // [B, F, 1, H, W] ground-truth depth, m, 0 = none (undefined: none)
+  // [B] 1 where the window is seen in a mirror (dataset::AugmentOptions::mirror), else 0;
+  // undefined when none is.
+  torch::Tensor mirrored;
 };
 
 // One reconstruction: `target` synthesised from `source` (frame indices in the window).

@@ -324,12 +324,19 @@ struct TrainOptions {
   // every window alike towards one side cancels. The CPU demo's network turned left on straight
   // roads (+0.005 rad per frame on the held-out sequences) and the mirror reading removed it.
   bool mirror_readout = false;
+  // Validation, best.pt and best_depth.pt read an exponential moving average of the weights
+  // with this decay (0: the weights themselves); model/objective.h UpdateAverage. last.pt holds
+  // both, so a resume continues the average.
+  double ema = 0.0;
   // Oracles (upper bounds that tell a pose problem from a depth problem): the store's
   // ground-truth relative poses replace the pose network's output in every loss, or its
   // ground-truth depth maps replace the depth network's.
   bool oracle_pose = false;
   bool oracle_depth = false;
   bool augment = true;
+  // With augment: the share of shot walks seen in a mirror, frames flipped left-right with the
+  // intrinsics and true poses mirrored (dataset::AugmentOptions::mirror).
+  double augment_mirror = 0.0;
   bool resume = false;             // continue the run in run_dir where it stopped
   bool force = false;              // replace an existing run_dir
   int64_t fail_at_iteration = -1;  // tests only: the loss of this iteration is made NaN
@@ -446,6 +453,11 @@ struct TrainOptions {
     v(IDVO_FIELD(S, mirror_readout)
           .Help("Validation, best.pt and infer pose read the pose network out as the mean of the "
                 "sequence and its mirror image (a bias towards turning one way cancels)"));
+    v(IDVO_FIELD(S, ema)
+          .Range(0.0, 0.9999)
+          .Legacy(0.0)
+          .Help("Decay of the moving average of the weights that validation, best.pt and "
+                "best_depth.pt use (0: the weights themselves)"));
     v(IDVO_FIELD(S, oracle_pose)
           .Help("Upper bound: the store's true relative poses replace the pose network's in every "
                 "loss "
@@ -458,6 +470,11 @@ struct TrainOptions {
           .Flag("--no-augment")
           .Negated()
           .Help("No scale/crop/brightness augmentation"));
+    v(IDVO_FIELD(S, augment_mirror)
+          .Range(0.0, 1.0)
+          .Legacy(0.0)
+          .Help("Share of shot walks seen in a mirror (frames flipped left-right, the principal "
+                "point and true poses mirrored; a lane keeps it for its whole walk of a shot)"));
     v(IDVO_FIELD(S, resume).NotRecorded().PerInvocation().Help(
         "Continue the run folder from checkpoints/last.pt"));
     v(IDVO_FIELD(S, force).NotRecorded().PerInvocation().Help("Replace an existing run folder"));

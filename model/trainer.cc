@@ -321,6 +321,8 @@ class Trainer {
   Pose mean_motion_ = Pose::Identity();
 
   std::unique_ptr<Model> model_;
+  // --ema: the moving average of model_'s weights that validation and best*.pt read.
+  std::unique_ptr<Model> average_;
   ObjectiveMode mode_;
   // With --warmup-pose constant the pose head's bias (the constant motion of the frozen
   // network) is a parameter group of its own, at warmup_motion_lr during the warm-up.
@@ -518,6 +520,7 @@ void Trainer::ConfigureSampler() {
   sampler_options_.window = window_;
   sampler_options_.seed = sampler_seed_;
   sampler_options_.augment.enabled = o_.augment;
+  sampler_options_.augment.mirror = o_.augment_mirror;
   sampler_options_.shots = train_shots_;
   sampler_options_.shards = shards_;
   samplers_.clear();
@@ -544,6 +547,8 @@ void Trainer::BroadcastModel() {
   for (const torch::Tensor& b : model_->depth->buffers()) tensors.push_back(b.data());
   for (const torch::Tensor& b : model_->pose->buffers()) tensors.push_back(b.data());
   if (mode_.log_depth_scale.defined()) tensors.push_back(mode_.log_depth_scale.data());
+  if (average_)
+    for (const torch::Tensor& p : average_->parameters()) tensors.push_back(p.data());
   workers_->Broadcast(&tensors, "broadcasting worker 0's weights");
 }
 
@@ -556,7 +561,7 @@ void Trainer::CreateRunFolder() {
   try {
     WriteResolvedOptions(folder);
     SaveCheckpoint((folder / "checkpoints" / "last.pt").string(), *model_, optimizer_.get(), lanes_,
-                   CheckpointRecord());
+                   CheckpointRecord(), average_.get());
   } catch (const InputError& e) {
     throw InputError(staged.Shown(e.what()));  // the run folder, not its staging folder
   }
@@ -664,6 +669,11 @@ void Trainer::BuildModelAndOptimizer() {
   if (!o_.init_depth.empty() && !o_.resume) LoadDepthInto(o_.init_depth, model_.get(), torch::kCPU);
   model_->to(device_);
   model_->train(true);
+  if (o_.ema > 0.0) {
+    average_ = std::make_unique<Model>(o_.network, window_);
+    average_->to(device_);
+    CopyWeights(average_.get(), *model_);
+  }
   mode_.oracle_pose = o_.oracle_pose;
   mode_.oracle_depth = o_.oracle_depth;
   if (o_.warmup_pose == WarmupPose::kConstant)
@@ -699,7 +709,7 @@ void Trainer::BuildModelAndOptimizer() {
 // --resume: weights, Adam's moments, the lanes' LSTM states, the sampler, the best metric and
 // the depth scale of last.pt; the logs lose the rows after it.
 void Trainer::RestoreCheckpoint() {
-  LoadCheckpointInto(last_path_, model_.get(), optimizer_.get(), &lanes_, device_);
+  LoadCheckpointInto(last_path_, model_.get(), optimizer_.get(), &lanes_, device_, average_.get());
   iteration_ = resume_record_.at("iteration").get<int64_t>();
   const int64_t lanes = static_cast<int64_t>(sampler_options_.lanes) * shards_;
   if (sampler_rederived_) {
@@ -867,6 +877,7 @@ StepResult Trainer::Step(const FetchedBatch& fetched, bool stop_requested) {
   result.stop = values.back() > 0.0;
   if (!std::isfinite(result.total)) Diverged(result.terms, result.total);
   optimizer_->step();
+  if (average_) UpdateAverage(average_.get(), *model_, o_.ema, iteration_);
   if (obj.pose.state.defined()) {
     const torch::Tensor h = obj.pose.state.h.detach(), c = obj.pose.state.c.detach();
     if (!lanes_.defined()) {
@@ -923,8 +934,9 @@ void Trainer::LogStep(const StepResult& step) {
 // best_depth.pt on the depth abs_rel when the store has ground-truth depth (not with an oracle).
 void Trainer::Validate() {
   DisparityStats disparity;
+  Model& readout = average_ ? *average_ : *model_;  // --ema: the average is what is validated
   ValidationRecord v =
-      ValidateModel(*model_, *val_store_, val_shots_, val_windows_, window_, o_.loss, mode_,
+      ValidateModel(readout, *val_store_, val_shots_, val_windows_, window_, o_.loss, mode_,
                     global_batch_, device_, has_truth_ ? &mean_motion_ : nullptr,
                     o_.oracle_depth ? nullptr : &disparity, o_.mirror_readout, workers_.get());
   v.iteration = iteration_;
@@ -946,7 +958,7 @@ void Trainer::Validate() {
   if (iteration_ <= o_.warmup_iterations) return;
   if (metric < best_) {
     best_ = metric;
-    SaveCheckpoint(best_path_, *model_, nullptr, {}, CheckpointRecord());
+    SaveCheckpoint(best_path_, readout, nullptr, {}, CheckpointRecord());
     summary_.best_checkpoint = best_path_;
   }
   // The depth is at its best at other iterations than the pose: its own choice, on its own
@@ -954,7 +966,7 @@ void Trainer::Validate() {
   // network does not learn).
   if (!o_.oracle_depth && !o_.oracle_pose && v.depth_images > 0 && v.abs_rel < best_depth_) {
     best_depth_ = v.abs_rel;
-    SaveCheckpoint(best_depth_path_, *model_, nullptr, {}, CheckpointRecord());
+    SaveCheckpoint(best_depth_path_, readout, nullptr, {}, CheckpointRecord());
     summary_.best_depth_checkpoint = best_depth_path_;
   }
 }
@@ -1002,7 +1014,7 @@ void Trainer::SaveLast() {
   // Every row up to the checkpoint reaches the file before the checkpoint does: a run killed
   // after it resumes with a complete log (rows after it are dropped on resume).
   if (logs_) logs_->Flush();
-  SaveCheckpoint(last_path_, *model_, optimizer_.get(), lanes, CheckpointRecord());
+  SaveCheckpoint(last_path_, *model_, optimizer_.get(), lanes, CheckpointRecord(), average_.get());
   summary_.last_checkpoint = last_path_;
 }
 

@@ -4,6 +4,7 @@
 #include "common/random.h"
 #include "tests/test_support.h"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -369,6 +370,132 @@ TEST(ShotSampler, AugmentedDepthStaysAlignedWithTheFrames) {
   const Sample s = plain.NextBatch()[0];
   EXPECT_EQ(cv::norm(s.depths[1], CoordinateDepth(static_cast<int>(s.start) + 1), cv::NORM_INF),
             0.0);
+}
+
+// A pose that turns and moves sideways, so that mirroring it changes it.
+Pose TurningPose(int k) {
+  return MakePose(Eigen::AngleAxisd(0.02 * k, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                      Eigen::AngleAxisd(0.01 * k, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+                  Eigen::Vector3d(0.3 * k, 0.05 * k, k));
+}
+
+std::string MakeCoordinateStore(const TempDir& dir, int shots, int frames) {
+  const std::string path = dir.File("coordinates.h5");
+  StoreWriter writer(path, kH, kW, 3, 1);
+  for (int shot = 0; shot < shots; ++shot) {
+    ShotMeta meta;
+    meta.kind = "kitti_raw";
+    meta.date = "2011_09_26";
+    meta.drive = "2011_09_26_drive_000" + std::to_string(shot) + "_sync";
+    meta.intrinsics << 30, 0, 17, 0, 30, 12, 0, 0, 1;
+    meta.depth_source = kDepthSynthDense;
+    writer.BeginShot(meta);
+    for (int k = 0; k < frames; ++k) {
+      const Pose pose = TurningPose(k);
+      writer.AddFrame(CoordinateFrame(), 0.1 * k, k, 1.0, &pose, CoordinateDepth(k));
+    }
+    writer.EndShot();
+  }
+  writer.Finish(nlohmann::json::object(), nlohmann::json::array());
+  return path;
+}
+
+TEST(ShotSampler, MirroredWalksFlipFramesDepthIntrinsicsAndPosesTogether) {
+  TempDir dir;
+  const SnippetStore store(MakeCoordinateStore(dir, 1, 20));
+  SamplerOptions options;
+  options.batch = 2;
+  options.augment.max_scale = 1.3;
+  options.augment.brightness = 0;  // colour changes would hide the coordinates of the frames
+  options.augment.contrast = 0;
+  options.augment.mirror = 1.0;
+  ShotSampler sampler(store, options);
+  for (int step = 0; step < 8; ++step) {
+    for (const Sample& s : sampler.NextBatch()) {
+      ASSERT_TRUE(s.mirrored);
+      ASSERT_EQ(s.frames.size(), 3u);
+      const Eigen::Matrix3d& k = s.intrinsics;
+      for (size_t i = 0; i < 3; ++i) {
+        // Image and depth flipped together, and every pixel's ray is the stored pixel's ray
+        // with x negated: (u - cx') / fx' = -(u_stored - 17) / 30 (u_stored read from the frame,
+        // bilinear and 8-bit: within 0.65 px).
+        ExpectAligned(s.frames[i], s.depths[i], static_cast<int>(s.start + i));
+        for (int u = 0; u < kW; ++u) {
+          const double stored_u = s.frames[i].at<cv::Vec3b>(5, u)[0] / 6.0;
+          EXPECT_NEAR((u - k(0, 2)) / k(0, 0), -(stored_u - 17.0) / 30.0, 0.65 / 30.0) << u;
+        }
+        const Pose expected = MirrorPose(TurningPose(static_cast<int>(s.start + i)));
+        EXPECT_TRUE(s.poses[i].isApprox(expected, 1e-12));
+      }
+    }
+  }
+  // M T M: x negated on both sides, so the rotation's x row and column (not the diagonal)
+  // and tx change sign, and mirroring twice is the identity.
+  const Pose p = TurningPose(3), m = MirrorPose(p);
+  EXPECT_DOUBLE_EQ(m(0, 3), -p(0, 3));
+  EXPECT_DOUBLE_EQ(m(1, 3), p(1, 3));
+  EXPECT_DOUBLE_EQ(m(0, 0), p(0, 0));
+  EXPECT_DOUBLE_EQ(m(0, 2), -p(0, 2));
+  EXPECT_DOUBLE_EQ(m(2, 0), -p(2, 0));
+  EXPECT_DOUBLE_EQ(m(1, 2), p(1, 2));
+  EXPECT_TRUE(MirrorPose(m).isApprox(p, 0.0));
+  Eigen::Matrix4d flip = Eigen::Matrix4d::Identity();
+  flip(0, 0) = -1;
+  EXPECT_TRUE(m.isApprox(flip * p * flip, 1e-15));
+}
+
+TEST(ShotSampler, AMirrorIsDrawnPerWalkAndSurvivesAResume) {
+  TempDir dir;
+  const SnippetStore store(MakeStore(dir, {20, 15, 9, 12, 30}, 3));
+  SamplerOptions options;
+  options.seed = 5;
+  options.batch = 2;
+  options.lanes = 6;
+  options.augment.mirror = 0.5;
+  ShotSampler sampler(store, options);
+  std::map<uint32_t, bool> lane_mirrored;
+  int walks = 0, mirrored_walks = 0;
+  for (int step = 0; step < 300; ++step) {
+    for (const Sample& s : sampler.NextBatch()) {
+      if (s.continues) {
+        EXPECT_EQ(s.mirrored, lane_mirrored.at(s.lane));  // a walk keeps its world
+      } else {
+        ++walks;
+        mirrored_walks += s.mirrored ? 1 : 0;
+      }
+      lane_mirrored[s.lane] = s.mirrored;
+    }
+  }
+  EXPECT_GT(walks, 50);
+  EXPECT_GT(mirrored_walks, walks / 4);  // about half of them
+  EXPECT_LT(mirrored_walks, 3 * walks / 4);
+  // The mirror of every lane is part of the state: a restored sampler goes on identically.
+  ShotSampler restored(store, options);
+  restored.RestoreState(sampler.SaveState(), "state");
+  for (int step = 0; step < 20; ++step) {
+    const auto x = restored.NextBatch(), y = sampler.NextBatch();
+    for (size_t i = 0; i < x.size(); ++i) {
+      EXPECT_EQ(x[i].mirrored, y[i].mirrored);
+      EXPECT_EQ(cv::norm(x[i].frames[1], y[i].frames[1], cv::NORM_INF), 0.0);
+    }
+  }
+  // A state written before the mirror existed ([shot, next] per lane) reads as unmirrored.
+  nlohmann::json old = sampler.SaveState();
+  for (auto& lane : old["lanes"]) lane.erase(2);
+  ShotSampler from_old(store, options);
+  from_old.RestoreState(old, "state");
+  for (const Sample& s : from_old.NextBatch())
+    if (s.continues) EXPECT_FALSE(s.mirrored);
+  // Without the option nothing is mirrored, and without augmentation neither.
+  options.augment.mirror = 0.0;
+  ShotSampler plain(store, options);
+  options.augment.mirror = 1.0;
+  options.augment.enabled = false;
+  ShotSampler unaugmented(store, options);
+  for (int step = 0; step < 30; ++step) {
+    for (const Sample& s : plain.NextBatch()) EXPECT_FALSE(s.mirrored);
+    for (const Sample& s : unaugmented.NextBatch()) EXPECT_FALSE(s.mirrored);
+  }
 }
 
 TEST(ShotSampler, AugmentationIsConsistentAcrossAWindow) {

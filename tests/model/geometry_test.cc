@@ -1,3 +1,4 @@
+#include "dataset/sampler.h"
 #include "model/dhem.h"
 #include "model/icp.h"
 #include "model/warp.h"
@@ -126,6 +127,30 @@ TEST(Warp, KnownDepthAndPoseWarpAGeneratedFrameOntoItsNeighbour) {
   // Occlusion edges and bilinear blur leave a little; 0.04 is ~5 grey levels.
   EXPECT_LT(truth, 0.04);
   EXPECT_GT(wrong, 2.0 * truth);
+
+  // The same pair seen in a mirror (the sampler's mirror augmentation): images, depth and mask
+  // flipped, cx -> W - 1 - cx, the poses as M T M. It warps as well as the original, and the
+  // unmirrored motion (a yaw the wrong way) does not.
+  const torch::Tensor mirrored_a = image_tensor(va.bgr).flip({3});
+  const torch::Tensor mirrored_b = image_tensor(vb.bgr).flip({3});
+  const torch::Tensor mirrored_depth = depth.flip({3}), mirrored_statics = statics.flip({3});
+  Eigen::Matrix3d mirrored_k = ca.k;
+  mirrored_k(0, 2) = (width - 1) - mirrored_k(0, 2);
+  auto mirrored_error = [&](const Pose& source_from_target) {
+    const WarpResult w =
+        Warp(mirrored_b, mirrored_depth, ToTensor(source_from_target), ToTensor(mirrored_k));
+    const torch::Tensor m = w.valid * mirrored_statics;
+    return (((w.image - mirrored_a).abs() * m).sum() / (3 * m.sum())).item<double>();
+  };
+  const Pose mirrored_b_from_a = idvo::InverseRigid(dataset::MirrorPose(cb.world_from_cam)) *
+                                 dataset::MirrorPose(ca.world_from_cam);
+  EXPECT_TRUE(mirrored_b_from_a.isApprox(dataset::MirrorPose(b_from_a), 1e-12));
+  const double mirrored_truth = mirrored_error(mirrored_b_from_a);
+  const double unmirrored = mirrored_error(b_from_a);
+  std::printf("mirrored: true pose %.4f, the unmirrored pose %.4f\n", mirrored_truth, unmirrored);
+  EXPECT_NEAR(mirrored_truth, truth, 0.1 * truth);
+  EXPECT_GT(unmirrored, 2.0 * mirrored_truth);
+  EXPECT_GT(mirrored_error(dataset::MirrorPose(yawed)), 2.0 * mirrored_truth);
 }
 
 Eigen::Matrix3d WorkingK() {

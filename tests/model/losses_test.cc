@@ -296,6 +296,55 @@ TEST(Objective, PhotometricAnd3dTermsAreInvariantToTheScaleOfDepth) {
   EXPECT_GT(std::abs(metric_scaled[0] - metric[0]), 1e-3 * metric[0]);
 }
 
+// The moving average of the weights (--ema): d = min(decay, (1 + n) / (10 + n)) after n updates.
+TEST(UpdateAverage, MixesTheWeightsWithTheWarmedUpDecay) {
+  torch::manual_seed(3);
+  Model a(TinyNetwork(), 3), b(TinyNetwork(), 3);
+  const torch::Tensor a0 = a.parameters()[0].detach().clone();
+  const torch::Tensor b0 = b.parameters()[0].detach().clone();
+  ASSERT_FALSE(torch::equal(a0, b0));
+  UpdateAverage(&a, b, 0.99, 0);  // d = 0.1
+  EXPECT_TRUE(torch::allclose(a.parameters()[0], 0.1 * a0 + 0.9 * b0, 1e-6, 1e-7));
+  const torch::Tensor a1 = a.parameters()[0].detach().clone();
+  UpdateAverage(&a, b, 0.99, 10000);  // d = 0.99
+  EXPECT_TRUE(torch::allclose(a.parameters()[0], 0.99 * a1 + 0.01 * b0, 1e-6, 1e-7));
+  CopyWeights(&a, b);
+  for (size_t i = 0; i < a.parameters().size(); ++i)
+    EXPECT_TRUE(torch::equal(a.parameters()[i], b.parameters()[i]));
+}
+
+// A window seen in a mirror (the sampler's --augment-mirror) travels along the mirrored
+// direction: with the vehicle model its tx is tz (-direction_x + k yaw), everything else as
+// the network gives it; without a mirrored window the objective uses the network's poses.
+TEST(Objective, AMirroredWindowTravelsAlongTheMirroredDirectionOfTravel) {
+  torch::manual_seed(9);
+  NetworkOptions n = TinyNetwork();
+  n.motion_model = MotionModel::kVehicle;
+  n.direction_x = 0.05;
+  n.vehicle_lateral = 1.3;
+  Model model(n, 3);
+  Batch batch;
+  const int64_t h = 32, w = 64;
+  // The same window twice, so the network's raw outputs are the same in both rows.
+  batch.frames = (torch::rand({1, 3, 3, h, w}) * 2.0 - 1.0).expand({2, 3, 3, h, w}).contiguous();
+  batch.intrinsics = torch::tensor({{30.0f, 0.0f, 31.5f}, {0.0f, 30.0f, 15.5f}, {0.0f, 0.0f, 1.0f}})
+                         .expand({2, 3, 3});
+  batch.dt_s = torch::full({2, 2}, 0.1f);
+  LossOptions o;
+  o.dhem = false;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor plain = ComputeObjective(model, batch, o, ObjectiveMode{}).pose.poses;
+  EXPECT_TRUE(torch::equal(plain, model.pose->forward(batch.frames).poses));
+  batch.mirrored = torch::tensor({1.0f, 0.0f});
+  const torch::Tensor p = ComputeObjective(model, batch, o, ObjectiveMode{}).pose.poses;
+  EXPECT_TRUE(torch::equal(p[1], plain[1]));
+  EXPECT_TRUE(torch::equal(p[0].slice(-1, 1), plain[0].slice(-1, 1)));
+  const torch::Tensor tz = p[0].select(-1, 2), yaw = p[0].select(-1, 4);
+  EXPECT_TRUE(torch::allclose(p[0].select(-1, 0), tz * (-0.05 + 1.3 * yaw), 1e-6, 1e-9));
+  EXPECT_TRUE(torch::allclose(plain[0].select(-1, 0), tz * (0.05 + 1.3 * yaw), 1e-6, 1e-9));
+  ASSERT_GT(tz.abs().min().item<double>(), 1e-4);  // the check above is not 0 = 0
+}
+
 // SfMLearner runs DispNet on its target frame only and smooths that frame's disparities; the
 // objective does the same for the sfmlearner network, and runs it on every frame where every
 // frame is a target (iDVO's pairs) or a loss reads the others (3D loss, window-normalised depth).

@@ -377,6 +377,52 @@ TEST_F(Trainer, BestCheckpointIsChosenOnlyAfterTheWarmUp) {
   EXPECT_EQ(ReadCheckpointRecord(File("warm_then/checkpoints/best.pt")).at("iteration"), 3);
 }
 
+// --ema: the moving average is what validation reads and best.pt keeps; last.pt holds the
+// weights and the average, and a resumed run continues both exactly.
+TEST_F(Trainer, AMovingAverageOfTheWeightsIsValidatedKeptAndResumed) {
+  auto options = [](const std::string& run, int iterations) {
+    TrainOptions o = Tiny(run);
+    o.ema = 0.9;
+    o.iterations = iterations;
+    o.warmup_iterations = 2;
+    o.validate_every = 6;  // before the first iteration and at 6: best.pt is iteration 6's
+    o.validation_windows = 2;
+    return o;
+  };
+  RunTrain(options("ema", 6));
+  RunTrain(options("ema_split", 3));
+  TrainOptions resumed = options("ema_split", 6);
+  resumed.resume = true;
+  RunTrain(resumed);
+  auto load = [](const std::string& path, Model* weights, Model* average) {
+    const nlohmann::json record = ReadCheckpointRecord(path);
+    *weights = Model(NetworkOptionsFromJson(record.at("network"), path), 5);
+    *average = Model(weights->options, 5);
+    LoadCheckpointInto(path, weights, nullptr, nullptr, torch::kCPU, average);
+  };
+  auto largest_difference = [](const Model& a, const Model& b) {
+    double most = 0.0;
+    const auto pa = a.parameters(), pb = b.parameters();
+    for (size_t i = 0; i < pa.size(); ++i)
+      most = std::max(most, (pa[i] - pb[i]).abs().max().item<double>());
+    return most;
+  };
+  Model weights, average, split_weights, split_average;
+  load(File("ema/checkpoints/last.pt"), &weights, &average);
+  load(File("ema_split/checkpoints/last.pt"), &split_weights, &split_average);
+  EXPECT_GT(largest_difference(weights, average), 1e-6);  // the average is not the weights
+  EXPECT_LT(largest_difference(weights, split_weights), 1e-6);
+  EXPECT_LT(largest_difference(average, split_average), 1e-6);
+  // best.pt (iteration 6, the only validation after the warm-up) holds the average.
+  const Model best = LoadModel(File("ema/checkpoints/best.pt"), torch::kCPU);
+  EXPECT_EQ(ReadCheckpointRecord(File("ema/checkpoints/best.pt")).at("iteration"), 6);
+  EXPECT_EQ(largest_difference(best, average), 0.0);
+  // Without --ema no average is stored: reading one gives the weights.
+  RunTrain(Tiny("no_ema"));
+  load(File("no_ema/checkpoints/last.pt"), &weights, &average);
+  EXPECT_EQ(largest_difference(weights, average), 0.0);
+}
+
 // --warmup-pose constant: in the warm-up the pose network stays at its initialisation except
 // the head's bias (the constant motion it outputs), which learns; after it, everything learns.
 TEST_F(Trainer, ConstantWarmUpLearnsOnlyThePoseHeadsBias) {
