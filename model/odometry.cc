@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 
 namespace idvo::model {
@@ -73,6 +74,73 @@ Pose MeanRelativeMotion(const dataset::SnippetStore& store, const std::vector<ui
                                 ? Eigen::AngleAxisd(angle, rotation / angle).toRotationMatrix()
                                 : Eigen::Matrix3d::Identity();
   return MakePose(r, translation);
+}
+
+LateralFit FitVehicleLateral(const std::vector<double>& lateral, const std::vector<double>& yaw) {
+  LateralFit out;
+  const size_t n = std::min(lateral.size(), yaw.size());
+  std::vector<bool> kept(n, true);
+  for (int pass = 0; pass < 3; ++pass) {
+    double num = 0.0, den = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!kept[i]) continue;
+      num += yaw[i] * lateral[i];
+      den += yaw[i] * yaw[i];
+    }
+    if (!(den > 0.0)) return out;
+    out.k = num / den;
+    if (pass == 2) break;
+    // 1.4826 x the median absolute residual: the standard deviation of a normal's bulk.
+    std::vector<double> residual;
+    for (size_t i = 0; i < n; ++i)
+      if (kept[i]) residual.push_back(std::abs(lateral[i] - out.k * yaw[i]));
+    const auto middle = residual.begin() + static_cast<std::ptrdiff_t>(residual.size() / 2);
+    std::nth_element(residual.begin(), middle, residual.end());
+    const double limit = 3.0 * 1.4826 * *middle;
+    for (size_t i = 0; i < n; ++i)
+      if (kept[i] && std::abs(lateral[i] - out.k * yaw[i]) > limit) kept[i] = false;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!kept[i]) continue;
+    ++out.pairs;
+    if (std::abs(yaw[i]) >= 0.005) ++out.turning;
+  }
+  out.valid = out.turning >= 10 && std::isfinite(out.k);
+  return out;
+}
+
+LateralFit FitVehicleLateral(const dataset::SnippetStore& store, const std::vector<uint32_t>& shots,
+                             double direction_x) {
+  std::vector<Pose> steps;
+  for (uint32_t s : shots) {
+    const dataset::ShotInfo& shot = store.shots().at(s);
+    if (shot.poses.empty()) {
+      throw InputError(store.path(), 0,
+                       "shot " + shot.name +
+                           " has no ground-truth poses (--vehicle-lateral-from poses needs them; "
+                           "--vehicle-lateral-from fixed takes --vehicle-lateral)");
+    }
+    for (size_t i = 0; i + 1 < shot.poses.size(); ++i)
+      steps.push_back(InverseRigid(shot.poses[i]) * shot.poses[i + 1]);
+  }
+  return FitVehicleLateral(steps, direction_x);
+}
+
+LateralFit FitVehicleLateral(const std::vector<Pose>& steps, double direction_x) {
+  std::vector<double> forward;
+  for (const Pose& step : steps) forward.push_back(step(2, 3));
+  if (forward.empty()) return {};
+  std::nth_element(forward.begin(),
+                   forward.begin() + static_cast<std::ptrdiff_t>(forward.size() / 2),
+                   forward.end());
+  const double min_forward = 0.1 * forward[forward.size() / 2];
+  std::vector<double> lateral, yaw;
+  for (const Pose& step : steps) {
+    if (!(step(2, 3) > min_forward) || !(min_forward > 0.0)) continue;
+    lateral.push_back(step(0, 3) / step(2, 3) - direction_x);
+    yaw.push_back(VectorFromPose(step)[4]);
+  }
+  return FitVehicleLateral(lateral, yaw);
 }
 
 }  // namespace idvo::model

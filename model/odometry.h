@@ -31,4 +31,25 @@ std::vector<Pose> WindowTrajectory(PoseNetMode pose_net, const std::vector<PoseV
 // InputError when the store holds no ground-truth poses.
 Pose MeanRelativeMotion(const dataset::SnippetStore& store, const std::vector<uint32_t>& shots);
 
+// k of the vehicle motion model, tx/tz = direction_x + k yaw (NetworkOptions::vehicle_lateral):
+// a car drives along its heading on an arc, and a camera ahead of the axle it turns about also
+// swings sideways, so k is a property of the rig. Fitted (TrainOptions::vehicle_lateral_from
+// "poses") to the consecutive pairs of the given shots' ground truth (prev_from_curr, the
+// yaw its Ry Euler angle as the network outputs it) that move forward (tz above a tenth of the
+// median): least squares through the origin of tx/tz - direction_x on the yaw, twice refitted
+// without the pairs whose residual exceeds 3 robust standard deviations. `turning` counts the
+// kept pairs of |yaw| >= 0.005 rad; with fewer than 10 there is no fit (valid false). Throws
+// InputError when a shot has no poses.
+struct LateralFit {
+  bool valid = false;
+  double k = 0.0;
+  size_t pairs = 0, turning = 0;
+};
+LateralFit FitVehicleLateral(const dataset::SnippetStore& store, const std::vector<uint32_t>& shots,
+                             double direction_x);
+// The same fit on consecutive motions (prev_from_curr).
+LateralFit FitVehicleLateral(const std::vector<Pose>& steps, double direction_x);
+// The fit itself, on (tx/tz - direction_x, yaw) samples.
+LateralFit FitVehicleLateral(const std::vector<double>& lateral, const std::vector<double>& yaw);
+
 }  // namespace idvo::model

@@ -37,6 +37,8 @@ IDVO_ENUM(WarmupPose, (kFrozen, "frozen"), (kConstant, "constant"), (kTrained, "
 IDVO_ENUM(LrSchedule, (kConstant, "constant"), (kCosine, "cosine"));
 // TrainOptions::travel_direction.
 IDVO_ENUM(TravelDirectionSource, (kImages, "images"), (kStraight, "straight"));
+// TrainOptions::vehicle_lateral_from.
+IDVO_ENUM(VehicleLateralSource, (kFixed, "fixed"), (kPoses, "poses"));
 // InferPoseOptions::snippet_state.
 IDVO_ENUM(SnippetState, (kCarried, "carried"), (kCold, "cold"));
 // InferPoseOptions::mirror.
@@ -308,6 +310,17 @@ struct TrainOptions {
   // -0.019, also when started on the estimate.
   TravelDirectionSource travel_direction = TravelDirectionSource::kImages;
   int travel_direction_pairs = 600;
+  // With the vehicle motion model, k of tx = tz (direction_x + k yaw) (NetworkOptions::
+  // vehicle_lateral, recorded there): "fixed" takes --vehicle-lateral; "poses" fits it to the
+  // training shots' ground-truth poses when a run starts (model/odometry.h FitVehicleLateral; a
+  // property of the rig, like a calibration: 2.49 on the demo's training drives, 1.95 over
+  // KITTI 00-10's, from 0.67 on the highway to 2.7 in town, k ~ 0.5 + L / step). From the images
+  // alone it cannot be had: the five-point motion of a pair at 208x64 confounds the lateral step
+  // with the yaw (its tx/tz did not follow the yaw; k 0.07 against the truth's 2.6 over the same 63
+  // turning pairs). On the demo's held-out sequences the trained networks' own yaw and speed with k
+  // = 2.2 instead of 1 scored 0.0160-0.0179 / 0.0177-0.0194 against 0.0190-0.0208 / 0.0204-0.0221
+  // (three seeds).
+  VehicleLateralSource vehicle_lateral_from = VehicleLateralSource::kFixed;
   int64_t validate_every = 1000;    // iterations between validations (0: never)
   int validation_windows = 64;      // windows whose loss validation computes (0: all); the
                                     // pose and depth metrics use every held-out window
@@ -421,6 +434,10 @@ struct TrainOptions {
               "Where the pose network's constant motion starts: images (the direction of travel in "
               "the camera estimated from the training images by the five-point algorithm; idvo) or "
               "straight (straight ahead; sfmlearner)"));
+    v(IDVO_FIELD(S, vehicle_lateral_from)
+          .Legacy(VehicleLateralSource::kFixed)
+          .Help("k of the vehicle motion model: fixed (--vehicle-lateral) or poses (fitted to the "
+                "training shots' ground-truth poses when a run starts)"));
     v(IDVO_FIELD(S, travel_direction_pairs)
           .AtLeast(1)
           .Help("Consecutive image pairs the direction of travel is estimated from"));

@@ -281,6 +281,7 @@ class Trainer {
   void SplitShots();
   void CheckOracleTruth() const;
   void EstimateDirection();
+  void FitLateral();
   void BuildModelAndOptimizer();
   void ConfigureSampler();
   void RestoreCheckpoint();
@@ -416,6 +417,7 @@ void Trainer::Setup(const TrainOptions& requested) {
   SplitShots();
   CheckOracleTruth();
   EstimateDirection();
+  FitLateral();
   BuildModelAndOptimizer();
   ConfigureSampler();
   if (o_.resume) RestoreCheckpoint();
@@ -662,6 +664,28 @@ void Trainer::EstimateDirection() {
     o_.network.direction_y = std::clamp(d.y_over_z, -1.0, 1.0);
   }
   LogInfo(line);
+}
+
+// --vehicle-lateral-from poses: the vehicle model's k from the training shots' ground truth (a
+// property of the rig; the held-out shots are not read), about the direction of travel in use.
+void Trainer::FitLateral() {
+  if (o_.resume || o_.vehicle_lateral_from != VehicleLateralSource::kPoses ||
+      o_.network.motion_model != MotionModel::kVehicle ||
+      o_.network.pose_net != PoseNetMode::kIdvo || o_.oracle_pose)
+    return;
+  const LateralFit fit = FitVehicleLateral(*store_, train_shots_, o_.network.direction_x);
+  if (!fit.valid) {
+    LogWarning("the training shots have " + std::to_string(fit.turning) +
+               " turning pairs, too few to fit the vehicle model's k: --vehicle-lateral " +
+               FormatNumber(o_.network.vehicle_lateral, 3));
+    return;
+  }
+  o_.network.vehicle_lateral = std::clamp(fit.k, 0.0, 10.0);
+  LogInfo(
+      "vehicle model tx/tz = direction + k yaw, k from the training shots' poses (least "
+      "squares over " +
+      std::to_string(fit.pairs) + " pairs, " + std::to_string(fit.turning) +
+      " turning): " + FormatNumber(o_.network.vehicle_lateral, 3));
 }
 
 void Trainer::BuildModelAndOptimizer() {

@@ -135,6 +135,104 @@ TEST_F(Trainer, DirectionOfTravelIsEstimatedFromTheImagesAndRecorded) {
   EXPECT_EQ(kept.at("network").at("direction_x").get<double>(), 0.0);
 }
 
+// --vehicle-lateral-from poses: the vehicle model's k is fitted to the training shots' truth
+// when a run starts and recorded in the network options (so inference and a resume use it).
+// The fixture's short drives hardly turn: the fit refuses them with a warning and keeps
+// --vehicle-lateral, as "fixed" does.
+TEST_F(Trainer, VehicleLateralIsFittedToTheTrainingPosesOrKept) {
+  TrainOptions fitted = Tiny("lateral_poses");
+  fitted.iterations = 0;
+  fitted.network.motion_model = MotionModel::kVehicle;
+  fitted.network.vehicle_lateral = 1.25;
+  fitted.vehicle_lateral_from = VehicleLateralSource::kPoses;
+  const dataset::SnippetStore store(File("train.h5"));
+  std::vector<uint32_t> shots(store.shots().size());
+  for (uint32_t s = 0; s < shots.size(); ++s) shots[s] = s;
+  const LateralFit all = FitVehicleLateral(store, shots, 0.0);
+  EXPECT_FALSE(all.valid);
+  EXPECT_LT(all.turning, 10u);
+  RunTrain(fitted);  // warns that the shots have too few turning pairs
+  const auto recorded = nlohmann::json::parse(testing::ReadAll(File("lateral_poses/options.json")));
+  EXPECT_EQ(recorded.at("network").at("vehicle_lateral").get<double>(), 1.25);
+  EXPECT_EQ(recorded.at("vehicle_lateral_from").get<std::string>(), "poses");
+}
+
+// On real drives (KITTI 00-10's camera poses) the fit gives a k of the order the rig's geometry
+// implies (k ~ 0.5 + L / step for a camera L metres ahead of the axle the car turns about, so
+// smaller on the highway, 01, than in town): positive and below 3.5 in every sequence that turns
+// enough, 1-2.5 over all of them pooled. A straight highway (04) gives no fit.
+TEST(FitVehicleLateral, GivesKittisLateralSwingOnItsPoses) {
+  IDVO_REQUIRE_SHARED_DATA(data);
+  std::vector<Pose> pooled;
+  std::vector<double> pooled_ratio;
+  for (int seq = 0; seq <= 10; ++seq) {
+    char name[8];
+    std::snprintf(name, sizeof(name), "%02d", seq);
+    const evaluate::Trajectory t =
+        evaluate::ReadTrajectory(data + "/kitti/odometry/poses/" + name + ".txt");
+    std::vector<Pose> steps;
+    for (size_t i = 0; i + 1 < t.size(); ++i)
+      steps.push_back(idvo::InverseRigid(t.world_from_cam[i]) * t.world_from_cam[i + 1]);
+    std::vector<double> ratio;
+    for (const Pose& step : steps)
+      if (step(2, 3) > 0.1) ratio.push_back(step(0, 3) / step(2, 3));
+    pooled.insert(pooled.end(), steps.begin(), steps.end());
+    pooled_ratio.insert(pooled_ratio.end(), ratio.begin(), ratio.end());
+    std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2),
+                     ratio.end());
+    const LateralFit fit = FitVehicleLateral(steps, ratio[ratio.size() / 2]);
+    std::printf("KITTI %s: k %.3f over %zu pairs (%zu turning)%s\n", name, fit.k, fit.pairs,
+                fit.turning, fit.valid ? "" : ": no fit");
+    if (seq == 4) {
+      EXPECT_FALSE(fit.valid);
+      continue;
+    }
+    ASSERT_TRUE(fit.valid) << name;
+    EXPECT_GT(fit.k, 0.3) << name;
+    EXPECT_LT(fit.k, 3.5) << name;
+  }
+  std::nth_element(pooled_ratio.begin(),
+                   pooled_ratio.begin() + static_cast<std::ptrdiff_t>(pooled_ratio.size() / 2),
+                   pooled_ratio.end());
+  const LateralFit all = FitVehicleLateral(pooled, pooled_ratio[pooled_ratio.size() / 2]);
+  std::printf("KITTI 00-10 pooled: k %.3f over %zu pairs\n", all.k, all.pairs);
+  ASSERT_TRUE(all.valid);
+  EXPECT_GT(all.k, 1.0);
+  EXPECT_LT(all.k, 2.5);
+}
+
+// The fit: a least-squares slope through the origin that ignores outliers (a tenth of the pairs
+// here), and no fit without turns.
+TEST(FitVehicleLateral, RecoversTheSlopeDespiteOutliersAndNeedsTurns) {
+  std::vector<double> lateral, yaw;
+  uint64_t state = 12345;
+  auto uniform = [&state] {  // a portable LCG in [0, 1)
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (int i = 0; i < 300; ++i) {
+    yaw.push_back(0.06 * (uniform() - 0.5));
+    // A tenth of them on another slope: corners on a car turning its own way.
+    lateral.push_back(i % 10 == 0 ? 8.0 * yaw.back()
+                                  : 2.0 * yaw.back() + 0.004 * (uniform() - 0.5));
+  }
+  const LateralFit fit = FitVehicleLateral(lateral, yaw);
+  ASSERT_TRUE(fit.valid);
+  EXPECT_NEAR(fit.k, 2.0, 0.05);
+  EXPECT_GT(fit.turning, 150u);
+  EXPECT_LT(fit.pairs, 290u);  // the outliers were dropped
+  EXPECT_GT(fit.pairs, 260u);
+  // Plain least squares on the same samples is pulled away by them (so the check can fail).
+  double num = 0.0, den = 0.0;
+  for (size_t i = 0; i < yaw.size(); ++i) {
+    num += yaw[i] * lateral[i];
+    den += yaw[i] * yaw[i];
+  }
+  EXPECT_GT(std::abs(num / den - 2.0), 0.05);
+  EXPECT_FALSE(FitVehicleLateral(lateral, std::vector<double>(yaw.size(), 0.001)).valid);
+  EXPECT_FALSE(FitVehicleLateral({}, {}).valid);
+}
+
 // The mirror reading (model/readout.h): a sequence and its mirror image read out as exact
 // mirrors of each other (tx, yaw, roll negated; the vehicle model's rotations), carried and
 // cold; the plain reading of the same untrained network is not (so the check can fail).
