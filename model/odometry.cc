@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace idvo::model {
 
@@ -47,24 +48,34 @@ std::vector<Pose> WindowTrajectory(PoseNetMode pose_net, const std::vector<PoseV
   return first_from_cam;
 }
 
+namespace {
+
+// The consecutive motions (prev_from_curr) of the shots' ground truth; InputError naming the
+// store, the first shot without poses and `what` needs them.
+std::vector<Pose> TrueSteps(const dataset::SnippetStore& store, const std::vector<uint32_t>& shots,
+                            const std::string& what) {
+  std::vector<Pose> steps;
+  for (uint32_t s : shots) {
+    const dataset::ShotInfo& shot = store.shots().at(s);
+    if (shot.poses.empty())
+      throw InputError(store.path(), 0,
+                       "shot " + shot.name + " has no ground-truth poses (" + what + ")");
+    for (size_t i = 0; i + 1 < shot.poses.size(); ++i)
+      steps.push_back(InverseRigid(shot.poses[i]) * shot.poses[i + 1]);
+  }
+  return steps;
+}
+
+}  // namespace
+
 Pose MeanRelativeMotion(const dataset::SnippetStore& store, const std::vector<uint32_t>& shots) {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
   size_t count = 0;
-  for (uint32_t s : shots) {
-    const dataset::ShotInfo& shot = store.shots().at(s);
-    if (shot.poses.empty()) {
-      throw InputError(store.path(), 0,
-                       "shot " + shot.name +
-                           " has no ground-truth poses (the mean-odometry "
-                           "baseline needs them)");
-    }
-    for (size_t i = 0; i + 1 < shot.poses.size(); ++i) {
-      const Pose step = InverseRigid(shot.poses[i]) * shot.poses[i + 1];
-      translation += step.topRightCorner<3, 1>();
-      rotation += RotationLog(step.topLeftCorner<3, 3>());
-      ++count;
-    }
+  for (const Pose& step : TrueSteps(store, shots, "the mean-odometry baseline needs them")) {
+    translation += step.topRightCorner<3, 1>();
+    rotation += RotationLog(step.topLeftCorner<3, 3>());
+    ++count;
   }
   if (count == 0) throw InputError(store.path(), 0, "has no pair of consecutive frames");
   translation /= static_cast<double>(count);
@@ -111,19 +122,10 @@ LateralFit FitVehicleLateral(const std::vector<double>& lateral, const std::vect
 
 LateralFit FitVehicleLateral(const dataset::SnippetStore& store, const std::vector<uint32_t>& shots,
                              double direction_x) {
-  std::vector<Pose> steps;
-  for (uint32_t s : shots) {
-    const dataset::ShotInfo& shot = store.shots().at(s);
-    if (shot.poses.empty()) {
-      throw InputError(store.path(), 0,
-                       "shot " + shot.name +
-                           " has no ground-truth poses (--vehicle-lateral-from poses needs them; "
-                           "--vehicle-lateral-from fixed takes --vehicle-lateral)");
-    }
-    for (size_t i = 0; i + 1 < shot.poses.size(); ++i)
-      steps.push_back(InverseRigid(shot.poses[i]) * shot.poses[i + 1]);
-  }
-  return FitVehicleLateral(steps, direction_x);
+  return FitVehicleLateral(TrueSteps(store, shots,
+                                     "--vehicle-lateral-from poses needs them; "
+                                     "--vehicle-lateral-from fixed takes --vehicle-lateral"),
+                           direction_x);
 }
 
 LateralFit FitVehicleLateral(const std::vector<Pose>& steps, double direction_x) {
