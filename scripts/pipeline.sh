@@ -11,7 +11,8 @@
 # (cpu), IDVO_BATCH (4), IDVO_LR (5e-4), IDVO_LR_AFTER (5e-4: the joint phase after the
 # warm-up), IDVO_DEPTH_NORM (disparity), IDVO_W3D (0), IDVO_ROT_SCALE (0.1: the pose head's rotation
 # factor), IDVO_WARMUP_POSE (constant), IDVO_MASK (0: no explainability mask; 1: the paper's),
-# IDVO_MOTION (vehicle: the vehicle motion model; free: the paper's 6-DoF output), IDVO_MIRROR
+# IDVO_MOTION (vehicle: the vehicle motion model; free: the paper's 6-DoF output), IDVO_LATERAL
+# (poses: the vehicle model's k fitted to the training shots' true poses; fixed: 1), IDVO_MIRROR
 # (1: validation and inference read the pose network out mirror-averaged; 0: plainly),
 # IDVO_WARMUP (the warm-up's iterations, default 30 % of IDVO_ITERATIONS),
 # IDVO_RUN (run folder name, default "run"),
@@ -39,10 +40,10 @@ case " $* " in
 esac
 if [ "$sfm" = 1 ]; then
   rot_scale="${IDVO_ROT_SCALE:-0.01}" warmup_pose="${IDVO_WARMUP_POSE:-trained}" mask="${IDVO_MASK:-1}"
-  motion="${IDVO_MOTION:-free}" mirror="${IDVO_MIRROR:-0}"
+  motion="${IDVO_MOTION:-free}" mirror="${IDVO_MIRROR:-0}" lateral="${IDVO_LATERAL:-fixed}"
 else
   rot_scale="${IDVO_ROT_SCALE:-0.1}" warmup_pose="${IDVO_WARMUP_POSE:-constant}" mask="${IDVO_MASK:-0}"
-  motion="${IDVO_MOTION:-vehicle}" mirror="${IDVO_MIRROR:-1}"
+  motion="${IDVO_MOTION:-vehicle}" mirror="${IDVO_MIRROR:-1}" lateral="${IDVO_LATERAL:-poses}"
 fi
 run="${IDVO_RUN:-run}"
 drives="${IDVO_DRIVES:-5}"
@@ -85,11 +86,13 @@ fi
 # depth does) instead of a frozen one. The vehicle motion model (--motion-model vehicle): the
 # translation follows the forward motion along the direction of travel that idvo train estimates
 # from the training images (ty/tz ~ -0.019: every network trained with the free 6-DoF output
-# ended at ~0, which alone costs a third of the held-out ATE), its lateral part tied to the yaw.
+# ended at ~0, which alone costs a third of the held-out ATE), its lateral part tied to the yaw
+# by the rig's k, fitted to the training shots' true poses (--vehicle-lateral-from poses: 2.47
+# here against the default 1).
 # The mirror reading (--mirror-readout): the network turned left on straight roads (+0.005 rad
 # per frame on the held-out sequences); the mean with its reading of the mirrored sequence
 # cancels that. README, "Does it learn?".
-net=(--pose-scale-rotation "$rot_scale" --motion-model "$motion")
+net=(--pose-scale-rotation "$rot_scale" --motion-model "$motion" --vehicle-lateral-from "$lateral")
 [ "$mirror" = 1 ] && net+=(--mirror-readout)
 [ "$mask" = 1 ] || net+=(--no-explainability)
 step "train: $iterations iterations, size $size, batch $batch, lr $lr then $lr_after, depth norm $depth_norm, 3D loss weight $w3d, warm-up pose $warmup_pose ${net[*]} $*"
