@@ -2,7 +2,6 @@
 
 #include "common/error.h"
 
-#include <algorithm>
 #include <thread>
 
 namespace idvo::model {
@@ -65,9 +64,12 @@ Batch ToBatch(const std::vector<dataset::Sample>& samples, const torch::Device& 
   if (with_poses) b.poses = torch::stack(poses).to(device);
   if (with_depth) b.depth = torch::stack(depths).to(device);
   std::vector<float> mirrored;
-  for (const dataset::Sample& s : samples) mirrored.push_back(s.mirrored ? 1.0f : 0.0f);
-  if (std::find(mirrored.begin(), mirrored.end(), 1.0f) != mirrored.end())
-    b.mirrored = torch::tensor(mirrored, torch::kFloat).to(device);
+  bool any_mirrored = false;
+  for (const dataset::Sample& s : samples) {
+    mirrored.push_back(s.mirrored ? 1.0f : 0.0f);
+    any_mirrored = any_mirrored || s.mirrored;
+  }
+  if (any_mirrored) b.mirrored = torch::tensor(mirrored, torch::kFloat).to(device);
   return b;
 }
 

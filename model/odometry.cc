@@ -136,9 +136,10 @@ LateralFit FitVehicleLateral(const std::vector<Pose>& steps, double direction_x)
                    forward.begin() + static_cast<std::ptrdiff_t>(forward.size() / 2),
                    forward.end());
   const double min_forward = 0.1 * forward[forward.size() / 2];
+  if (!(min_forward > 0.0)) return {};  // the shots do not move forward
   std::vector<double> lateral, yaw;
   for (const Pose& step : steps) {
-    if (!(step(2, 3) > min_forward) || !(min_forward > 0.0)) continue;
+    if (!(step(2, 3) > min_forward)) continue;
     lateral.push_back(step(0, 3) / step(2, 3) - direction_x);
     yaw.push_back(VectorFromPose(step)[4]);
   }
