@@ -94,6 +94,60 @@ torch::Tensor Ssim(const torch::Tensor& x_in, const torch::Tensor& y_in) {
   return numerator / denominator;
 }
 
+PhotometricTerms PickPhotometric(const torch::Tensor& l1, const torch::Tensor& dissimilarity,
+                                 const torch::Tensor& weight, const std::vector<int64_t>& target_of,
+                                 const torch::Tensor& identity, bool minimum,
+                                 const LossOptions& o) {
+  TORCH_CHECK(l1.dim() == 4 && l1.size(1) == static_cast<int64_t>(target_of.size()),
+              "PickPhotometric: l1 must be [B, R, h, w] with R = ", target_of.size());
+  const bool with_ssim = dissimilarity.defined();
+  torch::Tensor error = o.w_rec * l1;
+  if (with_ssim) error = error + o.w_ssim * dissimilarity;
+  torch::Tensor picked_l1 = l1, picked_ssim = dissimilarity, picked_weight = weight;
+  torch::Tensor picked_error = error.detach(), unwarped = identity;
+  if (minimum) {
+    // Group the reconstructions by target; a pixel of each target takes the reconstruction
+    // with the lowest error among those that see it.
+    std::vector<int64_t> targets;
+    for (const int64_t t : target_of)
+      if (std::find(targets.begin(), targets.end(), t) == targets.end()) targets.push_back(t);
+    const torch::Tensor blocked = torch::full({}, 1e30, error.options());
+    std::vector<torch::Tensor> l1s, ssims, weights, errors, unwarpeds;
+    for (const int64_t t : targets) {
+      std::vector<int64_t> members;
+      for (size_t r = 0; r < target_of.size(); ++r)
+        if (target_of[r] == t) members.push_back(static_cast<int64_t>(r));
+      const torch::Tensor idx = torch::tensor(members, torch::kLong).to(l1.device());
+      const torch::Tensor w = weight.index_select(1, idx);
+      const torch::Tensor e = torch::where(w > 0, error.detach().index_select(1, idx), blocked);
+      const torch::Tensor choice = std::get<1>(e.min(1, /*keepdim=*/true));  // [B, 1, h, w]
+      l1s.push_back(l1.index_select(1, idx).gather(1, choice));
+      if (with_ssim) ssims.push_back(dissimilarity.index_select(1, idx).gather(1, choice));
+      weights.push_back(w.gather(1, choice));
+      errors.push_back(e.gather(1, choice));
+      if (identity.defined()) {
+        unwarpeds.push_back(std::get<0>(identity.index_select(1, idx).min(1, /*keepdim=*/true)));
+      }
+    }
+    picked_l1 = torch::cat(l1s, 1);
+    if (with_ssim) picked_ssim = torch::cat(ssims, 1);
+    picked_weight = torch::cat(weights, 1);
+    picked_error = torch::cat(errors, 1);
+    if (identity.defined()) unwarped = torch::cat(unwarpeds, 1);
+  }
+  PhotometricTerms out;
+  if (identity.defined()) {
+    const torch::Tensor seen = picked_weight > 0;
+    const torch::Tensor keep = (picked_error < unwarped.detach()).logical_and(seen);
+    const double seen_count = seen.sum().item<double>();
+    out.kept = seen_count > 0 ? keep.sum().item<double>() / seen_count : 1.0;
+    picked_weight = picked_weight * keep.to(picked_weight.scalar_type());
+  }
+  out.rec = (picked_l1 * picked_weight).mean();
+  if (with_ssim) out.ssim = (picked_ssim * picked_weight).mean();
+  return out;
+}
+
 torch::Tensor SecondOrderSmoothness(const torch::Tensor& d) {
   auto dx = [](const torch::Tensor& t) { return t.slice(3, 1) - t.slice(3, 0, t.size(3) - 1); };
   auto dy = [](const torch::Tensor& t) { return t.slice(2, 1) - t.slice(2, 0, t.size(2) - 1); };

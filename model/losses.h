@@ -38,6 +38,26 @@ torch::Tensor EdgeAwareSmoothness(const torch::Tensor& disparity, const torch::T
 // (reflection-padded, constants of Wang et al. for a [0, 1] range): [N, C, H, W].
 torch::Tensor Ssim(const torch::Tensor& x, const torch::Tensor& y);
 
+// The photometric terms of a window's reconstructions with monodepth2's per-pixel choices
+// (LossOptions::min_reprojection, auto_mask). `l1` and `dissimilarity` [B, R, h, w] are the
+// channel means of |target - warped| and of (1 - SSIM) / 2 (undefined: no SSIM term), `weight`
+// [B, R, h, w] what each pixel counts (0: outside the source's view, DHEM), `target_of[r]` the
+// target frame of reconstruction r, `identity` [B, R, h, w] the error w_rec L1 + w_ssim (1 -
+// SSIM) / 2 of the unwarped source (undefined: no auto-mask). With `minimum`, each target pixel
+// takes the reconstruction of that target with the lowest error w_rec l1 + w_ssim dissimilarity
+// among those whose weight is not 0, and the terms are means over the targets' pixels; without
+// it, over every reconstruction's pixels, as without these options. The auto-mask keeps a pixel
+// where the (chosen) warped error is below the unwarped one (with `minimum`, the lowest
+// unwarped error of that target's sources).
+struct PhotometricTerms {
+  torch::Tensor rec, ssim;  // scalars, before w_rec and w_ssim (ssim undefined without SSIM)
+  double kept = 1.0;        // share of the pixels with weight the auto-mask keeps
+};
+PhotometricTerms PickPhotometric(const torch::Tensor& l1, const torch::Tensor& dissimilarity,
+                                 const torch::Tensor& weight, const std::vector<int64_t>& target_of,
+                                 const torch::Tensor& identity, bool minimum,
+                                 const LossOptions& options);
+
 // SfMLearner's second-order smoothness of one disparity map [N, 1, H, W]: mean |d2/dx2| +
 // |d2/dxdy| + |d2/dydx| + |d2/dy2|.
 torch::Tensor SecondOrderSmoothness(const torch::Tensor& disparity);

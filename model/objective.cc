@@ -281,6 +281,34 @@ void AddDisparityRegularisers(const torch::Tensor& disp_flat, const torch::Tenso
   }
 }
 
+// The photometric terms of one scale with monodepth2's per-pixel choices (min_reprojection,
+// auto_mask): targets, sources and the warped sources [B*R, 3, h, w], weight [B*R, 1, h, w].
+PhotometricTerms PickReconstructions(const torch::Tensor& targets, const torch::Tensor& sources,
+                                     const torch::Tensor& warped, const torch::Tensor& weight,
+                                     const std::vector<int64_t>& target_of, int64_t b,
+                                     const LossOptions& o, Objective* out, bool report) {
+  const int64_t r = static_cast<int64_t>(target_of.size());
+  const int64_t h = targets.size(2), w = targets.size(3);
+  auto per_pixel = [&](const torch::Tensor& x) { return x.mean(1).reshape({b, r, h, w}); };
+  auto dissimilarity = [](const torch::Tensor& x, const torch::Tensor& y) {
+    return torch::clamp(0.5 * (1.0 - Ssim(x, y)), 0.0, 1.0);
+  };
+  const torch::Tensor l1 = per_pixel((targets - warped).abs());
+  torch::Tensor ssim;
+  if (o.w_ssim != 0.0) ssim = per_pixel(dissimilarity(targets, warped));
+  torch::Tensor identity;
+  if (o.auto_mask) {
+    torch::NoGradGuard no_grad;
+    identity = o.w_rec * per_pixel((targets - sources).abs());
+    if (o.w_ssim != 0.0)
+      identity = identity + o.w_ssim * per_pixel(dissimilarity(targets, sources));
+  }
+  PhotometricTerms picked = PickPhotometric(l1, ssim, weight.reshape({b, r, h, w}), target_of,
+                                            identity, o.min_reprojection, o);
+  if (report) out->auto_mask_kept = picked.kept;
+  return picked;
+}
+
 }  // namespace
 
 Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& o,
@@ -297,6 +325,8 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
   const std::vector<Reconstruction> recs = Reconstructions(net, static_cast<int>(f));
   const int64_t r = static_cast<int64_t>(recs.size());
   const ReconstructionIndex index = IndexReconstructions(recs, options.device());
+  std::vector<int64_t> target_of;
+  for (const Reconstruction& rec : recs) target_of.push_back(rec.target);
   // The frames whose depth a loss reads: the targets of the reconstructions, and every frame
   // where the 3D loss also reads the sources' or the depth is normalised over the window. So the
   // SfMLearner objective runs DispNet on its target frame only, as SfMLearner does (and its
@@ -382,11 +412,18 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
       weight = weight * DhemMasks(bands, static_cast<int>(width), static_cast<int>(height), h, w,
                                   weight.options());
     }
-    rec_loss = rec_loss + ((targets - warp.image).abs() * weight).mean();
-    if (o.w_ssim != 0.0) {
-      const torch::Tensor dissimilarity =
-          torch::clamp(0.5 * (1.0 - Ssim(targets, warp.image)), 0.0, 1.0);
-      ssim_loss = ssim_loss + (dissimilarity * weight).mean();
+    if (o.min_reprojection || o.auto_mask) {
+      const PhotometricTerms picked =
+          PickReconstructions(targets, sources, warp.image, weight, target_of, b, o, &out, s == 0);
+      rec_loss = rec_loss + picked.rec;
+      if (picked.ssim.defined()) ssim_loss = ssim_loss + picked.ssim;
+    } else {
+      rec_loss = rec_loss + ((targets - warp.image).abs() * weight).mean();
+      if (o.w_ssim != 0.0) {
+        const torch::Tensor dissimilarity =
+            torch::clamp(0.5 * (1.0 - Ssim(targets, warp.image)), 0.0, 1.0);
+        ssim_loss = ssim_loss + (dissimilarity * weight).mean();
+      }
     }
     if (o.w_3d != 0.0 && index.any_3d) {
       loss_3d = loss_3d + Loss3dAtScale(depth, k, index, source_from_target, o);

@@ -77,6 +77,8 @@ struct Objective {
   PoseOutput pose;
   std::vector<torch::Tensor> disparities;  // [B, F, 1, h, w] per scale, finest first
   double translation_over_depth = 0.0;     // mean |t| per frame / mean depth (diagnostic)
+  // LossOptions::auto_mask: the share of the full-size target pixels it kept (diagnostic).
+  double auto_mask_kept = 1.0;
 };
 
 // What one evaluation of the objective uses besides the losses' options.

@@ -202,6 +202,16 @@ struct LossOptions {
   // the coarse scales' own losses pulled the near road to the disparity floor (abs_rel 0.58 at
   // 100 iterations, 2.3 at 300; the finest scale alone did not), bench/learn.sh.
   LossResolution loss_resolution = LossResolution::kScale;
+  // monodepth2's per-pixel choices (Godard et al. 2019, "Digging into self-supervised monocular
+  // depth estimation", section 3.3), both off in the paper's and SfMLearner's objective:
+  // min_reprojection takes, at every target pixel, the reconstruction with the lowest
+  // photometric error (w_rec L1 + w_ssim (1 - SSIM) / 2) among those of that target instead of
+  // their mean, so a pixel hidden in one neighbour (occluded, or outside its view) is scored on
+  // the other; auto_mask leaves out the pixels whose error without any warp (the source as it
+  // is) is not above the warped one: a static frame, an object moving with the camera, a
+  // texture-less patch, which otherwise pull depth to infinity.
+  bool min_reprojection = false;
+  bool auto_mask = false;
   int icp_iterations = 3;     // ICP steps of the 3D loss per pair and scale
   int icp_max_points = 1024;  // points of the 3D loss per pair and scale (subsampled)
 
@@ -254,6 +264,14 @@ struct LossOptions {
           .Legacy(LossResolution::kScale)
           .Help("scale: each scale's photometric loss on images at that scale (SfMLearner), "
                 "input: on the input images, the disparity upsampled (monodepth2)"));
+    v(IDVO_FIELD(S, min_reprojection)
+          .Legacy(false)
+          .Help("Per target pixel the reconstruction with the lowest photometric error, not the "
+                "mean of them (monodepth2)"));
+    v(IDVO_FIELD(S, auto_mask)
+          .Legacy(false)
+          .Help("Leave out the pixels whose photometric error without a warp is not above the "
+                "warped one (monodepth2's auto-masking)"));
     v(IDVO_FIELD(S, icp_iterations).AtLeast(0).Help("ICP steps of the 3D loss"));
     v(IDVO_FIELD(S, icp_max_points)
           .Flag("--icp-points")

@@ -458,6 +458,182 @@ TEST(Objective, OraclePoseDepthIsTheNormalisedDepthTimesTheLearntScale) {
   EXPECT_GT(std::abs(rec(100.0, DepthNorm::kDisparity) - at_10), 1e-3 * at_10);
 }
 
+// [1, R, 1, 2] from R rows of two pixels.
+torch::Tensor Pixels(std::vector<std::vector<double>> rows) {
+  std::vector<double> flat;
+  for (const auto& row : rows) flat.insert(flat.end(), row.begin(), row.end());
+  return torch::tensor(flat, torch::kDouble).view({1, static_cast<int64_t>(rows.size()), 1, 2});
+}
+
+// --min-reprojection (monodepth2): each target pixel is scored on the best of its target's
+// reconstructions that see it; the terms are means over the targets' pixels.
+TEST(PickPhotometric, ScoresEachTargetPixelOnItsBestReconstruction) {
+  LossOptions o;
+  o.w_ssim = 0.0;
+  // Reconstructions 0 and 1 of target 0, 2 of target 1.
+  const std::vector<int64_t> target_of = {0, 0, 1};
+  const torch::Tensor l1 = Pixels({{0.2, 0.7}, {0.5, 0.1}, {0.3, 0.4}});
+  const torch::Tensor sees = torch::ones_like(l1);
+  auto rec = [&](const torch::Tensor& weight, bool minimum) {
+    return PickPhotometric(l1, {}, weight, target_of, {}, minimum, o).rec.item<double>();
+  };
+  EXPECT_NEAR(rec(sees, true), (0.2 + 0.1 + 0.3 + 0.4) / 4.0, 1e-12);
+  EXPECT_NEAR(rec(sees, false), (0.2 + 0.7 + 0.5 + 0.1 + 0.3 + 0.4) / 6.0, 1e-12);  // the mean
+  // Reconstruction 0 does not see pixel 0 (outside its source): pixel 0 of target 0 takes 0.5.
+  torch::Tensor weight = sees.clone();
+  weight[0][0][0][0] = 0.0;
+  EXPECT_NEAR(rec(weight, true), (0.5 + 0.1 + 0.3 + 0.4) / 4.0, 1e-12);
+  // Seen by neither: the pixel counts 0.
+  weight[0][1][0][0] = 0.0;
+  EXPECT_NEAR(rec(weight, true), (0.1 + 0.3 + 0.4) / 4.0, 1e-12);
+  // The gradient reaches only the chosen reconstruction of each pixel.
+  const torch::Tensor x = l1.clone().requires_grad_(true);
+  PickPhotometric(x, {}, sees, target_of, {}, true, o).rec.backward();
+  const torch::Tensor expected = Pixels({{0.25, 0.0}, {0.0, 0.25}, {0.25, 0.25}});
+  EXPECT_TRUE(torch::allclose(x.grad(), expected)) << x.grad();
+}
+
+// The choice is made on the error the objective weighs, w_rec L1 + w_ssim (1 - SSIM) / 2, and
+// both terms are then read from the chosen reconstruction.
+TEST(PickPhotometric, ChoosesOnTheWeightedSumOfTheTerms) {
+  LossOptions o;
+  o.w_rec = 0.15;
+  o.w_ssim = 0.85;
+  const std::vector<int64_t> target_of = {0, 0};
+  const torch::Tensor l1 = Pixels({{0.1, 0.1}, {0.4, 0.4}});
+  const torch::Tensor ssim = Pixels({{0.5, 0.05}, {0.1, 0.1}});
+  // Pixel 0: 0.015 + 0.425 against 0.06 + 0.085 (the second); pixel 1: 0.0575 against 0.145.
+  const PhotometricTerms t =
+      PickPhotometric(l1, ssim, torch::ones_like(l1), target_of, {}, true, o);
+  EXPECT_NEAR(t.rec.item<double>(), (0.4 + 0.1) / 2.0, 1e-12);
+  EXPECT_NEAR(t.ssim.item<double>(), (0.1 + 0.05) / 2.0, 1e-12);
+}
+
+// --auto-mask: a pixel counts only where the warped error is below the unwarped source's (with
+// the minimum: the lowest unwarped error among the target's sources).
+TEST(PickPhotometric, AutoMaskKeepsThePixelsTheWarpExplainsBetter) {
+  LossOptions o;
+  o.w_ssim = 0.0;
+  const std::vector<int64_t> target_of = {0, 0};
+  const torch::Tensor l1 = Pixels({{0.2, 0.3}, {0.6, 0.4}});
+  const torch::Tensor identity = Pixels({{0.25, 0.3}, {0.1, 0.9}});
+  const torch::Tensor sees = torch::ones_like(l1);
+  // Per reconstruction: 0.2 < 0.25 kept, 0.3 = 0.3 left out (a tie is a static pixel), 0.6 >
+  // 0.1 left out, 0.4 < 0.9 kept.
+  const PhotometricTerms each = PickPhotometric(l1, {}, sees, target_of, identity, false, o);
+  EXPECT_NEAR(each.rec.item<double>(), (0.2 + 0.4) / 4.0, 1e-12);
+  EXPECT_NEAR(each.kept, 0.5, 1e-12);
+  // With the minimum: pixel 0 takes 0.2, not below the sources' lowest unwarped 0.1; pixel 1
+  // takes 0.3, not below 0.3: nothing is kept.
+  const PhotometricTerms best = PickPhotometric(l1, {}, sees, target_of, identity, true, o);
+  EXPECT_EQ(best.rec.item<double>(), 0.0);
+  EXPECT_EQ(best.kept, 0.0);
+  // Lower the warped error of pixel 1 below it: that pixel counts again.
+  const torch::Tensor better = Pixels({{0.2, 0.25}, {0.6, 0.4}});
+  const PhotometricTerms some = PickPhotometric(better, {}, sees, target_of, identity, true, o);
+  EXPECT_NEAR(some.rec.item<double>(), 0.25 / 2.0, 1e-12);
+  EXPECT_NEAR(some.kept, 0.5, 1e-12);
+}
+
+namespace {
+
+// A window of `frames` frames of a random texture on a fronto-parallel plane at 10 m, the camera
+// moving right by 1 m per frame (30 px focal: the image shifts 3 px left per frame), true poses
+// and depth: every warp by the truth is exact where the source sees the pixel.
+Batch ShiftedPlaneBatch(int64_t frames, int64_t h, int64_t w) {
+  torch::manual_seed(12);
+  const torch::Tensor texture = torch::rand({2, 3, h, w + 3 * frames}) * 2.0 - 1.0;
+  Batch batch;
+  std::vector<torch::Tensor> images;
+  for (int64_t k = 0; k < frames; ++k) images.push_back(texture.slice(3, 3 * k, 3 * k + w));
+  batch.frames = torch::stack(images, 1);
+  batch.intrinsics =
+      torch::tensor(
+          {{30.0f, 0.0f, (w - 1) / 2.0f}, {0.0f, 30.0f, (h - 1) / 2.0f}, {0.0f, 0.0f, 1.0f}})
+          .expand({2, 3, 3});
+  batch.dt_s = torch::full({2, frames - 1}, 0.1f);
+  batch.poses = torch::eye(4).expand({2, frames, 4, 4}).clone();
+  for (int64_t k = 0; k < frames; ++k)
+    batch.poses.select(1, k).select(1, 0).select(1, 3).fill_(1.0 * k);
+  batch.depth = torch::full({2, frames, 1, h, w}, 10.0f);
+  return batch;
+}
+
+}  // namespace
+
+// In the objective: with two frames every target has one reconstruction, so the minimum changes
+// nothing; the auto-mask keeps nearly every pixel of a moving window and none of a static one.
+TEST(Objective, MinimumReprojectionAndAutoMaskOnMovingAndStaticWindows) {
+  NetworkOptions n = TinyNetwork();
+  n.explainability = false;
+  LossOptions o;
+  o.dhem = false;
+  o.depth_norm = DepthNorm::kNone;  // the true, metric depth with the true, metric poses
+  ObjectiveMode mode;
+  mode.oracle_pose = mode.oracle_depth = true;
+  torch::NoGradGuard no_grad;
+  auto run = [&](Model& model, const Batch& batch, bool minimum, bool mask) {
+    o.min_reprojection = minimum;
+    o.auto_mask = mask;
+    return ComputeObjective(model, batch, o, mode);
+  };
+  auto photometric = [](const Objective& obj) {
+    return obj.term(LossTerm::kRec).item<double>() + obj.term(LossTerm::kSsim).item<double>();
+  };
+  {
+    Model model(n, 2);
+    Batch pair = ShiftedPlaneBatch(2, 32, 64);
+    pair.frames.select(1, 1).add_(0.3 * torch::rand_like(pair.frames.select(1, 1)));  // not exact
+    const Objective plain = run(model, pair, false, false), minimum = run(model, pair, true, false);
+    ASSERT_GT(plain.term(LossTerm::kRec).item<double>(), 0.0);
+    for (const LossTerm t : {LossTerm::kRec, LossTerm::kSsim}) {
+      EXPECT_NEAR(minimum.term(t).item<double>(), plain.term(t).item<double>(),
+                  1e-6 * plain.term(t).item<double>());
+    }
+  }
+  Model model(n, 3);
+  const Batch moving = ShiftedPlaneBatch(3, 32, 64);
+  const Objective masked = run(model, moving, true, true);
+  EXPECT_GT(masked.auto_mask_kept, 0.9);
+  // The truth reproduces the full-size frames exactly (L1; SSIM's windows reach outside the view
+  // at its border): what is left comes from the coarse scales.
+  o.scales = 1;
+  o.w_ssim = 0.0;
+  EXPECT_LT(photometric(run(model, moving, true, true)), 1e-4);
+  o.scales = 4;
+  o.w_ssim = LossOptions{}.w_ssim;
+  // A static window (every frame the same) with the motion still claimed: nothing is kept.
+  Batch still = moving;
+  still.frames = moving.frames.select(1, 0).unsqueeze(1).expand_as(moving.frames).clone();
+  ASSERT_GT(photometric(run(model, still, true, false)), 0.1);
+  const Objective none = run(model, still, true, true);
+  EXPECT_EQ(none.auto_mask_kept, 0.0);
+  EXPECT_EQ(photometric(none), 0.0);
+}
+
+// With the network's depth the chosen reconstructions carry the gradient to DispNet.
+TEST(Objective, MinimumReprojectionTrainsTheDepthNetwork) {
+  torch::manual_seed(13);
+  NetworkOptions n = TinyNetwork();
+  n.explainability = false;
+  Model model(n, 3);
+  const Batch batch = ShiftedPlaneBatch(3, 32, 64);
+  LossOptions o;
+  o.dhem = false;
+  o.min_reprojection = o.auto_mask = true;
+  ObjectiveMode mode;
+  mode.oracle_pose = true;
+  mode.log_depth_scale = torch::full({}, std::log(10.0));
+  const Objective obj = ComputeObjective(model, batch, o, mode);
+  model.depth->zero_grad();
+  (obj.term(LossTerm::kRec) + obj.term(LossTerm::kSsim)).backward();
+  double gradient = 0.0;
+  for (const auto& p : model.depth->parameters())
+    if (p.grad().defined()) gradient += p.grad().abs().sum().item<double>();
+  EXPECT_GT(gradient, 0.0);
+  EXPECT_GT(obj.auto_mask_kept, 0.0);
+}
+
 // "mean" divides by the arithmetic mean, "disparity" by the harmonic one (the disparity by its
 // mean): far pixels (the sky at the sensor's range) move the first and hardly the second.
 // Pixels without depth (0) stay 0 and are left out of both means.
