@@ -25,6 +25,8 @@ IDVO_ENUM(PoseNorm, (kNone, "none"), (kGroup, "group"));
 IDVO_ENUM(DepthNorm, (kMean, "mean"), (kDisparity, "disparity"), (kNone, "none"));
 // LossOptions::loss_resolution.
 IDVO_ENUM(LossResolution, (kScale, "scale"), (kInput, "input"));
+// LossOptions::auto_mask.
+IDVO_ENUM(AutoMask, (kOff, "off"), (kOn, "on"), (kDepth, "depth"));
 // TrainOptions::preset: the paper's objective or the SfMLearner baseline.
 IDVO_ENUM(TrainPreset, (kIdvo, "idvo"), (kSfmLearner, "sfmlearner"));
 // TrainOptions::size: the network's width for the machine at hand.
@@ -207,11 +209,15 @@ struct LossOptions {
   // min_reprojection takes, at every target pixel, the reconstruction with the lowest
   // photometric error (w_rec L1 + w_ssim (1 - SSIM) / 2) among those of that target instead of
   // their mean, so a pixel hidden in one neighbour (occluded, or outside its view) is scored on
-  // the other; auto_mask leaves out the pixels whose error without any warp (the source as it
-  // is) is not above the warped one: a static frame, an object moving with the camera, a
-  // texture-less patch, which otherwise pull depth to infinity.
+  // the other; auto_mask "on" leaves out the pixels whose error without any warp (the source as
+  // it is) is not above the warped one: a static frame, an object moving with the camera, a
+  // texture-less patch, which otherwise pull depth to infinity. "depth" leaves them out of the
+  // depth network's gradient only: the pose network still learns from them. On a straight road
+  // the far pixels hardly move, so the unwarped source explains them as well as the warp, and
+  // "on" hides from the pose network the pixels that show its yaw error (measured in the long
+  // form of bench/learn.sh: held-out yaw slope 0.41 / 0.24 against 0.56 / 0.60 without).
   bool min_reprojection = false;
-  bool auto_mask = false;
+  AutoMask auto_mask = AutoMask::kOff;
   int icp_iterations = 3;     // ICP steps of the 3D loss per pair and scale
   int icp_max_points = 1024;  // points of the 3D loss per pair and scale (subsampled)
 
@@ -269,9 +275,10 @@ struct LossOptions {
           .Help("Per target pixel the reconstruction with the lowest photometric error, not the "
                 "mean of them (monodepth2)"));
     v(IDVO_FIELD(S, auto_mask)
-          .Legacy(false)
-          .Help("Leave out the pixels whose photometric error without a warp is not above the "
-                "warped one (monodepth2's auto-masking)"));
+          .Legacy(AutoMask::kOff)
+          .Help("on: leave out the pixels whose photometric error without a warp is not above the "
+                "warped one (monodepth2's auto-masking); depth: out of the depth network's "
+                "gradient only"));
     v(IDVO_FIELD(S, icp_iterations).AtLeast(0).Help("ICP steps of the 3D loss"));
     v(IDVO_FIELD(S, icp_max_points)
           .Flag("--icp-points")
