@@ -105,7 +105,6 @@ PhotometricTerms PickPhotometric(const torch::Tensor& l1, const torch::Tensor& d
   if (with_ssim) error = error + o.w_ssim * dissimilarity;
   torch::Tensor picked_l1 = l1, picked_ssim = dissimilarity, picked_weight = weight;
   torch::Tensor picked_error = error.detach(), unwarped = identity;
-  torch::Tensor group_index;  // with `minimum`: [R] the target group of each reconstruction
   if (minimum) {
     // Group the reconstructions by target; a pixel of each target takes the reconstruction
     // with the lowest error among those that see it.
@@ -114,10 +113,6 @@ PhotometricTerms PickPhotometric(const torch::Tensor& l1, const torch::Tensor& d
       if (std::find(targets.begin(), targets.end(), t) == targets.end()) targets.push_back(t);
     const torch::Tensor blocked = torch::full({}, 1e30, error.options());
     std::vector<torch::Tensor> l1s, ssims, weights, errors, unwarpeds;
-    std::vector<int64_t> group_of;  // the index in `targets` of each reconstruction's target
-    for (const int64_t t : target_of)
-      group_of.push_back(std::find(targets.begin(), targets.end(), t) - targets.begin());
-    group_index = torch::tensor(group_of, torch::kLong).to(l1.device());
     for (const int64_t t : targets) {
       std::vector<int64_t> members;
       for (size_t r = 0; r < target_of.size(); ++r)
@@ -147,7 +142,6 @@ PhotometricTerms PickPhotometric(const torch::Tensor& l1, const torch::Tensor& d
     const double seen_count = seen.sum().item<double>();
     out.kept = seen_count > 0 ? keep.sum().item<double>() / seen_count : 1.0;
     picked_weight = picked_weight * keep.to(picked_weight.scalar_type());
-    out.keep = minimum ? keep.index_select(1, group_index) : keep;
   }
   out.rec = (picked_l1 * picked_weight).mean();
   if (with_ssim) out.ssim = (picked_ssim * picked_weight).mean();

@@ -52,9 +52,6 @@ torch::Tensor Ssim(const torch::Tensor& x, const torch::Tensor& y);
 struct PhotometricTerms {
   torch::Tensor rec, ssim;  // scalars, before w_rec and w_ssim (ssim undefined without SSIM)
   double kept = 1.0;        // share of the pixels with weight the auto-mask keeps
-  // With `identity`: [B, R, h, w] bool, whether the auto-mask keeps each reconstruction's pixel
-  // (with `minimum`, its target's pixel, the same for every reconstruction of that target).
-  torch::Tensor keep;
 };
 PhotometricTerms PickPhotometric(const torch::Tensor& l1, const torch::Tensor& dissimilarity,
                                  const torch::Tensor& weight, const std::vector<int64_t>& target_of,

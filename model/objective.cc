@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 
 namespace idvo::model {
 
@@ -282,13 +281,12 @@ void AddDisparityRegularisers(const torch::Tensor& disp_flat, const torch::Tenso
   }
 }
 
-// The photometric terms of one scale with monodepth2's per-pixel choices (min_reprojection, and
-// with `mask` the auto-mask): targets, sources and the warped sources [B*R, 3, h, w], weight
-// [B*R, 1, h, w].
+// The photometric terms of one scale with monodepth2's per-pixel choices (min_reprojection,
+// auto_mask): targets, sources and the warped sources [B*R, 3, h, w], weight [B*R, 1, h, w].
 PhotometricTerms PickReconstructions(const torch::Tensor& targets, const torch::Tensor& sources,
                                      const torch::Tensor& warped, const torch::Tensor& weight,
                                      const std::vector<int64_t>& target_of, int64_t b,
-                                     const LossOptions& o, bool mask, Objective* out, bool report) {
+                                     const LossOptions& o, Objective* out, bool report) {
   const int64_t r = static_cast<int64_t>(target_of.size());
   const int64_t h = targets.size(2), w = targets.size(3);
   auto per_pixel = [&](const torch::Tensor& x) { return x.mean(1).reshape({b, r, h, w}); };
@@ -299,7 +297,7 @@ PhotometricTerms PickReconstructions(const torch::Tensor& targets, const torch::
   torch::Tensor ssim;
   if (o.w_ssim != 0.0) ssim = per_pixel(dissimilarity(targets, warped));
   torch::Tensor identity;
-  if (mask) {
+  if (o.auto_mask) {
     torch::NoGradGuard no_grad;
     identity = o.w_rec * per_pixel((targets - sources).abs());
     if (o.w_ssim != 0.0)
@@ -307,7 +305,7 @@ PhotometricTerms PickReconstructions(const torch::Tensor& targets, const torch::
   }
   PhotometricTerms picked = PickPhotometric(l1, ssim, weight.reshape({b, r, h, w}), target_of,
                                             identity, o.min_reprojection, o);
-  if (report && mask) out->auto_mask_kept = picked.kept;
+  if (report) out->auto_mask_kept = picked.kept;
   return picked;
 }
 
@@ -396,15 +394,7 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
                           static_cast<int>(width), static_cast<int>(height), o);
       }
     }
-    // With the auto-mask on depth alone this first warp only decides which target pixels the
-    // depth network learns from; the warp the losses see follows below.
-    const bool depth_mask = o.auto_mask == AutoMask::kDepth;
-    WarpResult warp;
-    {
-      std::optional<torch::NoGradGuard> probe;
-      if (depth_mask) probe.emplace();
-      warp = Warp(sources, target_depth, s_from_t, k_rep);
-    }
+    const WarpResult warp = Warp(sources, target_depth, s_from_t, k_rep);
     torch::Tensor weight = warp.valid;
     if (scale_depth.target_has_depth.defined()) weight = weight * scale_depth.target_has_depth;
     if (!out.pose.masks.empty()) {
@@ -422,23 +412,9 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
       weight = weight * DhemMasks(bands, static_cast<int>(width), static_cast<int>(height), h, w,
                                   weight.options());
     }
-    if (o.min_reprojection || o.auto_mask != AutoMask::kOff) {
-      if (depth_mask) {
-        // The same depth values, with the gradient of the pixels the auto-mask leaves out
-        // stopped: they still teach the pose network.
-        torch::Tensor keep;
-        {
-          torch::NoGradGuard no_grad;
-          keep = PickReconstructions(targets, sources, warp.image, weight, target_of, b, o,
-                                     /*mask=*/true, &out, s == 0)
-                     .keep.reshape({b * r, 1, target_depth.size(2), target_depth.size(3)});
-        }
-        warp =
-            Warp(sources, torch::where(keep, target_depth, target_depth.detach()), s_from_t, k_rep);
-      }
+    if (o.min_reprojection || o.auto_mask) {
       const PhotometricTerms picked =
-          PickReconstructions(targets, sources, warp.image, weight, target_of, b, o,
-                              /*mask=*/o.auto_mask == AutoMask::kOn, &out, s == 0);
+          PickReconstructions(targets, sources, warp.image, weight, target_of, b, o, &out, s == 0);
       rec_loss = rec_loss + picked.rec;
       if (picked.ssim.defined()) ssim_loss = ssim_loss + picked.ssim;
     } else {

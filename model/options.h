@@ -25,8 +25,6 @@ IDVO_ENUM(PoseNorm, (kNone, "none"), (kGroup, "group"));
 IDVO_ENUM(DepthNorm, (kMean, "mean"), (kDisparity, "disparity"), (kNone, "none"));
 // LossOptions::loss_resolution.
 IDVO_ENUM(LossResolution, (kScale, "scale"), (kInput, "input"));
-// LossOptions::auto_mask.
-IDVO_ENUM(AutoMask, (kOff, "off"), (kOn, "on"), (kDepth, "depth"));
 // TrainOptions::preset: the paper's objective or the SfMLearner baseline.
 IDVO_ENUM(TrainPreset, (kIdvo, "idvo"), (kSfmLearner, "sfmlearner"));
 // TrainOptions::size: the network's width for the machine at hand.
@@ -209,15 +207,18 @@ struct LossOptions {
   // min_reprojection takes, at every target pixel, the reconstruction with the lowest
   // photometric error (w_rec L1 + w_ssim (1 - SSIM) / 2) among those of that target instead of
   // their mean, so a pixel hidden in one neighbour (occluded, or outside its view) is scored on
-  // the other; auto_mask "on" leaves out the pixels whose error without any warp (the source as
-  // it is) is not above the warped one: a static frame, an object moving with the camera, a
-  // texture-less patch, which otherwise pull depth to infinity. "depth" leaves them out of the
-  // depth network's gradient only: the pose network still learns from them. On a straight road
-  // the far pixels hardly move, so the unwarped source explains them as well as the warp, and
-  // "on" hides from the pose network the pixels that show its yaw error (measured in the long
-  // form of bench/learn.sh: held-out yaw slope 0.41 / 0.24 against 0.56 / 0.60 without).
+  // the other; auto_mask leaves out the pixels whose error without any warp (the source as it
+  // is) is not above the warped one: a static frame, an object moving with the camera, a
+  // texture-less patch, which otherwise pull depth to infinity. Measured in the long form of
+  // bench/learn.sh (README, "Per-pixel choices"): both together keep the depth from collapsing
+  // in the joint phase (test abs_rel 0.30 against 0.40, translation / depth at the truth's 0.045
+  // against 0.015) but slow the yaw (held-out slope 0.41 / 0.24 against 0.56 / 0.60): in a turn
+  // whose yaw the network still under-predicts, the far pixels are explained no worse by the
+  // unwarped source, so the mask hides the pixels that show the error. Leaving them out of the
+  // depth's gradient only made it worse: the pose network alone then explained them with no
+  // motion (translation / depth 0.001 by iteration 700).
   bool min_reprojection = false;
-  AutoMask auto_mask = AutoMask::kOff;
+  bool auto_mask = false;
   int icp_iterations = 3;     // ICP steps of the 3D loss per pair and scale
   int icp_max_points = 1024;  // points of the 3D loss per pair and scale (subsampled)
 
@@ -275,10 +276,9 @@ struct LossOptions {
           .Help("Per target pixel the reconstruction with the lowest photometric error, not the "
                 "mean of them (monodepth2)"));
     v(IDVO_FIELD(S, auto_mask)
-          .Legacy(AutoMask::kOff)
-          .Help("on: leave out the pixels whose photometric error without a warp is not above the "
-                "warped one (monodepth2's auto-masking); depth: out of the depth network's "
-                "gradient only"));
+          .Legacy(false)
+          .Help("Leave out the pixels whose photometric error without a warp is not above the "
+                "warped one (monodepth2's auto-masking)"));
     v(IDVO_FIELD(S, icp_iterations).AtLeast(0).Help("ICP steps of the 3D loss"));
     v(IDVO_FIELD(S, icp_max_points)
           .Flag("--icp-points")

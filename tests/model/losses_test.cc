@@ -523,7 +523,6 @@ TEST(PickPhotometric, AutoMaskKeepsThePixelsTheWarpExplainsBetter) {
   const PhotometricTerms each = PickPhotometric(l1, {}, sees, target_of, identity, false, o);
   EXPECT_NEAR(each.rec.item<double>(), (0.2 + 0.4) / 4.0, 1e-12);
   EXPECT_NEAR(each.kept, 0.5, 1e-12);
-  EXPECT_TRUE(torch::equal(each.keep, Pixels({{1, 0}, {0, 1}}).to(torch::kBool)));
   // With the minimum: pixel 0 takes 0.2, not below the sources' lowest unwarped 0.1; pixel 1
   // takes 0.3, not below 0.3: nothing is kept.
   const PhotometricTerms best = PickPhotometric(l1, {}, sees, target_of, identity, true, o);
@@ -534,8 +533,6 @@ TEST(PickPhotometric, AutoMaskKeepsThePixelsTheWarpExplainsBetter) {
   const PhotometricTerms some = PickPhotometric(better, {}, sees, target_of, identity, true, o);
   EXPECT_NEAR(some.rec.item<double>(), 0.25 / 2.0, 1e-12);
   EXPECT_NEAR(some.kept, 0.5, 1e-12);
-  // Per reconstruction, the target's choice: --auto-mask depth stops the depth gradient there.
-  EXPECT_TRUE(torch::equal(some.keep, Pixels({{0, 1}, {0, 1}}).to(torch::kBool)));
 }
 
 namespace {
@@ -577,7 +574,7 @@ TEST(Objective, MinimumReprojectionAndAutoMaskOnMovingAndStaticWindows) {
   torch::NoGradGuard no_grad;
   auto run = [&](Model& model, const Batch& batch, bool minimum, bool mask) {
     o.min_reprojection = minimum;
-    o.auto_mask = mask ? AutoMask::kOn : AutoMask::kOff;
+    o.auto_mask = mask;
     return ComputeObjective(model, batch, o, mode);
   };
   auto photometric = [](const Objective& obj) {
@@ -614,59 +611,6 @@ TEST(Objective, MinimumReprojectionAndAutoMaskOnMovingAndStaticWindows) {
   EXPECT_EQ(photometric(none), 0.0);
 }
 
-// --auto-mask depth: the pixels the mask leaves out still count, with the same values, and teach
-// the pose network as without the mask, but give the depth network no gradient ("on" drops
-// them for both). A static window with the networks' own motion: every pixel is left out.
-TEST(Objective, DepthOnlyAutoMaskStillTeachesThePose) {
-  torch::manual_seed(14);
-  NetworkOptions n = TinyNetwork();
-  n.explainability = false;
-  Model model(n, 3);
-  Batch still = ShiftedPlaneBatch(3, 32, 64);
-  still.frames = still.frames.select(1, 0).unsqueeze(1).expand_as(still.frames).clone();
-  LossOptions o;
-  o.dhem = false;
-  o.inertia = false;
-  o.min_reprojection = true;
-  struct Reading {
-    double loss = 0, depth = 0, pose = 0, kept = 0;
-    std::vector<torch::Tensor> pose_grads;
-  };
-  auto read = [&](AutoMask mask) {
-    o.auto_mask = mask;
-    model.depth->zero_grad();
-    model.pose->zero_grad();
-    const Objective obj = ComputeObjective(model, still, o, ObjectiveMode{});
-    const torch::Tensor photometric = obj.term(LossTerm::kRec) + obj.term(LossTerm::kSsim);
-    photometric.backward();
-    Reading r;
-    r.loss = photometric.item<double>();
-    r.kept = obj.auto_mask_kept;
-    for (const auto& p : model.depth->parameters())
-      if (p.grad().defined()) r.depth += p.grad().abs().sum().item<double>();
-    for (const auto& p : model.pose->parameters()) {
-      if (!p.grad().defined()) continue;
-      r.pose += p.grad().abs().sum().item<double>();
-      r.pose_grads.push_back(p.grad().clone());
-    }
-    return r;
-  };
-  const Reading off = read(AutoMask::kOff), on = read(AutoMask::kOn),
-                depth = read(AutoMask::kDepth);
-  ASSERT_GT(off.loss, 0.0);
-  EXPECT_GT(off.depth, 0.0);
-  EXPECT_GT(off.pose, 0.0);
-  EXPECT_EQ(on.kept, 0.0);
-  EXPECT_EQ(on.loss, 0.0);
-  EXPECT_EQ(on.depth, 0.0);
-  EXPECT_EQ(depth.kept, 0.0);
-  EXPECT_NEAR(depth.loss, off.loss, 1e-6 * off.loss);
-  EXPECT_EQ(depth.depth, 0.0);
-  ASSERT_EQ(depth.pose_grads.size(), off.pose_grads.size());
-  for (size_t i = 0; i < off.pose_grads.size(); ++i)
-    EXPECT_TRUE(torch::allclose(depth.pose_grads[i], off.pose_grads[i], 1e-4, 1e-9)) << i;
-}
-
 // With the network's depth the chosen reconstructions carry the gradient to DispNet.
 TEST(Objective, MinimumReprojectionTrainsTheDepthNetwork) {
   torch::manual_seed(13);
@@ -676,8 +620,7 @@ TEST(Objective, MinimumReprojectionTrainsTheDepthNetwork) {
   const Batch batch = ShiftedPlaneBatch(3, 32, 64);
   LossOptions o;
   o.dhem = false;
-  o.min_reprojection = true;
-  o.auto_mask = AutoMask::kOn;
+  o.min_reprojection = o.auto_mask = true;
   ObjectiveMode mode;
   mode.oracle_pose = true;
   mode.log_depth_scale = torch::full({}, std::log(10.0));
