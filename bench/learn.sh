@@ -9,6 +9,10 @@
 #   oracle-depth    the pose network trained with the store's true depth (an upper bound)
 #   oracle-pose     the depth network trained with the store's true poses (an upper bound)
 #   sfmlearner      the SfMLearner preset on the same drives (the paper's Table 1 baseline)
+#   monodepth2      idvo with monodepth2's per-pixel minimum and auto-mask (--min-reprojection
+#                   --auto-mask; not in the default set: LEARN_CONFIGS="idvo monodepth2")
+#   no-rcnn         idvo with the LSTM replaced by kernel-1 convolutions (--no-rcnn; the paper's
+#                   Table 2 ablation; not in the default set)
 # and prints mean ± std over seeds of every figure (bench/learn_summary.py).
 #
 # Usage: bench/learn.sh [OUT_DIR]  (default build/bench-learn)
@@ -37,6 +41,8 @@ for seed in $seeds; do
       oracle-depth) flags=(--oracle-depth) ;;
       oracle-pose) flags=(--oracle-pose) ;;
       sfmlearner) flags=(--preset sfmlearner) ;;  # keeps its own pose settings (pipeline.sh)
+      monodepth2) flags=(--min-reprojection --auto-mask) ;;
+      no-rcnn) flags=(--no-rcnn) ;;
       *) echo "learn.sh: unknown configuration $config" >&2; exit 2 ;;
     esac
     name="run_${config}_s${seed}"
