@@ -211,9 +211,10 @@ struct LossOptions {
   // is) is not above the warped one: a static frame, an object moving with the camera, a
   // texture-less patch, which otherwise pull depth to infinity. Measured in the long form of
   // bench/learn.sh (README, "Per-pixel choices"): both together keep the depth from collapsing
-  // in the joint phase (test abs_rel 0.30 against 0.40, translation / depth at the truth's 0.045
-  // against 0.015) but slow the yaw (held-out slope 0.41 / 0.24 against 0.56 / 0.60): in a turn
-  // whose yaw the network still under-predicts, the far pixels are explained no worse by the
+  // in the joint phase (test abs_rel 0.29 against 0.40, translation / depth at the truth's 0.045
+  // against 0.015) but cost pose (held-out ATE 0.76x / 0.79x mean odometry against 0.61x / 0.67x;
+  // in two seeds of three the yaw's slope on the truth fell to 0.24-0.41 from 0.54-0.69): in a
+  // turn whose yaw the network still under-predicts, the far pixels are explained no worse by the
   // unwarped source, so the mask hides the pixels that show the error. Leaving them out of the
   // depth's gradient only made it worse: the pose network alone then explained them with no
   // motion (translation / depth 0.001 by iteration 700).
