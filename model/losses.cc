@@ -139,8 +139,9 @@ PhotometricTerms PickPhotometric(const torch::Tensor& l1, const torch::Tensor& d
   if (identity.defined()) {
     const torch::Tensor seen = picked_weight > 0;
     const torch::Tensor keep = (picked_error < unwarped.detach()).logical_and(seen);
-    const double seen_count = seen.sum().item<double>();
-    out.kept = seen_count > 0 ? keep.sum().item<double>() / seen_count : 1.0;
+    const torch::Tensor seen_count = seen.sum().to(torch::kDouble);
+    out.kept = torch::where(seen_count > 0, keep.sum().to(torch::kDouble) / seen_count.clamp_min(1),
+                            torch::ones_like(seen_count));
     picked_weight = picked_weight * keep.to(picked_weight.scalar_type());
   }
   out.rec = (picked_l1 * picked_weight).mean();

@@ -51,7 +51,9 @@ torch::Tensor Ssim(const torch::Tensor& x, const torch::Tensor& y);
 // unwarped error of that target's sources).
 struct PhotometricTerms {
   torch::Tensor rec, ssim;  // scalars, before w_rec and w_ssim (ssim undefined without SSIM)
-  double kept = 1.0;        // share of the pixels with weight the auto-mask keeps
+  // With `identity`: the share of the pixels with weight the auto-mask keeps (a scalar tensor,
+  // read only where it is reported: reading it waits for the device).
+  torch::Tensor kept;
 };
 PhotometricTerms PickPhotometric(const torch::Tensor& l1, const torch::Tensor& dissimilarity,
                                  const torch::Tensor& weight, const std::vector<int64_t>& target_of,

@@ -281,6 +281,11 @@ void AddDisparityRegularisers(const torch::Tensor& disp_flat, const torch::Tenso
   }
 }
 
+// SSIM's dissimilarity (1 - SSIM) / 2 per pixel and channel, in [0, 1].
+torch::Tensor Dissimilarity(const torch::Tensor& x, const torch::Tensor& y) {
+  return torch::clamp(0.5 * (1.0 - Ssim(x, y)), 0.0, 1.0);
+}
+
 // The photometric terms of one scale with monodepth2's per-pixel choices (min_reprojection,
 // auto_mask): targets, sources and the warped sources [B*R, 3, h, w], weight [B*R, 1, h, w].
 PhotometricTerms PickReconstructions(const torch::Tensor& targets, const torch::Tensor& sources,
@@ -290,22 +295,19 @@ PhotometricTerms PickReconstructions(const torch::Tensor& targets, const torch::
   const int64_t r = static_cast<int64_t>(target_of.size());
   const int64_t h = targets.size(2), w = targets.size(3);
   auto per_pixel = [&](const torch::Tensor& x) { return x.mean(1).reshape({b, r, h, w}); };
-  auto dissimilarity = [](const torch::Tensor& x, const torch::Tensor& y) {
-    return torch::clamp(0.5 * (1.0 - Ssim(x, y)), 0.0, 1.0);
-  };
   const torch::Tensor l1 = per_pixel((targets - warped).abs());
   torch::Tensor ssim;
-  if (o.w_ssim != 0.0) ssim = per_pixel(dissimilarity(targets, warped));
+  if (o.w_ssim != 0.0) ssim = per_pixel(Dissimilarity(targets, warped));
   torch::Tensor identity;
   if (o.auto_mask) {
     torch::NoGradGuard no_grad;
     identity = o.w_rec * per_pixel((targets - sources).abs());
     if (o.w_ssim != 0.0)
-      identity = identity + o.w_ssim * per_pixel(dissimilarity(targets, sources));
+      identity = identity + o.w_ssim * per_pixel(Dissimilarity(targets, sources));
   }
   PhotometricTerms picked = PickPhotometric(l1, ssim, weight.reshape({b, r, h, w}), target_of,
                                             identity, o.min_reprojection, o);
-  if (report) out->auto_mask_kept = picked.kept;
+  if (report && picked.kept.defined()) out->auto_mask_kept = picked.kept.item<double>();
   return picked;
 }
 
@@ -420,9 +422,7 @@ Objective ComputeObjective(Model& model, const Batch& batch, const LossOptions& 
     } else {
       rec_loss = rec_loss + ((targets - warp.image).abs() * weight).mean();
       if (o.w_ssim != 0.0) {
-        const torch::Tensor dissimilarity =
-            torch::clamp(0.5 * (1.0 - Ssim(targets, warp.image)), 0.0, 1.0);
-        ssim_loss = ssim_loss + (dissimilarity * weight).mean();
+        ssim_loss = ssim_loss + (Dissimilarity(targets, warp.image) * weight).mean();
       }
     }
     if (o.w_3d != 0.0 && index.any_3d) {

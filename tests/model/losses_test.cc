@@ -522,17 +522,17 @@ TEST(PickPhotometric, AutoMaskKeepsThePixelsTheWarpExplainsBetter) {
   // 0.1 left out, 0.4 < 0.9 kept.
   const PhotometricTerms each = PickPhotometric(l1, {}, sees, target_of, identity, false, o);
   EXPECT_NEAR(each.rec.item<double>(), (0.2 + 0.4) / 4.0, 1e-12);
-  EXPECT_NEAR(each.kept, 0.5, 1e-12);
+  EXPECT_NEAR(each.kept.item<double>(), 0.5, 1e-12);
   // With the minimum: pixel 0 takes 0.2, not below the sources' lowest unwarped 0.1; pixel 1
   // takes 0.3, not below 0.3: nothing is kept.
   const PhotometricTerms best = PickPhotometric(l1, {}, sees, target_of, identity, true, o);
   EXPECT_EQ(best.rec.item<double>(), 0.0);
-  EXPECT_EQ(best.kept, 0.0);
+  EXPECT_EQ(best.kept.item<double>(), 0.0);
   // Lower the warped error of pixel 1 below it: that pixel counts again.
   const torch::Tensor better = Pixels({{0.2, 0.25}, {0.6, 0.4}});
   const PhotometricTerms some = PickPhotometric(better, {}, sees, target_of, identity, true, o);
   EXPECT_NEAR(some.rec.item<double>(), 0.25 / 2.0, 1e-12);
-  EXPECT_NEAR(some.kept, 0.5, 1e-12);
+  EXPECT_NEAR(some.kept.item<double>(), 0.5, 1e-12);
 }
 
 namespace {
