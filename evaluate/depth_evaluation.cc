@@ -478,7 +478,6 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options, Replace export_replac
           : ReadDepthPredictions(options.predictions, gt.names, options.disparity, keep_disparity);
   report.listed = gt.names.size();
   std::vector<DepthImageResult> results(gt.names.size());
-  std::vector<bool> scored(gt.names.size(), false);
   tbb::parallel_for(size_t{0}, gt.names.size(), [&](size_t i) {
     if (gt.missing[i]) return;
     // One buffer per thread: a fresh 1242 x 375 image per test image would be mapped and
@@ -489,7 +488,6 @@ DepthReport EvaluateDepth(const DepthEvalOptions& options, Replace export_replac
     results[i].index = i;
     results[i].name = gt.names[i];
     results[i].errors = ScoreDepth(resized, gt.maps[i], options.metrics);
-    scored[i] = true;
   });
   std::vector<double> scales;
   for (size_t i = 0; i < results.size(); ++i) {
