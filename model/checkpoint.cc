@@ -7,8 +7,10 @@
 #include "common/version.h"
 #include "model/options.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -19,9 +21,13 @@ namespace {
 
 // LibTorch's archive reader can crash on a corrupted file (a segmentation fault in its pickle
 // parser, found by fuzzing; not ours to fix): the archive is first opened in a child process,
-// and a child that dies makes the file one error line instead of the command's end.
+// and a child that dies makes the file one error line instead of the command's end. The child
+// is bounded in time by IDVO_CHECKPOINT_PROBE_MS (default 120 s: a paper-sized checkpoint on a
+// slow disk; scripts/fuzz.sh sets less, as a fuzzed input over a second is a hang).
 void ProbeArchive(const std::string& path) {
   constexpr int kTooLarge = 3;
+  const char* limit_env = std::getenv("IDVO_CHECKPOINT_PROBE_MS");
+  const long limit_ms = limit_env != nullptr ? std::max(1L, std::atol(limit_env)) : 120000L;
   std::error_code ec;
   const auto file_size = std::filesystem::file_size(path, ec);
   // A corrupted length can ask the unpickler for exabytes: the child's address space is bounded
@@ -38,7 +44,7 @@ void ProbeArchive(const std::string& path) {
         }
         return 0;
       },
-      120000, ec ? 0 : 8 * static_cast<size_t>(file_size) + (size_t{1} << 30));
+      limit_ms, ec ? 0 : 8 * static_cast<size_t>(file_size) + (size_t{1} << 30));
   if (outcome.failed() && outcome.signal == 0 && outcome.exit_status == kTooLarge)
     throw InputError(path, 0, "is a corrupted checkpoint: it claims far more data than it holds");
   if (outcome.failed()) {

@@ -24,6 +24,7 @@
 #                            ...), collecting every reproducer instead of stopping at the first
 #   IDVO_FUZZ_EXTRA          extra libFuzzer flags, e.g. "-dict=... -only_ascii=1"
 #   IDVO_HDF5_PROBE_MS       the HDF5 metadata probe's limit (h5/h5.cc), default 300 here
+#   IDVO_CHECKPOINT_PROBE_MS the checkpoint probe's limit (model/checkpoint.cc), default 600 here
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
@@ -90,6 +91,8 @@ export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/scripts/lsan.supp}"
 # The HDF5 metadata probe's time limit (h5/h5.cc; 5 s by default): below -timeout=1 so that a
 # file looping libhdf5 is refused in time rather than reported as a hang at every open.
 export IDVO_HDF5_PROBE_MS="${IDVO_HDF5_PROBE_MS:-300}"
+# The same for the checkpoint probe (LibTorch's reader in a child; 120 s by default).
+export IDVO_CHECKPOINT_PROBE_MS="${IDVO_CHECKPOINT_PROBE_MS:-600}"
 if symbolizer="$(command -v llvm-symbolizer)"; then export ASAN_SYMBOLIZER_PATH="$symbolizer"; fi
 
 is_reproducer() { [[ "$(basename "$1")" =~ ^(crash|timeout|oom|leak|slow-unit)- ]]; }
@@ -107,13 +110,21 @@ for t in "${targets[@]}"; do
   fi
   rm -rf "$work"
   mkdir -p "$work/corpus" "$work/artifacts"
+  target_asan="$ASAN_OPTIONS"
+  if [[ "$t" == checkpoint ]]; then
+    # A corrupted length asks LibTorch's unpickler for gigabytes. In the commands the probe's
+    # address-space limit makes that a std::bad_alloc, refused as "claims far more data than it
+    # holds"; under ASan (which reserves terabytes of shadow) the limit cannot work, so ASan's
+    # allocator is told to fail the same way (new throws) instead of printing an OOM report.
+    target_asan="$ASAN_OPTIONS:allocator_may_return_null=1:max_allocation_size_mb=1024"
+  fi
   known=0
   known_list=()
   for seed in "$root/tests/fuzz/corpus/$t"/*; do
     [[ -f "$seed" ]] || continue
     if is_reproducer "$seed"; then
       # A saved reproducer: does it still fail?
-      if ! "$bin" -timeout=1 -rss_limit_mb=2048 "$seed" >"$work/known-$(basename "$seed").log" 2>&1; then
+      if ! ASAN_OPTIONS="$target_asan" "$bin" -timeout=1 -rss_limit_mb=2048 "$seed" >"$work/known-$(basename "$seed").log" 2>&1; then
         known=$((known + 1))
         known_list+=("$(basename "$seed")")
       fi
@@ -127,7 +138,7 @@ for t in "${targets[@]}"; do
   echo "== $t: fuzzing ${seconds}s (log: $work/fuzz.log)"
   set +e
   # shellcheck disable=SC2086
-  "$bin" "$work/corpus" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=2048 \
+  ASAN_OPTIONS="$target_asan" "$bin" "$work/corpus" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=2048 \
     -max_len="$max_len" -artifact_prefix="$work/artifacts/" -print_final_stats=1 \
     "${keep_going[@]}" ${IDVO_FUZZ_EXTRA:-} >"$work/fuzz.log" 2>&1
   rc=$?
@@ -148,7 +159,7 @@ for t in "${targets[@]}"; do
     [[ -f "$a" ]] || continue
     limit=5
     [[ "$(basename "$a")" == timeout-* ]] && limit=1
-    if "$bin" -timeout="$limit" -rss_limit_mb=2048 "$a" >"$a.rerun.log" 2>&1; then
+    if ASAN_OPTIONS="$target_asan" "$bin" -timeout="$limit" -rss_limit_mb=2048 "$a" >"$a.rerun.log" 2>&1; then
       mkdir -p "$work/artifacts/not-reproduced"
       mv "$a" "$a.rerun.log" "$work/artifacts/not-reproduced/"
       set_aside=$((set_aside + 1))

@@ -23,6 +23,16 @@ bool SmallNetwork(const nlohmann::json& record) {
 
 }  // namespace
 
+// One LibTorch thread. The archive is opened in a forked child (model/checkpoint.cc); under
+// ASan a fork while another thread is inside the allocator leaves its lock held in the child,
+// which then waits forever (clang 14's ASan has no fork handlers; glibc's malloc, in the
+// commands, has). LoadModel's operations would otherwise leave LibTorch's intra-op workers
+// freeing memory as the next input forks.
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  torch::set_num_threads(1);
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace idvo;
   if (fuzz::TooLarge(size)) return 0;

@@ -3,6 +3,7 @@
 // LLVMFuzzerTestOneInput once, as `fuzzer CORPUS_DIR -runs=0` would. An exception escaping the
 // target (anything but the InputError it catches) fails the run, naming the input, and so does
 // an input that runs longer than $IDVO_FUZZ_REPLAY_TIMEOUT seconds (default 10: a hang).
+// LLVMFuzzerInitialize, where the target has one, runs first, as libFuzzer runs it.
 
 #include <algorithm>
 #include <csignal>
@@ -20,6 +21,8 @@
 #include <vector>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
+// Optional, as in libFuzzer: called once before the first input when the target defines it.
+extern "C" __attribute__((weak)) int LLVMFuzzerInitialize(int* argc, char*** argv);
 
 namespace fs = std::filesystem;
 
@@ -60,6 +63,7 @@ int main(int argc, char** argv) {
     }
   }
   std::sort(inputs.begin(), inputs.end());
+  if (LLVMFuzzerInitialize != nullptr) LLVMFuzzerInitialize(&argc, &argv);
   const char* timeout_env = std::getenv("IDVO_FUZZ_REPLAY_TIMEOUT");
   const unsigned timeout_s =
       timeout_env != nullptr ? static_cast<unsigned>(std::atoi(timeout_env)) : 10;
