@@ -4,7 +4,7 @@
 // error. Exit code 3 is a bug: it is rethrown so that libFuzzer reports it.
 // Each input runs one of the two commands (by the parity of its size: a one-byte mutation
 // switches it), not both: building the whole command line is the target's fixed cost, and
-// once per input doubles the rate (10^6 executions in about an hour on one core).
+// once per input doubles the rate (about 200 executions per second on a free core under ASan).
 
 #include "cli/cli.h"
 #include "tests/fuzz/fuzz_support.h"
