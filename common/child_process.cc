@@ -1,8 +1,10 @@
 #include "common/child_process.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <sys/resource.h>
 #include <sys/time.h>
 #include <sys/wait.h>
@@ -65,6 +67,11 @@ ChildOutcome RunInChild(const std::function<int()>& body, long limit_ms,
     outcome.exit_status = WEXITSTATUS(status);
   }
   return outcome;
+}
+
+long ChildLimitMs(const char* variable, long default_ms) {
+  const char* value = std::getenv(variable);
+  return value != nullptr ? std::max(1L, std::atol(value)) : default_ms;
 }
 
 }  // namespace idvo

@@ -26,4 +26,9 @@ struct ChildOutcome {
 ChildOutcome RunInChild(const std::function<int()>& body, long limit_ms,
                         size_t extra_address_space = 0);
 
+// A child's time limit: the environment variable `variable` in milliseconds (at least 1) when
+// set, else `default_ms` (IDVO_HDF5_PROBE_MS, IDVO_CHECKPOINT_PROBE_MS: scripts/fuzz.sh sets
+// them below its one-second hang limit).
+long ChildLimitMs(const char* variable, long default_ms);
+
 }  // namespace idvo

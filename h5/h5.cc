@@ -113,8 +113,7 @@ herr_t ReadObjectMetadata(hid_t root, const char* name, const H5O_info_t*, void*
 // child dies or runs over IDVO_HDF5_PROBE_MS (default 5 s), the file is refused with one line
 // instead of taking the command down. Costs a fork and one extra metadata pass (milliseconds).
 void ProbeMetadata(const std::string& path) {
-  const char* limit_env = std::getenv("IDVO_HDF5_PROBE_MS");
-  const long limit_ms = limit_env != nullptr ? std::max(1L, std::atol(limit_env)) : 5000L;
+  const long limit_ms = ChildLimitMs("IDVO_HDF5_PROBE_MS", 5000);
   const ChildOutcome outcome = RunInChild(
       [&] {
         H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);

@@ -7,10 +7,8 @@
 #include "common/version.h"
 #include "model/options.h"
 
-#include <algorithm>
 #include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -26,8 +24,7 @@ namespace {
 // slow disk; scripts/fuzz.sh sets less, as a fuzzed input over a second is a hang).
 void ProbeArchive(const std::string& path) {
   constexpr int kTooLarge = 3;
-  const char* limit_env = std::getenv("IDVO_CHECKPOINT_PROBE_MS");
-  const long limit_ms = limit_env != nullptr ? std::max(1L, std::atol(limit_env)) : 120000L;
+  const long limit_ms = ChildLimitMs("IDVO_CHECKPOINT_PROBE_MS", 120000);
   std::error_code ec;
   const auto file_size = std::filesystem::file_size(path, ec);
   // A corrupted length can ask the unpickler for exabytes: the child's address space is bounded
