@@ -26,6 +26,43 @@ struct ChildOutcome {
 ChildOutcome RunInChild(const std::function<int()>& body, long limit_ms,
                         size_t extra_address_space = 0);
 
+// A probe: reads `path` with a library that can crash or loop on a corrupted file and returns
+// the exit status to report (0: the file read, another value: a finding the caller names).
+using ProbeBody = int (*)(const std::string& path);
+
+// Runs `body(path)` in a child process, like RunInChild, but in a fresh one when this process
+// runs more than one thread: the executable is started again (/proc/self/exe), finds its task
+// in the environment (IDVO_PROBE_TASK) and runs it from the constructor that IDVO_PROBE_SERVER
+// defines, before main. A fork of a threaded process copies the locks its other threads held
+// (an allocator's, gloo's, LibTorch's pools), and the child can wait on one forever: under
+// ASan, whose allocator has no fork handlers, the Distributed suite's probes did (issue 17). A
+// fresh process holds none. A process of one thread forks (a millisecond, where a fresh start
+// of an executable that links LibTorch takes half a second), and so does one whose body is not
+// in the main executable (the Python module, loaded by python3: glibc's allocator is fork-safe,
+// a sanitizer's is not) or whose executable cannot be started again. `kind` names the probe
+// (one IDVO_PROBE_SERVER per kind, defined in the same source file as the body).
+ChildOutcome RunProbe(const char* kind, ProbeBody body, const std::string& path, long limit_ms,
+                      size_t extra_address_space = 0);
+
+// Called before main by IDVO_PROBE_SERVER: when this process was started by RunProbe for `kind`,
+// runs the body with the task's limits and ends the process with its status; else returns.
+void ServeProbe(const char* kind, ProbeBody body);
+
+// Defines the constructor that serves probes of `kind` with `body` (a function of this file).
+#define IDVO_PROBE_SERVER(name, kind, body) \
+  __attribute__((constructor)) static void name() { ::idvo::ServeProbe(kind, body); }
+
+// How RunProbe starts its children in this process: kFreshWhenThreaded (the default, above) or
+// kFork always. The fuzz targets fork: libFuzzer's RSS thread makes every target threaded, a
+// fresh start of a target that links LibTorch per input would cost more than the one second an
+// input may take, and their other thread only sleeps (LibTorch runs on one thread there).
+enum class ProbeStart { kFreshWhenThreaded, kFork };
+void SetProbeStart(ProbeStart start);
+
+// How RunProbe ran its last child in this process: true when by starting the executable again,
+// false when by a fork (for tests).
+bool LastProbeWasExec();
+
 // A child's time limit: the environment variable `variable` in milliseconds (at least 1) when
 // set, else `default_ms` (IDVO_HDF5_PROBE_MS, IDVO_CHECKPOINT_PROBE_MS: scripts/fuzz.sh sets
 // them below its one-second hang limit).

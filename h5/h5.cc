@@ -107,32 +107,37 @@ herr_t ReadObjectMetadata(hid_t root, const char* name, const H5O_info_t*, void*
   return 0;
 }
 
+// Reads every object's metadata in `path`: 0, or kUnlistableAttributes. Runs in the probe's
+// child process.
+int ReadAllMetadata(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  // An attribute table that cannot be listed, although single attributes of it can still be
+  // opened by name: this probe would read none of them, and one such read crashed libhdf5 in
+  // the command (found by fuzzing). No intact file has one.
+  bool unlistable = false;
+  if (file >= 0) {
+    // Every object's attributes, the root's first (H5Ovisit starts at the root, ".").
+    H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, &unlistable);
+    // Closing flushes the metadata cache, which frees what was read: on some corrupted
+    // attribute tables that is where libhdf5 crashes (found by fuzzing), so it happens here too
+    // rather than first in the command.
+    H5Fclose(file);
+  }
+  return unlistable ? kUnlistableAttributes : 0;
+}
+
+IDVO_PROBE_SERVER(ServeMetadataProbe, "hdf5-metadata", &ReadAllMetadata)
+
 // libhdf5 (1.10) can crash or loop forever on a corrupted file while reading its metadata: a
 // variable-length string whose heap entry is garbage, an attribute table that frees twice
-// (found by fuzzing; not ours to fix). So the metadata is first read in a child process: if the
-// child dies or runs over IDVO_HDF5_PROBE_MS (default 5 s), the file is refused with one line
-// instead of taking the command down. Costs a fork and one extra metadata pass (milliseconds).
+// (found by fuzzing; not ours to fix). So the metadata is first read in a child process
+// (RunProbe: a fresh start of the executable where it can): if the child dies or runs over
+// IDVO_HDF5_PROBE_MS (default 5 s), the file is refused with one line instead of taking the
+// command down. Costs a process start and one extra metadata pass (milliseconds).
 void ProbeMetadata(const std::string& path) {
   const long limit_ms = ChildLimitMs("IDVO_HDF5_PROBE_MS", 5000);
-  const ChildOutcome outcome = RunInChild(
-      [&] {
-        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-        const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-        // An attribute table that cannot be listed, although single attributes of it can still
-        // be opened by name: this probe would read none of them, and one such read crashed
-        // libhdf5 in the command (found by fuzzing). No intact file has one.
-        bool unlistable = false;
-        if (file >= 0) {
-          // Every object's attributes, the root's first (H5Ovisit starts at the root, ".").
-          H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, &ReadObjectMetadata, &unlistable);
-          // Closing flushes the metadata cache, which frees what was read: on some corrupted
-          // attribute tables that is where libhdf5 crashes (found by fuzzing), so it happens
-          // here too rather than first in the command.
-          H5Fclose(file);
-        }
-        return unlistable ? kUnlistableAttributes : 0;
-      },
-      limit_ms);
+  const ChildOutcome outcome = RunProbe("hdf5-metadata", &ReadAllMetadata, path, limit_ms);
   if (outcome.ran && outcome.signal == 0 && outcome.exit_status == kUnlistableAttributes) {
     throw InputError(path, 0,
                      "is a corrupted HDF5 file: the HDF5 library cannot list the attributes of "

@@ -17,31 +17,39 @@ namespace idvo::model {
 
 namespace {
 
+// The probe child's exit status when the archive asks for more memory than it may have.
+constexpr int kTooLarge = 3;
+
+// Opens the archive at `path` and reads its record: 0, or kTooLarge. Runs in the probe's child.
+int ReadArchive(const std::string& path) {
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path, torch::kCPU);
+    c10::IValue value;
+    archive.try_read("record", value);
+  } catch (const std::bad_alloc&) {
+    return kTooLarge;
+  }
+  return 0;
+}
+
+IDVO_PROBE_SERVER(ServeArchiveProbe, "checkpoint", &ReadArchive)
+
 // LibTorch's archive reader can crash on a corrupted file (a segmentation fault in its pickle
-// parser, found by fuzzing; not ours to fix): the archive is first opened in a child process,
-// and a child that dies makes the file one error line instead of the command's end. The child
-// is bounded in time by IDVO_CHECKPOINT_PROBE_MS (default 120 s: a paper-sized checkpoint on a
-// slow disk; scripts/fuzz.sh sets less, as a fuzzed input over a second is a hang).
+// parser, found by fuzzing; not ours to fix): the archive is first opened in a child process
+// (RunProbe: a fresh start of the executable where it can), and a child that dies makes the
+// file one error line instead of the command's end. The child is bounded in time by
+// IDVO_CHECKPOINT_PROBE_MS (default 120 s: a paper-sized checkpoint on a slow disk;
+// scripts/fuzz.sh sets less, as a fuzzed input over a second is a hang).
 void ProbeArchive(const std::string& path) {
-  constexpr int kTooLarge = 3;
   const long limit_ms = ChildLimitMs("IDVO_CHECKPOINT_PROBE_MS", 120000);
   std::error_code ec;
   const auto file_size = std::filesystem::file_size(path, ec);
   // A corrupted length can ask the unpickler for exabytes: the child's address space is bounded
   // (8 times the file, plus 1 GiB, beyond what it has).
-  const ChildOutcome outcome = RunInChild(
-      [&] {
-        try {
-          torch::serialize::InputArchive archive;
-          archive.load_from(path, torch::kCPU);
-          c10::IValue value;
-          archive.try_read("record", value);
-        } catch (const std::bad_alloc&) {
-          return kTooLarge;
-        }
-        return 0;
-      },
-      limit_ms, ec ? 0 : 8 * static_cast<size_t>(file_size) + (size_t{1} << 30));
+  const ChildOutcome outcome =
+      RunProbe("checkpoint", &ReadArchive, path, limit_ms,
+               ec ? 0 : 8 * static_cast<size_t>(file_size) + (size_t{1} << 30));
   if (outcome.failed() && outcome.signal == 0 && outcome.exit_status == kTooLarge)
     throw InputError(path, 0, "is a corrupted checkpoint: it claims far more data than it holds");
   if (outcome.failed()) {

@@ -9,6 +9,7 @@
 // Readers that take a path read the fuzzer's bytes from one scratch folder per process under
 // $TMPDIR (idvo-fuzz-<pid>), whose files are rewritten for every input and removed at exit.
 
+#include "common/child_process.h"
 #include "common/error.h"
 #include "common/log.h"
 
@@ -42,6 +43,8 @@ inline const std::string& ScratchDir() {
     std::filesystem::create_directories(path);
     // Warnings of the readers would flood the fuzzer's output; errors still come as exceptions.
     SetLogLevel(LogLevel::kQuiet);
+    // The HDF5 and checkpoint probes fork (common/child_process.h, SetProbeStart).
+    SetProbeStart(ProbeStart::kFork);
     static const std::string to_remove = path;
     std::atexit([] {
       std::error_code ignored;

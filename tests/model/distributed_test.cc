@@ -327,7 +327,8 @@ TEST_F(Distributed, AHungWorkerStopsTheOthersAfterTheTimeout) {
   EXPECT_EQ(code, 1);
   const std::string err = ReadAll(File("hung0.err"));
   EXPECT_NE(err.find("hung past 3 s of --dist-timeout"), std::string::npos) << err;
-  EXPECT_NE(err.find("at iteration 4"), std::string::npos) << err;
+  EXPECT_NE(err.find("at iteration 4"), std::string::npos)
+      << err << "the hung worker's: " << ReadAll(File("hung1.err"));
 }
 
 // Ctrl-C to the launcher reaches every worker: they stop at the same iteration, worker 0 writes
