@@ -190,7 +190,7 @@ std::vector<torch::Tensor> DispNetImpl::forward(const torch::Tensor& input) {
 // ---- Pose network ----
 
 PoseNetImpl::PoseNetImpl(const NetworkOptions& o, int frames) : options_(o), frames_(frames) {
-  const int d = o.width_divisor;
+  const int d = o.pose_width_divisor > 0 ? o.pose_width_divisor : o.width_divisor;
   const bool snippet = o.pose_net == PoseNetMode::kSfmLearner;
   const int paper_conv[7] = {16, 32, 64, 128, 256, 256, 256};
   const int kernel[7] = {7, 5, 3, 3, 3, 3, 3};

@@ -51,6 +51,9 @@ IDVO_ENUM(DistBackend, (kAuto, "auto"), (kGloo, "gloo"), (kNccl, "nccl"));
 struct NetworkOptions {
   PoseNetMode pose_net = PoseNetMode::kIdvo;
   int width_divisor = 1;   // 1 = the paper's channels (DispNet ~31.6 M parameters)
+  // The pose network's own divisor (0: width_divisor). Its encoder costs a few percent of
+  // DispNet's operations at any width, so a small depth network can keep a full pose encoder.
+  int pose_width_divisor = 0;
   int lstm_hidden = 1000;  // units in each LSTM layer
   int lstm_layers = 2;
   bool rcnn = true;  // false (--no-rcnn): the LSTM replaced by kernel-1 convolutions
@@ -99,6 +102,10 @@ struct NetworkOptions {
     using S = NetworkOptions;
     v(IDVO_FIELD(S, pose_net).NoFlag());  // set by --preset
     v(IDVO_FIELD(S, width_divisor).AtLeast(1).Help("Divide every network's channels by this"));
+    v(IDVO_FIELD(S, pose_width_divisor)
+          .AtLeast(0)
+          .Legacy(0)
+          .Help("Divide the pose network's channels by this instead (0: --width-divisor)"));
     v(IDVO_FIELD(S, lstm_hidden).AtLeast(1).Help("Units per LSTM layer"));
     v(IDVO_FIELD(S, lstm_layers).AtLeast(1).Help("LSTM layers"));
     v(IDVO_FIELD(S, rcnn)

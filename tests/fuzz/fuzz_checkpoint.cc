@@ -16,6 +16,10 @@ bool SmallNetwork(const nlohmann::json& record) {
   const auto divisor = it->find("width_divisor");
   const auto hidden = it->find("lstm_hidden");
   const auto layers = it->find("lstm_layers");
+  const auto pose_divisor = it->find("pose_width_divisor");
+  if (pose_divisor != it->end() && pose_divisor->is_number_integer() && *pose_divisor != 0 &&
+      *pose_divisor < 8)
+    return false;
   return divisor != it->end() && divisor->is_number_integer() && *divisor >= 8 &&
          hidden != it->end() && hidden->is_number_integer() && *hidden <= 64 &&
          (layers == it->end() || (layers->is_number_integer() && *layers <= 4));

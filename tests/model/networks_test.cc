@@ -74,6 +74,23 @@ TEST(PoseNet, RcnnGivesOnePosePerPairAndMasksPerReconstruction) {
   EXPECT_EQ(out.state.h.sizes(), (std::vector<int64_t>{2, 3, 8}));
 }
 
+// --pose-width-divisor: the pose network's channels follow their own divisor (0: the depth
+// network's); DispNet keeps width_divisor's.
+TEST(PoseNet, ItsOwnWidthDivisorSetsItsChannelsAlone) {
+  NetworkOptions narrow = Tiny();
+  NetworkOptions wide = Tiny();
+  wide.pose_width_divisor = 2;  // conv5 256 / 2 = 128 channels against 16 (kMinPoseChannels)
+  NetworkOptions same = Tiny();
+  same.pose_width_divisor = same.width_divisor;
+  const int64_t narrow_count = CountParameters(*PoseNet(narrow, 5));
+  EXPECT_EQ(CountParameters(*PoseNet(same, 5)), narrow_count);
+  PoseNet wide_net(wide, 5);
+  EXPECT_GT(CountParameters(*wide_net), 2 * narrow_count);
+  EXPECT_EQ(CountParameters(*DispNet(wide)), CountParameters(*DispNet(narrow)));
+  const PoseOutput out = wide_net->forward(torch::rand({2, 5, 3, 64, 96}) * 2 - 1);
+  EXPECT_EQ(out.poses.sizes(), (std::vector<int64_t>{2, 4, 6}));
+}
+
 TEST(PoseNet, CarriedLstmStateChangesTheNextWindowsPoses) {
   torch::manual_seed(5);
   PoseNet net(Tiny(), 3);
