@@ -34,6 +34,9 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DIDVO_SANITIZE="$sanitizers" "${flags[@]}" ${IDVO_ASAN_CMAKE_ARGS:-} >/dev/null
 # shellcheck disable=SC2086
 cmake --build "$build" -j "${IDVO_SANITIZE_JOBS:-2}" ${IDVO_SANITIZE_TARGETS:+--target $IDVO_SANITIZE_TARGETS}
+# Tests whose timing depends on two processes keeping pace (tests/model/distributed_test.cc)
+# scale their timeouts by this: the sanitizers slow the suite 3-5 times.
+export IDVO_TEST_SLOWDOWN="${IDVO_TEST_SLOWDOWN:-5}"
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:exitcode=86${ASAN_EXTRA:+:$ASAN_EXTRA}"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/ubsan.supp"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp"

@@ -13,6 +13,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <fcntl.h>
@@ -315,18 +316,24 @@ TEST_F(Distributed, AKilledWorkerStopsTheOthersWithTheLastCheckpoint) {
   EXPECT_NO_THROW(LoadModel(File("killed/checkpoints/last.pt"), torch::kCPU));
 }
 
-// A worker that hangs: the others stop once --dist-timeout has passed in an exchange.
+// A worker that hangs: the others stop once --dist-timeout has passed in an exchange. The
+// timeout must exceed the time one worker can fall behind the other in honest work: under a
+// sanitizer (IDVO_TEST_SLOWDOWN, set by scripts/sanitize.sh) worker 0's validation and log
+// writing ran past 3 s and its peer gave up at iteration 1.
 TEST_F(Distributed, AHungWorkerStopsTheOthersAfterTheTimeout) {
+  const char* slowdown_text = std::getenv("IDVO_TEST_SLOWDOWN");
+  const int slowdown = slowdown_text != nullptr ? std::max(1, std::atoi(slowdown_text)) : 1;
+  const std::string timeout = std::to_string(3 * slowdown);
   const auto [rank0, rank1] = SpawnTwoWorkers(
-      Train("hung", 100, {"--batch", "2", "--stall-at-iteration", "4", "--dist-timeout", "3"}),
+      Train("hung", 100, {"--batch", "2", "--stall-at-iteration", "4", "--dist-timeout", timeout}),
       File("hung"));
-  const int code = WaitFor(rank0, 90);
+  const int code = WaitFor(rank0, 90 * slowdown);
   ::kill(rank1, SIGKILL);
   WaitFor(rank1, 10);
   if (code < 0) ::kill(rank0, SIGKILL);
   EXPECT_EQ(code, 1);
   const std::string err = ReadAll(File("hung0.err"));
-  EXPECT_NE(err.find("hung past 3 s of --dist-timeout"), std::string::npos) << err;
+  EXPECT_NE(err.find("hung past " + timeout + " s of --dist-timeout"), std::string::npos) << err;
   EXPECT_NE(err.find("at iteration 4"), std::string::npos)
       << err << "the hung worker's: " << ReadAll(File("hung1.err"));
 }
