@@ -55,7 +55,9 @@ void ServeProbe(const char* kind, ProbeBody body);
 // How RunProbe starts its children in this process: kFreshWhenThreaded (the default, above) or
 // kFork always. The fuzz targets fork: libFuzzer's RSS thread makes every target threaded, a
 // fresh start of a target that links LibTorch per input would cost more than the one second an
-// input may take, and their other thread only sleeps (LibTorch runs on one thread there).
+// input may take, and their other thread only sleeps (LibTorch runs on one thread there). The
+// test suites fork too (tests/test_support.cc): a test binary links everything and is slow to
+// start.
 enum class ProbeStart { kFreshWhenThreaded, kFork };
 void SetProbeStart(ProbeStart start);
 

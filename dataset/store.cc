@@ -44,7 +44,9 @@ std::vector<double> MatrixValues(const Eigen::Matrix3d& m) {
   return values;
 }
 
-// Serialises HDF5 use within the process (the library is built without thread safety).
+// Serialises HDF5 use within the process. Debian's libhdf5 is the thread-safe build (its
+// settings say "Threadsafety: yes") and serialises every call itself; the lock costs little here
+// and is what a build without thread safety needs.
 std::mutex& Hdf5Mutex() {
   static std::mutex mutex;
   return mutex;

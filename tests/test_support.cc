@@ -1,5 +1,7 @@
 #include "tests/test_support.h"
 
+#include "common/child_process.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +13,17 @@
 namespace fs = std::filesystem;
 
 namespace idvo::testing {
+
+namespace {
+
+// The suites' probes fork (common/child_process.h): a test binary is threaded from its first
+// LibTorch or TBB test on, and starting it again costs 0.6-2 s per probe (it links everything),
+// which took the Trainer and Learning suites past their time limit. The commands the suites
+// run as processes (the Distributed workers, the end-to-end tests) start their probes fresh;
+// tests/common/child_process_test.cc tests that path.
+[[maybe_unused]] const bool kSuitesForkProbes = (SetProbeStart(ProbeStart::kFork), true);
+
+}  // namespace
 
 std::string SharedDataDir() {
   std::error_code ec;

@@ -92,6 +92,7 @@ class AnotherThread {
 
 // The same outcomes whether the probe forks (one thread) or starts the executable again.
 TEST(RunProbe, ReportsTheBodysOutcomeForkedOrStartedAgain) {
+  SetProbeStart(ProbeStart::kFreshWhenThreaded);  // tests/test_support.cc sets kFork
   const std::string ok = FileSaying("ok", "fine");
   const std::string exit3 = FileSaying("exit", "exit3");
   const std::string crash = FileSaying("crash", "crash");
@@ -115,6 +116,7 @@ TEST(RunProbe, ReportsTheBodysOutcomeForkedOrStartedAgain) {
 // What the exec is for: a lock that another thread holds at the moment of the probe is held in
 // a forked child forever; in a fresh process it does not exist.
 TEST(RunProbe, TheChildHoldsNoneOfTheLocksOfTheParentsThreads) {
+  SetProbeStart(ProbeStart::kFreshWhenThreaded);  // tests/test_support.cc sets kFork
   const std::string lock = FileSaying("lock", "lock");
   std::mutex m;
   std::condition_variable cv;
