@@ -134,7 +134,8 @@ IDVO_PROBE_SERVER(ServeMetadataProbe, "hdf5-metadata", &ReadAllMetadata)
 // (found by fuzzing; not ours to fix). So the metadata is first read in a child process
 // (RunProbe: a fresh start of the executable where it can): if the child dies or runs over
 // IDVO_HDF5_PROBE_MS (default 5 s), the file is refused with one line instead of taking the
-// command down. Costs a process start and one extra metadata pass (milliseconds).
+// command down. Costs a fork (a fresh start when the process is threaded) and one extra metadata
+// pass.
 void ProbeMetadata(const std::string& path) {
   const long limit_ms = ChildLimitMs("IDVO_HDF5_PROBE_MS", 5000);
   const ChildOutcome outcome = RunProbe("hdf5-metadata", &ReadAllMetadata, path, limit_ms);

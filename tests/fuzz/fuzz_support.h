@@ -26,6 +26,11 @@
 
 namespace idvo::fuzz {
 
+// The targets' HDF5 and checkpoint probes fork (common/child_process.h, SetProbeStart), set once
+// at start-up in every target that includes this header.
+[[maybe_unused]] inline const bool kFuzzTargetsForkProbes =
+    (SetProbeStart(ProbeStart::kFork), true);
+
 // Inputs above this size are ignored (each input's work stays bounded; scripts/fuzz.sh also
 // passes -max_len).
 inline constexpr size_t kMaxInputBytes = size_t{1} << 20;
@@ -43,8 +48,6 @@ inline const std::string& ScratchDir() {
     std::filesystem::create_directories(path);
     // Warnings of the readers would flood the fuzzer's output; errors still come as exceptions.
     SetLogLevel(LogLevel::kQuiet);
-    // The HDF5 and checkpoint probes fork (common/child_process.h, SetProbeStart).
-    SetProbeStart(ProbeStart::kFork);
     static const std::string to_remove = path;
     std::atexit([] {
       std::error_code ignored;
